@@ -1,0 +1,1 @@
+"""jaxrotor: differentiable rotor / ball-bearing / squeeze-film-damper simulation in JAX."""

@@ -1,0 +1,125 @@
+"""Short-bearing pi-film squeeze-film damper (paper Eqs. 1–4, read as MODEL-NOTES §1).
+
+The journal (outer race of the damper-mounted bearing) sits at (x, y) [m] in a clearance c_s and
+moves with velocity (vx, vy) [m/s]; it does not spin. In the frame of the line of centres the film
+is h = c_s (1 + eps cos theta) and the short-bearing Reynolds pressure is Eq. 2 with p = 0 at the
+open ends x = ±l_s/2. The pi-film keeps the half where the film is squeezed, theta in
+[theta_1, theta_1 + pi] with theta_1 = pi - atan2(eps_dot, eps Omega) (Eq. 4 as corrected).
+
+Right-handed convention (MODEL-NOTES on Eq. 3): Omega = (x vy - y vx)/e^2 and, with
+K = mu R l^3 / c^2, the radial and tangential forces on the journal are
+
+    F_r = -K (eps_dot I_1 + eps Omega I_2),    F_t = -K (eps_dot I_2 + eps Omega I_3),
+
+i.e. F = -(K/c) [[I1, I2], [I2, I3]] (v_r, v_t) in the (radial, tangential) basis. The matrix is
+positive semi-definite (Cauchy–Schwarz), so the film never does positive work on the journal.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .params import DamperParams
+
+
+class SommerfeldIntegrals(NamedTuple):
+    """I_1 = ∫cos²/D³, I_2 = ∫sin cos/D³, I_3 = ∫sin²/D³ over [theta_1, theta_1+pi], D = 1+eps cos."""
+
+    i1: jax.Array
+    i2: jax.Array
+    i3: jax.Array
+
+
+def sommerfeld_integrals(eps, sin_t1, cos_t1) -> SommerfeldIntegrals:
+    """Closed forms of the pi-film Sommerfeld integrals (Eq. 4), for 0 <= eps < 1.
+
+    With q = sqrt(1 - eps^2), s = sin theta_1, c = cos theta_1, D = 1 - eps^2 c^2 and
+    Phi = pi + 2 atan(eps s / q) (the continuous antiderivative of 1/(1 + eps cos) over a
+    half-period):
+
+        I_1 = (1 + 2 eps^2) Phi / (2 q^5) + eps s (5 D - 2 s^2) / (q^4 D^2)
+        I_2 = -2 eps c^3 / D^2
+        I_3 = Phi / (2 q^3) + eps s ((eps^2 - 3) D + 2 q^2 + 2 s^2) / (q^4 D^2)
+
+    I_1 and I_1 + I_3 follow from d²/d eps² and d²/d lambda² of ∫dθ/(lambda + eps cos θ); none has
+    a 1/eps, so they are exact and smooth through eps = 0 (where I_1 = I_3 = pi/2, I_2 = 0).
+    """
+    q2 = 1.0 - eps**2
+    q = jnp.sqrt(q2)
+    d = 1.0 - (eps * cos_t1) ** 2
+    phi = np.pi + 2.0 * jnp.arctan(eps * sin_t1 / q)
+    es_over = eps * sin_t1 / (q2**2 * d**2)
+    i1 = (1.0 + 2.0 * eps**2) * phi / (2.0 * q2**2 * q) + es_over * (5.0 * d - 2.0 * sin_t1**2)
+    i2 = -2.0 * eps * cos_t1**3 / d**2
+    i3 = phi / (2.0 * q2 * q) + es_over * ((eps**2 - 3.0) * d + 2.0 * q2 + 2.0 * sin_t1**2)
+    return SommerfeldIntegrals(i1, i2, i3)
+
+
+def force_coefficient(sfd: DamperParams):
+    """K = mu_s R_s l_s^3 / c_s^2 [N s] of Eq. 3."""
+    return sfd.viscosity * sfd.radius * sfd.length**3 / sfd.radial_clearance**2
+
+
+def linear_damping(sfd: DamperParams):
+    """C_0 = pi mu R l^3 / (2 c^3) [N s/m]: the damper's e -> 0 limit (a linear isotropic damper)."""
+    return 0.5 * np.pi * force_coefficient(sfd) / sfd.radial_clearance
+
+
+_TINY_LENGTH = 1e-30  # m; below any physical displacement, keeps directions finite at e = 0
+_TINY_SPEED = 1e-30  # m/s; idem for the squeeze-velocity direction at v = 0
+
+
+def eccentricity_ratio(sfd: DamperParams, x, y):
+    """eps = sqrt(x^2 + y^2) / c_s [-]."""
+    return jnp.sqrt(x**2 + y**2) / sfd.radial_clearance
+
+
+def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
+    """Pi-film force (F_x, F_y) [N] on the journal at (x, y) [m] moving at (vx, vy) [m/s] (Eq. 3).
+
+    Finite and differentiable as e -> 0 (it tends to -C_0 v) and as v -> 0 (it tends to 0).
+    For eps >= 1 (journal at the clearance) the result is NaN; the integrator reports it as
+    "journal reached the damper clearance". Use :func:`checked_squeeze_film_force` for a raised
+    error on concrete inputs.
+    """
+    e = jnp.sqrt(x**2 + y**2 + _TINY_LENGTH**2)
+    nx, ny = x / e, y / e  # radial unit vector; any direction at e = 0 gives the same force
+    v_r = nx * vx + ny * vy  # = c eps_dot
+    v_t = nx * vy - ny * vx  # = c eps Omega (right-handed)
+    speed = jnp.sqrt(v_r**2 + v_t**2 + _TINY_SPEED**2)
+    # theta_1 = pi - atan2(eps_dot, eps Omega): sin theta_1 = v_r/|v|, cos theta_1 = -v_t/|v|.
+    eps = jnp.sqrt(x**2 + y**2) / sfd.radial_clearance
+    eps = jnp.where(eps < 1.0, eps, jnp.nan)
+    ints = sommerfeld_integrals(eps, v_r / speed, -v_t / speed)
+    scale = force_coefficient(sfd) / sfd.radial_clearance
+    f_r = -scale * (ints.i1 * v_r + ints.i2 * v_t)
+    f_t = -scale * (ints.i2 * v_r + ints.i3 * v_t)
+    return f_r * nx - f_t * ny, f_r * ny + f_t * nx
+
+
+class JournalAtClearance(ValueError):
+    """The damper journal reached (or passed) the clearance circle, eps >= 1."""
+
+
+def checked_squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
+    """:func:`squeeze_film_force` on concrete values, raising :class:`JournalAtClearance` if eps >= 1."""
+    eps = np.asarray(eccentricity_ratio(sfd, x, y))
+    if np.any(eps >= 1.0):
+        raise JournalAtClearance(
+            f"damper journal at eccentricity ratio eps = {float(np.max(eps)):.4f} >= 1: it touches "
+            f"the clearance c_s = {float(sfd.radial_clearance):.3e} m; the film model no longer applies")
+    return squeeze_film_force(sfd, x, y, vx, vy)
+
+
+def radial_squeeze_damping(sfd: DamperParams, eps):
+    """Upper bound of the radial damping coefficient (K/c) I_1 [N s/m] at eccentricity ``eps``.
+
+    I_1 over the most loaded half-film (theta_1 = pi/2, pure radial squeeze towards the wall);
+    used to judge the RK4 step: explicit RK4 needs dt * c_rr / m_s below about 2.8.
+    """
+    ints = sommerfeld_integrals(eps, 1.0, 0.0)
+    return force_coefficient(sfd) / sfd.radial_clearance * ints.i1
