@@ -1,1 +1,29 @@
-"""jaxrotor: differentiable rotor / ball-bearing / squeeze-film-damper simulation in JAX."""
+"""jaxrotor: differentiable rotor / ball-bearing / squeeze-film-damper simulation in JAX.
+
+The system of Zhang et al., "Dynamic Analysis of a Rotor-Bearing-SFD System with the Bearing Inner
+Race Defect": a Jeffcott rotor on two ball bearings, an inner-race defect on bearing B, and an
+optional short-bearing pi-film squeeze-film damper under bearing A or B. SI units throughout.
+
+64-bit floats are not switched on at import; call ``jax.config.update("jax_enable_x64", True)``
+first (the CLI, the tests and the notebooks do).
+"""
+
+from . import bearing, damper, integrate, rotor
+from .bearing import characteristic_frequencies, contact_law
+from .damper import squeeze_film_force
+from .params import (BearingParams, DamperParams, DefectParams, ParameterError, RotorParams,
+                     SystemParams, describe, get, leaf_paths, paper_parameters, replace, validate)
+from .rotor import linear_matrices, static_equilibrium
+from .simulate import (CHANNEL_UNITS, Protocol, SimulationDiverged, SimulationResult,
+                       make_protocol, simulate)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BearingParams", "DamperParams", "DefectParams", "RotorParams", "SystemParams",
+    "ParameterError", "SimulationDiverged", "SimulationResult", "Protocol", "CHANNEL_UNITS",
+    "paper_parameters", "validate", "describe", "get", "replace", "leaf_paths",
+    "simulate", "make_protocol", "static_equilibrium", "linear_matrices",
+    "characteristic_frequencies", "contact_law", "squeeze_film_force",
+    "bearing", "damper", "rotor", "integrate",
+]

@@ -1,0 +1,193 @@
+"""Equations of motion of the rotor–bearing–SFD system (paper Eq. 18, read as MODEL-NOTES §1).
+
+Generalised coordinates, all translations [m] in the bearing plane (x horizontal, y up):
+
+    q = (x_r, y_r, x_A, y_A, x_B, y_B[, x_s, y_s])
+
+disk, bearing station A (healthy), station B (inner-race defect) and, with a damper, the damper
+journal that carries the outer race of the damper-mounted bearing. The state is (q, dq/dt).
+
+Layouts (``params.damper.location``):
+
+- ``"none"``: both outer races grounded, 6 DOF;
+- ``"B"``: bearing B's outer race on the journal, F_B = F_B(x_B - x_s, y_B - y_s) and
+  m_s a_s + k_a q_s = F_s - F_B - m_s g (Eq. 18 as printed); A grounded; 8 DOF;
+- ``"A"``: the mirror image, damper under the healthy bearing A; 8 DOF.
+
+Gravity acts along -y on every mass (Eq. 18 with m_r g in the disk equation); the unbalance force
+m_r e omega^2 (cos omega t, sin omega t) turns with the shaft. Note that Eq. 18 joins the disk to
+each station by its own spring k, so the static load splits between A and B in proportion to the
+stiffness of each path: a soft damper side carries less than half the disk weight.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import bearing as brg
+from . import damper as sfd_model
+from .params import SystemParams
+
+
+def n_dof(params: SystemParams) -> int:
+    """6 without a damper, 8 with one."""
+    return 6 if params.damper.location == "none" else 8
+
+
+class Forces(NamedTuple):
+    """Nonlinear support forces at one instant [N]."""
+
+    bearing_a: jax.Array  # (2,) on station A (inner race)
+    bearing_b: jax.Array  # (2,) on station B
+    damper: jax.Array  # (2,) film force on the journal; zeros without a damper
+
+
+def support_forces(params: SystemParams, law: brg.ContactLaw, speed, t, q, v) -> Forces:
+    """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
+    b, loc = params.bearing, params.damper.location
+    kin = brg.kinematics_at(b, params.defect, speed, t)
+    zero = jnp.zeros((), q.dtype)
+    journal = q[6:8] if loc != "none" else jnp.zeros(2, q.dtype)
+    rel_a = q[2:4] - (journal if loc == "A" else 0.0)
+    rel_b = q[4:6] - (journal if loc == "B" else 0.0)
+    fa = brg.bearing_force(b, None, law, kin, rel_a[0], rel_a[1])
+    fb = brg.bearing_force(b, params.defect, law, kin, rel_b[0], rel_b[1])
+    if loc == "none":
+        fs = (zero, zero)
+    else:
+        fs = sfd_model.squeeze_film_force(params.damper, q[6], q[7], v[6], v[7])
+    return Forces(jnp.stack(fa), jnp.stack(fb), jnp.stack(fs))
+
+
+def masses(params: SystemParams):
+    """Diagonal of the mass matrix [kg], one entry per coordinate."""
+    r = params.rotor
+    m = [r.disk_mass, r.station_mass_a, r.station_mass_b]
+    if params.damper.location != "none":
+        m.append(params.damper.journal_mass)
+    return jnp.repeat(jnp.stack([jnp.asarray(x, dtype=float) for x in m]), 2)
+
+
+def generalized_forces(params: SystemParams, law, speed, t, q, v, *, unbalance=True):
+    """Right-hand side of M a = f(t, q, v) [N] (Eq. 18), one entry per coordinate."""
+    r, s, loc = params.rotor, params.damper, params.damper.location
+    g = r.gravity
+    up = jnp.array([0.0, 1.0])
+    disk, sta_a, sta_b = q[0:2], q[2:4], q[4:6]
+    f = support_forces(params, law, speed, t, q, v)
+    phase = speed * t  # theta = omega t
+    unb = r.disk_mass * r.unbalance_eccentricity * speed**2 * jnp.stack(
+        [jnp.cos(phase), jnp.sin(phase)])
+    f_disk = (-r.disk_damping * v[0:2] - r.shaft_stiffness * (2.0 * disk - sta_a - sta_b)
+              - r.disk_mass * g * up)
+    if unbalance:
+        f_disk = f_disk + unb
+    f_a = -r.station_damping * v[2:4] - r.shaft_stiffness * (sta_a - disk) + f.bearing_a \
+        - r.station_mass_a * g * up
+    f_b = -r.station_damping * v[4:6] - r.shaft_stiffness * (sta_b - disk) + f.bearing_b \
+        - r.station_mass_b * g * up
+    parts = [f_disk, f_a, f_b]
+    if loc != "none":
+        reaction = f.bearing_a if loc == "A" else f.bearing_b  # outer race gets -F_bearing
+        f_s = (-s.retainer_stiffness * q[6:8] + s.spring_preload * up + f.damper - reaction
+               - s.journal_mass * g * up)
+        parts.append(f_s)
+    return jnp.concatenate(parts)
+
+
+def vector_field(t, state, args):
+    """d(state)/dt for state = (q, v); ``args = (params, law, speed)``."""
+    params, law, speed = args
+    n = state.shape[0] // 2
+    q, v = state[:n], state[n:]
+    acc = generalized_forces(params, law, speed, t, q, v) / masses(params)
+    return jnp.concatenate([v, acc])
+
+
+# ----------------------------------------------------------------------------- static equilibrium
+
+def _initial_guess(params: SystemParams, law):
+    """A start for Newton with every bearing just in contact under its share of the weight."""
+    r, b, s, loc = params.rotor, params.bearing, params.damper, params.damper.location
+    g = r.gravity
+    weight = (r.disk_mass + r.station_mass_a + r.station_mass_b) * g
+    k_ball = (law.inner_stiffness ** (-2 / 3) + law.outer_stiffness ** (-2 / 3)) ** -1.5
+    sag = b.radial_clearance + (0.5 * weight / (2.0 * k_ball)) ** (2.0 / 3.0)
+    y_a = y_b = -sag
+    y_s = 0.0
+    if loc != "none":
+        y_s = (s.spring_preload - 0.5 * weight - s.journal_mass * g) / s.retainer_stiffness
+        y_a = y_a + (y_s if loc == "A" else 0.0)
+        y_b = y_b + (y_s if loc == "B" else 0.0)
+    y_r = 0.5 * (y_a + y_b) - r.disk_mass * g / (2.0 * r.shaft_stiffness)
+    q = [0.0, y_r, 0.0, y_a, 0.0, y_b] + ([0.0, y_s] if loc != "none" else [])
+    return jnp.stack([jnp.asarray(x, dtype=float) for x in q])
+
+
+def static_equilibrium(params: SystemParams, law, speed, t=0.0, iterations: int = 60):
+    """Positions q [m] where the static forces balance (no unbalance, v = 0), by damped Newton.
+
+    The bearing forces are those at time ``t`` (ball and defect positions at t) with the contact
+    law at ``speed`` (the film depends on it). Each Newton step is shortened by halving until the
+    residual norm falls. Returns ``(q, residual_norm [N])``.
+    """
+    n = n_dof(params)
+    zeros_v = jnp.zeros(n)
+
+    def residual(q):
+        return generalized_forces(params, law, speed, t, q, zeros_v, unbalance=False)
+
+    lengths = 0.5 ** jnp.arange(12)
+
+    def newton(_, q):
+        r = residual(q)
+        step = jnp.linalg.solve(jax.jacfwd(residual)(q), -r)
+        trials = jax.vmap(lambda a: jnp.linalg.norm(residual(q + a * step)))(lengths)
+        better = trials < jnp.linalg.norm(r)
+        a = jnp.where(jnp.any(better), lengths[jnp.argmax(better)], 0.0)
+        return q + a * step
+
+    q = jax.lax.fori_loop(0, iterations, newton, _initial_guess(params, law))
+    return q, jnp.linalg.norm(residual(q))
+
+
+# ----------------------------------------------------------------------------- linearisation
+
+def linear_matrices(params: SystemParams, law, speed, q0, t=0.0):
+    """(M, C, K) [kg, N s/m, N/m] of the motion linearised about positions ``q0``.
+
+    K = -d f/d q at v = 0 (shaft springs, bearing contact stiffness at time t and the retainer
+    spring); C = -d f / d v at v = 0 with the damper taken as its centred linear limit C_0
+    (exact only for a journal at the centre: the pi-film force is not linear in v elsewhere).
+    """
+    n = n_dof(params)
+    zeros_v = jnp.zeros(n)
+    stiffness = -jax.jacfwd(
+        lambda q: generalized_forces(params, law, speed, t, q, zeros_v, unbalance=False))(q0)
+    r = params.rotor
+    c = [r.disk_damping, r.station_damping, r.station_damping]
+    if params.damper.location != "none":
+        c.append(sfd_model.linear_damping(params.damper))
+    damping = jnp.diag(jnp.repeat(jnp.stack([jnp.asarray(x, dtype=float) for x in c]), 2))
+    return jnp.diag(masses(params)), damping, stiffness
+
+
+def state_from_positions(q):
+    """State (q, 0): at rest at positions q."""
+    return jnp.concatenate([q, jnp.zeros_like(q)])
+
+
+COORDINATE_NAMES = ("disk_x", "disk_y", "station_a_x", "station_a_y", "station_b_x",
+                    "station_b_y", "journal_x", "journal_y")
+
+
+def coordinate_names(params: SystemParams) -> tuple[str, ...]:
+    return COORDINATE_NAMES[: n_dof(params)]
+
+
+__all__ = ["Forces", "support_forces", "generalized_forces", "vector_field", "masses",
+           "static_equilibrium", "linear_matrices", "coordinate_names", "n_dof"]

@@ -1,0 +1,378 @@
+"""``simulate(params, speed)``: the rotor–bearing–SFD response at one shaft speed.
+
+Protocol (paper Sec. 2.4): fixed-step RK4 (dt = 1e-5 s), a transient discarded (500 shaft periods
+in the paper, or given in seconds), then a record decimated to ``sample_rate``. The run starts at
+rest at the static equilibrium (default) or at rest at the bearing centres.
+
+Two paths, one arithmetic:
+
+- concrete inputs: the run is split into chunks (bounded memory, a progress line, one compilation
+  reused by every chunk) and checked after each chunk; a non-finite state, a journal at the damper
+  clearance or an unphysical ball load stops it with :class:`SimulationDiverged` naming the time,
+  the state and the likely cause;
+- traced inputs (inside ``jax.jit``, ``jax.vmap``, ``jax.jacfwd``): one scan, no host checks; the
+  result's ``diagnostics`` say whether it stayed finite and within the clearance.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import time as _time
+from functools import partial
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import bearing as brg
+from . import damper as sfd_model
+from . import rotor
+from .integrate import integrate
+from .params import ParameterError, SystemParams, validate
+
+# Above this a ball load means the run has diverged: at 5e4 N the Hertz peak pressure of these
+# contacts exceeds 10 GPa, beyond any steel raceway (static limit about 4 GPa).
+MAX_PHYSICAL_BALL_LOAD = 5.0e4  # N
+
+CHANNEL_UNITS = {
+    **{n: "m" for n in rotor.COORDINATE_NAMES},
+    **{n.replace("_x", "_vx").replace("_y", "_vy"): "m/s" for n in rotor.COORDINATE_NAMES},
+    "bearing_a_fx": "N", "bearing_a_fy": "N", "bearing_b_fx": "N", "bearing_b_fy": "N",
+    "damper_fx": "N", "damper_fy": "N", "journal_eccentricity_ratio": "-",
+}
+
+
+class SimulationDiverged(RuntimeError):
+    """The integration left the model's domain; ``time`` [s], ``state`` and ``cause`` say how."""
+
+    def __init__(self, message, time, state, cause):
+        super().__init__(message)
+        self.time, self.state, self.cause = time, state, cause
+
+
+@dataclasses.dataclass(frozen=True)
+class Protocol:
+    """The numerical protocol of a run (all times in s, rates in Hz)."""
+
+    dt: float
+    transient_steps: int
+    steps_per_sample: int
+    n_samples: int
+    initial_state: str
+
+    @property
+    def sample_rate(self) -> float:
+        return 1.0 / (self.dt * self.steps_per_sample)
+
+    @property
+    def transient_seconds(self) -> float:
+        return self.transient_steps * self.dt
+
+    @property
+    def record_seconds(self) -> float:
+        return self.n_samples * self.steps_per_sample * self.dt
+
+    def as_dict(self) -> dict:
+        return {"dt_s": self.dt, "transient_steps": self.transient_steps,
+                "transient_s": self.transient_seconds, "record_s": self.record_seconds,
+                "sample_rate_hz": self.sample_rate, "steps_per_sample": self.steps_per_sample,
+                "n_samples": self.n_samples, "initial_state": self.initial_state,
+                "integrator": "RK4 (fixed step)"}
+
+
+def make_protocol(speed, *, dt=1e-5, transient_periods=None, transient_seconds=None,
+                  record_seconds=1.0, sample_rate=10_000.0, initial_state="equilibrium"):
+    """Validate the protocol and turn it into whole step counts.
+
+    The transient is ``transient_periods`` shaft periods (default 500, the paper's) or
+    ``transient_seconds``, rounded up to a whole number of output samples. ``speed`` [rad/s]
+    must be concrete here (it sets the period).
+    """
+    if not (np.isfinite(dt) and dt > 0):
+        raise ParameterError(f"dt = {dt!r}; allowed: a finite time step > 0 s")
+    if not (np.isfinite(sample_rate) and 0 < sample_rate <= 1.0 / dt):
+        raise ParameterError(f"sample_rate = {sample_rate!r} Hz; allowed: 0 < rate <= 1/dt = {1/dt:g} Hz")
+    ratio = 1.0 / (sample_rate * dt)
+    sps = int(round(ratio))
+    if abs(ratio - sps) > 1e-6 * ratio:
+        raise ParameterError(
+            f"sample_rate = {sample_rate!r} Hz; allowed: 1/(dt*n) for an integer n (dt = {dt} s), "
+            f"e.g. {1.0/(dt*max(sps,1)):g} Hz")
+    if not (np.isfinite(record_seconds) and record_seconds > 0):
+        raise ParameterError(f"record_seconds = {record_seconds!r}; allowed: a finite duration > 0 s")
+    if transient_periods is not None and transient_seconds is not None:
+        raise ParameterError("give transient_periods or transient_seconds, not both")
+    if transient_seconds is None:
+        periods = 500 if transient_periods is None else transient_periods
+        if not (np.isfinite(periods) and periods >= 0):
+            raise ParameterError(f"transient_periods = {periods!r}; allowed: a finite number >= 0")
+        transient_seconds = periods * 2.0 * np.pi / float(speed)
+    if not (np.isfinite(transient_seconds) and transient_seconds >= 0):
+        raise ParameterError(f"transient_seconds = {transient_seconds!r}; allowed: a finite duration >= 0 s")
+    if initial_state not in ("equilibrium", "rest"):
+        raise ParameterError(f"initial_state = {initial_state!r}; allowed: 'equilibrium' or 'rest'")
+    n_trans = int(math.ceil(transient_seconds / dt / sps - 1e-9)) * sps
+    n_samples = max(int(round(record_seconds * sample_rate)), 1)
+    return Protocol(float(dt), n_trans, sps, n_samples, initial_state)
+
+
+@partial(jax.tree_util.register_dataclass, data_fields=["time", "channels", "speed", "params",
+                                                         "diagnostics"],
+         meta_fields=["protocol"])
+@dataclasses.dataclass(frozen=True)
+class SimulationResult:
+    """Output of :func:`simulate`.
+
+    ``time`` [s] (n,), ``channels`` {name: (n,)} in the units of :data:`CHANNEL_UNITS`
+    (displacements and velocities of disk, stations A and B and the damper journal, bearing and
+    damper forces), ``speed`` [rad/s], the ``params`` used, the ``protocol`` and ``diagnostics``
+    (``max_eccentricity_ratio``, ``max_ball_load`` [N], ``finite``).
+    """
+
+    time: Any
+    channels: dict
+    speed: Any
+    params: SystemParams
+    diagnostics: dict
+    protocol: Protocol
+
+    @property
+    def sample_rate(self) -> float:
+        return self.protocol.sample_rate
+
+    def summary(self) -> dict:
+        """RMS and peak-to-peak of each channel, with units."""
+        out = {}
+        for name, x in self.channels.items():
+            x = np.asarray(x)
+            out[name] = {"unit": CHANNEL_UNITS.get(name, "?"),
+                         "rms": float(np.sqrt(np.mean(x**2))),
+                         "mean": float(np.mean(x)),
+                         "peak_to_peak": float(np.ptp(x))}
+        return out
+
+
+# ----------------------------------------------------------------------------- building blocks
+
+@partial(jax.jit, static_argnames=("dt", "n_samples", "steps_per_sample"))
+def _run_chunk(params, law, speed, y0, first_step, dt, n_samples, steps_per_sample):
+    return integrate(rotor.vector_field, y0, first_step, dt, n_samples, steps_per_sample,
+                     (params, law, speed))
+
+
+def _observe(params: SystemParams, law, speed, times, states):
+    """Channels and diagnostics from sampled states (vmapped over samples)."""
+    n = rotor.n_dof(params)
+    names = rotor.coordinate_names(params)
+    q, v = states[:, :n], states[:, n:]
+    channels = {name: q[:, i] for i, name in enumerate(names)}
+    channels.update({name.replace("_x", "_vx").replace("_y", "_vy"): v[:, i]
+                     for i, name in enumerate(names)})
+    forces = jax.vmap(lambda t, qq, vv: rotor.support_forces(params, law, speed, t, qq, vv))(
+        times, q, v)
+    channels.update(bearing_a_fx=forces.bearing_a[:, 0], bearing_a_fy=forces.bearing_a[:, 1],
+                    bearing_b_fx=forces.bearing_b[:, 0], bearing_b_fy=forces.bearing_b[:, 1])
+    b, loc = params.bearing, params.damper.location
+    if loc != "none":
+        channels.update(damper_fx=forces.damper[:, 0], damper_fy=forces.damper[:, 1])
+        eps = sfd_model.eccentricity_ratio(params.damper, q[:, 6], q[:, 7])
+        channels["journal_eccentricity_ratio"] = eps
+    else:
+        eps = jnp.zeros(q.shape[0])
+
+    def max_load(t, qq):
+        kin = brg.kinematics_at(b, params.defect, speed, t)
+        journal = qq[6:8] if loc != "none" else jnp.zeros(2)
+        ra = qq[2:4] - (journal if loc == "A" else 0.0)
+        rb = qq[4:6] - (journal if loc == "B" else 0.0)
+        la = brg.ball_loads(b, None, law, kin, ra[0], ra[1])[0]
+        lb = brg.ball_loads(b, params.defect, law, kin, rb[0], rb[1])[0]
+        return jnp.maximum(jnp.max(la), jnp.max(lb))
+
+    loads = jax.vmap(max_load)(times, q)
+    finite = jnp.all(jnp.isfinite(states), axis=1)
+    return channels, {"eccentricity": eps, "max_ball_load": loads, "finite": finite}
+
+
+_observe_jit = jax.jit(_observe)
+
+
+def _initial(params, law, speed, protocol):
+    n = rotor.n_dof(params)
+    if protocol.initial_state == "rest":
+        return jnp.zeros(2 * n)
+    q, _ = rotor.static_equilibrium(params, law, speed)
+    return rotor.state_from_positions(q)
+
+
+_initial_jit = jax.jit(_initial, static_argnames=("protocol",))
+
+
+def _is_traced(tree) -> bool:
+    return any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(tree))
+
+
+# ----------------------------------------------------------------------------- public API
+
+def simulate(params: SystemParams, speed, *, dt=1e-5, transient_periods=None,
+             transient_seconds=None, record_seconds=1.0, sample_rate=10_000.0,
+             initial_state="equilibrium", chunk_seconds=0.2, progress=None,
+             protocol: Protocol | None = None) -> SimulationResult:
+    """Simulate the system at shaft speed ``speed`` [rad/s] and return the recorded response.
+
+    Args:
+      params: :class:`~jaxrotor.SystemParams` (e.g. :func:`~jaxrotor.paper_parameters`).
+      speed: shaft speed omega [rad/s], > 0.
+      dt: RK4 step [s] (paper: 1e-5).
+      transient_periods / transient_seconds: discarded transient (default 500 periods, paper).
+      record_seconds: recorded duration [s]; sample_rate: output rate [Hz], 1/(dt n).
+      initial_state: ``"equilibrium"`` (at rest at the static equilibrium) or ``"rest"``
+        (at rest at the bearing centres).
+      chunk_seconds: simulated time per chunk on the concrete path (memory and progress).
+      progress: print progress to stderr; default: for runs over 5e5 steps.
+      protocol: a ready :class:`Protocol` (required when ``speed`` is traced, e.g. under vmap).
+
+    Usable inside ``jax.jit``, ``jax.vmap`` and ``jax.jacfwd`` with respect to ``speed`` and any
+    parameter leaf; pass ``protocol=make_protocol(...)`` there, since step counts must be static.
+
+    Example::
+
+        p = jaxrotor.paper_parameters(sfd_location="B")
+        res = jaxrotor.simulate(p, 100.0, transient_periods=20, record_seconds=0.5)
+        res.channels["disk_y"], res.sample_rate
+    """
+    if protocol is None:
+        if isinstance(speed, jax.core.Tracer):
+            raise ParameterError(
+                "speed is traced (jit/vmap/jacfwd): pass protocol=jaxrotor.make_protocol(speed, ...) "
+                "with a concrete speed, since the step counts must be static")
+        if not (np.isfinite(float(speed)) and float(speed) > 0):
+            raise ParameterError(f"speed = {speed!r} rad/s; allowed: a finite shaft speed > 0 rad/s")
+        protocol = make_protocol(speed, dt=dt, transient_periods=transient_periods,
+                                 transient_seconds=transient_seconds, record_seconds=record_seconds,
+                                 sample_rate=sample_rate, initial_state=initial_state)
+    validate(params)
+    speed = jnp.asarray(speed, dtype=float)
+    if _is_traced((params, speed)):
+        return _simulate_traced(params, speed, protocol)
+    return _simulate_chunked(params, speed, protocol, chunk_seconds, progress)
+
+
+def _simulate_traced(params, speed, protocol: Protocol) -> SimulationResult:
+    law = brg.contact_law(params.bearing, speed)
+    y = _initial(params, law, speed, protocol)
+    if protocol.transient_steps:
+        y, _ = integrate(rotor.vector_field, y, 0, protocol.dt, 1, protocol.transient_steps,
+                         (params, law, speed))
+    _, states = integrate(rotor.vector_field, y, protocol.transient_steps, protocol.dt,
+                          protocol.n_samples, protocol.steps_per_sample, (params, law, speed))
+    times = _sample_times(protocol, protocol.transient_steps, protocol.n_samples)
+    channels, diag = _observe(params, law, speed, times, states)
+    diagnostics = {"max_eccentricity_ratio": jnp.max(diag["eccentricity"]),
+                   "max_ball_load": jnp.max(diag["max_ball_load"]),
+                   "finite": jnp.all(diag["finite"])}
+    return SimulationResult(times - protocol.transient_seconds, channels, speed, params,
+                            diagnostics, protocol)
+
+
+def _sample_times(protocol: Protocol, first_step, n):
+    return (first_step + protocol.steps_per_sample * (1 + jnp.arange(n))) * protocol.dt
+
+
+class _Progress:
+    def __init__(self, total_steps, enabled):
+        self.total, self.enabled, self.done = total_steps, enabled, 0
+        self.start = self.last = _time.perf_counter()
+
+    def update(self, steps, phase):
+        self.done += steps
+        now = _time.perf_counter()
+        if self.enabled and (now - self.last > 2.0 or self.done >= self.total):
+            self.last = now
+            frac = self.done / max(self.total, 1)
+            eta = (now - self.start) * (1 - frac) / max(frac, 1e-9)
+            print(f"jaxrotor: {phase:9s} {100*frac:5.1f}%  {self.done:.2e}/{self.total:.2e} steps, "
+                  f"{now - self.start:6.1f} s elapsed, ~{eta:5.0f} s left", file=sys.stderr,
+                  flush=True)
+
+
+def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress):
+    p = protocol
+    law = brg.contact_law(params.bearing, speed)
+    y = _initial_jit(params, law, speed, p)
+    chunk = max(int(round(chunk_seconds / (p.dt * p.steps_per_sample))), 1)
+    total = p.transient_steps + p.n_samples * p.steps_per_sample
+    bar = _Progress(total, total > 5e5 if progress is None else progress)
+    n_trans_samples = p.transient_steps // p.steps_per_sample
+    pieces, diags = [], []
+    for phase, n_total, first in (("transient", n_trans_samples, 0),
+                                  ("record", p.n_samples, p.transient_steps)):
+        done = 0
+        while done < n_total:
+            take = min(chunk, n_total - done)
+            step0 = first + done * p.steps_per_sample
+            y_end, states = _run_chunk(params, law, speed, y, step0, p.dt, chunk,
+                                       p.steps_per_sample)
+            states = states[:take]
+            times = _sample_times(p, step0, take)
+            channels, diag = _observe_jit(params, law, speed, times, states)
+            _check_chunk(params, speed, p, y, times, states, diag)
+            y = states[-1] if take < chunk else y_end
+            if phase == "record":
+                pieces.append((times, channels))
+                diags.append(diag)
+            done += take
+            bar.update(take * p.steps_per_sample, phase)
+    times = np.concatenate([np.asarray(t) for t, _ in pieces])
+    channels = {k: np.concatenate([np.asarray(c[k]) for _, c in pieces]) for k in pieces[0][1]}
+    diagnostics = {
+        "max_eccentricity_ratio": float(max(np.max(d["eccentricity"]) for d in diags)),
+        "max_ball_load": float(max(np.max(d["max_ball_load"]) for d in diags)),
+        "finite": True,
+    }
+    return SimulationResult(times - p.transient_seconds, channels, float(speed), params,
+                            diagnostics, p)
+
+
+def _check_chunk(params, speed, protocol, y_before, times, states, diag):
+    """Raise :class:`SimulationDiverged` at the first bad sample of a chunk."""
+    eps = np.asarray(diag["eccentricity"])
+    loads = np.asarray(diag["max_ball_load"])
+    finite = np.asarray(diag["finite"])
+    bad = (~finite) | (eps >= 1.0) | ~(loads < MAX_PHYSICAL_BALL_LOAD)
+    if not bad.any():
+        return
+    i = int(np.argmax(bad))
+    t_bad = float(times[i])
+    last_good = np.asarray(states[i - 1] if i > 0 else y_before)
+    n = rotor.n_dof(params)
+    names = rotor.coordinate_names(params)
+    state_txt = ", ".join(f"{nm}={last_good[k]:.3e} m" for k, nm in enumerate(names))
+    causes = []
+    if params.damper.location != "none":
+        eps_good = float(sfd_model.eccentricity_ratio(params.damper, last_good[6], last_good[7]))
+        c_rr = float(sfd_model.radial_squeeze_damping(params.damper, min(eps_good, 0.999999)))
+        ratio = protocol.dt * c_rr / float(params.damper.journal_mass)
+        if eps[i] >= 1.0 or eps_good > 0.9:
+            causes.append(f"the damper journal reached the clearance (eps = {eps_good:.3f} before, "
+                          f"{eps[i]:.3f} at failure): the film model needs eps < 1")
+        if ratio > 1.0:
+            causes.append(
+                f"the RK4 step is too large for the damper's radial squeeze damping: "
+                f"dt*c_rr/m_s = {ratio:.2f} at eps = {eps_good:.3f} (explicit RK4 is stable below "
+                f"~2.8 and accurate well below 1); reduce dt or keep the journal off the wall")
+    if not (loads[i] < MAX_PHYSICAL_BALL_LOAD):
+        causes.append(f"a ball load of {loads[i]:.3g} N exceeds any physical value "
+                      f"({MAX_PHYSICAL_BALL_LOAD:.0e} N): the contact is unstable at dt = "
+                      f"{protocol.dt:g} s or the parameters are extreme")
+    if not finite[i] and not causes:
+        causes.append("the state became non-finite (NaN/inf); try a smaller dt")
+    cause = "; ".join(causes) if causes else "unknown"
+    raise SimulationDiverged(
+        f"simulation diverged at t = {t_bad:.6f} s (speed {float(speed):g} rad/s, "
+        f"transient included): {cause}. Last good state: {state_txt} "
+        f"(velocities {np.array2string(last_good[n:], precision=3)} m/s)",
+        t_bad, last_good, cause)
