@@ -17,6 +17,7 @@ All lengths in m, forces in N, angles in rad, speeds in rad/s.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from typing import NamedTuple
 
@@ -200,9 +201,11 @@ def film_coefficient(b: BearingParams, contact: HertzContact, shaft_speed):
 class ContactLaw(NamedTuple):
     """Constants of the ball load–approach law at one speed (computed once per run).
 
-    Dry part (MODEL-NOTES on Eq. 5): delta_H(Q) = (Q/K_i)^(2/3) + ((Q+F_c)/K_o)^(2/3) - (F_c/K_o)^(2/3).
-    Films (MODEL-NOTES on Eqs. 5–10): delta = delta_H(Q) - C_i Q^-p - C_o (Q+F_c)^-p, p = 0.067;
-    C_i = C_o = 0 for the dry law.
+    Dry part (MODEL-NOTES on Eq. 5), with a_i = K_i^(-2/3), a_o = K_o^(-2/3):
+        delta_H(Q) = a_i Q^(2/3) + a_o (Q + F_c)^(2/3) - a_o F_c^(2/3).
+    Films (MODEL-NOTES on Eqs. 5–10): delta = delta_H(Q) - C_i Q^-p - C_o (Q + F_c)^-p,
+    p = 0.067; C_i = C_o = 0 for the dry law. The reference delta = 0 is the dry contact onset
+    with the ball seated on the outer race by F_c (mu_b is the running clearance).
     """
 
     inner_stiffness: jax.Array  # K_i [N/m^1.5]
@@ -210,6 +213,9 @@ class ContactLaw(NamedTuple):
     centrifugal: jax.Array  # F_c [N]
     inner_film: jax.Array  # C_i [m N^p]
     outer_film: jax.Array  # C_o [m N^p]
+    inner_compliance: jax.Array  # a_i = K_i^(-2/3) [m N^(-2/3)]
+    outer_compliance: jax.Array  # a_o = K_o^(-2/3) [m N^(-2/3)]
+    seated_offset: jax.Array  # a_o F_c^(2/3) [m]
 
 
 def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
@@ -220,21 +226,24 @@ def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
         c_i, c_o = film_coefficient(b, inner, shaft_speed), film_coefficient(b, outer, shaft_speed)
     else:
         c_i = c_o = jnp.zeros_like(inner.stiffness)
-    return ContactLaw(inner.stiffness, outer.stiffness, f_c, c_i, c_o)
+    a_i = inner.stiffness ** (-2.0 / 3.0)
+    a_o = outer.stiffness ** (-2.0 / 3.0)
+    return ContactLaw(inner.stiffness, outer.stiffness, f_c, c_i, c_o, a_i, a_o,
+                      a_o * f_c ** (2.0 / 3.0))
 
 
 _TINY_LOAD = 1e-300
+_P = FILM_LOAD_EXPONENT
 
 
 def approach_of_load(load, law: ContactLaw):
     """Geometric approach delta(Q) [m] of a ball carrying inner-contact load Q [N] > 0."""
     q = jnp.maximum(load, _TINY_LOAD)
-    fc = law.centrifugal
-    p = FILM_LOAD_EXPONENT
-    hertz = ((q / law.inner_stiffness) ** (2.0 / 3.0)
-             + ((q + fc) / law.outer_stiffness) ** (2.0 / 3.0)
-             - (fc / law.outer_stiffness) ** (2.0 / 3.0))
-    films = law.inner_film * q ** (-p) + law.outer_film * (q + fc) ** (-p)
+    s = q + law.centrifugal
+    log_q, log_s = jnp.log(q), jnp.log(s)
+    hertz = (law.inner_compliance * jnp.exp(log_q * (2.0 / 3.0))
+             + law.outer_compliance * jnp.exp(log_s * (2.0 / 3.0)) - law.seated_offset)
+    films = law.inner_film * jnp.exp(-_P * log_q) + law.outer_film * jnp.exp(-_P * log_s)
     return hertz - films
 
 
@@ -245,50 +254,58 @@ def tangent_compliance(load, law: ContactLaw):
     k_E = Q/(0.067 h) is the magnitude of Eq. 7 for each film.
     """
     q = jnp.maximum(load, _TINY_LOAD)
-    fc = law.centrifugal
-    p = FILM_LOAD_EXPONENT
-    hertz = (2.0 / 3.0) * (q ** (-1.0 / 3.0) * law.inner_stiffness ** (-2.0 / 3.0)
-                           + (q + fc) ** (-1.0 / 3.0) * law.outer_stiffness ** (-2.0 / 3.0))
-    films = p * (law.inner_film * q ** (-p - 1.0) + law.outer_film * (q + fc) ** (-p - 1.0))
+    s = q + law.centrifugal
+    log_q, log_s = jnp.log(q), jnp.log(s)
+    hertz = (2.0 / 3.0) * (law.inner_compliance * jnp.exp(-log_q / 3.0)
+                           + law.outer_compliance * jnp.exp(-log_s / 3.0))
+    films = _P * (law.inner_film * jnp.exp(-(1.0 + _P) * log_q)
+                  + law.outer_film * jnp.exp(-(1.0 + _P) * log_s))
     return hertz + films
 
 
 def _dry_load(approach, law: ContactLaw, iterations: int):
-    """Q for the dry law: Newton in y = Q^(2/3), convex increasing, from the F_c = 0 solution."""
-    a_i = law.inner_stiffness ** (-2.0 / 3.0)
-    a_o = law.outer_stiffness ** (-2.0 / 3.0)
-    fc = law.centrifugal
+    """Q for the dry law with square roots only.
+
+    Unknowns y = Q^(2/3) (inner contact) and z = (Q+F_c)^(2/3) (outer): a_i y + a_o z = delta +
+    a_o F_c^(2/3) is linear, so z(y) is explicit and the ball's balance y^1.5 + F_c = z^1.5 is
+    one increasing equation in y, bracketed by [0, delta/a_i]. Newton starts from the F_c = 0
+    solution delta/(a_i + a_o).
+    """
+    a_i, a_o, fc = law.inner_compliance, law.outer_compliance, law.centrifugal
     d = jnp.maximum(approach, 0.0)
-    y = d / (a_i + a_o)  # exact for F_c = 0, else left of the root (x^(2/3) is subadditive)
-    fc23 = fc ** (2.0 / 3.0)
+    y_max = d / a_i
+    rhs = d + law.seated_offset
+    y = d / (a_i + a_o)
     for _ in range(iterations):
-        y15 = y * jnp.sqrt(y)
-        outer = (y15 + fc) ** (2.0 / 3.0)
-        g = a_i * y + a_o * (outer - fc23) - d
-        dg = a_i + a_o * jnp.sqrt(y) * (y15 + fc) ** (-1.0 / 3.0)
-        y = jnp.maximum(y - g / dg, 0.0)
+        z = (rhs - a_i * y) / a_o
+        ry, rz = jnp.sqrt(y), jnp.sqrt(z)
+        g = y * ry + fc - z * rz
+        dg = 1.5 * (ry + rz * a_i / a_o)
+        y = jnp.clip(y - g / jnp.maximum(dg, 1e-300), 0.0, y_max)
     return jnp.where(approach > 0.0, y * jnp.sqrt(y), 0.0)
 
 
 def _film_load(approach, law: ContactLaw, iterations: int):
     """Q for the EHL law: damped Newton in w = ln Q (delta(Q) is increasing, Q > 0 everywhere)."""
-    p = FILM_LOAD_EXPONENT
-    a_i = law.inner_stiffness ** (-2.0 / 3.0)
-    a_o = law.outer_stiffness ** (-2.0 / 3.0)
+    a_i, a_o, fc = law.inner_compliance, law.outer_compliance, law.centrifugal
     # Start from the exact inverse of the reduced law delta = A Q^(2/3) - C Q^-p (F_c = 0,
     # C = C_i + C_o): with Q* = (C/A)^(1/(2/3+p)) and delta* = A Q*^(2/3) it reads
     # eta = x^(2/3) - x^-p (x = Q/Q*, eta = delta/delta*), whose inverse is close to
     # x = (1+eta)^1.5 for eta >= 0 and x = (1-eta)^(-1/p) for eta < 0 (both exact at 0 and ∞).
     film = jnp.maximum(law.inner_film + law.outer_film, 1e-300)
     a = a_i + a_o
-    log_q_star = (jnp.log(film) - jnp.log(a)) / (2.0 / 3.0 + p)
+    log_q_star = (jnp.log(film) - jnp.log(a)) / (2.0 / 3.0 + _P)
     eta = approach / (a * jnp.exp((2.0 / 3.0) * log_q_star))
     w = log_q_star + jnp.where(eta >= 0.0, 1.5 * jnp.log1p(jnp.maximum(eta, 0.0)),
-                               -jnp.log1p(jnp.maximum(-eta, 0.0)) / p)
+                               -jnp.log1p(jnp.maximum(-eta, 0.0)) / _P)
     for _ in range(iterations):
         q = jnp.exp(w)
-        g = approach_of_load(q, law) - approach
-        dg = q * tangent_compliance(q, law)
+        s = q + fc
+        log_s = jnp.log(s)
+        yi, yo = a_i * jnp.exp(w * (2.0 / 3.0)), a_o * jnp.exp(log_s * (2.0 / 3.0))
+        hi, ho = law.inner_film * jnp.exp(-_P * w), law.outer_film * jnp.exp(-_P * log_s)
+        g = yi + yo - law.seated_offset - hi - ho - approach
+        dg = (2.0 / 3.0) * (yi + yo * q / s) + _P * (hi + ho * q / s)  # = Q d delta/dQ
         w = w - jnp.clip(g / dg, -4.0, 4.0)
     return jnp.exp(w)
 
@@ -318,7 +335,7 @@ def tangent_stiffness(load, law: ContactLaw):
     return jnp.where(load > 0.0, 1.0 / compliance, 0.0)
 
 
-def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int = 8):
+def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int | None = None):
     """Inner-contact load Q [N] of a ball for a geometric approach ``approach`` [m].
 
     Unique for every approach: delta(Q) is strictly increasing. Dry (``ehl=False``): Q = 0 for
@@ -326,6 +343,8 @@ def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int = 8):
     contact). Derivatives come from the implicit function theorem, so dQ/d delta is exactly the
     series stiffness of Eq. 9 and gradients are finite at contact onset.
     """
+    if iterations is None:
+        iterations = 7 if ehl else 4
     return _solve_load(approach, law, iterations, bool(ehl))
 
 
@@ -347,7 +366,27 @@ def defect_half_angle(b: BearingParams, d: DefectParams):
     return jnp.arcsin(0.5 * d.width / inner_raceway_radius(b))
 
 
-def defect_depth_under_balls(b: BearingParams, d: DefectParams, cos_rel, sin_rel):
+@functools.partial(jax.tree_util.register_dataclass,
+                   data_fields=["half_width", "ball_radius", "raceway_radius", "max_depth",
+                                "depth_cap"], meta_fields=["profile"])
+@dataclasses.dataclass(frozen=True)
+class DefectGeometry:
+    """Derived defect constants [m] (computed once per run from Bearing/DefectParams)."""
+
+    half_width: jax.Array  # L/2
+    ball_radius: jax.Array  # r_b
+    raceway_radius: jax.Array  # r, inner raceway radius
+    max_depth: jax.Array  # c_d (Eq. 13 as corrected), capped by the spall depth
+    depth_cap: jax.Array  # spall depth
+    profile: str
+
+
+def defect_geometry(b: BearingParams, d: DefectParams) -> DefectGeometry:
+    return DefectGeometry(0.5 * d.width, 0.5 * b.ball_diameter, inner_raceway_radius(b),
+                          defect_max_depth(b, d), d.depth, d.profile)
+
+
+def defect_depth_under_balls(geom: DefectGeometry, cos_rel, sin_rel):
     """Extra clearance of each ball [m] given cos/sin of its angle relative to the defect centre.
 
     The defect turns with the shaft (MODEL-NOTES on Eq. 17), so the relative angle is
@@ -359,15 +398,14 @@ def defect_depth_under_balls(b: BearingParams, d: DefectParams, cos_rel, sin_rel
     ``smooth``: the ball centre follows the slot's edges: it rests on the nearer edge at distance
     L/2 - |s|, so the drop is r_b - sqrt(r_b^2 - (L/2 - |s|)^2), continuous, c_d at the centre.
     """
-    rb = 0.5 * b.ball_diameter
-    chord = inner_raceway_radius(b) * jnp.abs(sin_rel)
-    half = 0.5 * d.width
-    inside = (cos_rel > 0.0) & (chord < half)
-    if d.profile == "rectangular":
-        drop = defect_max_depth(b, d)
+    chord = geom.raceway_radius * jnp.abs(sin_rel)
+    inside = (cos_rel > 0.0) & (chord < geom.half_width)
+    if geom.profile == "rectangular":
+        drop = geom.max_depth
     else:
-        edge = jnp.where(inside, half - chord, 0.0)
-        drop = jnp.minimum(rb - jnp.sqrt(rb**2 - edge**2), d.depth)
+        edge = jnp.where(inside, geom.half_width - chord, 0.0)
+        rb = geom.ball_radius
+        drop = jnp.minimum(rb - jnp.sqrt(rb**2 - edge**2), geom.depth_cap)
     return jnp.where(inside, drop, 0.0)
 
 
@@ -386,42 +424,51 @@ def ball_directions(b: BearingParams, cage_angle_cos, cage_angle_sin):
 class BearingKinematics(NamedTuple):
     """Angles at one instant, as cos/sin pairs (rad)."""
 
-    cage_cos: jax.Array
+    cage_cos: jax.Array  # cage angle theta_0 + omega_c t
     cage_sin: jax.Array
-    defect_cos: jax.Array  # direction of the defect centre (turns with the shaft)
+    defect_cos: jax.Array  # defect centre theta_d0 + omega t (turns with the shaft)
     defect_sin: jax.Array
+
+
+def kinematics_from_angles(b: BearingParams, d: DefectParams, cage_cos, cage_sin, shaft_cos,
+                           shaft_sin) -> BearingKinematics:
+    """Kinematics from cos/sin of the cage angle and of the shaft angle omega t (angle addition)."""
+    c0, s0 = jnp.cos(d.initial_angle), jnp.sin(d.initial_angle)
+    return BearingKinematics(cage_cos, cage_sin, shaft_cos * c0 - shaft_sin * s0,
+                             shaft_sin * c0 + shaft_cos * s0)
 
 
 def kinematics_at(b: BearingParams, d: DefectParams, shaft_speed, t) -> BearingKinematics:
     """Cage angle theta_0 + omega_c t and defect angle theta_d0 + omega t at time t [s]."""
     cage = b.initial_cage_angle + cage_speed_ratio(b) * shaft_speed * t
-    defect = d.initial_angle + shaft_speed * t
-    return BearingKinematics(jnp.cos(cage), jnp.sin(cage), jnp.cos(defect), jnp.sin(defect))
+    shaft = shaft_speed * t
+    return kinematics_from_angles(b, d, jnp.cos(cage), jnp.sin(cage), jnp.cos(shaft),
+                                  jnp.sin(shaft))
 
 
-def ball_loads(b: BearingParams, d: DefectParams | None, law: ContactLaw,
+def ball_loads(b: BearingParams, defect: DefectGeometry | None, law: ContactLaw,
                kin: BearingKinematics, dx, dy):
     """Per-ball inner-contact loads Q_j [N], shape (N,), and the ball directions (cos, sin).
 
     (dx, dy) [m]: inner race relative to outer race (Eq. 12; with an SFD on this bearing,
-    station minus journal). ``d=None`` is a healthy bearing. Approach (Eq. 12 as corrected):
+    station minus journal). ``defect=None`` is a healthy bearing. Approach (Eq. 12 as corrected):
     delta_j = dx cos theta_j + dy sin theta_j - mu_b - defect depth_j.
     """
     cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
     approach = dx * cos_j + dy * sin_j - b.radial_clearance
-    if d is not None:
+    if defect is not None:
         cos_rel = cos_j * kin.defect_cos + sin_j * kin.defect_sin
         sin_rel = sin_j * kin.defect_cos - cos_j * kin.defect_sin
-        approach = approach - defect_depth_under_balls(b, d, cos_rel, sin_rel)
+        approach = approach - defect_depth_under_balls(defect, cos_rel, sin_rel)
     loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
     return loads, cos_j, sin_j
 
 
-def bearing_force(b: BearingParams, d: DefectParams | None, law: ContactLaw,
+def bearing_force(b: BearingParams, defect: DefectGeometry | None, law: ContactLaw,
                   kin: BearingKinematics, dx, dy):
     """Force on the inner race (shaft) [N]: F_x = -sum Q_j cos theta_j, F_y = -sum Q_j sin theta_j.
 
     Eq. 11 as corrected (MODEL-NOTES); the outer race receives the opposite force.
     """
-    loads, cos_j, sin_j = ball_loads(b, d, law, kin, dx, dy)
+    loads, cos_j, sin_j = ball_loads(b, defect, law, kin, dx, dy)
     return -jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)

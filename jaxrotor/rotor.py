@@ -38,29 +38,21 @@ def n_dof(params: SystemParams) -> int:
     return 6 if params.damper.location == "none" else 8
 
 
-class Forces(NamedTuple):
-    """Nonlinear support forces at one instant [N]."""
+class SystemModel(NamedTuple):
+    """Everything the right-hand side needs at one speed, derived once per run (MJX-style).
 
-    bearing_a: jax.Array  # (2,) on station A (inner race)
-    bearing_b: jax.Array  # (2,) on station B
-    damper: jax.Array  # (2,) film force on the journal; zeros without a damper
+    Built by :func:`build_model` from the parameters, differentiably, so that per-run constants
+    (Hertz constants, films, masses, defect geometry) are not recomputed at every RK4 stage.
+    """
 
-
-def support_forces(params: SystemParams, law: brg.ContactLaw, speed, t, q, v) -> Forces:
-    """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
-    b, loc = params.bearing, params.damper.location
-    kin = brg.kinematics_at(b, params.defect, speed, t)
-    zero = jnp.zeros((), q.dtype)
-    journal = q[6:8] if loc != "none" else jnp.zeros(2, q.dtype)
-    rel_a = q[2:4] - (journal if loc == "A" else 0.0)
-    rel_b = q[4:6] - (journal if loc == "B" else 0.0)
-    fa = brg.bearing_force(b, None, law, kin, rel_a[0], rel_a[1])
-    fb = brg.bearing_force(b, params.defect, law, kin, rel_b[0], rel_b[1])
-    if loc == "none":
-        fs = (zero, zero)
-    else:
-        fs = sfd_model.squeeze_film_force(params.damper, q[6], q[7], v[6], v[7])
-    return Forces(jnp.stack(fa), jnp.stack(fb), jnp.stack(fs))
+    params: SystemParams
+    speed: jax.Array  # omega [rad/s]
+    cage_speed: jax.Array  # omega_cage [rad/s]
+    law: brg.ContactLaw
+    defect: brg.DefectGeometry
+    inverse_mass: jax.Array  # (n,) [1/kg]
+    static_load: jax.Array  # (n,) gravity and spring preload [N]
+    unbalance_force: jax.Array  # m_r e omega^2 [N]
 
 
 def masses(params: SystemParams):
@@ -72,46 +64,106 @@ def masses(params: SystemParams):
     return jnp.repeat(jnp.stack([jnp.asarray(x, dtype=float) for x in m]), 2)
 
 
-def generalized_forces(params: SystemParams, law, speed, t, q, v, *, unbalance=True):
+def build_model(params: SystemParams, speed) -> SystemModel:
+    """Derive the per-run constants at shaft speed ``speed`` [rad/s]."""
+    r, s = params.rotor, params.damper
+    m = masses(params)
+    load = -r.gravity * m * jnp.tile(jnp.array([0.0, 1.0]), m.shape[0] // 2)
+    if s.location != "none":
+        load = load.at[7].add(s.spring_preload)
+    return SystemModel(
+        params=params, speed=jnp.asarray(speed, dtype=float),
+        cage_speed=brg.cage_speed_ratio(params.bearing) * speed,
+        law=brg.contact_law(params.bearing, speed),
+        defect=brg.defect_geometry(params.bearing, params.defect),
+        inverse_mass=1.0 / m, static_load=load,
+        unbalance_force=r.disk_mass * r.unbalance_eccentricity * speed**2)
+
+
+class Forces(NamedTuple):
+    """Nonlinear support forces at one instant [N]."""
+
+    bearing_a: jax.Array  # (2,) on station A (inner race)
+    bearing_b: jax.Array  # (2,) on station B
+    damper: jax.Array  # (2,) film force on the journal; zeros without a damper
+
+
+def _angles(model: SystemModel, t):
+    p = model.params
+    cage = p.bearing.initial_cage_angle + model.cage_speed * t
+    shaft = model.speed * t
+    return jnp.cos(cage), jnp.sin(cage), jnp.cos(shaft), jnp.sin(shaft)
+
+
+def _bearing_displacements(params: SystemParams, q):
+    """Inner race relative to outer race [m] at A and B (Eq. 12; minus the journal under the SFD)."""
+    loc = params.damper.location
+    journal = q[6:8] if loc != "none" else 0.0
+    rel_a = q[2:4] - (journal if loc == "A" else 0.0)
+    rel_b = q[4:6] - (journal if loc == "B" else 0.0)
+    return rel_a, rel_b
+
+
+def _support(model: SystemModel, q, v, angles) -> Forces:
+    p = model.params
+    b = p.bearing
+    kin = brg.kinematics_from_angles(b, p.defect, *angles)
+    rel_a, rel_b = _bearing_displacements(p, q)
+    fa = brg.bearing_force(b, None, model.law, kin, rel_a[0], rel_a[1])  # A: healthy
+    fb = brg.bearing_force(b, model.defect, model.law, kin, rel_b[0], rel_b[1])  # B: defect
+    if p.damper.location == "none":
+        fs = jnp.zeros(2, q.dtype)
+    else:
+        fs = jnp.stack(sfd_model.squeeze_film_force(p.damper, q[6], q[7], v[6], v[7]))
+    return Forces(jnp.stack(fa), jnp.stack(fb), fs)
+
+
+def support_forces(model: SystemModel, t, q, v) -> Forces:
+    """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
+    return _support(model, q, v, _angles(model, t))
+
+
+def ball_loads(model: SystemModel, t, q):
+    """Per-ball loads [N] of bearings A and B at time t: two arrays of shape (N,)."""
+    p = model.params
+    kin = brg.kinematics_from_angles(p.bearing, p.defect, *_angles(model, t))
+    rel_a, rel_b = _bearing_displacements(p, q)
+    la = brg.ball_loads(p.bearing, None, model.law, kin, rel_a[0], rel_a[1])[0]
+    lb = brg.ball_loads(p.bearing, model.defect, model.law, kin, rel_b[0], rel_b[1])[0]
+    return la, lb
+
+
+def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True):
     """Right-hand side of M a = f(t, q, v) [N] (Eq. 18), one entry per coordinate."""
-    r, s, loc = params.rotor, params.damper, params.damper.location
-    g = r.gravity
-    up = jnp.array([0.0, 1.0])
+    r, s = model.params.rotor, model.params.damper
+    angles = _angles(model, t)
     disk, sta_a, sta_b = q[0:2], q[2:4], q[4:6]
-    f = support_forces(params, law, speed, t, q, v)
-    phase = speed * t  # theta = omega t
-    unb = r.disk_mass * r.unbalance_eccentricity * speed**2 * jnp.stack(
-        [jnp.cos(phase), jnp.sin(phase)])
-    f_disk = (-r.disk_damping * v[0:2] - r.shaft_stiffness * (2.0 * disk - sta_a - sta_b)
-              - r.disk_mass * g * up)
-    if unbalance:
-        f_disk = f_disk + unb
-    f_a = -r.station_damping * v[2:4] - r.shaft_stiffness * (sta_a - disk) + f.bearing_a \
-        - r.station_mass_a * g * up
-    f_b = -r.station_damping * v[4:6] - r.shaft_stiffness * (sta_b - disk) + f.bearing_b \
-        - r.station_mass_b * g * up
+    f = _support(model, q, v, angles)
+    k, c_o = r.shaft_stiffness, r.station_damping
+    f_disk = -r.disk_damping * v[0:2] - k * (2.0 * disk - sta_a - sta_b)
+    if unbalance:  # m_r e omega^2 (cos omega t, sin omega t)
+        f_disk = f_disk + model.unbalance_force * jnp.stack([angles[2], angles[3]])
+    f_a = -c_o * v[2:4] - k * (sta_a - disk) + f.bearing_a
+    f_b = -c_o * v[4:6] - k * (sta_b - disk) + f.bearing_b
     parts = [f_disk, f_a, f_b]
-    if loc != "none":
-        reaction = f.bearing_a if loc == "A" else f.bearing_b  # outer race gets -F_bearing
-        f_s = (-s.retainer_stiffness * q[6:8] + s.spring_preload * up + f.damper - reaction
-               - s.journal_mass * g * up)
-        parts.append(f_s)
-    return jnp.concatenate(parts)
+    if s.location != "none":
+        reaction = f.bearing_a if s.location == "A" else f.bearing_b  # outer race: -F_bearing
+        parts.append(-s.retainer_stiffness * q[6:8] + f.damper - reaction)
+    return jnp.concatenate(parts) + model.static_load
 
 
-def vector_field(t, state, args):
-    """d(state)/dt for state = (q, v); ``args = (params, law, speed)``."""
-    params, law, speed = args
+def vector_field(t, state, model: SystemModel):
+    """d(state)/dt for state = (q, v)."""
     n = state.shape[0] // 2
     q, v = state[:n], state[n:]
-    acc = generalized_forces(params, law, speed, t, q, v) / masses(params)
-    return jnp.concatenate([v, acc])
+    return jnp.concatenate([v, generalized_forces(model, t, q, v) * model.inverse_mass])
 
 
 # ----------------------------------------------------------------------------- static equilibrium
 
-def _initial_guess(params: SystemParams, law):
+def _initial_guess(model: SystemModel):
     """A start for Newton with every bearing just in contact under its share of the weight."""
+    params, law = model.params, model.law
     r, b, s, loc = params.rotor, params.bearing, params.damper, params.damper.location
     g = r.gravity
     weight = (r.disk_mass + r.station_mass_a + r.station_mass_b) * g
@@ -128,18 +180,17 @@ def _initial_guess(params: SystemParams, law):
     return jnp.stack([jnp.asarray(x, dtype=float) for x in q])
 
 
-def static_equilibrium(params: SystemParams, law, speed, t=0.0, iterations: int = 60):
+def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
     """Positions q [m] where the static forces balance (no unbalance, v = 0), by damped Newton.
 
     The bearing forces are those at time ``t`` (ball and defect positions at t) with the contact
-    law at ``speed`` (the film depends on it). Each Newton step is shortened by halving until the
+    law at the model's speed (the film depends on it). Each Newton step is shortened by halving until the
     residual norm falls. Returns ``(q, residual_norm [N])``.
     """
-    n = n_dof(params)
-    zeros_v = jnp.zeros(n)
+    zeros_v = jnp.zeros(n_dof(model.params))
 
     def residual(q):
-        return generalized_forces(params, law, speed, t, q, zeros_v, unbalance=False)
+        return generalized_forces(model, t, q, zeros_v, unbalance=False)
 
     lengths = 0.5 ** jnp.arange(12)
 
@@ -151,23 +202,23 @@ def static_equilibrium(params: SystemParams, law, speed, t=0.0, iterations: int 
         a = jnp.where(jnp.any(better), lengths[jnp.argmax(better)], 0.0)
         return q + a * step
 
-    q = jax.lax.fori_loop(0, iterations, newton, _initial_guess(params, law))
+    q = jax.lax.fori_loop(0, iterations, newton, _initial_guess(model))
     return q, jnp.linalg.norm(residual(q))
 
 
 # ----------------------------------------------------------------------------- linearisation
 
-def linear_matrices(params: SystemParams, law, speed, q0, t=0.0):
+def linear_matrices(model: SystemModel, q0, t=0.0):
     """(M, C, K) [kg, N s/m, N/m] of the motion linearised about positions ``q0``.
 
     K = -d f/d q at v = 0 (shaft springs, bearing contact stiffness at time t and the retainer
     spring); C = -d f / d v at v = 0 with the damper taken as its centred linear limit C_0
     (exact only for a journal at the centre: the pi-film force is not linear in v elsewhere).
     """
-    n = n_dof(params)
-    zeros_v = jnp.zeros(n)
+    params = model.params
+    zeros_v = jnp.zeros(n_dof(params))
     stiffness = -jax.jacfwd(
-        lambda q: generalized_forces(params, law, speed, t, q, zeros_v, unbalance=False))(q0)
+        lambda q: generalized_forces(model, t, q, zeros_v, unbalance=False))(q0)
     r = params.rotor
     c = [r.disk_damping, r.station_damping, r.station_damping]
     if params.damper.location != "none":
@@ -189,5 +240,6 @@ def coordinate_names(params: SystemParams) -> tuple[str, ...]:
     return COORDINATE_NAMES[: n_dof(params)]
 
 
-__all__ = ["Forces", "support_forces", "generalized_forces", "vector_field", "masses",
-           "static_equilibrium", "linear_matrices", "coordinate_names", "n_dof"]
+__all__ = ["SystemModel", "build_model", "Forces", "support_forces", "ball_loads",
+           "generalized_forces", "vector_field", "masses", "static_equilibrium",
+           "linear_matrices", "coordinate_names", "n_dof"]

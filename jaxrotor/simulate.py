@@ -27,7 +27,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import bearing as brg
 from . import damper as sfd_model
 from . import rotor
 from .integrate import integrate
@@ -158,24 +157,23 @@ class SimulationResult:
 # ----------------------------------------------------------------------------- building blocks
 
 @partial(jax.jit, static_argnames=("dt", "n_samples", "steps_per_sample"))
-def _run_chunk(params, law, speed, y0, first_step, dt, n_samples, steps_per_sample):
-    return integrate(rotor.vector_field, y0, first_step, dt, n_samples, steps_per_sample,
-                     (params, law, speed))
+def _run_chunk(model, y0, first_step, dt, n_samples, steps_per_sample):
+    return integrate(rotor.vector_field, y0, first_step, dt, n_samples, steps_per_sample, model)
 
 
-def _observe(params: SystemParams, law, speed, times, states):
+def _observe(model: rotor.SystemModel, times, states):
     """Channels and diagnostics from sampled states (vmapped over samples)."""
+    params = model.params
     n = rotor.n_dof(params)
     names = rotor.coordinate_names(params)
     q, v = states[:, :n], states[:, n:]
     channels = {name: q[:, i] for i, name in enumerate(names)}
     channels.update({name.replace("_x", "_vx").replace("_y", "_vy"): v[:, i]
                      for i, name in enumerate(names)})
-    forces = jax.vmap(lambda t, qq, vv: rotor.support_forces(params, law, speed, t, qq, vv))(
-        times, q, v)
+    forces = jax.vmap(lambda t, qq, vv: rotor.support_forces(model, t, qq, vv))(times, q, v)
     channels.update(bearing_a_fx=forces.bearing_a[:, 0], bearing_a_fy=forces.bearing_a[:, 1],
                     bearing_b_fx=forces.bearing_b[:, 0], bearing_b_fy=forces.bearing_b[:, 1])
-    b, loc = params.bearing, params.damper.location
+    loc = params.damper.location
     if loc != "none":
         channels.update(damper_fx=forces.damper[:, 0], damper_fy=forces.damper[:, 1])
         eps = sfd_model.eccentricity_ratio(params.damper, q[:, 6], q[:, 7])
@@ -184,12 +182,7 @@ def _observe(params: SystemParams, law, speed, times, states):
         eps = jnp.zeros(q.shape[0])
 
     def max_load(t, qq):
-        kin = brg.kinematics_at(b, params.defect, speed, t)
-        journal = qq[6:8] if loc != "none" else jnp.zeros(2)
-        ra = qq[2:4] - (journal if loc == "A" else 0.0)
-        rb = qq[4:6] - (journal if loc == "B" else 0.0)
-        la = brg.ball_loads(b, None, law, kin, ra[0], ra[1])[0]
-        lb = brg.ball_loads(b, params.defect, law, kin, rb[0], rb[1])[0]
+        la, lb = rotor.ball_loads(model, t, qq)
         return jnp.maximum(jnp.max(la), jnp.max(lb))
 
     loads = jax.vmap(max_load)(times, q)
@@ -200,15 +193,15 @@ def _observe(params: SystemParams, law, speed, times, states):
 _observe_jit = jax.jit(_observe)
 
 
-def _initial(params, law, speed, protocol):
-    n = rotor.n_dof(params)
+def _initial(model, protocol):
     if protocol.initial_state == "rest":
-        return jnp.zeros(2 * n)
-    q, _ = rotor.static_equilibrium(params, law, speed)
+        return jnp.zeros(2 * rotor.n_dof(model.params))
+    q, _ = rotor.static_equilibrium(model)
     return rotor.state_from_positions(q)
 
 
 _initial_jit = jax.jit(_initial, static_argnames=("protocol",))
+_build_model_jit = jax.jit(rotor.build_model)
 
 
 def _is_traced(tree) -> bool:
@@ -262,15 +255,14 @@ def simulate(params: SystemParams, speed, *, dt=1e-5, transient_periods=None,
 
 
 def _simulate_traced(params, speed, protocol: Protocol) -> SimulationResult:
-    law = brg.contact_law(params.bearing, speed)
-    y = _initial(params, law, speed, protocol)
+    model = rotor.build_model(params, speed)
+    y = _initial(model, protocol)
     if protocol.transient_steps:
-        y, _ = integrate(rotor.vector_field, y, 0, protocol.dt, 1, protocol.transient_steps,
-                         (params, law, speed))
+        y, _ = integrate(rotor.vector_field, y, 0, protocol.dt, 1, protocol.transient_steps, model)
     _, states = integrate(rotor.vector_field, y, protocol.transient_steps, protocol.dt,
-                          protocol.n_samples, protocol.steps_per_sample, (params, law, speed))
+                          protocol.n_samples, protocol.steps_per_sample, model)
     times = _sample_times(protocol, protocol.transient_steps, protocol.n_samples)
-    channels, diag = _observe(params, law, speed, times, states)
+    channels, diag = _observe(model, times, states)
     diagnostics = {"max_eccentricity_ratio": jnp.max(diag["eccentricity"]),
                    "max_ball_load": jnp.max(diag["max_ball_load"]),
                    "finite": jnp.all(diag["finite"])}
@@ -301,8 +293,8 @@ class _Progress:
 
 def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress):
     p = protocol
-    law = brg.contact_law(params.bearing, speed)
-    y = _initial_jit(params, law, speed, p)
+    model = _build_model_jit(params, speed)
+    y = _initial_jit(model, p)
     chunk = max(int(round(chunk_seconds / (p.dt * p.steps_per_sample))), 1)
     total = p.transient_steps + p.n_samples * p.steps_per_sample
     bar = _Progress(total, total > 5e5 if progress is None else progress)
@@ -314,11 +306,10 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
         while done < n_total:
             take = min(chunk, n_total - done)
             step0 = first + done * p.steps_per_sample
-            y_end, states = _run_chunk(params, law, speed, y, step0, p.dt, chunk,
-                                       p.steps_per_sample)
+            y_end, states = _run_chunk(model, y, step0, p.dt, chunk, p.steps_per_sample)
             states = states[:take]
             times = _sample_times(p, step0, take)
-            channels, diag = _observe_jit(params, law, speed, times, states)
+            channels, diag = _observe_jit(model, times, states)
             _check_chunk(params, speed, p, y, times, states, diag)
             y = states[-1] if take < chunk else y_end
             if phase == "record":
