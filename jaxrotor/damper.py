@@ -69,10 +69,6 @@ def linear_damping(sfd: DamperParams):
     return 0.5 * np.pi * force_coefficient(sfd) / sfd.radial_clearance
 
 
-_TINY_LENGTH = 1e-30  # m; below any physical displacement, keeps directions finite at e = 0
-_TINY_SPEED = 1e-30  # m/s; idem for the squeeze-velocity direction at v = 0
-
-
 def eccentricity_ratio(sfd: DamperParams, x, y):
     """eps = sqrt(x^2 + y^2) / c_s [-]."""
     return jnp.sqrt(x**2 + y**2) / sfd.radial_clearance
@@ -86,15 +82,22 @@ def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
     "journal reached the damper clearance". Use :func:`checked_squeeze_film_force` for a raised
     error on concrete inputs.
     """
-    e = jnp.sqrt(x**2 + y**2 + _TINY_LENGTH**2)
-    nx, ny = x / e, y / e  # radial unit vector; any direction at e = 0 gives the same force
+    r2 = x**2 + y**2
+    centred = r2 == 0.0
+    e = jnp.sqrt(jnp.where(centred, 1.0, r2))  # "double where": finite gradients at e = 0
+    # radial unit vector; at e = 0 any direction gives the same force (-C_0 v), take +x
+    nx, ny = jnp.where(centred, 1.0, x / e), jnp.where(centred, 0.0, y / e)
     v_r = nx * vx + ny * vy  # = c eps_dot
     v_t = nx * vy - ny * vx  # = c eps Omega (right-handed)
-    speed = jnp.sqrt(v_r**2 + v_t**2 + _TINY_SPEED**2)
-    # theta_1 = pi - atan2(eps_dot, eps Omega): sin theta_1 = v_r/|v|, cos theta_1 = -v_t/|v|.
-    eps = jnp.sqrt(x**2 + y**2) / sfd.radial_clearance
+    w2 = v_r**2 + v_t**2
+    still = w2 == 0.0
+    speed = jnp.sqrt(jnp.where(still, 1.0, w2))
+    # theta_1 = pi - atan2(eps_dot, eps Omega): sin theta_1 = v_r/|v|, cos theta_1 = -v_t/|v|;
+    # at v = 0 the force is 0 whatever theta_1 (take theta_1 = pi).
+    sin_t1, cos_t1 = jnp.where(still, 0.0, v_r / speed), jnp.where(still, -1.0, -v_t / speed)
+    eps = jnp.where(centred, 0.0, e) / sfd.radial_clearance
     eps = jnp.where(eps < 1.0, eps, jnp.nan)
-    ints = sommerfeld_integrals(eps, v_r / speed, -v_t / speed)
+    ints = sommerfeld_integrals(eps, sin_t1, cos_t1)
     scale = force_coefficient(sfd) / sfd.radial_clearance
     f_r = -scale * (ints.i1 * v_r + ints.i2 * v_t)
     f_t = -scale * (ints.i2 * v_r + ints.i3 * v_t)
