@@ -1,0 +1,342 @@
+"""Ball bearing: kinematics, Hertz constants, contact law, load distribution, defect."""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from scipy import optimize, special
+
+import jaxrotor
+from jaxrotor import bearing as brg
+
+P = jaxrotor.paper_parameters()
+B = P.bearing
+
+
+def with_(obj, **kw):
+    return dataclasses.replace(obj, **kw)
+
+
+# ----------------------------------------------------------------------------- kinematics
+
+def test_characteristic_frequencies_closed_forms():
+    omega = 100.0
+    f = omega / (2 * np.pi)
+    d, dm, n = B.ball_diameter, B.pitch_diameter, B.n_balls
+    freqs = brg.characteristic_frequencies(B, omega)
+    r, R = (dm - d) / 2, (dm + d) / 2
+    cage = f * r / (R + r)  # Eq. 16 with raceway radii
+    assert np.isclose(freqs.cage, cage, rtol=1e-14)
+    assert np.isclose(freqs.ball_pass_inner, n / 2 * (1 + d / dm) * f, rtol=1e-14)  # Eq. 19
+    assert np.isclose(freqs.ball_pass_inner, n * (f - cage), rtol=1e-14)  # relative passes
+    assert np.isclose(freqs.ball_pass_outer, n * cage, rtol=1e-14)
+    # ball spin about its own centre, relative to the cage, from rolling without slip on the
+    # outer race: omega_b (D/2) = omega_c R  ->  BSF = f_c R / (D/2) ... = f dm/(2D)(1-(D/dm)^2)
+    assert np.isclose(freqs.ball_spin, cage * R / (d / 2), rtol=1e-13)
+    # the paper's f_i ≈ 0.5929 N f for this bearing (MODEL-NOTES §2)
+    assert np.isclose(freqs.ball_pass_inner / (n * f), 0.5929, atol=1e-4)
+
+
+def test_entrainment_speed_is_pure_rolling():
+    omega = 123.0
+    wc = brg.cage_speed_ratio(B) * omega
+    r, R = brg.inner_raceway_radius(B), brg.outer_raceway_radius(B)
+    u = brg.entrainment_speed(B, omega)
+    assert np.isclose(u, (omega - wc) * r, rtol=1e-13) and np.isclose(u, wc * R, rtol=1e-13)
+
+
+# ----------------------------------------------------------------------------- Hertz
+
+def test_elliptic_integrals_against_scipy():
+    m = np.concatenate([[0.0], np.linspace(1e-6, 0.999, 50), [0.9999, 1 - 1e-8]])
+    k, e = brg.complete_elliptic_integrals(jnp.asarray(m))
+    np.testing.assert_allclose(k, special.ellipk(m), rtol=1e-13)
+    np.testing.assert_allclose(e, special.ellipe(m), rtol=1e-13)
+
+
+def test_hertz_sphere_on_flat_limit():
+    """R_x = R_y = R (sphere on a flat): Q = (4/3) E* sqrt(R) delta^1.5 (Johnson, Contact
+    Mechanics, Eq. 4.22), E* = E/(2(1-nu^2)) for two identical bodies."""
+    e_prime = 208e9 / (1 - 0.3**2)
+    for radius in (1e-3, 4.3655e-3, 0.05):
+        c = brg.hertz_point_contact(radius, radius, e_prime)
+        want = 4 / 3 * (e_prime / 2) * np.sqrt(radius)
+        assert np.isclose(c.stiffness, want, rtol=1e-14)
+        assert float(c.ellipticity) == 1.0
+        # the limit is approached continuously from elliptical contacts
+        c2 = brg.hertz_point_contact(radius, radius * (1 + 1e-5), e_prime)
+        assert np.isclose(c2.stiffness, 4 / 3 * (e_prime / 2) * np.sqrt(radius * (1 + 0.5e-5)),
+                          rtol=1e-5)
+
+
+def scipy_hertz(rx, ry, e_prime):
+    """Independent: solve the Hertz ellipticity equation with scipy's elliptic integrals."""
+    ratio = ry / rx
+
+    def f(k):
+        m = 1 - 1 / k**2
+        kk, ee = special.ellipk(m), special.ellipe(m)
+        return (k**2 * ee - kk) / (kk - ee) - ratio
+
+    k = optimize.brentq(f, 1 + 1e-9, 100.0, xtol=1e-15, rtol=1e-15)
+    m = 1 - 1 / k**2
+    kk, ee = special.ellipk(m), special.ellipe(m)
+    r = rx * ry / (rx + ry)
+    # delta = F [9/(2 E R) (Q/(pi k E'))^2]^(1/3)  (Hamrock & Dowson) -> Q = K delta^1.5
+    return k, (np.pi * k * e_prime) * np.sqrt(2 * ee * r / 9) / kk**1.5
+
+
+def test_race_contacts_against_independent_hertz_solution():
+    inner, outer = brg.race_contacts(B)
+    e_prime = B.youngs_modulus / (1 - B.poisson_ratio**2)
+    for c in (inner, outer):
+        k, stiffness = scipy_hertz(float(c.rolling_radius), float(c.transverse_radius), e_prime)
+        assert np.isclose(c.ellipticity, k, rtol=1e-10)
+        assert np.isclose(c.stiffness, stiffness, rtol=1e-10)
+        # Hamrock–Brewe approximation k ≈ 1.0339 (Ry/Rx)^0.636 within its stated ~3 %
+        assert np.isclose(c.ellipticity, 1.0339 * (c.transverse_radius / c.rolling_radius) ** 0.636,
+                          rtol=0.03)
+    # curvature sums of Harris for the inner contact
+    rb = B.ball_diameter / 2
+    r = (B.pitch_diameter - B.ball_diameter) / 2
+    assert np.isclose(1 / inner.rolling_radius, 1 / rb + 1 / r)
+    assert np.isclose(1 / inner.transverse_radius, 1 / rb - 1 / (B.inner_groove_curvature * B.ball_diameter))
+    # order of magnitude expected for this bearing size (MODEL-NOTES §2)
+    assert 5e9 < inner.stiffness < 5e10 and 5e9 < outer.stiffness < 5e10
+
+
+def test_ehl_film_thickness_formula():
+    """h from Hamrock–Dowson written out independently (paper Eq. 6)."""
+    omega, load = 150.0, 40.0
+    law = brg.contact_law(B, omega)
+    inner, _ = brg.race_contacts(B)
+    e_p = B.youngs_modulus / (1 - B.poisson_ratio**2)
+    rx = float(inner.rolling_radius)
+    u = omega * B.pitch_diameter / 4 * (1 - (B.ball_diameter / B.pitch_diameter) ** 2)
+    U, G, W = B.oil_viscosity * u / (e_p * rx), B.pressure_viscosity * e_p, load / (e_p * rx**2)
+    h = rx * 2.69 * U**0.67 * G**0.53 * W**-0.067 * (1 - 0.61 * np.exp(-0.73 * float(inner.ellipticity)))
+    assert np.isclose(float(law.inner_film) * load**-0.067, h, rtol=1e-12)
+    assert 0.05e-6 < h < 1e-6, "EHL central films in ball bearings are 0.1–1 um"
+
+
+def test_centrifugal_load():
+    omega = 250.0
+    m_b = B.ball_density * np.pi * B.ball_diameter**3 / 6
+    wc = omega * (1 - B.ball_diameter / B.pitch_diameter) / 2
+    assert np.isclose(brg.centrifugal_load(B, omega), m_b * wc**2 * B.pitch_diameter / 2, rtol=1e-14)
+    assert brg.centrifugal_load(B, omega) < 1.0  # "below 1 N here" (MODEL-NOTES on Eq. 5)
+
+
+# ----------------------------------------------------------------------------- contact law
+
+APPROACHES = jnp.concatenate([-jnp.logspace(-4, -12, 200), jnp.array([0.0]),
+                              jnp.logspace(-12, -4.3, 400)])
+
+
+@pytest.mark.parametrize("law_name", ["hertz", "ehl"])
+@pytest.mark.parametrize("omega", [0.0, 100.0, 900.0])
+def test_contact_law_solves_its_equation_and_is_monotonic(law_name, omega):
+    if law_name == "ehl" and omega == 0.0:
+        pytest.skip("no entrainment, no film")
+    b = with_(B, contact_law=law_name)
+    law = brg.contact_law(b, omega)
+    q = np.asarray(brg.ball_load(APPROACHES, law, ehl=law_name == "ehl"))
+    assert np.all(np.isfinite(q)) and np.all(q >= 0)
+    loaded = q > 1e-6
+    back = np.asarray(brg.approach_of_load(q[loaded], law))
+    np.testing.assert_allclose(back, np.asarray(APPROACHES)[loaded], rtol=1e-9, atol=1e-17)
+    assert np.all(np.diff(q) >= 0), "load must not decrease with approach"
+    assert np.all(np.diff(q)[np.asarray(APPROACHES)[1:] > 0] > 0), "strictly increasing in contact"
+    if law_name == "hertz":
+        assert np.all(q[np.asarray(APPROACHES) <= 0] == 0.0)
+    else:
+        assert np.all(q > 0)
+
+
+def test_dry_law_without_centrifugal_is_series_hertz():
+    law = brg.contact_law(with_(B, contact_law="hertz"), 0.0)
+    k_eff = (law.inner_stiffness ** (-2 / 3) + law.outer_stiffness ** (-2 / 3)) ** -1.5
+    d = jnp.linspace(1e-7, 3e-5, 50)
+    np.testing.assert_allclose(brg.ball_load(d, law, ehl=False), k_eff * d**1.5, rtol=1e-13)
+
+
+def eq5_hertz_stiffness(q, law):
+    """Eq. 5 (with the i/3 -> 1/3 reading): k = 1.5 Q^(1/3)[K_i^(-2/3) + K_o^(-2/3)(1+F_c/Q)^(-1/3)]^-1."""
+    ki, ko, fc = float(law.inner_stiffness), float(law.outer_stiffness), float(law.centrifugal)
+    return 1.5 * q ** (1 / 3) / (ki ** (-2 / 3) + ko ** (-2 / 3) * (1 + fc / q) ** (-1 / 3))
+
+
+@pytest.mark.parametrize("omega", [50.0, 250.0])
+def test_tangent_stiffness_is_eq9_series_stiffness(omega):
+    law = brg.contact_law(B, omega)
+    d = jnp.array([-2e-7, 0.0, 1e-7, 1e-6, 5e-6, 2e-5])
+    q = np.asarray(brg.ball_load(d, law, ehl=True))
+    k_ad = np.asarray(jax.vmap(jax.grad(lambda a: brg.ball_load(a, law, ehl=True)))(d))
+    p = 0.067
+    h_i, h_o = float(law.inner_film) * q**-p, float(law.outer_film) * (q + float(law.centrifugal)) ** -p
+    k_ei, k_eo = q / (p * h_i), (q + float(law.centrifugal)) / (p * h_o)  # Eq. 7 magnitude
+    k_e = 1 / (1 / k_ei + 1 / k_eo)  # Eq. 8
+    k_series = 1 / (1 / eq5_hertz_stiffness(q, law) + 1 / k_e)  # Eq. 9
+    np.testing.assert_allclose(k_ad, k_series, rtol=1e-8)
+    # the film changes the stiffness by about 1 % at tens of newtons (MODEL-NOTES §2)
+    i = int(np.argmin(abs(q - 50)))
+    assert 0.95 < k_series[i] / eq5_hertz_stiffness(q[i], law) < 1.0
+
+
+def test_gradients_finite_at_contact_onset_and_match_finite_differences():
+    for name in ("hertz", "ehl"):
+        law = brg.contact_law(with_(B, contact_law=name), 100.0)
+        f = lambda a: brg.ball_load(a, law, ehl=name == "ehl")
+        for a0 in (0.0, -1e-9, 1e-9, 1e-6):
+            g = float(jax.grad(f)(a0))
+            assert np.isfinite(g) and g >= 0
+        h = 1e-10
+        fd = (f(1e-6 + h) - f(1e-6 - h)) / (2 * h)
+        assert np.isclose(float(jax.grad(f)(1e-6)), float(fd), rtol=1e-6)
+    # and with respect to bearing parameters through the law's constants
+    def load_of(clearance_free_param):
+        b = with_(B, oil_viscosity=clearance_free_param)
+        return brg.ball_load(jnp.asarray(2e-6), brg.contact_law(b, 100.0), ehl=True)
+    g = float(jax.grad(load_of)(0.02))
+    fd = float((load_of(0.02 * (1 + 1e-6)) - load_of(0.02 * (1 - 1e-6))) / (0.04e-6))
+    assert np.isclose(g, fd, rtol=1e-5)
+
+
+# ----------------------------------------------------------------------------- load distribution
+
+def radial_load_distribution(b, clearance, load):
+    """Dry, no centrifugal force, ball 1 at the bottom: solve the displacement for a radial load
+    with scipy brentq on the bearing force, return Q_max and the loads."""
+    b = with_(b, contact_law="hertz", radial_clearance=clearance, initial_cage_angle=-np.pi / 2)
+    law = brg.contact_law(b, 0.0)
+    kin = brg.kinematics_at(b, P.defect, 0.0, 0.0)
+
+    def fy(dy):
+        return float(brg.bearing_force(b, None, law, kin, 0.0, -dy)[1]) - load
+
+    dy = optimize.brentq(fy, clearance, clearance + 1e-3, xtol=1e-16)
+    loads = np.asarray(brg.ball_loads(b, None, law, kin, 0.0, -dy)[0])
+    return loads
+
+
+def test_stribeck_load_distribution():
+    """Zero clearance: Q_j = Q_max cos^1.5 psi_j on the loaded half, so for N balls
+    F_r = Q_max sum cos^2.5 psi_j (Stribeck): N Q_max/F_r = 4.346 for N = 8 (≈ 4.37, the
+    Stribeck constant); with clearance the load concentrates: nearer 5 (Harris)."""
+    load = 500.0
+    loads = radial_load_distribution(B, 0.0, load)
+    n = B.n_balls
+    psi = 2 * np.pi * np.arange(n) / n
+    c = np.cos(psi)
+    want = load / np.sum(np.where(c > 0, c, 0) ** 2.5)
+    np.testing.assert_allclose(loads.max(), want, rtol=1e-9)
+    np.testing.assert_allclose(loads, want * np.where(c > 0, c, 0) ** 1.5, rtol=1e-7, atol=1e-9)
+    assert abs(n * loads.max() / load - 4.37) < 0.05
+    with_gap = radial_load_distribution(B, 5e-6, load)
+    assert 4.6 < n * with_gap.max() / load < 6.5
+
+
+# ----------------------------------------------------------------------------- defect
+
+def test_defect_depth_and_width():
+    d = with_(P.defect, width=1e-3)
+    rb = B.ball_diameter / 2
+    assert np.isclose(brg.defect_max_depth(B, d), rb - np.sqrt(rb**2 - 0.25e-6), rtol=1e-12)
+    assert np.isclose(brg.defect_max_depth(B, with_(d, depth=1e-6)), 1e-6)
+    r = (B.pitch_diameter - B.ball_diameter) / 2
+    assert np.isclose(brg.defect_half_angle(B, d), np.arcsin(0.5e-3 / r))
+
+
+@pytest.mark.parametrize("profile", ["rectangular", "smooth"])
+def test_defect_turns_with_the_shaft(profile):
+    """Ball j is over the defect iff mod(theta_j - theta_d0 - omega t, 2 pi) is within the
+    half-width of Eq. 15 of 0 (numpy mod here; the library uses a dot product)."""
+    omega = 100.0
+    d = with_(P.defect, width=2e-3, initial_angle=0.3, profile=profile)
+    geom = brg.defect_geometry(B, d)
+    half = float(brg.defect_half_angle(B, d))
+    wc = float(brg.cage_speed_ratio(B)) * omega
+    ts = np.linspace(0, 0.2, 601)
+    hits = 0
+    for t in ts:
+        kin = brg.kinematics_at(B, d, omega, t)
+        cj, sj = brg.ball_directions(B, kin.cage_cos, kin.cage_sin)
+        depth = np.asarray(brg.defect_depth_under_balls(
+            geom, cj * kin.defect_cos + sj * kin.defect_sin, sj * kin.defect_cos - cj * kin.defect_sin))
+        theta = B.initial_cage_angle + wc * t + 2 * np.pi * np.arange(B.n_balls) / B.n_balls
+        rel = np.mod(theta - (0.3 + omega * t) + np.pi, 2 * np.pi) - np.pi
+        inside = np.abs(rel) < half
+        assert np.array_equal(depth > 0, inside), f"t={t}"
+        hits += inside.sum()
+    assert hits > 0
+
+
+def test_smooth_profile_is_continuous_and_matches_at_the_centre():
+    d = with_(P.defect, width=1.5e-3, profile="smooth")
+    geom = brg.defect_geometry(B, d)
+    r = float(brg.inner_raceway_radius(B))
+    ang = np.linspace(-0.05, 0.05, 20001)
+    depth = np.asarray(brg.defect_depth_under_balls(geom, np.cos(ang), np.sin(ang)))
+    assert np.isclose(depth.max(), brg.defect_max_depth(B, d), rtol=1e-6)
+    assert np.max(np.abs(np.diff(depth))) < 1e-3 * depth.max()  # no jump
+    s = r * np.abs(np.sin(ang))
+    rb = B.ball_diameter / 2
+    edge = np.clip(0.75e-3 - s, 0, None)
+    np.testing.assert_allclose(depth, rb - np.sqrt(rb**2 - edge**2), atol=1e-15)
+
+
+# ----------------------------------------------------------------------------- bearing force
+
+def force_history(b, defect, omega, dx, dy, ts):
+    law = brg.contact_law(b, omega)
+    geom = None if defect is None else brg.defect_geometry(b, defect)
+    def f(t):
+        kin = brg.kinematics_at(b, P.defect if defect is None else defect, omega, t)
+        return jnp.stack(brg.bearing_force(b, geom, law, kin, dx, dy))
+    return np.asarray(jax.vmap(f)(jnp.asarray(ts)))
+
+
+def test_force_opposes_displacement_and_equals_sum_of_ball_loads():
+    law = brg.contact_law(B, 100.0)
+    kin = brg.kinematics_at(B, P.defect, 100.0, 0.0123)
+    loads, c, s = brg.ball_loads(B, None, law, kin, 3e-6, -9e-6)
+    fx, fy = brg.bearing_force(B, None, law, kin, 3e-6, -9e-6)
+    assert np.isclose(fx, -np.sum(loads * c)) and np.isclose(fy, -np.sum(loads * s))
+    assert fx < 0 < fy
+
+
+def test_healthy_bearing_varies_at_ball_pass_frequency():
+    """A healthy bearing under a fixed displacement repeats with period 1/(N f_cage)."""
+    omega = 100.0
+    fr = brg.characteristic_frequencies(B, omega)
+    period = 1.0 / fr.ball_pass_outer
+    ts = np.linspace(0, 8 * period, 4096, endpoint=False)
+    f = force_history(B, None, omega, 0.0, -9e-6, ts)
+    f_shift = force_history(B, None, omega, 0.0, -9e-6, ts + period)
+    np.testing.assert_allclose(f_shift, f, rtol=1e-9, atol=1e-9 * np.abs(f).max())
+    spec = np.abs(np.fft.rfft(f[:, 1] - f[:, 1].mean()))
+    freqs = np.fft.rfftfreq(len(ts), ts[1] - ts[0])
+    assert np.isclose(freqs[np.argmax(spec)], fr.ball_pass_outer, rtol=1e-9)
+
+
+def test_defect_force_has_lines_at_bpfi_combinations_not_bpfo():
+    omega = 100.0
+    fr = brg.characteristic_frequencies(B, omega)
+    d = with_(P.defect, width=1e-3, profile="smooth")
+    t_rec = 2.0  # s: resolution 0.5 Hz
+    ts = np.arange(0, t_rec, 2e-5)
+    f = force_history(B, d, omega, 0.0, -9e-6, ts)[:, 1]
+    healthy = force_history(B, None, omega, 0.0, -9e-6, ts)[:, 1]
+    spec = np.abs(np.fft.rfft((f - healthy) * np.hanning(len(ts))))
+    freqs = np.fft.rfftfreq(len(ts), ts[1] - ts[0])
+    top = freqs[np.argsort(spec)[-10:]]
+    fi, fs = fr.ball_pass_inner, fr.shaft
+    for ft in top:
+        dist = min(abs(ft - (n * fi + m * fs)) for n in range(0, 30) for m in range(-10, 11))
+        assert dist < 2 * (freqs[1] - freqs[0]), f"peak at {ft} Hz not at n f_i ± m f"
+    # BPFO = N f - f_i lies on the lattice only with |m| = N: a weak intermodulation line of the
+    # defect with the varying compliance, far below the defect's own lines.
+    i_o = int(round(fr.ball_pass_outer / freqs[1]))
+    assert spec[i_o - 2:i_o + 3].max() < 0.03 * spec.max(), "BPFO must not be a defect line"
