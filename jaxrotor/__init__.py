@@ -13,7 +13,8 @@ from .bearing import characteristic_frequencies, contact_law
 from .damper import squeeze_film_force
 from .params import (BearingParams, DamperParams, DefectParams, ParameterError, RotorParams,
                      SystemParams, describe, get, leaf_paths, paper_parameters, replace, validate)
-from .rotor import SystemModel, build_model, linear_matrices, static_equilibrium
+from .rotor import (SystemModel, build_model, centre_damper, linear_matrices,
+                    static_equilibrium)
 from .simulate import (CHANNEL_UNITS, Protocol, SimulationDiverged, SimulationResult,
                        make_protocol, simulate)
 
@@ -24,6 +25,7 @@ __all__ = [
     "ParameterError", "SimulationDiverged", "SimulationResult", "Protocol", "CHANNEL_UNITS",
     "paper_parameters", "validate", "describe", "get", "replace", "leaf_paths",
     "simulate", "make_protocol", "SystemModel", "build_model", "static_equilibrium",
+    "centre_damper",
     "linear_matrices",
     "characteristic_frequencies", "contact_law", "squeeze_film_force",
     "bearing", "damper", "rotor", "integrate",

@@ -22,6 +22,7 @@ stiffness of each path: a soft damper side carries less than half the disk weigh
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple
 
 import jax
@@ -206,6 +207,27 @@ def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
     return q, jnp.linalg.norm(residual(q))
 
 
+def centre_damper(params: SystemParams, speed, t=0.0) -> SystemParams:
+    """``params`` with ``damper.spring_preload`` [N] set so that the static journal sits at the
+    centre of the damper clearance (an offset retainer spring, MODEL-NOTES §2).
+
+    With the journal held at the centre the outer race is effectively grounded, so the bearing's
+    static reaction F_y comes from the no-damper layout; the journal balance then needs
+    P = F_y + m_s g. The paper's Eq. 18 has no offset (P = 0): the journal sags under gravity.
+    """
+    loc = params.damper.location
+    if loc == "none":
+        return params
+    grounded = dataclasses.replace(params, damper=dataclasses.replace(params.damper, location="none"))
+    model = build_model(grounded, speed)
+    q, _ = static_equilibrium(model, t)
+    f = support_forces(model, t, q, jnp.zeros_like(q))
+    reaction = f.bearing_a[1] if loc == "A" else f.bearing_b[1]
+    preload = reaction + params.damper.journal_mass * params.rotor.gravity
+    return dataclasses.replace(params, damper=dataclasses.replace(params.damper,
+                                                                  spring_preload=preload))
+
+
 # ----------------------------------------------------------------------------- linearisation
 
 def linear_matrices(model: SystemModel, q0, t=0.0):
@@ -241,5 +263,5 @@ def coordinate_names(params: SystemParams) -> tuple[str, ...]:
 
 
 __all__ = ["SystemModel", "build_model", "Forces", "support_forces", "ball_loads",
-           "generalized_forces", "vector_field", "masses", "static_equilibrium",
+           "generalized_forces", "vector_field", "masses", "static_equilibrium", "centre_damper",
            "linear_matrices", "coordinate_names", "n_dof"]

@@ -1,0 +1,91 @@
+"""RK4: the tableau, convergence order on the linearised system (exact solution by expm), chunking,
+and the convergence of the nonlinear model with and without the defect."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+import jaxrotor
+from jaxrotor import rotor
+from jaxrotor.integrate import RK4, ButcherTableau, integrate
+
+
+def test_tableau_checks_itself():
+    assert RK4.order == 4
+    bad = ButcherTableau(c=np.array([0.0, 0.5]), a=np.array([[0.0, 0.0], [0.4, 0.0]]),
+                         b=np.array([0.5, 0.5]), order=2)
+    with pytest.raises(AssertionError, match="row sums"):
+        bad.check()
+
+
+def linearised_system(location="none"):
+    p = jaxrotor.paper_parameters(sfd_location=location, defect_width=0.0)
+    if location != "none":
+        p = jaxrotor.centre_damper(p, 100.0)
+    model = jaxrotor.build_model(p, 100.0)
+    q0, _ = jaxrotor.static_equilibrium(model)
+    m, c, k = (np.asarray(a) for a in jaxrotor.linear_matrices(model, q0))
+    n = m.shape[0]
+    minv = np.linalg.inv(m)
+    return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]])
+
+
+@pytest.mark.parametrize("location", ["none", "B"])
+def test_rk4_order_four_against_matrix_exponential(location):
+    a = linearised_system(location)
+    y0 = np.zeros(a.shape[0])
+    y0[: a.shape[0] // 2] = 1e-6 * np.linspace(1, -1, a.shape[0] // 2)
+    t_end = 2e-3
+    exact = expm(a * t_end) @ y0
+    f = lambda t, y, args: args @ y
+    dts = [2.5e-5, 1.25e-5, 6.25e-6, 3.125e-6]  # asymptotic range for the stiff contact modes
+    errs = []
+    for dt in dts:
+        y, _ = integrate(f, jnp.asarray(y0), 0, dt, 1, int(round(t_end / dt)), jnp.asarray(a))
+        errs.append(np.linalg.norm(np.asarray(y) - exact) / np.linalg.norm(exact))
+    local = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))  # order between halvings
+    assert np.all(local > 3.8), f"local orders {local}, errors {errs}"
+    assert 3.8 < local[-1] < 4.2, f"asymptotic order {local[-1]:.3f} (errors {errs})"
+
+
+def test_chunks_continue_exactly_and_time_comes_from_the_step_index():
+    f = lambda t, y, args: jnp.stack([y[1], -y[0] + jnp.cos(3.0 * t)])
+    y0 = jnp.array([1.0, 0.0])
+    y_all, s_all = integrate(f, y0, 0, 1e-3, 20, 5, None)
+    y_a, s_a = integrate(f, y0, 0, 1e-3, 8, 5, None)
+    y_b, s_b = integrate(f, y_a, 40, 1e-3, 12, 5, None)
+    np.testing.assert_array_equal(np.asarray(y_all), np.asarray(y_b))
+    np.testing.assert_array_equal(np.asarray(s_all), np.concatenate([s_a, s_b]))
+
+
+def nonlinear_end_state(params, dt, t_end=0.08):
+    model = jaxrotor.build_model(params, 100.0)
+    q, _ = jaxrotor.static_equilibrium(model)
+    run = jax.jit(lambda y: integrate(rotor.vector_field, y, 0, dt, 1, int(round(t_end / dt)),
+                                      model)[0])
+    return np.asarray(run(rotor.state_from_positions(q)))[:6]
+
+
+def observed_order(params):
+    ref = nonlinear_end_state(params, 1e-5 / 16)
+    dts = [4e-5, 2e-5, 1e-5]
+    errs = [np.max(np.abs(nonlinear_end_state(params, dt) - ref)) / np.max(np.abs(ref))
+            for dt in dts]
+    return np.polyfit(np.log(dts), np.log(errs), 1)[0], errs
+
+
+def test_nonlinear_model_convergence_with_and_without_defect():
+    """0.08 s at 100 rad/s, long enough for the defect to pass through the load zone.
+
+    Healthy bearing, EHL law (smooth): fourth order. Smooth defect profile: the profile has a
+    kink at the slot centre, the error still falls fast. Paper's rectangular window: the load jumps
+    as a ball crosses an edge, and RK4 errors stall near 1e-5 (MODEL-NOTES §3)."""
+    healthy, _ = observed_order(jaxrotor.paper_parameters(defect_width=0.0))
+    assert healthy > 3.8, healthy
+    smooth, smooth_errs = observed_order(jaxrotor.paper_parameters(defect_profile="smooth"))
+    assert smooth > 2.5, smooth
+    rect, rect_errs = observed_order(jaxrotor.paper_parameters(defect_profile="rectangular"))
+    assert rect < 1.5, rect
+    assert smooth_errs[-1] < 1e-2 * rect_errs[-1]

@@ -1,0 +1,94 @@
+"""Equations of motion: static equilibrium, statics, symmetry, the linear (Jeffcott) limit."""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxrotor
+from jaxrotor import rotor
+
+
+@pytest.mark.parametrize("law", ["hertz", "ehl"])
+@pytest.mark.parametrize("location", ["none", "A", "B"])
+def test_static_equilibrium_residual_and_statics(location, law):
+    p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
+    model = jaxrotor.build_model(p, 100.0)
+    q, res = jaxrotor.static_equilibrium(model)
+    r = p.rotor
+    weight = (r.disk_mass + r.station_mass_a + r.station_mass_b) * r.gravity
+    assert float(res) < 1e-9 * weight
+    f = rotor.support_forces(model, 0.0, q, jnp.zeros_like(q))
+    # the bearings carry the whole shaft (sum of the vertical equations of Eq. 18)
+    np.testing.assert_allclose(float(f.bearing_a[1] + f.bearing_b[1]), weight, rtol=1e-9)
+    if location != "none":
+        s = p.damper
+        spring = -s.retainer_stiffness * float(q[7])
+        np.testing.assert_allclose(spring, float(f.bearing_a[1] if location == "A" else
+                                                 f.bearing_b[1]) + s.journal_mass * r.gravity,
+                                   rtol=1e-9)
+        assert 0.0 < -float(q[7]) / s.radial_clearance < 0.5  # gravity sag of the journal
+
+
+def test_layouts_are_mirror_images_for_a_healthy_rotor():
+    qs = {}
+    for loc in ("A", "B"):
+        p = jaxrotor.paper_parameters(sfd_location=loc, defect_width=0.0)
+        qs[loc], _ = jaxrotor.static_equilibrium(jaxrotor.build_model(p, 100.0))
+    swap = np.array([0, 1, 4, 5, 2, 3, 6, 7])
+    np.testing.assert_allclose(np.asarray(qs["A"])[swap], np.asarray(qs["B"]), atol=1e-15)
+
+
+def test_centred_damper_puts_the_journal_at_the_centre():
+    p = jaxrotor.centre_damper(jaxrotor.paper_parameters(sfd_location="B"), 100.0)
+    q, _ = jaxrotor.static_equilibrium(jaxrotor.build_model(p, 100.0))
+    assert abs(float(q[7])) < 1e-12 * p.damper.radial_clearance + 1e-15
+    assert p.damper.spring_preload > 0
+
+
+def first_harmonic(x, t, omega):
+    """Complex amplitude of the e^{i omega t} component (Hann window against leakage from the
+    varying-compliance lines)."""
+    w = np.hanning(len(t))
+    return 2.0 * np.sum(w * x * np.exp(-1j * omega * t)) / np.sum(w)
+
+
+@pytest.mark.parametrize("location", ["none", "B"])
+def test_small_unbalance_matches_linear_frequency_response(location):
+    """Small unbalance about the static equilibrium: the 1x response equals the linear FRF
+    (K - w^2 M + i w C)^-1 F of the mass, damping and stiffness matrices (with a centred damper,
+    C includes C_0). 24 balls and no clearance keep the varying compliance (a parametric effect
+    that does not vanish at small amplitude) below 1 %, so that the linear limit is exact; with
+    the paper's 8 balls and 5 um gap the x stiffness jumps by 25 % per ball pass."""
+    omega = 150.0
+    p = jaxrotor.paper_parameters(sfd_location=location, defect_width=0.0, contact_law="hertz",
+                                  n_balls=24)
+    p = jaxrotor.replace(p, "bearing.radial_clearance", 0.0)
+    p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 1e-6)  # ~1 % of the static deflection
+    if location != "none":
+        p = jaxrotor.centre_damper(p, omega)
+    model = jaxrotor.build_model(p, omega)
+    q0, _ = jaxrotor.static_equilibrium(model)
+    fr = jaxrotor.characteristic_frequencies(p.bearing, omega)
+    ts = np.linspace(0, 1 / fr.ball_pass_outer, 16, endpoint=False)
+    mats = [jaxrotor.linear_matrices(model, q0, t) for t in ts]
+    m, c = (np.asarray(a) for a in mats[0][:2])
+    k = np.mean([np.asarray(x[2]) for x in mats], axis=0)
+    n = m.shape[0]
+    force = np.zeros(n, complex)
+    force[0], force[1] = 1.0, -1j  # m e w^2 (cos wt, sin wt) = Re[F e^{iwt}]
+    force *= p.rotor.disk_mass * p.rotor.unbalance_eccentricity * omega**2
+    x_lin = np.linalg.solve(k - omega**2 * m + 1j * omega * c, force)
+
+    periods = 40
+    res = jaxrotor.simulate(p, omega, transient_seconds=0.3, record_seconds=periods * 2 * np.pi / omega,
+                            sample_rate=20_000.0)
+    t = np.asarray(res.time) + res.protocol.transient_seconds
+    names = rotor.coordinate_names(p)
+    got = np.array([first_harmonic(np.asarray(res.channels[nm]) - np.mean(res.channels[nm]), t,
+                                   omega) for nm in names])
+    scale = np.abs(x_lin).max()
+    np.testing.assert_allclose(got, x_lin, rtol=0, atol=0.01 * scale,
+                               err_msg="1x response vs linear FRF")
