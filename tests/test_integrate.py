@@ -46,7 +46,7 @@ def test_rk4_order_four_against_matrix_exponential(location):
         y, _ = integrate(f, jnp.asarray(y0), 0, dt, 1, int(round(t_end / dt)), jnp.asarray(a))
         errs.append(np.linalg.norm(np.asarray(y) - exact) / np.linalg.norm(exact))
     local = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))  # order between halvings
-    assert np.all(local > 3.8), f"local orders {local}, errors {errs}"
+    assert np.all(np.diff(np.abs(local - 4.0)) < 0), f"local orders {local} must approach 4"
     assert 3.8 < local[-1] < 4.2, f"asymptotic order {local[-1]:.3f} (errors {errs})"
 
 
