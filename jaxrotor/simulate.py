@@ -295,6 +295,7 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
     p = protocol
     model = _build_model_jit(params, speed)
     y = _initial_jit(model, p)
+    _check_initial(params, y)
     chunk = max(int(round(chunk_seconds / (p.dt * p.steps_per_sample))), 1)
     total = p.transient_steps + p.n_samples * p.steps_per_sample
     bar = _Progress(total, total > 5e5 if progress is None else progress)
@@ -326,6 +327,25 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
     }
     return SimulationResult(times - p.transient_seconds, channels, float(speed), params,
                             diagnostics, p)
+
+
+def _check_initial(params, y):
+    """The start must be finite and inside the damper clearance."""
+    y = np.asarray(y)
+    loc = params.damper.location
+    if loc != "none":
+        c = float(params.damper.radial_clearance)
+        eps = float(np.hypot(y[6], y[7]) / c) if np.all(np.isfinite(y[6:8])) else float("inf")
+        if not eps < 1.0:
+            raise SimulationDiverged(
+                f"no static equilibrium inside the damper clearance: the journal would sag to "
+                f"eps >= 1 (radial clearance c_s = {c:.3e} m, retainer stiffness k_a = "
+                f"{float(params.damper.retainer_stiffness):.3e} N/m). Increase damper.radial_clearance "
+                f"or damper.retainer_stiffness, or centre the spring (jaxrotor.centre_damper)",
+                0.0, y, "journal at the damper clearance at equilibrium")
+    if not np.all(np.isfinite(y)):
+        raise SimulationDiverged("the static equilibrium solve did not converge (non-finite state)",
+                                 0.0, y, "static equilibrium failed")
 
 
 def _check_chunk(params, speed, protocol, y_before, times, states, diag):

@@ -1,0 +1,171 @@
+"""The ``jaxrotor`` command: a thin layer over the API.
+
+    jaxrotor simulate [--speed RAD_S] [--defect-width M] [--sfd none|A|B]
+                      [--transient-periods N | --transient-seconds T] [--record S]
+                      [--sample-rate HZ] [--out DIR] ...
+
+writes ``DIR/result.npz`` (time and channels, SI units) and ``DIR/summary.json`` (every parameter
+with its unit and source, the protocol, RMS and peak-to-peak of each channel, the run time).
+Exit status: 0 on success, 2 for bad flags or parameters, 1 if the simulation diverged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def _positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number")
+    if not (value > 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def _non_negative_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number")
+    if not (value >= 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
+def _parser():
+    parser = argparse.ArgumentParser(
+        prog="jaxrotor",
+        description="Rotor / ball-bearing / squeeze-film-damper simulation with an inner-race "
+                    "defect (Zhang et al.), in JAX. SI units: m, s, rad/s, N, Hz.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser(
+        "simulate", help="simulate one operating point and save the response",
+        description="Simulate one speed with the paper's parameters (changed by the flags) and "
+                    "write result.npz and summary.json. With no flags: the paper's default case "
+                    "(100 rad/s, 1 mm defect, no damper, 500 transient periods).")
+    sim.add_argument("--speed", type=_positive_float, default=100.0, help="shaft speed [rad/s] (100)")
+    sim.add_argument("--defect-width", type=_non_negative_float, default=1.0e-3,
+                     help="inner-race defect width L on bearing B [m] (1e-3; 0 = healthy)")
+    sim.add_argument("--sfd", choices=["none", "A", "B"], default="none",
+                     help="squeeze-film damper under bearing A (healthy), B (faulty) or none")
+    group = sim.add_mutually_exclusive_group()
+    group.add_argument("--transient-periods", type=_non_negative_float, default=None,
+                       help="discarded transient in shaft periods (default 500, the paper's)")
+    group.add_argument("--transient-seconds", type=_non_negative_float, default=None,
+                       help="discarded transient [s]")
+    sim.add_argument("--record", type=_positive_float, default=1.0, help="recorded time [s] (1.0)")
+    sim.add_argument("--sample-rate", type=_positive_float, default=10_000.0,
+                     help="output sample rate [Hz] (10000; must be 1/(dt n))")
+    sim.add_argument("--dt", type=_positive_float, default=1.0e-5, help="RK4 time step [s] (1e-5)")
+    sim.add_argument("--contact-law", choices=["ehl", "hertz"], default="ehl",
+                     help="ball contact: Hertz with EHL films in series (paper) or dry Hertz")
+    sim.add_argument("--defect-profile", choices=["rectangular", "smooth"], default="rectangular",
+                     help="rectangular window (paper, Eq. 17) or smooth geometric entry/exit")
+    sim.add_argument("--n-balls", type=int, default=8, help="number of balls (8, assumed)")
+    sim.add_argument("--centre-damper", action="store_true",
+                     help="offset the retainer spring so the static journal sits at the centre")
+    sim.add_argument("--initial-state", choices=["equilibrium", "rest"], default="equilibrium",
+                     help="start at rest at the static equilibrium (default) or at the centres")
+    sim.add_argument("--out", type=Path, default=None,
+                     help="output folder (default: ./results/simulate-<date-time>)")
+    sim.add_argument("--quiet", action="store_true", help="no progress lines")
+    return parser
+
+
+def _write_atomic(path: Path, write):
+    """Write through a temporary file in the same folder, then rename."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def _simulate(args) -> int:
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    import numpy as np
+
+    import jaxrotor
+
+    params = jaxrotor.paper_parameters(
+        sfd_location=args.sfd, defect_width=args.defect_width, n_balls=args.n_balls,
+        contact_law=args.contact_law, defect_profile=args.defect_profile)
+    try:
+        jaxrotor.validate(params)
+        protocol = jaxrotor.make_protocol(
+            args.speed, dt=args.dt, transient_periods=args.transient_periods,
+            transient_seconds=args.transient_seconds, record_seconds=args.record,
+            sample_rate=args.sample_rate, initial_state=args.initial_state)
+        if args.centre_damper:
+            params = jaxrotor.centre_damper(params, args.speed)
+    except jaxrotor.ParameterError as err:
+        print(f"jaxrotor simulate: error: {err}", file=sys.stderr)
+        return 2
+    out = args.out or Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
+    out.mkdir(parents=True, exist_ok=True)
+    steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
+    if not args.quiet:
+        print(f"jaxrotor: {args.speed:g} rad/s, defect {args.defect_width:g} m, SFD {args.sfd}, "
+              f"{steps:.3g} RK4 steps of {protocol.dt:g} s", file=sys.stderr)
+    start = time.perf_counter()
+    try:
+        result = jaxrotor.simulate(params, args.speed, protocol=protocol,
+                                   progress=not args.quiet)
+    except jaxrotor.SimulationDiverged as err:
+        print(f"jaxrotor simulate: {err}", file=sys.stderr)
+        return 1
+    wall = time.perf_counter() - start
+
+    freqs = jaxrotor.characteristic_frequencies(params.bearing, args.speed)
+    summary = {
+        "command": "jaxrotor " + " ".join(args.argv),
+        "created": _dt.datetime.now().isoformat(timespec="seconds"),
+        "speed": {"value": args.speed, "unit": "rad/s", "hz": args.speed / (2 * np.pi)},
+        "parameters": jaxrotor.describe(params),
+        "protocol": protocol.as_dict(),
+        "characteristic_frequencies_hz": {k: float(v) for k, v in freqs._asdict().items()},
+        "diagnostics": {k: (bool(v) if isinstance(v, (bool, np.bool_)) else float(v))
+                        for k, v in result.diagnostics.items()},
+        "channels": result.summary(),
+        "run": {"wall_seconds": wall, "rk4_steps": steps,
+                "microseconds_per_step": 1e6 * wall / max(steps, 1),
+                "jaxrotor": jaxrotor.__version__, "jax": jax.__version__,
+                "python": platform.python_version(), "machine": platform.machine()},
+    }
+    arrays = {"time": np.asarray(result.time), **{k: np.asarray(v) for k, v in result.channels.items()}}
+    _write_atomic(out / "result.npz", lambda tmp: np.savez(open(tmp, "wb"), **arrays,
+                                                           summary_json=json.dumps(summary)))
+    _write_atomic(out / "summary.json",
+                  lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2) + "\n"))
+    print(f"jaxrotor: wrote {out / 'result.npz'} and {out / 'summary.json'} "
+          f"({wall:.1f} s, {1e6 * wall / max(steps, 1):.1f} us/step)")
+    return 0
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = _parser().parse_args(argv)
+    args.argv = argv
+    if args.command == "simulate":
+        return _simulate(args)
+    return 2  # pragma: no cover (argparse requires a command)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,116 @@
+"""simulate(): transformations (jit, vmap, jacfwd), paths, protocol, divergence reporting."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxrotor
+
+SHORT = dict(transient_seconds=0.01, record_seconds=0.01, sample_rate=20_000.0)
+
+
+def short_protocol(speed=100.0):
+    return jaxrotor.make_protocol(speed, **SHORT)
+
+
+def test_result_fields_and_units():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    res = jaxrotor.simulate(p, 100.0, **SHORT)
+    assert res.sample_rate == 20_000.0 and len(res.time) == 200
+    np.testing.assert_allclose(np.diff(res.time), 5e-5, rtol=1e-12)
+    for name in ("disk_x", "disk_y", "station_a_x", "station_b_y", "journal_x", "journal_vy",
+                 "disk_vx", "bearing_a_fx", "bearing_b_fy", "damper_fx", "damper_fy"):
+        assert name in res.channels and name in jaxrotor.CHANNEL_UNITS
+        assert np.all(np.isfinite(res.channels[name]))
+    assert res.params is p and res.speed == 100.0
+    s = res.summary()
+    assert s["disk_y"]["unit"] == "m" and s["bearing_b_fy"]["unit"] == "N"
+    assert "journal_x" not in jaxrotor.simulate(jaxrotor.paper_parameters(), 100.0, **SHORT).channels
+
+
+def test_concrete_chunked_path_equals_traced_path():
+    p = jaxrotor.paper_parameters(sfd_location="A")
+    concrete = jaxrotor.simulate(p, 100.0, chunk_seconds=0.003, **SHORT)
+    proto = short_protocol()
+    traced = jax.jit(lambda pp: jaxrotor.simulate(pp, 100.0, protocol=proto))(p)
+    for k in ("disk_y", "station_a_x", "journal_y", "damper_fx"):
+        np.testing.assert_allclose(np.asarray(traced.channels[k]), concrete.channels[k],
+                                   rtol=1e-10, atol=1e-13 * np.abs(concrete.channels[k]).max())
+    assert bool(traced.diagnostics["finite"])
+
+
+def test_vmap_over_speeds_equals_loop():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    speeds = jnp.array([80.0, 100.0, 130.0])
+    proto = short_protocol()
+    run = lambda w: jaxrotor.simulate(p, w, protocol=proto).channels["station_b_y"]
+    batched = np.asarray(jax.vmap(run)(speeds))
+    looped = np.stack([np.asarray(run(w)) for w in speeds])
+    np.testing.assert_allclose(batched, looped, rtol=1e-12, atol=1e-18)
+
+
+def test_vmap_over_a_parameter_leaf():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    proto = short_protocol()
+    widths = jnp.array([0.5e-3, 1.0e-3, 2.0e-3])
+    run = lambda w: jaxrotor.simulate(jaxrotor.replace(p, "defect.width", w), 100.0,
+                                      protocol=proto).channels["disk_y"]
+    batched = np.asarray(jax.vmap(run)(widths))
+    for i, w in enumerate(widths):
+        np.testing.assert_allclose(batched[i], np.asarray(run(w)), rtol=1e-12, atol=1e-18)
+
+
+@pytest.mark.parametrize("path", ["damper.radial_clearance", "damper.retainer_stiffness",
+                                  "damper.viscosity"])
+def test_jacfwd_matches_central_differences(path):
+    p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
+    proto = jaxrotor.make_protocol(100.0, transient_seconds=0.02, record_seconds=0.02,
+                                   sample_rate=20_000.0)
+
+    def objective(value):
+        res = jaxrotor.simulate(jaxrotor.replace(p, path, value), 100.0, protocol=proto)
+        x = res.channels["station_b_y"]
+        return jnp.mean((x - jnp.mean(x)) ** 2)  # vibration power [m^2]
+
+    x0 = float(jaxrotor.get(p, path))
+    grad = float(jax.jit(jax.jacfwd(objective))(x0))
+    f = jax.jit(objective)
+    h = 1e-4 * x0
+    fd = float((f(x0 + h) - f(x0 - h)) / (2 * h))
+    fd2 = float((f(x0 + h / 2) - f(x0 - h / 2)) / h)
+    assert np.isclose(fd, fd2, rtol=1e-4), "finite differences not converged"
+    np.testing.assert_allclose(grad, fd2, rtol=1e-5, err_msg=f"d objective / d {path}")
+
+
+def test_protocol_validation():
+    p = jaxrotor.paper_parameters()
+    with pytest.raises(jaxrotor.ParameterError, match="speed"):
+        jaxrotor.simulate(p, -5.0)
+    with pytest.raises(jaxrotor.ParameterError, match="sample_rate"):
+        jaxrotor.simulate(p, 100.0, sample_rate=30_000.0)
+    with pytest.raises(jaxrotor.ParameterError, match="not both"):
+        jaxrotor.simulate(p, 100.0, transient_periods=5, transient_seconds=0.1)
+    with pytest.raises(jaxrotor.ParameterError, match="record_seconds"):
+        jaxrotor.simulate(p, 100.0, record_seconds=0.0)
+    with pytest.raises(jaxrotor.ParameterError, match="protocol"):
+        jax.vmap(lambda w: jaxrotor.simulate(p, w).channels["disk_x"])(jnp.array([1.0, 2.0]))
+    proto = jaxrotor.make_protocol(100.0, transient_periods=500)
+    assert proto.transient_steps == int(np.ceil(500 * 2 * np.pi / 100.0 / 1e-5 / 10)) * 10
+
+
+def test_divergence_from_a_too_large_step_is_reported():
+    p = jaxrotor.paper_parameters()
+    with pytest.raises(jaxrotor.SimulationDiverged, match=r"t = .* s") as err:
+        jaxrotor.simulate(p, 100.0, dt=2e-3, transient_seconds=0.0, record_seconds=1.0,
+                          sample_rate=500.0)
+    assert err.value.time > 0 and err.value.state.shape == (12,)
+    assert "ball load" in err.value.cause or "non-finite" in err.value.cause
+
+
+def test_journal_reaching_the_clearance_is_reported():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    p = jaxrotor.replace(p, "damper.radial_clearance", 12e-6)  # static sag alone is ~9 um
+    p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 2e-4)
+    with pytest.raises(jaxrotor.SimulationDiverged, match="clearance"):
+        jaxrotor.simulate(p, 150.0, transient_seconds=0.0, record_seconds=0.3)
