@@ -20,6 +20,7 @@ import dataclasses
 import math
 import sys
 import time as _time
+import warnings
 from functools import partial
 from typing import Any
 
@@ -248,6 +249,10 @@ def simulate(params: SystemParams, speed, *, dt=1e-5, transient_periods=None,
                                  transient_seconds=transient_seconds, record_seconds=record_seconds,
                                  sample_rate=sample_rate, initial_state=initial_state)
     validate(params)
+    if not jax.config.jax_enable_x64:
+        warnings.warn("jaxrotor.simulate in float32: the contact law (um deflections of 1e10 N/m^1.5 "
+                      "contacts) and the phases of long runs need float64; call "
+                      "jax.config.update('jax_enable_x64', True) first", stacklevel=2)
     speed = jnp.asarray(speed, dtype=float)
     if _is_traced((params, speed)):
         return _simulate_traced(params, speed, protocol)
@@ -308,9 +313,11 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
             take = min(chunk, n_total - done)
             step0 = first + done * p.steps_per_sample
             y_end, states = _run_chunk(model, y, step0, p.dt, chunk, p.steps_per_sample)
-            states = states[:take]
-            times = _sample_times(p, step0, take)
-            channels, diag = _observe_jit(model, times, states)
+            # observe the whole chunk (one compilation), keep the samples asked for
+            channels, diag = _observe_jit(model, _sample_times(p, step0, chunk), states)
+            channels = {k: c[:take] for k, c in channels.items()}
+            diag = {k: d[:take] for k, d in diag.items()}
+            states, times = states[:take], _sample_times(p, step0, take)
             _check_chunk(params, speed, p, y, times, states, diag)
             y = states[-1] if take < chunk else y_end
             if phase == "record":
