@@ -78,7 +78,18 @@ def _parser():
                      help="start at rest at the static equilibrium (default) or at the centres")
     sim.add_argument("--out", type=Path, default=None,
                      help="output folder (default: ./results/simulate-<date-time>)")
+    sim.add_argument("--plot", action="store_true",
+                     help="also write spectrum.png, time_frequency.png and orbit.png")
     sim.add_argument("--quiet", action="store_true", help="no progress lines")
+    rep = sub.add_parser(
+        "reproduce", help="reproduce the paper's study (Figs. 5-19) and write report.md",
+        description="Run every case of the paper's Sec. 3 with its protocol (dt = 1e-5 s, 500 "
+                    "transient periods), write the figures and report.md comparing each of the "
+                    "paper's numbers with the simulation. --quick shortens the protocol (CI).")
+    rep.add_argument("--out", type=Path, default=Path("results") / "reproduce",
+                     help="output folder (./results/reproduce)")
+    rep.add_argument("--quick", action="store_true",
+                     help="0.2 s transient from equilibrium, short records, 5 speeds")
     return parser
 
 
@@ -148,6 +159,17 @@ def _simulate(args) -> int:
                 "jaxrotor": jaxrotor.__version__, "jax": jax.__version__,
                 "python": platform.python_version(), "machine": platform.machine()},
     }
+    from . import analysis
+
+    fr = analysis.fault_frequencies(params.bearing, args.speed)
+    summary["peaks"] = {}
+    for channel in ("disk_y", "station_b_y"):
+        f, a = analysis.amplitude_spectrum(result.channels[channel], result.sample_rate)
+        summary["peaks"][channel] = [
+            {"frequency_hz": pk.frequency, "amplitude_m": pk.amplitude, "label": pk.label}
+            for pk in analysis.label_peaks(f, a, params.bearing, args.speed, count=12)]
+    summary["peaks"]["note"] = ("Hann-windowed amplitude spectrum; labels n f_i +- m f, k Nf_cage "
+                                "within 1.5 bins (bin = 1/record); label null = off the grid")
     arrays = {"time": np.asarray(result.time), **{k: np.asarray(v) for k, v in result.channels.items()}}
     _write_atomic(out / "result.npz", lambda tmp: np.savez(open(tmp, "wb"), **arrays,
                                                            summary_json=json.dumps(summary)))
@@ -155,6 +177,57 @@ def _simulate(args) -> int:
                   lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2) + "\n"))
     print(f"jaxrotor: wrote {out / 'result.npz'} and {out / 'summary.json'} "
           f"({wall:.1f} s, {1e6 * wall / max(steps, 1):.1f} us/step)")
+    if args.plot:
+        _plot_run(result, params, args.speed, out, fr)
+        print(f"jaxrotor: wrote {out / 'spectrum.png'}, {out / 'time_frequency.png'}, "
+              f"{out / 'orbit.png'}")
+    return 0
+
+
+def _plot_run(result, params, speed, out, fr):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from . import analysis, plots
+
+    x = np.asarray(result.channels["disk_y"])
+    f, a = analysis.amplitude_spectrum(x, result.sample_rate)
+    peaks = analysis.label_peaks(f, a, params.bearing, speed, count=12)
+    loc = params.damper.location
+    tag = f"{speed:g} rad/s, L = {float(params.defect.width) * 1e3:g} mm, SFD {loc}"
+    ax = plots.plot_spectrum(f, a, peaks, f_max=min(14 * fr["f_i"], float(f[-1])),
+                             shaft_hz=fr["f"], title=f"disk vertical displacement - {tag}")
+    ax.figure.tight_layout()
+    ax.figure.savefig(out / "spectrum.png", dpi=110)
+    plt.close(ax.figure)
+    tf = analysis.stft(x, result.sample_rate,
+                       window_seconds=min(0.1, 0.5 * result.protocol.record_seconds))
+    ax = plots.plot_time_frequency(tf, f_max=20 * fr["f"], shaft_hz=fr["f"],
+                                   title=f"disk vertical displacement - {tag}")
+    ax.figure.tight_layout()
+    ax.figure.savefig(out / "time_frequency.png", dpi=110)
+    plt.close(ax.figure)
+    t = np.asarray(result.absolute_time)
+    ts, (xs, ys) = analysis.poincare_section(t, [result.channels["disk_x"], result.channels["disk_y"]],
+                                             speed)
+    ax = plots.plot_orbit(result.channels["disk_x"], result.channels["disk_y"], section=(xs, ys),
+                          title=f"disk orbit - {tag}")
+    ax.figure.tight_layout()
+    ax.figure.savefig(out / "orbit.png", dpi=110)
+    plt.close(ax.figure)
+
+
+def _reproduce(args) -> int:
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    from .study import reproduce
+
+    report = reproduce(args.out, quick=args.quick)
+    print(f"jaxrotor: wrote the figures and {report}")
     return 0
 
 
@@ -164,6 +237,8 @@ def main(argv=None) -> int:
     args.argv = argv
     if args.command == "simulate":
         return _simulate(args)
+    if args.command == "reproduce":
+        return _reproduce(args)
     return 2  # pragma: no cover (argparse requires a command)
 
 

@@ -112,15 +112,16 @@ def make_protocol(speed, *, dt=1e-5, transient_periods=None, transient_seconds=N
         transient_seconds = periods * 2.0 * np.pi / float(speed)
     if not (np.isfinite(transient_seconds) and transient_seconds >= 0):
         raise ParameterError(f"transient_seconds = {transient_seconds!r}; allowed: a finite duration >= 0 s")
-    if initial_state not in ("equilibrium", "rest"):
-        raise ParameterError(f"initial_state = {initial_state!r}; allowed: 'equilibrium' or 'rest'")
+    if initial_state not in ("equilibrium", "rest", "given"):
+        raise ParameterError(f"initial_state = {initial_state!r}; allowed: 'equilibrium', 'rest' "
+                             "or a state array")
     n_trans = int(math.ceil(transient_seconds / dt / sps - 1e-9)) * sps
     n_samples = max(int(round(record_seconds * sample_rate)), 1)
     return Protocol(float(dt), n_trans, sps, n_samples, initial_state)
 
 
 @partial(jax.tree_util.register_dataclass, data_fields=["time", "channels", "speed", "params",
-                                                         "diagnostics"],
+                                                         "diagnostics", "final_state"],
          meta_fields=["protocol"])
 @dataclasses.dataclass(frozen=True)
 class SimulationResult:
@@ -128,8 +129,9 @@ class SimulationResult:
 
     ``time`` [s] (n,), ``channels`` {name: (n,)} in the units of :data:`CHANNEL_UNITS`
     (displacements and velocities of disk, stations A and B and the damper journal, bearing and
-    damper forces), ``speed`` [rad/s], the ``params`` used, the ``protocol`` and ``diagnostics``
-    (``max_eccentricity_ratio``, ``max_ball_load`` [N], ``finite``).
+    damper forces), ``speed`` [rad/s], the ``params`` used, the ``protocol``, ``diagnostics``
+    (``max_eccentricity_ratio``, ``max_ball_load`` [N], ``finite``) and ``final_state`` (the
+    state (q, v) at the last sample, to continue a run, e.g. in a run-up).
     """
 
     time: Any
@@ -137,7 +139,13 @@ class SimulationResult:
     speed: Any
     params: SystemParams
     diagnostics: dict
+    final_state: Any
     protocol: Protocol
+
+    @property
+    def absolute_time(self):
+        """Time since the start of the run [s] (the shaft angle is speed * absolute_time)."""
+        return self.time + self.protocol.transient_seconds
 
     @property
     def sample_rate(self) -> float:
@@ -223,8 +231,9 @@ def simulate(params: SystemParams, speed, *, dt=1e-5, transient_periods=None,
       dt: RK4 step [s] (paper: 1e-5).
       transient_periods / transient_seconds: discarded transient (default 500 periods, paper).
       record_seconds: recorded duration [s]; sample_rate: output rate [Hz], 1/(dt n).
-      initial_state: ``"equilibrium"`` (at rest at the static equilibrium) or ``"rest"``
-        (at rest at the bearing centres).
+      initial_state: ``"equilibrium"`` (at rest at the static equilibrium), ``"rest"``
+        (at rest at the bearing centres) or a state array (q, v) such as a previous
+        ``result.final_state``.
       chunk_seconds: simulated time per chunk on the concrete path (memory and progress).
       progress: print progress to stderr; default: for runs over 5e5 steps.
       protocol: a ready :class:`Protocol` (required when ``speed`` is traced, e.g. under vmap).
@@ -238,6 +247,9 @@ def simulate(params: SystemParams, speed, *, dt=1e-5, transient_periods=None,
         res = jaxrotor.simulate(p, 100.0, transient_periods=20, record_seconds=0.5)
         res.channels["disk_y"], res.sample_rate
     """
+    given_state = None
+    if not isinstance(initial_state, str):
+        given_state, initial_state = jnp.asarray(initial_state, dtype=float), "given"
     if protocol is None:
         if isinstance(speed, jax.core.Tracer):
             raise ParameterError(
@@ -254,14 +266,19 @@ def simulate(params: SystemParams, speed, *, dt=1e-5, transient_periods=None,
                       "contacts) and the phases of long runs need float64; call "
                       "jax.config.update('jax_enable_x64', True) first", stacklevel=2)
     speed = jnp.asarray(speed, dtype=float)
-    if _is_traced((params, speed)):
-        return _simulate_traced(params, speed, protocol)
-    return _simulate_chunked(params, speed, protocol, chunk_seconds, progress)
+    if protocol.initial_state == "given":
+        n = 2 * rotor.n_dof(params)
+        if given_state is None or given_state.shape != (n,):
+            raise ParameterError(f"initial_state: a state array of shape ({n},) is needed for this "
+                                 f"layout, got {None if given_state is None else given_state.shape}")
+    if _is_traced((params, speed, given_state)):
+        return _simulate_traced(params, speed, protocol, given_state)
+    return _simulate_chunked(params, speed, protocol, chunk_seconds, progress, given_state)
 
 
-def _simulate_traced(params, speed, protocol: Protocol) -> SimulationResult:
+def _simulate_traced(params, speed, protocol: Protocol, given_state=None) -> SimulationResult:
     model = rotor.build_model(params, speed)
-    y = _initial(model, protocol)
+    y = given_state if protocol.initial_state == "given" else _initial(model, protocol)
     if protocol.transient_steps:
         y, _ = integrate(rotor.vector_field, y, 0, protocol.dt, 1, protocol.transient_steps, model)
     _, states = integrate(rotor.vector_field, y, protocol.transient_steps, protocol.dt,
@@ -272,7 +289,7 @@ def _simulate_traced(params, speed, protocol: Protocol) -> SimulationResult:
                    "max_ball_load": jnp.max(diag["max_ball_load"]),
                    "finite": jnp.all(diag["finite"])}
     return SimulationResult(times - protocol.transient_seconds, channels, speed, params,
-                            diagnostics, protocol)
+                            diagnostics, states[-1], protocol)
 
 
 def _sample_times(protocol: Protocol, first_step, n):
@@ -296,10 +313,11 @@ class _Progress:
                   flush=True)
 
 
-def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress):
+def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress,
+                      given_state=None):
     p = protocol
     model = _build_model_jit(params, speed)
-    y = _initial_jit(model, p)
+    y = given_state if p.initial_state == "given" else _initial_jit(model, p)
     _check_initial(params, y)
     chunk = max(int(round(chunk_seconds / (p.dt * p.steps_per_sample))), 1)
     total = p.transient_steps + p.n_samples * p.steps_per_sample
@@ -333,7 +351,7 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
         "finite": True,
     }
     return SimulationResult(times - p.transient_seconds, channels, float(speed), params,
-                            diagnostics, p)
+                            diagnostics, np.asarray(y), p)
 
 
 def _check_initial(params, y):
