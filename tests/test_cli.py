@@ -52,6 +52,18 @@ def test_simulate_writes_result_and_summary(tmp_path):
     assert json.loads(str(data["summary_json"]))["protocol"] == proto
 
 
+def test_simulate_plot_writes_pngs_and_peaks(tmp_path):
+    out = tmp_path / "plots"
+    assert cli.main(["simulate", "--transient-seconds", "0.1", "--record", "0.3", "--plot",
+                     "--quiet", "--out", str(out)]) == 0
+    for name in ("spectrum.png", "time_frequency.png", "orbit.png"):
+        assert (out / name).stat().st_size > 10_000
+    peaks = json.loads((out / "summary.json").read_text())["peaks"]["disk_y"]
+    assert len(peaks) >= 5
+    assert all(set(p) == {"frequency_hz", "amplitude_m", "label"} for p in peaks)
+    assert any(p["label"] and "f_i" in p["label"] for p in peaks)
+
+
 @pytest.mark.parametrize("flags,message", [
     (["--sfd", "C"], "invalid choice"),
     (["--speed", "-3"], "must be a finite number > 0"),
