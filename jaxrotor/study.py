@@ -358,6 +358,6 @@ def _write_report(out, rows, quick, runner):
     path = out / "report.md"
     path.write_text("\n".join(lines))
     (out / "report.json").write_text(json.dumps(
-        [dict(zip(("figure", "claim", "paper", "simulated", "holds"), r)) for r in rows], indent=1,
-        default=str))
+        [{"figure": f, "claim": c, "paper": p, "simulated": s, "holds": bool(h)}
+         for f, c, p, s, h in rows], indent=1))
     return path
