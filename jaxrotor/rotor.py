@@ -105,14 +105,14 @@ def _bearing_displacements(params: SystemParams, q):
     return rel_a, rel_b
 
 
-def _support(model: SystemModel, q, v, angles) -> Forces:
+def _support(model: SystemModel, q, v, angles, damper=True) -> Forces:
     p = model.params
     b = p.bearing
     kin = brg.kinematics_from_angles(b, p.defect, *angles)
     rel_a, rel_b = _bearing_displacements(p, q)
     fa = brg.bearing_force(b, None, model.law, kin, rel_a[0], rel_a[1])  # A: healthy
     fb = brg.bearing_force(b, model.defect, model.law, kin, rel_b[0], rel_b[1])  # B: defect
-    if p.damper.location == "none":
+    if p.damper.location == "none" or not damper:
         fs = jnp.zeros(2, q.dtype)
     else:
         fs = jnp.stack(sfd_model.squeeze_film_force(p.damper, q[6], q[7], v[6], v[7]))
@@ -134,12 +134,15 @@ def ball_loads(model: SystemModel, t, q):
     return la, lb
 
 
-def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True):
-    """Right-hand side of M a = f(t, q, v) [N] (Eq. 18), one entry per coordinate."""
+def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True, damper=True):
+    """Right-hand side of M a = f(t, q, v) [N] (Eq. 18), one entry per coordinate.
+
+    ``damper=False`` drops the film force (it vanishes at v = 0; the static problem uses this so
+    that a trial position beyond the clearance does not give NaN)."""
     r, s = model.params.rotor, model.params.damper
     angles = _angles(model, t)
     disk, sta_a, sta_b = q[0:2], q[2:4], q[4:6]
-    f = _support(model, q, v, angles)
+    f = _support(model, q, v, angles, damper)
     k, c_o = r.shaft_stiffness, r.station_damping
     f_disk = -r.disk_damping * v[0:2] - k * (2.0 * disk - sta_a - sta_b)
     if unbalance:  # m_r e omega^2 (cos omega t, sin omega t)
@@ -191,7 +194,7 @@ def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
     zeros_v = jnp.zeros(n_dof(model.params))
 
     def residual(q):
-        return generalized_forces(model, t, q, zeros_v, unbalance=False)
+        return generalized_forces(model, t, q, zeros_v, unbalance=False, damper=False)
 
     lengths = 0.5 ** jnp.arange(12)
 
@@ -240,7 +243,7 @@ def linear_matrices(model: SystemModel, q0, t=0.0):
     params = model.params
     zeros_v = jnp.zeros(n_dof(params))
     stiffness = -jax.jacfwd(
-        lambda q: generalized_forces(model, t, q, zeros_v, unbalance=False))(q0)
+        lambda q: generalized_forces(model, t, q, zeros_v, unbalance=False, damper=False))(q0)
     r = params.rotor
     c = [r.disk_damping, r.station_damping, r.station_damping]
     if params.damper.location != "none":

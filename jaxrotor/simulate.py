@@ -318,7 +318,7 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
     p = protocol
     model = _build_model_jit(params, speed)
     y = given_state if p.initial_state == "given" else _initial_jit(model, p)
-    _check_initial(params, y)
+    _check_initial(params, y, p.initial_state)
     chunk = max(int(round(chunk_seconds / (p.dt * p.steps_per_sample))), 1)
     total = p.transient_steps + p.n_samples * p.steps_per_sample
     bar = _Progress(total, total > 5e5 if progress is None else progress)
@@ -354,13 +354,17 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
                             diagnostics, np.asarray(y), p)
 
 
-def _check_initial(params, y):
+def _check_initial(params, y, mode):
     """The start must be finite and inside the damper clearance."""
     y = np.asarray(y)
     loc = params.damper.location
     if loc != "none":
         c = float(params.damper.radial_clearance)
         eps = float(np.hypot(y[6], y[7]) / c) if np.all(np.isfinite(y[6:8])) else float("inf")
+        if not eps < 1.0 and mode == "given":
+            raise SimulationDiverged(
+                f"the given initial state puts the damper journal at eps = {eps:.3f} >= 1, at or "
+                f"beyond the clearance c_s = {c:.3e} m", 0.0, y, "journal at the damper clearance")
         if not eps < 1.0:
             raise SimulationDiverged(
                 f"no static equilibrium inside the damper clearance: the journal would sag to "

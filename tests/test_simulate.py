@@ -108,9 +108,20 @@ def test_divergence_from_a_too_large_step_is_reported():
     assert "ball load" in err.value.cause or "non-finite" in err.value.cause
 
 
-def test_journal_reaching_the_clearance_is_reported():
+def test_damper_too_stiff_for_the_step_is_reported():
+    """A 12 um damper clearance (static sag ~9 um): squeeze damping ~ 1/c^3 makes RK4 unstable."""
+    p = jaxrotor.replace(jaxrotor.paper_parameters(sfd_location="B"), "damper.radial_clearance", 12e-6)
+    with pytest.raises(jaxrotor.SimulationDiverged, match="too large for the damper's radial squeeze"):
+        jaxrotor.simulate(p, 100.0, transient_seconds=0.0, record_seconds=0.1)
+
+
+def test_journal_at_the_clearance_is_reported():
     p = jaxrotor.paper_parameters(sfd_location="B")
-    p = jaxrotor.replace(p, "damper.radial_clearance", 12e-6)  # static sag alone is ~9 um
-    p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 2e-4)
-    with pytest.raises(jaxrotor.SimulationDiverged, match="clearance"):
-        jaxrotor.simulate(p, 150.0, transient_seconds=0.0, record_seconds=0.3)
+    state = np.zeros(16)
+    state[7] = -1.05 * p.damper.radial_clearance
+    with pytest.raises(jaxrotor.SimulationDiverged, match=r"eps = 1.050 >= 1"):
+        jaxrotor.simulate(p, 100.0, transient_seconds=0.0, record_seconds=0.01, initial_state=state)
+    # and a retainer too soft to hold the journal inside the clearance at rest
+    soft = jaxrotor.replace(p, "damper.retainer_stiffness", 1e5)
+    with pytest.raises(jaxrotor.SimulationDiverged, match="no static equilibrium inside the damper"):
+        jaxrotor.simulate(soft, 100.0, transient_seconds=0.0, record_seconds=0.01)
