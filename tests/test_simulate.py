@@ -121,7 +121,7 @@ def test_journal_at_the_clearance_is_reported():
     state[7] = -1.05 * p.damper.radial_clearance
     with pytest.raises(jaxrotor.SimulationDiverged, match=r"eps = 1.050 >= 1"):
         jaxrotor.simulate(p, 100.0, transient_seconds=0.0, record_seconds=0.01, initial_state=state)
-    # and a retainer too soft to hold the journal inside the clearance at rest
-    soft = jaxrotor.replace(p, "damper.retainer_stiffness", 3e4)
+    # and a clearance smaller than the static sag of the journal on its retainer (~9 um)
+    tight = jaxrotor.replace(p, "damper.radial_clearance", 5e-6)
     with pytest.raises(jaxrotor.SimulationDiverged, match="no static equilibrium inside the damper"):
-        jaxrotor.simulate(soft, 100.0, transient_seconds=0.0, record_seconds=0.01)
+        jaxrotor.simulate(tight, 100.0, transient_seconds=0.0, record_seconds=0.01)
