@@ -90,7 +90,146 @@ def _parser():
                      help="output folder (./results/reproduce)")
     rep.add_argument("--quick", action="store_true",
                      help="0.2 s transient from equilibrium, short records, 5 speeds")
+    des = sub.add_parser(
+        "design", help="tune the damper by gradients to lower fault-line amplitudes",
+        description="Optimise damper parameters (log space, within bounds, optax adam) to lower "
+                    "the amplitude of fault lines n f_i +- m f, then verify the design by an "
+                    "independent re-simulation with the full protocol.")
+    des.add_argument("--objective", default=None,
+                     help="comma-separated fault lines, e.g. '2f_i+f,2f_i' (default: the k largest)")
+    des.add_argument("--k-largest", type=int, default=3, help="k for the default objective (3)")
+    des.add_argument("--channel", default="station_b_y",
+                     choices=["disk_x", "disk_y", "station_b_x", "station_b_y", "journal_x",
+                              "journal_y"], help="measured channel (station_b_y)")
+    des.add_argument("--quantity", choices=["displacement", "acceleration"], default="displacement")
+    des.add_argument("--speeds", default="100", help="comma-separated speeds [rad/s] (100)")
+    des.add_argument("--combine", choices=["mean", "max"], default="mean",
+                     help="combine speeds by mean or smooth max")
+    des.add_argument("--params", default="clearance,stiffness,viscosity",
+                     help="design variables among clearance, stiffness, viscosity, length, radius")
+    des.add_argument("--bounds", default="",
+                     help="e.g. 'clearance=4e-5:2.5e-4,stiffness=5e5:2e7,viscosity=2e-3:0.2' (SI)")
+    des.add_argument("--steps", type=int, default=20, help="optimizer iterations (20)")
+    des.add_argument("--learning-rate", type=_positive_float, default=0.2,
+                     help="adam step in log-sigmoid coordinates (0.2)")
+    des.add_argument("--sfd", choices=["A", "B"], default="B", help="damper location (B)")
+    des.add_argument("--eccentricity-limit", type=_positive_float, default=0.8)
+    des.add_argument("--verify-periods", type=_non_negative_float, default=500,
+                     help="transient periods of the verification runs (500, the paper's)")
+    des.add_argument("--out", type=Path, default=Path("results") / "design")
     return parser
+
+
+_DESIGN_NAMES = {"clearance": "damper.radial_clearance", "stiffness": "damper.retainer_stiffness",
+                 "viscosity": "damper.viscosity", "length": "damper.length",
+                 "radius": "damper.radius"}
+
+
+def _design(args) -> int:
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    import numpy as np
+    import optax
+
+    import jaxrotor
+    from . import analysis
+    from . import design as dsg
+    from . import sensitivity as sens
+
+    try:
+        wrt = tuple(_DESIGN_NAMES[n.strip()] for n in args.params.split(",") if n.strip())
+    except KeyError as err:
+        print(f"jaxrotor design: error: --params: unknown {err}; allowed: {sorted(_DESIGN_NAMES)}",
+              file=sys.stderr)
+        return 2
+    bounds = {}
+    try:
+        for item in filter(None, args.bounds.split(",")):
+            name, rng = item.split("=")
+            lo, hi = (float(v) for v in rng.split(":"))
+            bounds[_DESIGN_NAMES[name.strip()]] = (lo, hi)
+        speeds = tuple(float(s) for s in args.speeds.split(","))
+        lines = tuple(s.strip() for s in args.objective.split(",")) if args.objective else None
+        for lab in lines or ():
+            sens.parse_line(lab)
+        if any(not (w > 0) for w in speeds):
+            raise ValueError("--speeds must be > 0 rad/s")
+    except (ValueError, KeyError) as err:
+        print(f"jaxrotor design: error: {err} (bounds as name=lo:hi, e.g. clearance=4e-5:2.5e-4)",
+              file=sys.stderr)
+        return 2
+    params = jaxrotor.paper_parameters(sfd_location=args.sfd, defect_profile="smooth")
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    objective = sens.make_objective(params, lines, k_largest=args.k_largest, channel=args.channel,
+                                    quantity=args.quantity, speeds=speeds, combine=args.combine)
+    print(f"jaxrotor design: objective lines {objective.lines} of {args.channel} at {speeds} rad/s",
+          file=sys.stderr)
+    try:
+        result = dsg.design(objective, params, wrt=wrt, bounds=bounds, steps=args.steps,
+                            optimizer=optax.adam(args.learning_rate),
+                            eccentricity_limit=args.eccentricity_limit,
+                            log=lambda s: print(s, file=sys.stderr, flush=True))
+    except ValueError as err:
+        print(f"jaxrotor design: error: {err}", file=sys.stderr)
+        return 2
+    dsg.save_history(result, out)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import plots
+
+    ax = dsg.plot_convergence(result)
+    ax.set_title("design convergence", fontsize=9)
+    ax.figure.tight_layout()
+    ax.figure.savefig(out / "convergence.png", dpi=110)
+    plt.close(ax.figure)
+
+    # independent verification: concrete runs with the full protocol, before and after
+    verify = {}
+    fig, axes = plt.subplots(len(speeds), 1, figsize=(9, 3.5 * len(speeds)), squeeze=False)
+    for k, w in enumerate(speeds):
+        record, _ = analysis.bin_aligned_record(w, params.bearing, 1.0)
+        proto = jaxrotor.make_protocol(w, transient_periods=args.verify_periods,
+                                       record_seconds=record)
+        fr = analysis.fault_frequencies(params.bearing, w)
+        row = {}
+        for tag, p in (("before", params), ("after", result.params)):
+            res = jaxrotor.simulate(p, w, protocol=proto, progress=False)
+            amps = np.asarray(sens.line_amplitudes(res, objective, w))
+            row[tag] = {"line_amplitudes": dict(zip(objective.lines, map(float, amps))),
+                        "objective": float(np.sqrt(np.sum(amps**2))),
+                        "max_eccentricity_ratio": float(res.diagnostics["max_eccentricity_ratio"])}
+            f, a = analysis.amplitude_spectrum(res.channels[args.channel], res.sample_rate)
+            axes[k, 0].plot(np.asarray(f), np.asarray(a), lw=0.8, label=tag)
+        axes[k, 0].set_xlim(0, 14 * fr["f_i"])
+        axes[k, 0].set_xlabel("frequency [Hz]")
+        axes[k, 0].set_ylabel(f"{args.channel} amplitude [m]")
+        axes[k, 0].set_title(f"{w:g} rad/s: before / after design (full protocol)", fontsize=9)
+        axes[k, 0].legend()
+        verify[str(w)] = row
+    fig.tight_layout()
+    fig.savefig(out / "before_after.png", dpi=110)
+    plt.close(fig)
+    final = {p: float(jaxrotor.get(result.params, p)) for p in wrt}
+    report = {"objective": {"lines": objective.lines, "channel": args.channel,
+                            "quantity": args.quantity, "speeds_rad_s": speeds,
+                            "combine": args.combine},
+              "initial": {p: float(jaxrotor.get(params, p)) for p in wrt},
+              "final": final, "units": {p: dsg.UNITS.get(p, "") for p in wrt},
+              "objective_short_protocol": {"before": result.initial_objective,
+                                           "after": result.final_objective},
+              "verification_full_protocol": verify,
+              "parameters": jaxrotor.describe(result.params)}
+    (out / "design.json").write_text(json.dumps(report, indent=1, default=float))
+    for w, row in verify.items():
+        print(f"jaxrotor design: {w} rad/s, full protocol: J {row['before']['objective']:.4e} -> "
+              f"{row['after']['objective']:.4e} m")
+    print(f"jaxrotor: wrote {out / 'design.json'}, history.json, convergence.png, before_after.png")
+    return 0
 
 
 def _write_atomic(path: Path, write):
@@ -239,6 +378,8 @@ def main(argv=None) -> int:
         return _simulate(args)
     if args.command == "reproduce":
         return _reproduce(args)
+    if args.command == "design":
+        return _design(args)
     return 2  # pragma: no cover (argparse requires a command)
 
 

@@ -1,0 +1,67 @@
+"""Fault-line objectives and their gradients against central finite differences (float64)."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxrotor
+from jaxrotor import sensitivity as S
+
+
+def test_parse_line():
+    assert S.parse_line("2f_i+f") == (2, 1) and S.parse_line("f_i-2f") == (1, -2)
+    assert S.parse_line("3f") == (0, 3) and S.parse_line("10f_i-f") == (10, -1)
+    with pytest.raises(ValueError, match="expected n f_i"):
+        S.parse_line("2g+f")
+
+
+def test_line_amplitude_between_bins():
+    fs = 10_000.0
+    t = np.arange(5000) / fs  # 0.5 s: 2 Hz bins
+    for f0 in (75.3, 151.77, 400.9):
+        x = 3e-7 * np.cos(2 * np.pi * f0 * t + 0.4) + 1e-7 * np.cos(2 * np.pi * 15.9 * t)
+        assert abs(float(S.line_amplitude(jnp.asarray(x), jnp.asarray(t), f0)) / 3e-7 - 1) < 2e-3
+
+
+@pytest.fixture(scope="module")
+def paper_case():
+    p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
+    obj = S.make_objective(p, k_largest=3, transient_seconds=0.05, min_record=0.25)
+    return p, obj
+
+
+def test_gradient_of_each_design_parameter_matches_central_differences(paper_case):
+    p, obj = paper_case
+    assert len(obj.lines) == 3 and all("f_i" in l for l in obj.lines)
+    sens = S.sensitivities(obj, p, check=True)
+    assert not sens.warnings
+    for path, g in sens.gradient.items():
+        fd_h, fd_h4 = sens.finite_difference[path]
+        np.testing.assert_allclose(g, fd_h4, rtol=1e-3, err_msg=f"dJ/d{path}: jacfwd vs central FD")
+        x = float(jaxrotor.get(p, path))
+        assert np.isclose(sens.normalized[path], g * x / sens.value)
+
+
+def test_speed_set_objective_gradient(paper_case):
+    p, _ = paper_case
+    obj = S.make_objective(p, lines=("2f_i+f", "2f_i"), speeds=(100.0, 150.0), combine="max",
+                           transient_seconds=0.05, min_record=0.2)
+    sens = S.sensitivities(obj, p, wrt=("damper.viscosity",), check=True)
+    fd = sens.finite_difference["damper.viscosity"][1]
+    np.testing.assert_allclose(sens.gradient["damper.viscosity"], fd, rtol=1e-3)
+    # the smooth maximum lies between the mean and the max of the per-speed values
+    value, per_speed, _ = S.evaluate(obj, p, return_details=True)
+    assert float(jnp.mean(per_speed)) <= float(value) <= float(jnp.max(per_speed)) * 1.0001
+
+
+def test_acceleration_objective_scales_each_line(paper_case):
+    p, obj = paper_case
+    res = jaxrotor.simulate(p, 100.0, protocol=obj.protocols[0])
+    disp = np.asarray(S.line_amplitudes(res, obj, 100.0))
+    acc_obj = S.FaultLineObjective(obj.lines, obj.channel, "acceleration", obj.speeds,
+                                   protocols=obj.protocols)
+    acc = np.asarray(S.line_amplitudes(res, acc_obj, 100.0))
+    fi, f = S.fault_frequencies_traced(p.bearing, 100.0)
+    freqs = np.array([n * fi + m * f for n, m in map(S.parse_line, obj.lines)])
+    np.testing.assert_allclose(acc, disp * (2 * np.pi * freqs) ** 2, rtol=1e-12)
