@@ -79,3 +79,20 @@ def test_bad_flags_exit_2_with_a_message(flags, message, tmp_path, capsys):
         raise SystemExit(code)
     assert exc.value.code == 2
     assert message in capsys.readouterr().err
+
+
+def test_design_command_lowers_the_objective_and_verifies(tmp_path):
+    out = tmp_path / "design"
+    code = cli.main(["design", "--speeds", "100", "--params", "clearance,viscosity", "--steps", "3",
+                     "--objective", "2f_i+f,2f_i", "--verify-periods", "5", "--out", str(out)])
+    assert code == 0
+    report = json.loads((out / "design.json").read_text())
+    hist = json.loads((out / "history.json").read_text())["history"]
+    assert len(hist) == 3 and hist[-1]["objective"] < hist[0]["objective"]
+    assert report["objective_short_protocol"]["after"] < report["objective_short_protocol"]["before"]
+    row = report["verification_full_protocol"]["100.0"]
+    assert row["after"]["objective"] < row["before"]["objective"]
+    for name in ("convergence.png", "before_after.png"):
+        assert (out / name).stat().st_size > 10_000
+    assert cli.main(["design", "--params", "clearance,mass"]) == 2
+    assert cli.main(["design", "--bounds", "clearance=1e-4"]) == 2
