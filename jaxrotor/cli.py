@@ -114,6 +114,8 @@ def _parser():
                      help="adam step in log-sigmoid coordinates (0.2)")
     des.add_argument("--sfd", choices=["A", "B"], default="B", help="damper location (B)")
     des.add_argument("--eccentricity-limit", type=_positive_float, default=0.8)
+    des.add_argument("--defect-profile", choices=["rectangular", "smooth"], default="rectangular",
+                     help="defect window: the paper's rectangular one, or smooth")
     des.add_argument("--verify-periods", type=_non_negative_float, default=500,
                      help="transient periods of the verification runs (500, the paper's)")
     des.add_argument("--out", type=Path, default=Path("results") / "design")
@@ -159,7 +161,7 @@ def _design(args) -> int:
         print(f"jaxrotor design: error: {err} (bounds as name=lo:hi, e.g. clearance=4e-5:2.5e-4)",
               file=sys.stderr)
         return 2
-    params = jaxrotor.paper_parameters(sfd_location=args.sfd, defect_profile="smooth")
+    params = jaxrotor.paper_parameters(sfd_location=args.sfd, defect_profile=args.defect_profile)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     objective = sens.make_objective(params, lines, k_largest=args.k_largest, channel=args.channel,

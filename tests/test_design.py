@@ -11,7 +11,7 @@ from jaxrotor import sensitivity as S
 
 
 def test_design_loop_finds_the_grid_optimum_within_bounds():
-    p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
+    p = jaxrotor.paper_parameters(sfd_location="B")
     obj = S.make_objective(p, lines=("2f_i+f", "2f_i"), transient_seconds=0.05, min_record=0.2)
     lo, hi = 5e-5, 3e-4
     res = D.design(obj, p, wrt=("damper.radial_clearance",),

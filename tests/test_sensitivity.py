@@ -26,7 +26,9 @@ def test_line_amplitude_between_bins():
 
 @pytest.fixture(scope="module")
 def paper_case():
-    p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
+    # the paper's case (rectangular defect window): the window's jumps happen at times set by the
+    # kinematics alone, so the response is smooth in the damper parameters
+    p = jaxrotor.paper_parameters(sfd_location="B")
     obj = S.make_objective(p, k_largest=3, transient_seconds=0.05, min_record=0.25)
     return p, obj
 
