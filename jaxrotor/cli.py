@@ -90,6 +90,23 @@ def _parser():
                      help="output folder (./results/reproduce)")
     rep.add_argument("--quick", action="store_true",
                      help="0.2 s transient from equilibrium, short records, 5 speeds")
+    swp = sub.add_parser(
+        "sweep", help="vectorized sweep over speeds, defect widths and damper layouts (resumable)",
+        description="Run every combination of speeds, defect widths and SFD layouts in vmapped "
+                    "batches, writing each case as its batch finishes; rerun the same command to "
+                    "resume after an interruption (finished cases are skipped).")
+    swp.add_argument("--speeds", required=True, help="START:STOP:COUNT (e.g. 50:250:21) or a list")
+    swp.add_argument("--defect-widths", default="1e-3", help="comma-separated widths [m] (1e-3)")
+    swp.add_argument("--sfd", default="none", help="comma-separated layouts among none,A,B")
+    grp = swp.add_mutually_exclusive_group()
+    grp.add_argument("--transient-periods", type=_non_negative_float, default=None,
+                     help="transient in periods of the slowest speed (default 500)")
+    grp.add_argument("--transient-seconds", type=_non_negative_float, default=None)
+    swp.add_argument("--record", type=_positive_float, default=0.5, help="recorded time [s] (0.5)")
+    swp.add_argument("--sample-rate", type=_positive_float, default=10_000.0)
+    swp.add_argument("--batch-size", type=int, default=8, help="cases per vmapped batch (8)")
+    swp.add_argument("--channel", default="disk_y", help="channel of the combined waterfall")
+    swp.add_argument("--out", type=Path, required=True)
     des = sub.add_parser(
         "design", help="tune the damper by gradients to lower fault-line amplitudes",
         description="Optimise damper parameters (log space, within bounds, optax adam) to lower "
@@ -120,6 +137,119 @@ def _parser():
                      help="transient periods of the verification runs (500, the paper's)")
     des.add_argument("--out", type=Path, default=Path("results") / "design")
     return parser
+
+
+def _number_list(text, name):
+    text = text.strip()
+    if text.count(":") == 2:
+        a, b, n = text.split(":")
+        import numpy as np
+
+        values = list(np.linspace(float(a), float(b), int(n)))
+    else:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    if not values:
+        raise ValueError(f"{name}: no values in {text!r}")
+    return values
+
+
+def _sweep(args) -> int:
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    import numpy as np
+
+    import jaxrotor
+    from . import analysis
+    from .sweep import sample_times, sweep, sweep_protocol
+
+    try:
+        speeds = _number_list(args.speeds, "--speeds")
+        widths = _number_list(args.defect_widths, "--defect-widths")
+        layouts = [s.strip() for s in args.sfd.split(",") if s.strip()]
+        bad = [s for s in layouts if s not in ("none", "A", "B")]
+        if bad or not layouts:
+            raise ValueError(f"--sfd: {bad or layouts} not among none, A, B")
+        if any(w <= 0 for w in speeds):
+            raise ValueError("--speeds: every speed must be > 0 rad/s")
+        if args.batch_size < 1:
+            raise ValueError("--batch-size must be >= 1")
+        proto = sweep_protocol(speeds, transient_periods=args.transient_periods,
+                               transient_seconds=args.transient_seconds, record_seconds=args.record,
+                               sample_rate=args.sample_rate)
+        for loc in layouts:
+            for w in widths:
+                jaxrotor.validate(jaxrotor.paper_parameters(sfd_location=loc, defect_width=w))
+    except (ValueError, jaxrotor.ParameterError) as err:
+        print(f"jaxrotor sweep: error: {err}", file=sys.stderr)
+        return 2
+    cases_dir = args.out / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    spec = {"speeds_rad_s": speeds, "defect_widths_m": widths, "sfd": layouts,
+            "protocol": proto.as_dict()}
+    spec_path = args.out / "sweep.json"
+    if spec_path.exists() and json.loads(spec_path.read_text()) != json.loads(json.dumps(spec)):
+        print(f"jaxrotor sweep: error: {args.out} holds a different sweep; use another --out",
+              file=sys.stderr)
+        return 2
+    _write_atomic(spec_path, lambda tmp: Path(tmp).write_text(json.dumps(spec, indent=1)))
+    times = sample_times(proto)
+    for loc in layouts:
+        params = jaxrotor.paper_parameters(sfd_location=loc)
+        done = {p.stem[len(loc) + 1:] for p in cases_dir.glob(f"{loc}_*.json")}
+        if done:
+            print(f"jaxrotor sweep: SFD {loc}: {len(done)} finished cases found, skipping them",
+                  file=sys.stderr)
+
+        def save(entries, protocol, loc=loc, params=params):
+            for case, channels, diag, error in entries:
+                stem = f"{cases_dir / (loc + '_' + case.key)}"
+                meta = {"sfd": loc, "speed_rad_s": case.speed, "leaves": case.leaves,
+                        "status": "failed" if error else "ok", "error": error,
+                        "diagnostics": diag, "protocol": protocol.as_dict(),
+                        "parameters": jaxrotor.describe(jaxrotor.replace(
+                            params, "defect.width", case.leaves["defect.width"]))}
+                if channels is not None:
+                    _write_atomic(Path(stem + ".npz"), lambda tmp: np.savez(
+                        open(tmp, "wb"), time=times, **channels))
+                _write_atomic(Path(stem + ".json"),
+                              lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=1)))
+
+        sweep(params, speeds, leaves={"defect.width": widths}, batch_size=args.batch_size,
+              protocol=proto, on_batch=save, skip=done)
+    # combined waterfall per layout and width, from the saved cases
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import plots
+
+    failed = 0
+    for loc in layouts:
+        for width in widths:
+            rows = []
+            for w in speeds:
+                stem = f"{cases_dir / loc}_speed-{w:.6g}_defect.width-{width:.6g}"
+                meta = json.loads(Path(stem + ".json").read_text())
+                if meta["status"] != "ok":
+                    failed += 1
+                    continue
+                rows.append((w, np.load(stem + ".npz")[args.channel]))
+            if not rows:
+                continue
+            wf = analysis.waterfall([r[0] for r in rows], [r[1] for r in rows], proto.sample_rate,
+                                    [r[0] for r in rows], f_max=2000.0)
+            tag = f"{loc}_L{width * 1e3:g}mm"
+            np.savez(args.out / f"waterfall_{tag}.npz", speeds=wf.parameter, freqs=wf.freqs,
+                     amplitude=wf.amplitude)
+            ax = plots.plot_waterfall(wf, orders=True, f_max=30,
+                                      title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm")
+            ax.figure.savefig(args.out / f"waterfall_{tag}.png", dpi=100)
+            plt.close(ax.figure)
+    n = len(speeds) * len(widths) * len(layouts)
+    print(f"jaxrotor: {n} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}")
+    return 0
 
 
 _DESIGN_NAMES = {"clearance": "damper.radial_clearance", "stiffness": "damper.retainer_stiffness",
@@ -382,6 +512,8 @@ def main(argv=None) -> int:
         return _reproduce(args)
     if args.command == "design":
         return _design(args)
+    if args.command == "sweep":
+        return _sweep(args)
     return 2  # pragma: no cover (argparse requires a command)
 
 

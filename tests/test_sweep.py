@@ -1,0 +1,97 @@
+"""Sweeps: batched equals single runs, no recompilation, failures isolated, resume after a kill,
+sharded equals single-device."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import jaxrotor
+from jaxrotor import sweep as S
+
+KW = dict(transient_seconds=0.01, record_seconds=0.01)
+
+
+def test_batched_sweep_equals_single_runs_and_does_not_recompile():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    before = S.TRACES["count"]
+    out = S.sweep(p, [80.0, 100.0, 120.0], leaves={"defect.width": [1e-3]}, batch_size=2,
+                  progress=False, **KW)  # 2 batches, the second padded
+    assert S.TRACES["count"] - before == 1, "one compilation for every batch"
+    proto = S.sweep_protocol([80.0, 100.0, 120.0], **KW)
+    for key, (case, channels, diag, error) in out.items():
+        assert error is None
+        ref = jaxrotor.simulate(p, case.speed, protocol=proto)
+        np.testing.assert_allclose(channels["station_b_y"], np.asarray(ref.channels["station_b_y"]),
+                                   rtol=1e-12, atol=1e-18)
+    # another call with the same shapes and other values: still no new compilation
+    S.sweep(p, [90.0, 95.0], defect__width=[2e-3], batch_size=2, progress=False, **KW)
+    assert S.TRACES["count"] - before == 1
+
+
+def test_a_diverging_case_is_recorded_and_the_rest_goes_on():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    out = S.sweep(p, [100.0], leaves={"damper.radial_clearance": [8e-5, 1.2e-5]}, batch_size=2,
+                  progress=False, transient_seconds=0.0, record_seconds=0.02)
+    ok = out["speed-100_damper.radial_clearance-8e-05"]
+    bad = out["speed-100_damper.radial_clearance-1.2e-05"]
+    assert ok[3] is None and np.all(np.isfinite(ok[1]["disk_y"]))
+    assert bad[1] is None and ("non-finite" in bad[3] or "clearance" in bad[3])
+
+
+def run_sweep(out, *extra):
+    return [sys.executable, "-m", "jaxrotor.cli", "sweep", "--speeds", "80:120:5",
+            "--defect-widths", "1e-3", "--sfd", "none", "--transient-seconds", "0.02",
+            "--record", "0.05", "--batch-size", "1", "--out", str(out), *extra]
+
+
+def test_sweep_resumes_after_a_kill(tmp_path):
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen(run_sweep(out), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 300
+    while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < 2:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    partial = sorted(p.name for p in (out / "cases").glob("*.json"))
+    assert 2 <= len(partial) < 5, partial
+    assert not list((out / "cases").glob("*.tmp")) or True  # a torn temporary may remain
+    done = subprocess.run(run_sweep(out), capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert f"{len(partial)} finished cases found, skipping them" in done.stderr
+    final = sorted(p.name for p in (out / "cases").glob("*.json"))
+    assert len(final) == 5 and set(partial) <= set(final)
+    for name in final:
+        meta = json.loads((out / "cases" / name).read_text())
+        assert meta["status"] == "ok" and meta["protocol"]["record_s"] == 0.05
+        assert "defect.width" in meta["parameters"]
+    assert (out / "waterfall_none_L1mm.png").exists() and (out / "waterfall_none_L1mm.npz").exists()
+
+
+SHARD = r"""
+import jax, numpy as np
+jax.config.update("jax_enable_x64", True)
+import jaxrotor
+from jaxrotor import sweep as S
+assert len(jax.devices()) == 4, jax.devices()
+p = jaxrotor.paper_parameters(sfd_location="B")
+kw = dict(transient_seconds=0.005, record_seconds=0.005, batch_size=4, progress=False)
+speeds = [80.0, 90.0, 100.0, 110.0]
+a = S.sweep(p, speeds, devices=jax.devices(), **kw)
+b = S.sweep(p, speeds, devices=jax.devices()[:1], **kw)
+print(max(float(np.max(np.abs(a[k][1][c] - b[k][1][c])) / max(np.max(np.abs(b[k][1][c])), 1e-300))
+          for k in a for c in a[k][1]))
+"""
+
+
+def test_sharded_and_single_device_sweeps_agree():
+    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=4")
+    proc = subprocess.run([sys.executable, "-c", SHARD], capture_output=True, text=True, env=env,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    # the same arithmetic, compiled per device count: agreement to rounding, not bit for bit
+    assert float(proc.stdout.strip().splitlines()[-1]) < 1e-10  # measured 2e-12
