@@ -17,6 +17,10 @@ from .rotor import (SystemModel, build_model, centre_damper, linear_matrices,
                     static_equilibrium)
 from .simulate import (CHANNEL_UNITS, Protocol, SimulationDiverged, SimulationResult,
                        make_protocol, simulate)
+from . import analysis, plots  # noqa: E402  (plots imports matplotlib lazily)
+from .sensitivity import FaultLineObjective, make_objective, sensitivities
+from .sweeps import sweep
+from .design_loop import design
 
 __version__ = "0.1.0"
 
@@ -28,5 +32,6 @@ __all__ = [
     "centre_damper",
     "linear_matrices",
     "characteristic_frequencies", "contact_law", "squeeze_film_force",
-    "bearing", "damper", "rotor", "integrate",
+    "bearing", "damper", "rotor", "integrate", "analysis", "plots",
+    "sweep", "sensitivities", "make_objective", "FaultLineObjective", "design",
 ]

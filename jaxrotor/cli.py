@@ -161,7 +161,7 @@ def _sweep(args) -> int:
 
     import jaxrotor
     from . import analysis
-    from .sweep import sample_times, sweep, sweep_protocol
+    from .sweeps import sample_times, sweep, sweep_protocol
 
     try:
         speeds = _number_list(args.speeds, "--speeds")
@@ -266,7 +266,7 @@ def _design(args) -> int:
 
     import jaxrotor
     from . import analysis
-    from . import design as dsg
+    from . import design_loop as dsg
     from . import sensitivity as sens
 
     try:

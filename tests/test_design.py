@@ -6,7 +6,7 @@ import optax
 import pytest
 
 import jaxrotor
-from jaxrotor import design as D
+from jaxrotor import design_loop as D
 from jaxrotor import sensitivity as S
 
 

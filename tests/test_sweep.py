@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 import jaxrotor
-from jaxrotor import sweep as S
+from jaxrotor import sweeps as S
 
 KW = dict(transient_seconds=0.01, record_seconds=0.01)
 
@@ -76,7 +76,7 @@ SHARD = r"""
 import jax, numpy as np
 jax.config.update("jax_enable_x64", True)
 import jaxrotor
-from jaxrotor import sweep as S
+from jaxrotor import sweeps as S
 assert len(jax.devices()) == 4, jax.devices()
 p = jaxrotor.paper_parameters(sfd_location="B")
 kw = dict(transient_seconds=0.005, record_seconds=0.005, batch_size=4, progress=False)
