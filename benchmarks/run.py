@@ -109,9 +109,28 @@ def main():
         best_n = min(best_n, (time.perf_counter() - t0) / n)
     print(f"(2) one trajectory: jaxrotor {1e6 * best_j:.2f} us/step, numba {1e6 * best_n:.2f} us/step,"
           f" ratio {best_j / best_n:.2f} (target <= 1.5)")
+    # the same with the dry Hertz law (no per-ball exp/log Newton): where a scalar loop does best
+    pd = jaxrotor.paper_parameters(sfd_location="B", contact_law="hertz")
+    md = jaxrotor.build_model(pd, 100.0)
+    qd, _ = jaxrotor.static_equilibrium(md)
+    yd = rotor.state_from_positions(qd)
+    cd = NM.constants(md)
+    jax.block_until_ready(_run_chunk(md, yd, 0, 1e-5, 2000, 10))
+    NM.integrate(np.asarray(yd), cd, 0, 10, 1e-5)
+    bj = bn = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for k in range(n // 20_000):
+            jax.block_until_ready(_run_chunk(md, yd, k * 20_000, 1e-5, 2000, 10))
+        bj = min(bj, (time.perf_counter() - t0) / n)
+        t0 = time.perf_counter()
+        NM.integrate(np.asarray(yd), cd, 0, n, 1e-5)
+        bn = min(bn, (time.perf_counter() - t0) / n)
+    print(f"    dry Hertz law: jaxrotor {1e6 * bj:.2f} us/step, numba {1e6 * bn:.2f} us/step, "
+          f"ratio {bj / bn:.2f}")
 
     # (3) solve_ivp per simulated second
-    t_sim = 2e-3
+    t_sim = 0.05  # several defect passages (f_i = 75 Hz)
     t0 = time.perf_counter()
     sol = solve_ivp(lambda t, y: NM.rhs_numpy(t, y, c), (0.0, t_sim), y0n, method="RK45",
                     rtol=1e-8, atol=1e-14)
@@ -139,7 +158,8 @@ def main():
         rows.append((batch, j1, j2, nb_us))
         print(f"    {batch:4d}  {j1['us_per_traj_step']:7.2f}  "
               f"{(j2['us_per_traj_step'] if j2 else float('nan')):7.2f}  {nb_us:7.2f}   "
-              f"{best / best_n:.2f}  (compile {j1['compile_s']:.1f} s)")
+              f"{best / (1e6 * best_n):.2f} (vs numba batch {best / nb_us:.2f})  "
+              f"(compile {j1['compile_s']:.1f} s)")
     # (5) compile
     print(f"(5) compile: jaxrotor chunk {jax_compile:.1f} s (first call, includes the run); "
           f"numba {numba_compile:.1f} s (cached after the first run)")
