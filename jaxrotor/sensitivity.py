@@ -24,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .analysis import amplitude_spectrum, hann, label_peaks
+from .bearing import characteristic_frequencies
 from .params import SystemParams, get, replace
 from .simulate import Protocol, make_protocol, simulate
 
@@ -118,25 +119,18 @@ def make_objective(params: SystemParams, lines=None, *, k_largest: int = 3, chan
 
 def line_amplitudes(result, objective: FaultLineObjective, speed):
     """Amplitudes of the objective's lines in ``result`` (traced or concrete)."""
-    fr = fault_frequencies_traced(result.params.bearing, speed)
+    fr = characteristic_frequencies(result.params.bearing, speed)  # jnp-safe: traced speeds too
     x = result.channels[objective.channel]
     t = result.time + result.protocol.transient_seconds
     out = []
     for label in objective.lines:
         n, m = parse_line(label)
-        freq = n * fr[0] + m * fr[1]
+        freq = n * fr.ball_pass_inner + m * fr.shaft
         a = line_amplitude(x, t, freq)
         if objective.quantity == "acceleration":
             a = a * (2.0 * np.pi * freq) ** 2
         out.append(a)
     return jnp.stack(out)
-
-
-def fault_frequencies_traced(bearing, speed):
-    """(f_i, f) [Hz] as jnp values (differentiable in the speed and the geometry)."""
-    f = speed / (2.0 * np.pi)
-    gamma = bearing.ball_diameter / bearing.pitch_diameter
-    return 0.5 * bearing.n_balls * f * (1.0 + gamma), f
 
 
 def evaluate(objective: FaultLineObjective, params: SystemParams, *, return_details=False):
