@@ -1,7 +1,8 @@
 """The jaxrotor model as a numba-compiled scalar loop: the "compiled C" baseline on this CPU.
 
 The same right-hand side as ``jaxrotor.rotor.vector_field`` (Eq. 18, both bearings with the same
-contact law solver, initial guesses and iteration counts, the defect window as a dot product, the
+contact law solver — the dry Newton iteration, or the EHL law's per-run table read by the same
+quintic Hermite interpolant —, the defect window as a dot product, the
 pi-film closed forms), the same classic RK4 and time from the step index. The per-run constants
 (Hertz constants, films, masses, defect geometry) come from ``jaxrotor.build_model``, so both
 codes integrate one model. Benchmarks only (the ``bench`` extra): the library never imports it.
@@ -13,6 +14,8 @@ import math
 
 import numba as nb
 import numpy as np
+
+from jaxrotor.bearing import GUESS_NODES, GUESS_XI
 
 P = 0.067
 
@@ -35,14 +38,18 @@ def constants(model) -> np.ndarray:
             float(b.radial_clearance), float(law.inner_compliance), float(law.outer_compliance),
             float(law.centrifugal), float(law.seated_offset), float(law.inner_film),
             float(law.outer_film), 1.0 if b.contact_law == "ehl" else 0.0,
-            7.0 if b.contact_law == "ehl" else 4.0,
+            0.0 if b.contact_law == "ehl" else 4.0,
             float(geom.half_width), float(geom.ball_radius), float(geom.raceway_radius),
             float(geom.max_depth), float(min(float(geom.depth_cap), 1e300)),
             1.0 if geom.profile == "smooth" else 0.0,
             float(r.shaft_stiffness), float(r.disk_damping), float(r.station_damping),
             float(model.unbalance_force), float(force_coefficient(s) / s.radial_clearance),
             float(s.radial_clearance), float(s.retainer_stiffness), float(loc), float(n)]
-    return np.concatenate([head, np.cos(phase), np.sin(phase), inv_m, load])
+    return np.concatenate([head, np.cos(phase), np.sin(phase), inv_m, load,
+                           np.asarray(law.guess_table).ravel()])
+
+
+NODES, XI0, STEP = GUESS_NODES, GUESS_XI[0], (GUESS_XI[1] - GUESS_XI[0]) / (GUESS_NODES - 1)
 
 
 @nb.njit(cache=True, fastmath=False)
@@ -61,23 +68,36 @@ def _ball_load(approach, c):
             dg = max(1.5 * (ry + rz * a_i / a_o), 1e-300)
             y = min(max(y - g / dg, 0.0), y_max)
         return y * math.sqrt(y)
-    film = max(c_i + c_o, 1e-300)
-    a = a_i + a_o
-    log_q_star = (math.log(film) - math.log(a)) / (2.0 / 3.0 + P)
-    eta = approach / (a * math.exp((2.0 / 3.0) * log_q_star))
-    if eta >= 0.0:
-        w = log_q_star + 1.5 * math.log1p(eta)
-    else:
-        w = log_q_star - math.log1p(-eta) / P
-    for _ in range(iters):
+    # the tabulated inverse law (jaxrotor.bearing._film_guess): quintic Hermite in asinh(delta/s)
+    x = approach / max(c_i + c_o, 1e-300)
+    xi = math.copysign(math.log(abs(x) + math.sqrt(x * x + 1.0)), x) if x != 0.0 else 0.0
+    u_node = (xi - XI0) / STEP
+    kf = min(max(math.floor(u_node), 0.0), NODES - 2.0)
+    t = u_node - kf
+    base = 45 + 2 * int(c[28]) + 3 * int(kf)
+    w0, m0, k0, w1, m1, k1 = c[base], c[base + 1], c[base + 2], c[base + 3], c[base + 4], c[base + 5]
+    u = min(max(t, 0.0), 1.0)
+    u2 = u * u
+    u3 = u2 * u
+    v = 1.0 - u
+    w = (v * v * v * ((1.0 + 3.0 * u + 6.0 * u2) * w0 + u * (1.0 + 3.0 * u) * m0 + 0.5 * u2 * k0)
+         + u3 * ((10.0 - 15.0 * u + 6.0 * u2) * w1 + v * (-4.0 + 3.0 * u) * m1 + 0.5 * v * v * k1))
+    if t < 0.0:
+        w += m0 * t
+    elif t > 1.0:
+        w += m1 * (t - 1.0)
+    for _ in range(iters):  # Halley steps in w = ln Q
         q = math.exp(w)
         s = q + fc
         log_s = math.log(s)
+        r = q / s
         yi, yo = a_i * math.exp(w * (2.0 / 3.0)), a_o * math.exp(log_s * (2.0 / 3.0))
         hi, ho = c_i * math.exp(-P * w), c_o * math.exp(-P * log_s)
         g = yi + yo - seated - hi - ho - approach
-        dg = (2.0 / 3.0) * (yi + yo * q / s) + P * (hi + ho * q / s)
-        step = g / dg
+        outer_1 = (2.0 / 3.0) * yo + P * ho
+        dg = (2.0 / 3.0) * yi + P * hi + r * outer_1
+        d2g = (4.0 / 9.0) * yi - P * P * hi + r * (1.0 - r) * outer_1 + r * r * ((4.0 / 9.0) * yo - P * P * ho)
+        step = 2.0 * g * dg / (2.0 * dg * dg - g * d2g)
         w = w - min(max(step, -4.0), 4.0)
     return math.exp(w)
 
@@ -222,20 +242,20 @@ def _ball_loads_numpy(approach, c):
             y = np.clip(y - (y * ry + fc - z * rz) / np.maximum(1.5 * (ry + rz * a_i / a_o), 1e-300),
                         0.0, d / a_i)
         return np.where(approach > 0.0, y * np.sqrt(y), 0.0)
-    a = a_i + a_o
-    log_q_star = (np.log(max(c_i + c_o, 1e-300)) - np.log(a)) / (2.0 / 3.0 + P)
-    eta = approach / (a * np.exp((2.0 / 3.0) * log_q_star))
-    w = log_q_star + np.where(eta >= 0.0, 1.5 * np.log1p(np.maximum(eta, 0.0)),
-                              -np.log1p(np.maximum(-eta, 0.0)) / P)
-    for _ in range(iters):
-        q = np.exp(w)
-        s = q + fc
-        log_s = np.log(s)
-        yi, yo = a_i * np.exp(w * (2.0 / 3.0)), a_o * np.exp(log_s * (2.0 / 3.0))
-        hi, ho = c_i * np.exp(-P * w), c_o * np.exp(-P * log_s)
-        g = yi + yo - seated - hi - ho - approach
-        dg = (2.0 / 3.0) * (yi + yo * q / s) + P * (hi + ho * q / s)
-        w = w - np.clip(g / dg, -4.0, 4.0)
+    x = approach / max(c_i + c_o, 1e-300)
+    xi = np.sign(x) * np.log(np.abs(x) + np.sqrt(x * x + 1.0))
+    u_node = (xi - XI0) / STEP
+    k = np.clip(np.floor(u_node), 0, NODES - 2)
+    t = u_node - k
+    table = c[45 + 2 * int(c[28]):].reshape(NODES, 3)
+    lo, hi = table[k.astype(int)], table[k.astype(int) + 1]
+    u = np.clip(t, 0.0, 1.0)
+    v = 1.0 - u
+    w = (v**3 * ((1 + 3 * u + 6 * u**2) * lo[:, 0] + u * (1 + 3 * u) * lo[:, 1] + 0.5 * u**2 * lo[:, 2])
+         + u**3 * ((10 - 15 * u + 6 * u**2) * hi[:, 0] + v * (-4 + 3 * u) * hi[:, 1] + 0.5 * v * v * hi[:, 2]))
+    w = w + np.where(t < 0.0, lo[:, 1] * t, 0.0) + np.where(t > 1.0, hi[:, 1] * (t - 1.0), 0.0)
+    if iters:
+        raise NotImplementedError("the numpy right-hand side mirrors the default (table-only) solve")
     return np.exp(w)
 
 

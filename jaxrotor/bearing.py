@@ -206,6 +206,9 @@ class ContactLaw(NamedTuple):
     Films (MODEL-NOTES on Eqs. 5–10): delta = delta_H(Q) - C_i Q^-p - C_o (Q + F_c)^-p,
     p = 0.067; C_i = C_o = 0 for the dry law. The reference delta = 0 is the dry contact onset
     with the ball seated on the outer race by F_c (mu_b is the running clearance).
+
+    ``guess_table`` (EHL only) tabulates the inverse law Q(delta) (see ``_film_guess``); it is
+    never differentiated (derivatives come from the implicit function theorem).
     """
 
     inner_stiffness: jax.Array  # K_i [N/m^1.5]
@@ -216,6 +219,7 @@ class ContactLaw(NamedTuple):
     inner_compliance: jax.Array  # a_i = K_i^(-2/3) [m N^(-2/3)]
     outer_compliance: jax.Array  # a_o = K_o^(-2/3) [m N^(-2/3)]
     seated_offset: jax.Array  # a_o F_c^(2/3) [m]
+    guess_table: jax.Array  # (GUESS_NODES, 3): the tabulated inverse law, see _film_guess
 
 
 def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
@@ -228,8 +232,11 @@ def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
         c_i = c_o = jnp.zeros_like(inner.stiffness)
     a_i = inner.stiffness ** (-2.0 / 3.0)
     a_o = outer.stiffness ** (-2.0 / 3.0)
-    return ContactLaw(inner.stiffness, outer.stiffness, f_c, c_i, c_o, a_i, a_o,
-                      a_o * f_c ** (2.0 / 3.0))
+    law = ContactLaw(inner.stiffness, outer.stiffness, f_c, c_i, c_o, a_i, a_o,
+                     a_o * f_c ** (2.0 / 3.0), jnp.zeros((2, 3)))
+    if b.contact_law == "ehl":
+        law = law._replace(guess_table=_film_guess_table(jax.lax.stop_gradient(law)))
+    return law
 
 
 _TINY_LOAD = 1e-300
@@ -285,8 +292,12 @@ def _dry_load(approach, law: ContactLaw, iterations: int):
     return jnp.where(approach > 0.0, y * jnp.sqrt(y), 0.0)
 
 
-def _film_load(approach, law: ContactLaw, iterations: int):
-    """Q for the EHL law: damped Newton in w = ln Q (delta(Q) is increasing, Q > 0 everywhere)."""
+def _film_load_from_estimate(approach, law: ContactLaw, iterations: int):
+    """Q for the EHL law by damped Newton in w = ln Q from a closed-form estimate (robust, slow).
+
+    Used once per run to build the solver's table (:func:`_film_guess_table`), with enough
+    iterations to converge everywhere; delta(Q) is increasing, Q > 0 for every approach.
+    """
     a_i, a_o, fc = law.inner_compliance, law.outer_compliance, law.centrifugal
     # Start from the exact inverse of the reduced law delta = A Q^(2/3) - C Q^-p (F_c = 0,
     # C = C_i + C_o): with Q* = (C/A)^(1/(2/3+p)) and delta* = A Q*^(2/3) it reads
@@ -299,14 +310,95 @@ def _film_load(approach, law: ContactLaw, iterations: int):
     w = log_q_star + jnp.where(eta >= 0.0, 1.5 * jnp.log1p(jnp.maximum(eta, 0.0)),
                                -jnp.log1p(jnp.maximum(-eta, 0.0)) / _P)
     for _ in range(iterations):
-        q = jnp.exp(w)
-        s = q + fc
-        log_s = jnp.log(s)
-        yi, yo = a_i * jnp.exp(w * (2.0 / 3.0)), a_o * jnp.exp(log_s * (2.0 / 3.0))
-        hi, ho = law.inner_film * jnp.exp(-_P * w), law.outer_film * jnp.exp(-_P * log_s)
-        g = yi + yo - law.seated_offset - hi - ho - approach
-        dg = (2.0 / 3.0) * (yi + yo * q / s) + _P * (hi + ho * q / s)  # = Q d delta/dQ
+        g, dg, _ = _film_residual(w, approach, law)
         w = w - jnp.clip(g / dg, -4.0, 4.0)
+    return jnp.exp(w)
+
+
+def _film_residual(w, approach, law: ContactLaw):
+    """g = delta(e^w) - approach [m] and its first two derivatives in w (all from 5 exp + 1 log)."""
+    q = jnp.exp(w)
+    s = q + law.centrifugal
+    log_s = jnp.log(s)
+    r = q / s  # d ln s / dw
+    yi, yo = law.inner_compliance * jnp.exp(w * (2.0 / 3.0)), law.outer_compliance * jnp.exp(log_s * (2.0 / 3.0))
+    hi, ho = law.inner_film * jnp.exp(-_P * w), law.outer_film * jnp.exp(-_P * log_s)
+    g = yi + yo - law.seated_offset - hi - ho - approach
+    outer_1 = (2.0 / 3.0) * yo + _P * ho
+    dg = (2.0 / 3.0) * yi + _P * hi + r * outer_1  # = Q d delta/dQ
+    d2g = ((4.0 / 9.0) * yi - _P**2 * hi + r * (1.0 - r) * outer_1
+           + r * r * ((4.0 / 9.0) * yo - _P**2 * ho))
+    return g, dg, d2g
+
+
+# The EHL load is read from a per-run table of the exact inverse law: ln Q against
+# xi = asinh(delta / s), s = C_i + C_o (the film scale), on GUESS_NODES uniform nodes over GUESS_XI.
+# In xi the knee of the law (films and Hertz comparable, |delta| ~ s) is resolved evenly and both
+# tails, ln Q ~ 1.5 ln delta in contact and ln Q ~ -(1/p) ln(-delta) out of it, are nearly
+# straight. Each node holds ln Q and its first two derivatives (exact, from the implicit function
+# theorem), and a quintic Hermite interpolant between nodes is within ~3e-14 of ln Q (tested):
+# one exp and one log per ball instead of an iterative solve. Beyond the table (loads below
+# ~1e-40 N or above ~1e5 N) the value is extrapolated linearly; ``iterations`` Halley steps polish
+# it to float64 precision anywhere.
+GUESS_NODES = 16384
+GUESS_XI = (-10.0, 11.0)
+_GUESS_STEP = (GUESS_XI[1] - GUESS_XI[0]) / (GUESS_NODES - 1)
+
+
+def _film_scale(law: ContactLaw):
+    return jnp.maximum(law.inner_film + law.outer_film, 1e-300)
+
+
+def _asinh_coordinate(approach, scale):
+    x = approach / scale
+    return jnp.sign(x) * jnp.log(jnp.abs(x) + jnp.sqrt(x * x + 1.0))
+
+
+def _film_guess_table(law: ContactLaw):
+    """(GUESS_NODES, 3): ln Q [ln N] at the nodes and its 1st and 2nd derivatives per node step."""
+    xi = GUESS_XI[0] + _GUESS_STEP * jnp.arange(GUESS_NODES)
+    scale = _film_scale(law)
+    approach = scale * jnp.sinh(xi)
+    w = jnp.log(_film_load_from_estimate(approach, law, 60))
+    g, dg, _ = _film_residual(w, approach, law)
+    w = w - g / dg  # one more Newton step: converged to rounding
+    _, dg, d2g = _film_residual(w, approach, law)
+    w_d = 1.0 / dg  # d ln Q / d delta
+    w_dd = -d2g * w_d**3
+    d_xi, d2_xi = scale * jnp.cosh(xi), scale * jnp.sinh(xi)  # d delta / d xi, d2 delta / d xi2
+    return jnp.stack([w, w_d * d_xi * _GUESS_STEP,
+                      (w_dd * d_xi**2 + w_d * d2_xi) * _GUESS_STEP**2], axis=-1)
+
+
+def _film_guess(approach, law: ContactLaw):
+    """ln Q from the table: quintic Hermite inside, linear beyond the ends."""
+    x = (_asinh_coordinate(approach, _film_scale(law)) - GUESS_XI[0]) / _GUESS_STEP
+    k = jnp.clip(jnp.floor(x), 0, GUESS_NODES - 2)
+    t = x - k
+    k = k.astype(jnp.int32)
+    lo, hi = jnp.take(law.guess_table, k, axis=0), jnp.take(law.guess_table, k + 1, axis=0)
+    u = jnp.clip(t, 0.0, 1.0)
+    u2 = u * u
+    u3 = u2 * u
+    v = 1.0 - u
+    # quintic Hermite basis on [0, 1] (value, slope, curvature at both ends), factored
+    b0 = v * v * v * (1.0 + 3.0 * u + 6.0 * u2)
+    b1 = v * v * v * u * (1.0 + 3.0 * u)
+    b2 = 0.5 * v * v * v * u2
+    c0 = u3 * (10.0 - 15.0 * u + 6.0 * u2)
+    c1 = u3 * v * (-4.0 + 3.0 * u)
+    c2 = 0.5 * u3 * v * v
+    w = (b0 * lo[..., 0] + b1 * lo[..., 1] + b2 * lo[..., 2]
+         + c0 * hi[..., 0] + c1 * hi[..., 1] + c2 * hi[..., 2])
+    return w + jnp.where(t < 0.0, lo[..., 1] * t, 0.0) + jnp.where(t > 1.0, hi[..., 1] * (t - 1.0), 0.0)
+
+
+def _film_load(approach, law: ContactLaw, iterations: int):
+    """Q for the EHL law: the tabulated inverse, then ``iterations`` Halley steps in w = ln Q."""
+    w = _film_guess(approach, law)
+    for _ in range(iterations):
+        g, dg, d2g = _film_residual(w, approach, law)
+        w = w - jnp.clip(2.0 * g * dg / (2.0 * dg * dg - g * d2g), -4.0, 4.0)
     return jnp.exp(w)
 
 
@@ -344,7 +436,7 @@ def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int | None = 
     series stiffness of Eq. 9 and gradients are finite at contact onset.
     """
     if iterations is None:
-        iterations = 7 if ehl else 4
+        iterations = 0 if ehl else 4
     return _solve_load(approach, law, iterations, bool(ehl))
 
 
@@ -446,20 +538,27 @@ def kinematics_at(b: BearingParams, d: DefectParams, shaft_speed, t) -> BearingK
                                   jnp.sin(shaft))
 
 
-def ball_loads(b: BearingParams, defect: DefectGeometry | None, law: ContactLaw,
-               kin: BearingKinematics, dx, dy):
-    """Per-ball inner-contact loads Q_j [N], shape (N,), and the ball directions (cos, sin).
-
-    (dx, dy) [m]: inner race relative to outer race (Eq. 12; with an SFD on this bearing,
-    station minus journal). ``defect=None`` is a healthy bearing. Approach (Eq. 12 as corrected):
-    delta_j = dx cos theta_j + dy sin theta_j - mu_b - defect depth_j.
-    """
-    cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
+def ball_approaches(b: BearingParams, defect: DefectGeometry | None, kin: BearingKinematics,
+                    dx, dy, cos_j, sin_j):
+    """delta_j [m] of each ball (Eq. 12 as corrected): dx cos theta_j + dy sin theta_j - mu_b -
+    defect depth_j, for the inner race displaced by (dx, dy) [m] from the outer race."""
     approach = dx * cos_j + dy * sin_j - b.radial_clearance
     if defect is not None:
         cos_rel = cos_j * kin.defect_cos + sin_j * kin.defect_sin
         sin_rel = sin_j * kin.defect_cos - cos_j * kin.defect_sin
         approach = approach - defect_depth_under_balls(defect, cos_rel, sin_rel)
+    return approach
+
+
+def ball_loads(b: BearingParams, defect: DefectGeometry | None, law: ContactLaw,
+               kin: BearingKinematics, dx, dy):
+    """Per-ball inner-contact loads Q_j [N], shape (N,), and the ball directions (cos, sin).
+
+    (dx, dy) [m]: inner race relative to outer race (Eq. 12; with an SFD on this bearing,
+    station minus journal). ``defect=None`` is a healthy bearing.
+    """
+    cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
+    approach = ball_approaches(b, defect, kin, dx, dy, cos_j, sin_j)
     loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
     return loads, cos_j, sin_j
 
@@ -472,3 +571,19 @@ def bearing_force(b: BearingParams, defect: DefectGeometry | None, law: ContactL
     """
     loads, cos_j, sin_j = ball_loads(b, defect, law, kin, dx, dy)
     return -jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)
+
+
+def bearing_pair_forces(b: BearingParams, defect: DefectGeometry, law: ContactLaw,
+                        kin: BearingKinematics, healthy_rel, faulty_rel):
+    """Forces [N], shape (2,) each, on the inner races of the healthy and the faulty bearing.
+
+    The same as two :func:`bearing_force` calls (both bearings share geometry, contact law and
+    cage angle), with one contact solve over all 2N balls: half the per-call work of the solver.
+    """
+    cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
+    approach = jnp.stack([
+        ball_approaches(b, None, kin, healthy_rel[0], healthy_rel[1], cos_j, sin_j),
+        ball_approaches(b, defect, kin, faulty_rel[0], faulty_rel[1], cos_j, sin_j)])
+    loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
+    fx, fy = -jnp.sum(loads * cos_j, axis=-1), -jnp.sum(loads * sin_j, axis=-1)
+    return jnp.stack([fx[0], fy[0]]), jnp.stack([fx[1], fy[1]])

@@ -110,13 +110,12 @@ def _support(model: SystemModel, q, v, angles, damper=True) -> Forces:
     b = p.bearing
     kin = brg.kinematics_from_angles(b, p.defect, *angles)
     rel_a, rel_b = _bearing_displacements(p, q)
-    fa = brg.bearing_force(b, None, model.law, kin, rel_a[0], rel_a[1])  # A: healthy
-    fb = brg.bearing_force(b, model.defect, model.law, kin, rel_b[0], rel_b[1])  # B: defect
+    fa, fb = brg.bearing_pair_forces(b, model.defect, model.law, kin, rel_a, rel_b)  # A healthy, B defect
     if p.damper.location == "none" or not damper:
         fs = jnp.zeros(2, q.dtype)
     else:
         fs = jnp.stack(sfd_model.squeeze_film_force(p.damper, q[6], q[7], v[6], v[7]))
-    return Forces(jnp.stack(fa), jnp.stack(fb), fs)
+    return Forces(fa, fb, fs)
 
 
 def support_forces(model: SystemModel, t, q, v) -> Forces:

@@ -185,6 +185,62 @@ def test_tangent_stiffness_is_eq9_series_stiffness(omega):
     assert 0.95 < k_series[i] / eq5_hertz_stiffness(q[i], law) < 1.0
 
 
+def reference_ehl_load(approach, law):
+    """Q [N] from the EHL law written out in numpy, solved by scipy brentq in ln Q (independent
+    of the library's table and Halley step)."""
+    a_i, a_o, fc = float(law.inner_compliance), float(law.outer_compliance), float(law.centrifugal)
+    c_i, c_o, p = float(law.inner_film), float(law.outer_film), 0.067
+
+    def delta(w):
+        q = np.exp(w)
+        return (a_i * q ** (2 / 3) + a_o * (q + fc) ** (2 / 3) - a_o * fc ** (2 / 3)
+                - c_i * q**-p - c_o * (q + fc) ** -p)
+
+    return np.array([np.exp(optimize.brentq(lambda w: delta(w) - d, -400.0, 40.0, xtol=1e-15,
+                                            rtol=1e-15, maxiter=500)) for d in approach])
+
+
+@pytest.mark.parametrize("omega", [5.0, 100.0, 1650.0])
+def test_ehl_load_table_matches_an_independent_solve(omega):
+    """The tabulated inverse law (quintic Hermite in asinh(delta/s)) is within 1e-12 of a brentq
+    solve from deep out of contact (< 1e-15 N) to 5 kN; one Halley step agrees as well."""
+    law = brg.contact_law(B, omega)
+    reach = max(3e-6, 15 * float(law.inner_film + law.outer_film))  # well out of contact
+    d = np.concatenate([-np.logspace(np.log10(reach), -10, 150), [0.0], np.logspace(-10, np.log10(6e-5), 250)])
+    ref = reference_ehl_load(d, law)
+    assert ref.min() < 1e-15 and ref.max() > 3e3
+    table = np.asarray(brg.ball_load(jnp.asarray(d), law, ehl=True))
+    np.testing.assert_allclose(table, ref, rtol=1e-12)
+    polished = np.asarray(brg.ball_load(jnp.asarray(d), law, ehl=True, iterations=1))
+    np.testing.assert_allclose(polished, ref, rtol=1e-12)
+    # between the nodes the interpolant is smooth: no steps at the 1e-12 level over a fine grid
+    fine = np.linspace(1e-6, 1.001e-6, 2001)
+    q = np.asarray(brg.ball_load(jnp.asarray(fine), law, ehl=True))
+    second = np.diff(q, 2)
+    assert np.all(np.abs(second - second.mean()) < 1e-9 * q.mean())
+
+
+def test_ehl_table_covers_the_physical_range():
+    """Loads beyond the table's ends are either negligible (< 1e-30 N) or beyond 1e4 N."""
+    for omega in (5.0, 250.0, 1650.0):
+        law = brg.contact_law(B, omega)
+        s = float(law.inner_film + law.outer_film)
+        ends = s * np.sinh(np.array(brg.GUESS_XI))
+        q = reference_ehl_load(ends, law)
+        assert q[0] < 1e-30 and q[1] > 1e4
+
+
+def test_pair_forces_equal_two_single_bearing_forces():
+    law = brg.contact_law(B, 150.0)
+    geom = brg.defect_geometry(B, P.defect)
+    for t in (0.0, 0.0123, 0.31):
+        kin = brg.kinematics_at(B, P.defect, 150.0, t)
+        ra, rb = jnp.array([1e-6, -2.3e-5]), jnp.array([-4e-6, -2.6e-5])
+        fa, fb = brg.bearing_pair_forces(B, geom, law, kin, ra, rb)
+        np.testing.assert_allclose(fa, jnp.stack(brg.bearing_force(B, None, law, kin, *ra)), rtol=1e-14)
+        np.testing.assert_allclose(fb, jnp.stack(brg.bearing_force(B, geom, law, kin, *rb)), rtol=1e-14)
+
+
 def test_gradients_finite_at_contact_onset_and_match_finite_differences():
     for name in ("hertz", "ehl"):
         law = brg.contact_law(with_(B, contact_law=name), 100.0)
