@@ -48,14 +48,17 @@ def sommerfeld_integrals(eps, sin_t1, cos_t1) -> SommerfeldIntegrals:
     I_1 and I_1 + I_3 follow from d²/d eps² and d²/d lambda² of ∫dθ/(lambda + eps cos θ); none has
     a 1/eps, so they are exact and smooth through eps = 0 (where I_1 = I_3 = pi/2, I_2 = 0).
     """
-    q2 = 1.0 - eps**2
-    q = jnp.sqrt(q2)
-    d = 1.0 - (eps * cos_t1) ** 2
-    phi = np.pi + 2.0 * jnp.arctan(eps * sin_t1 / q)
-    es_over = eps * sin_t1 / (q2**2 * d**2)
-    i1 = (1.0 + 2.0 * eps**2) * phi / (2.0 * q2**2 * q) + es_over * (5.0 * d - 2.0 * sin_t1**2)
-    i2 = -2.0 * eps * cos_t1**3 / d**2
-    i3 = phi / (2.0 * q2 * q) + es_over * ((eps**2 - 3.0) * d + 2.0 * q2 + 2.0 * sin_t1**2)
+    e2, s2 = eps * eps, sin_t1 * sin_t1
+    q2 = 1.0 - e2
+    inv_q = 1.0 / jnp.sqrt(q2)
+    d = 1.0 - e2 * cos_t1 * cos_t1
+    phi = np.pi + 2.0 * jnp.arctan(eps * sin_t1 * inv_q)
+    inv_q2 = inv_q * inv_q
+    inv_d2 = 1.0 / (d * d)
+    es_over = eps * sin_t1 * inv_q2 * inv_q2 * inv_d2
+    i1 = (0.5 + e2) * phi * inv_q2 * inv_q2 * inv_q + es_over * (5.0 * d - 2.0 * s2)
+    i2 = -2.0 * eps * cos_t1 * cos_t1 * cos_t1 * inv_d2
+    i3 = 0.5 * phi * inv_q2 * inv_q + es_over * ((e2 - 3.0) * d + 2.0 * q2 + 2.0 * s2)
     return SommerfeldIntegrals(i1, i2, i3)
 
 
@@ -84,18 +87,19 @@ def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
     """
     r2 = x**2 + y**2
     centred = r2 == 0.0
-    e = jnp.sqrt(jnp.where(centred, 1.0, r2))  # "double where": finite gradients at e = 0
-    # radial unit vector; at e = 0 any direction gives the same force (-C_0 v), take +x
-    nx, ny = jnp.where(centred, 1.0, x / e), jnp.where(centred, 0.0, y / e)
+    # "double where": finite gradients at e = 0; at e = 0 any direction gives the same force
+    # (-C_0 v), take the radial direction +x
+    inv_e = jnp.where(centred, 0.0, 1.0 / jnp.sqrt(jnp.where(centred, 1.0, r2)))
+    nx, ny = jnp.where(centred, 1.0, x * inv_e), y * inv_e
     v_r = nx * vx + ny * vy  # = c eps_dot
     v_t = nx * vy - ny * vx  # = c eps Omega (right-handed)
-    w2 = v_r**2 + v_t**2
+    w2 = vx**2 + vy**2  # = v_r^2 + v_t^2 (a rotation keeps the norm)
     still = w2 == 0.0
-    speed = jnp.sqrt(jnp.where(still, 1.0, w2))
+    inv_speed = jnp.where(still, 0.0, 1.0 / jnp.sqrt(jnp.where(still, 1.0, w2)))
     # theta_1 = pi - atan2(eps_dot, eps Omega): sin theta_1 = v_r/|v|, cos theta_1 = -v_t/|v|;
     # at v = 0 the force is 0 whatever theta_1 (take theta_1 = pi).
-    sin_t1, cos_t1 = jnp.where(still, 0.0, v_r / speed), jnp.where(still, -1.0, -v_t / speed)
-    eps = jnp.where(centred, 0.0, e) / sfd.radial_clearance
+    sin_t1, cos_t1 = v_r * inv_speed, jnp.where(still, -1.0, -v_t * inv_speed)
+    eps = r2 * inv_e / sfd.radial_clearance
     eps = jnp.where(eps < 1.0, eps, jnp.nan)
     ints = sommerfeld_integrals(eps, sin_t1, cos_t1)
     scale = force_coefficient(sfd) / sfd.radial_clearance
