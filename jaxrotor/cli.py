@@ -90,6 +90,9 @@ def _parser():
                      help="output folder (./results/reproduce)")
     rep.add_argument("--quick", action="store_true",
                      help="0.2 s transient from equilibrium, short records, 5 speeds")
+    rep.add_argument("--cpu-devices", type=int, default=None, metavar="N",
+                     help="on a CPU, run N cases at once, one per XLA host device (default: one "
+                          "per core; ignored when XLA_FLAGS sets the device count)")
     swp = sub.add_parser(
         "sweep", help="vectorized sweep over speeds, defect widths and damper layouts (resumable)",
         description="Run every combination of speeds, defect widths and SFD layouts in vmapped "
@@ -98,6 +101,9 @@ def _parser():
     swp.add_argument("--speeds", required=True, help="START:STOP:COUNT (e.g. 50:250:21) or a list")
     swp.add_argument("--defect-widths", default="1e-3", help="comma-separated widths [m] (1e-3)")
     swp.add_argument("--sfd", default="none", help="comma-separated layouts among none,A,B")
+    swp.add_argument("--cpu-devices", type=int, default=None, metavar="N",
+                     help="on a CPU, shard each batch over N XLA host devices (default: one per "
+                          "core; ignored when XLA_FLAGS sets the device count)")
     grp = swp.add_mutually_exclusive_group()
     grp.add_argument("--transient-periods", type=_non_negative_float, default=None,
                      help="transient in periods of the slowest speed (default 500)")
@@ -153,9 +159,25 @@ def _number_list(text, name):
     return values
 
 
+def _use_cpu_cores(n):
+    """Give XLA:CPU ``n`` host devices (default: one per core) so that work placed on different
+    devices runs in parallel; a single XLA:CPU device runs this model on one core. Does nothing
+    when XLA_FLAGS already sets the count or the backend is already running (then the devices
+    it has are used)."""
+    import jax
+
+    if "xla_force_host_platform_device_count" in os.environ.get("XLA_FLAGS", ""):
+        return
+    try:
+        jax.config.update("jax_num_cpu_devices", int(n or os.cpu_count() or 1))
+    except RuntimeError:  # backend initialised already (an in-process caller)
+        pass
+
+
 def _sweep(args) -> int:
     import jax
 
+    _use_cpu_cores(args.cpu_devices)
     jax.config.update("jax_enable_x64", True)
     import numpy as np
 
@@ -494,6 +516,7 @@ def _plot_run(result, params, speed, out, fr):
 def _reproduce(args) -> int:
     import jax
 
+    _use_cpu_cores(args.cpu_devices)
     jax.config.update("jax_enable_x64", True)
     from .study import reproduce
 

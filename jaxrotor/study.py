@@ -10,10 +10,13 @@ response"; records of whole shaft periods with f_i within 0.05 bin of a bin.
 from __future__ import annotations
 
 import json
+import queue
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import jax
 import numpy as np
 
 from . import analysis as A
@@ -24,8 +27,13 @@ CHANNEL = "disk_y"
 
 
 class _Runner:
-    def __init__(self, quick: bool, log):
+    """Runs and caches the study's cases; :meth:`prefetch` runs a list of them concurrently, one
+    per local device (``jaxrotor reproduce`` gives the CPU one device per core)."""
+
+    def __init__(self, quick: bool, log, devices=None):
         self.quick, self.log, self.cache, self.start = quick, log, {}, time.perf_counter()
+        self.devices = list(devices) if devices is not None else jax.local_devices()
+        self.outside_plan = []  # cases a figure asked for that prefetch did not run
 
     def protocol(self, speed):
         record, _ = A.bin_aligned_record(speed, paper_parameters().bearing,
@@ -34,18 +42,64 @@ class _Runner:
             return dict(transient_seconds=0.2, record_seconds=record)
         return dict(transient_periods=500, record_seconds=record)
 
+    def _steps(self, speed):
+        proto = self.protocol(speed)
+        transient = proto.get("transient_seconds") or proto["transient_periods"] * 2 * np.pi / speed
+        return (transient + proto["record_seconds"]) / 1e-5
+
+    @staticmethod
+    def _key(location, speed, width, extra):
+        return (location, float(speed), float(width), tuple(sorted(extra.items())))
+
+    def _simulate(self, key):
+        location, speed, width, extra = key
+        p = paper_parameters(sfd_location=location, defect_width=width)
+        for path, value in extra:
+            p = replace(p, path.replace("__", "."), value)
+        t0 = time.perf_counter()
+        res = simulate(p, speed, progress=False, **self.protocol(speed))
+        freqs, amps = A.amplitude_spectrum(res.channels[CHANNEL], res.sample_rate)
+        self.log(f"[{time.perf_counter() - self.start:7.1f} s] SFD {location:4s} {speed:6.1f} rad/s  "
+                 f"L = {width * 1e3:.2f} mm  ({time.perf_counter() - t0:.1f} s)")
+        return res, np.asarray(freqs), np.asarray(amps)
+
+    def prefetch(self, cases):
+        """Run ``cases`` [(location, speed, width)] not yet cached, longest first, spread over the
+        devices (each device runs one case at a time; results are identical to running them
+        one after another)."""
+        keys = [self._key(*c, {}) for c in cases]
+        todo = sorted({k for k in keys if k not in self.cache}, key=lambda k: -self._steps(k[1]))
+        for key, entry in zip(todo, parallel_map(self._simulate, todo, self.devices)):
+            self.cache[key] = entry
+
     def run(self, location="none", speed=100.0, width=1e-3, **extra):
-        key = (location, float(speed), float(width), tuple(sorted(extra.items())))
+        key = self._key(location, speed, width, extra)
         if key not in self.cache:
-            p = paper_parameters(sfd_location=location, defect_width=width)
-            for path, value in extra.items():
-                p = replace(p, path.replace("__", "."), value)
-            self.log(f"[{time.perf_counter() - self.start:7.1f} s] SFD {location:4s} "
-                     f"{speed:6.1f} rad/s  L = {width * 1e3:.2f} mm")
-            res = simulate(p, speed, progress=False, **self.protocol(speed))
-            freqs, amps = A.amplitude_spectrum(res.channels[CHANNEL], res.sample_rate)
-            self.cache[key] = (res, np.asarray(freqs), np.asarray(amps))
+            self.outside_plan.append(key)
+            self.cache[key] = self._simulate(key)
         return self.cache[key]
+
+
+def parallel_map(fn, items, devices):
+    """[fn(item) for item in items], each call run under ``jax.default_device`` of a free device,
+    as many at once as there are devices (XLA releases the GIL while it computes)."""
+    items = list(items)
+    if len(devices) <= 1 or len(items) <= 1:
+        return [fn(item) for item in items]
+    free = queue.SimpleQueue()
+    for d in devices:
+        free.put(d)
+
+    def on_free_device(item):
+        device = free.get()
+        try:
+            with jax.default_device(device):
+                return fn(item)
+        finally:
+            free.put(device)
+
+    with ThreadPoolExecutor(max_workers=len(devices)) as pool:
+        return list(pool.map(on_free_device, items))
 
 
 def _line(n, m, speed):
@@ -86,8 +140,29 @@ def _fmt(x):
     return f"{x:.3g}" if isinstance(x, float) else str(x)
 
 
-def reproduce(out: Path, quick: bool = False, log=None) -> Path:
-    """Run the study, write the figures and ``report.md`` into ``out``; returns the report path."""
+WIDTHS = [0.5e-3, 1.0e-3, 1.5e-3, 2.0e-3, 2.5e-3]  # Figs. 10, 11, 17 [m]
+
+
+def waterfall_speeds(quick: bool):
+    """Fig. 7's speeds [rad/s]."""
+    return [50.0, 100.0, 150.0, 200.0, 250.0] if quick else list(np.arange(50.0, 251.0, 25.0))
+
+
+def study_cases(quick: bool):
+    """Every (SFD location, speed [rad/s], defect width [m]) that Figs. 5 and 7-19 read."""
+    cases = [("none", 100.0, 0.0)]
+    cases += [("none", w, 1e-3) for w in waterfall_speeds(quick)]
+    cases += [("none", w, width) for w in (100.0, 150.0) for width in WIDTHS]
+    cases += [(loc, w, 1e-3) for loc in ("none", "A", "B") for w in (100.0, 150.0, 200.0)]
+    return list(dict.fromkeys(cases))
+
+
+def reproduce(out: Path, quick: bool = False, log=None, devices=None) -> Path:
+    """Run the study, write the figures and ``report.md`` into ``out``; returns the report path.
+
+    The cases run concurrently, one per device of ``devices`` (default: all local devices; the
+    CLI gives the CPU one device per core), longest first.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -98,8 +173,12 @@ def reproduce(out: Path, quick: bool = False, log=None) -> Path:
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    r = _Runner(quick, log)
+    r = _Runner(quick, log, devices)
     bearing = paper_parameters().bearing
+    cases = study_cases(quick)
+    log(f"jaxrotor reproduce: {len(cases)} cases + Fig. 6's run-up/run-down on "
+        f"{len(r.devices)} device(s)")
+    r.prefetch(cases)
     rows = []  # (figure, claim, paper, simulated, holds)
 
     def save(ax, name):
@@ -126,7 +205,7 @@ def reproduce(out: Path, quick: bool = False, log=None) -> Path:
 
     # Fig. 6: multiple solutions of the SFD rotor (run-up vs run-down, centred damper)
     speeds6 = np.linspace(1400.0, 1650.0, 3 if quick else 6)
-    fig6 = _multiple_solutions(speeds6, quick, log)
+    fig6 = _multiple_solutions(speeds6, quick, log, r.devices)
     ax = plots._axes(None)
     ax.plot(speeds6, np.array(fig6["up"]) * 1e6, "o-", label="run-up")
     ax.plot(speeds6, np.array(fig6["down"]) * 1e6, "s--", label="run-down")
@@ -141,7 +220,7 @@ def reproduce(out: Path, quick: bool = False, log=None) -> Path:
                  f"max run-up/run-down difference {jump * 1e6:.3g} um", jump > 1e-6))
 
     # Fig. 7: waterfall over speed at L = 1 mm
-    speeds = [50.0, 100.0, 150.0, 200.0, 250.0] if quick else list(np.arange(50.0, 251.0, 25.0))
+    speeds = waterfall_speeds(quick)
     entries = [r.run("none", w) for w in speeds]
     wf = A.waterfall(speeds, [np.asarray(en[0].channels[CHANNEL]) for en in entries], 1e4,
                      speeds, f_max=1500.0)
@@ -182,7 +261,7 @@ def reproduce(out: Path, quick: bool = False, log=None) -> Path:
                      _amp(e150, lab, 150.0) > _amp(e150, "f", 150.0)))
 
     # Figs. 10, 11: widths
-    widths = [0.5e-3, 1.0e-3, 1.5e-3, 2.0e-3, 2.5e-3]
+    widths = WIDTHS
     for fig, speed, lab, lo, hi in (("10", 100.0, "2f_i+f", 3.87e-7, 1.381e-6),
                                      ("11", 150.0, "2f_i-2f", 3.67e-7, 1.569e-6)):
         ens = [r.run("none", speed, w) for w in widths]
@@ -297,16 +376,16 @@ def _label_order(label, speed):
     return _line(n, m, speed) / (speed / (2 * np.pi))
 
 
-def _multiple_solutions(speeds, quick, log):
+def _multiple_solutions(speeds, quick, log, devices=()):
     """Journal orbit radius [m] at each speed, continued from the previous speed going up and
-    going down (SFD on B, centred spring, large unbalance)."""
+    going down (SFD on B, centred spring, large unbalance); the two sweeps run concurrently."""
     from .rotor import centre_damper
     p = paper_parameters(sfd_location="B", defect_width=0.0)
     p = replace(p, "rotor.unbalance_eccentricity", 100e-6)
-    out = {"up": [], "down": []}
-    for direction, order in (("up", list(speeds)), ("down", list(speeds)[::-1])):
-        state = None
-        radii = []
+
+    def continued(direction):
+        order = list(speeds) if direction == "up" else list(speeds)[::-1]
+        state, radii = None, []
         for w in order:
             pc = centre_damper(p, w)
             log(f"        Fig. 6 run-{direction} {w:7.1f} rad/s")
@@ -316,8 +395,10 @@ def _multiple_solutions(speeds, quick, log):
             x, y = np.asarray(res.channels["journal_x"]), np.asarray(res.channels["journal_y"])
             radii.append(float(np.max(np.hypot(x - x.mean(), y - y.mean()))))
             state = res.final_state
-        out[direction] = radii if direction == "up" else radii[::-1]
-    return out
+        return radii if direction == "up" else radii[::-1]
+
+    up, down = parallel_map(continued, ["up", "down"], list(devices))
+    return {"up": up, "down": down}
 
 
 def _write_report(out, rows, quick, runner):
@@ -351,6 +432,9 @@ def _write_report(out, rows, quick, runner):
         "damper-on-B rotor with a centred spring and a 100 um unbalance is run up and down.",
         "- Eq. 18 shares the static load between the bearings by path stiffness, so the damper side "
         "carries less weight than a half-and-half split would give.",
+        "",
+        f"Cases run concurrently on {len(runner.devices)} device(s); run outside that plan: "
+        f"{len(runner.outside_plan)}. Wall time {time.perf_counter() - runner.start:.0f} s.",
         "",
         "Runs: " + ", ".join(f"{k[0]}/{k[1]:g} rad/s/L={k[2] * 1e3:g} mm" for k in runner.cache),
         "",

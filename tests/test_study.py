@@ -1,6 +1,9 @@
 """`jaxrotor reproduce --quick`: every figure of the paper's study and a report row per number."""
 
 import json
+import os
+import subprocess
+import sys
 
 from jaxrotor import cli
 
@@ -27,7 +30,35 @@ def test_reproduce_quick_writes_every_figure_and_the_report(tmp_path, capsys):
     report = (out / "report.md").read_text()
     for number in PAPER_NUMBERS:
         assert number in report, number
+    assert "run outside that plan: 0." in report, "study_cases() must list every case a figure reads"
     rows = json.loads((out / "report.json").read_text())
     assert len(rows) >= 30 and all(isinstance(r["holds"], bool) for r in rows)
     assert {r["figure"] for r in rows} >= {"5", "6", "7", "8", "9", "10", "11", "12", "14", "15",
                                            "16", "concl. 3"}
+
+
+PARALLEL = r"""
+import jax, numpy as np
+jax.config.update("jax_enable_x64", True)
+import jaxrotor
+from jaxrotor.study import parallel_map
+assert len(jax.devices()) == 2, jax.devices()
+p = jaxrotor.paper_parameters(sfd_location="B")
+def run(speed):
+    res = jaxrotor.simulate(p, speed, transient_seconds=0.002, record_seconds=0.003, progress=False)
+    return np.asarray(res.channels["disk_y"]), list(res.channels["disk_y"].devices())[0].id
+speeds = [90.0, 100.0, 110.0, 120.0]
+both = parallel_map(run, speeds, jax.devices())
+one = [run(w) for w in speeds]
+print(sorted({d for _, d in both}), max(float(np.max(np.abs(a - b))) for (a, _), (b, _) in zip(both, one)))
+"""
+
+
+def test_parallel_map_uses_every_device_and_changes_nothing():
+    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2")
+    proc = subprocess.run([sys.executable, "-c", PARALLEL], capture_output=True, text=True, env=env,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    devices, diff = proc.stdout.strip().splitlines()[-1].rsplit(" ", 1)
+    assert devices == "[0, 1]"
+    assert float(diff) < 1e-18  # the same program on the same CPU: equal to rounding at most
