@@ -131,10 +131,12 @@ def hertz_point_contact(rolling_radius, transverse_radius, reduced_modulus, newt
         kk, ee = complete_elliptic_integrals(1.0 - 1.0 / k**2)
         return (k**2 * ee - kk) / (kk - ee) - safe_ratio
 
-    log_k = jnp.log(1.0339) + 0.636 * jnp.log(safe_ratio)
-    for _ in range(newton_iterations):
+    def newton(_, log_k):
         r, dr = jax.jvp(residual, (log_k,), (jnp.ones_like(log_k),))
-        log_k = log_k - r / dr
+        return log_k - r / dr
+
+    log_k0 = jnp.log(1.0339) + 0.636 * jnp.log(safe_ratio)
+    log_k = jax.lax.fori_loop(0, newton_iterations, newton, log_k0)
     k = jnp.where(near_circular, 1.0, jnp.exp(log_k))
     kk, ee = complete_elliptic_integrals(jnp.where(near_circular, 0.0, 1.0 - 1.0 / k**2))
     r_eq = rx * ry / (rx + ry)
@@ -309,10 +311,12 @@ def _film_load_from_estimate(approach, law: ContactLaw, iterations: int):
     eta = approach / (a * jnp.exp((2.0 / 3.0) * log_q_star))
     w = log_q_star + jnp.where(eta >= 0.0, 1.5 * jnp.log1p(jnp.maximum(eta, 0.0)),
                                -jnp.log1p(jnp.maximum(-eta, 0.0)) / _P)
-    for _ in range(iterations):
+
+    def newton(_, w):
         g, dg, _ = _film_residual(w, approach, law)
-        w = w - jnp.clip(g / dg, -4.0, 4.0)
-    return jnp.exp(w)
+        return w - jnp.clip(g / dg, -4.0, 4.0)
+
+    return jnp.exp(jax.lax.fori_loop(0, iterations, newton, w))
 
 
 def _film_residual(w, approach, law: ContactLaw):
