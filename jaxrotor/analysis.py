@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple, Sequence
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -26,9 +27,15 @@ from .params import BearingParams
 
 # ----------------------------------------------------------------------------- spectra
 
-def hann(n: int):
+def _array_module(*xs):
+    """jax.numpy inside a trace (so that the spectra stay differentiable and jit-able), numpy for
+    concrete values (post-processing: no compilation per record length)."""
+    return jnp if any(isinstance(x, jax.core.Tracer) for x in xs) else np
+
+
+def hann(n: int, xp=jnp):
     """Periodic Hann window (exact for whole-period records)."""
-    return 0.5 - 0.5 * jnp.cos(2.0 * np.pi * jnp.arange(n) / n)
+    return 0.5 - 0.5 * xp.cos(2.0 * np.pi * xp.arange(n) / n)
 
 
 def amplitude_spectrum(x, sample_rate: float, *, window: str = "hann", detrend: bool = True):
@@ -39,14 +46,15 @@ def amplitude_spectrum(x, sample_rate: float, *, window: str = "hann", detrend: 
     4 bins wide: two lines closer than 2 bins are not resolved. Differentiable (jnp).
     Returns ``(freqs, amplitude)``.
     """
-    x = jnp.asarray(x)
+    xp = _array_module(x)
+    x = xp.asarray(x)
     n = x.shape[-1]
     if detrend:
-        x = x - jnp.mean(x, axis=-1, keepdims=True)
-    w = hann(n) if window == "hann" else jnp.ones(n)
-    spec = jnp.abs(jnp.fft.rfft(x * w, axis=-1)) * (2.0 / jnp.sum(w))
-    spec = spec.at[..., 0].multiply(0.5)
-    return jnp.fft.rfftfreq(n, 1.0 / sample_rate), spec
+        x = x - xp.mean(x, axis=-1, keepdims=True)
+    w = hann(n, xp) if window == "hann" else xp.ones(n)
+    spec = xp.abs(xp.fft.rfft(x * w, axis=-1)) * (2.0 / xp.sum(w))
+    half_dc = xp.ones(spec.shape[-1]).at[0].set(0.5) if xp is jnp else np.r_[0.5, np.ones(spec.shape[-1] - 1)]
+    return xp.fft.rfftfreq(n, 1.0 / sample_rate), spec * half_dc
 
 
 def bin_aligned_record(speed, bearing: BearingParams, min_seconds: float, tolerance: float = 0.05,
@@ -204,7 +212,8 @@ def stft(x, sample_rate: float, window_seconds: float, overlap: float = 0.75) ->
 
 def analytic_signal(x):
     """x + i H[x] by the FFT (Hilbert transform)."""
-    x = jnp.asarray(x)
+    xp = _array_module(x)
+    x = xp.asarray(x)
     n = x.shape[-1]
     h = np.zeros(n)
     h[0] = 1.0
@@ -213,18 +222,19 @@ def analytic_signal(x):
         h[1:n // 2] = 2.0
     else:
         h[1:(n + 1) // 2] = 2.0
-    return jnp.fft.ifft(jnp.fft.fft(x, axis=-1) * h, axis=-1)
+    return xp.fft.ifft(xp.fft.fft(x, axis=-1) * h, axis=-1)
 
 
 def envelope_spectrum(x, sample_rate: float, band: tuple[float, float]):
     """Envelope spectrum: ideal band-pass ``band`` [Hz] by FFT masking, Hilbert envelope, then the
     amplitude spectrum of the envelope (mean removed). Returns ``(freqs, amplitude)``."""
-    x = jnp.asarray(x) - jnp.mean(jnp.asarray(x))
+    xp = _array_module(x)
+    x = xp.asarray(x) - xp.mean(xp.asarray(x))
     n = x.shape[-1]
-    f = jnp.fft.rfftfreq(n, 1.0 / sample_rate)
+    f = xp.fft.rfftfreq(n, 1.0 / sample_rate)
     mask = (f >= band[0]) & (f <= band[1])
-    filtered = jnp.fft.irfft(jnp.fft.rfft(x) * mask, n=n)
-    env = jnp.abs(analytic_signal(filtered))
+    filtered = xp.fft.irfft(xp.fft.rfft(x) * mask, n=n)
+    env = xp.abs(analytic_signal(filtered))
     return amplitude_spectrum(env, sample_rate)
 
 

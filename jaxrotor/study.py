@@ -51,32 +51,47 @@ class _Runner:
     def _key(location, speed, width, extra):
         return (location, float(speed), float(width), tuple(sorted(extra.items())))
 
-    def _simulate(self, key):
-        location, speed, width, extra = key
+    @staticmethod
+    def _params(key):
+        location, _, width, extra = key
         p = paper_parameters(sfd_location=location, defect_width=width)
         for path, value in extra:
             p = replace(p, path.replace("__", "."), value)
-        t0 = time.perf_counter()
-        res = simulate(p, speed, progress=False, **self.protocol(speed))
+        return p
+
+    def _entry(self, res):
         freqs, amps = A.amplitude_spectrum(res.channels[CHANNEL], res.sample_rate)
-        self.log(f"[{time.perf_counter() - self.start:7.1f} s] SFD {location:4s} {speed:6.1f} rad/s  "
-                 f"L = {width * 1e3:.2f} mm  ({time.perf_counter() - t0:.1f} s)")
         return res, np.asarray(freqs), np.asarray(amps)
 
-    def prefetch(self, cases):
-        """Run ``cases`` [(location, speed, width)] not yet cached, longest first, spread over the
-        devices (each device runs one case at a time; results are identical to running them
-        one after another)."""
-        keys = [self._key(*c, {}) for c in cases]
-        todo = sorted({k for k in keys if k not in self.cache}, key=lambda k: -self._steps(k[1]))
-        for key, entry in zip(todo, parallel_map(self._simulate, todo, self.devices)):
-            self.cache[key] = entry
+    def _simulate(self, key):
+        t0 = time.perf_counter()
+        res = simulate(self._params(key), key[1], progress=False, **self.protocol(key[1]))
+        location, speed, width, _ = key
+        self.log(f"[{time.perf_counter() - self.start:7.1f} s] SFD {location:4s} {speed:6.1f} "
+                 f"rad/s  L = {width * 1e3:.2f} mm  ({time.perf_counter() - t0:.1f} s)")
+        return {key: self._entry(res)}
+
+    def prefetch(self, cases, tasks=()):
+        """Run ``cases`` [(location, speed, width)] not yet cached and the extra ``tasks``
+        [(name, RK4 steps, fn)], spread over the devices, longest first.
+
+        Each case runs alone on its device: batching same-speed cases with ``vmap`` lowered the
+        cost per trajectory on an idle core (3.5 against 4.4 us per step for 3) but made the
+        whole study slower with both cores busy (4 min 49 s against 4 min 18 s, measured).
+        """
+        todo = list(dict.fromkeys(k for k in (self._key(*c, {}) for c in cases)
+                                  if k not in self.cache))
+        jobs = [(self._steps(k[1]), lambda k=k: self._simulate(k)) for k in todo]
+        jobs += [(steps, lambda f=fn, n=name: {n: f()}) for name, steps, fn in tasks]
+        jobs.sort(key=lambda job: -job[0])
+        for result in parallel_map(lambda job: job[1](), jobs, self.devices):
+            self.cache.update(result)
 
     def run(self, location="none", speed=100.0, width=1e-3, **extra):
         key = self._key(location, speed, width, extra)
         if key not in self.cache:
             self.outside_plan.append(key)
-            self.cache[key] = self._simulate(key)
+            self.cache.update(self._simulate(key))
         return self.cache[key]
 
 
@@ -178,7 +193,10 @@ def reproduce(out: Path, quick: bool = False, log=None, devices=None) -> Path:
     cases = study_cases(quick)
     log(f"jaxrotor reproduce: {len(cases)} cases + Fig. 6's run-up/run-down on "
         f"{len(r.devices)} device(s)")
-    r.prefetch(cases)
+    speeds6 = np.linspace(1400.0, 1650.0, 3 if quick else 6)
+    fig6_steps = len(speeds6) * (0.15 if quick else 0.7) / 1e-5
+    r.prefetch(cases, [(f"fig6-{d}", fig6_steps, lambda d=d: _continued(speeds6, quick, log, d))
+                       for d in ("up", "down")])
     rows = []  # (figure, claim, paper, simulated, holds)
 
     def save(ax, name):
@@ -204,8 +222,7 @@ def reproduce(out: Path, quick: bool = False, log=None, devices=None) -> Path:
                  ", ".join(p.label for p in pk[:3]) or "none", len(pk) >= 2))
 
     # Fig. 6: multiple solutions of the SFD rotor (run-up vs run-down, centred damper)
-    speeds6 = np.linspace(1400.0, 1650.0, 3 if quick else 6)
-    fig6 = _multiple_solutions(speeds6, quick, log, r.devices)
+    fig6 = {"up": r.cache["fig6-up"], "down": r.cache["fig6-down"]}
     ax = plots._axes(None)
     ax.plot(speeds6, np.array(fig6["up"]) * 1e6, "o-", label="run-up")
     ax.plot(speeds6, np.array(fig6["down"]) * 1e6, "s--", label="run-down")
@@ -376,29 +393,25 @@ def _label_order(label, speed):
     return _line(n, m, speed) / (speed / (2 * np.pi))
 
 
-def _multiple_solutions(speeds, quick, log, devices=()):
-    """Journal orbit radius [m] at each speed, continued from the previous speed going up and
-    going down (SFD on B, centred spring, large unbalance); the two sweeps run concurrently."""
+def _continued(speeds, quick, log, direction):
+    """Fig. 6: journal orbit radius [m] at each speed, each run continued from the previous
+    speed's final state, going ``up`` or ``down`` (SFD on B, centred spring, 100 um unbalance);
+    returned in the order of ``speeds``."""
     from .rotor import centre_damper
     p = paper_parameters(sfd_location="B", defect_width=0.0)
     p = replace(p, "rotor.unbalance_eccentricity", 100e-6)
-
-    def continued(direction):
-        order = list(speeds) if direction == "up" else list(speeds)[::-1]
-        state, radii = None, []
-        for w in order:
-            pc = centre_damper(p, w)
-            log(f"        Fig. 6 run-{direction} {w:7.1f} rad/s")
-            res = simulate(pc, w, progress=False, transient_seconds=0.1 if quick else 0.5,
-                           record_seconds=0.05 if quick else 0.2,
-                           initial_state="equilibrium" if state is None else state)
-            x, y = np.asarray(res.channels["journal_x"]), np.asarray(res.channels["journal_y"])
-            radii.append(float(np.max(np.hypot(x - x.mean(), y - y.mean()))))
-            state = res.final_state
-        return radii if direction == "up" else radii[::-1]
-
-    up, down = parallel_map(continued, ["up", "down"], list(devices))
-    return {"up": up, "down": down}
+    order = list(speeds) if direction == "up" else list(speeds)[::-1]
+    state, radii = None, []
+    for w in order:
+        pc = centre_damper(p, w)
+        log(f"        Fig. 6 run-{direction} {w:7.1f} rad/s")
+        res = simulate(pc, w, progress=False, transient_seconds=0.1 if quick else 0.5,
+                       record_seconds=0.05 if quick else 0.2,
+                       initial_state="equilibrium" if state is None else state)
+        x, y = np.asarray(res.channels["journal_x"]), np.asarray(res.channels["journal_y"])
+        radii.append(float(np.max(np.hypot(x - x.mean(), y - y.mean()))))
+        state = res.final_state
+    return radii if direction == "up" else radii[::-1]
 
 
 def _write_report(out, rows, quick, runner):
@@ -436,7 +449,8 @@ def _write_report(out, rows, quick, runner):
         f"Cases run concurrently on {len(runner.devices)} device(s); run outside that plan: "
         f"{len(runner.outside_plan)}. Wall time {time.perf_counter() - runner.start:.0f} s.",
         "",
-        "Runs: " + ", ".join(f"{k[0]}/{k[1]:g} rad/s/L={k[2] * 1e3:g} mm" for k in runner.cache),
+        "Runs: " + ", ".join(f"{k[0]}/{k[1]:g} rad/s/L={k[2] * 1e3:g} mm" for k in runner.cache
+                             if isinstance(k, tuple)),
         "",
     ]
     path = out / "report.md"

@@ -128,3 +128,20 @@ def test_inner_race_defect_lines_at_bpfi_combinations_and_not_bpfo(simulated_spe
     # BPFO = N f_cage is not a defect line: no stronger than in the healthy bearing
     healthy = np.asarray(spectra[0.0][1])
     assert A.amplitude_at(freqs, amps, fr["BPFO"]) < 2.0 * A.amplitude_at(freqs, healthy, fr["BPFO"])
+
+
+def test_spectrum_is_the_same_traced_and_concrete_and_differentiable():
+    """Concrete input runs in numpy (no compilation per record length); inside jit/grad the same
+    formula runs in jax.numpy."""
+    import jax
+    import jax.numpy as jnp
+
+    t = np.arange(1000) / 1e4
+    x = 0.3 + 2.0 * np.sin(2 * np.pi * 120.0 * t) + 0.5 * np.cos(2 * np.pi * 370.0 * t)
+    f_np, a_np = A.amplitude_spectrum(x, 1e4)
+    assert isinstance(a_np, np.ndarray)
+    a_jit = jax.jit(lambda s: A.amplitude_spectrum(s, 1e4)[1])(jnp.asarray(x))
+    np.testing.assert_allclose(np.asarray(a_jit), a_np, rtol=1e-12, atol=1e-14)
+    assert np.isclose(a_np[12], 2.0, rtol=1e-12) and np.isclose(a_np[37], 0.5, rtol=1e-12)
+    g = jax.grad(lambda s: A.amplitude_spectrum(s * x, 1e4)[1][12])(1.0)
+    assert np.isclose(float(g), 2.0, rtol=1e-10)  # the line scales with the signal
