@@ -15,7 +15,7 @@ import math
 import numba as nb
 import numpy as np
 
-from jaxrotor.bearing import GUESS_NODES, GUESS_XI
+from jaxrotor.bearing import EHL_TABLES, GUESS_XI
 
 P = 0.067
 
@@ -38,18 +38,20 @@ def constants(model) -> np.ndarray:
             float(b.radial_clearance), float(law.inner_compliance), float(law.outer_compliance),
             float(law.centrifugal), float(law.seated_offset), float(law.inner_film),
             float(law.outer_film), 1.0 if b.contact_law == "ehl" else 0.0,
-            0.0 if b.contact_law == "ehl" else 4.0,
+            float(EHL_TABLES[b.ehl_table][1]) if b.contact_law == "ehl" else 4.0,
             float(geom.half_width), float(geom.ball_radius), float(geom.raceway_radius),
             float(geom.max_depth), float(min(float(geom.depth_cap), 1e300)),
             1.0 if geom.profile == "smooth" else 0.0,
             float(r.shaft_stiffness), float(r.disk_damping), float(r.station_damping),
             float(model.unbalance_force), float(force_coefficient(s) / s.radial_clearance),
             float(s.radial_clearance), float(s.retainer_stiffness), float(loc), float(n)]
+    table = np.asarray(law.guess_table)
+    nodes = table.shape[0]
     return np.concatenate([head, np.cos(phase), np.sin(phase), inv_m, load,
-                           np.asarray(law.guess_table).ravel()])
+                           [nodes, (GUESS_XI[1] - GUESS_XI[0]) / (nodes - 1)], table.ravel()])
 
 
-NODES, XI0, STEP = GUESS_NODES, GUESS_XI[0], (GUESS_XI[1] - GUESS_XI[0]) / (GUESS_NODES - 1)
+XI0 = GUESS_XI[0]
 
 
 @nb.njit(cache=True, fastmath=False)
@@ -71,10 +73,11 @@ def _ball_load(approach, c):
     # the tabulated inverse law (jaxrotor.bearing._film_guess): quintic Hermite in asinh(delta/s)
     x = approach / max(c_i + c_o, 1e-300)
     xi = math.copysign(math.log(abs(x) + math.sqrt(x * x + 1.0)), x) if x != 0.0 else 0.0
-    u_node = (xi - XI0) / STEP
-    kf = min(max(math.floor(u_node), 0.0), NODES - 2.0)
+    top = 45 + 2 * int(c[28])  # the table: node count, node step, then (ln Q, slope, curvature)
+    u_node = (xi - XI0) / c[top + 1]
+    kf = min(max(math.floor(u_node), 0.0), c[top] - 2.0)
     t = u_node - kf
-    base = 45 + 2 * int(c[28]) + 3 * int(kf)
+    base = top + 2 + 3 * int(kf)
     w0, m0, k0, w1, m1, k1 = c[base], c[base + 1], c[base + 2], c[base + 3], c[base + 4], c[base + 5]
     u = min(max(t, 0.0), 1.0)
     u2 = u * u
@@ -244,18 +247,30 @@ def _ball_loads_numpy(approach, c):
         return np.where(approach > 0.0, y * np.sqrt(y), 0.0)
     x = approach / max(c_i + c_o, 1e-300)
     xi = np.sign(x) * np.log(np.abs(x) + np.sqrt(x * x + 1.0))
-    u_node = (xi - XI0) / STEP
-    k = np.clip(np.floor(u_node), 0, NODES - 2)
+    top = 45 + 2 * int(c[28])
+    nodes = int(c[top])
+    u_node = (xi - XI0) / c[top + 1]
+    k = np.clip(np.floor(u_node), 0, nodes - 2)
     t = u_node - k
-    table = c[45 + 2 * int(c[28]):].reshape(NODES, 3)
+    table = c[top + 2:].reshape(nodes, 3)
     lo, hi = table[k.astype(int)], table[k.astype(int) + 1]
     u = np.clip(t, 0.0, 1.0)
     v = 1.0 - u
     w = (v**3 * ((1 + 3 * u + 6 * u**2) * lo[:, 0] + u * (1 + 3 * u) * lo[:, 1] + 0.5 * u**2 * lo[:, 2])
          + u**3 * ((10 - 15 * u + 6 * u**2) * hi[:, 0] + v * (-4 + 3 * u) * hi[:, 1] + 0.5 * v * v * hi[:, 2]))
     w = w + np.where(t < 0.0, lo[:, 1] * t, 0.0) + np.where(t > 1.0, hi[:, 1] * (t - 1.0), 0.0)
-    if iters:
-        raise NotImplementedError("the numpy right-hand side mirrors the default (table-only) solve")
+    for _ in range(iters):  # Halley steps in w = ln Q
+        q = np.exp(w)
+        s = q + fc
+        log_s = np.log(s)
+        r = q / s
+        yi, yo = a_i * np.exp(w * (2.0 / 3.0)), a_o * np.exp(log_s * (2.0 / 3.0))
+        hi, ho = c_i * np.exp(-P * w), c_o * np.exp(-P * log_s)
+        g = yi + yo - seated - hi - ho - approach
+        outer_1 = (2.0 / 3.0) * yo + P * ho
+        dg = (2.0 / 3.0) * yi + P * hi + r * outer_1
+        d2g = (4.0 / 9.0) * yi - P * P * hi + r * (1.0 - r) * outer_1 + r * r * ((4.0 / 9.0) * yo - P * P * ho)
+        w = w - np.clip(2.0 * g * dg / (2.0 * dg * dg - g * d2g), -4.0, 4.0)
     return np.exp(w)
 
 

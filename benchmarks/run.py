@@ -109,8 +109,24 @@ def main():
         best_n = min(best_n, (time.perf_counter() - t0) / n)
     print(f"(2) one trajectory: jaxrotor {1e6 * best_j:.2f} us/step, numba {1e6 * best_n:.2f} us/step,"
           f" ratio {best_j / best_n:.2f} (target <= 1.5)")
-    # the same with the dry Hertz law (no per-ball exp/log Newton): where a scalar loop does best
-    pd = jaxrotor.paper_parameters(sfd_location="B", contact_law="hertz")
+    # the same with the fine EHL table (no Halley step; the fastest for one trajectory, in both
+    # codes) and with the dry Hertz law (square roots only)
+    for label, pd in (("fine EHL table", jaxrotor.paper_parameters(sfd_location="B", ehl_table="fine")),
+                      ("dry Hertz law", jaxrotor.paper_parameters(sfd_location="B", contact_law="hertz"))):
+        one_trajectory(label, pd, n)
+
+    _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile)
+
+
+def one_trajectory(label, pd, n):
+    import jax
+    import numpy as np
+
+    import jaxrotor
+    import numba_model as NM
+    from jaxrotor import rotor
+    from jaxrotor.simulate import _run_chunk
+
     md = jaxrotor.build_model(pd, 100.0)
     qd, _ = jaxrotor.static_equilibrium(md)
     yd = rotor.state_from_positions(qd)
@@ -126,8 +142,18 @@ def main():
         t0 = time.perf_counter()
         NM.integrate(np.asarray(yd), cd, 0, n, 1e-5)
         bn = min(bn, (time.perf_counter() - t0) / n)
-    print(f"    dry Hertz law: jaxrotor {1e6 * bj:.2f} us/step, numba {1e6 * bn:.2f} us/step, "
+    print(f"    {label}: jaxrotor {1e6 * bj:.2f} us/step, numba {1e6 * bn:.2f} us/step, "
           f"ratio {bj / bn:.2f}")
+
+
+def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
+    import time
+
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    import jaxrotor
+    import numba_model as NM
 
     # (3) solve_ivp per simulated second
     t_sim = 0.05  # several defect passages (f_i = 75 Hz)

@@ -221,7 +221,7 @@ class ContactLaw(NamedTuple):
     inner_compliance: jax.Array  # a_i = K_i^(-2/3) [m N^(-2/3)]
     outer_compliance: jax.Array  # a_o = K_o^(-2/3) [m N^(-2/3)]
     seated_offset: jax.Array  # a_o F_c^(2/3) [m]
-    guess_table: jax.Array  # (GUESS_NODES, 3): the tabulated inverse law, see _film_guess
+    guess_table: jax.Array  # (nodes, 3): the tabulated inverse law, see _film_guess
 
 
 def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
@@ -237,7 +237,8 @@ def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
     law = ContactLaw(inner.stiffness, outer.stiffness, f_c, c_i, c_o, a_i, a_o,
                      a_o * f_c ** (2.0 / 3.0), jnp.zeros((2, 3)))
     if b.contact_law == "ehl":
-        law = law._replace(guess_table=_film_guess_table(jax.lax.stop_gradient(law)))
+        nodes = EHL_TABLES[b.ehl_table][0]
+        law = law._replace(guess_table=_film_guess_table(jax.lax.stop_gradient(law), nodes))
     return law
 
 
@@ -336,17 +337,23 @@ def _film_residual(w, approach, law: ContactLaw):
 
 
 # The EHL load is read from a per-run table of the exact inverse law: ln Q against
-# xi = asinh(delta / s), s = C_i + C_o (the film scale), on GUESS_NODES uniform nodes over GUESS_XI.
+# xi = asinh(delta / s), s = C_i + C_o (the film scale), on uniform nodes over GUESS_XI.
 # In xi the knee of the law (films and Hertz comparable, |delta| ~ s) is resolved evenly and both
 # tails, ln Q ~ 1.5 ln delta in contact and ln Q ~ -(1/p) ln(-delta) out of it, are nearly
 # straight. Each node holds ln Q and its first two derivatives (exact, from the implicit function
-# theorem), and a quintic Hermite interpolant between nodes is within ~3e-14 of ln Q (tested):
-# one exp and one log per ball instead of an iterative solve. Beyond the table (loads below
-# ~1e-40 N or above ~1e5 N) the value is extrapolated linearly; ``iterations`` Halley steps polish
-# it to float64 precision anywhere.
-GUESS_NODES = 16384
+# theorem), and a quintic Hermite interpolant between nodes reads ln Q (tested against an
+# independent solve). Beyond the table (loads below ~1e-40 N or above ~1e5 N) the value is
+# extrapolated linearly; ``iterations`` Halley steps polish it to float64 precision anywhere.
 GUESS_XI = (-10.0, 11.0)
-_GUESS_STEP = (GUESS_XI[1] - GUESS_XI[0]) / (GUESS_NODES - 1)
+# bearing.ehl_table -> (nodes, Halley steps). 'fine': the quintic alone is within ~3e-14;
+# 'coarse': within ~1e-7, and one Halley step (cubic convergence) reaches rounding. The coarse
+# table (16 KB) stays in cache when vmap interleaves many trajectories; the fine one (393 KB)
+# saves the Halley step's 5 exp + 1 log per ball for a single trajectory.
+EHL_TABLES = {"coarse": (1024, 1), "fine": (16384, 0)}
+
+
+def _guess_step(nodes: int) -> float:
+    return (GUESS_XI[1] - GUESS_XI[0]) / (nodes - 1)
 
 
 def _film_scale(law: ContactLaw):
@@ -358,9 +365,10 @@ def _asinh_coordinate(approach, scale):
     return jnp.sign(x) * jnp.log(jnp.abs(x) + jnp.sqrt(x * x + 1.0))
 
 
-def _film_guess_table(law: ContactLaw):
-    """(GUESS_NODES, 3): ln Q [ln N] at the nodes and its 1st and 2nd derivatives per node step."""
-    xi = GUESS_XI[0] + _GUESS_STEP * jnp.arange(GUESS_NODES)
+def _film_guess_table(law: ContactLaw, nodes: int):
+    """(nodes, 3): ln Q [ln N] at the nodes and its 1st and 2nd derivatives per node step."""
+    step = _guess_step(nodes)
+    xi = GUESS_XI[0] + step * jnp.arange(nodes)
     scale = _film_scale(law)
     approach = scale * jnp.sinh(xi)
     w = jnp.log(_film_load_from_estimate(approach, law, 60))
@@ -370,14 +378,14 @@ def _film_guess_table(law: ContactLaw):
     w_d = 1.0 / dg  # d ln Q / d delta
     w_dd = -d2g * w_d**3
     d_xi, d2_xi = scale * jnp.cosh(xi), scale * jnp.sinh(xi)  # d delta / d xi, d2 delta / d xi2
-    return jnp.stack([w, w_d * d_xi * _GUESS_STEP,
-                      (w_dd * d_xi**2 + w_d * d2_xi) * _GUESS_STEP**2], axis=-1)
+    return jnp.stack([w, w_d * d_xi * step, (w_dd * d_xi**2 + w_d * d2_xi) * step**2], axis=-1)
 
 
 def _film_guess(approach, law: ContactLaw):
     """ln Q from the table: quintic Hermite inside, linear beyond the ends."""
-    x = (_asinh_coordinate(approach, _film_scale(law)) - GUESS_XI[0]) / _GUESS_STEP
-    k = jnp.clip(jnp.floor(x), 0, GUESS_NODES - 2)
+    nodes = law.guess_table.shape[0]
+    x = (_asinh_coordinate(approach, _film_scale(law)) - GUESS_XI[0]) / _guess_step(nodes)
+    k = jnp.clip(jnp.floor(x), 0, nodes - 2)
     t = x - k
     k = k.astype(jnp.int32)
     lo, hi = jnp.take(law.guess_table, k, axis=0), jnp.take(law.guess_table, k + 1, axis=0)
@@ -440,7 +448,7 @@ def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int | None = 
     series stiffness of Eq. 9 and gradients are finite at contact onset.
     """
     if iterations is None:
-        iterations = 0 if ehl else 4
+        iterations = (1 if law.guess_table.shape[0] < EHL_TABLES["fine"][0] else 0) if ehl else 4
     return _solve_load(approach, law, iterations, bool(ehl))
 
 

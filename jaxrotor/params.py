@@ -25,6 +25,7 @@ import jax
 import numpy as np
 
 CONTACT_LAWS = ("hertz", "ehl")
+EHL_TABLES = ("coarse", "fine")
 DEFECT_PROFILES = ("rectangular", "smooth")
 SFD_LOCATIONS = ("none", "A", "B")
 
@@ -78,6 +79,10 @@ class BearingParams:
     initial_cage_angle: float = _leaf("rad", "angle of ball 1 at t = 0, theta_0 of Eq. 14", "assumed")
     n_balls: int = _static("number of balls N", "assumed")
     contact_law: str = _static("'hertz' (dry) or 'ehl' (Hertz with the EHL film in series)")
+    ehl_table: str = _static(
+        "how the EHL law is inverted: 'coarse' (1 024-node table + one Halley step; fastest in "
+        "vmapped batches) or 'fine' (16 384-node table, no iteration; fastest for one "
+        "trajectory); both within 1e-12 of the exact law", "numerics", default="coarse")
 
 
 @_pytree
@@ -122,6 +127,7 @@ def paper_parameters(
     n_balls: int = 8,
     contact_law: str = "ehl",
     defect_profile: str = "rectangular",
+    ehl_table: str = "coarse",
 ) -> SystemParams:
     """The paper's parameter set (Sec. 2.4, read as MODEL-NOTES §1), with the missing values chosen.
 
@@ -161,6 +167,7 @@ def paper_parameters(
             initial_cage_angle=0.0,
             n_balls=n_balls,
             contact_law=contact_law,
+            ehl_table=ehl_table,
         ),
         defect=DefectParams(width=defect_width, depth=math.inf, initial_angle=0.0,
                             profile=defect_profile),
@@ -290,6 +297,8 @@ def validate(params: SystemParams) -> SystemParams:
         raise ParameterError(f"bearing.n_balls = {b.n_balls!r}; allowed: an integer >= 3")
     if b.contact_law not in CONTACT_LAWS:
         raise ParameterError(f"bearing.contact_law = {b.contact_law!r}; allowed: {CONTACT_LAWS}")
+    if b.ehl_table not in EHL_TABLES:
+        raise ParameterError(f"bearing.ehl_table = {b.ehl_table!r}; allowed: {EHL_TABLES}")
     if params.defect.profile not in DEFECT_PROFILES:
         raise ParameterError(f"defect.profile = {params.defect.profile!r}; allowed: {DEFECT_PROFILES}")
     if params.damper.location not in SFD_LOCATIONS:

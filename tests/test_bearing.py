@@ -200,18 +200,20 @@ def reference_ehl_load(approach, law):
                                             rtol=1e-15, maxiter=500)) for d in approach])
 
 
+@pytest.mark.parametrize("table", ["coarse", "fine"])
 @pytest.mark.parametrize("omega", [5.0, 100.0, 1650.0])
-def test_ehl_load_table_matches_an_independent_solve(omega):
-    """The tabulated inverse law (quintic Hermite in asinh(delta/s)) is within 1e-12 of a brentq
-    solve from deep out of contact (< 1e-15 N) to 5 kN; one Halley step agrees as well."""
-    law = brg.contact_law(B, omega)
+def test_ehl_load_table_matches_an_independent_solve(omega, table):
+    """The tabulated inverse law (quintic Hermite in asinh(delta/s); 'coarse' with its Halley
+    step) is within 1e-12 of a brentq solve from deep out of contact (< 1e-15 N) to 5 kN; one
+    more Halley step agrees as well."""
+    law = brg.contact_law(with_(B, ehl_table=table), omega)
     reach = max(3e-6, 15 * float(law.inner_film + law.outer_film))  # well out of contact
     d = np.concatenate([-np.logspace(np.log10(reach), -10, 150), [0.0], np.logspace(-10, np.log10(6e-5), 250)])
     ref = reference_ehl_load(d, law)
     assert ref.min() < 1e-15 and ref.max() > 3e3
     table = np.asarray(brg.ball_load(jnp.asarray(d), law, ehl=True))
     np.testing.assert_allclose(table, ref, rtol=1e-12)
-    polished = np.asarray(brg.ball_load(jnp.asarray(d), law, ehl=True, iterations=1))
+    polished = np.asarray(brg.ball_load(jnp.asarray(d), law, ehl=True, iterations=2))
     np.testing.assert_allclose(polished, ref, rtol=1e-12)
     # between the nodes the interpolant is smooth: no steps at the 1e-12 level over a fine grid
     fine = np.linspace(1e-6, 1.001e-6, 2001)
@@ -225,7 +227,7 @@ def test_ehl_table_covers_the_physical_range():
     for omega in (5.0, 250.0, 1650.0):
         law = brg.contact_law(B, omega)
         s = float(law.inner_film + law.outer_film)
-        ends = s * np.sinh(np.array(brg.GUESS_XI))
+        ends = s * np.sinh(np.array(brg.GUESS_XI))  # the same ends for both tables
         q = reference_ehl_load(ends, law)
         assert q[0] < 1e-30 and q[1] > 1e4
 

@@ -85,6 +85,8 @@ def test_bad_discrete_choices():
         jaxrotor.validate(jaxrotor.paper_parameters(contact_law="wet"))
     with pytest.raises(jaxrotor.ParameterError, match="defect.profile"):
         jaxrotor.validate(jaxrotor.paper_parameters(defect_profile="round"))
+    with pytest.raises(jaxrotor.ParameterError, match="ehl_table.*'coarse', 'fine'"):
+        jaxrotor.validate(jaxrotor.paper_parameters(ehl_table="medium"))
     with pytest.raises(jaxrotor.ParameterError, match="n_balls"):
         jaxrotor.validate(jaxrotor.paper_parameters(n_balls=2))
 
