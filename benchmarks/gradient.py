@@ -3,7 +3,7 @@ memory, at two run lengths.
 
     python benchmarks/gradient.py            # 1e5 and 1e6 RK4 steps
 
-Each configuration runs in a fresh subprocess so that its peak resident memory (ru_maxrss) is its
+Each configuration runs in a fresh subprocess so that its peak resident memory (VmHWM) is its
 own; times are after compilation (compile time reported apart).
 """
 
@@ -18,6 +18,12 @@ jax.config.update("jax_enable_x64", True)
 import jax.numpy as jnp
 import jaxrotor
 from jaxrotor import sensitivity as S
+def peak_rss_mb():
+    # VmHWM: the peak resident set of this process image (starts afresh at exec)
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 steps, mode = int(sys.argv[1]), sys.argv[2]
 p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
 record = 0.2
@@ -34,7 +40,7 @@ fn = jax.jit(f) if mode == "primal" else jax.jit(jax.jacfwd(f))
 t0 = time.perf_counter(); jax.block_until_ready(fn(v0)); first = time.perf_counter() - t0
 t0 = time.perf_counter(); jax.block_until_ready(fn(v0 * 1.0001)); run = time.perf_counter() - t0
 print(json.dumps({"steps": steps, "mode": mode, "seconds": run, "compile_s": first - run,
-                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                  "peak_rss_mb": peak_rss_mb()}))
 '''
 
 if __name__ == "__main__":

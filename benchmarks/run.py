@@ -30,6 +30,13 @@ import jax.numpy as jnp, numpy as np
 import jaxrotor
 from jaxrotor import rotor
 from jaxrotor.integrate import integrate
+def peak_rss_mb():
+    # VmHWM, the peak resident set of this process image: unlike ru_maxrss it starts afresh at
+    # exec, so a large parent that forked this child does not count
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 batch, n_steps, record = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "record"
 p = jaxrotor.paper_parameters(sfd_location="B")
 speeds = jnp.linspace(80.0, 120.0, batch)
@@ -50,7 +57,7 @@ t0 = time.perf_counter(); jax.block_until_ready(f(speeds * 1.0)); run_s = time.p
 steps = 100_000 if record else n_steps
 print(json.dumps({"batch": batch, "devices": len(devices), "us_per_traj_step": 1e6 * run_s / (batch * steps),
                   "compile_s": first - run_s,
-                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                  "peak_rss_mb": peak_rss_mb()}))
 '''
 
 

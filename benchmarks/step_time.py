@@ -17,8 +17,8 @@ from jaxrotor import rotor  # noqa: E402
 from jaxrotor.simulate import _run_chunk  # noqa: E402
 
 
-def measure(law, location, n_samples=2000, steps_per_sample=10, repeats=3):
-    p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
+def measure(law, location, table="coarse", n_samples=2000, steps_per_sample=10, repeats=3):
+    p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law, ehl_table=table)
     model = jaxrotor.build_model(p, 100.0)
     q, _ = jaxrotor.static_equilibrium(model)
     y = rotor.state_from_positions(q)
@@ -36,8 +36,9 @@ def measure(law, location, n_samples=2000, steps_per_sample=10, repeats=3):
 
 if __name__ == "__main__":
     print(f"jax {jax.__version__}, device {jax.devices()[0].device_kind}")
-    print(f"{'contact law':12s} {'SFD':5s} {'us/step':>8s} {'compile s':>10s}")
-    for law in ("hertz", "ehl"):
+    print(f"{'contact law':18s} {'SFD':5s} {'us/step':>8s} {'compile s':>10s}")
+    for law, table in (("hertz", "coarse"), ("ehl", "coarse"), ("ehl", "fine")):
         for loc in ("none", "A", "B"):
-            us, comp = measure(law, loc)
-            print(f"{law:12s} {loc:5s} {us:8.2f} {comp:10.2f}")
+            us, comp = measure(law, loc, table)
+            name = law if law == "hertz" else f"ehl ({table} table)"
+            print(f"{name:18s} {loc:5s} {us:8.2f} {comp:10.2f}")
