@@ -246,31 +246,50 @@ _TINY_LOAD = 1e-300
 _P = FILM_LOAD_EXPONENT
 
 
-def approach_of_load(load, law: ContactLaw):
-    """Geometric approach delta(Q) [m] of a ball carrying inner-contact load Q [N] > 0."""
+class _LawPowers(NamedTuple):
+    q: jax.Array  # Q [N] (floored at a tiny positive value)
+    s: jax.Array  # Q + F_c [N], the outer contact's load
+    q23: jax.Array  # Q^(2/3)
+    s23: jax.Array  # (Q + F_c)^(2/3)
+    qp: jax.Array  # Q^-p
+    sp: jax.Array  # (Q + F_c)^-p
+
+
+def _law_powers(load, law: ContactLaw) -> _LawPowers:
+    """The powers of the load that the law and its derivatives use: 2 log + 4 exp per ball."""
     q = jnp.maximum(load, _TINY_LOAD)
     s = q + law.centrifugal
     log_q, log_s = jnp.log(q), jnp.log(s)
-    hertz = (law.inner_compliance * jnp.exp(log_q * (2.0 / 3.0))
-             + law.outer_compliance * jnp.exp(log_s * (2.0 / 3.0)) - law.seated_offset)
-    films = law.inner_film * jnp.exp(-_P * log_q) + law.outer_film * jnp.exp(-_P * log_s)
-    return hertz - films
+    return _LawPowers(q, s, jnp.exp(log_q * (2.0 / 3.0)), jnp.exp(log_s * (2.0 / 3.0)),
+                      jnp.exp(-_P * log_q), jnp.exp(-_P * log_s))
 
 
-def tangent_compliance(load, law: ContactLaw):
+def approach_of_load(load, law: ContactLaw, powers: _LawPowers | None = None):
+    """Geometric approach delta(Q) [m] of a ball carrying inner-contact load Q [N] > 0."""
+    w = powers or _law_powers(load, law)
+    hertz = law.inner_compliance * w.q23 + law.outer_compliance * w.s23 - law.seated_offset
+    return hertz - law.inner_film * w.qp - law.outer_film * w.sp
+
+
+def tangent_compliance(load, law: ContactLaw, powers: _LawPowers | None = None):
     """d delta / dQ [m/N] = 1/k_H + 1/k_E,i + 1/k_E,o (Eqs. 5, 7, 8, 9 as corrected).
 
     k_H is Eq. 5 (inner and outer Hertz contacts in series, outer loaded by Q + F_c);
     k_E = Q/(0.067 h) is the magnitude of Eq. 7 for each film.
     """
-    q = jnp.maximum(load, _TINY_LOAD)
-    s = q + law.centrifugal
-    log_q, log_s = jnp.log(q), jnp.log(s)
-    hertz = (2.0 / 3.0) * (law.inner_compliance * jnp.exp(-log_q / 3.0)
-                           + law.outer_compliance * jnp.exp(-log_s / 3.0))
-    films = _P * (law.inner_film * jnp.exp(-(1.0 + _P) * log_q)
-                  + law.outer_film * jnp.exp(-(1.0 + _P) * log_s))
+    w = powers or _law_powers(load, law)
+    hertz = (2.0 / 3.0) * (law.inner_compliance * w.q23 / w.q + law.outer_compliance * w.s23 / w.s)
+    films = _P * (law.inner_film * w.qp / w.q + law.outer_film * w.sp / w.s)
     return hertz + films
+
+
+def _approach_law_tangent(law: ContactLaw, d_law: ContactLaw, w: _LawPowers):
+    """d delta at fixed Q for a tangent ``d_law`` of the law's constants (the JVP of
+    :func:`approach_of_load` in its second argument, written out to share ``w``)."""
+    ds_term = ((2.0 / 3.0) * law.outer_compliance * w.s23 + _P * law.outer_film * w.sp) / w.s
+    return (d_law.inner_compliance * w.q23 + d_law.outer_compliance * w.s23
+            - d_law.seated_offset - d_law.inner_film * w.qp - d_law.outer_film * w.sp
+            + ds_term * d_law.centrifugal)
 
 
 def _dry_load(approach, law: ContactLaw, iterations: int):
@@ -428,8 +447,9 @@ def _solve_load_jvp(iterations, film, primals, tangents):
     approach, law = primals
     d_approach, d_law = tangents
     load = _solve_load(approach, law, iterations, film)
-    _, d_delta = jax.jvp(lambda lw: approach_of_load(load, lw), (law,), (d_law,))
-    stiffness = tangent_stiffness(load, law)
+    w = _law_powers(load, law)  # shared by the law's tangent and the stiffness
+    d_delta = _approach_law_tangent(law, d_law, w)
+    stiffness = jnp.where(load > 0.0, 1.0 / tangent_compliance(load, law, w), 0.0)
     return load, stiffness * (d_approach - jnp.where(load > 0.0, d_delta, 0.0))
 
 

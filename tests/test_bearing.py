@@ -398,3 +398,14 @@ def test_defect_force_has_lines_at_bpfi_combinations_not_bpfo():
     # defect with the varying compliance, far below the defect's own lines.
     i_o = int(round(fr.ball_pass_outer / freqs[1]))
     assert spec[i_o - 2:i_o + 3].max() < 0.03 * spec.max(), "BPFO must not be a defect line"
+
+
+def test_written_out_law_tangent_equals_autodiff():
+    """The JVP rule's d delta/d(law constants) at fixed Q equals jax.jvp of approach_of_load."""
+    law = brg.contact_law(B, 150.0)
+    rng = np.random.default_rng(3)
+    d_law = jax.tree.map(lambda x: jnp.asarray(rng.normal(size=np.shape(x))) * x, law)
+    q = jnp.array([1e-12, 1e-3, 0.2, 5.0, 300.0, 2000.0])
+    _, ref = jax.jvp(lambda lw: brg.approach_of_load(q, lw), (law,), (d_law,))
+    got = brg._approach_law_tangent(law, d_law, brg._law_powers(q, law))
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-24)
