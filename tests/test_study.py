@@ -46,7 +46,8 @@ assert len(jax.devices()) == 2, jax.devices()
 p = jaxrotor.paper_parameters(sfd_location="B")
 def run(speed):
     res = jaxrotor.simulate(p, speed, transient_seconds=0.002, record_seconds=0.003, progress=False)
-    return np.asarray(res.channels["disk_y"]), list(res.channels["disk_y"].devices())[0].id
+    placed = jax.numpy.zeros(1)  # lands on the default device of this thread
+    return np.asarray(res.channels["disk_y"]), list(placed.devices())[0].id
 speeds = [90.0, 100.0, 110.0, 120.0]
 both = parallel_map(run, speeds, jax.devices())
 one = [run(w) for w in speeds]

@@ -46,7 +46,7 @@ def test_a_diverging_case_is_recorded_and_the_rest_goes_on():
 def run_sweep(out, *extra):
     return [sys.executable, "-m", "jaxrotor.cli", "sweep", "--speeds", "80:120:5",
             "--defect-widths", "1e-3", "--sfd", "none", "--transient-seconds", "0.02",
-            "--record", "0.05", "--batch-size", "1", "--out", str(out), *extra]
+            "--record", "0.5", "--batch-size", "1", "--cpu-devices", "1", "--out", str(out), *extra]
 
 
 def test_sweep_resumes_after_a_kill(tmp_path):
@@ -54,7 +54,7 @@ def test_sweep_resumes_after_a_kill(tmp_path):
     proc = subprocess.Popen(run_sweep(out), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 300
     while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < 2:
-        time.sleep(0.2)
+        time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     partial = sorted(p.name for p in (out / "cases").glob("*.json"))
@@ -67,7 +67,7 @@ def test_sweep_resumes_after_a_kill(tmp_path):
     assert len(final) == 5 and set(partial) <= set(final)
     for name in final:
         meta = json.loads((out / "cases" / name).read_text())
-        assert meta["status"] == "ok" and meta["protocol"]["record_s"] == 0.05
+        assert meta["status"] == "ok" and meta["protocol"]["record_s"] == 0.5
         assert "defect.width" in meta["parameters"]
     assert (out / "waterfall_none_L1mm.png").exists() and (out / "waterfall_none_L1mm.npz").exists()
 
