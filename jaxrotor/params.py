@@ -141,6 +141,9 @@ def paper_parameters(
     - unbalance eccentricity 20 um (gives ~1e-7 m at 1x at 100 rad/s, the paper's order);
     - m_s = 0.5 kg; no spring preload (the paper's Eq. 18), see :func:`jaxrotor.centre_damper`;
     - g = 9.81 m/s^2; cage and defect start at angle 0; defect deeper than the ball can drop.
+
+    ``ehl_table`` ('coarse' or 'fine') only chooses how the EHL law is inverted (speed, not
+    physics: both agree to 1e-12), see :class:`BearingParams`.
     """
     return SystemParams(
         rotor=RotorParams(
