@@ -8,22 +8,20 @@ own; times are after compilation (compile time reported apart).
 """
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 CHILD = r'''
-import json, resource, sys, time
+import json, os, sys, time
 import jax
 jax.config.update("jax_enable_x64", True)
 import jax.numpy as jnp
 import jaxrotor
 from jaxrotor import sensitivity as S
-def peak_rss_mb():
-    # VmHWM: the peak resident set of this process image (starts afresh at exec)
-    for line in open("/proc/self/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+sys.path.insert(0, os.environ["BENCH_DIR"])
+from memory import peak_rss_mb
 steps, mode = int(sys.argv[1]), sys.argv[2]
 p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
 record = 0.2
@@ -47,8 +45,9 @@ if __name__ == "__main__":
     rows = []
     for steps in (100_000, 1_000_000):
         for mode in ("primal", "jacfwd"):
+            env = dict(os.environ, BENCH_DIR=str(Path(__file__).parent))
             out = subprocess.run([sys.executable, "-c", CHILD, str(steps), mode], capture_output=True,
-                                 text=True, check=True).stdout
+                                 text=True, check=True, env=env).stdout
             rows.append(json.loads(out.strip().splitlines()[-1]))
             print(rows[-1], flush=True)
     print()

@@ -22,7 +22,7 @@ HERE = Path(__file__).parent
 sys.path.insert(0, str(HERE))
 
 BATCH_CHILD = r'''
-import json, os, resource, sys, time
+import json, os, sys, time
 sys.path.insert(0, os.environ["BENCH_DIR"])
 import jax
 jax.config.update("jax_enable_x64", True)
@@ -30,13 +30,7 @@ import jax.numpy as jnp, numpy as np
 import jaxrotor
 from jaxrotor import rotor
 from jaxrotor.integrate import integrate
-def peak_rss_mb():
-    # VmHWM, the peak resident set of this process image: unlike ru_maxrss it starts afresh at
-    # exec, so a large parent that forked this child does not count
-    for line in open("/proc/self/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+from memory import peak_rss_mb
 batch, n_steps, record = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "record"
 p = jaxrotor.paper_parameters(sfd_location="B")
 speeds = jnp.linspace(80.0, 120.0, batch)
@@ -100,13 +94,39 @@ def main():
     rel = float(np.max(np.abs(y_j - y_n)) / np.max(np.abs(y_j)))
     print(f"(1) numba vs jaxrotor after 1e4 steps: max relative difference {rel:.2e} (target <= 1e-9)")
 
-    # (2) one trajectory
+    # (2) one trajectory; then the fine EHL table (no Halley step; the fastest for one trajectory,
+    # in both codes) and the dry Hertz law (square roots only)
     n = 100_000
     t0 = time.perf_counter()
     jax.block_until_ready(_run_chunk(model, y0, 0, 1e-5, 2000, 10))
     jax_compile = time.perf_counter() - t0
+    best_j, best_n = time_one_trajectory(model, y0, c, n)
+    print(f"(2) one trajectory: jaxrotor {1e6 * best_j:.2f} us/step, numba {1e6 * best_n:.2f} us/step,"
+          f" ratio {best_j / best_n:.2f} (target <= 1.5)")
+    for label, pd in (("fine EHL table", jaxrotor.paper_parameters(sfd_location="B", ehl_table="fine")),
+                      ("dry Hertz law", jaxrotor.paper_parameters(sfd_location="B", contact_law="hertz"))):
+        md = jaxrotor.build_model(pd, 100.0)
+        yd = rotor.state_from_positions(jaxrotor.static_equilibrium(md)[0])
+        bj, bn = time_one_trajectory(md, yd, NM.constants(md), n)
+        print(f"    {label}: jaxrotor {1e6 * bj:.2f} us/step, numba {1e6 * bn:.2f} us/step, "
+              f"ratio {bj / bn:.2f}")
+
+    _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile)
+
+
+def time_one_trajectory(model, y0, c, n, repeats=3):
+    """Best-of-``repeats`` seconds per RK4 step: jaxrotor (chunks of 2e4 steps) and the numba loop."""
+    import jax
+    import numpy as np
+
+    import numba_model as NM
+    from jaxrotor.simulate import _run_chunk
+
+    y0n = np.asarray(y0)
+    jax.block_until_ready(_run_chunk(model, y0, 0, 1e-5, 2000, 10))  # compile
+    NM.integrate(y0n, c, 0, 10, 1e-5)
     best_j = best_n = float("inf")
-    for _ in range(3):
+    for _ in range(repeats):
         t0 = time.perf_counter()
         for k in range(n // 20_000):
             jax.block_until_ready(_run_chunk(model, y0, k * 20_000, 1e-5, 2000, 10))
@@ -114,43 +134,7 @@ def main():
         t0 = time.perf_counter()
         NM.integrate(y0n, c, 0, n, 1e-5)
         best_n = min(best_n, (time.perf_counter() - t0) / n)
-    print(f"(2) one trajectory: jaxrotor {1e6 * best_j:.2f} us/step, numba {1e6 * best_n:.2f} us/step,"
-          f" ratio {best_j / best_n:.2f} (target <= 1.5)")
-    # the same with the fine EHL table (no Halley step; the fastest for one trajectory, in both
-    # codes) and with the dry Hertz law (square roots only)
-    for label, pd in (("fine EHL table", jaxrotor.paper_parameters(sfd_location="B", ehl_table="fine")),
-                      ("dry Hertz law", jaxrotor.paper_parameters(sfd_location="B", contact_law="hertz"))):
-        one_trajectory(label, pd, n)
-
-    _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile)
-
-
-def one_trajectory(label, pd, n):
-    import jax
-    import numpy as np
-
-    import jaxrotor
-    import numba_model as NM
-    from jaxrotor import rotor
-    from jaxrotor.simulate import _run_chunk
-
-    md = jaxrotor.build_model(pd, 100.0)
-    qd, _ = jaxrotor.static_equilibrium(md)
-    yd = rotor.state_from_positions(qd)
-    cd = NM.constants(md)
-    jax.block_until_ready(_run_chunk(md, yd, 0, 1e-5, 2000, 10))
-    NM.integrate(np.asarray(yd), cd, 0, 10, 1e-5)
-    bj = bn = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        for k in range(n // 20_000):
-            jax.block_until_ready(_run_chunk(md, yd, k * 20_000, 1e-5, 2000, 10))
-        bj = min(bj, (time.perf_counter() - t0) / n)
-        t0 = time.perf_counter()
-        NM.integrate(np.asarray(yd), cd, 0, n, 1e-5)
-        bn = min(bn, (time.perf_counter() - t0) / n)
-    print(f"    {label}: jaxrotor {1e6 * bj:.2f} us/step, numba {1e6 * bn:.2f} us/step, "
-          f"ratio {bj / bn:.2f}")
+    return best_j, best_n
 
 
 def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
