@@ -369,6 +369,7 @@ GUESS_XI = (-10.0, 11.0)
 # table (16 KB) stays in cache when vmap interleaves many trajectories; the fine one (393 KB)
 # saves the Halley step's 5 exp + 1 log per ball for a single trajectory.
 EHL_TABLES = {"coarse": (1024, 1), "fine": (16384, 0)}
+_HALLEY_STEPS = {nodes: steps for nodes, steps in EHL_TABLES.values()}  # by table size
 
 
 def _guess_step(nodes: int) -> float:
@@ -449,13 +450,13 @@ def _solve_load_jvp(iterations, film, primals, tangents):
     load = _solve_load(approach, law, iterations, film)
     w = _law_powers(load, law)  # shared by the law's tangent and the stiffness
     d_delta = _approach_law_tangent(law, d_law, w)
-    stiffness = jnp.where(load > 0.0, 1.0 / tangent_compliance(load, law, w), 0.0)
+    stiffness = tangent_stiffness(load, law, w)
     return load, stiffness * (d_approach - jnp.where(load > 0.0, d_delta, 0.0))
 
 
-def tangent_stiffness(load, law: ContactLaw):
+def tangent_stiffness(load, law: ContactLaw, powers: _LawPowers | None = None):
     """k_b = dQ/d delta [N/m] (Eq. 9); 0 for an unloaded dry contact."""
-    compliance = tangent_compliance(load, law)
+    compliance = tangent_compliance(load, law, powers)
     return jnp.where(load > 0.0, 1.0 / compliance, 0.0)
 
 
@@ -466,9 +467,12 @@ def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int | None = 
     approach <= 0. With the films Q > 0 for every approach (it decays like (-delta)^-15 out of
     contact). Derivatives come from the implicit function theorem, so dQ/d delta is exactly the
     series stiffness of Eq. 9 and gradients are finite at contact onset.
+
+    ``iterations``: Newton steps of the dry solve (default 4), or Halley steps after the EHL
+    table lookup (default: what ``bearing.ehl_table`` needs for 1e-12, 1 coarse, 0 fine).
     """
     if iterations is None:
-        iterations = (1 if law.guess_table.shape[0] < EHL_TABLES["fine"][0] else 0) if ehl else 4
+        iterations = _HALLEY_STEPS[law.guess_table.shape[0]] if ehl else 4
     return _solve_load(approach, law, iterations, bool(ehl))
 
 
