@@ -6,7 +6,14 @@ optional short-bearing pi-film squeeze-film damper under bearing A or B. SI unit
 
 64-bit floats are not switched on at import; call ``jax.config.update("jax_enable_x64", True)``
 first (the CLI, the tests and the notebooks do).
+
+Importing jaxrotor adds one XLA:CPU option to ``XLA_FLAGS`` (see :mod:`jaxrotor.xla_cpu`): each
+time-stepping loop compiles into a single kernel, about twice as fast on a CPU.
 """
+
+from .xla_cpu import add_loop_kernel_flag as _add_loop_kernel_flag
+
+_add_loop_kernel_flag()  # before anything starts JAX's backend
 
 from . import bearing, damper, integrate, rotor
 from .bearing import characteristic_frequencies, contact_law
