@@ -31,35 +31,44 @@ import jaxrotor
 from jaxrotor import rotor
 from jaxrotor.integrate import integrate
 from memory import peak_rss_mb
-batch, n_steps, record = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "record"
-p = jaxrotor.paper_parameters(sfd_location="B")
-speeds = jnp.linspace(80.0, 120.0, batch)
-def run(w):
+batch, n_steps, mode = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+record = sys.argv[4] == "record"
+p = jaxrotor.paper_parameters(sfd_location="B", ehl_table=os.environ.get("BENCH_TABLE", "fine"))
+devices = jax.devices()
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+mesh = Mesh(np.array(devices), ("b",))
+speeds = jax.device_put(jnp.linspace(80.0, 120.0, batch), NamedSharding(mesh, PartitionSpec("b")))
+def setup(w):  # per-run constants (EHL table) and static equilibrium: timed apart
     m = rotor.build_model(p, w)
-    q, _ = rotor.static_equilibrium(m)
-    y0 = rotor.state_from_positions(q)
+    return m, rotor.state_from_positions(rotor.static_equilibrium(m)[0])
+t0 = time.perf_counter()
+models, y0s = jax.block_until_ready(jax.jit(jax.vmap(setup))(speeds))
+setup_s = time.perf_counter() - t0
+def run(case):
+    m, y0 = case
     if record:   # the paper's record: 1 s at 10 kHz, all 16 states stored
         return integrate(rotor.vector_field, y0, 0, 1e-5, 10_000, 10, m)[1]
     return integrate(rotor.vector_field, y0, 0, 1e-5, n_steps // 10, 10, m)[0]
-devices = jax.devices()
-f = jax.jit(jax.vmap(run))
-if len(devices) > 1:
-    from jax.sharding import Mesh, NamedSharding, PartitionSpec
-    speeds = jax.device_put(speeds, NamedSharding(Mesh(np.array(devices), ("b",)), PartitionSpec("b")))
-t0 = time.perf_counter(); jax.block_until_ready(f(speeds)); first = time.perf_counter() - t0
-t0 = time.perf_counter(); jax.block_until_ready(f(speeds * 1.0)); run_s = time.perf_counter() - t0
+# as jaxrotor.sweep does: a device's trajectories under vmap, or one after another (lax.map)
+local = jax.vmap(run) if mode == "vmap" else (lambda c: jax.lax.map(run, c))
+spec = PartitionSpec("b")
+f = jax.jit(jax.shard_map(local, mesh=mesh, in_specs=(spec,), out_specs=spec, check_vma=False))
+t0 = time.perf_counter(); jax.block_until_ready(f((models, y0s))); first = time.perf_counter() - t0
+t0 = time.perf_counter(); jax.block_until_ready(f((models, y0s))); run_s = time.perf_counter() - t0
 steps = 100_000 if record else n_steps
-print(json.dumps({"batch": batch, "devices": len(devices), "us_per_traj_step": 1e6 * run_s / (batch * steps),
-                  "compile_s": first - run_s,
-                  "peak_rss_mb": peak_rss_mb()}))
+print(json.dumps({"batch": batch, "devices": len(devices), "mode": mode,
+                  "us_per_traj_step": 1e6 * run_s / (batch * steps),
+                  "compile_s": first - run_s, "setup_s": setup_s, "peak_rss_mb": peak_rss_mb()}))
 '''
 
 
-def child(batch, n_steps, devices=1, record=False):
-    env = dict(os.environ, BENCH_DIR=str(HERE))
+def child(batch, n_steps, devices=1, mode="map", record=False, table="fine"):
+    """A batch in a fresh process: mode "map" (one trajectory after another on each device, what
+    jaxrotor.sweep does on a CPU) or "vmap" (all of a device's trajectories in one kernel)."""
+    env = dict(os.environ, BENCH_DIR=str(HERE), BENCH_TABLE=table)
     if devices > 1:
         env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={devices}"
-    out = subprocess.run([sys.executable, "-c", BATCH_CHILD, str(batch), str(n_steps),
+    out = subprocess.run([sys.executable, "-c", BATCH_CHILD, str(batch), str(n_steps), mode,
                           "record" if record else "final"], capture_output=True, text=True,
                          env=env, check=True).stdout
     return json.loads(out.strip().splitlines()[-1])
@@ -85,16 +94,21 @@ def main():
     y0n = np.asarray(y0)
     print(f"jax {jax.__version__}; model: paper case, SFD on B, EHL contact, dt = 1e-5 s, 100 rad/s")
 
-    # (1) same trajectory
+    # (1) same trajectory, for each way of evaluating the contact law
     t0 = time.perf_counter()
     NM.integrate(y0n, c, 0, 10, 1e-5)
     numba_compile = time.perf_counter() - t0
-    y_j = np.asarray(_run_chunk(model, y0, 0, 1e-5, 1000, 10)[0])
-    y_n = NM.integrate(y0n, c, 0, 10_000, 1e-5)
-    rel = float(np.max(np.abs(y_j - y_n)) / np.max(np.abs(y_j)))
-    print(f"(1) numba vs jaxrotor after 1e4 steps: max relative difference {rel:.2e} (target <= 1e-9)")
+    variants = [("default: fine EHL table", model, y0),
+                ("coarse EHL table + Halley step",) + _model(sfd_location="B", ehl_table="coarse"),
+                ("dry Hertz law",) + _model(sfd_location="B", contact_law="hertz")]
+    for label, m, y in variants:
+        y_j = np.asarray(_run_chunk(m, y, 0, 1e-5, 1000, 10)[0])
+        y_n = NM.integrate(np.asarray(y), NM.constants(m), 0, 10_000, 1e-5)
+        rel = float(np.max(np.abs(y_j - y_n)) / np.max(np.abs(y_j)))
+        print(f"(1) numba vs jaxrotor after 1e4 steps, {label}: max relative difference {rel:.2e} "
+              f"(target <= 1e-9)")
 
-    # (2) one trajectory; then the fine EHL table (no Halley step; the fastest for one trajectory,
+    # (2) one trajectory: the default (fine EHL table), then the coarse table (its Halley step
     # in both codes) and the dry Hertz law (square roots only)
     n = 100_000
     t0 = time.perf_counter()
@@ -103,15 +117,20 @@ def main():
     best_j, best_n = time_one_trajectory(model, y0, c, n)
     print(f"(2) one trajectory: jaxrotor {1e6 * best_j:.2f} us/step, numba {1e6 * best_n:.2f} us/step,"
           f" ratio {best_j / best_n:.2f} (target <= 1.5)")
-    for label, pd in (("fine EHL table", jaxrotor.paper_parameters(sfd_location="B", ehl_table="fine")),
-                      ("dry Hertz law", jaxrotor.paper_parameters(sfd_location="B", contact_law="hertz"))):
-        md = jaxrotor.build_model(pd, 100.0)
-        yd = rotor.state_from_positions(jaxrotor.static_equilibrium(md)[0])
-        bj, bn = time_one_trajectory(md, yd, NM.constants(md), n)
+    for label, m, y in variants[1:]:
+        bj, bn = time_one_trajectory(m, y, NM.constants(m), n)
         print(f"    {label}: jaxrotor {1e6 * bj:.2f} us/step, numba {1e6 * bn:.2f} us/step, "
               f"ratio {bj / bn:.2f}")
 
     _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile)
+
+
+def _model(**kw):
+    import jaxrotor
+    from jaxrotor import rotor
+
+    m = jaxrotor.build_model(jaxrotor.paper_parameters(**kw), 100.0)
+    return m, rotor.state_from_positions(jaxrotor.static_equilibrium(m)[0])
 
 
 def time_one_trajectory(model, y0, c, n, repeats=3):
@@ -158,12 +177,14 @@ def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
           f"(target >= 100x)")
 
     # (4) batches
-    print("(4) per-trajectory us/step: batch, jaxrotor (1 device), jaxrotor (2 host devices), numba "
-          "(prange, 2 threads), ratio jaxrotor-best/numba-single-trajectory")
+    print("(4) per-trajectory us/step (setup and compile apart): batch, jaxrotor 1 device one after "
+          "another | 1 device vmap | 2 host devices one after another, numba (prange, 2 threads), "
+          "ratio jaxrotor-best / numba single trajectory")
     rows = []
     for batch in (1, 8, 32, 64, 128):
-        steps = max(2000, 200_000 // batch // 10 * 10)
+        steps = max(5000, 400_000 // batch // 10 * 10)
         j1 = child(batch, steps)
+        jv = child(batch, steps, mode="vmap")
         j2 = child(batch, steps, devices=2) if batch % 2 == 0 else None
         ys = np.repeat(y0n[None], batch, 0)
         cs = np.stack([NM.constants(jaxrotor.build_model(p, w)) for w in np.linspace(80, 120, batch)])
@@ -171,17 +192,18 @@ def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
         t0 = time.perf_counter()
         NM.integrate_batch(ys, cs, steps, 1e-5)
         nb_us = 1e6 * (time.perf_counter() - t0) / (batch * steps)
-        best = min(j1["us_per_traj_step"], j2["us_per_traj_step"] if j2 else float("inf"))
+        best = min(j1["us_per_traj_step"], jv["us_per_traj_step"],
+                   j2["us_per_traj_step"] if j2 else float("inf"))
         rows.append((batch, j1, j2, nb_us))
-        print(f"    {batch:4d}  {j1['us_per_traj_step']:7.2f}  "
+        print(f"    {batch:4d}  {j1['us_per_traj_step']:7.2f} | {jv['us_per_traj_step']:7.2f} | "
               f"{(j2['us_per_traj_step'] if j2 else float('nan')):7.2f}  {nb_us:7.2f}   "
               f"{best / (1e6 * best_n):.2f} (vs numba batch {best / nb_us:.2f})  "
-              f"(compile {j1['compile_s']:.1f} s)")
+              f"(compile {j1['compile_s']:.1f} s, setup {j1['setup_s']:.2f} s)")
     # (5) compile
     print(f"(5) compile: jaxrotor chunk {jax_compile:.1f} s (first call, includes the run); "
           f"numba {numba_compile:.1f} s (cached after the first run)")
     # (6) memory
-    mem = child(64, 0, record=True)
+    mem = child(64, 0, devices=2, record=True)
     print(f"(6) 64 speeds with the paper's record (1 s at 10 kHz): peak RSS {mem['peak_rss_mb']:.0f} MB "
           f"(target <= 2048 MB), {mem['us_per_traj_step']:.2f} us per trajectory-step")
 

@@ -365,9 +365,10 @@ def _film_residual(w, approach, law: ContactLaw):
 # extrapolated linearly; ``iterations`` Halley steps polish it to float64 precision anywhere.
 GUESS_XI = (-10.0, 11.0)
 # bearing.ehl_table -> (nodes, Halley steps). 'fine': the quintic alone is within ~3e-14;
-# 'coarse': within ~1e-7, and one Halley step (cubic convergence) reaches rounding. The coarse
-# table (16 KB) stays in cache when vmap interleaves many trajectories; the fine one (393 KB)
-# saves the Halley step's 5 exp + 1 log per ball for a single trajectory.
+# 'coarse': within ~1e-7, and one Halley step (cubic convergence) reaches rounding. 'fine' (the
+# default; 393 KB, built in ~25 ms) saves the Halley step's 5 exp + 1 log per ball: the fastest
+# when trajectories run one per kernel (a CPU). The coarse table (16 KB) stays in cache when vmap
+# interleaves many trajectories, each with its own table (wide batches on a GPU).
 EHL_TABLES = {"coarse": (1024, 1), "fine": (16384, 0)}
 _HALLEY_STEPS = {nodes: steps for nodes, steps in EHL_TABLES.values()}  # by table size
 

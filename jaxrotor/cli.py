@@ -68,8 +68,8 @@ def _parser():
                      help="output sample rate [Hz] (10000; must be 1/(dt n))")
     sim.add_argument("--dt", type=_positive_float, default=1.0e-5, help="RK4 time step [s] (1e-5)")
     sim.add_argument("--ehl-table", choices=["coarse", "fine"], default="fine",
-                     help="EHL load table: fine (16 384 nodes; fastest for one trajectory, the "
-                          "default here) or coarse (1 024 nodes + a Halley step); equal to 1e-12")
+                     help="EHL load table: fine (16 384 nodes; the default, fastest on a CPU) or "
+                          "coarse (1 024 nodes + a Halley step); equal to 1e-12")
     sim.add_argument("--contact-law", choices=["ehl", "hertz"], default="ehl",
                      help="ball contact: Hertz with EHL films in series (paper) or dry Hertz")
     sim.add_argument("--defect-profile", choices=["rectangular", "smooth"], default="rectangular",

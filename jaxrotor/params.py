@@ -80,9 +80,10 @@ class BearingParams:
     n_balls: int = _static("number of balls N", "assumed")
     contact_law: str = _static("'hertz' (dry) or 'ehl' (Hertz with the EHL film in series)")
     ehl_table: str = _static(
-        "how the EHL law is inverted: 'coarse' (1 024-node table + one Halley step; fastest in "
-        "vmapped batches) or 'fine' (16 384-node table, no iteration; fastest for one "
-        "trajectory); both within 1e-12 of the exact law", "numerics", default="coarse")
+        "how the EHL law is inverted: 'fine' (16 384-node table, no iteration; fastest on a "
+        "CPU, where trajectories run one per kernel) or 'coarse' (1 024-node table + one Halley "
+        "step; for wide vmapped batches, whose per-trajectory tables must share a cache); both "
+        "within 1e-12 of the exact law", "numerics", default="fine")
 
 
 @_pytree
@@ -127,7 +128,7 @@ def paper_parameters(
     n_balls: int = 8,
     contact_law: str = "ehl",
     defect_profile: str = "rectangular",
-    ehl_table: str = "coarse",
+    ehl_table: str = "fine",
 ) -> SystemParams:
     """The paper's parameter set (Sec. 2.4, read as MODEL-NOTES §1), with the missing values chosen.
 
@@ -142,7 +143,7 @@ def paper_parameters(
     - m_s = 0.5 kg; no spring preload (the paper's Eq. 18), see :func:`jaxrotor.centre_damper`;
     - g = 9.81 m/s^2; cage and defect start at angle 0; defect deeper than the ball can drop.
 
-    ``ehl_table`` ('coarse' or 'fine') only chooses how the EHL law is inverted (speed, not
+    ``ehl_table`` ('fine', the default, or 'coarse') only chooses how the EHL law is inverted (speed, not
     physics: both agree to 1e-12), see :class:`BearingParams`.
     """
     return SystemParams(

@@ -54,8 +54,7 @@ class _Runner:
     @staticmethod
     def _params(key):
         location, _, width, extra = key
-        # one trajectory per device: the fine EHL table (no Halley step) is fastest there
-        p = paper_parameters(sfd_location=location, defect_width=width, ehl_table="fine")
+        p = paper_parameters(sfd_location=location, defect_width=width)
         for path, value in extra:
             p = replace(p, path.replace("__", "."), value)
         return p
@@ -399,7 +398,7 @@ def _continued(speeds, quick, log, direction):
     speed's final state, going ``up`` or ``down`` (SFD on B, centred spring, 100 um unbalance);
     returned in the order of ``speeds``."""
     from .rotor import centre_damper
-    p = paper_parameters(sfd_location="B", defect_width=0.0, ehl_table="fine")
+    p = paper_parameters(sfd_location="B", defect_width=0.0)
     p = replace(p, "rotor.unbalance_eccentricity", 100e-6)
     order = list(speeds) if direction == "up" else list(speeds)[::-1]
     state, radii = None, []

@@ -1,11 +1,15 @@
-"""Vectorized sweeps: ``vmap`` of :func:`jaxrotor.simulate` over speeds and any parameter leaves.
+"""Batched sweeps: :func:`jaxrotor.simulate` over speeds and any parameter leaves, in one call.
 
 Cases are the Cartesian product of the speeds and the leaf values. They run in batches of a fixed
 size (the last one padded by repeating its final case), so one compilation serves every batch and
 every later call with the same shapes; memory is bounded by the batch size. With several local
-devices the batch axis is sharded over all of them (``jax.sharding.Mesh`` + ``NamedSharding``),
-so the same call uses every GPU of a machine, or both cores of a CPU run with
-``XLA_FLAGS=--xla_force_host_platform_device_count=2``. For several machines, call
+devices the batch axis is sharded over all of them (``jax.shard_map`` over a ``Mesh``), so the
+same call uses every GPU of a machine, or both cores of a CPU run with
+``XLA_FLAGS=--xla_force_host_platform_device_count=2``. On each device the trajectories of its
+share run ``lanes`` at a time under ``vmap`` (``lax.map`` with ``batch_size``): all at once on a
+GPU; one after another on a CPU, where XLA:CPU compiles the single-trajectory loop into one kernel
+that runs faster per trajectory than the vmapped one (1.95 against 3.4 µs per step, measured with
+``benchmarks/run.py``'s batch rows). For several machines, call
 ``jax.distributed.initialize()`` on each before jaxrotor and give each process its share of the
 cases (``cases[process_index::process_count]``); the results are keyed, so they merge.
 
@@ -16,6 +20,7 @@ converted at the slowest speed, so every case gets at least that many periods) a
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 import sys
@@ -61,31 +66,55 @@ def sweep_protocol(speeds, *, transient_periods=None, transient_seconds=None, re
                          record_seconds=record_seconds, sample_rate=sample_rate)
 
 
-def _mesh_sharding(devices):
-    from jax.sharding import Mesh, NamedSharding, PartitionSpec
+def _mesh(devices):
+    from jax.sharding import Mesh
 
-    mesh = Mesh(np.array(devices), ("batch",))
-    return NamedSharding(mesh, PartitionSpec("batch"))
+    return Mesh(np.array(devices), ("batch",))
 
 
-def _batched(params: SystemParams, speeds, values, names: tuple, protocol: Protocol):
-    TRACES["count"] += 1  # Python runs only while tracing
+def default_lanes(devices) -> int | None:
+    """Trajectories vectorized together per device: 1 on a CPU (faster, see the module
+    docstring), None (the whole share at once) elsewhere."""
+    return 1 if all(d.platform == "cpu" for d in devices) else None
 
-    def one(speed, vals):
+
+def _local_batch(params: SystemParams, speeds, values, names: tuple, protocol: Protocol,
+                 lanes: int | None):
+    """The cases of one device: ``lanes`` at a time under vmap, the groups one after another."""
+
+    def one(case):
+        speed, vals = case
         q = params
         for i, name in enumerate(names):
             q = replace(q, name, vals[i])
         res = simulate(q, speed, protocol=protocol)
         return res.channels, res.diagnostics
 
-    return jax.vmap(one)(speeds, values)
+    n = speeds.shape[0]
+    if lanes is None or lanes >= n:
+        return jax.vmap(one)((speeds, values))
+    return jax.lax.map(one, (speeds, values), batch_size=lanes if lanes > 1 else None)
 
 
-_batched = jax.jit(_batched, static_argnames=("names", "protocol"))
+def _batched(params: SystemParams, speeds, values, names: tuple, protocol: Protocol,
+             lanes: int | None, mesh):
+    TRACES["count"] += 1  # Python runs only while tracing
+    local = functools.partial(_local_batch, params, names=names, protocol=protocol, lanes=lanes)
+    if mesh is None:
+        return local(speeds, values)
+    from jax.sharding import PartitionSpec
+
+    spec = PartitionSpec("batch")
+    # no collectives inside: each device runs its own cases (check_vma off for the inner scans)
+    return jax.shard_map(local, mesh=mesh, in_specs=(spec, spec), out_specs=spec,
+                         check_vma=False)(speeds, values)
+
+
+_batched = jax.jit(_batched, static_argnames=("names", "protocol", "lanes", "mesh"))
 
 
 def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None = None,
-          batch_size: int = 8, devices=None, protocol: Protocol | None = None,
+          batch_size: int = 8, devices=None, lanes: int | None | str = "auto", protocol: Protocol | None = None,
           transient_periods=None, transient_seconds=None, record_seconds=0.5,
           sample_rate=10_000.0, dt=1e-5, progress=True,
           on_batch: Callable | None = None, skip: set | None = None, **leaf_values):
@@ -95,6 +124,9 @@ def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None 
     ``on_batch(list_of_entries)`` is called as each batch finishes (e.g. to save it);
     ``skip`` holds keys already done. A case whose run left the model's domain (non-finite,
     eps >= 1) comes back with ``error`` set and ``channels=None``; the others are unaffected.
+    ``batch_size`` cases run per call, split over ``devices`` (default: all local devices);
+    ``lanes``: how many of a device's cases share one vmapped kernel ("auto":
+    :func:`default_lanes`; None: all of them).
     """
     leaves = dict(leaves or {})
     leaves.update({k.replace("__", "."): v for k, v in leaf_values.items()})
@@ -109,7 +141,15 @@ def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None 
     devices = list(devices) if devices is not None else jax.local_devices()
     batch_size = int(math.ceil(batch_size / len(devices)) * len(devices))
     names = tuple(leaves)
-    sharding = _mesh_sharding(devices) if len(devices) > 1 else None
+    if lanes == "auto":
+        lanes = default_lanes(devices)
+    if lanes is not None and (not isinstance(lanes, int) or lanes < 1):
+        raise ValueError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
+    mesh = _mesh(devices) if len(devices) > 1 else None
+    if mesh is not None:
+        from jax.sharding import NamedSharding, PartitionSpec
+
+        sharding = NamedSharding(mesh, PartitionSpec("batch"))
     out, start = {}, time.perf_counter()
     n_batches = math.ceil(len(cases) / batch_size) if cases else 0
     for b in range(n_batches):
@@ -118,9 +158,9 @@ def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None 
         w = np.array([c.speed for c in padded])
         v = np.array([[c.leaves[n] for n in names] for c in padded]).reshape(batch_size, len(names))
         w, v = jnp.asarray(w), jnp.asarray(v)
-        if sharding is not None:
+        if mesh is not None:
             w, v = jax.device_put(w, sharding), jax.device_put(v, sharding)
-        channels, diag = jax.block_until_ready(_batched(params, w, v, names, proto))
+        channels, diag = jax.block_until_ready(_batched(params, w, v, names, proto, lanes, mesh))
         channels = {k: np.asarray(x) for k, x in channels.items()}
         diag = {k: np.asarray(x) for k, x in diag.items()}
         entries = []

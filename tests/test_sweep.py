@@ -8,7 +8,9 @@ import subprocess
 import sys
 import time
 
+import jax
 import numpy as np
+import pytest
 
 import jaxrotor
 from jaxrotor import sweeps as S
@@ -31,6 +33,21 @@ def test_batched_sweep_equals_single_runs_and_does_not_recompile():
     # another call with the same shapes and other values: still no new compilation
     S.sweep(p, [90.0, 95.0], defect__width=[2e-3], batch_size=2, progress=False, **KW)
     assert S.TRACES["count"] - before == 1
+
+
+def test_lanes_vmapped_or_one_after_another_agree():
+    p = jaxrotor.paper_parameters(sfd_location="A")
+    speeds = [80.0, 100.0, 120.0]
+    runs = [S.sweep(p, speeds, batch_size=3, lanes=lanes, progress=False, **KW)
+            for lanes in (None, 1, 2)]  # all vmapped; lax.map one by one; groups of two
+    assert S.default_lanes(jax.devices()) == 1  # CPU
+    for key, (_, ref, _, _) in runs[0].items():
+        for other in runs[1:]:
+            np.testing.assert_allclose(other[key][1]["disk_y"], ref["disk_y"], rtol=1e-12,
+                                       atol=1e-18)
+    for bad in (0, 1.5):
+        with pytest.raises(ValueError, match="lanes"):
+            S.sweep(p, speeds, lanes=bad, progress=False, **KW)
 
 
 def test_a_diverging_case_is_recorded_and_the_rest_goes_on():
