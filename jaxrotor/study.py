@@ -197,6 +197,7 @@ def reproduce(out: Path, quick: bool = False, log=None, devices=None) -> Path:
     fig6_steps = len(speeds6) * (0.15 if quick else 0.7) / 1e-5
     r.prefetch(cases, [(f"fig6-{d}", fig6_steps, lambda d=d: _continued(speeds6, quick, log, d))
                        for d in ("up", "down")])
+    log(f"[{time.perf_counter() - r.start:7.1f} s] every run done; drawing the figures")
     rows = []  # (figure, claim, paper, simulated, holds)
 
     def save(ax, name):
