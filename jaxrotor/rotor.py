@@ -217,17 +217,22 @@ def centre_damper(params: SystemParams, speed, t=0.0) -> SystemParams:
     static reaction F_y comes from the no-damper layout; the journal balance then needs
     P = F_y + m_s g. The paper's Eq. 18 has no offset (P = 0): the journal sags under gravity.
     """
-    loc = params.damper.location
-    if loc == "none":
+    if params.damper.location == "none":
         return params
+    preload = _centring_preload(params, speed, t)
+    return dataclasses.replace(params, damper=dataclasses.replace(params.damper,
+                                                                  spring_preload=preload))
+
+
+@jax.jit  # one compilation per layout (op by op, each call took ~1.3 s)
+def _centring_preload(params: SystemParams, speed, t):
+    loc = params.damper.location
     grounded = dataclasses.replace(params, damper=dataclasses.replace(params.damper, location="none"))
     model = build_model(grounded, speed)
     q, _ = static_equilibrium(model, t)
     f = support_forces(model, t, q, jnp.zeros_like(q))
     reaction = f.bearing_a[1] if loc == "A" else f.bearing_b[1]
-    preload = reaction + params.damper.journal_mass * params.rotor.gravity
-    return dataclasses.replace(params, damper=dataclasses.replace(params.damper,
-                                                                  spring_preload=preload))
+    return reaction + params.damper.journal_mass * params.rotor.gravity
 
 
 # ----------------------------------------------------------------------------- linearisation
