@@ -8,8 +8,8 @@ same call uses every GPU of a machine, or both cores of a CPU run with
 ``XLA_FLAGS=--xla_force_host_platform_device_count=2``. On each device the trajectories of its
 share run ``lanes`` at a time under ``vmap`` (``lax.map`` with ``batch_size``): all at once on a
 GPU; one after another on a CPU, where XLA:CPU compiles the single-trajectory loop into one kernel
-that runs faster per trajectory than the vmapped one (1.95 against 3.4 µs per step, measured with
-``benchmarks/run.py``'s batch rows). For several machines, call
+that runs faster per trajectory than the vmapped one (1.9–2.4 against 2.5–4.5 µs per
+trajectory-step for batches of 1–128 on one device, two runs of ``benchmarks/run.py``). For several machines, call
 ``jax.distributed.initialize()`` on each before jaxrotor and give each process its share of the
 cases (``cases[process_index::process_count]``); the results are keyed, so they merge.
 

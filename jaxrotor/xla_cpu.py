@@ -37,7 +37,8 @@ def _backend_started() -> bool:
         from jax._src import xla_bridge
     except ImportError:  # pragma: no cover - a JAX without this private module
         return False
-    return bool(xla_bridge.backends_are_initialized())
+    started = getattr(xla_bridge, "backends_are_initialized", None)
+    return bool(started()) if started is not None else False
 
 
 def add_loop_kernel_flag(environ=os.environ) -> bool:
