@@ -8,7 +8,7 @@ optional short-bearing pi-film squeeze-film damper under bearing A or B. SI unit
 first (the CLI, the tests and the notebooks do).
 
 Importing jaxrotor adds one XLA:CPU option to ``XLA_FLAGS`` (see :mod:`jaxrotor.xla_cpu`): each
-time-stepping loop compiles into a single kernel, about twice as fast on a CPU.
+time-stepping loop compiles into a single kernel, 2.5–3.6x faster on a CPU for the EHL model.
 """
 
 from .xla_cpu import add_loop_kernel_flag as _add_loop_kernel_flag

@@ -6,9 +6,9 @@ on arrays of 2 to 16 elements, so dispatch, not arithmetic, set its cost: removi
 and ``log`` of the contact law from the step changed nothing measurable. XLA's small-while-loop
 pass compiles a whole loop into a single kernel when the bytes the loop touches stay under
 ``xla_cpu_small_while_loop_byte_threshold`` (1 kB by default, below the EHL table alone).
-jaxrotor raises that threshold to 1 GB — every loop qualifies — which took one trajectory from
-4–8 to 2–3 µs per step on this project's CPU (``benchmarks/step_time.py``; same trajectory to
-rounding). The option affects XLA:CPU only.
+jaxrotor raises that threshold to 1 GB — every loop qualifies — which took one trajectory of the
+EHL model from 4.1–7.1 to 1.7–2.2 µs per step on this project's CPU (``benchmarks/step_time.py``,
+fine table; the same trajectory to 1e-10, ``tests/test_xla_cpu.py``). The option affects XLA:CPU only.
 
 The option reaches XLA through the ``XLA_FLAGS`` environment variable, read when JAX first starts
 its backend, so it is added at ``import jaxrotor``:
