@@ -56,7 +56,7 @@ def add_loop_kernel_flag(environ=os.environ) -> bool:
             return False
         warnings.warn(
             "jaxrotor was imported after JAX started its backend, so XLA:CPU runs each time step "
-            f"as many small kernels (about 2x slower on a CPU). Import jaxrotor first, or set "
+            f"as many small kernels (2-3x slower on a CPU). Import jaxrotor first, or set "
             f"XLA_FLAGS={FLAG!r} before JAX starts.", RuntimeWarning, stacklevel=3)
         return False
     environ["XLA_FLAGS"] = f"{flags} {FLAG}".strip()
