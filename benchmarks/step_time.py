@@ -40,8 +40,8 @@ def measure(law, location, table="coarse", n_samples=2000, steps_per_sample=10, 
     return 1e6 * best / steps, first - best
 
 
-ROWS = [(law, table, loc) for law, table in (("hertz", "coarse"), ("ehl", "coarse"), ("ehl", "fine"))
-        for loc in ("none", "A", "B")]
+LAWS = (("hertz", "coarse"), ("ehl", "coarse"), ("ehl", "fine"))  # (contact law, EHL table)
+ROWS = [(law, table, loc) for law, table in LAWS for loc in ("none", "A", "B")]
 
 
 def thunk_baseline():
@@ -56,7 +56,8 @@ def thunk_baseline():
 
 if __name__ == "__main__":
     if "--json" in sys.argv:
-        print(json.dumps([[law, table, loc, *measure(law, loc, table)] for law, table, loc in ROWS]))
+        rows = [[law, table, loc, *measure(law, loc, table)] for law, table, loc in ROWS]
+        print(json.dumps(rows))
         sys.exit()
     print(f"jax {jax.__version__}, device {jax.devices()[0].device_kind}, "
           f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}")

@@ -143,8 +143,8 @@ def paper_parameters(
     - m_s = 0.5 kg; no spring preload (the paper's Eq. 18), see :func:`jaxrotor.centre_damper`;
     - g = 9.81 m/s^2; cage and defect start at angle 0; defect deeper than the ball can drop.
 
-    ``ehl_table`` ('fine', the default, or 'coarse') only chooses how the EHL law is inverted (speed, not
-    physics: both agree to 1e-12), see :class:`BearingParams`.
+    ``ehl_table`` ('fine', the default, or 'coarse') only chooses how the EHL law is inverted
+    (speed, not physics: both agree to 1e-12), see :class:`BearingParams`.
     """
     return SystemParams(
         rotor=RotorParams(

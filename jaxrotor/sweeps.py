@@ -9,9 +9,10 @@ same call uses every GPU of a machine, or both cores of a CPU run with
 share run ``lanes`` at a time under ``vmap`` (``lax.map`` with ``batch_size``): all at once on a
 GPU; one after another on a CPU, where XLA:CPU compiles the single-trajectory loop into one kernel
 that runs faster per trajectory than the vmapped one (1.9–2.4 against 2.5–4.5 µs per
-trajectory-step for batches of 1–128 on one device, two runs of ``benchmarks/run.py``). For several machines, call
-``jax.distributed.initialize()`` on each before jaxrotor and give each process its share of the
-cases (``cases[process_index::process_count]``); the results are keyed, so they merge.
+trajectory-step for batches of 1–128 on one device, two runs of ``benchmarks/run.py``).
+For several machines, call ``jax.distributed.initialize()`` on each before jaxrotor and give each
+process its share of the cases (``cases[process_index::process_count]``); the results are keyed,
+so they merge.
 
 All cases of one sweep share one protocol: the transient in seconds (``transient_periods`` is
 converted at the slowest speed, so every case gets at least that many periods) and the record.
@@ -72,6 +73,12 @@ def _mesh(devices):
     return Mesh(np.array(devices), ("batch",))
 
 
+def _batch_sharding(mesh):
+    from jax.sharding import NamedSharding, PartitionSpec
+
+    return NamedSharding(mesh, PartitionSpec("batch"))
+
+
 def default_lanes(devices) -> int | None:
     """Trajectories vectorized together per device: 1 on a CPU (faster, see the module
     docstring), None (the whole share at once) elsewhere."""
@@ -114,7 +121,8 @@ _batched = jax.jit(_batched, static_argnames=("names", "protocol", "lanes", "mes
 
 
 def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None = None,
-          batch_size: int = 8, devices=None, lanes: int | None | str = "auto", protocol: Protocol | None = None,
+          batch_size: int = 8, devices=None, lanes: int | None | str = "auto",
+          protocol: Protocol | None = None,
           transient_periods=None, transient_seconds=None, record_seconds=0.5,
           sample_rate=10_000.0, dt=1e-5, progress=True,
           on_batch: Callable | None = None, skip: set | None = None, **leaf_values):
@@ -146,10 +154,7 @@ def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None 
     if lanes is not None and (not isinstance(lanes, int) or lanes < 1):
         raise ValueError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
     mesh = _mesh(devices) if len(devices) > 1 else None
-    if mesh is not None:
-        from jax.sharding import NamedSharding, PartitionSpec
-
-        sharding = NamedSharding(mesh, PartitionSpec("batch"))
+    sharding = _batch_sharding(mesh) if mesh is not None else None
     out, start = {}, time.perf_counter()
     n_batches = math.ceil(len(cases) / batch_size) if cases else 0
     for b in range(n_batches):
@@ -158,7 +163,7 @@ def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None 
         w = np.array([c.speed for c in padded])
         v = np.array([[c.leaves[n] for n in names] for c in padded]).reshape(batch_size, len(names))
         w, v = jnp.asarray(w), jnp.asarray(v)
-        if mesh is not None:
+        if sharding is not None:
             w, v = jax.device_put(w, sharding), jax.device_put(v, sharding)
         channels, diag = jax.block_until_ready(_batched(params, w, v, names, proto, lanes, mesh))
         channels = {k: np.asarray(x) for k, x in channels.items()}

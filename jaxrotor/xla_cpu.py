@@ -8,7 +8,8 @@ pass compiles a whole loop into a single kernel when the bytes the loop touches 
 ``xla_cpu_small_while_loop_byte_threshold`` (1 kB by default, below the EHL table alone).
 jaxrotor raises that threshold to 1 GB — every loop qualifies — which took one trajectory of the
 EHL model from 4.1–7.1 to 1.7–2.2 µs per step on this project's CPU (``benchmarks/step_time.py``,
-fine table; the same trajectory to 1e-10, ``tests/test_xla_cpu.py``). The option affects XLA:CPU only.
+fine table; the same trajectory to 1e-10, ``tests/test_xla_cpu.py``). The option affects
+XLA:CPU only.
 
 The option reaches XLA through the ``XLA_FLAGS`` environment variable, read when JAX first starts
 its backend, so it is added at ``import jaxrotor``:
