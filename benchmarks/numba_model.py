@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
+import numba as nb  # pyright: ignore[reportMissingImports]  (the bench extra)
 import numpy as np
 
-from jaxrotor.bearing import EHL_TABLES, GUESS_XI
+from jaxrotor.contact import GUESS_XI
+from jaxrotor.params import EHL_TABLES
 
 P = 0.067
 
@@ -32,23 +33,53 @@ def constants(model) -> np.ndarray:
     load = np.zeros(8)
     inv_m[: len(model.inverse_mass)] = np.asarray(model.inverse_mass)
     load[: len(model.static_load)] = np.asarray(model.static_load)
+    from jaxrotor.bearing import cage_speed_ratio
     from jaxrotor.damper import force_coefficient
-    head = [float(model.speed), float(model.cage_speed), float(b.initial_cage_angle),
-            math.cos(float(d.initial_angle)), math.sin(float(d.initial_angle)),
-            float(b.radial_clearance), float(law.inner_compliance), float(law.outer_compliance),
-            float(law.centrifugal), float(law.seated_offset), float(law.inner_film),
-            float(law.outer_film), 1.0 if b.contact_law == "ehl" else 0.0,
-            float(EHL_TABLES[b.ehl_table][1]) if b.contact_law == "ehl" else 4.0,
-            float(geom.half_width), float(geom.ball_radius), float(geom.raceway_radius),
-            float(geom.max_depth), float(min(float(geom.depth_cap), 1e300)),
-            1.0 if geom.profile == "smooth" else 0.0,
-            float(r.shaft_stiffness), float(r.disk_damping), float(r.station_damping),
-            float(model.unbalance_force), float(force_coefficient(s) / s.radial_clearance),
-            float(s.radial_clearance), float(s.retainer_stiffness), float(loc), float(n)]
+
+    head = [
+        float(model.speed),
+        float(cage_speed_ratio(b)),
+        float(b.initial_cage_angle),
+        math.cos(float(d.initial_angle)),
+        math.sin(float(d.initial_angle)),
+        float(b.radial_clearance),
+        float(law.inner_compliance),
+        float(law.outer_compliance),
+        float(law.centrifugal),
+        float(law.seated_offset),
+        float(law.inner_film),
+        float(law.outer_film),
+        1.0 if b.contact_law == "ehl" else 0.0,
+        float(EHL_TABLES[b.ehl_table].halley_steps) if b.contact_law == "ehl" else 4.0,
+        float(geom.half_width),
+        float(geom.ball_radius),
+        float(geom.raceway_radius),
+        float(geom.max_depth),
+        float(min(float(geom.depth_cap), 1e300)),
+        1.0 if geom.profile == "smooth" else 0.0,
+        float(r.shaft_stiffness),
+        float(r.disk_damping),
+        float(r.station_damping),
+        float(model.unbalance_force),
+        float(force_coefficient(s) / s.radial_clearance),
+        float(s.radial_clearance),
+        float(s.retainer_stiffness),
+        float(loc),
+        float(n),
+    ]
     table = np.asarray(law.guess_table)
     nodes = table.shape[0]
-    return np.concatenate([head, np.cos(phase), np.sin(phase), inv_m, load,
-                           [nodes, (GUESS_XI[1] - GUESS_XI[0]) / (nodes - 1)], table.ravel()])
+    return np.concatenate(
+        [
+            head,
+            np.cos(phase),
+            np.sin(phase),
+            inv_m,
+            load,
+            [nodes, (GUESS_XI[1] - GUESS_XI[0]) / (nodes - 1)],
+            table.ravel(),
+        ]
+    )
 
 
 XI0 = GUESS_XI[0]
@@ -56,7 +87,16 @@ XI0 = GUESS_XI[0]
 
 @nb.njit(cache=True, fastmath=False)
 def _ball_load(approach, c):
-    a_i, a_o, fc, seated, c_i, c_o, ehl, iters = c[6], c[7], c[8], c[9], c[10], c[11], c[12], int(c[13])
+    a_i, a_o, fc, seated, c_i, c_o, ehl, iters = (
+        c[6],
+        c[7],
+        c[8],
+        c[9],
+        c[10],
+        c[11],
+        c[12],
+        int(c[13]),
+    )
     if ehl == 0.0:
         if approach <= 0.0:
             return 0.0
@@ -78,13 +118,21 @@ def _ball_load(approach, c):
     kf = min(max(math.floor(u_node), 0.0), c[top] - 2.0)
     t = u_node - kf
     base = top + 2 + 3 * int(kf)
-    w0, m0, k0, w1, m1, k1 = c[base], c[base + 1], c[base + 2], c[base + 3], c[base + 4], c[base + 5]
+    w0, m0, k0, w1, m1, k1 = (
+        c[base],
+        c[base + 1],
+        c[base + 2],
+        c[base + 3],
+        c[base + 4],
+        c[base + 5],
+    )
     u = min(max(t, 0.0), 1.0)
     u2 = u * u
     u3 = u2 * u
     v = 1.0 - u
-    w = (v * v * v * ((1.0 + 3.0 * u + 6.0 * u2) * w0 + u * (1.0 + 3.0 * u) * m0 + 0.5 * u2 * k0)
-         + u3 * ((10.0 - 15.0 * u + 6.0 * u2) * w1 + v * (-4.0 + 3.0 * u) * m1 + 0.5 * v * v * k1))
+    w = v * v * v * (
+        (1.0 + 3.0 * u + 6.0 * u2) * w0 + u * (1.0 + 3.0 * u) * m0 + 0.5 * u2 * k0
+    ) + u3 * ((10.0 - 15.0 * u + 6.0 * u2) * w1 + v * (-4.0 + 3.0 * u) * m1 + 0.5 * v * v * k1)
     if t < 0.0:
         w += m0 * t
     elif t > 1.0:
@@ -99,7 +147,12 @@ def _ball_load(approach, c):
         g = yi + yo - seated - hi - ho - approach
         outer_1 = (2.0 / 3.0) * yo + P * ho
         dg = (2.0 / 3.0) * yi + P * hi + r * outer_1
-        d2g = (4.0 / 9.0) * yi - P * P * hi + r * (1.0 - r) * outer_1 + r * r * ((4.0 / 9.0) * yo - P * P * ho)
+        d2g = (
+            (4.0 / 9.0) * yi
+            - P * P * hi
+            + r * (1.0 - r) * outer_1
+            + r * r * ((4.0 / 9.0) * yo - P * P * ho)
+        )
         step = 2.0 * g * dg / (2.0 * dg * dg - g * d2g)
         w = w - min(max(step, -4.0), 4.0)
     return math.exp(w)
@@ -158,7 +211,7 @@ def _sfd(x, y, vx, vy, c):
     phi = math.pi + 2.0 * math.atan(eps * s1 / q)
     es = eps * s1 / (q2 * q2 * d * d)
     i1 = (1.0 + 2.0 * eps * eps) * phi / (2.0 * q2 * q2 * q) + es * (5.0 * d - 2.0 * s1 * s1)
-    i2 = -2.0 * eps * c1 ** 3 / (d * d)
+    i2 = -2.0 * eps * c1**3 / (d * d)
     i3 = phi / (2.0 * q2 * q) + es * ((eps * eps - 3.0) * d + 2.0 * q2 + 2.0 * s1 * s1)
     f_r = -c[24] * (i1 * v_r + i2 * v_t)
     f_t = -c[24] * (i2 * v_r + i3 * v_t)
@@ -170,9 +223,9 @@ def rhs(t, y, c, out):
     n = out.shape[0] // 2
     loc = int(c[27])
     nball = int(c[28])
-    inv_m = c[29 + 2 * nball: 37 + 2 * nball]
-    load = c[37 + 2 * nball: 45 + 2 * nball]
-    cage = c[2] + c[1] * t
+    inv_m = c[29 + 2 * nball : 37 + 2 * nball]
+    load = c[37 + 2 * nball : 45 + 2 * nball]
+    cage = c[2] + c[1] * (c[0] * t)  # theta_0 + (omega_c/omega) * shaft angle
     shaft = c[0] * t
     cc, sc = math.cos(cage), math.sin(cage)
     ch, sh = math.cos(shaft), math.sin(shaft)
@@ -235,15 +288,27 @@ def integrate_batch(y0s, cs, n_steps, dt):
 
 
 def _ball_loads_numpy(approach, c):
-    a_i, a_o, fc, seated, c_i, c_o, ehl, iters = c[6], c[7], c[8], c[9], c[10], c[11], c[12], int(c[13])
+    a_i, a_o, fc, seated, c_i, c_o, ehl, iters = (
+        c[6],
+        c[7],
+        c[8],
+        c[9],
+        c[10],
+        c[11],
+        c[12],
+        int(c[13]),
+    )
     if ehl == 0.0:
         d = np.maximum(approach, 0.0)
         y = d / (a_i + a_o)
         for _ in range(iters):
             z = (d + seated - a_i * y) / a_o
             ry, rz = np.sqrt(y), np.sqrt(z)
-            y = np.clip(y - (y * ry + fc - z * rz) / np.maximum(1.5 * (ry + rz * a_i / a_o), 1e-300),
-                        0.0, d / a_i)
+            y = np.clip(
+                y - (y * ry + fc - z * rz) / np.maximum(1.5 * (ry + rz * a_i / a_o), 1e-300),
+                0.0,
+                d / a_i,
+            )
         return np.where(approach > 0.0, y * np.sqrt(y), 0.0)
     x = approach / max(c_i + c_o, 1e-300)
     xi = np.sign(x) * np.log(np.abs(x) + np.sqrt(x * x + 1.0))
@@ -252,12 +317,15 @@ def _ball_loads_numpy(approach, c):
     u_node = (xi - XI0) / c[top + 1]
     k = np.clip(np.floor(u_node), 0, nodes - 2)
     t = u_node - k
-    table = c[top + 2:].reshape(nodes, 3)
+    table = c[top + 2 :].reshape(nodes, 3)
     lo, hi = table[k.astype(int)], table[k.astype(int) + 1]
     u = np.clip(t, 0.0, 1.0)
     v = 1.0 - u
-    w = (v**3 * ((1 + 3 * u + 6 * u**2) * lo[:, 0] + u * (1 + 3 * u) * lo[:, 1] + 0.5 * u**2 * lo[:, 2])
-         + u**3 * ((10 - 15 * u + 6 * u**2) * hi[:, 0] + v * (-4 + 3 * u) * hi[:, 1] + 0.5 * v * v * hi[:, 2]))
+    w = v**3 * (
+        (1 + 3 * u + 6 * u**2) * lo[:, 0] + u * (1 + 3 * u) * lo[:, 1] + 0.5 * u**2 * lo[:, 2]
+    ) + u**3 * (
+        (10 - 15 * u + 6 * u**2) * hi[:, 0] + v * (-4 + 3 * u) * hi[:, 1] + 0.5 * v * v * hi[:, 2]
+    )
     w = w + np.where(t < 0.0, lo[:, 1] * t, 0.0) + np.where(t > 1.0, hi[:, 1] * (t - 1.0), 0.0)
     for _ in range(iters):  # Halley steps in w = ln Q
         q = np.exp(w)
@@ -269,7 +337,12 @@ def _ball_loads_numpy(approach, c):
         g = yi + yo - seated - hi - ho - approach
         outer_1 = (2.0 / 3.0) * yo + P * ho
         dg = (2.0 / 3.0) * yi + P * hi + r * outer_1
-        d2g = (4.0 / 9.0) * yi - P * P * hi + r * (1.0 - r) * outer_1 + r * r * ((4.0 / 9.0) * yo - P * P * ho)
+        d2g = (
+            (4.0 / 9.0) * yi
+            - P * P * hi
+            + r * (1.0 - r) * outer_1
+            + r * r * ((4.0 / 9.0) * yo - P * P * ho)
+        )
         w = w - np.clip(2.0 * g * dg / (2.0 * dg * dg - g * d2g), -4.0, 4.0)
     return np.exp(w)
 
@@ -278,9 +351,9 @@ def rhs_numpy(t, y, c):
     """The same right-hand side in numpy (vectorized over balls), for scipy.integrate.solve_ivp."""
     n = y.shape[0] // 2
     loc, nball = int(c[27]), int(c[28])
-    cp, sp = c[29:29 + nball], c[29 + nball:29 + 2 * nball]
-    inv_m, load = c[29 + 2 * nball: 37 + 2 * nball], c[37 + 2 * nball: 45 + 2 * nball]
-    cage, shaft = c[2] + c[1] * t, c[0] * t
+    cp, sp = c[29 : 29 + nball], c[29 + nball : 29 + 2 * nball]
+    inv_m, load = c[29 + 2 * nball : 37 + 2 * nball], c[37 + 2 * nball : 45 + 2 * nball]
+    cage, shaft = c[2] + c[1] * (c[0] * t), c[0] * t
     cc, sc, ch, sh = np.cos(cage), np.sin(cage), np.cos(shaft), np.sin(shaft)
     dcos, dsin = ch * c[3] - sh * c[4], sh * c[3] + ch * c[4]
     cj, sj = cc * cp - sc * sp, sc * cp + cc * sp
@@ -294,7 +367,7 @@ def rhs_numpy(t, y, c):
         depth = np.where(inside, c[17], 0.0)
     else:
         edge = np.where(inside, c[14] - chord, 0.0)
-        depth = np.where(inside, np.minimum(c[15] - np.sqrt(c[15] ** 2 - edge ** 2), c[18]), 0.0)
+        depth = np.where(inside, np.minimum(c[15] - np.sqrt(c[15] ** 2 - edge**2), c[18]), 0.0)
     qb = _ball_loads_numpy(rel_b[0] * cj + rel_b[1] * sj - c[5] - depth, c)
     fa = np.array([-np.sum(qa * cj), -np.sum(qa * sj)])
     fb = np.array([-np.sum(qb * cj), -np.sum(qb * sj)])

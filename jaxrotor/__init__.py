@@ -4,41 +4,88 @@ The system of Zhang et al., "Dynamic Analysis of a Rotor-Bearing-SFD System with
 Race Defect": a Jeffcott rotor on two ball bearings, an inner-race defect on bearing B, and an
 optional short-bearing pi-film squeeze-film damper under bearing A or B. SI units throughout.
 
-64-bit floats are not switched on at import; call ``jax.config.update("jax_enable_x64", True)``
-first (the CLI, the tests and the notebooks do).
-
-Importing jaxrotor adds one XLA:CPU option to ``XLA_FLAGS`` (see :mod:`jaxrotor.xla_cpu`): each
-time-stepping loop compiles into a single kernel, 2.5–3.6x faster on a CPU for the EHL model.
+Importing jaxrotor changes no global state: no JAX option, no environment variable. Call
+:func:`jaxrotor.runtime.setup` first (float64 and one XLA:CPU kernel per time-stepping loop; the
+``jaxrotor`` command, the tests and the notebooks do), see :mod:`jaxrotor.runtime`.
 """
 
-from .xla_cpu import add_loop_kernel_flag as _add_loop_kernel_flag
-
-_add_loop_kernel_flag()  # before anything starts JAX's backend
-
-from . import bearing, damper, integrate, rotor
+from . import (  # plots imports matplotlib lazily
+    analysis,
+    bearing,
+    damper,
+    integrate,
+    plots,
+    rotor,
+    runtime,
+)
 from .bearing import characteristic_frequencies, contact_law
 from .damper import squeeze_film_force
-from .params import (BearingParams, DamperParams, DefectParams, ParameterError, RotorParams,
-                     SystemParams, describe, get, leaf_paths, paper_parameters, replace, validate)
-from .rotor import (SystemModel, build_model, centre_damper, linear_matrices,
-                    static_equilibrium)
-from .simulate import (CHANNEL_UNITS, Protocol, SimulationDiverged, SimulationResult,
-                       make_protocol, simulate)
-from . import analysis, plots  # noqa: E402  (plots imports matplotlib lazily)
-from .sensitivity import FaultLineObjective, make_objective, sensitivities
-from .sweeps import sweep
 from .design_loop import design
+from .params import (
+    BearingParams,
+    DamperParams,
+    DefectParams,
+    ParameterError,
+    RotorParams,
+    SystemParams,
+    describe,
+    get,
+    leaf_paths,
+    paper_parameters,
+    replace,
+    validate,
+)
+from .rotor import SystemModel, build_model, centre_damper, linear_matrices, static_equilibrium
+from .sensitivity import FaultLineObjective, make_objective, sensitivities
+from .simulate import (
+    CHANNEL_UNITS,
+    Protocol,
+    SimulationDiverged,
+    SimulationResult,
+    make_protocol,
+    simulate,
+)
+from .sweeps import sweep
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "BearingParams", "DamperParams", "DefectParams", "RotorParams", "SystemParams",
-    "ParameterError", "SimulationDiverged", "SimulationResult", "Protocol", "CHANNEL_UNITS",
-    "paper_parameters", "validate", "describe", "get", "replace", "leaf_paths",
-    "simulate", "make_protocol", "SystemModel", "build_model", "static_equilibrium",
+    "CHANNEL_UNITS",
+    "BearingParams",
+    "DamperParams",
+    "DefectParams",
+    "FaultLineObjective",
+    "ParameterError",
+    "Protocol",
+    "RotorParams",
+    "SimulationDiverged",
+    "SimulationResult",
+    "SystemModel",
+    "SystemParams",
+    "analysis",
+    "bearing",
+    "build_model",
     "centre_damper",
+    "characteristic_frequencies",
+    "contact_law",
+    "damper",
+    "describe",
+    "design",
+    "get",
+    "integrate",
+    "leaf_paths",
     "linear_matrices",
-    "characteristic_frequencies", "contact_law", "squeeze_film_force",
-    "bearing", "damper", "rotor", "integrate", "analysis", "plots",
-    "sweep", "sensitivities", "make_objective", "FaultLineObjective", "design",
+    "make_objective",
+    "make_protocol",
+    "paper_parameters",
+    "plots",
+    "replace",
+    "rotor",
+    "runtime",
+    "sensitivities",
+    "simulate",
+    "squeeze_film_force",
+    "static_equilibrium",
+    "sweep",
+    "validate",
 ]

@@ -15,22 +15,23 @@
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Sequence
+import re
+from collections.abc import Sequence
+from typing import NamedTuple
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 
 from .bearing import characteristic_frequencies
-from .params import BearingParams
-
+from .params import BearingParams, is_traced
 
 # ----------------------------------------------------------------------------- spectra
+
 
 def _array_module(*xs):
     """jax.numpy inside a trace (so that the spectra stay differentiable and jit-able), numpy for
     concrete values (post-processing: no compilation per record length)."""
-    return jnp if any(isinstance(x, jax.core.Tracer) for x in xs) else np
+    return jnp if is_traced(xs) else np
 
 
 def hann(n: int, xp=jnp):
@@ -53,19 +54,24 @@ def amplitude_spectrum(x, sample_rate: float, *, window: str = "hann", detrend: 
         x = x - xp.mean(x, axis=-1, keepdims=True)
     w = hann(n, xp) if window == "hann" else xp.ones(n)
     spec = xp.abs(xp.fft.rfft(x * w, axis=-1)) * (2.0 / xp.sum(w))
-    half_dc = xp.ones(spec.shape[-1]).at[0].set(0.5) if xp is jnp else np.r_[0.5, np.ones(spec.shape[-1] - 1)]
+    half_dc = np.r_[0.5, np.ones(spec.shape[-1] - 1)]  # the DC bin reads the mean
     return xp.fft.rfftfreq(n, 1.0 / sample_rate), spec * half_dc
 
 
-def bin_aligned_record(speed, bearing: BearingParams, min_seconds: float, tolerance: float = 0.05,
-                       max_periods: int = 2000):
+def bin_aligned_record(
+    speed,
+    bearing: BearingParams,
+    min_seconds: float,
+    tolerance: float = 0.05,
+    max_periods: int = 2000,
+):
     """Record length [s]: the fewest whole shaft periods, at least ``min_seconds``, on which f_i
     falls within ``tolerance`` bins of a bin (f always falls on one). f_i/f = N(1 + D_b/d_m)/2 is
     irrational in general, so exact alignment of both is impossible. Returns
     ``(seconds, f_i offset in bins)``."""
     f = float(speed) / (2 * np.pi)
     ratio = float(characteristic_frequencies(bearing, speed).ball_pass_inner) / f
-    k0 = max(int(math.ceil(min_seconds * f - 1e-9)), 1)
+    k0 = max(math.ceil(min_seconds * f - 1e-9), 1)
     offset = lambda k: abs(k * ratio - round(k * ratio))
     for k in range(k0, k0 + max_periods):
         if offset(k) <= tolerance:
@@ -76,18 +82,56 @@ def bin_aligned_record(speed, bearing: BearingParams, min_seconds: float, tolera
 
 # ----------------------------------------------------------------------------- fault lines
 
+
 def fault_frequencies(bearing: BearingParams, speed) -> dict:
     """Characteristic frequencies [Hz]: f, f_cage, N f_cage (varying compliance), f_i, BPFO, BSF."""
     c = characteristic_frequencies(bearing, speed)
-    return {"f": float(c.shaft), "f_cage": float(c.cage), "Nf_cage": float(c.ball_pass_outer),
-            "f_i": float(c.ball_pass_inner), "BPFO": float(c.ball_pass_outer),
-            "BSF": float(c.ball_spin)}
+    return {
+        "f": float(c.shaft),
+        "f_cage": float(c.cage),
+        "Nf_cage": float(c.ball_pass_outer),
+        "f_i": float(c.ball_pass_inner),
+        "BPFO": float(c.ball_pass_outer),
+        "BSF": float(c.ball_spin),
+    }
 
 
 class Peak(NamedTuple):
     frequency: float  # Hz
     amplitude: float  # unit of the signal
     label: str | None  # e.g. "2f_i+f"; None if no line of the grid is within tolerance
+
+
+# ----------------------------------------------------------------------------- the line grammar
+# One grammar names every line the package reports or optimises: n f_i + m f + k N f_cage, with
+# f the shaft frequency, f_i the inner-race (BPFI) frequency and N f_cage the varying-compliance
+# frequency (= BPFO). Labels: "f", "3f", "f_i", "2f_i+f", "f_i-2f", "Nf_cage", "2Nf_cage".
+
+
+class Line(NamedTuple):
+    """The spectral line n f_i + m f + k N f_cage (integers)."""
+
+    n: int = 0  # multiple of f_i
+    m: int = 0  # multiple of the shaft frequency f
+    k: int = 0  # multiple of the varying-compliance frequency N f_cage
+
+    @property
+    def label(self) -> str:
+        return line_label(self.n, self.m, self.k)
+
+    @property
+    def order(self) -> int:
+        """|n| + |m| + |k|: the simplest line of several close ones wins a label."""
+        return abs(self.n) + abs(self.m) + abs(self.k)
+
+    def frequency(self, bearing: BearingParams, speed) -> float:
+        """[Hz] at shaft speed ``speed`` [rad/s] (jnp-safe: traced speeds too)."""
+        c = characteristic_frequencies(bearing, speed)
+        return self.n * c.ball_pass_inner + self.m * c.shaft + self.k * c.ball_pass_outer
+
+
+_SYMBOLS = {"f_i": 0, "f": 1, "Nf_cage": 2}  # term symbol -> index in Line
+_TERM = re.compile(r"([+-]?)(\d*)(Nf_cage|f_i|f)")
 
 
 def _term(k: int, sym: str) -> str:
@@ -97,31 +141,75 @@ def _term(k: int, sym: str) -> str:
     return ("-" if k < 0 else "+") + mag + sym
 
 
-def line_label(n: int, m: int) -> str:
-    """Label of n f_i + m f, e.g. (2, 1) -> '2f_i+f', (0, 3) -> '3f', (1, -2) -> 'f_i-2f'."""
-    s = _term(n, "f_i") + _term(m, "f")
+def line_label(n: int, m: int = 0, k: int = 0) -> str:
+    """Label of n f_i + m f + k N f_cage: (2, 1) -> '2f_i+f', (0, 3) -> '3f', (1, -2) ->
+    'f_i-2f', (0, 0, 2) -> '2Nf_cage'.
+
+    >>> line_label(2, 1), line_label(1, -2), line_label(0, 0, 2)
+    ('2f_i+f', 'f_i-2f', '2Nf_cage')
+    """
+    s = _term(n, "f_i") + _term(m, "f") + _term(k, "Nf_cage")
     return s[1:] if s.startswith("+") else (s or "0")
 
 
-def candidate_lines(bearing: BearingParams, speed, f_max: float, max_n: int = 12, max_m: int = 6,
-                    vc_harmonics: int = 6):
+def parse_line(label: str) -> Line:
+    """The :class:`Line` of a label (the inverse of :func:`line_label`; spaces ignored).
+
+    >>> parse_line("2f_i+f"), parse_line("f_i-2f"), parse_line("3Nf_cage")
+    (Line(n=2, m=1, k=0), Line(n=1, m=-2, k=0), Line(n=0, m=0, k=3))
+    """
+    coeffs = [0, 0, 0]
+    text = label.replace(" ", "") if isinstance(label, str) else ""
+    pos = 0
+    for match in _TERM.finditer(text):
+        if match.start() != pos or (pos > 0 and not match.group(1)):  # later terms need a sign
+            break
+        sign = -1 if match.group(1) == "-" else 1
+        coeffs[_SYMBOLS[match.group(3)]] += sign * int(match.group(2) or 1)
+        pos = match.end()
+    if not text or pos != len(text) or coeffs == [0, 0, 0]:
+        raise ValueError(
+            f"spectral line {label!r}: expected n f_i ± m f or k Nf_cage, e.g. "
+            "'2f_i+f', 'f_i-2f', '3f' or '2Nf_cage'"
+        )
+    return Line(*coeffs)
+
+
+def line_frequency(label: str | Line, bearing: BearingParams, speed) -> float:
+    """Frequency [Hz] of a line (label or :class:`Line`) at shaft speed ``speed`` [rad/s]."""
+    line = label if isinstance(label, Line) else parse_line(label)
+    return line.frequency(bearing, speed)
+
+
+def candidate_lines(
+    bearing: BearingParams,
+    speed,
+    f_max: float,
+    max_n: int = 12,
+    max_m: int = 6,
+    vc_harmonics: int = 6,
+):
     """Frequencies [Hz] and labels of the grid n f_i + m f (n >= 0, |m| <= max_m), k N f_cage."""
-    fr = fault_frequencies(bearing, speed)
+    grid = [
+        Line(n, m)
+        for n in range(0, max_n + 1)
+        for m in range(-max_m, max_m + 1)
+        if not (n == 0 and m <= 0)
+    ]
+    grid += [Line(k=k) for k in range(1, vc_harmonics + 1)]
     lines = []
-    for n in range(0, max_n + 1):
-        for m in range(-max_m, max_m + 1):
-            freq = n * fr["f_i"] + m * fr["f"]
-            if 0 < freq <= f_max and not (n == 0 and m <= 0):
-                lines.append((freq, line_label(n, m), n + abs(m)))
-    for k in range(1, vc_harmonics + 1):
-        if k * fr["Nf_cage"] <= f_max:
-            lines.append((k * fr["Nf_cage"], ("" if k == 1 else f"{k}") + "Nf_cage", k))
+    for line in grid:
+        freq = float(line.frequency(bearing, speed))
+        if 0 < freq <= f_max:
+            lines.append((freq, line.label, line.order))
     return lines
 
 
 def label_frequency(freq: float, lines, tolerance_hz: float) -> str | None:
     """The simplest line of ``lines`` within ``tolerance_hz`` of ``freq`` (closest on ties)."""
-    near = [(order, abs(f - freq), label) for f, label, order in lines if abs(f - freq) <= tolerance_hz]
+    near = [
+        (order, abs(f - freq), label) for f, label, order in lines if abs(f - freq) <= tolerance_hz
+    ]
     if not near:
         return None
     return min(near, key=lambda t: (t[1] > 0.5 * tolerance_hz, t[0], t[1]))[2]
@@ -138,8 +226,16 @@ def find_peaks(freqs, amps, *, count: int = 12, min_ratio: float = 1e-3):
     return idx[np.argsort(a[idx])[::-1][:count]]
 
 
-def label_peaks(freqs, amps, bearing: BearingParams, speed, *, count: int = 12,
-                tolerance_bins: float = 1.5, f_max: float | None = None) -> list[Peak]:
+def label_peaks(
+    freqs,
+    amps,
+    bearing: BearingParams,
+    speed,
+    *,
+    count: int = 12,
+    tolerance_bins: float = 1.5,
+    f_max: float | None = None,
+) -> list[Peak]:
     """Table of the largest peaks: (frequency [Hz], amplitude, label n f_i ± m f / k N f_cage).
 
     A peak is named after the simplest grid line within ``tolerance_bins`` bins; a peak off the
@@ -150,20 +246,26 @@ def label_peaks(freqs, amps, bearing: BearingParams, speed, *, count: int = 12,
     lines = candidate_lines(bearing, speed, f_max=f_max or float(freqs[-1]))
     out = []
     for i in find_peaks(freqs, amps, count=count):
-        out.append(Peak(float(freqs[i]), float(amps[i]),
-                        label_frequency(float(freqs[i]), lines, tolerance_bins * df)))
+        out.append(
+            Peak(
+                float(freqs[i]),
+                float(amps[i]),
+                label_frequency(float(freqs[i]), lines, tolerance_bins * df),
+            )
+        )
     return out
 
 
 def amplitude_at(freqs, amps, frequency: float, search_bins: int = 2) -> float:
     """Largest amplitude within ``search_bins`` bins of ``frequency`` (a line between bins)."""
     freqs, amps = np.asarray(freqs), np.asarray(amps)
-    i = int(round(frequency / float(freqs[1] - freqs[0])))
+    i = round(frequency / float(freqs[1] - freqs[0]))
     lo, hi = max(i - search_bins, 0), min(i + search_bins + 1, len(amps))
     return float(np.max(amps[lo:hi])) if lo < hi else 0.0
 
 
 # ----------------------------------------------------------------------------- waterfall, STFT
+
 
 class Waterfall(NamedTuple):
     parameter: np.ndarray  # (k,) speeds [rad/s] or widths [m]
@@ -172,8 +274,13 @@ class Waterfall(NamedTuple):
     shaft_hz: np.ndarray  # (k,) for the frequency axis in multiples of f
 
 
-def waterfall(parameter: Sequence[float], signals: Sequence, sample_rate: float, shaft_speeds,
-              f_max: float | None = None) -> Waterfall:
+def waterfall(
+    parameter: Sequence[float],
+    signals: Sequence,
+    sample_rate: float,
+    shaft_speeds,
+    f_max: float | None = None,
+) -> Waterfall:
     """Amplitude spectra of each signal, interpolated on the grid of the longest record."""
     spectra = [amplitude_spectrum(np.asarray(s), sample_rate) for s in signals]
     ref = max(spectra, key=lambda fs: len(fs[0]))[0]
@@ -199,15 +306,22 @@ def stft(x, sample_rate: float, window_seconds: float, overlap: float = 0.75) ->
     Frequency resolution 1/window_seconds [Hz]; time step window*(1-overlap) [s].
     """
     x = np.asarray(x, float)
-    n = int(round(window_seconds * sample_rate))
+    n = round(window_seconds * sample_rate)
     if n < 4 or n > len(x):
-        raise ValueError(f"window_seconds = {window_seconds} s gives {n} samples; allowed 4..{len(x)}")
-    hop = max(int(round(n * (1 - overlap))), 1)
+        raise ValueError(
+            f"window_seconds = {window_seconds} s gives {n} samples; allowed 4..{len(x)}"
+        )
+    hop = max(round(n * (1 - overlap)), 1)
     starts = np.arange(0, len(x) - n + 1, hop)
-    frames = np.stack([x[s:s + n] for s in starts])
+    frames = np.stack([x[s : s + n] for s in starts])
     freqs, amps = amplitude_spectrum(frames, sample_rate)
-    return TimeFrequency((starts + n / 2) / sample_rate, np.asarray(freqs), np.asarray(amps),
-                         sample_rate / n, hop / sample_rate)
+    return TimeFrequency(
+        (starts + n / 2) / sample_rate,
+        np.asarray(freqs),
+        np.asarray(amps),
+        sample_rate / n,
+        hop / sample_rate,
+    )
 
 
 def analytic_signal(x):
@@ -219,9 +333,9 @@ def analytic_signal(x):
     h[0] = 1.0
     if n % 2 == 0:
         h[n // 2] = 1.0
-        h[1:n // 2] = 2.0
+        h[1 : n // 2] = 2.0
     else:
-        h[1:(n + 1) // 2] = 2.0
+        h[1 : (n + 1) // 2] = 2.0
     return xp.fft.ifft(xp.fft.fft(x, axis=-1) * h, axis=-1)
 
 

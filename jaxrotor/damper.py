@@ -1,4 +1,4 @@
-"""Short-bearing pi-film squeeze-film damper (paper Eqs. 1–4, read as MODEL-NOTES §1).
+"""Short-bearing pi-film squeeze-film damper (paper Eqs. 1–4, read as docs/model.md §1).
 
 The journal (outer race of the damper-mounted bearing) sits at (x, y) [m] in a clearance c_s and
 moves with velocity (vx, vy) [m/s]; it does not spin. In the frame of the line of centres the film
@@ -6,7 +6,7 @@ is h = c_s (1 + eps cos theta) and the short-bearing Reynolds pressure is Eq. 2 
 open ends x = ±l_s/2. The pi-film keeps the half where the film is squeezed, theta in
 [theta_1, theta_1 + pi] with theta_1 = pi - atan2(eps_dot, eps Omega) (Eq. 4 as corrected).
 
-Right-handed convention (MODEL-NOTES on Eq. 3): Omega = (x vy - y vx)/e^2 and, with
+Right-handed convention (docs/model.md on Eq. 3): Omega = (x vy - y vx)/e^2 and, with
 K = mu R l^3 / c^2, the radial and tangential forces on the journal are
 
     F_r = -K (eps_dot I_1 + eps Omega I_2),    F_t = -K (eps_dot I_2 + eps Omega I_3),
@@ -27,7 +27,8 @@ from .params import DamperParams
 
 
 class SommerfeldIntegrals(NamedTuple):
-    """I_1 = ∫cos²/D³, I_2 = ∫sin cos/D³, I_3 = ∫sin²/D³ over [theta_1, theta_1+pi], D = 1+eps cos."""
+    """I_1 = ∫cos²/D³, I_2 = ∫sin cos/D³, I_3 = ∫sin²/D³ over [theta_1, theta_1 + pi],
+    D = 1 + eps cos."""
 
     i1: jax.Array
     i2: jax.Array
@@ -68,7 +69,7 @@ def force_coefficient(sfd: DamperParams):
 
 
 def linear_damping(sfd: DamperParams):
-    """C_0 = pi mu R l^3 / (2 c^3) [N s/m]: the damper's e -> 0 limit (a linear isotropic damper)."""
+    """C_0 = pi mu R l^3 / (2 c^3) [N s/m]: the damper's e -> 0 limit (linear, isotropic)."""
     return 0.5 * np.pi * force_coefficient(sfd) / sfd.radial_clearance
 
 
@@ -113,20 +114,36 @@ class JournalAtClearance(ValueError):
 
 
 def checked_squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
-    """:func:`squeeze_film_force` on concrete values, raising :class:`JournalAtClearance` if eps >= 1."""
+    """:func:`squeeze_film_force` on concrete values; :class:`JournalAtClearance` if eps >= 1."""
     eps = np.asarray(eccentricity_ratio(sfd, x, y))
     if np.any(eps >= 1.0):
         raise JournalAtClearance(
             f"damper journal at eccentricity ratio eps = {float(np.max(eps)):.4f} >= 1: it touches "
-            f"the clearance c_s = {float(sfd.radial_clearance):.3e} m; the film model no longer applies")
+            f"the clearance c_s = {float(sfd.radial_clearance):.3e} m; the film model no longer "
+            "applies"
+        )
     return squeeze_film_force(sfd, x, y, vx, vy)
 
 
 def radial_squeeze_damping(sfd: DamperParams, eps):
     """Upper bound of the radial damping coefficient (K/c) I_1 [N s/m] at eccentricity ``eps``.
 
-    I_1 over the most loaded half-film (theta_1 = pi/2, pure radial squeeze towards the wall);
-    used to judge the RK4 step: explicit RK4 needs dt * c_rr / m_s below about 2.8.
+    I_1 over the most loaded half-film (theta_1 = pi/2, pure radial squeeze towards the wall).
     """
     ints = sommerfeld_integrals(eps, 1.0, 0.0)
     return force_coefficient(sfd) / sfd.radial_clearance * ints.i1
+
+
+# Explicit RK4 is stable for a damped mode with dt * c / m below 2.785 (its real stability limit).
+RK4_STABILITY_LIMIT = 2.785
+
+
+def squeeze_step_ratio(sfd: DamperParams, eps, dt):
+    """dt * c_rr / m_s [-]: the RK4 step against the journal's radial squeeze time at ``eps``.
+
+    The film's radial damping c_rr (:func:`radial_squeeze_damping`) grows without bound as
+    eps -> 1; explicit RK4 is stable below :data:`RK4_STABILITY_LIMIT` and accurate well below 1.
+    ``eps`` is clipped just below 1.
+    """
+    c_rr = radial_squeeze_damping(sfd, jnp.minimum(eps, 1.0 - 1e-6))
+    return dt * c_rr / sfd.journal_mass

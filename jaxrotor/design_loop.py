@@ -15,9 +15,7 @@ jitted step (forward-mode gradient, ``jax.jacfwd``) is reused for every iteratio
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
-from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -28,12 +26,19 @@ from . import rotor
 from .params import SystemParams, get, replace
 from .sensitivity import FaultLineObjective, evaluate
 
-DEFAULT_BOUNDS = {"damper.radial_clearance": (4.0e-5, 2.5e-4),
-                  "damper.retainer_stiffness": (5.0e5, 2.0e7),
-                  "damper.viscosity": (2.0e-3, 0.2)}
-UNITS = {"damper.radial_clearance": "m", "damper.retainer_stiffness": "N/m",
-         "damper.viscosity": "Pa s", "damper.length": "m", "damper.radius": "m",
-         "damper.journal_mass": "kg"}
+DEFAULT_BOUNDS = {
+    "damper.radial_clearance": (4.0e-5, 2.5e-4),
+    "damper.retainer_stiffness": (5.0e5, 2.0e7),
+    "damper.viscosity": (2.0e-3, 0.2),
+}
+UNITS = {
+    "damper.radial_clearance": "m",
+    "damper.retainer_stiffness": "N/m",
+    "damper.viscosity": "Pa s",
+    "damper.length": "m",
+    "damper.radius": "m",
+    "damper.journal_mass": "kg",
+}
 
 
 def to_physical(u, bounds):
@@ -61,15 +66,25 @@ class DesignResult:
     wrt: tuple
 
 
-def design(objective: FaultLineObjective, params: SystemParams, *,
-           wrt=("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"),
-           bounds: dict | None = None, steps: int = 20, optimizer=None,
-           eccentricity_limit: float = 0.8, log=print) -> DesignResult:
+def design(
+    objective: FaultLineObjective,
+    params: SystemParams,
+    *,
+    wrt=("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"),
+    bounds: dict | None = None,
+    steps: int = 20,
+    optimizer=None,
+    eccentricity_limit: float = 0.8,
+    progress=None,
+) -> DesignResult:
     """Minimise the fault-line objective over the damper parameters ``wrt`` within ``bounds``.
 
     ``optimizer``: any optax ``GradientTransformation`` (default ``optax.adam(0.2)``, in the
-    sigmoid-log coordinates). ``log``: called with one line per iteration (None: silent).
+    sigmoid-log coordinates). ``progress`` (None: silent): called after every iteration with its
+    record (the dict appended to ``history``: objective, loss, parameters [SI], gradient norm).
     """
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress = {progress!r}; allowed: None or a callable")
     if params.damper.location == "none":
         raise ValueError("design needs a damper: params.damper.location must be 'A' or 'B'")
     bounds = {**DEFAULT_BOUNDS, **(bounds or {})}
@@ -92,7 +107,7 @@ def design(objective: FaultLineObjective, params: SystemParams, *,
         eps = jnp.concatenate([res.channels["journal_eccentricity_ratio"] for res, _ in details])
         eps_max = 0.01 * jax.scipy.special.logsumexp(eps / 0.01) - 0.01 * jnp.log(eps.shape[0])
         q_static, _ = rotor.static_equilibrium(rotor.build_model(q, objective.speeds[0]))
-        sag = jnp.hypot(q_static[6], q_static[7]) / q.damper.radial_clearance
+        sag = rotor.journal_eccentricity_ratio(q, q_static)
         return value, eps_max, sag, v
 
     u0 = to_unconstrained(np.array([float(get(params, p)) for p in wrt]), b)
@@ -100,13 +115,12 @@ def design(objective: FaultLineObjective, params: SystemParams, *,
 
     def loss(u):
         value, eps_max, sag, v = terms(u)
-        total = value / j0 + _penalty(eps_max, eccentricity_limit) + _penalty(sag, eccentricity_limit)
+        total = (
+            value / j0 + _penalty(eps_max, eccentricity_limit) + _penalty(sag, eccentricity_limit)
+        )
         return total, (value, eps_max, sag, v)
 
-    traces = []
-
     def step(u, state):
-        traces.append(1)  # counts compilations (Python runs only while tracing)
         grad, (total, aux) = jax.jacfwd(lambda x: (loss(x)[0], loss(x)), has_aux=True)(u)
         updates, state = optimizer.update(grad, state, u)
         return optax.apply_updates(u, updates), state, total, aux, grad
@@ -116,48 +130,22 @@ def design(objective: FaultLineObjective, params: SystemParams, *,
     u, history, start = u0, [], time.perf_counter()
     for k in range(steps):
         u_new, state, total, (value, eps_max, sag, v), grad = step(u, state)
-        rec = {"iteration": k, "loss": float(total), "objective": float(value),
-               "relative_objective": float(value) / j0, "max_eccentricity": float(eps_max),
-               "static_sag": float(sag), "gradient_norm": float(jnp.linalg.norm(grad)),
-               "params": {p: float(x) for p, x in zip(wrt, np.asarray(v))},
-               "elapsed_s": time.perf_counter() - start}
+        rec = {
+            "iteration": k,
+            "loss": float(total),
+            "objective": float(value),
+            "relative_objective": float(value) / j0,
+            "max_eccentricity": float(eps_max),
+            "static_sag": float(sag),
+            "gradient_norm": float(jnp.linalg.norm(grad)),
+            "params": {p: float(x) for p, x in zip(wrt, np.asarray(v), strict=True)},
+            "elapsed_s": time.perf_counter() - start,
+        }
         history.append(rec)
-        if log:
-            ps = ", ".join(f"{p.split('.')[-1]} = {x:.4g} {UNITS.get(p, '')}" for p, x in rec["params"].items())
-            log(f"iter {k:3d}  J = {rec['objective']:.4e}  ({rec['relative_objective']:.3f} J0)  "
-                f"eps_max = {rec['max_eccentricity']:.3f}  |grad| = {rec['gradient_norm']:.2e}  {ps}")
+        if progress is not None:
+            progress(rec)
         u = u_new
     best = min(history, key=lambda r: r["loss"])
     final = with_values(jnp.asarray([best["params"][p] for p in wrt]))
     final = jax.tree_util.tree_map(lambda x: float(x) if isinstance(x, jax.Array) else x, final)
-    result = DesignResult(final, history, j0, best["objective"], tuple(wrt))
-    result.compilations = len(traces)
-    return result
-
-
-def save_history(result: DesignResult, out: Path):
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "history.json").write_text(json.dumps(
-        {"wrt": list(result.wrt), "units": {p: UNITS.get(p, "") for p in result.wrt},
-         "initial_objective": result.initial_objective, "final_objective": result.final_objective,
-         "history": result.history}, indent=1))
-
-
-def plot_convergence(result: DesignResult, *, ax=None):
-    """Objective J/J0 and the parameters (relative to their start) per iteration."""
-    from .plots import _axes
-
-    ax = _axes(ax)
-    it = [r["iteration"] for r in result.history]
-    ax.plot(it, [r["relative_objective"] for r in result.history], "o-", label="J / J0")
-    for p in result.wrt:
-        x0 = result.history[0]["params"][p]
-        ax.plot(it, [r["params"][p] / x0 for r in result.history], "--",
-                label=f"{p.split('.')[-1]} / start")
-    ax.set_xlabel("iteration")
-    ax.set_ylabel("relative value [-]")
-    ax.set_yscale("log")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    return ax
+    return DesignResult(final, history, j0, best["objective"], tuple(wrt))

@@ -9,7 +9,8 @@ stay exact over millions of steps.
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -24,7 +25,7 @@ class ButcherTableau(NamedTuple):
     b: np.ndarray
     order: int
 
-    def check(self) -> "ButcherTableau":
+    def check(self) -> ButcherTableau:
         a, b, c = np.asarray(self.a), np.asarray(self.b), np.asarray(self.c)
         s = len(b)
         assert a.shape == (s, s) and c.shape == (s,), "tableau shapes"
@@ -42,7 +43,7 @@ RK4 = ButcherTableau(
 ).check()
 
 
-VectorField = Callable[[jax.Array, jax.Array, object], jax.Array]
+VectorField = Callable[[Any, jax.Array, Any], jax.Array]  # f(t [s], y, args) -> dy/dt
 
 
 def rk_step(f: VectorField, tableau: ButcherTableau, t, y, dt, args):
@@ -54,12 +55,21 @@ def rk_step(f: VectorField, tableau: ButcherTableau, t, y, dt, args):
             if aij != 0.0:
                 yi = yi + (dt * aij) * ks[j]
         ks.append(f(t + tableau.c[i] * dt, yi, args))
-    incr = sum(float(bi) * k for bi, k in zip(tableau.b, ks) if bi != 0.0)
+    incr = sum(float(bi) * k for bi, k in zip(tableau.b, ks, strict=True) if bi != 0.0)
     return y + dt * incr
 
 
-def integrate(f: VectorField, y0, first_step, dt: float, n_samples: int, steps_per_sample: int,
-              args, tableau: ButcherTableau = RK4, t0=0.0):
+def integrate(
+    f: VectorField,
+    y0,
+    first_step,
+    dt: float,
+    n_samples: int,
+    steps_per_sample: int,
+    args,
+    tableau: ButcherTableau = RK4,
+    t0=0.0,
+):
     """Advance ``n_samples * steps_per_sample`` steps from step index ``first_step``.
 
     Returns ``(y_final, samples)`` with ``samples[i]`` the state after

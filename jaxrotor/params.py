@@ -3,7 +3,8 @@
 Every physical value is a float leaf, so ``jax.grad``, ``jax.jacfwd`` and ``jax.vmap`` reach it;
 discrete choices (number of balls, contact law, defect profile, damper location) are static fields.
 Each field carries its unit, a one-line meaning and its source ("paper" — the parameter list of
-Zhang et al.'s Sec. 2.4 as corrected in MODEL-NOTES — or "assumed" where the paper gives no value).
+Zhang et al.'s Sec. 2.4 as corrected in docs/model.md — or "assumed" where the paper gives no
+value).
 
 Validation (:func:`validate`) runs on concrete values at the API boundary only, never inside traced
 code.
@@ -19,13 +20,33 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import Any, NamedTuple, TypeVar
 
 import jax
 import numpy as np
+from jax.core import Tracer
 
 CONTACT_LAWS = ("hertz", "ehl")
-EHL_TABLES = ("coarse", "fine")
+T = TypeVar("T")
+
+
+class EhlTable(NamedTuple):
+    """How the EHL load-approach law is inverted (:mod:`jaxrotor.contact`): ``nodes`` of the
+    per-run table of ln Q, then ``halley_steps`` Halley steps."""
+
+    nodes: int
+    halley_steps: int
+
+
+# bearing.ehl_table -> its inversion. 'fine' (the default; 393 KB, built in ~25 ms per run): the
+# quintic Hermite read alone is within ~3e-14, no iteration, the fastest when trajectories run one
+# per kernel (a CPU). 'coarse' (16 KB): within ~1e-7, then one Halley step (cubic convergence)
+# reaches rounding; it stays in cache when vmap interleaves many trajectories, each with its own
+# table (wide batches on a GPU). Both within 1e-12 of the exact law (tests/test_contact.py).
+EHL_TABLES = {
+    "coarse": EhlTable(nodes=1024, halley_steps=1),
+    "fine": EhlTable(nodes=16384, halley_steps=0),
+}
 DEFECT_PROFILES = ("rectangular", "smooth")
 SFD_LOCATIONS = ("none", "A", "B")
 
@@ -35,19 +56,21 @@ def _leaf(unit: str, doc: str, source: str = "paper"):
 
 
 def _static(doc: str, source: str = "paper", **kw):
-    return dataclasses.field(metadata={"unit": "-", "doc": doc, "source": source, "static": True}, **kw)
+    return dataclasses.field(
+        metadata={"unit": "-", "doc": doc, "source": source, "static": True}, **kw
+    )
 
 
-def _pytree(cls):
-    """Freeze ``cls`` and register it as a PyTree: static fields as metadata, the rest as leaves."""
-    cls = dataclasses.dataclass(frozen=True)(cls)
-    fields = dataclasses.fields(cls)
+def _pytree(cls: type[T]) -> type[T]:
+    """Register a frozen dataclass as a PyTree: static fields as metadata, the rest as leaves."""
+    fields = dataclasses.fields(cls)  # pyright: ignore[reportArgumentType]  (a dataclass)
     meta = [f.name for f in fields if f.metadata.get("static")]
     data = [f.name for f in fields if not f.metadata.get("static")]
     return jax.tree_util.register_dataclass(cls, data_fields=data, meta_fields=meta)
 
 
 @_pytree
+@dataclasses.dataclass(frozen=True)
 class RotorParams:
     """Jeffcott rotor of Eq. 18: disk at mid-span, two bearing stations, shaft springs."""
 
@@ -62,41 +85,58 @@ class RotorParams:
 
 
 @_pytree
+@dataclasses.dataclass(frozen=True)
 class BearingParams:
     """Deep-groove ball bearing (both stations use the same bearing), Eqs. 5–17."""
 
     pitch_diameter: float = _leaf("m", "pitch diameter d_m")
     ball_diameter: float = _leaf("m", "ball diameter D_b")
     radial_clearance: float = _leaf(
-        "m", "per-ball radial gap mu_b of Eq. 12 (half the diametral internal clearance)", "assumed")
-    inner_groove_curvature: float = _leaf("-", "inner groove radius / ball diameter, f_i", "assumed")
-    outer_groove_curvature: float = _leaf("-", "outer groove radius / ball diameter, f_o", "assumed")
+        "m", "per-ball radial gap mu_b of Eq. 12 (half the diametral internal clearance)", "assumed"
+    )
+    inner_groove_curvature: float = _leaf(
+        "-", "inner groove radius / ball diameter, f_i", "assumed"
+    )
+    outer_groove_curvature: float = _leaf(
+        "-", "outer groove radius / ball diameter, f_o", "assumed"
+    )
     youngs_modulus: float = _leaf("Pa", "Young's modulus of balls and races (steel)", "assumed")
     poisson_ratio: float = _leaf("-", "Poisson's ratio of balls and races", "assumed")
     ball_density: float = _leaf("kg/m^3", "ball density (centrifugal load)", "assumed")
     oil_viscosity: float = _leaf("Pa s", "bearing oil dynamic viscosity mu_b of Eq. 6", "assumed")
-    pressure_viscosity: float = _leaf("1/Pa", "pressure-viscosity coefficient alpha of Eq. 6", "assumed")
-    initial_cage_angle: float = _leaf("rad", "angle of ball 1 at t = 0, theta_0 of Eq. 14", "assumed")
+    pressure_viscosity: float = _leaf(
+        "1/Pa", "pressure-viscosity coefficient alpha of Eq. 6", "assumed"
+    )
+    initial_cage_angle: float = _leaf(
+        "rad", "angle of ball 1 at t = 0, theta_0 of Eq. 14", "assumed"
+    )
     n_balls: int = _static("number of balls N", "assumed")
     contact_law: str = _static("'hertz' (dry) or 'ehl' (Hertz with the EHL film in series)")
     ehl_table: str = _static(
         "how the EHL law is inverted: 'fine' (16 384-node table, no iteration; fastest on a "
         "CPU, where trajectories run one per kernel) or 'coarse' (1 024-node table + one Halley "
         "step; for wide vmapped batches, whose per-trajectory tables must share a cache); both "
-        "within 1e-12 of the exact law", "numerics", default="fine")
+        "within 1e-12 of the exact law",
+        "numerics",
+        default="fine",
+    )
 
 
 @_pytree
+@dataclasses.dataclass(frozen=True)
 class DefectParams:
     """Localized inner-race defect of bearing B that turns with the shaft (Eqs. 13, 15, 17)."""
 
     width: float = _leaf("m", "defect width L along the raceway (chord), 0 = healthy")
     depth: float = _leaf("m", "spall depth cap; inf = deeper than the ball can drop", "assumed")
     initial_angle: float = _leaf("rad", "angle of the defect centre at t = 0, theta_d0", "assumed")
-    profile: str = _static("'rectangular' (paper, Eq. 17) or 'smooth' (ball centre follows the edges)")
+    profile: str = _static(
+        "'rectangular' (paper, Eq. 17) or 'smooth' (ball centre follows the edges)"
+    )
 
 
 @_pytree
+@dataclasses.dataclass(frozen=True)
 class DamperParams:
     """Short-bearing pi-film squeeze-film damper with a retainer spring (Eqs. 1–4, 18)."""
 
@@ -107,11 +147,13 @@ class DamperParams:
     retainer_stiffness: float = _leaf("N/m", "retainer (centring) spring stiffness k_a")
     journal_mass: float = _leaf("kg", "outer race + damper journal mass m_s", "assumed")
     spring_preload: float = _leaf(
-        "N", "upward (+y) force of an offset retainer spring; 0 = the paper's Eq. 18", "assumed")
+        "N", "upward (+y) force of an offset retainer spring; 0 = the paper's Eq. 18", "assumed"
+    )
     location: str = _static("which bearing the SFD carries: 'none', 'A' or 'B'")
 
 
 @_pytree
+@dataclasses.dataclass(frozen=True)
 class SystemParams:
     """Everything :func:`jaxrotor.simulate` needs besides the speed."""
 
@@ -130,10 +172,10 @@ def paper_parameters(
     defect_profile: str = "rectangular",
     ehl_table: str = "fine",
 ) -> SystemParams:
-    """The paper's parameter set (Sec. 2.4, read as MODEL-NOTES §1), with the missing values chosen.
+    """The paper's parameter set (Sec. 2.4, read as docs/model.md §1), the missing values chosen.
 
     Values from the paper: d_m, D_b, m_r, m_A, m_B, c, c_o, k, k_a and the SFD set
-    (mu_s = 0.02 Pa s, c_s = 80 um, l_s = 11 mm, R_s = 30 mm). Assumed (MODEL-NOTES §2):
+    (mu_s = 0.02 Pa s, c_s = 80 um, l_s = 11 mm, R_s = 30 mm). Assumed (docs/model.md §2):
 
     - N = 8 balls (fits the text's "energy near 10x the fundamental ~ 2 f_i + f");
     - radial gap 5 um per ball (diametral 10 um, mid ISO normal clearance for this size);
@@ -173,8 +215,9 @@ def paper_parameters(
             contact_law=contact_law,
             ehl_table=ehl_table,
         ),
-        defect=DefectParams(width=defect_width, depth=math.inf, initial_angle=0.0,
-                            profile=defect_profile),
+        defect=DefectParams(
+            width=defect_width, depth=math.inf, initial_angle=0.0, profile=defect_profile
+        ),
         damper=DamperParams(
             viscosity=0.02,
             radial_clearance=80.0e-6,
@@ -189,6 +232,7 @@ def paper_parameters(
 
 
 # ----------------------------------------------------------------------------- access by path
+
 
 def get(params: Any, path: str) -> Any:
     """Value at a dotted path, e.g. ``get(p, "damper.viscosity")``."""
@@ -219,7 +263,7 @@ def leaf_paths(params: Any, prefix: str = "") -> list[str]:
 
 
 def describe(params: Any, prefix: str = "") -> dict[str, dict]:
-    """``{path: {"value", "unit", "doc", "source"}}`` for every field (leaves and static choices)."""
+    """``{path: {"value", "unit", "doc", "source"}}`` for every field (leaves, static choices)."""
     out = {}
     for f in dataclasses.fields(params):
         value = getattr(params, f.name)
@@ -231,37 +275,58 @@ def describe(params: Any, prefix: str = "") -> dict[str, dict]:
             value = float(np.asarray(value)) if np.ndim(value) == 0 else np.asarray(value).tolist()
             if isinstance(value, float) and not math.isfinite(value):
                 value = str(value)
-        out[path] = {"value": value, "unit": f.metadata["unit"], "doc": f.metadata["doc"],
-                     "source": f.metadata["source"]}
+        out[path] = {
+            "value": value,
+            "unit": f.metadata["unit"],
+            "doc": f.metadata["doc"],
+            "source": f.metadata["source"],
+        }
     return out
 
 
 # ----------------------------------------------------------------------------- validation
+
 
 class ParameterError(ValueError):
     """A physical parameter outside its allowed range; the message names it and the range."""
 
 
 _POSITIVE = [
-    "rotor.disk_mass", "rotor.station_mass_a", "rotor.station_mass_b", "rotor.shaft_stiffness",
-    "bearing.pitch_diameter", "bearing.ball_diameter", "bearing.youngs_modulus",
+    "rotor.disk_mass",
+    "rotor.station_mass_a",
+    "rotor.station_mass_b",
+    "rotor.shaft_stiffness",
+    "bearing.pitch_diameter",
+    "bearing.ball_diameter",
+    "bearing.youngs_modulus",
     "bearing.ball_density",
-    "damper.viscosity", "damper.radial_clearance", "damper.length", "damper.radius",
-    "damper.retainer_stiffness", "damper.journal_mass",
+    "damper.viscosity",
+    "damper.radial_clearance",
+    "damper.length",
+    "damper.radius",
+    "damper.retainer_stiffness",
+    "damper.journal_mass",
 ]
 _NON_NEGATIVE = [
-    "rotor.disk_damping", "rotor.station_damping", "rotor.unbalance_eccentricity",
-    "rotor.gravity", "bearing.radial_clearance", "bearing.oil_viscosity",
-    "bearing.pressure_viscosity", "defect.width", "defect.depth",
+    "rotor.disk_damping",
+    "rotor.station_damping",
+    "rotor.unbalance_eccentricity",
+    "rotor.gravity",
+    "bearing.radial_clearance",
+    "bearing.oil_viscosity",
+    "bearing.pressure_viscosity",
+    "defect.width",
+    "defect.depth",
 ]
 
 
-def _is_traced(x: Any) -> bool:
-    return isinstance(x, jax.core.Tracer)
+def is_traced(tree: Any) -> bool:
+    """Whether any leaf of ``tree`` is a JAX tracer (inside ``jit``, ``vmap``, ``jacfwd``...)."""
+    return any(isinstance(x, Tracer) for x in jax.tree_util.tree_leaves(tree))
 
 
 def _check(path: str, value: Any, ok, allowed: str) -> None:
-    if _is_traced(value):
+    if is_traced(value):
         return
     arr = np.asarray(value, dtype=float)
     if path != "defect.depth" and not np.all(np.isfinite(arr)):
@@ -285,28 +350,44 @@ def validate(params: SystemParams) -> SystemParams:
         else:
             _check(path, value, lambda a: np.ones_like(a, bool), "any finite value")
     b = params.bearing
-    _check("bearing.poisson_ratio", b.poisson_ratio, lambda a: (a > -1) & (a < 0.5),
-           "-1 < nu < 0.5")
+    _check(
+        "bearing.poisson_ratio", b.poisson_ratio, lambda a: (a > -1) & (a < 0.5), "-1 < nu < 0.5"
+    )
     for name in ("inner_groove_curvature", "outer_groove_curvature"):
-        _check(f"bearing.{name}", getattr(b, name), lambda a: a > 0.5,
-               "> 0.5 (groove radius larger than the ball radius)")
-    if not any(_is_traced(v) for v in (b.ball_diameter, b.pitch_diameter)):
-        _check("bearing.ball_diameter", b.ball_diameter,
-               lambda a: a < np.asarray(b.pitch_diameter), f"< pitch_diameter = {b.pitch_diameter} m")
-    if not any(_is_traced(v) for v in (params.defect.width, b.ball_diameter)):
-        _check("defect.width", params.defect.width,
-               lambda a: a < np.asarray(b.ball_diameter),
-               f"0 <= width < ball_diameter = {b.ball_diameter} m (a ball cannot fall into a wider slot)")
+        _check(
+            f"bearing.{name}",
+            getattr(b, name),
+            lambda a: a > 0.5,
+            "> 0.5 (groove radius larger than the ball radius)",
+        )
+    if not any(is_traced(v) for v in (b.ball_diameter, b.pitch_diameter)):
+        _check(
+            "bearing.ball_diameter",
+            b.ball_diameter,
+            lambda a: a < np.asarray(b.pitch_diameter),
+            f"< pitch_diameter = {b.pitch_diameter} m",
+        )
+    if not any(is_traced(v) for v in (params.defect.width, b.ball_diameter)):
+        _check(
+            "defect.width",
+            params.defect.width,
+            lambda a: a < np.asarray(b.ball_diameter),
+            f"0 <= width < ball_diameter = {b.ball_diameter} m (a ball cannot fall into a wider "
+            "slot)",
+        )
     if not isinstance(b.n_balls, (int, np.integer)) or b.n_balls < 3:
         raise ParameterError(f"bearing.n_balls = {b.n_balls!r}; allowed: an integer >= 3")
     if b.contact_law not in CONTACT_LAWS:
         raise ParameterError(f"bearing.contact_law = {b.contact_law!r}; allowed: {CONTACT_LAWS}")
     if b.ehl_table not in EHL_TABLES:
-        raise ParameterError(f"bearing.ehl_table = {b.ehl_table!r}; allowed: {EHL_TABLES}")
+        raise ParameterError(f"bearing.ehl_table = {b.ehl_table!r}; allowed: {tuple(EHL_TABLES)}")
     if params.defect.profile not in DEFECT_PROFILES:
-        raise ParameterError(f"defect.profile = {params.defect.profile!r}; allowed: {DEFECT_PROFILES}")
+        raise ParameterError(
+            f"defect.profile = {params.defect.profile!r}; allowed: {DEFECT_PROFILES}"
+        )
     if params.damper.location not in SFD_LOCATIONS:
         raise ParameterError(
             f"damper.location = {params.damper.location!r}; allowed: {SFD_LOCATIONS} "
-            "(no damper, damper on the healthy bearing A, damper on the faulty bearing B)")
+            "(no damper, damper on the healthy bearing A, damper on the faulty bearing B)"
+        )
     return params

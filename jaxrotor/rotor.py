@@ -1,4 +1,4 @@
-"""Equations of motion of the rotor–bearing–SFD system (paper Eq. 18, read as MODEL-NOTES §1).
+"""Equations of motion of the rotor–bearing–SFD system (paper Eq. 18, read as docs/model.md §1).
 
 Generalised coordinates, all translations [m] in the bearing plane (x horizontal, y up):
 
@@ -27,11 +27,17 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 
 from . import bearing as brg
 from . import damper as sfd_model
 from .params import SystemParams
+
+# The coordinates of each mass in q (and in v = dq/dt): named once, used everywhere.
+DISK = slice(0, 2)  # (x_r, y_r) [m]
+STATION_A = slice(2, 4)  # (x_A, y_A) [m], bearing A's inner race
+STATION_B = slice(4, 6)  # (x_B, y_B) [m], bearing B's inner race
+JOURNAL = slice(6, 8)  # (x_s, y_s) [m], the damper journal (with a damper only)
+JOURNAL_X, JOURNAL_Y = 6, 7
 
 
 def n_dof(params: SystemParams) -> int:
@@ -48,7 +54,6 @@ class SystemModel(NamedTuple):
 
     params: SystemParams
     speed: jax.Array  # omega [rad/s]
-    cage_speed: jax.Array  # omega_cage [rad/s]
     law: brg.ContactLaw
     defect: brg.DefectGeometry
     inverse_mass: jax.Array  # (n,) [1/kg]
@@ -71,14 +76,16 @@ def build_model(params: SystemParams, speed) -> SystemModel:
     m = masses(params)
     load = -r.gravity * m * jnp.tile(jnp.array([0.0, 1.0]), m.shape[0] // 2)
     if s.location != "none":
-        load = load.at[7].add(s.spring_preload)
+        load = load.at[JOURNAL_Y].add(s.spring_preload)
     return SystemModel(
-        params=params, speed=jnp.asarray(speed, dtype=float),
-        cage_speed=brg.cage_speed_ratio(params.bearing) * speed,
+        params=params,
+        speed=jnp.asarray(speed, dtype=float),
         law=brg.contact_law(params.bearing, speed),
         defect=brg.defect_geometry(params.bearing, params.defect),
-        inverse_mass=1.0 / m, static_load=load,
-        unbalance_force=r.disk_mass * r.unbalance_eccentricity * speed**2)
+        inverse_mass=1.0 / m,
+        static_load=load,
+        unbalance_force=r.disk_mass * r.unbalance_eccentricity * speed**2,
+    )
 
 
 class Forces(NamedTuple):
@@ -89,44 +96,49 @@ class Forces(NamedTuple):
     damper: jax.Array  # (2,) film force on the journal; zeros without a damper
 
 
-def _angles(model: SystemModel, t):
+def kinematics(model: SystemModel, t) -> brg.BearingKinematics:
+    """Cage, shaft and defect angles at time t [s]: shaft angle omega t."""
     p = model.params
-    cage = p.bearing.initial_cage_angle + model.cage_speed * t
-    shaft = model.speed * t
-    return jnp.cos(cage), jnp.sin(cage), jnp.cos(shaft), jnp.sin(shaft)
+    return brg.kinematics(p.bearing, p.defect, model.speed * t)
 
 
 def _bearing_displacements(params: SystemParams, q):
-    """Inner race relative to outer race [m] at A and B (Eq. 12; minus the journal under the SFD)."""
+    """Inner race relative to outer race [m] at A and B (Eq. 12; minus the journal under an
+    SFD)."""
     loc = params.damper.location
-    journal = q[6:8] if loc != "none" else 0.0
-    rel_a = q[2:4] - (journal if loc == "A" else 0.0)
-    rel_b = q[4:6] - (journal if loc == "B" else 0.0)
+    journal = q[JOURNAL] if loc != "none" else 0.0
+    rel_a = q[STATION_A] - (journal if loc == "A" else 0.0)
+    rel_b = q[STATION_B] - (journal if loc == "B" else 0.0)
     return rel_a, rel_b
 
 
-def _support(model: SystemModel, q, v, angles, damper=True) -> Forces:
+def _support(model: SystemModel, q, v, kin: brg.BearingKinematics, damper=True) -> Forces:
     p = model.params
     b = p.bearing
-    kin = brg.kinematics_from_angles(b, p.defect, *angles)
     rel_a, rel_b = _bearing_displacements(p, q)
-    fa, fb = brg.bearing_pair_forces(b, model.defect, model.law, kin, rel_a, rel_b)  # A healthy, B defect
+    fa, fb = brg.bearing_pair_forces(
+        b, model.defect, model.law, kin, rel_a, rel_b
+    )  # A healthy, B defect
     if p.damper.location == "none" or not damper:
         fs = jnp.zeros(2, q.dtype)
     else:
-        fs = jnp.stack(sfd_model.squeeze_film_force(p.damper, q[6], q[7], v[6], v[7]))
+        fs = jnp.stack(
+            sfd_model.squeeze_film_force(
+                p.damper, q[JOURNAL_X], q[JOURNAL_Y], v[JOURNAL_X], v[JOURNAL_Y]
+            )
+        )
     return Forces(fa, fb, fs)
 
 
 def support_forces(model: SystemModel, t, q, v) -> Forces:
     """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
-    return _support(model, q, v, _angles(model, t))
+    return _support(model, q, v, kinematics(model, t))
 
 
 def ball_loads(model: SystemModel, t, q):
     """Per-ball loads [N] of bearings A and B at time t: two arrays of shape (N,)."""
     p = model.params
-    kin = brg.kinematics_from_angles(p.bearing, p.defect, *_angles(model, t))
+    kin = kinematics(model, t)
     rel_a, rel_b = _bearing_displacements(p, q)
     la = brg.ball_loads(p.bearing, None, model.law, kin, rel_a[0], rel_a[1])[0]
     lb = brg.ball_loads(p.bearing, model.defect, model.law, kin, rel_b[0], rel_b[1])[0]
@@ -139,19 +151,19 @@ def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True, damper=Tr
     ``damper=False`` drops the film force (it vanishes at v = 0; the static problem uses this so
     that a trial position beyond the clearance does not give NaN)."""
     r, s = model.params.rotor, model.params.damper
-    angles = _angles(model, t)
-    disk, sta_a, sta_b = q[0:2], q[2:4], q[4:6]
-    f = _support(model, q, v, angles, damper)
+    kin = kinematics(model, t)
+    disk, sta_a, sta_b = q[DISK], q[STATION_A], q[STATION_B]
+    f = _support(model, q, v, kin, damper)
     k, c_o = r.shaft_stiffness, r.station_damping
-    f_disk = -r.disk_damping * v[0:2] - k * (2.0 * disk - sta_a - sta_b)
+    f_disk = -r.disk_damping * v[DISK] - k * (2.0 * disk - sta_a - sta_b)
     if unbalance:  # m_r e omega^2 (cos omega t, sin omega t)
-        f_disk = f_disk + model.unbalance_force * jnp.stack([angles[2], angles[3]])
-    f_a = -c_o * v[2:4] - k * (sta_a - disk) + f.bearing_a
-    f_b = -c_o * v[4:6] - k * (sta_b - disk) + f.bearing_b
+        f_disk = f_disk + model.unbalance_force * jnp.stack([kin.shaft_cos, kin.shaft_sin])
+    f_a = -c_o * v[STATION_A] - k * (sta_a - disk) + f.bearing_a
+    f_b = -c_o * v[STATION_B] - k * (sta_b - disk) + f.bearing_b
     parts = [f_disk, f_a, f_b]
     if s.location != "none":
         reaction = f.bearing_a if s.location == "A" else f.bearing_b  # outer race: -F_bearing
-        parts.append(-s.retainer_stiffness * q[6:8] + f.damper - reaction)
+        parts.append(-s.retainer_stiffness * q[JOURNAL] + f.damper - reaction)
     return jnp.concatenate(parts) + model.static_load
 
 
@@ -163,6 +175,7 @@ def vector_field(t, state, model: SystemModel):
 
 
 # ----------------------------------------------------------------------------- static equilibrium
+
 
 def _initial_guess(model: SystemModel):
     """A start for Newton with every bearing just in contact under its share of the weight."""
@@ -187,7 +200,8 @@ def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
     """Positions q [m] where the static forces balance (no unbalance, v = 0), by damped Newton.
 
     The bearing forces are those at time ``t`` (ball and defect positions at t) with the contact
-    law at the model's speed (the film depends on it). Each Newton step is shortened by halving until the
+    law at the model's speed (the film depends on it). Each Newton step is shortened by halving
+    until the
     residual norm falls. Returns ``(q, residual_norm [N])``.
     """
     zeros_v = jnp.zeros(n_dof(model.params))
@@ -211,7 +225,7 @@ def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
 
 def centre_damper(params: SystemParams, speed, t=0.0) -> SystemParams:
     """``params`` with ``damper.spring_preload`` [N] set so that the static journal sits at the
-    centre of the damper clearance (an offset retainer spring, MODEL-NOTES §2).
+    centre of the damper clearance (an offset retainer spring, docs/model.md §2).
 
     With the journal held at the centre the outer race is effectively grounded, so the bearing's
     static reaction F_y comes from the no-damper layout; the journal balance then needs
@@ -220,14 +234,17 @@ def centre_damper(params: SystemParams, speed, t=0.0) -> SystemParams:
     if params.damper.location == "none":
         return params
     preload = _centring_preload(params, speed, t)
-    return dataclasses.replace(params, damper=dataclasses.replace(params.damper,
-                                                                  spring_preload=preload))
+    return dataclasses.replace(
+        params, damper=dataclasses.replace(params.damper, spring_preload=preload)
+    )
 
 
 @jax.jit  # one compilation per layout (op by op, each call took ~1.3 s)
 def _centring_preload(params: SystemParams, speed, t):
     loc = params.damper.location
-    grounded = dataclasses.replace(params, damper=dataclasses.replace(params.damper, location="none"))
+    grounded = dataclasses.replace(
+        params, damper=dataclasses.replace(params.damper, location="none")
+    )
     model = build_model(grounded, speed)
     q, _ = static_equilibrium(model, t)
     f = support_forces(model, t, q, jnp.zeros_like(q))
@@ -236,6 +253,7 @@ def _centring_preload(params: SystemParams, speed, t):
 
 
 # ----------------------------------------------------------------------------- linearisation
+
 
 def linear_matrices(model: SystemModel, q0, t=0.0):
     """(M, C, K) [kg, N s/m, N/m] of the motion linearised about positions ``q0``.
@@ -247,7 +265,8 @@ def linear_matrices(model: SystemModel, q0, t=0.0):
     params = model.params
     zeros_v = jnp.zeros(n_dof(params))
     stiffness = -jax.jacfwd(
-        lambda q: generalized_forces(model, t, q, zeros_v, unbalance=False, damper=False))(q0)
+        lambda q: generalized_forces(model, t, q, zeros_v, unbalance=False, damper=False)
+    )(q0)
     r = params.rotor
     c = [r.disk_damping, r.station_damping, r.station_damping]
     if params.damper.location != "none":
@@ -261,14 +280,49 @@ def state_from_positions(q):
     return jnp.concatenate([q, jnp.zeros_like(q)])
 
 
-COORDINATE_NAMES = ("disk_x", "disk_y", "station_a_x", "station_a_y", "station_b_x",
-                    "station_b_y", "journal_x", "journal_y")
+COORDINATE_NAMES = (
+    "disk_x",
+    "disk_y",
+    "station_a_x",
+    "station_a_y",
+    "station_b_x",
+    "station_b_y",
+    "journal_x",
+    "journal_y",
+)
 
 
 def coordinate_names(params: SystemParams) -> tuple[str, ...]:
+    """Channel names of q, in order (the journal's only with a damper)."""
     return COORDINATE_NAMES[: n_dof(params)]
 
 
-__all__ = ["SystemModel", "build_model", "Forces", "support_forces", "ball_loads",
-           "generalized_forces", "vector_field", "masses", "static_equilibrium", "centre_damper",
-           "linear_matrices", "coordinate_names", "n_dof"]
+def journal_eccentricity_ratio(params: SystemParams, q):
+    """eps = |q_journal| / c_s [-] of positions q (..., n); zeros without a damper."""
+    if params.damper.location == "none":
+        return jnp.zeros(jnp.shape(q)[:-1])
+    return sfd_model.eccentricity_ratio(params.damper, q[..., JOURNAL_X], q[..., JOURNAL_Y])
+
+
+__all__ = [
+    "DISK",
+    "JOURNAL",
+    "JOURNAL_X",
+    "JOURNAL_Y",
+    "STATION_A",
+    "STATION_B",
+    "Forces",
+    "SystemModel",
+    "ball_loads",
+    "build_model",
+    "centre_damper",
+    "coordinate_names",
+    "generalized_forces",
+    "journal_eccentricity_ratio",
+    "linear_matrices",
+    "masses",
+    "n_dof",
+    "static_equilibrium",
+    "support_forces",
+    "vector_field",
+]

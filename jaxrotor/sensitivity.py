@@ -15,40 +15,16 @@ Gradients use forward mode (``jax.jacfwd``): memory does not grow with the numbe
 from __future__ import annotations
 
 import dataclasses
-import re
 import warnings
-from typing import Sequence
+from collections.abc import Sequence
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .analysis import amplitude_spectrum, hann, label_peaks
-from .bearing import characteristic_frequencies
+from .analysis import amplitude_spectrum, hann, label_peaks, line_frequency, parse_line
 from .params import SystemParams, get, replace
 from .simulate import Protocol, make_protocol, simulate
-
-_TERM = re.compile(r"([+-]?)(\d*)(f_i|f)")
-
-
-def parse_line(label: str) -> tuple[int, int]:
-    """'2f_i+f' -> (2, 1), 'f_i-2f' -> (1, -2), '3f' -> (0, 3)."""
-    n = m = 0
-    text = label.replace(" ", "")
-    pos = 0
-    for match in _TERM.finditer(text):
-        if match.start() != pos:
-            break
-        sign = -1 if match.group(1) == "-" else 1
-        k = sign * int(match.group(2) or 1)
-        if match.group(3) == "f_i":
-            n += k
-        else:
-            m += k
-        pos = match.end()
-    if pos != len(text) or (n, m) == (0, 0):
-        raise ValueError(f"fault line {label!r}: expected n f_i ± m f, e.g. '2f_i+f'")
-    return n, m
 
 
 def line_amplitude(x, time, frequency):
@@ -84,7 +60,9 @@ class FaultLineObjective:
         for label in self.lines:
             parse_line(label)
         if self.quantity not in ("displacement", "acceleration"):
-            raise ValueError(f"quantity = {self.quantity!r}; allowed: 'displacement', 'acceleration'")
+            raise ValueError(
+                f"quantity = {self.quantity!r}; allowed: 'displacement', 'acceleration'"
+            )
         if self.combine not in ("mean", "max"):
             raise ValueError(f"combine = {self.combine!r}; allowed: 'mean', 'max'")
         if self.protocols and len(self.protocols) != len(self.speeds):
@@ -95,37 +73,59 @@ def short_protocols(speeds: Sequence[float], bearing, *, transient_seconds=0.1, 
     """Protocols with records of whole shaft periods on which f_i falls near a bin."""
     from .analysis import bin_aligned_record
 
-    return tuple(make_protocol(w, transient_seconds=transient_seconds,
-                               record_seconds=bin_aligned_record(w, bearing, min_record)[0])
-                 for w in speeds)
+    return tuple(
+        make_protocol(
+            w,
+            transient_seconds=transient_seconds,
+            record_seconds=bin_aligned_record(w, bearing, min_record)[0],
+        )
+        for w in speeds
+    )
 
 
-def make_objective(params: SystemParams, lines=None, *, k_largest: int = 3, channel="station_b_y",
-                   quantity="displacement", speeds=(100.0,), combine="mean",
-                   transient_seconds=0.1, min_record=0.25) -> FaultLineObjective:
+def make_objective(
+    params: SystemParams,
+    lines=None,
+    *,
+    k_largest: int = 3,
+    channel="station_b_y",
+    quantity="displacement",
+    speeds=(100.0,),
+    combine="mean",
+    transient_seconds=0.1,
+    min_record=0.25,
+) -> FaultLineObjective:
     """An objective on named ``lines``, or on the ``k_largest`` fault lines (labels containing
     f_i) of ``channel`` at the first speed for ``params`` (chosen once, then fixed)."""
-    protocols = short_protocols(speeds, params.bearing, transient_seconds=transient_seconds,
-                                min_record=min_record)
+    protocols = short_protocols(
+        speeds, params.bearing, transient_seconds=transient_seconds, min_record=min_record
+    )
     if lines is None:
-        res = simulate(params, speeds[0], protocol=protocols[0], progress=False)
+        res = simulate(params, speeds[0], protocol=protocols[0])
         freqs, amps = amplitude_spectrum(res.channels[channel], res.sample_rate)
-        peaks = [p for p in label_peaks(freqs, amps, params.bearing, speeds[0], count=40)
-                 if p.label and "f_i" in p.label and "Nf_cage" not in p.label]
-        lines = tuple(p.label for p in peaks[:k_largest])
-    return FaultLineObjective(tuple(lines), channel, quantity, tuple(float(s) for s in speeds),
-                              combine, protocols=protocols)
+        peaks = [
+            p
+            for p in label_peaks(freqs, amps, params.bearing, speeds[0], count=40)
+            if p.label and "f_i" in p.label and "Nf_cage" not in p.label
+        ]
+        lines = tuple(str(p.label) for p in peaks[:k_largest])
+    return FaultLineObjective(
+        tuple(lines),
+        channel,
+        quantity,
+        tuple(float(s) for s in speeds),
+        combine,
+        protocols=protocols,
+    )
 
 
 def line_amplitudes(result, objective: FaultLineObjective, speed):
     """Amplitudes of the objective's lines in ``result`` (traced or concrete)."""
-    fr = characteristic_frequencies(result.params.bearing, speed)  # jnp-safe: traced speeds too
     x = result.channels[objective.channel]
     t = result.time + result.protocol.transient_seconds
     out = []
     for label in objective.lines:
-        n, m = parse_line(label)
-        freq = n * fr.ball_pass_inner + m * fr.shaft
+        freq = line_frequency(label, result.params.bearing, speed)  # jnp-safe: traced speeds too
         a = line_amplitude(x, t, freq)
         if objective.quantity == "acceleration":
             a = a * (2.0 * np.pi * freq) ** 2
@@ -137,7 +137,7 @@ def evaluate(objective: FaultLineObjective, params: SystemParams, *, return_deta
     """J(params) [m or m/s^2]; differentiable with respect to every leaf of ``params``."""
     protocols = objective.protocols or short_protocols(objective.speeds, params.bearing)
     per_speed, details = [], []
-    for speed, proto in zip(objective.speeds, protocols):
+    for speed, proto in zip(objective.speeds, protocols, strict=True):
         res = simulate(params, speed, protocol=proto)
         amps = line_amplitudes(res, objective, speed)
         per_speed.append(jnp.sqrt(jnp.sum(amps**2)))
@@ -147,7 +147,9 @@ def evaluate(objective: FaultLineObjective, params: SystemParams, *, return_deta
         value = jnp.mean(per_speed)
     else:  # smooth maximum, temperature relative to the mean
         scale = objective.temperature * jnp.mean(per_speed)
-        value = scale * jax.scipy.special.logsumexp(per_speed / scale) - scale * jnp.log(len(per_speed))
+        value = scale * jax.scipy.special.logsumexp(per_speed / scale) - scale * jnp.log(
+            len(per_speed)
+        )
     return (value, per_speed, details) if return_details else value
 
 
@@ -160,9 +162,15 @@ class Sensitivity:
     warnings: list
 
 
-def sensitivities(objective: FaultLineObjective, params: SystemParams,
-                  wrt=("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"),
-                  *, check=True, relative_step=1e-3, tolerance=0.05) -> Sensitivity:
+def sensitivities(
+    objective: FaultLineObjective,
+    params: SystemParams,
+    wrt=("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"),
+    *,
+    check=True,
+    relative_step=1e-3,
+    tolerance=0.05,
+) -> Sensitivity:
     """Gradient of J with respect to the leaves ``wrt`` (forward mode), and d ln J / d ln p.
 
     With ``check``, central finite differences at two relative steps (h and h/4) are also computed;
@@ -180,7 +188,7 @@ def sensitivities(objective: FaultLineObjective, params: SystemParams,
 
     jac, value = jax.jit(jax.jacfwd(lambda v: (f(v), f(v)), has_aux=True))(values)
     value = float(value)
-    grad = {p: float(g) for p, g in zip(wrt, np.asarray(jac))}
+    grad = {p: float(g) for p, g in zip(wrt, np.asarray(jac), strict=True)}
     norm = {p: grad[p] * float(values[i]) / value for i, p in enumerate(wrt)}
     fd, notes = None, []
     if check:
@@ -195,9 +203,11 @@ def sensitivities(objective: FaultLineObjective, params: SystemParams,
             fd[path] = tuple(est)
             spread = abs(est[0] - est[1]) / max(abs(est[1]), 1e-300)
             if spread > tolerance:
-                notes.append(f"{path}: finite differences at two steps disagree by {100 * spread:.0f} %"
-                             " - the response may not be a single stable periodic orbit (multiple "
-                             "solutions, chaos, or a transient not yet decayed); the gradient means little")
+                notes.append(
+                    f"{path}: finite differences at two steps disagree by {100 * spread:.0f} %"
+                    " - the response may not be a single stable periodic orbit (multiple "
+                    "solutions, chaos, or a transient not yet decayed); the gradient means little"
+                )
         for msg in notes:
             warnings.warn(msg, stacklevel=2)
     return Sensitivity(value, grad, norm, fd, notes)

@@ -24,18 +24,17 @@ import dataclasses
 import functools
 import itertools
 import math
-import sys
 import time
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .params import SystemParams, replace, validate
-from .simulate import Protocol, make_protocol, simulate
-
-TRACES = {"count": 0}  # incremented each time the batched kernel is traced (tests: no recompiles)
+from . import runtime
+from .params import ParameterError, SystemParams, replace, validate
+from .simulate import Protocol, _run_platform, make_protocol, simulate
 
 
 @dataclasses.dataclass
@@ -47,24 +46,42 @@ class Case:
 
     @property
     def key(self) -> str:
-        parts = [f"speed-{self.speed:.6g}"] + [f"{k}-{v:.6g}" for k, v in sorted(self.leaves.items())]
+        """``speed-100_defect.width-0.001``: the speed and each leaf (sorted by path), 6 digits."""
+        parts = [f"speed-{self.speed:.6g}"] + [
+            f"{k}-{v:.6g}" for k, v in sorted(self.leaves.items())
+        ]
         return "_".join(parts)
 
 
 def make_cases(speeds: Sequence[float], leaves: dict[str, Sequence[float]]) -> list[Case]:
     names = list(leaves)
     combos = itertools.product(*(leaves[n] for n in names)) if names else [()]
-    return [Case(float(w), {n: float(v) for n, v in zip(names, combo)})
-            for combo in combos for w in speeds]
+    return [
+        Case(float(w), {n: float(v) for n, v in zip(names, combo, strict=True)})
+        for combo in combos
+        for w in speeds
+    ]
 
 
-def sweep_protocol(speeds, *, transient_periods=None, transient_seconds=None, record_seconds=0.5,
-                   sample_rate=10_000.0, dt=1e-5) -> Protocol:
+def sweep_protocol(
+    speeds,
+    *,
+    transient_periods=None,
+    transient_seconds=None,
+    record_seconds=0.5,
+    sample_rate=10_000.0,
+    dt=1e-5,
+) -> Protocol:
     if transient_seconds is None:
         periods = 500 if transient_periods is None else transient_periods
         transient_seconds = periods * 2 * math.pi / min(float(s) for s in speeds)
-    return make_protocol(min(float(s) for s in speeds), dt=dt, transient_seconds=transient_seconds,
-                         record_seconds=record_seconds, sample_rate=sample_rate)
+    return make_protocol(
+        min(float(s) for s in speeds),
+        dt=dt,
+        transient_seconds=transient_seconds,
+        record_seconds=record_seconds,
+        sample_rate=sample_rate,
+    )
 
 
 def _mesh(devices):
@@ -85,8 +102,9 @@ def default_lanes(devices) -> int | None:
     return 1 if all(d.platform == "cpu" for d in devices) else None
 
 
-def _local_batch(params: SystemParams, speeds, values, names: tuple, protocol: Protocol,
-                 lanes: int | None):
+def _local_batch(
+    params: SystemParams, speeds, values, names: tuple, protocol: Protocol, lanes: int | None
+):
     """The cases of one device: ``lanes`` at a time under vmap, the groups one after another."""
 
     def one(case):
@@ -103,9 +121,9 @@ def _local_batch(params: SystemParams, speeds, values, names: tuple, protocol: P
     return jax.lax.map(one, (speeds, values), batch_size=lanes if lanes > 1 else None)
 
 
-def _batched(params: SystemParams, speeds, values, names: tuple, protocol: Protocol,
-             lanes: int | None, mesh):
-    TRACES["count"] += 1  # Python runs only while tracing
+def _batched(
+    params: SystemParams, speeds, values, names: tuple, protocol: Protocol, lanes: int | None, mesh
+):
     local = functools.partial(_local_batch, params, names=names, protocol=protocol, lanes=lanes)
     if mesh is None:
         return local(speeds, values)
@@ -113,39 +131,70 @@ def _batched(params: SystemParams, speeds, values, names: tuple, protocol: Proto
 
     spec = PartitionSpec("batch")
     # no collectives inside: each device runs its own cases (check_vma off for the inner scans)
-    return jax.shard_map(local, mesh=mesh, in_specs=(spec, spec), out_specs=spec,
-                         check_vma=False)(speeds, values)
+    return jax.shard_map(local, mesh=mesh, in_specs=(spec, spec), out_specs=spec, check_vma=False)(
+        speeds, values
+    )
 
 
 _batched = jax.jit(_batched, static_argnames=("names", "protocol", "lanes", "mesh"))
 
 
-def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None = None,
-          batch_size: int = 8, devices=None, lanes: int | None | str = "auto",
-          protocol: Protocol | None = None,
-          transient_periods=None, transient_seconds=None, record_seconds=0.5,
-          sample_rate=10_000.0, dt=1e-5, progress=True,
-          on_batch: Callable | None = None, skip: set | None = None, **leaf_values):
+class SweepProgress(NamedTuple):
+    """What a ``progress`` callback of :func:`sweep` receives after each batch."""
+
+    batch: int  # batches done
+    n_batches: int
+    cases_done: int  # cases of this call done so far
+    cases_total: int  # cases this call runs (skipped ones excluded)
+    failed: int  # cases done so far whose run left the model's domain
+    elapsed_s: float  # wall time since the call [s]
+
+
+def sweep(
+    params: SystemParams,
+    speeds: Sequence[float],
+    *,
+    leaves: dict | None = None,
+    batch_size: int = 8,
+    devices=None,
+    lanes: int | str | None = "auto",
+    protocol: Protocol | None = None,
+    transient_periods=None,
+    transient_seconds=None,
+    record_seconds=0.5,
+    sample_rate=10_000.0,
+    dt=1e-5,
+    progress: Callable[[SweepProgress], None] | None = None,
+    on_batch: Callable | None = None,
+    skip: set | None = None,
+):
     """Simulate every case; returns ``{case.key: (case, channels, diagnostics, error)}``.
 
-    ``leaves={"defect.width": [...]}`` or keyword ``defect__width=[...]`` sweep any float leaf.
-    ``on_batch(list_of_entries)`` is called as each batch finishes (e.g. to save it);
-    ``skip`` holds keys already done. A case whose run left the model's domain (non-finite,
+    ``leaves={"defect.width": [...]}`` sweeps any float leaf (dotted paths of
+    :func:`jaxrotor.leaf_paths`). ``on_batch(entries, protocol)`` is called as each batch finishes
+    (e.g. to save it); ``skip`` holds keys already done; ``progress`` (None: silent) receives a
+    :class:`SweepProgress` after each batch. A case whose run left the model's domain (non-finite,
     eps >= 1) comes back with ``error`` set and ``channels=None``; the others are unaffected.
     ``batch_size`` cases run per call, split over ``devices`` (default: all local devices);
     ``lanes``: how many of a device's cases share one vmapped kernel ("auto":
     :func:`default_lanes`; None: all of them).
     """
     leaves = dict(leaves or {})
-    leaves.update({k.replace("__", "."): v for k, v in leaf_values.items()})
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress = {progress!r}; allowed: None or a callable")
     validate(params)
     for name in leaves:
         for v in leaves[name]:
             validate(replace(params, name, float(v)))
     cases = [c for c in make_cases(speeds, leaves) if not (skip and c.key in skip)]
-    proto = protocol or sweep_protocol(speeds, transient_periods=transient_periods,
-                                       transient_seconds=transient_seconds,
-                                       record_seconds=record_seconds, sample_rate=sample_rate, dt=dt)
+    proto = protocol or sweep_protocol(
+        speeds,
+        transient_periods=transient_periods,
+        transient_seconds=transient_seconds,
+        record_seconds=record_seconds,
+        sample_rate=sample_rate,
+        dt=dt,
+    )
     devices = list(devices) if devices is not None else jax.local_devices()
     batch_size = int(math.ceil(batch_size / len(devices)) * len(devices))
     names = tuple(leaves)
@@ -155,10 +204,12 @@ def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None 
         raise ValueError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
     mesh = _mesh(devices) if len(devices) > 1 else None
     sharding = _batch_sharding(mesh) if mesh is not None else None
-    out, start = {}, time.perf_counter()
+    out, start, failed = {}, time.perf_counter(), 0
     n_batches = math.ceil(len(cases) / batch_size) if cases else 0
+    steps = proto.transient_steps + proto.n_samples * proto.steps_per_sample
+    runtime.warn_if_slow_loops(steps * len(cases), _run_platform())
     for b in range(n_batches):
-        chunk = cases[b * batch_size:(b + 1) * batch_size]
+        chunk = cases[b * batch_size : (b + 1) * batch_size]
         padded = chunk + [chunk[-1]] * (batch_size - len(chunk))
         w = np.array([c.speed for c in padded])
         v = np.array([[c.leaves[n] for n in names] for c in padded]).reshape(batch_size, len(names))
@@ -171,20 +222,40 @@ def sweep(params: SystemParams, speeds: Sequence[float], *, leaves: dict | None 
         entries = []
         for i, case in enumerate(chunk):
             ok = bool(diag["finite"][i]) and float(diag["max_eccentricity_ratio"][i]) < 1.0
-            error = None if ok else (
-                "non-finite state (diverged): try a smaller dt" if not diag["finite"][i]
-                else f"journal reached the damper clearance (eps = {diag['max_eccentricity_ratio'][i]:.3f})")
-            entries.append((case, {k: x[i] for k, x in channels.items()} if ok else None,
-                            {k: float(x[i]) for k, x in diag.items()}, error))
+            error = (
+                None
+                if ok
+                else (
+                    "non-finite state (diverged): try a smaller dt"
+                    if not diag["finite"][i]
+                    else "journal reached the damper clearance "
+                    f"(eps = {diag['max_eccentricity_ratio'][i]:.3f})"
+                )
+            )
+            entries.append(
+                (
+                    case,
+                    {k: x[i] for k, x in channels.items()} if ok else None,
+                    {k: float(x[i]) for k, x in diag.items()},
+                    error,
+                )
+            )
         for e in entries:
             out[e[0].key] = e
         if on_batch:
             on_batch(entries, proto)
-        if progress:
-            el = time.perf_counter() - start
-            print(f"jaxrotor sweep: batch {b + 1}/{n_batches} ({len(chunk)} cases, "
-                  f"{sum(e[3] is not None for e in entries)} failed), {el:.1f} s elapsed, "
-                  f"~{el / (b + 1) * (n_batches - b - 1):.0f} s left", file=sys.stderr, flush=True)
+        failed += sum(e[3] is not None for e in entries)
+        if progress is not None:
+            progress(
+                SweepProgress(
+                    b + 1,
+                    n_batches,
+                    min((b + 1) * batch_size, len(cases)),
+                    len(cases),
+                    failed,
+                    time.perf_counter() - start,
+                )
+            )
     return out
 
 

@@ -30,9 +30,14 @@ def test_labeller_names_grid_lines_and_rejects_off_grid_lines():
     f, fi = fr["f"], fr["f_i"]
     fs = 10_000.0
     t_rec, _ = A.bin_aligned_record(speed, B, 4.0)
-    t = np.arange(int(round(t_rec * fs))) / fs
-    truth = {"f": (f, 2e-7), "2f_i+f": (2 * fi + f, 8e-7), "2f_i": (2 * fi, 5e-7),
-             "3f_i-f": (3 * fi - f, 3e-7), "Nf_cage": (fr["Nf_cage"], 1e-7)}
+    t = np.arange(round(t_rec * fs)) / fs
+    truth = {
+        "f": (f, 2e-7),
+        "2f_i+f": (2 * fi + f, 8e-7),
+        "2f_i": (2 * fi, 5e-7),
+        "3f_i-f": (3 * fi - f, 3e-7),
+        "Nf_cage": (fr["Nf_cage"], 1e-7),
+    }
     off_grid = 0.5 * (fi + (fi + f)) + 0.37 * f  # between lines of the grid
     x = sum(a * np.cos(2 * np.pi * fr_ * t) for fr_, a in truth.values())
     x = x + 4e-7 * np.cos(2 * np.pi * off_grid * t)
@@ -110,7 +115,9 @@ def test_healthy_bearing_lines_are_at_the_varying_compliance_frequency(simulated
     peaks = A.label_peaks(freqs, amps, B, speed, count=10)
     bearing_lines = [p for p in peaks if abs(p.frequency - fr["f"]) > 2 * freqs[1]]  # not 1x
     assert bearing_lines[0].label == "Nf_cage"
-    assert all(p.label and ("Nf_cage" in p.label or p.label.endswith("f")) for p in bearing_lines[:4])
+    assert all(
+        p.label and ("Nf_cage" in p.label or p.label.endswith("f")) for p in bearing_lines[:4]
+    )
 
 
 def test_inner_race_defect_lines_at_bpfi_combinations_and_not_bpfo(simulated_spectra):
@@ -122,12 +129,14 @@ def test_inner_race_defect_lines_at_bpfi_combinations_and_not_bpfo(simulated_spe
     assert len(fault) >= 5, peaks
     df = freqs[1]
     for p in fault:  # within one bin of its line
-        n_m = [(n, m) for n in range(13) for m in range(-6, 7) if A.line_label(n, m) == p.label][0]
+        n_m = next((n, m) for n in range(13) for m in range(-6, 7) if A.line_label(n, m) == p.label)
         assert abs(p.frequency - (n_m[0] * fr["f_i"] + n_m[1] * fr["f"])) <= df
     assert peaks[0].label and "f_i" in peaks[0].label, "the strongest line is a fault line"
     # BPFO = N f_cage is not a defect line: no stronger than in the healthy bearing
     healthy = np.asarray(spectra[0.0][1])
-    assert A.amplitude_at(freqs, amps, fr["BPFO"]) < 2.0 * A.amplitude_at(freqs, healthy, fr["BPFO"])
+    assert A.amplitude_at(freqs, amps, fr["BPFO"]) < 2.0 * A.amplitude_at(
+        freqs, healthy, fr["BPFO"]
+    )
 
 
 def test_spectrum_is_the_same_traced_and_concrete_and_differentiable():
@@ -138,7 +147,7 @@ def test_spectrum_is_the_same_traced_and_concrete_and_differentiable():
 
     t = np.arange(1000) / 1e4
     x = 0.3 + 2.0 * np.sin(2 * np.pi * 120.0 * t) + 0.5 * np.cos(2 * np.pi * 370.0 * t)
-    f_np, a_np = A.amplitude_spectrum(x, 1e4)
+    _f_np, a_np = A.amplitude_spectrum(x, 1e4)
     assert isinstance(a_np, np.ndarray)
     a_jit = jax.jit(lambda s: A.amplitude_spectrum(s, 1e4)[1])(jnp.asarray(x))
     np.testing.assert_allclose(np.asarray(a_jit), a_np, rtol=1e-12, atol=1e-14)

@@ -1,4 +1,5 @@
-"""Ball bearing: kinematics, Hertz constants, contact law, load distribution, defect."""
+"""Ball bearing: kinematics, Hertz constants, load distribution, defect, bearing force (the contact
+law itself: tests/test_contact.py)."""
 
 import dataclasses
 
@@ -11,6 +12,12 @@ from scipy import optimize, special
 import jaxrotor
 from jaxrotor import bearing as brg
 
+
+def _brentq(f, a, b, **kw) -> float:
+    """scipy's brentq root of f in [a, b], as a float."""
+    return float(optimize.root_scalar(f, bracket=(a, b), method="brentq", **kw).root)
+
+
 P = jaxrotor.paper_parameters()
 B = P.bearing
 
@@ -20,6 +27,7 @@ def with_(obj, **kw):
 
 
 # ----------------------------------------------------------------------------- kinematics
+
 
 def test_characteristic_frequencies_closed_forms():
     omega = 100.0
@@ -35,7 +43,7 @@ def test_characteristic_frequencies_closed_forms():
     # ball spin about its own centre, relative to the cage, from rolling without slip on the
     # outer race: omega_b (D/2) = omega_c R  ->  BSF = f_c R / (D/2) ... = f dm/(2D)(1-(D/dm)^2)
     assert np.isclose(freqs.ball_spin, cage * R / (d / 2), rtol=1e-13)
-    # the paper's f_i ≈ 0.5929 N f for this bearing (MODEL-NOTES §2)
+    # the paper's f_i ≈ 0.5929 N f for this bearing (docs/model.md)
     assert np.isclose(freqs.ball_pass_inner / (n * f), 0.5929, atol=1e-4)
 
 
@@ -48,6 +56,7 @@ def test_entrainment_speed_is_pure_rolling():
 
 
 # ----------------------------------------------------------------------------- Hertz
+
 
 def test_elliptic_integrals_against_scipy():
     m = np.concatenate([[0.0], np.linspace(1e-6, 0.999, 50), [0.9999, 1 - 1e-8]])
@@ -67,8 +76,9 @@ def test_hertz_sphere_on_flat_limit():
         assert float(c.ellipticity) == 1.0
         # the limit is approached continuously from elliptical contacts
         c2 = brg.hertz_point_contact(radius, radius * (1 + 1e-5), e_prime)
-        assert np.isclose(c2.stiffness, 4 / 3 * (e_prime / 2) * np.sqrt(radius * (1 + 0.5e-5)),
-                          rtol=1e-5)
+        assert np.isclose(
+            c2.stiffness, 4 / 3 * (e_prime / 2) * np.sqrt(radius * (1 + 0.5e-5)), rtol=1e-5
+        )
 
 
 def scipy_hertz(rx, ry, e_prime):
@@ -80,7 +90,7 @@ def scipy_hertz(rx, ry, e_prime):
         kk, ee = special.ellipk(m), special.ellipe(m)
         return (k**2 * ee - kk) / (kk - ee) - ratio
 
-    k = optimize.brentq(f, 1 + 1e-9, 100.0, xtol=1e-15, rtol=1e-15)
+    k = _brentq(f, 1 + 1e-9, 100.0, xtol=1e-15, rtol=1e-15)
     m = 1 - 1 / k**2
     kk, ee = special.ellipk(m), special.ellipe(m)
     r = rx * ry / (rx + ry)
@@ -96,14 +106,17 @@ def test_race_contacts_against_independent_hertz_solution():
         assert np.isclose(c.ellipticity, k, rtol=1e-10)
         assert np.isclose(c.stiffness, stiffness, rtol=1e-10)
         # Hamrock–Brewe approximation k ≈ 1.0339 (Ry/Rx)^0.636 within its stated ~3 %
-        assert np.isclose(c.ellipticity, 1.0339 * (c.transverse_radius / c.rolling_radius) ** 0.636,
-                          rtol=0.03)
+        assert np.isclose(
+            c.ellipticity, 1.0339 * (c.transverse_radius / c.rolling_radius) ** 0.636, rtol=0.03
+        )
     # curvature sums of Harris for the inner contact
     rb = B.ball_diameter / 2
     r = (B.pitch_diameter - B.ball_diameter) / 2
     assert np.isclose(1 / inner.rolling_radius, 1 / rb + 1 / r)
-    assert np.isclose(1 / inner.transverse_radius, 1 / rb - 1 / (B.inner_groove_curvature * B.ball_diameter))
-    # order of magnitude expected for this bearing size (MODEL-NOTES §2)
+    assert np.isclose(
+        1 / inner.transverse_radius, 1 / rb - 1 / (B.inner_groove_curvature * B.ball_diameter)
+    )
+    # order of magnitude expected for this bearing size (docs/model.md)
     assert 5e9 < inner.stiffness < 5e10 and 5e9 < outer.stiffness < 5e10
 
 
@@ -116,7 +129,14 @@ def test_ehl_film_thickness_formula():
     rx = float(inner.rolling_radius)
     u = omega * B.pitch_diameter / 4 * (1 - (B.ball_diameter / B.pitch_diameter) ** 2)
     U, G, W = B.oil_viscosity * u / (e_p * rx), B.pressure_viscosity * e_p, load / (e_p * rx**2)
-    h = rx * 2.69 * U**0.67 * G**0.53 * W**-0.067 * (1 - 0.61 * np.exp(-0.73 * float(inner.ellipticity)))
+    h = (
+        rx
+        * 2.69
+        * U**0.67
+        * G**0.53
+        * W**-0.067
+        * (1 - 0.61 * np.exp(-0.73 * float(inner.ellipticity)))
+    )
     assert np.isclose(float(law.inner_film) * load**-0.067, h, rtol=1e-12)
     assert 0.05e-6 < h < 1e-6, "EHL central films in ball bearings are 0.1–1 um"
 
@@ -125,156 +145,41 @@ def test_centrifugal_load():
     omega = 250.0
     m_b = B.ball_density * np.pi * B.ball_diameter**3 / 6
     wc = omega * (1 - B.ball_diameter / B.pitch_diameter) / 2
-    assert np.isclose(brg.centrifugal_load(B, omega), m_b * wc**2 * B.pitch_diameter / 2, rtol=1e-14)
-    assert brg.centrifugal_load(B, omega) < 1.0  # "below 1 N here" (MODEL-NOTES on Eq. 5)
-
-
-# ----------------------------------------------------------------------------- contact law
-
-APPROACHES = jnp.concatenate([-jnp.logspace(-4, -12, 200), jnp.array([0.0]),
-                              jnp.logspace(-12, -4.3, 400)])
-
-
-@pytest.mark.parametrize("law_name", ["hertz", "ehl"])
-@pytest.mark.parametrize("omega", [0.0, 100.0, 900.0])
-def test_contact_law_solves_its_equation_and_is_monotonic(law_name, omega):
-    if law_name == "ehl" and omega == 0.0:
-        pytest.skip("no entrainment, no film")
-    b = with_(B, contact_law=law_name)
-    law = brg.contact_law(b, omega)
-    q = np.asarray(brg.ball_load(APPROACHES, law, ehl=law_name == "ehl"))
-    assert np.all(np.isfinite(q)) and np.all(q >= 0)
-    loaded = q > 1e-6
-    back = np.asarray(brg.approach_of_load(q[loaded], law))
-    np.testing.assert_allclose(back, np.asarray(APPROACHES)[loaded], rtol=1e-9, atol=1e-17)
-    assert np.all(np.diff(q) >= 0), "load must not decrease with approach"
-    assert np.all(np.diff(q)[np.asarray(APPROACHES)[1:] > 0] > 0), "strictly increasing in contact"
-    if law_name == "hertz":
-        assert np.all(q[np.asarray(APPROACHES) <= 0] == 0.0)
-    else:
-        assert np.all(q > 0)
-
-
-def test_dry_law_without_centrifugal_is_series_hertz():
-    law = brg.contact_law(with_(B, contact_law="hertz"), 0.0)
-    k_eff = (law.inner_stiffness ** (-2 / 3) + law.outer_stiffness ** (-2 / 3)) ** -1.5
-    d = jnp.linspace(1e-7, 3e-5, 50)
-    np.testing.assert_allclose(brg.ball_load(d, law, ehl=False), k_eff * d**1.5, rtol=1e-13)
-
-
-def eq5_hertz_stiffness(q, law):
-    """Eq. 5 (with the i/3 -> 1/3 reading): k = 1.5 Q^(1/3)[K_i^(-2/3) + K_o^(-2/3)(1+F_c/Q)^(-1/3)]^-1."""
-    ki, ko, fc = float(law.inner_stiffness), float(law.outer_stiffness), float(law.centrifugal)
-    return 1.5 * q ** (1 / 3) / (ki ** (-2 / 3) + ko ** (-2 / 3) * (1 + fc / q) ** (-1 / 3))
-
-
-@pytest.mark.parametrize("omega", [50.0, 250.0])
-def test_tangent_stiffness_is_eq9_series_stiffness(omega):
-    law = brg.contact_law(B, omega)
-    d = jnp.array([-2e-7, 0.0, 1e-7, 1e-6, 5e-6, 2e-5])
-    q = np.asarray(brg.ball_load(d, law, ehl=True))
-    k_ad = np.asarray(jax.vmap(jax.grad(lambda a: brg.ball_load(a, law, ehl=True)))(d))
-    p = 0.067
-    h_i, h_o = float(law.inner_film) * q**-p, float(law.outer_film) * (q + float(law.centrifugal)) ** -p
-    k_ei, k_eo = q / (p * h_i), (q + float(law.centrifugal)) / (p * h_o)  # Eq. 7 magnitude
-    k_e = 1 / (1 / k_ei + 1 / k_eo)  # Eq. 8
-    k_series = 1 / (1 / eq5_hertz_stiffness(q, law) + 1 / k_e)  # Eq. 9
-    np.testing.assert_allclose(k_ad, k_series, rtol=1e-8)
-    # the film changes the stiffness by about 1 % at tens of newtons (MODEL-NOTES §2)
-    i = int(np.argmin(abs(q - 50)))
-    assert 0.95 < k_series[i] / eq5_hertz_stiffness(q[i], law) < 1.0
-
-
-def reference_ehl_load(approach, law):
-    """Q [N] from the EHL law written out in numpy, solved by scipy brentq in ln Q (independent
-    of the library's table and Halley step)."""
-    a_i, a_o, fc = float(law.inner_compliance), float(law.outer_compliance), float(law.centrifugal)
-    c_i, c_o, p = float(law.inner_film), float(law.outer_film), 0.067
-
-    def delta(w):
-        q = np.exp(w)
-        return (a_i * q ** (2 / 3) + a_o * (q + fc) ** (2 / 3) - a_o * fc ** (2 / 3)
-                - c_i * q**-p - c_o * (q + fc) ** -p)
-
-    return np.array([np.exp(optimize.brentq(lambda w: delta(w) - d, -400.0, 40.0, xtol=1e-15,
-                                            rtol=1e-15, maxiter=500)) for d in approach])
-
-
-@pytest.mark.parametrize("table", ["coarse", "fine"])
-@pytest.mark.parametrize("omega", [5.0, 100.0, 1650.0])
-def test_ehl_load_table_matches_an_independent_solve(omega, table):
-    """The tabulated inverse law (quintic Hermite in asinh(delta/s); 'coarse' with its Halley
-    step) is within 1e-12 of a brentq solve from deep out of contact (< 1e-15 N) to 5 kN; one
-    more Halley step agrees as well."""
-    law = brg.contact_law(with_(B, ehl_table=table), omega)
-    reach = max(3e-6, 15 * float(law.inner_film + law.outer_film))  # well out of contact
-    d = np.concatenate([-np.logspace(np.log10(reach), -10, 150), [0.0], np.logspace(-10, np.log10(6e-5), 250)])
-    ref = reference_ehl_load(d, law)
-    assert ref.min() < 1e-15 and ref.max() > 3e3
-    table = np.asarray(brg.ball_load(jnp.asarray(d), law, ehl=True))
-    np.testing.assert_allclose(table, ref, rtol=1e-12)
-    polished = np.asarray(brg.ball_load(jnp.asarray(d), law, ehl=True, iterations=2))
-    np.testing.assert_allclose(polished, ref, rtol=1e-12)
-    # between the nodes the interpolant is smooth: no steps at the 1e-12 level over a fine grid
-    fine = np.linspace(1e-6, 1.001e-6, 2001)
-    q = np.asarray(brg.ball_load(jnp.asarray(fine), law, ehl=True))
-    second = np.diff(q, 2)
-    assert np.all(np.abs(second - second.mean()) < 1e-9 * q.mean())
-
-
-def test_ehl_table_covers_the_physical_range():
-    """Loads beyond the table's ends are either negligible (< 1e-30 N) or beyond 1e4 N."""
-    for omega in (5.0, 250.0, 1650.0):
-        law = brg.contact_law(B, omega)
-        s = float(law.inner_film + law.outer_film)
-        ends = s * np.sinh(np.array(brg.GUESS_XI))  # the same ends for both tables
-        q = reference_ehl_load(ends, law)
-        assert q[0] < 1e-30 and q[1] > 1e4
+    assert np.isclose(
+        brg.centrifugal_load(B, omega), m_b * wc**2 * B.pitch_diameter / 2, rtol=1e-14
+    )
+    assert brg.centrifugal_load(B, omega) < 1.0  # "below 1 N here" (docs/model.md, Eq. 5)
 
 
 def test_pair_forces_equal_two_single_bearing_forces():
     law = brg.contact_law(B, 150.0)
     geom = brg.defect_geometry(B, P.defect)
     for t in (0.0, 0.0123, 0.31):
-        kin = brg.kinematics_at(B, P.defect, 150.0, t)
+        kin = brg.kinematics(B, P.defect, 150.0 * t)
         ra, rb = jnp.array([1e-6, -2.3e-5]), jnp.array([-4e-6, -2.6e-5])
         fa, fb = brg.bearing_pair_forces(B, geom, law, kin, ra, rb)
-        np.testing.assert_allclose(fa, jnp.stack(brg.bearing_force(B, None, law, kin, *ra)), rtol=1e-14)
-        np.testing.assert_allclose(fb, jnp.stack(brg.bearing_force(B, geom, law, kin, *rb)), rtol=1e-14)
-
-
-def test_gradients_finite_at_contact_onset_and_match_finite_differences():
-    for name in ("hertz", "ehl"):
-        law = brg.contact_law(with_(B, contact_law=name), 100.0)
-        f = lambda a: brg.ball_load(a, law, ehl=name == "ehl")
-        for a0 in (0.0, -1e-9, 1e-9, 1e-6):
-            g = float(jax.grad(f)(a0))
-            assert np.isfinite(g) and g >= 0
-        h = 1e-10
-        fd = (f(1e-6 + h) - f(1e-6 - h)) / (2 * h)
-        assert np.isclose(float(jax.grad(f)(1e-6)), float(fd), rtol=1e-6)
-    # and with respect to bearing parameters through the law's constants
-    def load_of(clearance_free_param):
-        b = with_(B, oil_viscosity=clearance_free_param)
-        return brg.ball_load(jnp.asarray(2e-6), brg.contact_law(b, 100.0), ehl=True)
-    g = float(jax.grad(load_of)(0.02))
-    fd = float((load_of(0.02 * (1 + 1e-6)) - load_of(0.02 * (1 - 1e-6))) / (0.04e-6))
-    assert np.isclose(g, fd, rtol=1e-5)
+        np.testing.assert_allclose(
+            fa, jnp.stack(brg.bearing_force(B, None, law, kin, *ra)), rtol=1e-14
+        )
+        np.testing.assert_allclose(
+            fb, jnp.stack(brg.bearing_force(B, geom, law, kin, *rb)), rtol=1e-14
+        )
 
 
 # ----------------------------------------------------------------------------- load distribution
+
 
 def radial_load_distribution(b, clearance, load):
     """Dry, no centrifugal force, ball 1 at the bottom: solve the displacement for a radial load
     with scipy brentq on the bearing force, return Q_max and the loads."""
     b = with_(b, contact_law="hertz", radial_clearance=clearance, initial_cage_angle=-np.pi / 2)
     law = brg.contact_law(b, 0.0)
-    kin = brg.kinematics_at(b, P.defect, 0.0, 0.0)
+    kin = brg.kinematics(b, P.defect, 0.0)
 
     def fy(dy):
         return float(brg.bearing_force(b, None, law, kin, 0.0, -dy)[1]) - load
 
-    dy = optimize.brentq(fy, clearance, clearance + 1e-3, xtol=1e-16)
+    dy = _brentq(fy, clearance, clearance + 1e-3, xtol=1e-16)
     loads = np.asarray(brg.ball_loads(b, None, law, kin, 0.0, -dy)[0])
     return loads
 
@@ -298,6 +203,7 @@ def test_stribeck_load_distribution():
 
 # ----------------------------------------------------------------------------- defect
 
+
 def test_defect_depth_and_width():
     d = with_(P.defect, width=1e-3)
     rb = B.ball_diameter / 2
@@ -319,10 +225,15 @@ def test_defect_turns_with_the_shaft(profile):
     ts = np.linspace(0, 0.2, 601)
     hits = 0
     for t in ts:
-        kin = brg.kinematics_at(B, d, omega, t)
+        kin = brg.kinematics(B, d, omega * t)
         cj, sj = brg.ball_directions(B, kin.cage_cos, kin.cage_sin)
-        depth = np.asarray(brg.defect_depth_under_balls(
-            geom, cj * kin.defect_cos + sj * kin.defect_sin, sj * kin.defect_cos - cj * kin.defect_sin))
+        depth = np.asarray(
+            brg.defect_depth_under_balls(
+                geom,
+                cj * kin.defect_cos + sj * kin.defect_sin,
+                sj * kin.defect_cos - cj * kin.defect_sin,
+            )
+        )
         theta = B.initial_cage_angle + wc * t + 2 * np.pi * np.arange(B.n_balls) / B.n_balls
         rel = np.mod(theta - (0.3 + omega * t) + np.pi, 2 * np.pi) - np.pi
         inside = np.abs(rel) < half
@@ -347,18 +258,21 @@ def test_smooth_profile_is_continuous_and_matches_at_the_centre():
 
 # ----------------------------------------------------------------------------- bearing force
 
+
 def force_history(b, defect, omega, dx, dy, ts):
     law = brg.contact_law(b, omega)
     geom = None if defect is None else brg.defect_geometry(b, defect)
+
     def f(t):
-        kin = brg.kinematics_at(b, P.defect if defect is None else defect, omega, t)
+        kin = brg.kinematics(b, P.defect if defect is None else defect, omega * t)
         return jnp.stack(brg.bearing_force(b, geom, law, kin, dx, dy))
+
     return np.asarray(jax.vmap(f)(jnp.asarray(ts)))
 
 
 def test_force_opposes_displacement_and_equals_sum_of_ball_loads():
     law = brg.contact_law(B, 100.0)
-    kin = brg.kinematics_at(B, P.defect, 100.0, 0.0123)
+    kin = brg.kinematics(B, P.defect, 100.0 * 0.0123)
     loads, c, s = brg.ball_loads(B, None, law, kin, 3e-6, -9e-6)
     fx, fy = brg.bearing_force(B, None, law, kin, 3e-6, -9e-6)
     assert np.isclose(fx, -np.sum(loads * c)) and np.isclose(fy, -np.sum(loads * s))
@@ -396,16 +310,5 @@ def test_defect_force_has_lines_at_bpfi_combinations_not_bpfo():
         assert dist < 2 * (freqs[1] - freqs[0]), f"peak at {ft} Hz not at n f_i ± m f"
     # BPFO = N f - f_i lies on the lattice only with |m| = N: a weak intermodulation line of the
     # defect with the varying compliance, far below the defect's own lines.
-    i_o = int(round(fr.ball_pass_outer / freqs[1]))
-    assert spec[i_o - 2:i_o + 3].max() < 0.03 * spec.max(), "BPFO must not be a defect line"
-
-
-def test_written_out_law_tangent_equals_autodiff():
-    """The JVP rule's d delta/d(law constants) at fixed Q equals jax.jvp of approach_of_load."""
-    law = brg.contact_law(B, 150.0)
-    rng = np.random.default_rng(3)
-    d_law = jax.tree.map(lambda x: jnp.asarray(rng.normal(size=np.shape(x))) * x, law)
-    q = jnp.array([1e-12, 1e-3, 0.2, 5.0, 300.0, 2000.0])
-    _, ref = jax.jvp(lambda lw: brg.approach_of_load(q, lw), (law,), (d_law,))
-    got = brg._approach_law_tangent(law, d_law, brg._law_powers(q, law))
-    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-24)
+    i_o = round(fr.ball_pass_outer / freqs[1])
+    assert spec[i_o - 2 : i_o + 3].max() < 0.03 * spec.max(), "BPFO must not be a defect line"

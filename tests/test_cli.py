@@ -11,28 +11,55 @@ from jaxrotor import cli
 
 
 def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "jaxrotor.cli", *args], capture_output=True,
-                          text=True, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "jaxrotor.cli", *args], capture_output=True, text=True, timeout=600
+    )
 
 
 def test_simulate_writes_result_and_summary(tmp_path):
     out = tmp_path / "run"
-    proc = run_cli("simulate", "--speed", "100", "--defect-width", "1e-3", "--sfd", "B",
-                   "--transient-periods", "20", "--record", "0.5", "--out", str(out))
+    proc = run_cli(
+        "simulate",
+        "--speed",
+        "100",
+        "--defect-width",
+        "1e-3",
+        "--sfd",
+        "B",
+        "--transient-periods",
+        "20",
+        "--record",
+        "0.5",
+        "--out",
+        str(out),
+    )
     assert proc.returncode == 0, proc.stderr
     assert str(out / "summary.json") in proc.stdout
     summary = json.loads((out / "summary.json").read_text())
     data = np.load(out / "result.npz")
     # the channels
-    for name in ("time", "disk_x", "disk_y", "station_a_x", "station_b_y", "journal_x",
-                 "journal_vy", "bearing_b_fx", "damper_fy"):
+    for name in (
+        "time",
+        "disk_x",
+        "disk_y",
+        "station_a_x",
+        "station_b_y",
+        "journal_x",
+        "journal_vy",
+        "bearing_b_fx",
+        "damper_fy",
+    ):
         assert name in data.files
     assert len(data["time"]) == 5000 and np.all(np.isfinite(data["disk_y"]))
     # every parameter with its unit and source
     params = summary["parameters"]
     assert params["damper.location"]["value"] == "B"
-    assert params["defect.width"] == {"value": 1e-3, "unit": "m", "doc": params["defect.width"]["doc"],
-                                      "source": "paper"}
+    assert params["defect.width"] == {
+        "value": 1e-3,
+        "unit": "m",
+        "doc": params["defect.width"]["doc"],
+        "source": "paper",
+    }
     assert all("unit" in v and "source" in v for v in params.values())
     # the protocol
     proto = summary["protocol"]
@@ -54,8 +81,22 @@ def test_simulate_writes_result_and_summary(tmp_path):
 
 def test_simulate_plot_writes_pngs_and_peaks(tmp_path):
     out = tmp_path / "plots"
-    assert cli.main(["simulate", "--transient-seconds", "0.1", "--record", "0.3", "--plot",
-                     "--quiet", "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "simulate",
+                "--transient-seconds",
+                "0.1",
+                "--record",
+                "0.3",
+                "--plot",
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     for name in ("spectrum.png", "time_frequency.png", "orbit.png"):
         assert (out / name).stat().st_size > 10_000
     peaks = json.loads((out / "summary.json").read_text())["peaks"]["disk_y"]
@@ -64,15 +105,18 @@ def test_simulate_plot_writes_pngs_and_peaks(tmp_path):
     assert any(p["label"] and "f_i" in p["label"] for p in peaks)
 
 
-@pytest.mark.parametrize("flags,message", [
-    (["--sfd", "C"], "invalid choice"),
-    (["--speed", "-3"], "must be a finite number > 0"),
-    (["--speed", "fast"], "not a number"),
-    (["--transient-periods", "5", "--transient-seconds", "1"], "not allowed with"),
-    (["--defect-width", "0.02"], "defect.width"),
-    (["--sample-rate", "30000"], "sample_rate"),
-    (["--bogus"], "unrecognized arguments"),
-])
+@pytest.mark.parametrize(
+    "flags,message",
+    [
+        (["--sfd", "C"], "invalid choice"),
+        (["--speed", "-3"], "must be a finite number > 0"),
+        (["--speed", "fast"], "not a number"),
+        (["--transient-periods", "5", "--transient-seconds", "1"], "not allowed with"),
+        (["--defect-width", "0.02"], "defect.width"),
+        (["--sample-rate", "30000"], "sample_rate"),
+        (["--bogus"], "unrecognized arguments"),
+    ],
+)
 def test_bad_flags_exit_2_with_a_message(flags, message, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         code = cli.main(["simulate", *flags, "--out", str(tmp_path)])
@@ -83,13 +127,30 @@ def test_bad_flags_exit_2_with_a_message(flags, message, tmp_path, capsys):
 
 def test_design_command_lowers_the_objective_and_verifies(tmp_path):
     out = tmp_path / "design"
-    code = cli.main(["design", "--speeds", "100", "--params", "clearance,viscosity", "--steps", "3",
-                     "--objective", "2f_i+f,2f_i", "--verify-periods", "5", "--out", str(out)])
+    code = cli.main(
+        [
+            "design",
+            "--speeds",
+            "100",
+            "--params",
+            "clearance,viscosity",
+            "--steps",
+            "3",
+            "--objective",
+            "2f_i+f,2f_i",
+            "--verify-periods",
+            "5",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     report = json.loads((out / "design.json").read_text())
     hist = json.loads((out / "history.json").read_text())["history"]
     assert len(hist) == 3 and hist[-1]["objective"] < hist[0]["objective"]
-    assert report["objective_short_protocol"]["after"] < report["objective_short_protocol"]["before"]
+    assert (
+        report["objective_short_protocol"]["after"] < report["objective_short_protocol"]["before"]
+    )
     row = report["verification_full_protocol"]["100.0"]
     assert row["after"]["objective"] < row["before"]["objective"]
     for name in ("convergence.png", "before_after.png"):

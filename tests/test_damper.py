@@ -14,10 +14,12 @@ SFD = jaxrotor.paper_parameters(sfd_location="B").damper
 
 def quad_integrals(eps, theta1):
     d3 = lambda t: (1 + eps * np.cos(t)) ** 3
-    kw = dict(limit=200, epsabs=0, epsrel=1e-12)
-    return (quad(lambda t: np.cos(t) ** 2 / d3(t), theta1, theta1 + np.pi, **kw)[0],
-            quad(lambda t: np.sin(t) * np.cos(t) / d3(t), theta1, theta1 + np.pi, **kw)[0],
-            quad(lambda t: np.sin(t) ** 2 / d3(t), theta1, theta1 + np.pi, **kw)[0])
+    kw = {"limit": 200, "epsabs": 0, "epsrel": 1e-12}
+    return (
+        quad(lambda t: np.cos(t) ** 2 / d3(t), theta1, theta1 + np.pi, **kw)[0],
+        quad(lambda t: np.sin(t) * np.cos(t) / d3(t), theta1, theta1 + np.pi, **kw)[0],
+        quad(lambda t: np.sin(t) ** 2 / d3(t), theta1, theta1 + np.pi, **kw)[0],
+    )
 
 
 @pytest.mark.parametrize("eps", [0.0, 1e-9, 1e-4, 0.05, 0.3, 0.6, 0.9, 0.95])
@@ -26,23 +28,32 @@ def test_sommerfeld_integrals_match_quadrature(eps):
     for theta1 in rng.uniform(-np.pi, np.pi, 8):
         got = damper.sommerfeld_integrals(eps, np.sin(theta1), np.cos(theta1))
         want = quad_integrals(eps, theta1)
-        np.testing.assert_allclose(np.array(got), want, rtol=1e-10, atol=1e-12,
-                                   err_msg=f"Eq. 4 closed forms vs scipy quad, eps={eps}")
+        np.testing.assert_allclose(
+            np.array(got),
+            want,
+            rtol=1e-10,
+            atol=1e-12,
+            err_msg=f"Eq. 4 closed forms vs scipy quad, eps={eps}",
+        )
 
 
 def pressure_force(sfd, x, y, vx, vy):
     """First-principles reference: short-bearing pressure of a non-spinning journal in the fixed
     frame, h(a) = c - x cos a - y sin a, p(a, z) = 6 mu dh/dt (z^2 - l^2/4)/h^3 (Eq. 2 with
     p = 0 at the ends), cavitated where negative (pi-film), integrated over the journal surface."""
-    c, mu, r, l = (float(sfd.radial_clearance), float(sfd.viscosity), float(sfd.radius),
-                   float(sfd.length))
+    c, mu, r, land = (
+        float(sfd.radial_clearance),
+        float(sfd.viscosity),
+        float(sfd.radius),
+        float(sfd.length),
+    )
     h = lambda a: c - x * np.cos(a) - y * np.sin(a)
     hdot = lambda a: -vx * np.cos(a) - vy * np.sin(a)
-    p_axial = lambda a: max(-mu * l**3 * hdot(a) / h(a) ** 3, 0.0)  # ∫ p dz over the land
+    p_axial = lambda a: max(-mu * land**3 * hdot(a) / h(a) ** 3, 0.0)  # ∫ p dz over the land
     # dh/dt changes sign where vx cos a + vy sin a = 0: split quad there
     a0 = np.arctan2(-vx, vy) % np.pi
     pts = sorted({a0, a0 + np.pi})
-    kw = dict(limit=400, epsabs=0, epsrel=1e-12, points=pts)
+    kw = {"limit": 400, "epsabs": 0, "epsrel": 1e-12, "points": pts}
     fx = -r * quad(lambda a: p_axial(a) * np.cos(a), 0, 2 * np.pi, **kw)[0]
     fy = -r * quad(lambda a: p_axial(a) * np.sin(a), 0, 2 * np.pi, **kw)[0]
     return fx, fy
@@ -51,14 +62,19 @@ def pressure_force(sfd, x, y, vx, vy):
 def test_force_matches_pressure_quadrature():
     rng = np.random.default_rng(1)
     c = float(SFD.radial_clearance)
-    for eps in list(rng.uniform(0, 0.9, 12)) + [1e-6, 0.01, 0.9]:
+    for eps in [*list(rng.uniform(0, 0.9, 12)), 1e-06, 0.01, 0.9]:
         ang = rng.uniform(0, 2 * np.pi)
         x, y = eps * c * np.cos(ang), eps * c * np.sin(ang)
         vx, vy = rng.normal(size=2) * 0.02
         got = damper.squeeze_film_force(SFD, x, y, vx, vy)
         want = pressure_force(SFD, x, y, vx, vy)
-        np.testing.assert_allclose(np.array(got), want, rtol=1e-8, atol=1e-10,
-                                   err_msg=f"Eq. 3 force vs pressure quadrature at eps={eps:.3g}")
+        np.testing.assert_allclose(
+            np.array(got),
+            want,
+            rtol=1e-8,
+            atol=1e-10,
+            err_msg=f"Eq. 3 force vs pressure quadrature at eps={eps:.3g}",
+        )
 
 
 @pytest.mark.parametrize("eps", [0.1, 0.5, 0.8])
@@ -67,7 +83,7 @@ def test_circular_centred_orbit_closed_forms(eps, whirl):
     """Textbook short pi-film CCO: F_r = -2 mu R L^3 eps^2 Omega/(c^2 (1-eps^2)^2),
     F_t = -pi mu R L^3 eps Omega/(2 c^2 (1-eps^2)^1.5) (Omega > 0; signs follow |Omega| and the
     whirl sense for Omega < 0: the cavitated film sits on the other side)."""
-    mu, r, l, c = SFD.viscosity, SFD.radius, SFD.length, SFD.radial_clearance
+    mu, r, land, c = SFD.viscosity, SFD.radius, SFD.length, SFD.radial_clearance
     ang = 0.7
     e = eps * c
     x, y = e * np.cos(ang), e * np.sin(ang)
@@ -77,8 +93,8 @@ def test_circular_centred_orbit_closed_forms(eps, whirl):
     t = np.array([-np.sin(ang), np.cos(ang)])
     f_r, f_t = np.dot([fx, fy], n), np.dot([fx, fy], t)
     w = abs(whirl)
-    want_r = -2 * mu * r * l**3 * eps**2 * w / (c**2 * (1 - eps**2) ** 2)
-    want_t = -np.pi * mu * r * l**3 * eps * whirl / (2 * c**2 * (1 - eps**2) ** 1.5)
+    want_r = -2 * mu * r * land**3 * eps**2 * w / (c**2 * (1 - eps**2) ** 2)
+    want_t = -np.pi * mu * r * land**3 * eps * whirl / (2 * c**2 * (1 - eps**2) ** 1.5)
     np.testing.assert_allclose([f_r, f_t], [want_r, want_t], rtol=1e-11)
 
 
@@ -90,14 +106,19 @@ def test_linear_damper_limit():
         for pos in ([0.0, 0.0], [1e-13, -2e-13]):
             f = damper.squeeze_film_force(SFD, pos[0], pos[1], v[0], v[1])
             # O(eps) corrections: eps <= 3e-9 here
-            np.testing.assert_allclose(np.array(f), -c0 * np.array(v), rtol=1e-7,
-                                       atol=1e-7 * c0 * np.linalg.norm(v))
+            np.testing.assert_allclose(
+                np.array(f), -c0 * np.array(v), rtol=1e-7, atol=1e-7 * c0 * np.linalg.norm(v)
+            )
 
 
 def test_finite_and_differentiable_at_zero_eccentricity_and_zero_velocity():
     grad = jax.jacfwd(lambda z: jnp.stack(damper.squeeze_film_force(SFD, *z)))
-    for z in ([0.0, 0.0, 0.01, 0.02], [1e-5, 2e-5, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0],
-              [1e-12, 0.0, 1e-9, 0.0]):
+    for z in (
+        [0.0, 0.0, 0.01, 0.02],
+        [1e-5, 2e-5, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0],
+        [1e-12, 0.0, 1e-9, 0.0],
+    ):
         f = np.array(damper.squeeze_film_force(SFD, *z))
         j = np.array(grad(jnp.array(z)))
         assert np.all(np.isfinite(f)) and np.all(np.isfinite(j)), f"non-finite at {z}: {f} {j}"
@@ -105,8 +126,11 @@ def test_finite_and_differentiable_at_zero_eccentricity_and_zero_velocity():
     j = np.array(grad(jnp.array([0.0, 0.0, 0.01, -0.004])))
     np.testing.assert_allclose(j[:, 2:], -damper.linear_damping(SFD) * np.eye(2), rtol=1e-6)
     # parameter gradients (clearance, viscosity) finite at the centre too
-    g = jax.grad(lambda c: damper.squeeze_film_force(
-        jaxrotor.replace(SFD, "radial_clearance", c), 0.0, 0.0, 0.01, 0.0)[0])(80e-6)
+    g = jax.grad(
+        lambda c: damper.squeeze_film_force(
+            jaxrotor.replace(SFD, "radial_clearance", c), 0.0, 0.0, 0.01, 0.0
+        )[0]
+    )(80e-6)
     assert np.isfinite(g)
 
 
@@ -131,5 +155,6 @@ def test_eccentricity_at_clearance_is_an_error():
         damper.checked_squeeze_film_force(SFD, c, 0.0, 0.0, 0.01)
     assert np.all(np.isnan(np.array(damper.squeeze_film_force(SFD, 1.01 * c, 0.0, 0.0, 0.01))))
     # just inside is finite
-    assert np.all(np.isfinite(np.array(
-        damper.checked_squeeze_film_force(SFD, 0.999 * c, 0.0, 0.0, 0.01))))
+    assert np.all(
+        np.isfinite(np.array(damper.checked_squeeze_film_force(SFD, 0.999 * c, 0.0, 0.0, 0.01)))
+    )

@@ -10,14 +10,23 @@ from jaxrotor import design_loop as D
 from jaxrotor import sensitivity as S
 
 
-def test_design_loop_finds_the_grid_optimum_within_bounds():
+def test_design_loop_finds_the_grid_optimum_within_bounds(count_compilations):
     p = jaxrotor.paper_parameters(sfd_location="B")
     obj = S.make_objective(p, lines=("2f_i+f", "2f_i"), transient_seconds=0.05, min_record=0.2)
     lo, hi = 5e-5, 3e-4
-    res = D.design(obj, p, wrt=("damper.radial_clearance",),
-                   bounds={"damper.radial_clearance": (lo, hi)}, steps=10,
-                   optimizer=optax.adam(0.3), log=None)
-    assert res.compilations == 1, "the jitted step must not recompile"
+    seen = []
+    with count_compilations("step") as compiled:
+        res = D.design(
+            obj,
+            p,
+            wrt=("damper.radial_clearance",),
+            bounds={"damper.radial_clearance": (lo, hi)},
+            steps=10,
+            optimizer=optax.adam(0.3),
+            progress=seen.append,
+        )
+    assert compiled.count == 1, "the jitted step must not recompile"
+    assert seen == res.history
     cs = [h["params"]["damper.radial_clearance"] for h in res.history]
     assert all(lo <= c <= hi for c in cs), "bounds hold at every iterate"
     assert res.final_objective < 0.8 * res.initial_objective, "the objective falls"
@@ -28,8 +37,10 @@ def test_design_loop_finds_the_grid_optimum_within_bounds():
     i = int(np.argmin(values))
     ratio = grid[1] / grid[0]
     c_best = res.params.damper.radial_clearance
-    assert grid[max(i - 1, 0)] / ratio ** 0.01 <= c_best <= grid[min(i + 1, 11)] * ratio ** 0.01, \
-        (c_best, grid[i])
+    assert grid[max(i - 1, 0)] / ratio**0.01 <= c_best <= grid[min(i + 1, 11)] * ratio**0.01, (
+        c_best,
+        grid[i],
+    )
     assert res.final_objective <= values[i] * 1.02
 
 
@@ -39,11 +50,16 @@ def test_design_rejects_a_rotor_without_damper_and_bad_bounds():
     with pytest.raises(ValueError, match="needs a damper"):
         D.design(obj, p)
     with pytest.raises(ValueError, match="0 < lo < hi"):
-        D.design(obj, jaxrotor.paper_parameters(sfd_location="B"),
-                 bounds={"damper.viscosity": (0.1, 0.01)})
+        D.design(
+            obj,
+            jaxrotor.paper_parameters(sfd_location="B"),
+            bounds={"damper.viscosity": (0.1, 0.01)},
+        )
 
 
 def test_log_space_mapping_round_trip():
     b = np.array([[1e-5, 1e-3], [1e5, 1e7]])
     p = np.array([8e-5, 2e6])
-    np.testing.assert_allclose(np.asarray(D.to_physical(D.to_unconstrained(p, b), b)), p, rtol=1e-12)
+    np.testing.assert_allclose(
+        np.asarray(D.to_physical(D.to_unconstrained(p, b), b)), p, rtol=1e-12
+    )

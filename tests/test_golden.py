@@ -17,8 +17,10 @@ DATA = Path(__file__).parent / "data"
 
 
 def _regenerate_module():
-    spec = importlib.util.spec_from_file_location("regenerate_golden",
-                                                  DATA / "regenerate_golden.py")
+    spec = importlib.util.spec_from_file_location(
+        "regenerate_golden", DATA / "regenerate_golden.py"
+    )
+    assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

@@ -14,8 +14,12 @@ from jaxrotor.integrate import RK4, ButcherTableau, integrate
 
 def test_tableau_checks_itself():
     assert RK4.order == 4
-    bad = ButcherTableau(c=np.array([0.0, 0.5]), a=np.array([[0.0, 0.0], [0.4, 0.0]]),
-                         b=np.array([0.5, 0.5]), order=2)
+    bad = ButcherTableau(
+        c=np.array([0.0, 0.5]),
+        a=np.array([[0.0, 0.0], [0.4, 0.0]]),
+        b=np.array([0.5, 0.5]),
+        order=2,
+    )
     with pytest.raises(AssertionError, match="row sums"):
         bad.check()
 
@@ -43,7 +47,7 @@ def test_rk4_order_four_against_matrix_exponential(location):
     dts = [2.5e-5, 1.25e-5, 6.25e-6, 3.125e-6]  # asymptotic range for the stiff contact modes
     errs = []
     for dt in dts:
-        y, _ = integrate(f, jnp.asarray(y0), 0, dt, 1, int(round(t_end / dt)), jnp.asarray(a))
+        y, _ = integrate(f, jnp.asarray(y0), 0, dt, 1, round(t_end / dt), jnp.asarray(a))
         errs.append(np.linalg.norm(np.asarray(y) - exact) / np.linalg.norm(exact))
     local = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))  # order between halvings
     assert np.all(np.diff(np.abs(local - 4.0)) < 0), f"local orders {local} must approach 4"
@@ -63,16 +67,16 @@ def test_chunks_continue_exactly_and_time_comes_from_the_step_index():
 def nonlinear_end_state(params, dt, t_end=0.08):
     model = jaxrotor.build_model(params, 100.0)
     q, _ = jaxrotor.static_equilibrium(model)
-    run = jax.jit(lambda y: integrate(rotor.vector_field, y, 0, dt, 1, int(round(t_end / dt)),
-                                      model)[0])
+    run = jax.jit(lambda y: integrate(rotor.vector_field, y, 0, dt, 1, round(t_end / dt), model)[0])
     return np.asarray(run(rotor.state_from_positions(q)))[:6]
 
 
 def observed_order(params):
     ref = nonlinear_end_state(params, 1e-5 / 16)
     dts = [4e-5, 2e-5, 1e-5]
-    errs = [np.max(np.abs(nonlinear_end_state(params, dt) - ref)) / np.max(np.abs(ref))
-            for dt in dts]
+    errs = [
+        np.max(np.abs(nonlinear_end_state(params, dt) - ref)) / np.max(np.abs(ref)) for dt in dts
+    ]
     return np.polyfit(np.log(dts), np.log(errs), 1)[0], errs
 
 
@@ -81,7 +85,7 @@ def test_nonlinear_model_convergence_with_and_without_defect():
 
     Healthy bearing, EHL law (smooth): fourth order. Smooth defect profile: the profile has a
     kink at the slot centre, the error still falls fast. Paper's rectangular window: the load jumps
-    as a ball crosses an edge, and RK4 errors stall near 1e-5 (MODEL-NOTES §3)."""
+    as a ball crosses an edge, and RK4 errors stall near 1e-5 (docs/model.md §3)."""
     healthy, _ = observed_order(jaxrotor.paper_parameters(defect_width=0.0))
     assert healthy > 3.8, healthy
     smooth, smooth_errs = observed_order(jaxrotor.paper_parameters(defect_profile="smooth"))

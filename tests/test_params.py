@@ -3,28 +3,39 @@
 import math
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import params as prm
 
 
 def test_paper_parameters_values_and_sources():
     p = jaxrotor.paper_parameters()
     d = jaxrotor.describe(p)
-    # values printed in the paper's Sec. 2.4 (read as MODEL-NOTES §1)
-    expect = {"bearing.pitch_diameter": 47e-3, "bearing.ball_diameter": 8.731e-3,
-              "rotor.disk_mass": 15.0, "rotor.station_mass_a": 1.0, "rotor.station_mass_b": 1.0,
-              "rotor.disk_damping": 1500.0, "rotor.station_damping": 2100.0,
-              "damper.retainer_stiffness": 2e6, "rotor.shaft_stiffness": 2.5e7,
-              "damper.viscosity": 0.02, "damper.radial_clearance": 8e-5,
-              "damper.length": 11e-3, "damper.radius": 0.03}
+    # values printed in the paper's Sec. 2.4 (read as docs/model.md §1)
+    expect = {
+        "bearing.pitch_diameter": 47e-3,
+        "bearing.ball_diameter": 8.731e-3,
+        "rotor.disk_mass": 15.0,
+        "rotor.station_mass_a": 1.0,
+        "rotor.station_mass_b": 1.0,
+        "rotor.disk_damping": 1500.0,
+        "rotor.station_damping": 2100.0,
+        "damper.retainer_stiffness": 2e6,
+        "rotor.shaft_stiffness": 2.5e7,
+        "damper.viscosity": 0.02,
+        "damper.radial_clearance": 8e-5,
+        "damper.length": 11e-3,
+        "damper.radius": 0.03,
+    }
     for path, value in expect.items():
         assert d[path]["value"] == value and d[path]["source"] == "paper", path
-    for path in ("bearing.radial_clearance", "rotor.unbalance_eccentricity", "damper.journal_mass",
-                 "bearing.n_balls"):
+    for path in (
+        "bearing.radial_clearance",
+        "rotor.unbalance_eccentricity",
+        "damper.journal_mass",
+        "bearing.n_balls",
+    ):
         assert d[path]["source"] == "assumed", path
     assert all(v["unit"] for v in d.values())
     assert d["defect.depth"]["value"] == "inf"
@@ -40,8 +51,11 @@ def test_every_physical_value_is_a_float_leaf_and_choices_are_static():
     doubled = jax.tree_util.tree_map(lambda x: 2 * x, p)
     assert doubled.damper.viscosity == 0.04 and doubled.bearing.n_balls == 8
     # grad reaches a leaf through the damper model
-    g = jax.grad(lambda v: jaxrotor.squeeze_film_force(
-        jaxrotor.replace(p, "damper.viscosity", v).damper, 1e-5, 0.0, 0.0, 0.01)[1])(0.02)
+    g = jax.grad(
+        lambda v: jaxrotor.squeeze_film_force(
+            jaxrotor.replace(p, "damper.viscosity", v).damper, 1e-5, 0.0, 0.0, 0.01
+        )[1]
+    )(0.02)
     assert np.isfinite(g) and g != 0
 
 
@@ -83,9 +97,9 @@ def test_bad_discrete_choices():
         jaxrotor.validate(jaxrotor.paper_parameters(sfd_location="C"))
     with pytest.raises(jaxrotor.ParameterError, match="contact_law"):
         jaxrotor.validate(jaxrotor.paper_parameters(contact_law="wet"))
-    with pytest.raises(jaxrotor.ParameterError, match="defect.profile"):
+    with pytest.raises(jaxrotor.ParameterError, match=r"defect\.profile"):
         jaxrotor.validate(jaxrotor.paper_parameters(defect_profile="round"))
-    with pytest.raises(jaxrotor.ParameterError, match="ehl_table.*'coarse', 'fine'"):
+    with pytest.raises(jaxrotor.ParameterError, match=r"ehl_table.*'coarse', 'fine'"):
         jaxrotor.validate(jaxrotor.paper_parameters(ehl_table="medium"))
     with pytest.raises(jaxrotor.ParameterError, match="n_balls"):
         jaxrotor.validate(jaxrotor.paper_parameters(n_balls=2))
@@ -94,4 +108,6 @@ def test_bad_discrete_choices():
 def test_infinite_defect_depth_is_allowed_and_traced_values_skip_checks():
     p = jaxrotor.paper_parameters()
     assert jaxrotor.validate(p) is p
-    jax.jit(lambda v: jaxrotor.validate(jaxrotor.replace(p, "rotor.disk_mass", v)).rotor.disk_mass)(-1.0)
+    jax.jit(lambda v: jaxrotor.validate(jaxrotor.replace(p, "rotor.disk_mass", v)).rotor.disk_mass)(
+        -1.0
+    )

@@ -1,8 +1,5 @@
 """Equations of motion: static equilibrium, statics, symmetry, the linear (Jeffcott) limit."""
 
-import dataclasses
-
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -26,9 +23,12 @@ def test_static_equilibrium_residual_and_statics(location, law):
     if location != "none":
         s = p.damper
         spring = -s.retainer_stiffness * float(q[7])
-        np.testing.assert_allclose(spring, float(f.bearing_a[1] if location == "A" else
-                                                 f.bearing_b[1]) + s.journal_mass * r.gravity,
-                                   rtol=1e-9)
+        np.testing.assert_allclose(
+            spring,
+            float(f.bearing_a[1] if location == "A" else f.bearing_b[1])
+            + s.journal_mass * r.gravity,
+            rtol=1e-9,
+        )
         assert 0.0 < -float(q[7]) / s.radial_clearance < 0.5  # gravity sag of the journal
 
 
@@ -63,8 +63,9 @@ def test_small_unbalance_matches_linear_frequency_response(location):
     that does not vanish at small amplitude) below 1 %, so that the linear limit is exact; with
     the paper's 8 balls and 5 um gap the x stiffness jumps by 25 % per ball pass."""
     omega = 150.0
-    p = jaxrotor.paper_parameters(sfd_location=location, defect_width=0.0, contact_law="hertz",
-                                  n_balls=24)
+    p = jaxrotor.paper_parameters(
+        sfd_location=location, defect_width=0.0, contact_law="hertz", n_balls=24
+    )
     p = jaxrotor.replace(p, "bearing.radial_clearance", 0.0)
     p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 1e-6)  # ~1 % of the static deflection
     if location != "none":
@@ -83,12 +84,22 @@ def test_small_unbalance_matches_linear_frequency_response(location):
     x_lin = np.linalg.solve(k - omega**2 * m + 1j * omega * c, force)
 
     periods = 40
-    res = jaxrotor.simulate(p, omega, transient_seconds=0.3, record_seconds=periods * 2 * np.pi / omega,
-                            sample_rate=20_000.0)
+    res = jaxrotor.simulate(
+        p,
+        omega,
+        transient_seconds=0.3,
+        record_seconds=periods * 2 * np.pi / omega,
+        sample_rate=20_000.0,
+    )
     t = np.asarray(res.time) + res.protocol.transient_seconds
     names = rotor.coordinate_names(p)
-    got = np.array([first_harmonic(np.asarray(res.channels[nm]) - np.mean(res.channels[nm]), t,
-                                   omega) for nm in names])
+    got = np.array(
+        [
+            first_harmonic(np.asarray(res.channels[nm]) - np.mean(res.channels[nm]), t, omega)
+            for nm in names
+        ]
+    )
     scale = np.abs(x_lin).max()
-    np.testing.assert_allclose(got, x_lin, rtol=0, atol=0.01 * scale,
-                               err_msg="1x response vs linear FRF")
+    np.testing.assert_allclose(
+        got, x_lin, rtol=0, atol=0.01 * scale, err_msg="1x response vs linear FRF"
+    )

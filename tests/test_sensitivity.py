@@ -1,19 +1,35 @@
 """Fault-line objectives and their gradients against central finite differences (float64)."""
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import jaxrotor
+from jaxrotor import analysis
 from jaxrotor import sensitivity as S
 
 
-def test_parse_line():
-    assert S.parse_line("2f_i+f") == (2, 1) and S.parse_line("f_i-2f") == (1, -2)
-    assert S.parse_line("3f") == (0, 3) and S.parse_line("10f_i-f") == (10, -1)
-    with pytest.raises(ValueError, match="expected n f_i"):
-        S.parse_line("2g+f")
+def test_line_grammar_round_trips_and_rejects_bad_labels():
+    assert S.parse_line is analysis.parse_line  # one grammar for the labeller and the objectives
+    assert analysis.parse_line("2f_i+f") == (2, 1, 0) and analysis.parse_line("f_i-2f") == (
+        1,
+        -2,
+        0,
+    )
+    assert analysis.parse_line("3f") == (0, 3, 0) and analysis.parse_line("10f_i-f") == (10, -1, 0)
+    assert analysis.parse_line("2Nf_cage") == (0, 0, 2)
+    for n in range(0, 5):
+        for m in range(-3, 4):
+            for k in (0, 1, 3):
+                if (n, m, k) != (0, 0, 0):
+                    assert analysis.parse_line(analysis.line_label(n, m, k)) == (n, m, k)
+    for bad in ("2g+f", "", "f_if", "2f_i f", "0", "+"):
+        with pytest.raises(ValueError, match="expected n f_i"):
+            analysis.parse_line(bad)
+    # frequencies from the closed forms of Eq. 19 and the cage speed
+    fr = jaxrotor.characteristic_frequencies(jaxrotor.paper_parameters().bearing, 100.0)
+    got = analysis.line_frequency("2f_i-f", jaxrotor.paper_parameters().bearing, 100.0)
+    np.testing.assert_allclose(got, 2 * fr.ball_pass_inner - fr.shaft, rtol=1e-14)
 
 
 def test_line_amplitude_between_bins():
@@ -35,11 +51,12 @@ def paper_case():
 
 def test_gradient_of_each_design_parameter_matches_central_differences(paper_case):
     p, obj = paper_case
-    assert len(obj.lines) == 3 and all("f_i" in l for l in obj.lines)
+    assert len(obj.lines) == 3 and all("f_i" in line for line in obj.lines)
     sens = S.sensitivities(obj, p, check=True)
     assert not sens.warnings
     for path, g in sens.gradient.items():
-        fd_h, fd_h4 = sens.finite_difference[path]
+        assert sens.finite_difference is not None
+        _fd_h, fd_h4 = sens.finite_difference[path]
         np.testing.assert_allclose(g, fd_h4, rtol=1e-3, err_msg=f"dJ/d{path}: jacfwd vs central FD")
         x = float(jaxrotor.get(p, path))
         assert np.isclose(sens.normalized[path], g * x / sens.value)
@@ -47,9 +64,16 @@ def test_gradient_of_each_design_parameter_matches_central_differences(paper_cas
 
 def test_speed_set_objective_gradient(paper_case):
     p, _ = paper_case
-    obj = S.make_objective(p, lines=("2f_i+f", "2f_i"), speeds=(100.0, 150.0), combine="max",
-                           transient_seconds=0.05, min_record=0.2)
+    obj = S.make_objective(
+        p,
+        lines=("2f_i+f", "2f_i"),
+        speeds=(100.0, 150.0),
+        combine="max",
+        transient_seconds=0.05,
+        min_record=0.2,
+    )
     sens = S.sensitivities(obj, p, wrt=("damper.viscosity",), check=True)
+    assert sens.finite_difference is not None
     fd = sens.finite_difference["damper.viscosity"][1]
     np.testing.assert_allclose(sens.gradient["damper.viscosity"], fd, rtol=1e-3)
     # the smooth maximum lies between the mean and the max of the per-speed values
@@ -61,10 +85,11 @@ def test_acceleration_objective_scales_each_line(paper_case):
     p, obj = paper_case
     res = jaxrotor.simulate(p, 100.0, protocol=obj.protocols[0])
     disp = np.asarray(S.line_amplitudes(res, obj, 100.0))
-    acc_obj = S.FaultLineObjective(obj.lines, obj.channel, "acceleration", obj.speeds,
-                                   protocols=obj.protocols)
+    acc_obj = S.FaultLineObjective(
+        obj.lines, obj.channel, "acceleration", obj.speeds, protocols=obj.protocols
+    )
     acc = np.asarray(S.line_amplitudes(res, acc_obj, 100.0))
     fr = jaxrotor.characteristic_frequencies(p.bearing, 100.0)
     fi, f = fr.ball_pass_inner, fr.shaft
-    freqs = np.array([n * fi + m * f for n, m in map(S.parse_line, obj.lines)])
+    freqs = np.array([n * fi + m * f for n, m, _ in map(analysis.parse_line, obj.lines)])
     np.testing.assert_allclose(acc, disp * (2 * np.pi * freqs) ** 2, rtol=1e-12)

@@ -1,5 +1,7 @@
 """simulate(): transformations (jit, vmap, jacfwd), paths, protocol, divergence reporting."""
 
+from typing import Any
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -7,7 +9,7 @@ import pytest
 
 import jaxrotor
 
-SHORT = dict(transient_seconds=0.01, record_seconds=0.01, sample_rate=20_000.0)
+SHORT: dict[str, Any] = {"transient_seconds": 0.01, "record_seconds": 0.01, "sample_rate": 20_000.0}
 
 
 def short_protocol(speed=100.0):
@@ -19,14 +21,27 @@ def test_result_fields_and_units():
     res = jaxrotor.simulate(p, 100.0, **SHORT)
     assert res.sample_rate == 20_000.0 and len(res.time) == 200
     np.testing.assert_allclose(np.diff(res.time), 5e-5, rtol=1e-12)
-    for name in ("disk_x", "disk_y", "station_a_x", "station_b_y", "journal_x", "journal_vy",
-                 "disk_vx", "bearing_a_fx", "bearing_b_fy", "damper_fx", "damper_fy"):
+    for name in (
+        "disk_x",
+        "disk_y",
+        "station_a_x",
+        "station_b_y",
+        "journal_x",
+        "journal_vy",
+        "disk_vx",
+        "bearing_a_fx",
+        "bearing_b_fy",
+        "damper_fx",
+        "damper_fy",
+    ):
         assert name in res.channels and name in jaxrotor.CHANNEL_UNITS
         assert np.all(np.isfinite(res.channels[name]))
     assert res.params is p and res.speed == 100.0
     s = res.summary()
     assert s["disk_y"]["unit"] == "m" and s["bearing_b_fy"]["unit"] == "N"
-    assert "journal_x" not in jaxrotor.simulate(jaxrotor.paper_parameters(), 100.0, **SHORT).channels
+    assert (
+        "journal_x" not in jaxrotor.simulate(jaxrotor.paper_parameters(), 100.0, **SHORT).channels
+    )
 
 
 def test_concrete_chunked_path_equals_traced_path():
@@ -35,8 +50,12 @@ def test_concrete_chunked_path_equals_traced_path():
     proto = short_protocol()
     traced = jax.jit(lambda pp: jaxrotor.simulate(pp, 100.0, protocol=proto))(p)
     for k in ("disk_y", "station_a_x", "journal_y", "damper_fx"):
-        np.testing.assert_allclose(np.asarray(traced.channels[k]), concrete.channels[k],
-                                   rtol=1e-10, atol=1e-13 * np.abs(concrete.channels[k]).max())
+        np.testing.assert_allclose(
+            np.asarray(traced.channels[k]),
+            concrete.channels[k],
+            rtol=1e-10,
+            atol=1e-13 * np.abs(concrete.channels[k]).max(),
+        )
     assert bool(traced.diagnostics["finite"])
 
 
@@ -54,19 +73,22 @@ def test_vmap_over_a_parameter_leaf():
     p = jaxrotor.paper_parameters(sfd_location="B")
     proto = short_protocol()
     widths = jnp.array([0.5e-3, 1.0e-3, 2.0e-3])
-    run = lambda w: jaxrotor.simulate(jaxrotor.replace(p, "defect.width", w), 100.0,
-                                      protocol=proto).channels["disk_y"]
+    run = lambda w: jaxrotor.simulate(
+        jaxrotor.replace(p, "defect.width", w), 100.0, protocol=proto
+    ).channels["disk_y"]
     batched = np.asarray(jax.vmap(run)(widths))
     for i, w in enumerate(widths):
         np.testing.assert_allclose(batched[i], np.asarray(run(w)), rtol=1e-12, atol=1e-18)
 
 
-@pytest.mark.parametrize("path", ["damper.radial_clearance", "damper.retainer_stiffness",
-                                  "damper.viscosity"])
+@pytest.mark.parametrize(
+    "path", ["damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"]
+)
 def test_jacfwd_matches_central_differences(path):
     p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
-    proto = jaxrotor.make_protocol(100.0, transient_seconds=0.02, record_seconds=0.02,
-                                   sample_rate=20_000.0)
+    proto = jaxrotor.make_protocol(
+        100.0, transient_seconds=0.02, record_seconds=0.02, sample_rate=20_000.0
+    )
 
     def objective(value):
         res = jaxrotor.simulate(jaxrotor.replace(p, path, value), 100.0, protocol=proto)
@@ -102,16 +124,21 @@ def test_protocol_validation():
 def test_divergence_from_a_too_large_step_is_reported():
     p = jaxrotor.paper_parameters()
     with pytest.raises(jaxrotor.SimulationDiverged, match=r"t = .* s") as err:
-        jaxrotor.simulate(p, 100.0, dt=2e-3, transient_seconds=0.0, record_seconds=1.0,
-                          sample_rate=500.0)
+        jaxrotor.simulate(
+            p, 100.0, dt=2e-3, transient_seconds=0.0, record_seconds=1.0, sample_rate=500.0
+        )
     assert err.value.time > 0 and err.value.state.shape == (12,)
     assert "ball load" in err.value.cause or "non-finite" in err.value.cause
 
 
 def test_damper_too_stiff_for_the_step_is_reported():
     """A 12 um damper clearance (static sag ~9 um): squeeze damping ~ 1/c^3 makes RK4 unstable."""
-    p = jaxrotor.replace(jaxrotor.paper_parameters(sfd_location="B"), "damper.radial_clearance", 12e-6)
-    with pytest.raises(jaxrotor.SimulationDiverged, match="too large for the damper's radial squeeze"):
+    p = jaxrotor.replace(
+        jaxrotor.paper_parameters(sfd_location="B"), "damper.radial_clearance", 12e-6
+    )
+    with pytest.raises(
+        jaxrotor.SimulationDiverged, match="too large for the damper's radial squeeze"
+    ):
         jaxrotor.simulate(p, 100.0, transient_seconds=0.0, record_seconds=0.1)
 
 
@@ -123,5 +150,7 @@ def test_journal_at_the_clearance_is_reported():
         jaxrotor.simulate(p, 100.0, transient_seconds=0.0, record_seconds=0.01, initial_state=state)
     # and a clearance smaller than the static sag of the journal on its retainer (~9 um)
     tight = jaxrotor.replace(p, "damper.radial_clearance", 5e-6)
-    with pytest.raises(jaxrotor.SimulationDiverged, match="no static equilibrium inside the damper"):
+    with pytest.raises(
+        jaxrotor.SimulationDiverged, match="no static equilibrium inside the damper"
+    ):
         jaxrotor.simulate(tight, 100.0, transient_seconds=0.0, record_seconds=0.01)

@@ -1,64 +1,178 @@
-"""`jaxrotor reproduce --quick`: every figure of the paper's study and a report row per number."""
+"""`jaxrotor reproduce --quick`: every figure of the paper's study, a report row per statement
+with its test, selected rows recomputed independently, the case plan derived from the figures."""
 
 import json
 import os
+import re
 import subprocess
 import sys
 
-from jaxrotor import cli
+import numpy as np
+import pytest
 
-FIGURES = ["fig05_healthy_spectrum.png", "fig06_multiple_solutions.png", "fig07_waterfall_speed.png",
-           "fig08_spectrum_100.png", "fig09_spectrum_150.png", "fig10_waterfall_width_100.png",
-           "fig11_waterfall_width_150.png", "fig12_sfd_A_100.png", "fig13_sfd_A_150.png",
-           "fig14_sfd_B_100.png", "fig15_sfd_B_150.png", "fig16_time_frequency_none.png",
-           "fig17_time_frequency_width.png", "fig18_time_frequency_A.png",
-           "fig19_time_frequency_B.png"]
+import jaxrotor
+from jaxrotor import analysis, cli, study
+from jaxrotor.sensitivity import line_amplitude
 
-# every number of the paper's Section 3 (as the report prints it)
-PAPER_NUMBERS = ["4.5e-7", "1.01e-6", "8.1e-7", "2.2e-7", "7.9e-7", "3.87e-07", "1.38e-06",
-                 "3.67e-07", "1.57e-06", "6.7e-07", "4.8e-07", "5.3e-07", "6.6e-07", "1.52e-07",
-                 "1.9e-07", "6.5e-08", "1.5e-7", "1.04e-06", "1.02e-07", "2.01e-07",
-                 "1480-1550 rad/s", "10x f", "5x f"]
+FIGURES = [
+    "fig05_healthy_spectrum.png",
+    "fig06_multiple_solutions.png",
+    "fig07_waterfall_speed.png",
+    "fig08_spectrum_100.png",
+    "fig09_spectrum_150.png",
+    "fig10_waterfall_width_100.png",
+    "fig11_waterfall_width_150.png",
+    "fig12_sfd_A_100.png",
+    "fig13_sfd_A_150.png",
+    "fig14_sfd_B_100.png",
+    "fig15_sfd_B_150.png",
+    "fig16_time_frequency_none.png",
+    "fig17_time_frequency_width.png",
+    "fig18_time_frequency_A.png",
+    "fig19_time_frequency_B.png",
+]
+
+# the paper's numbers, quoted as printed (its Sec. 3)
+PAPER_QUOTES = [
+    "4.5e - 7 m",
+    "1.01e - 6 m",
+    "8.1 × 10^-7 m",
+    "2.2 × 10^-7 m",
+    "7.9e - 7 m",
+    "3.87e - 7 m to 1.381e - 6 m",
+    "3.67e - 7 m",
+    "1.569e - 6 m",
+    "6.7 × 10^-7 m",
+    "4.8 × 10^-7 m",
+    "5.3 × 10^-7 m",
+    "6.6 × 10^-7 m",
+    "1.52 × 10^-7 m",
+    "1.9 × 10^-7 m",
+    "6.5 × 10^-8 m",
+    "1.5 × 10^-7 m",
+    "1.04 × 10^-6 m",
+    "1.02 × 10^-7 m",
+    "2.01 × 10^-7 m",
+    "(1480, 1550) rad/s",
+    "10x fundamental",
+    "5x fundamental",
+]
 
 
-def test_reproduce_quick_writes_every_figure_and_the_report(tmp_path, capsys):
-    out = tmp_path / "study"
+@pytest.fixture(scope="module")
+def quick_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
     assert cli.main(["reproduce", "--quick", "--out", str(out)]) == 0
-    assert "report.md" in capsys.readouterr().out
+    rows = json.loads((out / "report.json").read_text())
+    return out, rows
+
+
+def _row(rows, figure, claim):
+    (row,) = [r for r in rows if r["figure"] == figure and r["claim"] == claim]
+    return row
+
+
+def _numbers(text):
+    return [float(x) for x in re.findall(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]
+
+
+def test_reproduce_quick_writes_every_figure_and_the_report(quick_study, capsys):
+    out, rows = quick_study
     for name in FIGURES:
         assert (out / name).stat().st_size > 10_000, name
+    assert {f.name + ".png" for f in study.FIGURES if f.name.startswith("fig")} == set(FIGURES)
     report = (out / "report.md").read_text()
-    for number in PAPER_NUMBERS:
-        assert number in report, number
-    assert "run outside that plan: 0." in report, "study_cases() must list every case a figure reads"
-    rows = json.loads((out / "report.json").read_text())
-    assert len(rows) >= 30 and all(isinstance(r["holds"], bool) for r in rows)
-    assert {r["figure"] for r in rows} >= {"5", "6", "7", "8", "9", "10", "11", "12", "14", "15",
-                                           "16", "concl. 3"}
+    for quote in PAPER_QUOTES:
+        assert quote in report, quote
+    assert "run outside that plan: 0." in report, "the figures must list every case they read"
+    assert len(rows) == 37 and all(isinstance(r["holds"], bool) and r["test"] for r in rows)
+    assert {r["figure"] for r in rows} >= {
+        "5",
+        "6",
+        "7",
+        "8",
+        "9",
+        "10",
+        "11",
+        "12",
+        "14",
+        "15",
+        "16",
+        "concl. 3",
+    }
+    held = sum(r["holds"] for r in rows)
+    assert f"{held} of {len(rows)} statements hold." in report
+
+
+def _quick_run(location, speed):
+    """The study's quick case, simulated here on its own (0.2 s transient, a bin-aligned record)."""
+    record, _ = analysis.bin_aligned_record(speed, jaxrotor.paper_parameters().bearing, 0.25)
+    p = jaxrotor.paper_parameters(sfd_location=location)
+    return jaxrotor.simulate(p, speed, transient_seconds=0.2, record_seconds=record)
+
+
+def _fundamental(res, speed):
+    """1x amplitude [m] by projection at the exact shaft frequency (not the study's bin read)."""
+    t = np.asarray(res.absolute_time)
+    return float(line_amplitude(np.asarray(res.channels["disk_y"]), t, speed / (2 * np.pi)))
+
+
+def test_selected_rows_match_an_independent_computation(quick_study):
+    _, rows = quick_study
+    f_none = _fundamental(_quick_run("none", 100.0), 100.0)
+    f_a = _fundamental(_quick_run("A", 100.0), 100.0)
+    row = _row(rows, "8", "fundamental at 100 rad/s")
+    np.testing.assert_allclose(_numbers(row["simulated"])[0], f_none, rtol=5e-3)  # 3 digits
+    assert row["holds"] == (0.5 < f_none / 2.2e-7 < 2.0)
+    assert "2.2 × 10^-7 m" in row["paper"]
+    row = _row(rows, "12", "SFD on A: fundamental unchanged")
+    np.testing.assert_allclose(_numbers(row["simulated"])[:2], [f_a, f_none], rtol=5e-3)
+    assert row["holds"] == (abs(f_a / f_none - 1) < 0.2)
+    # a healthy bearing excites its varying-compliance frequency N f_cage and harmonics
+    row = _row(rows, "5", "healthy bearing shows the VC frequency and its harmonics")
+    assert row["holds"] and "Nf_cage" in row["simulated"]
+    # the largest-line rows name a label of the line grammar, or None
+    for r in rows:
+        if r["test"] == "the same label is the largest fault line":
+            label = r["simulated"].split(",")[0]
+            assert label == "None" or analysis.parse_line(label).n > 0, r
+
+
+def test_the_case_plan_is_derived_from_the_figures():
+    for quick in (True, False):
+        cases = study.study_cases(quick)
+        assert len(cases) == len(set(cases))
+        assert set(cases) == {c for f in study.FIGURES for c in f.cases(quick)}
+    assert len(study.study_cases(True)) == 20 and len(study.study_cases(False)) == 24
+    assert [t.name for t in study.study_tasks(True)] == ["fig6-up", "fig6-down"]
+    # every paper value a claim quotes is in the table, quoted in full
+    assert all(v.quote and v.section for v in study.PAPER.values())
 
 
 PARALLEL = r"""
 import jax, numpy as np
-jax.config.update("jax_enable_x64", True)
 import jaxrotor
+jaxrotor.runtime.setup()
 from jaxrotor.study import parallel_map
 assert len(jax.devices()) == 2, jax.devices()
 p = jaxrotor.paper_parameters(sfd_location="B")
 def run(speed):
-    res = jaxrotor.simulate(p, speed, transient_seconds=0.002, record_seconds=0.003, progress=False)
+    res = jaxrotor.simulate(p, speed, transient_seconds=0.002, record_seconds=0.003)
     placed = jax.numpy.zeros(1)  # lands on the default device of this thread
     return np.asarray(res.channels["disk_y"]), list(placed.devices())[0].id
 speeds = [90.0, 100.0, 110.0, 120.0]
 both = parallel_map(run, speeds, jax.devices())
 one = [run(w) for w in speeds]
-print(sorted({d for _, d in both}), max(float(np.max(np.abs(a - b))) for (a, _), (b, _) in zip(both, one)))
+diff = max(float(np.max(np.abs(a - b))) for (a, _), (b, _) in zip(both, one, strict=True))
+print(sorted({d for _, d in both}), diff)
 """
 
 
 def test_parallel_map_uses_every_device_and_changes_nothing():
     env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2")
-    proc = subprocess.run([sys.executable, "-c", PARALLEL], capture_output=True, text=True, env=env,
-                          timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", PARALLEL], capture_output=True, text=True, env=env, timeout=600
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     devices, diff = proc.stdout.strip().splitlines()[-1].rsplit(" ", 1)
     assert devices == "[0, 1]"

@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from typing import Any
 
 import jax
 import numpy as np
@@ -15,45 +16,67 @@ import pytest
 import jaxrotor
 from jaxrotor import sweeps as S
 
-KW = dict(transient_seconds=0.01, record_seconds=0.01)
+KW: dict[str, Any] = {"transient_seconds": 0.01, "record_seconds": 0.01}
 
 
-def test_batched_sweep_equals_single_runs_and_does_not_recompile():
+def test_batched_sweep_equals_single_runs_and_does_not_recompile(count_compilations):
     p = jaxrotor.paper_parameters(sfd_location="B")
-    before = S.TRACES["count"]
-    out = S.sweep(p, [80.0, 100.0, 120.0], leaves={"defect.width": [1e-3]}, batch_size=2,
-                  progress=False, **KW)  # 2 batches, the second padded
-    assert S.TRACES["count"] - before == 1, "one compilation for every batch"
+    with count_compilations("_batched") as compiled:
+        out = S.sweep(
+            p, [80.0, 100.0, 120.0], leaves={"defect.width": [1e-3]}, batch_size=2, **KW
+        )  # 2 batches, the second padded
+    assert compiled.count == 1, "one compilation for every batch"
     proto = S.sweep_protocol([80.0, 100.0, 120.0], **KW)
-    for key, (case, channels, diag, error) in out.items():
+    for _key, (case, channels, _diag, error) in out.items():
         assert error is None
         ref = jaxrotor.simulate(p, case.speed, protocol=proto)
-        np.testing.assert_allclose(channels["station_b_y"], np.asarray(ref.channels["station_b_y"]),
-                                   rtol=1e-12, atol=1e-18)
-    # another call with the same shapes and other values: still no new compilation
-    S.sweep(p, [90.0, 95.0], defect__width=[2e-3], batch_size=2, progress=False, **KW)
-    assert S.TRACES["count"] - before == 1
+        np.testing.assert_allclose(
+            channels["station_b_y"], np.asarray(ref.channels["station_b_y"]), rtol=1e-12, atol=1e-18
+        )
+    # another call with the same shapes and other values: no new compilation
+    events = []
+    with count_compilations("_batched") as compiled:
+        S.sweep(
+            p,
+            [90.0, 95.0],
+            leaves={"defect.width": [2e-3]},
+            batch_size=2,
+            progress=events.append,
+            **KW,
+        )
+    assert compiled.count == 0
+    assert [(e.batch, e.n_batches, e.cases_done, e.cases_total, e.failed) for e in events] == [
+        (1, 1, 2, 2, 0)
+    ]
 
 
 def test_lanes_vmapped_or_one_after_another_agree():
     p = jaxrotor.paper_parameters(sfd_location="A")
     speeds = [80.0, 100.0, 120.0]
-    runs = [S.sweep(p, speeds, batch_size=3, lanes=lanes, progress=False, **KW)
-            for lanes in (None, 1, 2)]  # all vmapped; lax.map one by one; groups of two
+    runs = [
+        S.sweep(p, speeds, batch_size=3, lanes=lanes, **KW) for lanes in (None, 1, 2)
+    ]  # all vmapped; lax.map one by one; groups of two
     assert S.default_lanes(jax.devices()) == 1  # CPU
     for key, (_, ref, _, _) in runs[0].items():
         for other in runs[1:]:
-            np.testing.assert_allclose(other[key][1]["disk_y"], ref["disk_y"], rtol=1e-12,
-                                       atol=1e-18)
+            np.testing.assert_allclose(
+                other[key][1]["disk_y"], ref["disk_y"], rtol=1e-12, atol=1e-18
+            )
     for bad in (0, 1.5):
         with pytest.raises(ValueError, match="lanes"):
-            S.sweep(p, speeds, lanes=bad, progress=False, **KW)
+            S.sweep(p, speeds, lanes=bad, **KW)  # pyright: ignore[reportArgumentType]
 
 
 def test_a_diverging_case_is_recorded_and_the_rest_goes_on():
     p = jaxrotor.paper_parameters(sfd_location="B")
-    out = S.sweep(p, [100.0], leaves={"damper.radial_clearance": [8e-5, 1.2e-5]}, batch_size=2,
-                  progress=False, transient_seconds=0.0, record_seconds=0.02)
+    out = S.sweep(
+        p,
+        [100.0],
+        leaves={"damper.radial_clearance": [8e-5, 1.2e-5]},
+        batch_size=2,
+        transient_seconds=0.0,
+        record_seconds=0.02,
+    )
     ok = out["speed-100_damper.radial_clearance-8e-05"]
     bad = out["speed-100_damper.radial_clearance-1.2e-05"]
     assert ok[3] is None and np.all(np.isfinite(ok[1]["disk_y"]))
@@ -61,9 +84,29 @@ def test_a_diverging_case_is_recorded_and_the_rest_goes_on():
 
 
 def run_sweep(out, *extra):
-    return [sys.executable, "-m", "jaxrotor.cli", "sweep", "--speeds", "80:120:5",
-            "--defect-widths", "1e-3", "--sfd", "none", "--transient-seconds", "0.02",
-            "--record", "0.5", "--batch-size", "1", "--cpu-devices", "1", "--out", str(out), *extra]
+    return [
+        sys.executable,
+        "-m",
+        "jaxrotor.cli",
+        "sweep",
+        "--speeds",
+        "80:120:5",
+        "--defect-widths",
+        "1e-3",
+        "--sfd",
+        "none",
+        "--transient-seconds",
+        "0.02",
+        "--record",
+        "0.5",
+        "--batch-size",
+        "1",
+        "--cpu-devices",
+        "1",
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def test_sweep_resumes_after_a_kill(tmp_path):
@@ -76,10 +119,12 @@ def test_sweep_resumes_after_a_kill(tmp_path):
     proc.wait()
     partial = sorted(p.name for p in (out / "cases").glob("*.json"))
     assert 2 <= len(partial) < 5, partial
-    assert not list((out / "cases").glob("*.tmp")) or True  # a torn temporary may remain
+    stray = out / "cases" / "none_speed-130.npz.abc123.tmp"  # as a kill mid-write leaves one
+    stray.write_bytes(b"")
     done = subprocess.run(run_sweep(out), capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert f"{len(partial)} finished cases found, skipping them" in done.stderr
+    assert not list(out.rglob("*.tmp")), "stray temporaries are removed on resume"
     final = sorted(p.name for p in (out / "cases").glob("*.json"))
     assert len(final) == 5 and set(partial) <= set(final)
     for name in final:
@@ -91,12 +136,12 @@ def test_sweep_resumes_after_a_kill(tmp_path):
 
 SHARD = r"""
 import jax, numpy as np
-jax.config.update("jax_enable_x64", True)
 import jaxrotor
+jaxrotor.runtime.setup()
 from jaxrotor import sweeps as S
 assert len(jax.devices()) == 4, jax.devices()
 p = jaxrotor.paper_parameters(sfd_location="B")
-kw = dict(transient_seconds=0.005, record_seconds=0.005, batch_size=4, progress=False)
+kw = dict(transient_seconds=0.005, record_seconds=0.005, batch_size=4)
 speeds = [80.0, 90.0, 100.0, 110.0]
 a = S.sweep(p, speeds, devices=jax.devices(), **kw)
 b = S.sweep(p, speeds, devices=jax.devices()[:1], **kw)
@@ -107,8 +152,9 @@ print(max(float(np.max(np.abs(a[k][1][c] - b[k][1][c])) / max(np.max(np.abs(b[k]
 
 def test_sharded_and_single_device_sweeps_agree():
     env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=4")
-    proc = subprocess.run([sys.executable, "-c", SHARD], capture_output=True, text=True, env=env,
-                          timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", SHARD], capture_output=True, text=True, env=env, timeout=600
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     # the same arithmetic, compiled per device count: agreement to rounding, not bit for bit
     assert float(proc.stdout.strip().splitlines()[-1]) < 1e-10  # measured 2e-12

@@ -2,7 +2,8 @@
 
     python tests/data/regenerate_golden.py
 
-Short runs of the paper's model through the public API (float64, the one-kernel loop option on):
+Short runs of the paper's model through the public API (float64 and the one-kernel loop option,
+``jaxrotor.runtime.setup()``):
 each damper layout at 100 rad/s with the paper's rectangular defect (EHL law, fine table), the
 dry Hertz law without a damper, and the amplitude spectrum of a longer record. Read
 ``tests/data/README.md`` before regenerating: the file pins the physics, so a change that moves it
@@ -13,20 +14,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import jax
+import numpy as np
 
-jax.config.update("jax_enable_x64", True)
-
-import numpy as np  # noqa: E402
-
-import jaxrotor  # noqa: E402
-from jaxrotor import analysis  # noqa: E402
+import jaxrotor
+from jaxrotor import analysis
+from jaxrotor.files import save_npz
 
 HERE = Path(__file__).parent
 SPEED = 100.0  # rad/s
 # (name, sfd location, contact law): 0.005 s transient from the static equilibrium, 0.02 s record
-TRAJECTORIES = (("none_ehl", "none", "ehl"), ("A_ehl", "A", "ehl"), ("B_ehl", "B", "ehl"),
-                ("none_hertz", "none", "hertz"))
+TRAJECTORIES = (
+    ("none_ehl", "none", "ehl"),
+    ("A_ehl", "A", "ehl"),
+    ("B_ehl", "B", "ehl"),
+    ("none_hertz", "none", "hertz"),
+)
 SPECTRUM_RECORD = 0.2  # s, layout none, EHL: the disk's vertical amplitude spectrum
 
 
@@ -34,13 +36,15 @@ def trajectories() -> dict[str, np.ndarray]:
     out = {}
     for name, location, law in TRAJECTORIES:
         p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
-        res = jaxrotor.simulate(p, SPEED, transient_seconds=0.005, record_seconds=0.02,
-                                sample_rate=10_000.0)
+        res = jaxrotor.simulate(
+            p, SPEED, transient_seconds=0.005, record_seconds=0.02, sample_rate=10_000.0
+        )
         names = jaxrotor.rotor.coordinate_names(p)
         out[f"{name}/positions"] = np.stack([np.asarray(res.channels[n]) for n in names], axis=-1)
         out[f"{name}/bearing_b_force"] = np.stack(
             [np.asarray(res.channels["bearing_b_fx"]), np.asarray(res.channels["bearing_b_fy"])],
-            axis=-1)
+            axis=-1,
+        )
         out[f"{name}/final_state"] = np.asarray(res.final_state)
     return out
 
@@ -57,6 +61,7 @@ def golden() -> dict[str, np.ndarray]:
 
 
 if __name__ == "__main__":
+    jaxrotor.runtime.setup()  # as the test suite's conftest.py does
     data = golden()
-    np.savez(HERE / "golden.npz", **data)
+    save_npz(HERE / "golden.npz", **data)
     print(f"wrote {HERE / 'golden.npz'}: {', '.join(sorted(data))}")

@@ -1,5 +1,0 @@
-"""64-bit floats for every test (switched on here, never at library import)."""
-
-import jax
-
-jax.config.update("jax_enable_x64", True)
