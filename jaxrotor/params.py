@@ -9,11 +9,19 @@ value).
 Validation (:func:`validate`) runs on concrete values at the API boundary only, never inside traced
 code.
 
-Example::
+Example:
 
-    import jaxrotor
-    p = jaxrotor.paper_parameters(sfd_location="B")
-    p = jaxrotor.replace(p, "damper.radial_clearance", 1.0e-4)
+>>> import jaxrotor
+>>> p = jaxrotor.paper_parameters(sfd_location="B")
+>>> p = jaxrotor.replace(p, "damper.radial_clearance", 1.0e-4)  # a copy; p is frozen
+>>> jaxrotor.get(p, "damper.radial_clearance")
+0.0001
+>>> {k: v for k, v in jaxrotor.describe(p)["damper.radial_clearance"].items() if k != "doc"}
+{'value': 0.0001, 'unit': 'm', 'source': 'paper'}
+>>> jaxrotor.validate(jaxrotor.replace(p, "damper.viscosity", -1.0))
+Traceback (most recent call last):
+...
+jaxrotor.params.ParameterError: damper.viscosity = -1.0 is out of range; allowed: > 0 (finite)
 """
 
 from __future__ import annotations

@@ -286,11 +286,15 @@ def simulate(
     Usable inside ``jax.jit``, ``jax.vmap`` and ``jax.jacfwd`` with respect to ``speed`` and any
     parameter leaf; pass ``protocol=make_protocol(...)`` there, since step counts must be static.
 
-    Example::
+    Example (float64 and the loop option first: ``jaxrotor.runtime.setup()``):
 
-        p = jaxrotor.paper_parameters(sfd_location="B")
-        res = jaxrotor.simulate(p, 100.0, transient_periods=20, record_seconds=0.5)
-        res.channels["disk_y"], res.sample_rate
+    >>> import jaxrotor
+    >>> p = jaxrotor.paper_parameters(sfd_location="B")
+    >>> res = jaxrotor.simulate(p, 100.0, transient_seconds=0.01, record_seconds=0.02)
+    >>> res.sample_rate, res.channels["disk_y"].shape  # Hz, samples [m]
+    (10000.0, (200,))
+    >>> bool(res.diagnostics["finite"]), res.diagnostics["max_eccentricity_ratio"] < 1
+    (True, True)
     """
     given_state = None
     if not isinstance(initial_state, str):

@@ -92,7 +92,7 @@ def test_poincare_section_samples_once_per_revolution():
     t = np.linspace(0, 1, 100_001)
     x = np.cos(speed * t)
     ts, (xs,) = A.poincare_section(t, [x], speed)
-    assert np.allclose(np.diff(ts), 2 * np.pi / speed)
+    assert np.allclose(np.diff(ts), 2 * np.pi / speed, rtol=1e-12, atol=0)
     assert np.allclose(xs, 1.0, atol=1e-6)
 
 
@@ -151,6 +151,8 @@ def test_spectrum_is_the_same_traced_and_concrete_and_differentiable():
     assert isinstance(a_np, np.ndarray)
     a_jit = jax.jit(lambda s: A.amplitude_spectrum(s, 1e4)[1])(jnp.asarray(x))
     np.testing.assert_allclose(np.asarray(a_jit), a_np, rtol=1e-12, atol=1e-14)
-    assert np.isclose(a_np[12], 2.0, rtol=1e-12) and np.isclose(a_np[37], 0.5, rtol=1e-12)
+    assert np.isclose(a_np[12], 2.0, rtol=1e-12, atol=0) and np.isclose(
+        a_np[37], 0.5, rtol=1e-12, atol=0
+    )
     g = jax.grad(lambda s: A.amplitude_spectrum(s * x, 1e4)[1][12])(1.0)
-    assert np.isclose(float(g), 2.0, rtol=1e-10)  # the line scales with the signal
+    assert np.isclose(float(g), 2.0, rtol=1e-10, atol=0)  # the line scales with the signal

@@ -36,13 +36,13 @@ def test_characteristic_frequencies_closed_forms():
     freqs = brg.characteristic_frequencies(B, omega)
     r, R = (dm - d) / 2, (dm + d) / 2
     cage = f * r / (R + r)  # Eq. 16 with raceway radii
-    assert np.isclose(freqs.cage, cage, rtol=1e-14)
-    assert np.isclose(freqs.ball_pass_inner, n / 2 * (1 + d / dm) * f, rtol=1e-14)  # Eq. 19
-    assert np.isclose(freqs.ball_pass_inner, n * (f - cage), rtol=1e-14)  # relative passes
-    assert np.isclose(freqs.ball_pass_outer, n * cage, rtol=1e-14)
+    assert np.isclose(freqs.cage, cage, rtol=1e-14, atol=0)
+    assert np.isclose(freqs.ball_pass_inner, n / 2 * (1 + d / dm) * f, rtol=1e-14, atol=0)  # Eq. 19
+    assert np.isclose(freqs.ball_pass_inner, n * (f - cage), rtol=1e-14, atol=0)  # relative passes
+    assert np.isclose(freqs.ball_pass_outer, n * cage, rtol=1e-14, atol=0)
     # ball spin about its own centre, relative to the cage, from rolling without slip on the
     # outer race: omega_b (D/2) = omega_c R  ->  BSF = f_c R / (D/2) ... = f dm/(2D)(1-(D/dm)^2)
-    assert np.isclose(freqs.ball_spin, cage * R / (d / 2), rtol=1e-13)
+    assert np.isclose(freqs.ball_spin, cage * R / (d / 2), rtol=1e-13, atol=0)
     # the paper's f_i ≈ 0.5929 N f for this bearing (docs/model.md)
     assert np.isclose(freqs.ball_pass_inner / (n * f), 0.5929, atol=1e-4)
 
@@ -52,7 +52,9 @@ def test_entrainment_speed_is_pure_rolling():
     wc = brg.cage_speed_ratio(B) * omega
     r, R = brg.inner_raceway_radius(B), brg.outer_raceway_radius(B)
     u = brg.entrainment_speed(B, omega)
-    assert np.isclose(u, (omega - wc) * r, rtol=1e-13) and np.isclose(u, wc * R, rtol=1e-13)
+    assert np.isclose(u, (omega - wc) * r, rtol=1e-13, atol=0) and np.isclose(
+        u, wc * R, rtol=1e-13, atol=0
+    )
 
 
 # ----------------------------------------------------------------------------- Hertz
@@ -72,12 +74,12 @@ def test_hertz_sphere_on_flat_limit():
     for radius in (1e-3, 4.3655e-3, 0.05):
         c = brg.hertz_point_contact(radius, radius, e_prime)
         want = 4 / 3 * (e_prime / 2) * np.sqrt(radius)
-        assert np.isclose(c.stiffness, want, rtol=1e-14)
+        assert np.isclose(c.stiffness, want, rtol=1e-14, atol=0)
         assert float(c.ellipticity) == 1.0
         # the limit is approached continuously from elliptical contacts
         c2 = brg.hertz_point_contact(radius, radius * (1 + 1e-5), e_prime)
         assert np.isclose(
-            c2.stiffness, 4 / 3 * (e_prime / 2) * np.sqrt(radius * (1 + 0.5e-5)), rtol=1e-5
+            c2.stiffness, 4 / 3 * (e_prime / 2) * np.sqrt(radius * (1 + 0.5e-5)), rtol=1e-5, atol=0
         )
 
 
@@ -103,18 +105,24 @@ def test_race_contacts_against_independent_hertz_solution():
     e_prime = B.youngs_modulus / (1 - B.poisson_ratio**2)
     for c in (inner, outer):
         k, stiffness = scipy_hertz(float(c.rolling_radius), float(c.transverse_radius), e_prime)
-        assert np.isclose(c.ellipticity, k, rtol=1e-10)
-        assert np.isclose(c.stiffness, stiffness, rtol=1e-10)
+        assert np.isclose(c.ellipticity, k, rtol=1e-10, atol=0)
+        assert np.isclose(c.stiffness, stiffness, rtol=1e-10, atol=0)
         # Hamrock–Brewe approximation k ≈ 1.0339 (Ry/Rx)^0.636 within its stated ~3 %
         assert np.isclose(
-            c.ellipticity, 1.0339 * (c.transverse_radius / c.rolling_radius) ** 0.636, rtol=0.03
+            c.ellipticity,
+            1.0339 * (c.transverse_radius / c.rolling_radius) ** 0.636,
+            rtol=0.03,
+            atol=0,
         )
     # curvature sums of Harris for the inner contact
     rb = B.ball_diameter / 2
     r = (B.pitch_diameter - B.ball_diameter) / 2
-    assert np.isclose(1 / inner.rolling_radius, 1 / rb + 1 / r)
+    assert np.isclose(1 / inner.rolling_radius, 1 / rb + 1 / r, rtol=1e-12, atol=0)
     assert np.isclose(
-        1 / inner.transverse_radius, 1 / rb - 1 / (B.inner_groove_curvature * B.ball_diameter)
+        1 / inner.transverse_radius,
+        1 / rb - 1 / (B.inner_groove_curvature * B.ball_diameter),
+        rtol=1e-12,
+        atol=0,
     )
     # order of magnitude expected for this bearing size (docs/model.md)
     assert 5e9 < inner.stiffness < 5e10 and 5e9 < outer.stiffness < 5e10
@@ -137,7 +145,7 @@ def test_ehl_film_thickness_formula():
         * W**-0.067
         * (1 - 0.61 * np.exp(-0.73 * float(inner.ellipticity)))
     )
-    assert np.isclose(float(law.inner_film) * load**-0.067, h, rtol=1e-12)
+    assert np.isclose(float(law.inner_film) * load**-0.067, h, rtol=1e-12, atol=0)
     assert 0.05e-6 < h < 1e-6, "EHL central films in ball bearings are 0.1–1 um"
 
 
@@ -146,7 +154,7 @@ def test_centrifugal_load():
     m_b = B.ball_density * np.pi * B.ball_diameter**3 / 6
     wc = omega * (1 - B.ball_diameter / B.pitch_diameter) / 2
     assert np.isclose(
-        brg.centrifugal_load(B, omega), m_b * wc**2 * B.pitch_diameter / 2, rtol=1e-14
+        brg.centrifugal_load(B, omega), m_b * wc**2 * B.pitch_diameter / 2, rtol=1e-14, atol=0
     )
     assert brg.centrifugal_load(B, omega) < 1.0  # "below 1 N here" (docs/model.md, Eq. 5)
 
@@ -207,10 +215,10 @@ def test_stribeck_load_distribution():
 def test_defect_depth_and_width():
     d = with_(P.defect, width=1e-3)
     rb = B.ball_diameter / 2
-    assert np.isclose(brg.defect_max_depth(B, d), rb - np.sqrt(rb**2 - 0.25e-6), rtol=1e-12)
-    assert np.isclose(brg.defect_max_depth(B, with_(d, depth=1e-6)), 1e-6)
+    assert np.isclose(brg.defect_max_depth(B, d), rb - np.sqrt(rb**2 - 0.25e-6), rtol=1e-12, atol=0)
+    assert np.isclose(brg.defect_max_depth(B, with_(d, depth=1e-6)), 1e-6, rtol=1e-12, atol=0)
     r = (B.pitch_diameter - B.ball_diameter) / 2
-    assert np.isclose(brg.defect_half_angle(B, d), np.arcsin(0.5e-3 / r))
+    assert np.isclose(brg.defect_half_angle(B, d), np.arcsin(0.5e-3 / r), rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("profile", ["rectangular", "smooth"])
@@ -248,7 +256,7 @@ def test_smooth_profile_is_continuous_and_matches_at_the_centre():
     r = float(brg.inner_raceway_radius(B))
     ang = np.linspace(-0.05, 0.05, 20001)
     depth = np.asarray(brg.defect_depth_under_balls(geom, np.cos(ang), np.sin(ang)))
-    assert np.isclose(depth.max(), brg.defect_max_depth(B, d), rtol=1e-6)
+    assert np.isclose(depth.max(), brg.defect_max_depth(B, d), rtol=1e-6, atol=0)
     assert np.max(np.abs(np.diff(depth))) < 1e-3 * depth.max()  # no jump
     s = r * np.abs(np.sin(ang))
     rb = B.ball_diameter / 2
@@ -275,7 +283,9 @@ def test_force_opposes_displacement_and_equals_sum_of_ball_loads():
     kin = brg.kinematics(B, P.defect, 100.0 * 0.0123)
     loads, c, s = brg.ball_loads(B, None, law, kin, 3e-6, -9e-6)
     fx, fy = brg.bearing_force(B, None, law, kin, 3e-6, -9e-6)
-    assert np.isclose(fx, -np.sum(loads * c)) and np.isclose(fy, -np.sum(loads * s))
+    assert np.isclose(fx, -np.sum(loads * c), rtol=1e-12, atol=0) and np.isclose(
+        fy, -np.sum(loads * s), rtol=1e-12, atol=0
+    )
     assert fx < 0 < fy
 
 
@@ -290,7 +300,7 @@ def test_healthy_bearing_varies_at_ball_pass_frequency():
     np.testing.assert_allclose(f_shift, f, rtol=1e-9, atol=1e-9 * np.abs(f).max())
     spec = np.abs(np.fft.rfft(f[:, 1] - f[:, 1].mean()))
     freqs = np.fft.rfftfreq(len(ts), ts[1] - ts[0])
-    assert np.isclose(freqs[np.argmax(spec)], fr.ball_pass_outer, rtol=1e-9)
+    assert np.isclose(freqs[np.argmax(spec)], fr.ball_pass_outer, rtol=1e-9, atol=0)
 
 
 def test_defect_force_has_lines_at_bpfi_combinations_not_bpfo():

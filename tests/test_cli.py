@@ -65,12 +65,12 @@ def test_simulate_writes_result_and_summary(tmp_path):
     proto = summary["protocol"]
     assert proto["dt_s"] == 1e-5 and proto["sample_rate_hz"] == 10_000.0
     assert np.isclose(proto["transient_s"], 20 * 2 * np.pi / 100, atol=1e-4)
-    assert np.isclose(proto["record_s"], 0.5)
+    assert np.isclose(proto["record_s"], 0.5, rtol=1e-12, atol=0)
     # RMS and peak-to-peak of each channel, from the saved data
     for name, stats in summary["channels"].items():
         x = data[name]
-        assert np.isclose(stats["rms"], np.sqrt(np.mean(x**2)), rtol=1e-12)
-        assert np.isclose(stats["peak_to_peak"], np.ptp(x), rtol=1e-12)
+        assert np.isclose(stats["rms"], np.sqrt(np.mean(x**2)), rtol=1e-12, atol=0)
+        assert np.isclose(stats["peak_to_peak"], np.ptp(x), rtol=1e-12, atol=0)
         assert stats["unit"] in ("m", "m/s", "N", "-")
     transient_steps = int(np.ceil(20 * 2 * np.pi / 100 / 1e-5 / 10)) * 10  # whole samples
     assert summary["run"]["wall_seconds"] > 0

@@ -157,7 +157,7 @@ def test_gradients_finite_at_contact_onset_and_match_finite_differences():
             assert np.isfinite(g) and g >= 0
         h = 1e-10
         fd = (f(1e-6 + h) - f(1e-6 - h)) / (2 * h)
-        assert np.isclose(float(jax.grad(f)(1e-6)), float(fd), rtol=1e-6)
+        assert np.isclose(float(jax.grad(f)(1e-6)), float(fd), rtol=1e-6, atol=0)
 
     # and with respect to bearing parameters through the law's constants
     def load_of(clearance_free_param):
@@ -166,7 +166,7 @@ def test_gradients_finite_at_contact_onset_and_match_finite_differences():
 
     g = float(jax.grad(load_of)(0.02))
     fd = float((load_of(0.02 * (1 + 1e-6)) - load_of(0.02 * (1 - 1e-6))) / (0.04e-6))
-    assert np.isclose(g, fd, rtol=1e-5)
+    assert np.isclose(g, fd, rtol=1e-5, atol=0)
 
 
 def test_written_out_law_tangent_equals_autodiff():

@@ -59,7 +59,7 @@ def test_gradient_of_each_design_parameter_matches_central_differences(paper_cas
         _fd_h, fd_h4 = sens.finite_difference[path]
         np.testing.assert_allclose(g, fd_h4, rtol=1e-3, err_msg=f"dJ/d{path}: jacfwd vs central FD")
         x = float(jaxrotor.get(p, path))
-        assert np.isclose(sens.normalized[path], g * x / sens.value)
+        assert np.isclose(sens.normalized[path], g * x / sens.value, rtol=1e-12, atol=0)
 
 
 def test_speed_set_objective_gradient(paper_case):

@@ -101,7 +101,7 @@ def test_jacfwd_matches_central_differences(path):
     h = 1e-4 * x0
     fd = float((f(x0 + h) - f(x0 - h)) / (2 * h))
     fd2 = float((f(x0 + h / 2) - f(x0 - h / 2)) / h)
-    assert np.isclose(fd, fd2, rtol=1e-4), "finite differences not converged"
+    assert np.isclose(fd, fd2, rtol=1e-4, atol=0), "finite differences not converged"
     np.testing.assert_allclose(grad, fd2, rtol=1e-5, err_msg=f"d objective / d {path}")
 
 

@@ -1,0 +1,91 @@
+"""jaxrotor: differentiable rotor / ball-bearing / squeeze-film-damper simulation in JAX.
+
+The system of Zhang et al., "Dynamic Analysis of a Rotor-Bearing-SFD System with the Bearing Inner
+Race Defect": a Jeffcott rotor on two ball bearings, an inner-race defect on bearing B, and an
+optional short-bearing pi-film squeeze-film damper under bearing A or B. SI units throughout.
+
+Importing jaxrotor changes no global state: no JAX option, no environment variable. Call
+:func:`jaxrotor.runtime.setup` first (float64 and one XLA:CPU kernel per time-stepping loop; the
+``jaxrotor`` command, the tests and the notebooks do), see :mod:`jaxrotor.runtime`.
+"""
+
+from . import (  # plots imports matplotlib lazily
+    analysis,
+    bearing,
+    damper,
+    integrate,
+    plots,
+    rotor,
+    runtime,
+)
+from .bearing import characteristic_frequencies, contact_law
+from .damper import squeeze_film_force
+from .design_loop import design
+from .params import (
+    BearingParams,
+    DamperParams,
+    DefectParams,
+    ParameterError,
+    RotorParams,
+    SystemParams,
+    describe,
+    get,
+    leaf_paths,
+    paper_parameters,
+    replace,
+    validate,
+)
+from .rotor import SystemModel, build_model, centre_damper, linear_matrices, static_equilibrium
+from .sensitivity import FaultLineObjective, make_objective, sensitivities
+from .simulate import (
+    CHANNEL_UNITS,
+    Protocol,
+    SimulationDiverged,
+    SimulationResult,
+    make_protocol,
+    simulate,
+)
+from .sweeps import sweep
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CHANNEL_UNITS",
+    "BearingParams",
+    "DamperParams",
+    "DefectParams",
+    "FaultLineObjective",
+    "ParameterError",
+    "Protocol",
+    "RotorParams",
+    "SimulationDiverged",
+    "SimulationResult",
+    "SystemModel",
+    "SystemParams",
+    "analysis",
+    "bearing",
+    "build_model",
+    "centre_damper",
+    "characteristic_frequencies",
+    "contact_law",
+    "damper",
+    "describe",
+    "design",
+    "get",
+    "integrate",
+    "leaf_paths",
+    "linear_matrices",
+    "make_objective",
+    "make_protocol",
+    "paper_parameters",
+    "plots",
+    "replace",
+    "rotor",
+    "runtime",
+    "sensitivities",
+    "simulate",
+    "squeeze_film_force",
+    "static_equilibrium",
+    "sweep",
+    "validate",
+]

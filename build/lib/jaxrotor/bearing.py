@@ -1,0 +1,424 @@
+"""Deep-groove ball bearing with an inner-race defect (paper Eqs. 5–17, read as docs/model.md §1).
+
+Pieces, in the order the force is built:
+
+1. kinematics — cage and ball speeds, the characteristic frequencies FTF, BPFI, BPFO, BSF;
+2. Hertz point-contact constants K [N/m^1.5] of the inner and outer contacts, derived from the
+   geometry and the material (complete elliptic integrals; no hard-coded stiffness);
+3. the centrifugal ball load F_c and the Hamrock–Dowson EHL central film h = C Q^-0.067 per contact;
+4. the contact law Q(delta) at one speed: the unique load of a ball for a geometric approach
+   delta, dry Hertz or Hertz with both EHL films in series, its tangent stiffness exactly Eq. 9
+   (built here; solved and differentiated in :mod:`jaxrotor.contact`);
+5. the inner-race defect that turns with the shaft (rectangular, Eq. 17, or a smooth geometric
+   profile);
+6. the bearing force as a sum over balls (Eq. 11 as corrected), and per-ball loads.
+
+All lengths in m, forces in N, angles in rad, speeds in rad/s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.typing import ArrayLike
+
+from .contact import (
+    FILM_LOAD_EXPONENT,
+    ContactLaw,
+    approach_of_load,
+    ball_load,
+    make_contact_law,
+    tangent_compliance,
+    tangent_stiffness,
+)
+from .params import BearingParams, DefectParams
+
+__all__ = [
+    "ContactLaw",
+    "approach_of_load",
+    "ball_load",
+    "tangent_compliance",
+    "tangent_stiffness",
+]  # the contact law's solver, re-exported from jaxrotor.contact
+
+
+# ----------------------------------------------------------------------------- 1. kinematics
+
+
+def inner_raceway_radius(b: BearingParams):
+    """Inner raceway (groove bottom) radius r = (d_m - D_b)/2 [m] (docs/model.md on Eq. 16)."""
+    return 0.5 * (b.pitch_diameter - b.ball_diameter)
+
+
+def outer_raceway_radius(b: BearingParams):
+    """Outer raceway (groove bottom) radius R = (d_m + D_b)/2 [m] (docs/model.md on Eq. 16)."""
+    return 0.5 * (b.pitch_diameter + b.ball_diameter)
+
+
+def cage_speed_ratio(b: BearingParams):
+    """omega_cage / omega_shaft = r/(R + r) = (1 - D_b/d_m)/2, outer race not rotating (Eq. 16)."""
+    return 0.5 * (1.0 - b.ball_diameter / b.pitch_diameter)
+
+
+class CharacteristicFrequencies(NamedTuple):
+    """Bearing defect frequencies [Hz] at zero contact angle, outer race stationary."""
+
+    shaft: float  # f
+    cage: float  # FTF = f (1 - gamma)/2
+    ball_pass_outer: float  # BPFO = N f (1 - gamma)/2 = N FTF (varying compliance frequency)
+    ball_pass_inner: float  # BPFI = f_i = N f (1 + gamma)/2 (Eq. 19)
+    ball_spin: float  # BSF = f d_m/(2 D_b) (1 - gamma^2)
+
+
+def characteristic_frequencies(b: BearingParams, shaft_speed) -> CharacteristicFrequencies:
+    """FTF, BPFO, BPFI, BSF [Hz] for a shaft speed [rad/s]; gamma = D_b/d_m."""
+    f = shaft_speed / (2.0 * np.pi)
+    gamma = b.ball_diameter / b.pitch_diameter
+    n = b.n_balls
+    return CharacteristicFrequencies(
+        shaft=f,
+        cage=0.5 * f * (1.0 - gamma),
+        ball_pass_outer=0.5 * n * f * (1.0 - gamma),
+        ball_pass_inner=0.5 * n * f * (1.0 + gamma),
+        ball_spin=0.5 * f * b.pitch_diameter / b.ball_diameter * (1.0 - gamma**2),
+    )
+
+
+def entrainment_speed(b: BearingParams, shaft_speed):
+    """Mean rolling (entrainment) speed u = omega d_m (1 - gamma^2)/4 [m/s] at both contacts.
+
+    In pure rolling the inner race moves at (omega - omega_c) r and the outer at omega_c R relative
+    to the ball centre; both equal this value.
+    """
+    gamma = b.ball_diameter / b.pitch_diameter
+    return 0.25 * shaft_speed * b.pitch_diameter * (1.0 - gamma**2)
+
+
+# ----------------------------------------------------------------------------- 2. Hertz contact
+
+
+def complete_elliptic_integrals(m, iterations: int = 8):
+    """(K(m), E(m)) of parameter m = k^2 in [0, 1) by the arithmetic–geometric mean.
+
+    K = pi / (2 AGM(1, sqrt(1-m))); E = K (1 - sum_n 2^(n-1) c_n^2), c_0^2 = m. Quadratic
+    convergence: 8 iterations reach float64 precision for m <= 1 - 1e-12.
+    """
+    a = jnp.ones_like(m)
+    g = jnp.sqrt(1.0 - m)
+    total = 0.5 * m
+    power = 0.5
+    for _ in range(iterations):
+        c = 0.5 * (a - g)
+        a, g = 0.5 * (a + g), jnp.sqrt(a * g)
+        power = power * 2.0
+        total = total + power * c**2
+    k = 0.5 * np.pi / a
+    return k, k * (1.0 - total)
+
+
+class HertzContact(NamedTuple):
+    """One elliptical point contact. Q = stiffness * delta^1.5."""
+
+    stiffness: jax.Array  # K [N/m^1.5]
+    ellipticity: jax.Array  # k = a/b >= 1 (transverse over rolling semi-axis)
+    rolling_radius: jax.Array  # R_x [m], effective radius in the rolling direction
+    transverse_radius: jax.Array  # R_y [m]
+
+
+def hertz_point_contact(rolling_radius, transverse_radius, reduced_modulus, newton_iterations=30):
+    """Hertz constant of a point contact with R_y >= R_x (Hamrock & Dowson's formulation).
+
+    The ellipticity k = a/b solves R_y/R_x = (k^2 E(m) - K(m)) / (K(m) - E(m)), m = 1 - 1/k^2
+    (Newton from the Hamrock–Brewe estimate k = 1.0339 (R_y/R_x)^0.636). Then
+    delta = K(m) [9/(2 E(m) R) (Q/(pi k E'))^2]^(1/3), 1/R = 1/R_x + 1/R_y, i.e.
+    Q = pi k E' sqrt(2 E(m) R / 9) K(m)^-1.5 delta^1.5. ``reduced_modulus`` is
+    E' = 2/((1-nu_a^2)/E_a + (1-nu_b^2)/E_b) [Pa]. For R_x = R_y it is the sphere result
+    Q = (4/3) E* sqrt(R) delta^1.5 with E* = E'/2.
+    """
+    rx, ry = jnp.asarray(rolling_radius), jnp.asarray(transverse_radius)
+    ratio = ry / rx
+    near_circular = ratio < 1.0 + 1e-9
+    safe_ratio = jnp.where(near_circular, 2.0, ratio)
+
+    def residual(log_k):
+        k = jnp.exp(log_k)
+        kk, ee = complete_elliptic_integrals(1.0 - 1.0 / k**2)
+        return (k**2 * ee - kk) / (kk - ee) - safe_ratio
+
+    def newton(_, log_k):
+        r, dr = jax.jvp(residual, (log_k,), (jnp.ones_like(log_k),))
+        return log_k - r / dr
+
+    log_k0 = jnp.log(1.0339) + 0.636 * jnp.log(safe_ratio)
+    log_k = jax.lax.fori_loop(0, newton_iterations, newton, log_k0)
+    k = jnp.where(near_circular, 1.0, jnp.exp(log_k))
+    kk, ee = complete_elliptic_integrals(jnp.where(near_circular, 0.0, 1.0 - 1.0 / k**2))
+    r_eq = rx * ry / (rx + ry)
+    stiffness = np.pi * k * reduced_modulus * jnp.sqrt(2.0 * ee * r_eq / 9.0) / kk**1.5
+    return HertzContact(stiffness, k, rx, ry)
+
+
+def reduced_modulus(b: BearingParams):
+    """E' = E/(1 - nu^2) [Pa] for identical steel bodies (paper Eq. 6)."""
+    return b.youngs_modulus / (1.0 - b.poisson_ratio**2)
+
+
+def race_contacts(b: BearingParams) -> tuple[HertzContact, HertzContact]:
+    """(inner, outer) Hertz contacts of a ball with its grooves (Harris' curvature sums).
+
+    Inner: 1/R_x = 2/D_b + 1/r, 1/R_y = 2/D_b - 1/(f_i D_b); outer: 1/R_x = 2/D_b - 1/R,
+    1/R_y = 2/D_b - 1/(f_o D_b), with r, R the raceway radii.
+    """
+    ball_curv = 2.0 / b.ball_diameter
+    e_prime = reduced_modulus(b)
+    inner = hertz_point_contact(
+        1.0 / (ball_curv + 1.0 / inner_raceway_radius(b)),
+        1.0 / (ball_curv - 1.0 / (b.inner_groove_curvature * b.ball_diameter)),
+        e_prime,
+    )
+    outer = hertz_point_contact(
+        1.0 / (ball_curv - 1.0 / outer_raceway_radius(b)),
+        1.0 / (ball_curv - 1.0 / (b.outer_groove_curvature * b.ball_diameter)),
+        e_prime,
+    )
+    return inner, outer
+
+
+# ----------------------------------------------------------------------------- 3. loads on a ball
+
+
+def ball_mass(b: BearingParams):
+    """m_b = rho pi D_b^3 / 6 [kg]."""
+    return b.ball_density * np.pi * b.ball_diameter**3 / 6.0
+
+
+def centrifugal_load(b: BearingParams, shaft_speed):
+    """F_c = m_b (d_m/2) omega_cage^2 [N], pressing each ball on the outer race (Eq. 5)."""
+    omega_cage = cage_speed_ratio(b) * shaft_speed
+    return 0.5 * ball_mass(b) * b.pitch_diameter * omega_cage**2
+
+
+def film_coefficient(b: BearingParams, contact: HertzContact, shaft_speed):
+    """C [m N^0.067] of the EHL central film h = C Q^-0.067 of one contact (paper Eq. 6).
+
+    Hamrock–Dowson: h/R_x = 2.69 U^0.67 G^0.53 W^-0.067 (1 - 0.61 exp(-0.73 k)) with
+    U = mu u/(E' R_x), G = alpha E', W = Q/(E' R_x^2), u the mean entrainment speed. (The paper's
+    U = mu u/(2 E' R) uses u as the sum of both surface speeds, 2x ours: the same number.)
+    """
+    e_prime = reduced_modulus(b)
+    rx = contact.rolling_radius
+    u = jnp.abs(entrainment_speed(b, shaft_speed))
+    speed_group = b.oil_viscosity * u / (e_prime * rx)
+    material = b.pressure_viscosity * e_prime
+    ellipticity_factor = 1.0 - 0.61 * jnp.exp(-0.73 * contact.ellipticity)
+    return (
+        2.69
+        * rx
+        * speed_group**0.67
+        * material**0.53
+        * (e_prime * rx**2) ** FILM_LOAD_EXPONENT
+        * ellipticity_factor
+    )
+
+
+def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
+    """The ball contact law of bearing ``b`` at ``shaft_speed`` [rad/s] (Eqs. 5-10)."""
+    inner, outer = race_contacts(b)
+    f_c = centrifugal_load(b, shaft_speed)
+    if b.contact_law == "ehl":
+        c_i, c_o = film_coefficient(b, inner, shaft_speed), film_coefficient(b, outer, shaft_speed)
+    else:
+        c_i = c_o = jnp.zeros_like(inner.stiffness)
+    return make_contact_law(
+        inner.stiffness,
+        outer.stiffness,
+        f_c,
+        c_i,
+        c_o,
+        b.ehl_table if b.contact_law == "ehl" else None,
+    )
+
+
+# ----------------------------------------------------------------------------- 5. defect
+
+
+def defect_max_depth(b: BearingParams, d: DefectParams):
+    """Extra radial freedom c_d [m] of a ball over a slot of width L (Eq. 13 as corrected).
+
+    c_d = r_b - sqrt(r_b^2 - L^2/4), r_b = D_b/2, capped by the spall depth.
+    """
+    rb = 0.5 * b.ball_diameter
+    drop = rb - jnp.sqrt(rb**2 - 0.25 * d.width**2)
+    return jnp.minimum(drop, d.depth)
+
+
+def defect_half_angle(b: BearingParams, d: DefectParams):
+    """Half the angular width of the defect seen from the bearing centre, arcsin(L/(2r)) [rad]
+    (Eq. 15 is this half-width; docs/model.md)."""
+    return jnp.arcsin(0.5 * d.width / inner_raceway_radius(b))
+
+
+@functools.partial(
+    jax.tree_util.register_dataclass,
+    data_fields=["half_width", "ball_radius", "raceway_radius", "max_depth", "depth_cap"],
+    meta_fields=["profile"],
+)
+@dataclasses.dataclass(frozen=True)
+class DefectGeometry:
+    """Derived defect constants [m] (computed once per run from Bearing/DefectParams)."""
+
+    half_width: ArrayLike  # L/2
+    ball_radius: ArrayLike  # r_b
+    raceway_radius: ArrayLike  # r, inner raceway radius
+    max_depth: ArrayLike  # c_d (Eq. 13 as corrected), capped by the spall depth
+    depth_cap: ArrayLike  # spall depth
+    profile: str
+
+
+def defect_geometry(b: BearingParams, d: DefectParams) -> DefectGeometry:
+    return DefectGeometry(
+        0.5 * d.width,
+        0.5 * b.ball_diameter,
+        inner_raceway_radius(b),
+        defect_max_depth(b, d),
+        d.depth,
+        d.profile,
+    )
+
+
+def defect_depth_under_balls(geom: DefectGeometry, cos_rel, sin_rel):
+    """Extra clearance of each ball [m] given cos/sin of its angle relative to the defect centre.
+
+    The defect turns with the shaft (docs/model.md on Eq. 17), so the relative angle is
+    theta_j - (theta_d0 + omega t). A ball is over the slot when it is on the defect's side
+    (cos > 0) and its chord distance s = r sin(rel) from the defect centre is below L/2 — the same
+    window as mod(theta_j - theta_d, 2 pi) within the angular width of Eq. 15, without ``mod``.
+
+    ``rectangular`` (paper, Eq. 17): c_d inside the window, 0 outside.
+    ``smooth``: the ball centre follows the slot's edges: it rests on the nearer edge at distance
+    L/2 - |s|, so the drop is r_b - sqrt(r_b^2 - (L/2 - |s|)^2), continuous, c_d at the centre.
+    """
+    chord = geom.raceway_radius * jnp.abs(sin_rel)
+    inside = (cos_rel > 0.0) & (chord < geom.half_width)
+    if geom.profile == "rectangular":
+        drop = geom.max_depth
+    else:
+        edge = jnp.where(inside, geom.half_width - chord, 0.0)
+        rb = geom.ball_radius
+        drop = jnp.minimum(rb - jnp.sqrt(rb**2 - edge**2), geom.depth_cap)
+    return jnp.where(inside, drop, 0.0)
+
+
+# ----------------------------------------------------------------------------- 6. bearing force
+
+
+def ball_directions(b: BearingParams, cage_angle_cos, cage_angle_sin):
+    """cos, sin of each ball angle theta_j = theta_c + 2 pi (j-1)/N (Eq. 14 as corrected).
+
+    Built from one cos/sin of the cage angle theta_c by angle addition (no per-ball trig).
+    """
+    phase = 2.0 * np.pi * np.arange(b.n_balls) / b.n_balls
+    cp, sp = jnp.asarray(np.cos(phase)), jnp.asarray(np.sin(phase))
+    return cage_angle_cos * cp - cage_angle_sin * sp, cage_angle_sin * cp + cage_angle_cos * sp
+
+
+class BearingKinematics(NamedTuple):
+    """The angles of one instant, as cos/sin pairs (computed once per RK4 stage by
+    :func:`kinematics`)."""
+
+    cage_cos: jax.Array  # cage angle theta_0 + (omega_c/omega) phi
+    cage_sin: jax.Array
+    shaft_cos: jax.Array  # shaft angle phi (omega t at a constant speed): the unbalance direction
+    shaft_sin: jax.Array
+    defect_cos: (
+        jax.Array
+    )  # defect centre theta_d0 + phi (an inner-race defect turns with the shaft)
+    defect_sin: jax.Array
+
+
+def kinematics(b: BearingParams, d: DefectParams, shaft_angle) -> BearingKinematics:
+    """Cage, shaft and defect angles for a shaft angle phi [rad] (omega t at a constant speed).
+
+    Pure rolling with the outer race fixed: the cage turns by (omega_c/omega) phi (Eq. 16), ball j
+    sits at theta_0 + (omega_c/omega) phi + 2 pi (j-1)/N (Eq. 14 as corrected), the defect centre
+    at theta_d0 + phi (Eq. 17 as corrected). Two cos/sin pairs; the defect's by angle addition.
+    """
+    cage = b.initial_cage_angle + cage_speed_ratio(b) * shaft_angle
+    shaft_cos, shaft_sin = jnp.cos(shaft_angle), jnp.sin(shaft_angle)
+    c0, s0 = jnp.cos(d.initial_angle), jnp.sin(d.initial_angle)
+    return BearingKinematics(
+        jnp.cos(cage),
+        jnp.sin(cage),
+        shaft_cos,
+        shaft_sin,
+        shaft_cos * c0 - shaft_sin * s0,
+        shaft_sin * c0 + shaft_cos * s0,
+    )
+
+
+def ball_approaches(
+    b: BearingParams, defect: DefectGeometry | None, kin: BearingKinematics, dx, dy, cos_j, sin_j
+):
+    """delta_j [m] of each ball (Eq. 12 as corrected): dx cos theta_j + dy sin theta_j - mu_b -
+    defect depth_j, for the inner race displaced by (dx, dy) [m] from the outer race."""
+    approach = dx * cos_j + dy * sin_j - b.radial_clearance
+    if defect is not None:
+        cos_rel = cos_j * kin.defect_cos + sin_j * kin.defect_sin
+        sin_rel = sin_j * kin.defect_cos - cos_j * kin.defect_sin
+        approach = approach - defect_depth_under_balls(defect, cos_rel, sin_rel)
+    return approach
+
+
+def ball_loads(
+    b: BearingParams, defect: DefectGeometry | None, law: ContactLaw, kin: BearingKinematics, dx, dy
+):
+    """Per-ball inner-contact loads Q_j [N], shape (N,), and the ball directions (cos, sin).
+
+    (dx, dy) [m]: inner race relative to outer race (Eq. 12; with an SFD on this bearing,
+    station minus journal). ``defect=None`` is a healthy bearing.
+    """
+    cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
+    approach = ball_approaches(b, defect, kin, dx, dy, cos_j, sin_j)
+    loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
+    return loads, cos_j, sin_j
+
+
+def bearing_force(
+    b: BearingParams, defect: DefectGeometry | None, law: ContactLaw, kin: BearingKinematics, dx, dy
+):
+    """Force on the inner race (shaft) [N]: F_x = -sum Q_j cos theta_j, F_y = -sum Q_j sin theta_j.
+
+    Eq. 11 as corrected (docs/model.md); the outer race receives the opposite force.
+    """
+    loads, cos_j, sin_j = ball_loads(b, defect, law, kin, dx, dy)
+    return -jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)
+
+
+def bearing_pair_forces(
+    b: BearingParams,
+    defect: DefectGeometry,
+    law: ContactLaw,
+    kin: BearingKinematics,
+    healthy_rel,
+    faulty_rel,
+):
+    """Forces [N], shape (2,) each, on the inner races of the healthy and the faulty bearing.
+
+    The same as two :func:`bearing_force` calls (both bearings share geometry, contact law and
+    cage angle), with one contact solve over all 2N balls: half the per-call work of the solver.
+    """
+    cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
+    approach = jnp.stack(
+        [
+            ball_approaches(b, None, kin, healthy_rel[0], healthy_rel[1], cos_j, sin_j),
+            ball_approaches(b, defect, kin, faulty_rel[0], faulty_rel[1], cos_j, sin_j),
+        ]
+    )
+    loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
+    fx, fy = -jnp.sum(loads * cos_j, axis=-1), -jnp.sum(loads * sin_j, axis=-1)
+    return jnp.stack([fx[0], fy[0]]), jnp.stack([fx[1], fy[1]])

@@ -1,0 +1,48 @@
+"""``jaxrotor reproduce``: the paper's study, its figures and a claim-by-claim report."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ._common import eprint
+
+HELP = "reproduce the paper's study (Figs. 5-19) and write report.md"
+
+
+def add_parser(sub) -> None:
+    rep = sub.add_parser(
+        "reproduce",
+        help=HELP,
+        description="Run every case of the paper's Sec. 3 with its protocol (dt = 1e-5 s, 500 "
+        "transient periods), write the figures and report.md comparing each of the "
+        "paper's numbers with the simulation. --quick shortens the protocol (CI).",
+    )
+    rep.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results") / "reproduce",
+        help="output folder (./results/reproduce)",
+    )
+    rep.add_argument(
+        "--quick",
+        action="store_true",
+        help="0.2 s transient from equilibrium, short records, 5 speeds",
+    )
+    rep.add_argument(
+        "--cpu-devices",
+        type=int,
+        default=None,
+        metavar="N",
+        help="on a CPU, run N cases at once, one per XLA host device (default: one "
+        "per core; ignored when XLA_FLAGS sets the device count)",
+    )
+    rep.set_defaults(run=run, spread_cores=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..study import reproduce
+
+    report = reproduce(args.out, quick=args.quick, progress=eprint)
+    print(f"jaxrotor: wrote the figures and {report}")
+    return 0

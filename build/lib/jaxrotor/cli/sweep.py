@@ -1,0 +1,217 @@
+"""``jaxrotor sweep``: every combination of speeds, defect widths and damper layouts, resumable."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ._common import (
+    UsageError,
+    eprint,
+    non_negative_float,
+    number_list,
+    positive_float,
+    print_sweep_progress,
+)
+
+HELP = "vectorized sweep over speeds, defect widths and damper layouts (resumable)"
+LAYOUTS = ("none", "A", "B")
+
+
+def add_parser(sub) -> None:
+    swp = sub.add_parser(
+        "sweep",
+        help=HELP,
+        description="Run every combination of speeds, defect widths and SFD layouts in batches "
+        "sharded over the CPU cores, writing each case as its batch finishes; rerun "
+        "the same command to resume after an interruption (finished cases are "
+        "skipped).",
+    )
+    swp.add_argument(
+        "--speeds",
+        required=True,
+        help="START:STOP:COUNT (COUNT evenly spaced speeds, ends included, e.g. "
+        "50:250:21) or a comma-separated list [rad/s]",
+    )
+    swp.add_argument("--defect-widths", default="1e-3", help="comma-separated widths [m] (1e-3)")
+    swp.add_argument("--sfd", default="none", help="comma-separated layouts among none,A,B")
+    swp.add_argument(
+        "--cpu-devices",
+        type=int,
+        default=None,
+        metavar="N",
+        help="on a CPU, shard each batch over N XLA host devices (default: one per "
+        "core; ignored when XLA_FLAGS sets the device count)",
+    )
+    grp = swp.add_mutually_exclusive_group()
+    grp.add_argument(
+        "--transient-periods",
+        type=non_negative_float,
+        default=None,
+        help="transient in periods of the slowest speed (default 500)",
+    )
+    grp.add_argument(
+        "--transient-seconds", type=non_negative_float, default=None, help="transient [s]"
+    )
+    swp.add_argument("--record", type=positive_float, default=0.5, help="recorded time [s] (0.5)")
+    swp.add_argument(
+        "--sample-rate",
+        type=positive_float,
+        default=10_000.0,
+        help="output sample rate [Hz] (10000)",
+    )
+    swp.add_argument("--batch-size", type=int, default=8, help="cases per compiled batch (8)")
+    swp.add_argument("--channel", default="disk_y", help="channel of the combined waterfall")
+    swp.add_argument("--out", type=Path, required=True, help="output folder")
+    swp.set_defaults(run=run, spread_cores=True)
+
+
+def _parse(args):
+    import jaxrotor
+
+    from ..sweeps import sweep_protocol
+
+    speeds = number_list(args.speeds, "--speeds")
+    widths = number_list(args.defect_widths, "--defect-widths")
+    layouts = [s.strip() for s in args.sfd.split(",") if s.strip()]
+    bad = [s for s in layouts if s not in LAYOUTS]
+    if bad or not layouts:
+        raise UsageError(f"--sfd: {bad or layouts} not among none, A, B")
+    if any(not w > 0 for w in speeds):
+        raise UsageError("--speeds: every speed must be > 0 rad/s")
+    if args.batch_size < 1:
+        raise UsageError("--batch-size must be >= 1")
+    proto = sweep_protocol(
+        speeds,
+        transient_periods=args.transient_periods,
+        transient_seconds=args.transient_seconds,
+        record_seconds=args.record,
+        sample_rate=args.sample_rate,
+    )
+    for loc in layouts:
+        for w in widths:
+            jaxrotor.validate(jaxrotor.paper_parameters(sfd_location=loc, defect_width=w))
+    return speeds, widths, layouts, proto
+
+
+def run(args: argparse.Namespace) -> int:
+
+    import jaxrotor
+
+    from ..files import remove_stray_temporaries, save_npz, write_json
+    from ..sweeps import Case, sample_times, sweep
+
+    try:
+        speeds, widths, layouts, proto = _parse(args)
+    except (UsageError, jaxrotor.ParameterError) as err:
+        eprint(f"jaxrotor sweep: error: {err}")
+        return 2
+    cases_dir = args.out / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    spec = {
+        "speeds_rad_s": speeds,
+        "defect_widths_m": widths,
+        "sfd": layouts,
+        "protocol": proto.as_dict(),
+    }
+    spec_path = args.out / "sweep.json"
+    if spec_path.exists() and json.loads(spec_path.read_text()) != json.loads(json.dumps(spec)):
+        eprint(f"jaxrotor sweep: error: {args.out} holds a different sweep; use another --out")
+        return 2
+    write_json(spec_path, spec)
+    removed = remove_stray_temporaries(cases_dir) + remove_stray_temporaries(args.out)
+    if removed:
+        eprint(f"jaxrotor sweep: removed {len(removed)} unfinished file(s) of an interrupted run")
+    times = sample_times(proto)
+
+    def stem(loc, case):
+        return cases_dir / f"{loc}_{case.key}"
+
+    for loc in layouts:
+        params = jaxrotor.paper_parameters(sfd_location=loc)
+        done = {p.stem[len(loc) + 1 :] for p in cases_dir.glob(f"{loc}_*.json")}
+        if done:
+            eprint(f"jaxrotor sweep: SFD {loc}: {len(done)} finished cases found, skipping them")
+
+        def save(entries, protocol, loc=loc, params=params):
+            for case, channels, diag, error in entries:
+                meta = {
+                    "sfd": loc,
+                    "speed_rad_s": case.speed,
+                    "leaves": case.leaves,
+                    "status": "failed" if error else "ok",
+                    "error": error,
+                    "diagnostics": diag,
+                    "protocol": protocol.as_dict(),
+                    "parameters": jaxrotor.describe(
+                        jaxrotor.replace(params, "defect.width", case.leaves["defect.width"])
+                    ),
+                }
+                path = stem(loc, case)
+                if channels is not None:
+                    save_npz(path.with_suffix(".npz"), time=times, **channels)
+                write_json(path.with_suffix(".json"), meta)
+
+        sweep(
+            params,
+            speeds,
+            leaves={"defect.width": widths},
+            batch_size=args.batch_size,
+            protocol=proto,
+            on_batch=save,
+            skip=done,
+            progress=print_sweep_progress,
+        )
+    failed = write_waterfalls(args, speeds, widths, layouts, proto, stem, Case)
+    n = len(speeds) * len(widths) * len(layouts)
+    print(f"jaxrotor: {n} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}")
+    return 0
+
+
+def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> int:
+    """A waterfall per layout and width from the saved cases (``waterfall_<sfd>_L<w>mm.png`` and
+    ``.npz``); returns the number of failed cases."""
+    import numpy as np
+
+    from .. import analysis, plots
+    from ..files import save_figure, save_npz
+
+    failed = 0
+    for loc in layouts:
+        for width in widths:
+            rows = []
+            for w in speeds:
+                path = stem(loc, case_type(w, {"defect.width": width}))
+                meta = json.loads(path.with_suffix(".json").read_text())
+                if meta["status"] != "ok":
+                    failed += 1
+                    continue
+                with np.load(path.with_suffix(".npz")) as data:
+                    rows.append((w, data[args.channel]))
+            if not rows:
+                continue
+            wf = analysis.waterfall(
+                [r[0] for r in rows],
+                [r[1] for r in rows],
+                proto.sample_rate,
+                [r[0] for r in rows],
+                f_max=2000.0,
+            )
+            tag = f"{loc}_L{width * 1e3:g}mm"
+            save_npz(
+                args.out / f"waterfall_{tag}.npz",
+                speeds=wf.parameter,
+                freqs=wf.freqs,
+                amplitude=wf.amplitude,
+            )
+            fig, ax = plots.new_figure(figsize=(9, 6), projection="3d")
+            plots.plot_waterfall(
+                wf,
+                ax=ax,
+                orders=True,
+                f_max=30,
+                title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm",
+            )
+            save_figure(fig, args.out / f"waterfall_{tag}.png", dpi=100)
+    return failed

@@ -1,0 +1,149 @@
+"""Short-bearing pi-film squeeze-film damper (paper Eqs. 1–4, read as docs/model.md §1).
+
+The journal (outer race of the damper-mounted bearing) sits at (x, y) [m] in a clearance c_s and
+moves with velocity (vx, vy) [m/s]; it does not spin. In the frame of the line of centres the film
+is h = c_s (1 + eps cos theta) and the short-bearing Reynolds pressure is Eq. 2 with p = 0 at the
+open ends x = ±l_s/2. The pi-film keeps the half where the film is squeezed, theta in
+[theta_1, theta_1 + pi] with theta_1 = pi - atan2(eps_dot, eps Omega) (Eq. 4 as corrected).
+
+Right-handed convention (docs/model.md on Eq. 3): Omega = (x vy - y vx)/e^2 and, with
+K = mu R l^3 / c^2, the radial and tangential forces on the journal are
+
+    F_r = -K (eps_dot I_1 + eps Omega I_2),    F_t = -K (eps_dot I_2 + eps Omega I_3),
+
+i.e. F = -(K/c) [[I1, I2], [I2, I3]] (v_r, v_t) in the (radial, tangential) basis. The matrix is
+positive semi-definite (Cauchy–Schwarz), so the film never does positive work on the journal.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .params import DamperParams
+
+
+class SommerfeldIntegrals(NamedTuple):
+    """I_1 = ∫cos²/D³, I_2 = ∫sin cos/D³, I_3 = ∫sin²/D³ over [theta_1, theta_1 + pi],
+    D = 1 + eps cos."""
+
+    i1: jax.Array
+    i2: jax.Array
+    i3: jax.Array
+
+
+def sommerfeld_integrals(eps, sin_t1, cos_t1) -> SommerfeldIntegrals:
+    """Closed forms of the pi-film Sommerfeld integrals (Eq. 4), for 0 <= eps < 1.
+
+    With q = sqrt(1 - eps^2), s = sin theta_1, c = cos theta_1, D = 1 - eps^2 c^2 and
+    Phi = pi + 2 atan(eps s / q) (the continuous antiderivative of 1/(1 + eps cos) over a
+    half-period):
+
+        I_1 = (1 + 2 eps^2) Phi / (2 q^5) + eps s (5 D - 2 s^2) / (q^4 D^2)
+        I_2 = -2 eps c^3 / D^2
+        I_3 = Phi / (2 q^3) + eps s ((eps^2 - 3) D + 2 q^2 + 2 s^2) / (q^4 D^2)
+
+    I_1 and I_1 + I_3 follow from d²/d eps² and d²/d lambda² of ∫dθ/(lambda + eps cos θ); none has
+    a 1/eps, so they are exact and smooth through eps = 0 (where I_1 = I_3 = pi/2, I_2 = 0).
+    """
+    e2, s2 = eps * eps, sin_t1 * sin_t1
+    q2 = 1.0 - e2
+    inv_q = 1.0 / jnp.sqrt(q2)
+    d = 1.0 - e2 * cos_t1 * cos_t1
+    phi = np.pi + 2.0 * jnp.arctan(eps * sin_t1 * inv_q)
+    inv_q2 = inv_q * inv_q
+    inv_d2 = 1.0 / (d * d)
+    es_over = eps * sin_t1 * inv_q2 * inv_q2 * inv_d2
+    i1 = (0.5 + e2) * phi * inv_q2 * inv_q2 * inv_q + es_over * (5.0 * d - 2.0 * s2)
+    i2 = -2.0 * eps * cos_t1 * cos_t1 * cos_t1 * inv_d2
+    i3 = 0.5 * phi * inv_q2 * inv_q + es_over * ((e2 - 3.0) * d + 2.0 * q2 + 2.0 * s2)
+    return SommerfeldIntegrals(i1, i2, i3)
+
+
+def force_coefficient(sfd: DamperParams):
+    """K = mu_s R_s l_s^3 / c_s^2 [N s] of Eq. 3."""
+    return sfd.viscosity * sfd.radius * sfd.length**3 / sfd.radial_clearance**2
+
+
+def linear_damping(sfd: DamperParams):
+    """C_0 = pi mu R l^3 / (2 c^3) [N s/m]: the damper's e -> 0 limit (linear, isotropic)."""
+    return 0.5 * np.pi * force_coefficient(sfd) / sfd.radial_clearance
+
+
+def eccentricity_ratio(sfd: DamperParams, x, y):
+    """eps = sqrt(x^2 + y^2) / c_s [-]."""
+    return jnp.sqrt(x**2 + y**2) / sfd.radial_clearance
+
+
+def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
+    """Pi-film force (F_x, F_y) [N] on the journal at (x, y) [m] moving at (vx, vy) [m/s] (Eq. 3).
+
+    Finite and differentiable as e -> 0 (it tends to -C_0 v) and as v -> 0 (it tends to 0).
+    For eps >= 1 (journal at the clearance) the result is NaN; the integrator reports it as
+    "journal reached the damper clearance". Use :func:`checked_squeeze_film_force` for a raised
+    error on concrete inputs.
+    """
+    r2 = x**2 + y**2
+    centred = r2 == 0.0
+    # "double where": finite gradients at e = 0; at e = 0 any direction gives the same force
+    # (-C_0 v), take the radial direction +x
+    inv_e = jnp.where(centred, 0.0, 1.0 / jnp.sqrt(jnp.where(centred, 1.0, r2)))
+    nx, ny = jnp.where(centred, 1.0, x * inv_e), y * inv_e
+    v_r = nx * vx + ny * vy  # = c eps_dot
+    v_t = nx * vy - ny * vx  # = c eps Omega (right-handed)
+    w2 = vx**2 + vy**2  # = v_r^2 + v_t^2 (a rotation keeps the norm)
+    still = w2 == 0.0
+    inv_speed = jnp.where(still, 0.0, 1.0 / jnp.sqrt(jnp.where(still, 1.0, w2)))
+    # theta_1 = pi - atan2(eps_dot, eps Omega): sin theta_1 = v_r/|v|, cos theta_1 = -v_t/|v|;
+    # at v = 0 the force is 0 whatever theta_1 (take theta_1 = pi).
+    sin_t1, cos_t1 = v_r * inv_speed, jnp.where(still, -1.0, -v_t * inv_speed)
+    eps = r2 * inv_e / sfd.radial_clearance
+    eps = jnp.where(eps < 1.0, eps, jnp.nan)
+    ints = sommerfeld_integrals(eps, sin_t1, cos_t1)
+    scale = force_coefficient(sfd) / sfd.radial_clearance
+    f_r = -scale * (ints.i1 * v_r + ints.i2 * v_t)
+    f_t = -scale * (ints.i2 * v_r + ints.i3 * v_t)
+    return f_r * nx - f_t * ny, f_r * ny + f_t * nx
+
+
+class JournalAtClearance(ValueError):
+    """The damper journal reached (or passed) the clearance circle, eps >= 1."""
+
+
+def checked_squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
+    """:func:`squeeze_film_force` on concrete values; :class:`JournalAtClearance` if eps >= 1."""
+    eps = np.asarray(eccentricity_ratio(sfd, x, y))
+    if np.any(eps >= 1.0):
+        raise JournalAtClearance(
+            f"damper journal at eccentricity ratio eps = {float(np.max(eps)):.4f} >= 1: it touches "
+            f"the clearance c_s = {float(sfd.radial_clearance):.3e} m; the film model no longer "
+            "applies"
+        )
+    return squeeze_film_force(sfd, x, y, vx, vy)
+
+
+def radial_squeeze_damping(sfd: DamperParams, eps):
+    """Upper bound of the radial damping coefficient (K/c) I_1 [N s/m] at eccentricity ``eps``.
+
+    I_1 over the most loaded half-film (theta_1 = pi/2, pure radial squeeze towards the wall).
+    """
+    ints = sommerfeld_integrals(eps, 1.0, 0.0)
+    return force_coefficient(sfd) / sfd.radial_clearance * ints.i1
+
+
+# Explicit RK4 is stable for a damped mode with dt * c / m below 2.785 (its real stability limit).
+RK4_STABILITY_LIMIT = 2.785
+
+
+def squeeze_step_ratio(sfd: DamperParams, eps, dt):
+    """dt * c_rr / m_s [-]: the RK4 step against the journal's radial squeeze time at ``eps``.
+
+    The film's radial damping c_rr (:func:`radial_squeeze_damping`) grows without bound as
+    eps -> 1; explicit RK4 is stable below :data:`RK4_STABILITY_LIMIT` and accurate well below 1.
+    ``eps`` is clipped just below 1.
+    """
+    c_rr = radial_squeeze_damping(sfd, jnp.minimum(eps, 1.0 - 1e-6))
+    return dt * c_rr / sfd.journal_mass

@@ -1,0 +1,401 @@
+"""Parameters of the rotor–bearing–SFD system, as PyTrees in SI units.
+
+Every physical value is a float leaf, so ``jax.grad``, ``jax.jacfwd`` and ``jax.vmap`` reach it;
+discrete choices (number of balls, contact law, defect profile, damper location) are static fields.
+Each field carries its unit, a one-line meaning and its source ("paper" — the parameter list of
+Zhang et al.'s Sec. 2.4 as corrected in docs/model.md — or "assumed" where the paper gives no
+value).
+
+Validation (:func:`validate`) runs on concrete values at the API boundary only, never inside traced
+code.
+
+Example:
+
+>>> import jaxrotor
+>>> p = jaxrotor.paper_parameters(sfd_location="B")
+>>> p = jaxrotor.replace(p, "damper.radial_clearance", 1.0e-4)  # a copy; p is frozen
+>>> jaxrotor.get(p, "damper.radial_clearance")
+0.0001
+>>> {k: v for k, v in jaxrotor.describe(p)["damper.radial_clearance"].items() if k != "doc"}
+{'value': 0.0001, 'unit': 'm', 'source': 'paper'}
+>>> jaxrotor.validate(jaxrotor.replace(p, "damper.viscosity", -1.0))
+Traceback (most recent call last):
+...
+jaxrotor.params.ParameterError: damper.viscosity = -1.0 is out of range; allowed: > 0 (finite)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, NamedTuple, TypeVar
+
+import jax
+import numpy as np
+from jax.core import Tracer
+
+CONTACT_LAWS = ("hertz", "ehl")
+T = TypeVar("T")
+
+
+class EhlTable(NamedTuple):
+    """How the EHL load-approach law is inverted (:mod:`jaxrotor.contact`): ``nodes`` of the
+    per-run table of ln Q, then ``halley_steps`` Halley steps."""
+
+    nodes: int
+    halley_steps: int
+
+
+# bearing.ehl_table -> its inversion. 'fine' (the default; 393 KB, built in ~25 ms per run): the
+# quintic Hermite read alone is within ~3e-14, no iteration, the fastest when trajectories run one
+# per kernel (a CPU). 'coarse' (16 KB): within ~1e-7, then one Halley step (cubic convergence)
+# reaches rounding; it stays in cache when vmap interleaves many trajectories, each with its own
+# table (wide batches on a GPU). Both within 1e-12 of the exact law (tests/test_contact.py).
+EHL_TABLES = {
+    "coarse": EhlTable(nodes=1024, halley_steps=1),
+    "fine": EhlTable(nodes=16384, halley_steps=0),
+}
+DEFECT_PROFILES = ("rectangular", "smooth")
+SFD_LOCATIONS = ("none", "A", "B")
+
+
+def _leaf(unit: str, doc: str, source: str = "paper"):
+    return dataclasses.field(metadata={"unit": unit, "doc": doc, "source": source})
+
+
+def _static(doc: str, source: str = "paper", **kw):
+    return dataclasses.field(
+        metadata={"unit": "-", "doc": doc, "source": source, "static": True}, **kw
+    )
+
+
+def _pytree(cls: type[T]) -> type[T]:
+    """Register a frozen dataclass as a PyTree: static fields as metadata, the rest as leaves."""
+    fields = dataclasses.fields(cls)  # pyright: ignore[reportArgumentType]  (a dataclass)
+    meta = [f.name for f in fields if f.metadata.get("static")]
+    data = [f.name for f in fields if not f.metadata.get("static")]
+    return jax.tree_util.register_dataclass(cls, data_fields=data, meta_fields=meta)
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class RotorParams:
+    """Jeffcott rotor of Eq. 18: disk at mid-span, two bearing stations, shaft springs."""
+
+    disk_mass: float = _leaf("kg", "lumped disk mass m_r")
+    station_mass_a: float = _leaf("kg", "lumped shaft mass at bearing A, m_A")
+    station_mass_b: float = _leaf("kg", "lumped shaft mass at bearing B, m_B")
+    disk_damping: float = _leaf("N s/m", "viscous damping of the disk, c")
+    station_damping: float = _leaf("N s/m", "viscous damping of each bearing station, c_o")
+    shaft_stiffness: float = _leaf("N/m", "shaft stiffness between disk and each station, k")
+    unbalance_eccentricity: float = _leaf("m", "mass eccentricity of the disk, e", "assumed")
+    gravity: float = _leaf("m/s^2", "gravitational acceleration along -y", "assumed")
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class BearingParams:
+    """Deep-groove ball bearing (both stations use the same bearing), Eqs. 5–17."""
+
+    pitch_diameter: float = _leaf("m", "pitch diameter d_m")
+    ball_diameter: float = _leaf("m", "ball diameter D_b")
+    radial_clearance: float = _leaf(
+        "m", "per-ball radial gap mu_b of Eq. 12 (half the diametral internal clearance)", "assumed"
+    )
+    inner_groove_curvature: float = _leaf(
+        "-", "inner groove radius / ball diameter, f_i", "assumed"
+    )
+    outer_groove_curvature: float = _leaf(
+        "-", "outer groove radius / ball diameter, f_o", "assumed"
+    )
+    youngs_modulus: float = _leaf("Pa", "Young's modulus of balls and races (steel)", "assumed")
+    poisson_ratio: float = _leaf("-", "Poisson's ratio of balls and races", "assumed")
+    ball_density: float = _leaf("kg/m^3", "ball density (centrifugal load)", "assumed")
+    oil_viscosity: float = _leaf("Pa s", "bearing oil dynamic viscosity mu_b of Eq. 6", "assumed")
+    pressure_viscosity: float = _leaf(
+        "1/Pa", "pressure-viscosity coefficient alpha of Eq. 6", "assumed"
+    )
+    initial_cage_angle: float = _leaf(
+        "rad", "angle of ball 1 at t = 0, theta_0 of Eq. 14", "assumed"
+    )
+    n_balls: int = _static("number of balls N", "assumed")
+    contact_law: str = _static("'hertz' (dry) or 'ehl' (Hertz with the EHL film in series)")
+    ehl_table: str = _static(
+        "how the EHL law is inverted: 'fine' (16 384-node table, no iteration; fastest on a "
+        "CPU, where trajectories run one per kernel) or 'coarse' (1 024-node table + one Halley "
+        "step; for wide vmapped batches, whose per-trajectory tables must share a cache); both "
+        "within 1e-12 of the exact law",
+        "numerics",
+        default="fine",
+    )
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class DefectParams:
+    """Localized inner-race defect of bearing B that turns with the shaft (Eqs. 13, 15, 17)."""
+
+    width: float = _leaf("m", "defect width L along the raceway (chord), 0 = healthy")
+    depth: float = _leaf("m", "spall depth cap; inf = deeper than the ball can drop", "assumed")
+    initial_angle: float = _leaf("rad", "angle of the defect centre at t = 0, theta_d0", "assumed")
+    profile: str = _static(
+        "'rectangular' (paper, Eq. 17) or 'smooth' (ball centre follows the edges)"
+    )
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class DamperParams:
+    """Short-bearing pi-film squeeze-film damper with a retainer spring (Eqs. 1–4, 18)."""
+
+    viscosity: float = _leaf("Pa s", "damper oil dynamic viscosity mu_s")
+    radial_clearance: float = _leaf("m", "damper radial clearance c_s")
+    length: float = _leaf("m", "damper land length l_s")
+    radius: float = _leaf("m", "damper journal radius R_s")
+    retainer_stiffness: float = _leaf("N/m", "retainer (centring) spring stiffness k_a")
+    journal_mass: float = _leaf("kg", "outer race + damper journal mass m_s", "assumed")
+    spring_preload: float = _leaf(
+        "N", "upward (+y) force of an offset retainer spring; 0 = the paper's Eq. 18", "assumed"
+    )
+    location: str = _static("which bearing the SFD carries: 'none', 'A' or 'B'")
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class SystemParams:
+    """Everything :func:`jaxrotor.simulate` needs besides the speed."""
+
+    rotor: RotorParams
+    bearing: BearingParams
+    defect: DefectParams
+    damper: DamperParams
+
+
+def paper_parameters(
+    *,
+    sfd_location: str = "none",
+    defect_width: float = 1.0e-3,
+    n_balls: int = 8,
+    contact_law: str = "ehl",
+    defect_profile: str = "rectangular",
+    ehl_table: str = "fine",
+) -> SystemParams:
+    """The paper's parameter set (Sec. 2.4, read as docs/model.md §1), the missing values chosen.
+
+    Values from the paper: d_m, D_b, m_r, m_A, m_B, c, c_o, k, k_a and the SFD set
+    (mu_s = 0.02 Pa s, c_s = 80 um, l_s = 11 mm, R_s = 30 mm). Assumed (docs/model.md §2):
+
+    - N = 8 balls (fits the text's "energy near 10x the fundamental ~ 2 f_i + f");
+    - radial gap 5 um per ball (diametral 10 um, mid ISO normal clearance for this size);
+    - groove curvatures 0.52, steel E = 208 GPa, nu = 0.3, density 7850 kg/m^3;
+    - bearing oil as the SFD oil, 0.02 Pa s; pressure-viscosity 2e-8 1/Pa;
+    - unbalance eccentricity 20 um (gives ~1e-7 m at 1x at 100 rad/s, the paper's order);
+    - m_s = 0.5 kg; no spring preload (the paper's Eq. 18), see :func:`jaxrotor.centre_damper`;
+    - g = 9.81 m/s^2; cage and defect start at angle 0; defect deeper than the ball can drop.
+
+    ``ehl_table`` ('fine', the default, or 'coarse') only chooses how the EHL law is inverted
+    (speed, not physics: both agree to 1e-12), see :class:`BearingParams`.
+    """
+    return SystemParams(
+        rotor=RotorParams(
+            disk_mass=15.0,
+            station_mass_a=1.0,
+            station_mass_b=1.0,
+            disk_damping=1500.0,
+            station_damping=2100.0,
+            shaft_stiffness=2.5e7,
+            unbalance_eccentricity=20.0e-6,
+            gravity=9.81,
+        ),
+        bearing=BearingParams(
+            pitch_diameter=47.0e-3,
+            ball_diameter=8.731e-3,
+            radial_clearance=5.0e-6,
+            inner_groove_curvature=0.52,
+            outer_groove_curvature=0.52,
+            youngs_modulus=208.0e9,
+            poisson_ratio=0.3,
+            ball_density=7850.0,
+            oil_viscosity=0.02,
+            pressure_viscosity=2.0e-8,
+            initial_cage_angle=0.0,
+            n_balls=n_balls,
+            contact_law=contact_law,
+            ehl_table=ehl_table,
+        ),
+        defect=DefectParams(
+            width=defect_width, depth=math.inf, initial_angle=0.0, profile=defect_profile
+        ),
+        damper=DamperParams(
+            viscosity=0.02,
+            radial_clearance=80.0e-6,
+            length=11.0e-3,
+            radius=0.03,
+            retainer_stiffness=2.0e6,
+            journal_mass=0.5,
+            spring_preload=0.0,
+            location=sfd_location,
+        ),
+    )
+
+
+# ----------------------------------------------------------------------------- access by path
+
+
+def get(params: Any, path: str) -> Any:
+    """Value at a dotted path, e.g. ``get(p, "damper.viscosity")``."""
+    for name in path.split("."):
+        params = getattr(params, name)
+    return params
+
+
+def replace(params: Any, path: str, value: Any) -> Any:
+    """A copy of ``params`` with the field at dotted ``path`` set to ``value``."""
+    head, _, rest = path.partition(".")
+    if not rest:
+        return dataclasses.replace(params, **{head: value})
+    return dataclasses.replace(params, **{head: replace(getattr(params, head), rest, value)})
+
+
+def leaf_paths(params: Any, prefix: str = "") -> list[str]:
+    """Dotted paths of every float leaf, in field order."""
+    out = []
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        path = prefix + f.name
+        if dataclasses.is_dataclass(value):
+            out += leaf_paths(value, path + ".")
+        elif not f.metadata.get("static"):
+            out.append(path)
+    return out
+
+
+def describe(params: Any, prefix: str = "") -> dict[str, dict]:
+    """``{path: {"value", "unit", "doc", "source"}}`` for every field (leaves, static choices)."""
+    out = {}
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        path = prefix + f.name
+        if dataclasses.is_dataclass(value):
+            out.update(describe(value, path + "."))
+            continue
+        if not f.metadata.get("static"):
+            value = float(np.asarray(value)) if np.ndim(value) == 0 else np.asarray(value).tolist()
+            if isinstance(value, float) and not math.isfinite(value):
+                value = str(value)
+        out[path] = {
+            "value": value,
+            "unit": f.metadata["unit"],
+            "doc": f.metadata["doc"],
+            "source": f.metadata["source"],
+        }
+    return out
+
+
+# ----------------------------------------------------------------------------- validation
+
+
+class ParameterError(ValueError):
+    """A physical parameter outside its allowed range; the message names it and the range."""
+
+
+_POSITIVE = [
+    "rotor.disk_mass",
+    "rotor.station_mass_a",
+    "rotor.station_mass_b",
+    "rotor.shaft_stiffness",
+    "bearing.pitch_diameter",
+    "bearing.ball_diameter",
+    "bearing.youngs_modulus",
+    "bearing.ball_density",
+    "damper.viscosity",
+    "damper.radial_clearance",
+    "damper.length",
+    "damper.radius",
+    "damper.retainer_stiffness",
+    "damper.journal_mass",
+]
+_NON_NEGATIVE = [
+    "rotor.disk_damping",
+    "rotor.station_damping",
+    "rotor.unbalance_eccentricity",
+    "rotor.gravity",
+    "bearing.radial_clearance",
+    "bearing.oil_viscosity",
+    "bearing.pressure_viscosity",
+    "defect.width",
+    "defect.depth",
+]
+
+
+def is_traced(tree: Any) -> bool:
+    """Whether any leaf of ``tree`` is a JAX tracer (inside ``jit``, ``vmap``, ``jacfwd``...)."""
+    return any(isinstance(x, Tracer) for x in jax.tree_util.tree_leaves(tree))
+
+
+def _check(path: str, value: Any, ok, allowed: str) -> None:
+    if is_traced(value):
+        return
+    arr = np.asarray(value, dtype=float)
+    if path != "defect.depth" and not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{path} = {value!r} is not finite; allowed: {allowed}")
+    if np.any(np.isnan(arr)) or not np.all(ok(arr)):
+        raise ParameterError(f"{path} = {value!r} is out of range; allowed: {allowed}")
+
+
+def validate(params: SystemParams) -> SystemParams:
+    """Check every concrete value; raise :class:`ParameterError` naming the first bad one.
+
+    Traced values (inside ``jit``/``vmap``/``jacfwd``) are skipped. Returns ``params``.
+    """
+    for path in leaf_paths(params):
+        value = get(params, path)
+        if path in _POSITIVE:
+            _check(path, value, lambda a: a > 0, "> 0 (finite)")
+        elif path in _NON_NEGATIVE:
+            allowed = ">= 0 (inf allowed)" if path == "defect.depth" else ">= 0 (finite)"
+            _check(path, value, lambda a: a >= 0, allowed)
+        else:
+            _check(path, value, lambda a: np.ones_like(a, bool), "any finite value")
+    b = params.bearing
+    _check(
+        "bearing.poisson_ratio", b.poisson_ratio, lambda a: (a > -1) & (a < 0.5), "-1 < nu < 0.5"
+    )
+    for name in ("inner_groove_curvature", "outer_groove_curvature"):
+        _check(
+            f"bearing.{name}",
+            getattr(b, name),
+            lambda a: a > 0.5,
+            "> 0.5 (groove radius larger than the ball radius)",
+        )
+    if not any(is_traced(v) for v in (b.ball_diameter, b.pitch_diameter)):
+        _check(
+            "bearing.ball_diameter",
+            b.ball_diameter,
+            lambda a: a < np.asarray(b.pitch_diameter),
+            f"< pitch_diameter = {b.pitch_diameter} m",
+        )
+    if not any(is_traced(v) for v in (params.defect.width, b.ball_diameter)):
+        _check(
+            "defect.width",
+            params.defect.width,
+            lambda a: a < np.asarray(b.ball_diameter),
+            f"0 <= width < ball_diameter = {b.ball_diameter} m (a ball cannot fall into a wider "
+            "slot)",
+        )
+    if not isinstance(b.n_balls, (int, np.integer)) or b.n_balls < 3:
+        raise ParameterError(f"bearing.n_balls = {b.n_balls!r}; allowed: an integer >= 3")
+    if b.contact_law not in CONTACT_LAWS:
+        raise ParameterError(f"bearing.contact_law = {b.contact_law!r}; allowed: {CONTACT_LAWS}")
+    if b.ehl_table not in EHL_TABLES:
+        raise ParameterError(f"bearing.ehl_table = {b.ehl_table!r}; allowed: {tuple(EHL_TABLES)}")
+    if params.defect.profile not in DEFECT_PROFILES:
+        raise ParameterError(
+            f"defect.profile = {params.defect.profile!r}; allowed: {DEFECT_PROFILES}"
+        )
+    if params.damper.location not in SFD_LOCATIONS:
+        raise ParameterError(
+            f"damper.location = {params.damper.location!r}; allowed: {SFD_LOCATIONS} "
+            "(no damper, damper on the healthy bearing A, damper on the faulty bearing B)"
+        )
+    return params

@@ -1,0 +1,190 @@
+"""Matplotlib figures. Each function draws on ``ax`` and returns it, with units on every axis;
+matplotlib is imported lazily and no global style is set.
+
+The library's own figures (the study, the ``jaxrotor`` command) are
+:class:`matplotlib.figure.Figure` objects made by :func:`new_figure`, which need no pyplot and no
+backend; ``ax=None`` makes a pyplot figure instead, for interactive use (a notebook shows it
+inline).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import analysis
+
+
+def new_figure(
+    nrows: int = 1, ncols: int = 1, *, figsize=(8, 4.5), projection=None, squeeze: bool = True
+):
+    """``(figure, axes)``: a :class:`matplotlib.figure.Figure` (no pyplot state) and its axes
+    (one Axes, or an array of them unless ``squeeze`` and a single panel)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize)
+    subplot_kw = None if projection is None else {"projection": projection}
+    return fig, fig.subplots(nrows, ncols, squeeze=squeeze, subplot_kw=subplot_kw)
+
+
+def _axes(ax, projection=None):
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(8, 4.5) if projection is None else (9, 6))
+    return fig.add_subplot(111, projection=projection)
+
+
+def plot_spectrum(
+    freqs, amps, peaks=None, *, ax=None, f_max=None, shaft_hz=None, title=None, log=False
+):
+    """Amplitude spectrum [m] vs frequency [Hz], peaks marked and labelled (n f_i ± m f ...)."""
+    ax = _axes(ax)
+    freqs, amps = np.asarray(freqs), np.asarray(amps)
+    sel = freqs <= (f_max or freqs[-1])
+    ax.plot(freqs[sel], amps[sel], lw=0.8, color="C0")
+    for p in peaks or []:
+        if f_max and p.frequency > f_max:
+            continue
+        ax.plot([p.frequency], [p.amplitude], "v", color="C3" if p.label else "0.5", ms=4)
+        if p.label:
+            ax.annotate(
+                p.label,
+                (p.frequency, p.amplitude),
+                textcoords="offset points",
+                xytext=(0, 5),
+                ha="center",
+                fontsize=7,
+                rotation=60,
+            )
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("amplitude [m]")
+    if log:
+        ax.set_yscale("log")
+    if shaft_hz:
+        sec = ax.secondary_xaxis("top", functions=(lambda f: f / shaft_hz, lambda r: r * shaft_hz))
+        sec.set_xlabel("frequency / shaft frequency f [-]")
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_waterfall(
+    wf: analysis.Waterfall,
+    *,
+    ax=None,
+    parameter_label="speed [rad/s]",
+    parameter_scale=1.0,
+    orders=False,
+    f_max=None,
+    title=None,
+):
+    """3-D waterfall: one spectrum per speed or width (like the paper's Figs. 7, 10, 11).
+
+    ``orders=True`` plots frequency in multiples of the shaft frequency f."""
+    ax = _axes(ax, projection="3d")
+    for k, par in enumerate(wf.parameter):
+        x = wf.freqs / wf.shaft_hz[k] if orders else wf.freqs
+        sel = x <= (f_max if f_max else x[-1])
+        ax.plot(
+            x[sel],
+            np.full(sel.sum(), par * parameter_scale),
+            wf.amplitude[k][sel],
+            lw=0.7,
+            color=f"C{k % 10}",
+        )
+    ax.set_xlabel("frequency / f [-]" if orders else "frequency [Hz]")
+    ax.set_ylabel(parameter_label)
+    ax.set_zlabel("amplitude [m]")  # pyright: ignore[reportAttributeAccessIssue]  (a 3-D Axes)
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+def plot_time_frequency(
+    tf: analysis.TimeFrequency, *, ax=None, f_max=None, shaft_hz=None, title=None
+):
+    """Time–frequency map (like Figs. 16–19): amplitude [m] colour over time [s] and frequency."""
+    ax = _axes(ax)
+    sel = tf.freqs <= (f_max or tf.freqs[-1])
+    y = tf.freqs[sel] / shaft_hz if shaft_hz else tf.freqs[sel]
+    mesh = ax.pcolormesh(tf.times, y, tf.amplitude[:, sel].T, shading="auto", cmap="viridis")
+    ax.figure.colorbar(mesh, ax=ax, label="amplitude [m]")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("frequency / f [-]" if shaft_hz else "frequency [Hz]")
+    ax.set_title(
+        (title + "\n" if title else "")
+        + f"resolution {tf.frequency_resolution:.2f} Hz x {tf.time_step * 1e3:.1f} ms",
+        fontsize=9,
+    )
+    return ax
+
+
+def plot_orbit(x, y, *, ax=None, section=None, title=None, scale=1e6):
+    """Orbit y vs x in um, with optional Poincaré points ``section = (xs, ys)`` [m]."""
+    ax = _axes(ax)
+    ax.plot(np.asarray(x) * scale, np.asarray(y) * scale, lw=0.5)
+    if section is not None:
+        ax.plot(
+            np.asarray(section[0]) * scale,
+            np.asarray(section[1]) * scale,
+            ".",
+            color="C3",
+            ms=3,
+            label="once per revolution",
+        )
+        ax.legend(fontsize=8)
+    unit = "um" if scale == 1e6 else "m"
+    ax.set_xlabel(f"x [{unit}]")
+    ax.set_ylabel(f"y [{unit}]")
+    ax.set_aspect("equal", adjustable="datalim")
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_envelope_spectrum(freqs, amps, fault_hz=None, *, ax=None, f_max=None, title=None):
+    """Envelope spectrum [m] with the multiples of f_i marked."""
+    ax = _axes(ax)
+    freqs, amps = np.asarray(freqs), np.asarray(amps)
+    sel = freqs <= (f_max or freqs[-1])
+    ax.plot(freqs[sel], amps[sel], lw=0.8)
+    if fault_hz:
+        for k in range(1, 6):
+            if k * fault_hz <= freqs[sel][-1]:
+                ax.axvline(k * fault_hz, color="C3", lw=0.6, ls="--")
+                ax.text(
+                    k * fault_hz,
+                    ax.get_ylim()[1] * 0.95,
+                    f"{k}f_i" if k > 1 else "f_i",
+                    fontsize=7,
+                    color="C3",
+                    ha="center",
+                )
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("envelope amplitude [m]")
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_convergence(history: list[dict], wrt, *, ax=None):
+    """Design convergence: J/J0 and each parameter relative to its start, per iteration
+    (``history``: the records of :func:`jaxrotor.design`)."""
+    ax = _axes(ax)
+    it = [r["iteration"] for r in history]
+    ax.plot(it, [r["relative_objective"] for r in history], "o-", label="J / J0")
+    for p in wrt:
+        x0 = history[0]["params"][p]
+        ax.plot(
+            it, [r["params"][p] / x0 for r in history], "--", label=f"{p.split('.')[-1]} / start"
+        )
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("relative value [-]")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return ax

@@ -1,0 +1,328 @@
+"""Equations of motion of the rotor–bearing–SFD system (paper Eq. 18, read as docs/model.md §1).
+
+Generalised coordinates, all translations [m] in the bearing plane (x horizontal, y up):
+
+    q = (x_r, y_r, x_A, y_A, x_B, y_B[, x_s, y_s])
+
+disk, bearing station A (healthy), station B (inner-race defect) and, with a damper, the damper
+journal that carries the outer race of the damper-mounted bearing. The state is (q, dq/dt).
+
+Layouts (``params.damper.location``):
+
+- ``"none"``: both outer races grounded, 6 DOF;
+- ``"B"``: bearing B's outer race on the journal, F_B = F_B(x_B - x_s, y_B - y_s) and
+  m_s a_s + k_a q_s = F_s - F_B - m_s g (Eq. 18 as printed); A grounded; 8 DOF;
+- ``"A"``: the mirror image, damper under the healthy bearing A; 8 DOF.
+
+Gravity acts along -y on every mass (Eq. 18 with m_r g in the disk equation); the unbalance force
+m_r e omega^2 (cos omega t, sin omega t) turns with the shaft. Note that Eq. 18 joins the disk to
+each station by its own spring k, so the static load splits between A and B in proportion to the
+stiffness of each path: a soft damper side carries less than half the disk weight.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from . import bearing as brg
+from . import damper as sfd_model
+from .params import SystemParams
+
+# The coordinates of each mass in q (and in v = dq/dt): named once, used everywhere.
+DISK = slice(0, 2)  # (x_r, y_r) [m]
+STATION_A = slice(2, 4)  # (x_A, y_A) [m], bearing A's inner race
+STATION_B = slice(4, 6)  # (x_B, y_B) [m], bearing B's inner race
+JOURNAL = slice(6, 8)  # (x_s, y_s) [m], the damper journal (with a damper only)
+JOURNAL_X, JOURNAL_Y = 6, 7
+
+
+def n_dof(params: SystemParams) -> int:
+    """6 without a damper, 8 with one."""
+    return 6 if params.damper.location == "none" else 8
+
+
+class SystemModel(NamedTuple):
+    """Everything the right-hand side needs at one speed, derived once per run (MJX-style).
+
+    Built by :func:`build_model` from the parameters, differentiably, so that per-run constants
+    (Hertz constants, films, masses, defect geometry) are not recomputed at every RK4 stage.
+    """
+
+    params: SystemParams
+    speed: jax.Array  # omega [rad/s]
+    law: brg.ContactLaw
+    defect: brg.DefectGeometry
+    inverse_mass: jax.Array  # (n,) [1/kg]
+    static_load: jax.Array  # (n,) gravity and spring preload [N]
+    unbalance_force: jax.Array  # m_r e omega^2 [N]
+
+
+def masses(params: SystemParams):
+    """Diagonal of the mass matrix [kg], one entry per coordinate."""
+    r = params.rotor
+    m = [r.disk_mass, r.station_mass_a, r.station_mass_b]
+    if params.damper.location != "none":
+        m.append(params.damper.journal_mass)
+    return jnp.repeat(jnp.stack([jnp.asarray(x, dtype=float) for x in m]), 2)
+
+
+def build_model(params: SystemParams, speed) -> SystemModel:
+    """Derive the per-run constants at shaft speed ``speed`` [rad/s]."""
+    r, s = params.rotor, params.damper
+    m = masses(params)
+    load = -r.gravity * m * jnp.tile(jnp.array([0.0, 1.0]), m.shape[0] // 2)
+    if s.location != "none":
+        load = load.at[JOURNAL_Y].add(s.spring_preload)
+    return SystemModel(
+        params=params,
+        speed=jnp.asarray(speed, dtype=float),
+        law=brg.contact_law(params.bearing, speed),
+        defect=brg.defect_geometry(params.bearing, params.defect),
+        inverse_mass=1.0 / m,
+        static_load=load,
+        unbalance_force=r.disk_mass * r.unbalance_eccentricity * speed**2,
+    )
+
+
+class Forces(NamedTuple):
+    """Nonlinear support forces at one instant [N]."""
+
+    bearing_a: jax.Array  # (2,) on station A (inner race)
+    bearing_b: jax.Array  # (2,) on station B
+    damper: jax.Array  # (2,) film force on the journal; zeros without a damper
+
+
+def kinematics(model: SystemModel, t) -> brg.BearingKinematics:
+    """Cage, shaft and defect angles at time t [s]: shaft angle omega t."""
+    p = model.params
+    return brg.kinematics(p.bearing, p.defect, model.speed * t)
+
+
+def _bearing_displacements(params: SystemParams, q):
+    """Inner race relative to outer race [m] at A and B (Eq. 12; minus the journal under an
+    SFD)."""
+    loc = params.damper.location
+    journal = q[JOURNAL] if loc != "none" else 0.0
+    rel_a = q[STATION_A] - (journal if loc == "A" else 0.0)
+    rel_b = q[STATION_B] - (journal if loc == "B" else 0.0)
+    return rel_a, rel_b
+
+
+def _support(model: SystemModel, q, v, kin: brg.BearingKinematics, damper=True) -> Forces:
+    p = model.params
+    b = p.bearing
+    rel_a, rel_b = _bearing_displacements(p, q)
+    fa, fb = brg.bearing_pair_forces(
+        b, model.defect, model.law, kin, rel_a, rel_b
+    )  # A healthy, B defect
+    if p.damper.location == "none" or not damper:
+        fs = jnp.zeros(2, q.dtype)
+    else:
+        fs = jnp.stack(
+            sfd_model.squeeze_film_force(
+                p.damper, q[JOURNAL_X], q[JOURNAL_Y], v[JOURNAL_X], v[JOURNAL_Y]
+            )
+        )
+    return Forces(fa, fb, fs)
+
+
+def support_forces(model: SystemModel, t, q, v) -> Forces:
+    """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
+    return _support(model, q, v, kinematics(model, t))
+
+
+def ball_loads(model: SystemModel, t, q):
+    """Per-ball loads [N] of bearings A and B at time t: two arrays of shape (N,)."""
+    p = model.params
+    kin = kinematics(model, t)
+    rel_a, rel_b = _bearing_displacements(p, q)
+    la = brg.ball_loads(p.bearing, None, model.law, kin, rel_a[0], rel_a[1])[0]
+    lb = brg.ball_loads(p.bearing, model.defect, model.law, kin, rel_b[0], rel_b[1])[0]
+    return la, lb
+
+
+def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True, damper=True):
+    """Right-hand side of M a = f(t, q, v) [N] (Eq. 18), one entry per coordinate.
+
+    ``damper=False`` drops the film force (it vanishes at v = 0; the static problem uses this so
+    that a trial position beyond the clearance does not give NaN)."""
+    r, s = model.params.rotor, model.params.damper
+    kin = kinematics(model, t)
+    disk, sta_a, sta_b = q[DISK], q[STATION_A], q[STATION_B]
+    f = _support(model, q, v, kin, damper)
+    k, c_o = r.shaft_stiffness, r.station_damping
+    f_disk = -r.disk_damping * v[DISK] - k * (2.0 * disk - sta_a - sta_b)
+    if unbalance:  # m_r e omega^2 (cos omega t, sin omega t)
+        f_disk = f_disk + model.unbalance_force * jnp.stack([kin.shaft_cos, kin.shaft_sin])
+    f_a = -c_o * v[STATION_A] - k * (sta_a - disk) + f.bearing_a
+    f_b = -c_o * v[STATION_B] - k * (sta_b - disk) + f.bearing_b
+    parts = [f_disk, f_a, f_b]
+    if s.location != "none":
+        reaction = f.bearing_a if s.location == "A" else f.bearing_b  # outer race: -F_bearing
+        parts.append(-s.retainer_stiffness * q[JOURNAL] + f.damper - reaction)
+    return jnp.concatenate(parts) + model.static_load
+
+
+def vector_field(t, state, model: SystemModel):
+    """d(state)/dt for state = (q, v)."""
+    n = state.shape[0] // 2
+    q, v = state[:n], state[n:]
+    return jnp.concatenate([v, generalized_forces(model, t, q, v) * model.inverse_mass])
+
+
+# ----------------------------------------------------------------------------- static equilibrium
+
+
+def _initial_guess(model: SystemModel):
+    """A start for Newton with every bearing just in contact under its share of the weight."""
+    params, law = model.params, model.law
+    r, b, s, loc = params.rotor, params.bearing, params.damper, params.damper.location
+    g = r.gravity
+    weight = (r.disk_mass + r.station_mass_a + r.station_mass_b) * g
+    k_ball = (law.inner_stiffness ** (-2 / 3) + law.outer_stiffness ** (-2 / 3)) ** -1.5
+    sag = b.radial_clearance + (0.5 * weight / (2.0 * k_ball)) ** (2.0 / 3.0)
+    y_a = y_b = -sag
+    y_s = 0.0
+    if loc != "none":
+        y_s = (s.spring_preload - 0.5 * weight - s.journal_mass * g) / s.retainer_stiffness
+        y_a = y_a + (y_s if loc == "A" else 0.0)
+        y_b = y_b + (y_s if loc == "B" else 0.0)
+    y_r = 0.5 * (y_a + y_b) - r.disk_mass * g / (2.0 * r.shaft_stiffness)
+    q = [0.0, y_r, 0.0, y_a, 0.0, y_b] + ([0.0, y_s] if loc != "none" else [])
+    return jnp.stack([jnp.asarray(x, dtype=float) for x in q])
+
+
+def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
+    """Positions q [m] where the static forces balance (no unbalance, v = 0), by damped Newton.
+
+    The bearing forces are those at time ``t`` (ball and defect positions at t) with the contact
+    law at the model's speed (the film depends on it). Each Newton step is shortened by halving
+    until the
+    residual norm falls. Returns ``(q, residual_norm [N])``.
+    """
+    zeros_v = jnp.zeros(n_dof(model.params))
+
+    def residual(q):
+        return generalized_forces(model, t, q, zeros_v, unbalance=False, damper=False)
+
+    lengths = 0.5 ** jnp.arange(12)
+
+    def newton(_, q):
+        r = residual(q)
+        step = jnp.linalg.solve(jax.jacfwd(residual)(q), -r)
+        trials = jax.vmap(lambda a: jnp.linalg.norm(residual(q + a * step)))(lengths)
+        better = trials < jnp.linalg.norm(r)
+        a = jnp.where(jnp.any(better), lengths[jnp.argmax(better)], 0.0)
+        return q + a * step
+
+    q = jax.lax.fori_loop(0, iterations, newton, _initial_guess(model))
+    return q, jnp.linalg.norm(residual(q))
+
+
+def centre_damper(params: SystemParams, speed, t=0.0) -> SystemParams:
+    """``params`` with ``damper.spring_preload`` [N] set so that the static journal sits at the
+    centre of the damper clearance (an offset retainer spring, docs/model.md §2).
+
+    With the journal held at the centre the outer race is effectively grounded, so the bearing's
+    static reaction F_y comes from the no-damper layout; the journal balance then needs
+    P = F_y + m_s g. The paper's Eq. 18 has no offset (P = 0): the journal sags under gravity.
+    """
+    if params.damper.location == "none":
+        return params
+    preload = _centring_preload(params, speed, t)
+    return dataclasses.replace(
+        params, damper=dataclasses.replace(params.damper, spring_preload=preload)
+    )
+
+
+@jax.jit  # one compilation per layout (op by op, each call took ~1.3 s)
+def _centring_preload(params: SystemParams, speed, t):
+    loc = params.damper.location
+    grounded = dataclasses.replace(
+        params, damper=dataclasses.replace(params.damper, location="none")
+    )
+    model = build_model(grounded, speed)
+    q, _ = static_equilibrium(model, t)
+    f = support_forces(model, t, q, jnp.zeros_like(q))
+    reaction = f.bearing_a[1] if loc == "A" else f.bearing_b[1]
+    return reaction + params.damper.journal_mass * params.rotor.gravity
+
+
+# ----------------------------------------------------------------------------- linearisation
+
+
+def linear_matrices(model: SystemModel, q0, t=0.0):
+    """(M, C, K) [kg, N s/m, N/m] of the motion linearised about positions ``q0``.
+
+    K = -d f/d q at v = 0 (shaft springs, bearing contact stiffness at time t and the retainer
+    spring); C = -d f / d v at v = 0 with the damper taken as its centred linear limit C_0
+    (exact only for a journal at the centre: the pi-film force is not linear in v elsewhere).
+    """
+    params = model.params
+    zeros_v = jnp.zeros(n_dof(params))
+    stiffness = -jax.jacfwd(
+        lambda q: generalized_forces(model, t, q, zeros_v, unbalance=False, damper=False)
+    )(q0)
+    r = params.rotor
+    c = [r.disk_damping, r.station_damping, r.station_damping]
+    if params.damper.location != "none":
+        c.append(sfd_model.linear_damping(params.damper))
+    damping = jnp.diag(jnp.repeat(jnp.stack([jnp.asarray(x, dtype=float) for x in c]), 2))
+    return jnp.diag(masses(params)), damping, stiffness
+
+
+def state_from_positions(q):
+    """State (q, 0): at rest at positions q."""
+    return jnp.concatenate([q, jnp.zeros_like(q)])
+
+
+COORDINATE_NAMES = (
+    "disk_x",
+    "disk_y",
+    "station_a_x",
+    "station_a_y",
+    "station_b_x",
+    "station_b_y",
+    "journal_x",
+    "journal_y",
+)
+
+
+def coordinate_names(params: SystemParams) -> tuple[str, ...]:
+    """Channel names of q, in order (the journal's only with a damper)."""
+    return COORDINATE_NAMES[: n_dof(params)]
+
+
+def journal_eccentricity_ratio(params: SystemParams, q):
+    """eps = |q_journal| / c_s [-] of positions q (..., n); zeros without a damper."""
+    if params.damper.location == "none":
+        return jnp.zeros(jnp.shape(q)[:-1])
+    return sfd_model.eccentricity_ratio(params.damper, q[..., JOURNAL_X], q[..., JOURNAL_Y])
+
+
+__all__ = [
+    "DISK",
+    "JOURNAL",
+    "JOURNAL_X",
+    "JOURNAL_Y",
+    "STATION_A",
+    "STATION_B",
+    "Forces",
+    "SystemModel",
+    "ball_loads",
+    "build_model",
+    "centre_damper",
+    "coordinate_names",
+    "generalized_forces",
+    "journal_eccentricity_ratio",
+    "linear_matrices",
+    "masses",
+    "n_dof",
+    "static_equilibrium",
+    "support_forces",
+    "vector_field",
+]

@@ -1,0 +1,213 @@
+"""Differentiable fault-line objectives and their sensitivities to design parameters.
+
+An objective is the amplitude of named fault lines n f_i ± m f of one channel, measured as the
+Hann-windowed projection of the record on exp(-2 pi i f_line t) at the *exact* line frequency
+(not the nearest bin): a smooth function of the signal and of every parameter, with no bin
+picking, so a line between bins is handled by evaluating it where it is. Records are whole shaft
+periods, so leakage from the 1x line vanishes (periodic Hann window); other lines leak by less
+than the Hann side-lobes. ``quantity="acceleration"`` scales each line by (2 pi f)^2, as an
+accelerometer would read a steady line.
+
+Several speeds combine by their mean or a smooth maximum (log-sum-exp, ``temperature`` relative).
+Gradients use forward mode (``jax.jacfwd``): memory does not grow with the number of steps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from collections.abc import Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .analysis import amplitude_spectrum, hann, label_peaks, line_frequency, parse_line
+from .params import SystemParams, get, replace
+from .simulate import Protocol, make_protocol, simulate
+
+
+def line_amplitude(x, time, frequency):
+    """Amplitude [unit of x] of the component of ``x`` at ``frequency`` [Hz] (Hann projection).
+
+    Exact for a sinusoid over whole periods; smooth in ``x`` and ``frequency``.
+    """
+    x = x - jnp.mean(x)
+    w = hann(x.shape[-1])
+    phase = 2.0 * np.pi * frequency * time
+    re, im = jnp.sum(w * x * jnp.cos(phase)), jnp.sum(w * x * jnp.sin(phase))
+    return 2.0 * jnp.sqrt(re**2 + im**2 + 1e-60) / jnp.sum(w)
+
+
+@dataclasses.dataclass(frozen=True)
+class FaultLineObjective:
+    """J = combine over speeds of sqrt(sum over lines of A_line^2) [m or m/s^2].
+
+    lines: labels such as ("2f_i+f", "2f_i"); channel: a displacement channel of
+    :data:`jaxrotor.CHANNEL_UNITS`; speeds [rad/s]; combine: "mean" or "max" (smooth);
+    protocols: one :class:`Protocol` per speed (record of whole shaft periods).
+    """
+
+    lines: tuple[str, ...]
+    channel: str = "station_b_y"
+    quantity: str = "displacement"
+    speeds: tuple[float, ...] = (100.0,)
+    combine: str = "mean"
+    temperature: float = 0.05
+    protocols: tuple[Protocol, ...] = ()
+
+    def __post_init__(self):
+        for label in self.lines:
+            parse_line(label)
+        if self.quantity not in ("displacement", "acceleration"):
+            raise ValueError(
+                f"quantity = {self.quantity!r}; allowed: 'displacement', 'acceleration'"
+            )
+        if self.combine not in ("mean", "max"):
+            raise ValueError(f"combine = {self.combine!r}; allowed: 'mean', 'max'")
+        if self.protocols and len(self.protocols) != len(self.speeds):
+            raise ValueError("one protocol per speed")
+
+
+def short_protocols(speeds: Sequence[float], bearing, *, transient_seconds=0.1, min_record=0.25):
+    """Protocols with records of whole shaft periods on which f_i falls near a bin."""
+    from .analysis import bin_aligned_record
+
+    return tuple(
+        make_protocol(
+            w,
+            transient_seconds=transient_seconds,
+            record_seconds=bin_aligned_record(w, bearing, min_record)[0],
+        )
+        for w in speeds
+    )
+
+
+def make_objective(
+    params: SystemParams,
+    lines=None,
+    *,
+    k_largest: int = 3,
+    channel="station_b_y",
+    quantity="displacement",
+    speeds=(100.0,),
+    combine="mean",
+    transient_seconds=0.1,
+    min_record=0.25,
+) -> FaultLineObjective:
+    """An objective on named ``lines``, or on the ``k_largest`` fault lines (labels containing
+    f_i) of ``channel`` at the first speed for ``params`` (chosen once, then fixed)."""
+    protocols = short_protocols(
+        speeds, params.bearing, transient_seconds=transient_seconds, min_record=min_record
+    )
+    if lines is None:
+        res = simulate(params, speeds[0], protocol=protocols[0])
+        freqs, amps = amplitude_spectrum(res.channels[channel], res.sample_rate)
+        peaks = [
+            p
+            for p in label_peaks(freqs, amps, params.bearing, speeds[0], count=40)
+            if p.label and "f_i" in p.label and "Nf_cage" not in p.label
+        ]
+        lines = tuple(str(p.label) for p in peaks[:k_largest])
+    return FaultLineObjective(
+        tuple(lines),
+        channel,
+        quantity,
+        tuple(float(s) for s in speeds),
+        combine,
+        protocols=protocols,
+    )
+
+
+def line_amplitudes(result, objective: FaultLineObjective, speed):
+    """Amplitudes of the objective's lines in ``result`` (traced or concrete)."""
+    x = result.channels[objective.channel]
+    t = result.time + result.protocol.transient_seconds
+    out = []
+    for label in objective.lines:
+        freq = line_frequency(label, result.params.bearing, speed)  # jnp-safe: traced speeds too
+        a = line_amplitude(x, t, freq)
+        if objective.quantity == "acceleration":
+            a = a * (2.0 * np.pi * freq) ** 2
+        out.append(a)
+    return jnp.stack(out)
+
+
+def evaluate(objective: FaultLineObjective, params: SystemParams, *, return_details=False):
+    """J(params) [m or m/s^2]; differentiable with respect to every leaf of ``params``."""
+    protocols = objective.protocols or short_protocols(objective.speeds, params.bearing)
+    per_speed, details = [], []
+    for speed, proto in zip(objective.speeds, protocols, strict=True):
+        res = simulate(params, speed, protocol=proto)
+        amps = line_amplitudes(res, objective, speed)
+        per_speed.append(jnp.sqrt(jnp.sum(amps**2)))
+        details.append((res, amps))
+    per_speed = jnp.stack(per_speed)
+    if objective.combine == "mean":
+        value = jnp.mean(per_speed)
+    else:  # smooth maximum, temperature relative to the mean
+        scale = objective.temperature * jnp.mean(per_speed)
+        value = scale * jax.scipy.special.logsumexp(per_speed / scale) - scale * jnp.log(
+            len(per_speed)
+        )
+    return (value, per_speed, details) if return_details else value
+
+
+@dataclasses.dataclass
+class Sensitivity:
+    value: float  # J
+    gradient: dict  # {path: dJ/dp} [J unit / p unit]
+    normalized: dict  # {path: d ln J / d ln p} [-]
+    finite_difference: dict | None  # {path: (fd at h, fd at h/4)} when checked
+    warnings: list
+
+
+def sensitivities(
+    objective: FaultLineObjective,
+    params: SystemParams,
+    wrt=("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"),
+    *,
+    check=True,
+    relative_step=1e-3,
+    tolerance=0.05,
+) -> Sensitivity:
+    """Gradient of J with respect to the leaves ``wrt`` (forward mode), and d ln J / d ln p.
+
+    With ``check``, central finite differences at two relative steps (h and h/4) are also computed;
+    if they disagree with each other by more than ``tolerance`` the response is probably not a
+    single stable periodic orbit (or the record is too short), and a warning says so: the
+    gradient then means little.
+    """
+    values = jnp.array([float(get(params, p)) for p in wrt])
+
+    def f(v):
+        q = params
+        for i, path in enumerate(wrt):
+            q = replace(q, path, v[i])
+        return evaluate(objective, q)
+
+    jac, value = jax.jit(jax.jacfwd(lambda v: (f(v), f(v)), has_aux=True))(values)
+    value = float(value)
+    grad = {p: float(g) for p, g in zip(wrt, np.asarray(jac), strict=True)}
+    norm = {p: grad[p] * float(values[i]) / value for i, p in enumerate(wrt)}
+    fd, notes = None, []
+    if check:
+        fj = jax.jit(f)
+        fd = {}
+        for i, path in enumerate(wrt):
+            est = []
+            for h in (relative_step, relative_step / 4):
+                e = np.zeros(len(wrt))
+                e[i] = h * float(values[i])
+                est.append(float((fj(values + e) - fj(values - e)) / (2 * e[i])))
+            fd[path] = tuple(est)
+            spread = abs(est[0] - est[1]) / max(abs(est[1]), 1e-300)
+            if spread > tolerance:
+                notes.append(
+                    f"{path}: finite differences at two steps disagree by {100 * spread:.0f} %"
+                    " - the response may not be a single stable periodic orbit (multiple "
+                    "solutions, chaos, or a transient not yet decayed); the gradient means little"
+                )
+        for msg in notes:
+            warnings.warn(msg, stacklevel=2)
+    return Sensitivity(value, grad, norm, fd, notes)

@@ -1,0 +1,86 @@
+"""The paper's study (Sec. 3, Figs. 5-19) reproduced figure by figure, with a report per claim.
+
+``reproduce(out, quick=False)`` runs every case with the paper's protocol (dt = 1e-5 s, 500
+transient periods; ``quick`` shortens the transient to 0.2 s from the static equilibrium and the
+records, and thins the speed grid, but still makes every figure), writes the PNGs and
+``report.md``. Signals: the disk's vertical displacement (``disk_y``), the paper's "rotor
+response"; records of whole shaft periods with f_i within 0.05 bin of a bin.
+
+The study is data: :data:`FIGURES` registers one function per figure with the cases it reads
+(:mod:`jaxrotor.study.figures`), the plan of cases is derived from it (:func:`study_cases`), and the
+paper's statements are a table (:data:`jaxrotor.study.paper.PAPER`). ``reproduce`` runs the plan,
+then loops over the registry.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from ..files import save_figure
+from .figures import FIGURES, Claim, StudyFigure, waterfall_speeds
+from .paper import PAPER, PaperValue
+from .report import write_report
+from .runner import CHANNEL, Case, Run, Runner, Task, parallel_map
+
+__all__ = [
+    "CHANNEL",
+    "FIGURES",
+    "PAPER",
+    "Case",
+    "Claim",
+    "PaperValue",
+    "Run",
+    "Runner",
+    "StudyFigure",
+    "Task",
+    "parallel_map",
+    "reproduce",
+    "study_cases",
+    "study_tasks",
+    "waterfall_speeds",
+]
+
+
+def study_cases(quick: bool) -> list[Case]:
+    """Every case the registered figures read, each once, in the order of the figures."""
+    return list(dict.fromkeys(c for fig in FIGURES for c in fig.cases(quick)))
+
+
+def study_tasks(quick: bool, log: Callable[[str], None] = lambda s: None) -> list[Task]:
+    """The registered figures' computations other than cases (Fig. 6's run-up and run-down)."""
+    return [t for fig in FIGURES for t in fig.tasks(quick, log)]
+
+
+def reproduce(
+    out: Path | str,
+    quick: bool = False,
+    progress: Callable[[str], None] | None = None,
+    devices=None,
+) -> Path:
+    """Run the study, write the figures and ``report.md`` into ``out``; returns the report path.
+
+    The cases run concurrently, one per device of ``devices`` (default: all local devices; the
+    ``jaxrotor reproduce`` command gives the CPU one device per core), longest first.
+    ``progress`` (None: silent) receives one line of text per finished run and stage.
+    """
+    log = progress or (lambda s: None)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    runner = Runner(quick, log, devices)
+    cases, tasks = study_cases(quick), study_tasks(quick, log)
+    log(
+        f"jaxrotor reproduce: {len(cases)} cases + {len(tasks)} other runs on "
+        f"{len(runner.devices)} device(s)"
+    )
+    runner.prefetch(cases, tasks)
+    log(f"[{runner.elapsed:7.1f} s] every run done; drawing the figures")
+    claims: list[Claim] = []
+    for fig in FIGURES:
+        figure, rows = fig.draw(runner)
+        if figure is not None:
+            save_figure(figure, out / f"{fig.name}.png", dpi=fig.dpi)
+        claims += rows
+    report = write_report(out, claims, quick, runner)
+    log(f"[{runner.elapsed:7.1f} s] wrote {report}")
+    return report

@@ -1,0 +1,137 @@
+"""The study's cases: their protocol, running them concurrently, one per device, and a cache."""
+
+from __future__ import annotations
+
+import queue
+import time
+from collections.abc import Callable, Iterable
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, NamedTuple
+
+import jax
+import numpy as np
+
+from .. import analysis
+from ..params import paper_parameters
+from ..simulate import SimulationResult, simulate
+
+CHANNEL = "disk_y"  # the paper's "rotor response": the disk's vertical displacement [m]
+
+
+class Case(NamedTuple):
+    """One run of the study: damper layout, shaft speed [rad/s], defect width [m]."""
+
+    location: str
+    speed: float
+    width: float
+
+
+class Run(NamedTuple):
+    """A finished case: the result and the amplitude spectrum of :data:`CHANNEL` [Hz, m]."""
+
+    result: SimulationResult
+    freqs: np.ndarray
+    amps: np.ndarray
+
+
+class Task(NamedTuple):
+    """A computation other than a case (e.g. Fig. 6's run-up), scheduled with the cases."""
+
+    name: str
+    rk4_steps: float  # its cost, to start the longest first
+    run: Callable[[], Any]
+
+
+def parallel_map(fn, items, devices):
+    """[fn(item) for item in items], each call run under ``jax.default_device`` of a free device,
+    as many at once as there are devices (XLA releases the GIL while it computes)."""
+    items = list(items)
+    if len(devices) <= 1 or len(items) <= 1:
+        return [fn(item) for item in items]
+    free = queue.SimpleQueue()
+    for d in devices:
+        free.put(d)
+
+    def on_free_device(item):
+        device = free.get()
+        try:
+            with jax.default_device(device):
+                return fn(item)
+        finally:
+            free.put(device)
+
+    with ThreadPoolExecutor(max_workers=len(devices)) as pool:
+        return list(pool.map(on_free_device, items))
+
+
+class Runner:
+    """Runs and caches the study's cases; :meth:`prefetch` runs a plan of them concurrently, one
+    per device (``jaxrotor reproduce`` gives the CPU one device per core), longest first.
+
+    ``quick``: a 0.2 s transient from the static equilibrium and records of at least 0.25 s
+    (structure, not physics); otherwise the paper's protocol, 500 transient periods and records of
+    at least 1 s. Records are whole shaft periods with f_i within 0.05 bin of a bin.
+    """
+
+    def __init__(self, quick: bool, log: Callable[[str], None], devices=None):
+        self.quick, self.log, self.start = quick, log, time.perf_counter()
+        self.runs: dict[Case, Run] = {}
+        self.tasks: dict[str, Any] = {}
+        self.devices = list(devices) if devices is not None else jax.local_devices()
+        self.outside_plan: list[Case] = []  # cases a figure read that the plan did not list
+
+    def protocol(self, speed: float) -> dict:
+        record, _ = analysis.bin_aligned_record(
+            speed, paper_parameters().bearing, 0.25 if self.quick else 1.0
+        )
+        if self.quick:
+            return {"transient_seconds": 0.2, "record_seconds": record}
+        return {"transient_periods": 500, "record_seconds": record}
+
+    def rk4_steps(self, speed: float) -> float:
+        proto = self.protocol(speed)
+        transient = proto.get("transient_seconds") or proto["transient_periods"] * 2 * np.pi / speed
+        return (transient + proto["record_seconds"]) / 1e-5
+
+    def _simulate(self, case: Case) -> Run:
+        t0 = time.perf_counter()
+        params = paper_parameters(sfd_location=case.location, defect_width=case.width)
+        res = simulate(params, case.speed, **self.protocol(case.speed))
+        self.log(
+            f"[{time.perf_counter() - self.start:7.1f} s] SFD {case.location:4s} "
+            f"{case.speed:6.1f} rad/s  L = {case.width * 1e3:.2f} mm  "
+            f"({time.perf_counter() - t0:.1f} s)"
+        )
+        freqs, amps = analysis.amplitude_spectrum(res.channels[CHANNEL], res.sample_rate)
+        return Run(res, np.asarray(freqs), np.asarray(amps))
+
+    def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
+        """Run the ``cases`` not yet cached and the ``tasks``, spread over the devices, longest
+        first.
+
+        Each case runs alone on its device: batching same-speed cases with ``vmap`` lowered the
+        cost per trajectory on an idle core (3.5 against 4.4 us per step for 3) but made the
+        whole study slower with both cores busy (4 min 49 s against 4 min 18 s, measured).
+        """
+        todo = [c for c in dict.fromkeys(Case(*c) for c in cases) if c not in self.runs]
+        jobs = [(self.rk4_steps(c.speed), c, lambda c=c: self._simulate(c)) for c in todo]
+        jobs += [(t.rk4_steps, t.name, t.run) for t in tasks if t.name not in self.tasks]
+        jobs.sort(key=lambda job: -job[0])
+        results = parallel_map(lambda job: job[2](), jobs, self.devices)
+        for (_, key, _), value in zip(jobs, results, strict=True):
+            if isinstance(key, Case):
+                self.runs[key] = value
+            else:
+                self.tasks[key] = value
+
+    def run(self, location: str = "none", speed: float = 100.0, width: float = 1e-3) -> Run:
+        """The cached run of a case (simulated now, and counted outside the plan, if missing)."""
+        case = Case(location, float(speed), float(width))
+        if case not in self.runs:
+            self.outside_plan.append(case)
+            self.runs[case] = self._simulate(case)
+        return self.runs[case]
+
+    @property
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start

@@ -1,0 +1,264 @@
+"""Batched sweeps: :func:`jaxrotor.simulate` over speeds and any parameter leaves, in one call.
+
+Cases are the Cartesian product of the speeds and the leaf values. They run in batches of a fixed
+size (the last one padded by repeating its final case), so one compilation serves every batch and
+every later call with the same shapes; memory is bounded by the batch size. With several local
+devices the batch axis is sharded over all of them (``jax.shard_map`` over a ``Mesh``), so the
+same call uses every GPU of a machine, or both cores of a CPU run with
+``XLA_FLAGS=--xla_force_host_platform_device_count=2``. On each device the trajectories of its
+share run ``lanes`` at a time under ``vmap`` (``lax.map`` with ``batch_size``): all at once on a
+GPU; one after another on a CPU, where XLA:CPU compiles the single-trajectory loop into one kernel
+that runs faster per trajectory than the vmapped one (1.9–2.4 against 2.5–4.5 µs per
+trajectory-step for batches of 1–128 on one device, two runs of ``benchmarks/run.py``).
+For several machines, call ``jax.distributed.initialize()`` on each before jaxrotor and give each
+process its share of the cases (``cases[process_index::process_count]``); the results are keyed,
+so they merge.
+
+All cases of one sweep share one protocol: the transient in seconds (``transient_periods`` is
+converted at the slowest speed, so every case gets at least that many periods) and the record.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import itertools
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import runtime
+from .params import ParameterError, SystemParams, replace, validate
+from .simulate import Protocol, _run_platform, make_protocol, simulate
+
+
+@dataclasses.dataclass
+class Case:
+    """One operating point: speed [rad/s] and the leaf values that differ from the base params."""
+
+    speed: float
+    leaves: dict
+
+    @property
+    def key(self) -> str:
+        """``speed-100_defect.width-0.001``: the speed and each leaf (sorted by path), 6 digits."""
+        parts = [f"speed-{self.speed:.6g}"] + [
+            f"{k}-{v:.6g}" for k, v in sorted(self.leaves.items())
+        ]
+        return "_".join(parts)
+
+
+def make_cases(speeds: Sequence[float], leaves: dict[str, Sequence[float]]) -> list[Case]:
+    names = list(leaves)
+    combos = itertools.product(*(leaves[n] for n in names)) if names else [()]
+    return [
+        Case(float(w), {n: float(v) for n, v in zip(names, combo, strict=True)})
+        for combo in combos
+        for w in speeds
+    ]
+
+
+def sweep_protocol(
+    speeds,
+    *,
+    transient_periods=None,
+    transient_seconds=None,
+    record_seconds=0.5,
+    sample_rate=10_000.0,
+    dt=1e-5,
+) -> Protocol:
+    if transient_seconds is None:
+        periods = 500 if transient_periods is None else transient_periods
+        transient_seconds = periods * 2 * math.pi / min(float(s) for s in speeds)
+    return make_protocol(
+        min(float(s) for s in speeds),
+        dt=dt,
+        transient_seconds=transient_seconds,
+        record_seconds=record_seconds,
+        sample_rate=sample_rate,
+    )
+
+
+def _mesh(devices):
+    from jax.sharding import Mesh
+
+    return Mesh(np.array(devices), ("batch",))
+
+
+def _batch_sharding(mesh):
+    from jax.sharding import NamedSharding, PartitionSpec
+
+    return NamedSharding(mesh, PartitionSpec("batch"))
+
+
+def default_lanes(devices) -> int | None:
+    """Trajectories vectorized together per device: 1 on a CPU (faster, see the module
+    docstring), None (the whole share at once) elsewhere."""
+    return 1 if all(d.platform == "cpu" for d in devices) else None
+
+
+def _local_batch(
+    params: SystemParams, speeds, values, names: tuple, protocol: Protocol, lanes: int | None
+):
+    """The cases of one device: ``lanes`` at a time under vmap, the groups one after another."""
+
+    def one(case):
+        speed, vals = case
+        q = params
+        for i, name in enumerate(names):
+            q = replace(q, name, vals[i])
+        res = simulate(q, speed, protocol=protocol)
+        return res.channels, res.diagnostics
+
+    n = speeds.shape[0]
+    if lanes is None or lanes >= n:
+        return jax.vmap(one)((speeds, values))
+    return jax.lax.map(one, (speeds, values), batch_size=lanes if lanes > 1 else None)
+
+
+def _batched(
+    params: SystemParams, speeds, values, names: tuple, protocol: Protocol, lanes: int | None, mesh
+):
+    local = functools.partial(_local_batch, params, names=names, protocol=protocol, lanes=lanes)
+    if mesh is None:
+        return local(speeds, values)
+    from jax.sharding import PartitionSpec
+
+    spec = PartitionSpec("batch")
+    # no collectives inside: each device runs its own cases (check_vma off for the inner scans)
+    return jax.shard_map(local, mesh=mesh, in_specs=(spec, spec), out_specs=spec, check_vma=False)(
+        speeds, values
+    )
+
+
+_batched = jax.jit(_batched, static_argnames=("names", "protocol", "lanes", "mesh"))
+
+
+class SweepProgress(NamedTuple):
+    """What a ``progress`` callback of :func:`sweep` receives after each batch."""
+
+    batch: int  # batches done
+    n_batches: int
+    cases_done: int  # cases of this call done so far
+    cases_total: int  # cases this call runs (skipped ones excluded)
+    failed: int  # cases done so far whose run left the model's domain
+    elapsed_s: float  # wall time since the call [s]
+
+
+def sweep(
+    params: SystemParams,
+    speeds: Sequence[float],
+    *,
+    leaves: dict | None = None,
+    batch_size: int = 8,
+    devices=None,
+    lanes: int | str | None = "auto",
+    protocol: Protocol | None = None,
+    transient_periods=None,
+    transient_seconds=None,
+    record_seconds=0.5,
+    sample_rate=10_000.0,
+    dt=1e-5,
+    progress: Callable[[SweepProgress], None] | None = None,
+    on_batch: Callable | None = None,
+    skip: set | None = None,
+):
+    """Simulate every case; returns ``{case.key: (case, channels, diagnostics, error)}``.
+
+    ``leaves={"defect.width": [...]}`` sweeps any float leaf (dotted paths of
+    :func:`jaxrotor.leaf_paths`). ``on_batch(entries, protocol)`` is called as each batch finishes
+    (e.g. to save it); ``skip`` holds keys already done; ``progress`` (None: silent) receives a
+    :class:`SweepProgress` after each batch. A case whose run left the model's domain (non-finite,
+    eps >= 1) comes back with ``error`` set and ``channels=None``; the others are unaffected.
+    ``batch_size`` cases run per call, split over ``devices`` (default: all local devices);
+    ``lanes``: how many of a device's cases share one vmapped kernel ("auto":
+    :func:`default_lanes`; None: all of them).
+    """
+    leaves = dict(leaves or {})
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress = {progress!r}; allowed: None or a callable")
+    validate(params)
+    for name in leaves:
+        for v in leaves[name]:
+            validate(replace(params, name, float(v)))
+    cases = [c for c in make_cases(speeds, leaves) if not (skip and c.key in skip)]
+    proto = protocol or sweep_protocol(
+        speeds,
+        transient_periods=transient_periods,
+        transient_seconds=transient_seconds,
+        record_seconds=record_seconds,
+        sample_rate=sample_rate,
+        dt=dt,
+    )
+    devices = list(devices) if devices is not None else jax.local_devices()
+    batch_size = int(math.ceil(batch_size / len(devices)) * len(devices))
+    names = tuple(leaves)
+    if lanes == "auto":
+        lanes = default_lanes(devices)
+    if lanes is not None and (not isinstance(lanes, int) or lanes < 1):
+        raise ValueError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
+    mesh = _mesh(devices) if len(devices) > 1 else None
+    sharding = _batch_sharding(mesh) if mesh is not None else None
+    out, start, failed = {}, time.perf_counter(), 0
+    n_batches = math.ceil(len(cases) / batch_size) if cases else 0
+    steps = proto.transient_steps + proto.n_samples * proto.steps_per_sample
+    runtime.warn_if_slow_loops(steps * len(cases), _run_platform())
+    for b in range(n_batches):
+        chunk = cases[b * batch_size : (b + 1) * batch_size]
+        padded = chunk + [chunk[-1]] * (batch_size - len(chunk))
+        w = np.array([c.speed for c in padded])
+        v = np.array([[c.leaves[n] for n in names] for c in padded]).reshape(batch_size, len(names))
+        w, v = jnp.asarray(w), jnp.asarray(v)
+        if sharding is not None:
+            w, v = jax.device_put(w, sharding), jax.device_put(v, sharding)
+        channels, diag = jax.block_until_ready(_batched(params, w, v, names, proto, lanes, mesh))
+        channels = {k: np.asarray(x) for k, x in channels.items()}
+        diag = {k: np.asarray(x) for k, x in diag.items()}
+        entries = []
+        for i, case in enumerate(chunk):
+            ok = bool(diag["finite"][i]) and float(diag["max_eccentricity_ratio"][i]) < 1.0
+            error = (
+                None
+                if ok
+                else (
+                    "non-finite state (diverged): try a smaller dt"
+                    if not diag["finite"][i]
+                    else "journal reached the damper clearance "
+                    f"(eps = {diag['max_eccentricity_ratio'][i]:.3f})"
+                )
+            )
+            entries.append(
+                (
+                    case,
+                    {k: x[i] for k, x in channels.items()} if ok else None,
+                    {k: float(x[i]) for k, x in diag.items()},
+                    error,
+                )
+            )
+        for e in entries:
+            out[e[0].key] = e
+        if on_batch:
+            on_batch(entries, proto)
+        failed += sum(e[3] is not None for e in entries)
+        if progress is not None:
+            progress(
+                SweepProgress(
+                    b + 1,
+                    n_batches,
+                    min((b + 1) * batch_size, len(cases)),
+                    len(cases),
+                    failed,
+                    time.perf_counter() - start,
+                )
+            )
+    return out
+
+
+def sample_times(protocol: Protocol):
+    """Record times [s since the end of the transient] of every sweep result."""
+    return protocol.steps_per_sample * protocol.dt * (1 + np.arange(protocol.n_samples))
