@@ -121,10 +121,7 @@ def main():
         y_j = np.asarray(_run_chunk(m, y, 0, 1e-5, 1000, 10)[0])
         y_n = NM.integrate(np.asarray(y), NM.constants(m), 0, 10_000, 1e-5)
         rel = float(np.max(np.abs(y_j - y_n)) / np.max(np.abs(y_j)))
-        print(
-            f"(1) numba vs jaxrotor after 1e4 steps, {label}: max relative difference {rel:.2e} "
-            f"(target <= 1e-9)"
-        )
+        print(f"(1) numba vs jaxrotor after 1e4 steps, {label}: max relative difference {rel:.2e}")
 
     # (2) one trajectory: the default (fine EHL table), then the coarse table (its Halley step
     # in both codes) and the dry Hertz law (square roots only)
@@ -136,7 +133,7 @@ def main():
     print(
         f"(2) one trajectory: jaxrotor {1e6 * best_j:.2f} us/step, "
         f"numba {1e6 * best_n:.2f} us/step,"
-        f" ratio {best_j / best_n:.2f} (target <= 1.5)"
+        f" ratio {best_j / best_n:.2f}"
     )
     for label, m, y in variants[1:]:
         bj, bn = time_one_trajectory(m, y, NM.constants(m), n)
@@ -198,8 +195,7 @@ def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
     jax_per_s = best_j * 1e5
     print(
         f"(3) solve_ivp RK45 rtol 1e-8: {ivp_per_s:.1f} s per simulated second ({sol.t.size} steps "
-        f"in {t_sim} s); jaxrotor {jax_per_s:.2f} s; speed-up {ivp_per_s / jax_per_s:.0f}x "
-        f"(target >= 100x)"
+        f"in {t_sim} s); jaxrotor {jax_per_s:.2f} s; speed-up {ivp_per_s / jax_per_s:.0f}x"
     )
 
     # (4) batches
@@ -244,7 +240,7 @@ def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
     print(
         f"(6) 64 speeds with the paper's record (1 s at 10 kHz): "
         f"peak RSS {mem['peak_rss_mb']:.0f} MB "
-        f"(target <= 2048 MB), {mem['us_per_traj_step']:.2f} us per trajectory-step"
+        f"{mem['us_per_traj_step']:.2f} us per trajectory-step"
     )
 
 

@@ -107,7 +107,7 @@ def test_linear_damper_limit():
             f = damper.squeeze_film_force(SFD, pos[0], pos[1], v[0], v[1])
             # O(eps) corrections: eps <= 3e-9 here
             np.testing.assert_allclose(
-                np.array(f), -c0 * np.array(v), rtol=1e-7, atol=1e-7 * c0 * np.linalg.norm(v)
+                np.array(f), -c0 * np.array(v), rtol=1e-7, atol=float(1e-7 * c0 * np.linalg.norm(v))
             )
 
 

@@ -154,3 +154,18 @@ def test_journal_at_the_clearance_is_reported():
         jaxrotor.SimulationDiverged, match="no static equilibrium inside the damper"
     ):
         jaxrotor.simulate(tight, 100.0, transient_seconds=0.0, record_seconds=0.01)
+
+
+def test_silent_by_default_and_progress_goes_to_the_callback(capsys):
+    p = jaxrotor.paper_parameters()
+    kw: dict[str, Any] = {"transient_seconds": 0.01, "record_seconds": 0.01, "chunk_seconds": 0.004}
+    events = []
+    jaxrotor.simulate(p, 100.0, progress=events.append, **kw)
+    jaxrotor.simulate(p, 100.0, **kw)
+    assert capsys.readouterr() == ("", ""), "the library prints nothing"
+    assert events[0] == (*events[0][:3], events[0].elapsed_s) and events[0][:2] == ("setup", 0)
+    done = [e.steps_done for e in events]
+    assert done == sorted(done) and done[-1] == events[-1].steps_total == 2000
+    assert [e.phase for e in events[1:]] == ["transient"] * 3 + ["record"] * 3  # 0.004 s chunks
+    with pytest.raises(jaxrotor.ParameterError, match="progress"):
+        jaxrotor.simulate(p, 100.0, progress=True, **kw)

@@ -536,14 +536,17 @@ def _tf_cases(location):
     return lambda quick: [Case(location, w, 1e-3) for w in TF_SPEEDS]
 
 
+def _speed_maps(runner: Runner, number: str, location: str):
+    """Figs. 16, 18, 19: the time-frequency maps of one layout at :data:`TF_SPEEDS`."""
+    panels = [(location, w, 1e-3, f"SFD {location}, {w:g} rad/s") for w in TF_SPEEDS]
+    return _time_frequency(
+        runner, panels, f"Fig. {number} - time-frequency maps, L = 1 mm", (15, 4)
+    )
+
+
 @register("fig16_time_frequency_none", _tf_cases("none"), dpi=100)
 def fig16(runner: Runner):
-    fig, orders = _time_frequency(
-        runner,
-        [("none", w, 1e-3, f"SFD none, {w:g} rad/s") for w in TF_SPEEDS],
-        "Fig. 16 - time-frequency maps, L = 1 mm",
-        (15, 4),
-    )
+    fig, orders = _speed_maps(runner, "16", "none")
     tests = ((8.0, 12.0), (5.0, 10.0), (4.0, 6.0))
     claims = []
     for w, o, (lo, hi) in zip(TF_SPEEDS, orders, tests, strict=True):
@@ -575,24 +578,12 @@ def fig17(runner: Runner):
 
 @register("fig18_time_frequency_A", _tf_cases("A"), dpi=100)
 def fig18(runner: Runner):
-    fig, _ = _time_frequency(
-        runner,
-        [("A", w, 1e-3, f"SFD A, {w:g} rad/s") for w in TF_SPEEDS],
-        "Fig. 18 - time-frequency maps, L = 1 mm",
-        (15, 4),
-    )
-    return fig, []
+    return _speed_maps(runner, "18", "A")[0], []
 
 
 @register("fig19_time_frequency_B", _tf_cases("B"), dpi=100)
 def fig19(runner: Runner):
-    fig, _ = _time_frequency(
-        runner,
-        [("B", w, 1e-3, f"SFD B, {w:g} rad/s") for w in TF_SPEEDS],
-        "Fig. 19 - time-frequency maps, L = 1 mm",
-        (15, 4),
-    )
-    return fig, []
+    return _speed_maps(runner, "19", "B")[0], []
 
 
 # ----------------------------------------------------------------------------- Conclusion 3
