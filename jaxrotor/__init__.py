@@ -39,9 +39,11 @@ from .rotor import SystemModel, build_model, centre_damper, linear_matrices, sta
 from .sensitivity import FaultLineObjective, make_objective, sensitivities
 from .simulate import (
     CHANNEL_UNITS,
+    PlausibilityWarning,
     Protocol,
     SimulationDiverged,
     SimulationResult,
+    check_resolution,
     make_protocol,
     simulate,
 )
@@ -56,6 +58,7 @@ __all__ = [
     "DefectParams",
     "FaultLineObjective",
     "ParameterError",
+    "PlausibilityWarning",
     "Protocol",
     "RotorParams",
     "SimulationDiverged",
@@ -67,6 +70,7 @@ __all__ = [
     "build_model",
     "centre_damper",
     "characteristic_frequencies",
+    "check_resolution",
     "contact_law",
     "damper",
     "describe",

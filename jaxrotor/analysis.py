@@ -3,7 +3,8 @@
 - :func:`amplitude_spectrum` — one-sided amplitude spectrum in the signal's unit: a sinusoid of
   amplitude A on a bin shows a peak of A (Hann window, amplitude-corrected by 2/sum(w)).
 - :func:`fault_frequencies` and :func:`label_peaks` — the characteristic lines f, f_cage,
-  N f_cage, f_i (BPFI), BPFO, BSF and a labeller naming peaks n f_i ± m f, k N f_cage, k f.
+  f_i (BPFI), Nf_cage (BPFO), f_b (BSF) (:data:`FREQUENCY_NAMES`) and a labeller naming peaks
+  n f_i ± m f, k N f_cage.
 - :func:`bin_aligned_record` — a record of whole shaft periods on which f_i also (nearly) falls on
   a bin.
 - :func:`waterfall` — spectra over a set of speeds or defect widths on a common grid.
@@ -83,16 +84,27 @@ def bin_aligned_record(
 # ----------------------------------------------------------------------------- fault lines
 
 
+# The names of the characteristic frequencies everywhere the package reports them (summary.json,
+# the peak labels, fault_frequencies): the symbols of the line grammar, and what each one is.
+FREQUENCY_NAMES = {
+    "f": "shaft frequency (1x)",
+    "f_cage": "cage frequency (FTF)",
+    "f_i": "ball pass frequency of the inner race (BPFI), Eq. 19",
+    "Nf_cage": "ball pass frequency of the outer race (BPFO) = N f_cage, the varying compliance",
+    "f_b": "ball spin frequency (BSF)",
+}
+
+
 def fault_frequencies(bearing: BearingParams, speed) -> dict:
-    """Characteristic frequencies [Hz]: f, f_cage, N f_cage (varying compliance), f_i, BPFO, BSF."""
+    """Characteristic frequencies [Hz] at ``speed`` [rad/s], named as in :data:`FREQUENCY_NAMES`:
+    f, f_cage, f_i, Nf_cage (= BPFO), f_b (BSF)."""
     c = characteristic_frequencies(bearing, speed)
     return {
         "f": float(c.shaft),
         "f_cage": float(c.cage),
-        "Nf_cage": float(c.ball_pass_outer),
         "f_i": float(c.ball_pass_inner),
-        "BPFO": float(c.ball_pass_outer),
-        "BSF": float(c.ball_spin),
+        "Nf_cage": float(c.ball_pass_outer),
+        "f_b": float(c.ball_spin),
     }
 
 
@@ -169,8 +181,8 @@ def parse_line(label: str) -> Line:
         pos = match.end()
     if not text or pos != len(text) or coeffs == [0, 0, 0]:
         raise ValueError(
-            f"spectral line {label!r}: expected n f_i ± m f or k Nf_cage, e.g. "
-            "'2f_i+f', 'f_i-2f', '3f' or '2Nf_cage'"
+            f"spectral line {label!r} is not a line label; allowed: n f_i ± m f or k Nf_cage, "
+            "e.g. '2f_i+f', 'f_i-2f', '3f' or '2Nf_cage'"
         )
     return Line(*coeffs)
 

@@ -189,6 +189,39 @@ def race_contacts(b: BearingParams) -> tuple[HertzContact, HertzContact]:
     return inner, outer
 
 
+# ISO 76 defines a ball bearing's basic static load rating as the load under which the most
+# heavily loaded ball reaches this maximum contact pressure (beyond it, permanent deformation of
+# about 1e-4 ball diameter).
+STATIC_CONTACT_PRESSURE = 4.2e9  # Pa
+
+
+def max_contact_pressure(contact: HertzContact, load, reduced_modulus):
+    """Maximum Hertz pressure p_max = 3 Q / (2 pi a b) [Pa] of a point contact under load Q [N].
+
+    Semi-axes (Hamrock & Dowson): a = (6 k^2 E(m) Q R / (pi E'))^(1/3) (transverse),
+    b = (6 E(m) Q R / (pi k E'))^(1/3) (rolling), 1/R = 1/R_x + 1/R_y, m = 1 - 1/k^2; for a sphere
+    on a flat this is p_0 = (6 Q E*^2 / (pi^3 R_s^2))^(1/3) with E* = E'/2.
+    """
+    k = contact.ellipticity
+    _, e = complete_elliptic_integrals(1.0 - 1.0 / k**2)
+    r_eq = (
+        contact.rolling_radius
+        * contact.transverse_radius
+        / (contact.rolling_radius + contact.transverse_radius)
+    )
+    ab = (36.0 * k * e**2 * load**2 * r_eq**2 / (np.pi**2 * reduced_modulus**2)) ** (1.0 / 3.0)
+    return 3.0 * load / (2.0 * np.pi * ab)
+
+
+def static_load_capacity(b: BearingParams):
+    """The ball load [N] at which the more heavily stressed contact (inner or outer race)
+    reaches :data:`STATIC_CONTACT_PRESSURE`: a static capacity estimate per ball (p_max grows as
+    Q^(1/3), so Q = (p_limit / p_max(1 N))^3 N)."""
+    e_prime = reduced_modulus(b)
+    per_newton = [max_contact_pressure(c, 1.0, e_prime) for c in race_contacts(b)]
+    return (STATIC_CONTACT_PRESSURE / jnp.maximum(*per_newton)) ** 3
+
+
 # ----------------------------------------------------------------------------- 3. loads on a ball
 
 

@@ -29,6 +29,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+from jax.custom_derivatives import SymbolicZero
 
 from .params import EHL_TABLES
 
@@ -308,17 +309,31 @@ def _solve_load(approach, law: ContactLaw, iterations: int, film: bool):
     return _dry_load(approach, law, iterations)
 
 
-@_solve_load.defjvp
+def _zero_tangent(t) -> bool:
+    return isinstance(t, SymbolicZero)
+
+
 def _solve_load_jvp(iterations, film, primals, tangents):
     # Implicit function theorem on delta(Q) - approach = 0: dQ = k (d approach - d delta|_Q),
     # so the solver's iterations are never differentiated and dQ/d approach is exactly Eq. 9.
+    # Symbolic zeros skip the terms that vanish (the law's constants do not vary in a static
+    # equilibrium solve, or for a gradient with respect to damper parameters).
     approach, law = primals
     d_approach, d_law = tangents
     load = _solve_load(approach, law, iterations, film)
     w = _law_powers(load, law)  # shared by the law's tangent and the stiffness
-    d_delta = _approach_law_tangent(law, d_law, w)
     stiffness = tangent_stiffness(load, law, w)
-    return load, stiffness * (d_approach - jnp.where(load > 0.0, d_delta, 0.0))
+    d_load = jnp.zeros_like(load) if _zero_tangent(d_approach) else stiffness * d_approach
+    if not all(_zero_tangent(t) for t in d_law):
+        d_law = ContactLaw(
+            *(jnp.zeros_like(p) if _zero_tangent(t) else t for p, t in zip(law, d_law, strict=True))
+        )
+        d_delta = _approach_law_tangent(law, d_law, w)
+        d_load = d_load - stiffness * jnp.where(load > 0.0, d_delta, 0.0)
+    return load, d_load
+
+
+_solve_load.defjvp(_solve_load_jvp, symbolic_zeros=True)
 
 
 def tangent_stiffness(load, law: ContactLaw, powers: _LawPowers | None = None):

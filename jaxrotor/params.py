@@ -328,6 +328,13 @@ _NON_NEGATIVE = [
 ]
 
 
+def max_balls(b: BearingParams) -> int:
+    """The most balls of diameter D_b that fit on the pitch circle d_m without touching:
+    the largest N with N * 2 asin(D_b / d_m) < 2 pi."""
+    gap = 2.0 * math.asin(float(b.ball_diameter) / float(b.pitch_diameter))
+    return math.ceil(2.0 * math.pi / gap) - 1
+
+
 def is_traced(tree: Any) -> bool:
     """Whether any leaf of ``tree`` is a JAX tracer (inside ``jit``, ``vmap``, ``jacfwd``...)."""
     return any(isinstance(x, Tracer) for x in jax.tree_util.tree_leaves(tree))
@@ -385,6 +392,14 @@ def validate(params: SystemParams) -> SystemParams:
         )
     if not isinstance(b.n_balls, (int, np.integer)) or b.n_balls < 3:
         raise ParameterError(f"bearing.n_balls = {b.n_balls!r}; allowed: an integer >= 3")
+    if not is_traced((b.ball_diameter, b.pitch_diameter)):
+        most = max_balls(b)
+        if b.n_balls > most:
+            raise ParameterError(
+                f"bearing.n_balls = {b.n_balls} balls of {float(b.ball_diameter):g} m do not fit "
+                f"on the {float(b.pitch_diameter):g} m pitch circle; allowed: 3 to {most} "
+                "(N * 2 asin(D_b/d_m) < 2 pi)"
+            )
     if b.contact_law not in CONTACT_LAWS:
         raise ParameterError(f"bearing.contact_law = {b.contact_law!r}; allowed: {CONTACT_LAWS}")
     if b.ehl_table not in EHL_TABLES:

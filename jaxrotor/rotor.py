@@ -196,31 +196,47 @@ def _initial_guess(model: SystemModel):
     return jnp.stack([jnp.asarray(x, dtype=float) for x in q])
 
 
+SHORTEST_STEP = 0.5**11  # the shortest Newton step the equilibrium solve tries, in full steps
+
+
 def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
     """Positions q [m] where the static forces balance (no unbalance, v = 0), by damped Newton.
 
     The bearing forces are those at time ``t`` (ball and defect positions at t) with the contact
-    law at the model's speed (the film depends on it). Each Newton step is shortened by halving
-    until the
-    residual norm falls. Returns ``(q, residual_norm [N])``.
+    law at the model's speed (the film depends on it). Each Newton step is the longest of
+    1, 1/2, ..., 1/2^11 times the full step that lowers the residual norm (none: the iterate
+    stays). Returns ``(q, residual_norm [N])``.
     """
     zeros_v = jnp.zeros(n_dof(model.params))
 
     def residual(q):
         return generalized_forces(model, t, q, zeros_v, unbalance=False, damper=False)
 
-    lengths = 0.5 ** jnp.arange(12)
-
-    def newton(_, q):
+    def residual_twice(q):  # (value to differentiate, the same value as aux): one evaluation
         r = residual(q)
-        step = jnp.linalg.solve(jax.jacfwd(residual)(q), -r)
-        trials = jax.vmap(lambda a: jnp.linalg.norm(residual(q + a * step)))(lengths)
-        better = trials < jnp.linalg.norm(r)
-        a = jnp.where(jnp.any(better), lengths[jnp.argmax(better)], 0.0)
-        return q + a * step
+        return r, r
 
-    q = jax.lax.fori_loop(0, iterations, newton, _initial_guess(model))
-    return q, jnp.linalg.norm(residual(q))
+    def newton(_, carry):
+        q, _ = carry
+        jac, r = jax.jacfwd(residual_twice, has_aux=True)(q)
+        step = jnp.linalg.solve(jac, -r)
+        norm = jnp.linalg.norm(r)
+
+        def shorter(state):  # the full step first, then halved until the residual falls
+            a, _ = state
+            return a / 2.0, jnp.linalg.norm(residual(q + (a / 2.0) * step))
+
+        def keep_halving(state):
+            a, trial = state
+            return (trial >= norm) & (a > SHORTEST_STEP)
+
+        start = (jnp.full_like(norm, 2.0), jnp.full_like(norm, jnp.inf))  # -> a = 1 first
+        a, trial = jax.lax.while_loop(keep_halving, shorter, start)
+        moved = trial < norm
+        return q + jnp.where(moved, a, 0.0) * step, jnp.where(moved, trial, norm)
+
+    q0 = _initial_guess(model)
+    return jax.lax.fori_loop(0, iterations, newton, (q0, jnp.asarray(jnp.inf, q0.dtype)))
 
 
 def centre_damper(params: SystemParams, speed, t=0.0) -> SystemParams:

@@ -9,7 +9,10 @@ command, the test suite's ``conftest.py``, the notebooks' first cell and the ben
 - :func:`use_cpu_cores`: one XLA:CPU host device per core (a single XLA:CPU device runs this
   model on one core; sweeps and the study spread their cases over the devices);
 - :func:`enable_loop_kernels`: the XLA:CPU option that compiles each time-stepping loop into one
-  kernel.
+  kernel;
+- :func:`enable_compilation_cache`: JAX's persistent compilation cache in the user's cache folder,
+  so that a second run of the same command loads its compiled programs instead of compiling them
+  again (the ``jaxrotor`` command turns it on unless ``--no-compile-cache`` is given).
 
 Why the loop option. Since JAX 0.4.32 XLA:CPU runs the body of a ``while`` loop (``lax.scan``) as a
 sequence of thunks, one per fusion, each with a fixed dispatch cost. One RK4 step of this model is
@@ -38,6 +41,7 @@ import os
 import re
 import warnings
 from collections.abc import MutableMapping
+from pathlib import Path
 
 import jax
 
@@ -162,15 +166,46 @@ def warn_if_slow_loops(steps: int, platform: str) -> None:
         _warn_slow_loops_once()
 
 
+def default_cache_dir() -> Path:
+    """``$XDG_CACHE_HOME/jaxrotor/jax`` (``~/.cache/jaxrotor/jax`` by default)."""
+    root = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(root) / "jaxrotor" / "jax"
+
+
+def enable_compilation_cache(path: str | os.PathLike | None = None) -> Path | None:
+    """Keep compiled programs in JAX's persistent cache at ``path`` (default
+    :func:`default_cache_dir`), every program however fast it compiled.
+
+    Returns the folder, or None if it cannot be created or written (the cache is then left off:
+    a cache is an optimisation, never a reason to fail). JAX keys the entries by the program, the
+    JAX and XLA versions and the compile options, so a changed option never reuses a stale one.
+    """
+    folder = Path(path) if path is not None else default_cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError:
+        return None
+    jax.config.update("jax_compilation_cache_dir", str(folder))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    return folder
+
+
 def setup(
     *,
     x64: bool = True,
     loop_kernels: bool = True,
     cpu_devices: int | None = None,
     spread_cores: bool = False,
+    compilation_cache: bool | str | os.PathLike = False,
 ) -> None:
     """The set-up of the ``jaxrotor`` command: float64, the loop option and, with
-    ``spread_cores`` (or a ``cpu_devices`` count), one XLA:CPU device per core.
+    ``spread_cores`` (or a ``cpu_devices`` count), one XLA:CPU device per core;
+    ``compilation_cache`` (True: the default folder, or a folder) turns on JAX's persistent
+    compilation cache.
 
     Call it first, before any JAX computation.
     """
@@ -180,3 +215,5 @@ def setup(
         use_cpu_cores(cpu_devices)
     if x64:
         enable_x64()
+    if compilation_cache is not False:
+        enable_compilation_cache(None if compilation_cache is True else compilation_cache)

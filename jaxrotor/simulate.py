@@ -29,6 +29,7 @@ import numpy as np
 
 from . import damper as sfd_model
 from . import rotor, runtime
+from .bearing import STATIC_CONTACT_PRESSURE, characteristic_frequencies, static_load_capacity
 from .integrate import integrate
 from .params import ParameterError, SystemParams, is_traced, validate
 
@@ -149,7 +150,7 @@ def make_protocol(
 @partial(
     jax.tree_util.register_dataclass,
     data_fields=["time", "channels", "speed", "params", "diagnostics", "final_state"],
-    meta_fields=["protocol"],
+    meta_fields=["protocol", "warnings"],
 )
 @dataclasses.dataclass(frozen=True)
 class SimulationResult:
@@ -158,8 +159,10 @@ class SimulationResult:
     ``time`` [s] (n,), ``channels`` {name: (n,)} in the units of :data:`CHANNEL_UNITS`
     (displacements and velocities of disk, stations A and B and the damper journal, bearing and
     damper forces), ``speed`` [rad/s], the ``params`` used, the ``protocol``, ``diagnostics``
-    (``max_eccentricity_ratio``, ``max_ball_load`` [N], ``finite``) and ``final_state`` (the
-    state (q, v) at the last sample, to continue a run, e.g. in a run-up).
+    (``max_eccentricity_ratio``: None without a damper on the concrete path, ``max_ball_load``
+    [N], ``finite``), ``final_state`` (the state (q, v) at the last sample, to continue a run,
+    e.g. in a run-up) and ``warnings``: computable but implausible states (concrete path only,
+    see :func:`plausibility_warnings`).
     """
 
     time: Any
@@ -169,6 +172,7 @@ class SimulationResult:
     diagnostics: dict
     final_state: Any
     protocol: Protocol
+    warnings: tuple[str, ...] = ()
 
     @property
     def absolute_time(self):
@@ -180,17 +184,79 @@ class SimulationResult:
         return self.protocol.sample_rate
 
     def summary(self) -> dict:
-        """RMS and peak-to-peak of each channel, with units."""
-        out = {}
-        for name, x in self.channels.items():
-            x = np.asarray(x)
-            out[name] = {
-                "unit": CHANNEL_UNITS.get(name, "?"),
-                "rms": float(np.sqrt(np.mean(x**2))),
-                "mean": float(np.mean(x)),
-                "peak_to_peak": float(np.ptp(x)),
-            }
-        return out
+        """RMS and peak-to-peak of each channel, with units (:func:`channel_summary`)."""
+        return channel_summary(self.channels)
+
+
+def channel_summary(channels: dict) -> dict:
+    """``{name: {"unit", "rms", "mean", "peak_to_peak"}}`` of recorded channels (SI units)."""
+    out = {}
+    for name, x in channels.items():
+        x = np.asarray(x)
+        out[name] = {
+            "unit": CHANNEL_UNITS.get(name, "?"),
+            "rms": float(np.sqrt(np.mean(x**2))),
+            "mean": float(np.mean(x)),
+            "peak_to_peak": float(np.ptp(x)),
+        }
+    return out
+
+
+class PlausibilityWarning(RuntimeWarning):
+    """A run that the model can compute but whose state no real machine would reach."""
+
+
+# The integration must resolve the defect's third harmonic: at least this many RK4 steps per
+# period of 3 f_i (docs/model.md §3). At the paper's dt = 1e-5 s this allows up to 2 200 rad/s.
+RESOLVED_LINE_ORDER = 3  # n of n f_i
+MIN_STEPS_PER_PERIOD = 20
+# the journal resting this close to the damper wall (eccentricity ratio) is implausible
+NEAR_WALL_ECCENTRICITY = 0.9
+
+
+def resolved_line_frequency(params: SystemParams, speed) -> float:
+    """3 f_i [Hz]: the highest line whose resolution :func:`check_resolution` guarantees."""
+    f_i = characteristic_frequencies(params.bearing, float(speed)).ball_pass_inner
+    return RESOLVED_LINE_ORDER * float(f_i)
+
+
+def check_resolution(params: SystemParams, speed, dt) -> None:
+    """Raise :class:`~jaxrotor.ParameterError` unless an RK4 step of ``dt`` [s] resolves the
+    lines up to 3 f_i at ``speed`` [rad/s]: at least :data:`MIN_STEPS_PER_PERIOD` steps per
+    period."""
+    line = resolved_line_frequency(params, speed)
+    steps = 1.0 / (line * dt)
+    if steps < MIN_STEPS_PER_PERIOD:
+        raise ParameterError(
+            f"dt = {dt:g} s at speed = {float(speed):g} rad/s gives {steps:.2g} RK4 steps per "
+            f"period of 3 f_i ({line:.4g} Hz); allowed: at least {MIN_STEPS_PER_PERIOD}, i.e. "
+            f"dt <= {1.0 / (MIN_STEPS_PER_PERIOD * line):.3g} s, or speed <= "
+            f"{float(speed) * steps / MIN_STEPS_PER_PERIOD:.4g} rad/s at this dt"
+        )
+
+
+def plausibility_warnings(params: SystemParams, diagnostics: dict, initial_state) -> list[str]:
+    """Computable but implausible states of a finished concrete run, in words: a ball load above
+    the bearing's static capacity estimate, or a journal resting near the damper wall."""
+    out = []
+    capacity = float(static_load_capacity(params.bearing))
+    if diagnostics["max_ball_load"] > capacity:
+        out.append(
+            f"the largest ball load, {diagnostics['max_ball_load']:.4g} N, exceeds the bearing's "
+            f"static capacity estimate of {capacity:.4g} N per ball (maximum Hertz pressure "
+            f"{STATIC_CONTACT_PRESSURE / 1e9:g} GPa, the basis of ISO 76): the raceways would be "
+            "permanently dented, beyond the model's elastic contact"
+        )
+    if params.damper.location != "none":
+        n = rotor.n_dof(params)
+        eps = float(rotor.journal_eccentricity_ratio(params, np.asarray(initial_state)[:n]))
+        if eps > NEAR_WALL_ECCENTRICITY:
+            out.append(
+                f"the damper journal starts at eccentricity ratio {eps:.3f}, near the wall: raise "
+                "damper.retainer_stiffness or damper.radial_clearance, or centre it "
+                "(jaxrotor.centre_damper)"
+            )
+    return out
 
 
 # ----------------------------------------------------------------------------- building blocks
@@ -320,6 +386,8 @@ def simulate(
             initial_state=initial_state,
         )
     validate(params)
+    if not is_traced((speed, params.bearing)):
+        check_resolution(params, speed, protocol.dt)
     _check_progress(progress)
     if not jax.config.read("jax_enable_x64"):
         warnings.warn(
@@ -414,6 +482,7 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
     model = _build_model_jit(params, speed)
     y = given_state if p.initial_state == "given" else _initial_jit(model, p)
     _check_initial(params, y, p.initial_state)
+    y0 = np.asarray(y)
     chunk = max(round(chunk_seconds / (p.dt * p.steps_per_sample)), 1)
     steps_done = 0
     n_trans_samples = p.transient_steps // p.steps_per_sample
@@ -442,13 +511,26 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
             report(phase, steps_done)
     times = np.concatenate([np.asarray(t) for t, _ in pieces])
     channels = {k: np.concatenate([np.asarray(c[k]) for _, c in pieces]) for k in pieces[0][1]}
+    has_damper = params.damper.location != "none"
     diagnostics = {
-        "max_eccentricity_ratio": float(max(np.max(d["eccentricity"]) for d in diags)),
+        "max_eccentricity_ratio": float(max(np.max(d["eccentricity"]) for d in diags))
+        if has_damper
+        else None,
         "max_ball_load": float(max(np.max(d["max_ball_load"]) for d in diags)),
         "finite": True,
     }
+    notes = plausibility_warnings(params, diagnostics, y0)
+    for note in notes:
+        warnings.warn(note, PlausibilityWarning, stacklevel=3)
     return SimulationResult(
-        times - p.transient_seconds, channels, float(speed), params, diagnostics, np.asarray(y), p
+        times - p.transient_seconds,
+        channels,
+        float(speed),
+        params,
+        diagnostics,
+        np.asarray(y),
+        p,
+        tuple(notes),
     )
 
 

@@ -134,8 +134,8 @@ def test_inner_race_defect_lines_at_bpfi_combinations_and_not_bpfo(simulated_spe
     assert peaks[0].label and "f_i" in peaks[0].label, "the strongest line is a fault line"
     # BPFO = N f_cage is not a defect line: no stronger than in the healthy bearing
     healthy = np.asarray(spectra[0.0][1])
-    assert A.amplitude_at(freqs, amps, fr["BPFO"]) < 2.0 * A.amplitude_at(
-        freqs, healthy, fr["BPFO"]
+    assert A.amplitude_at(freqs, amps, fr["Nf_cage"]) < 2.0 * A.amplitude_at(
+        freqs, healthy, fr["Nf_cage"]
     )
 
 

@@ -1,13 +1,13 @@
-"""The jaxrotor command: the issue's example run, its files, and bad flags."""
+"""The jaxrotor command: the example run, its files (bad input and interruption:
+tests/test_cli_errors.py)."""
 
 import json
 import subprocess
 import sys
 
 import numpy as np
-import pytest
 
-from jaxrotor import cli
+from jaxrotor import analysis, cli
 
 
 def run_cli(*args):
@@ -34,7 +34,7 @@ def test_simulate_writes_result_and_summary(tmp_path):
         str(out),
     )
     assert proc.returncode == 0, proc.stderr
-    assert str(out / "summary.json") in proc.stdout
+    assert str(out) in proc.stdout and "summary.json" in proc.stdout
     summary = json.loads((out / "summary.json").read_text())
     data = np.load(out / "result.npz")
     # the channels
@@ -79,50 +79,29 @@ def test_simulate_writes_result_and_summary(tmp_path):
     assert json.loads(str(data["summary_json"]))["protocol"] == proto
 
 
-def test_simulate_plot_writes_pngs_and_peaks(tmp_path):
+def test_simulate_writes_plots_by_default_and_honest_fields(tmp_path, capsys):
     out = tmp_path / "plots"
-    assert (
-        cli.main(
-            [
-                "simulate",
-                "--transient-seconds",
-                "0.1",
-                "--record",
-                "0.3",
-                "--plot",
-                "--quiet",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    args = ["simulate", "--transient-seconds", "0.1", "--record", "0.3", "--quiet"]
+    assert cli.main([*args, "--out", str(out)]) == 0
     for name in ("spectrum.png", "time_frequency.png", "orbit.png"):
         assert (out / name).stat().st_size > 10_000
-    peaks = json.loads((out / "summary.json").read_text())["peaks"]["disk_y"]
+    summary = json.loads((out / "summary.json").read_text())
+    peaks = summary["peaks"]["disk_y"]
     assert len(peaks) >= 5
     assert all(set(p) == {"frequency_hz", "amplitude_m", "label"} for p in peaks)
     assert any(p["label"] and "f_i" in p["label"] for p in peaks)
-
-
-@pytest.mark.parametrize(
-    "flags,message",
-    [
-        (["--sfd", "C"], "invalid choice"),
-        (["--speed", "-3"], "must be a finite number > 0"),
-        (["--speed", "fast"], "not a number"),
-        (["--transient-periods", "5", "--transient-seconds", "1"], "not allowed with"),
-        (["--defect-width", "0.02"], "defect.width"),
-        (["--sample-rate", "30000"], "sample_rate"),
-        (["--bogus"], "unrecognized arguments"),
-    ],
-)
-def test_bad_flags_exit_2_with_a_message(flags, message, tmp_path, capsys):
-    with pytest.raises(SystemExit) as exc:
-        code = cli.main(["simulate", *flags, "--out", str(tmp_path)])
-        raise SystemExit(code)
-    assert exc.value.code == 2
-    assert message in capsys.readouterr().err
+    # one vocabulary: the line grammar's symbols name the characteristic frequencies
+    freqs = summary["characteristic_frequencies_hz"]
+    assert set(freqs) == {"f", "f_cage", "f_i", "Nf_cage", "f_b", "names"}
+    assert set(freqs["names"]) == set(freqs) - {"names"}
+    labels = {p["label"] for p in peaks if p["label"]}
+    assert all(analysis.parse_line(lab) for lab in labels)  # every label parses in that grammar
+    # honest fields: no damper, no eccentricity; booleans are JSON booleans
+    assert summary["diagnostics"]["max_eccentricity_ratio"] is None
+    assert summary["diagnostics"]["finite"] is True and summary["warnings"] == []
+    assert cli.main([*args, "--no-plot", "--out", str(tmp_path / "bare")]) == 0
+    assert not list((tmp_path / "bare").glob("*.png"))
+    capsys.readouterr()
 
 
 def test_design_command_lowers_the_objective_and_verifies(tmp_path):

@@ -59,14 +59,16 @@ def first_harmonic(x, t, omega):
 def test_small_unbalance_matches_linear_frequency_response(location):
     """Small unbalance about the static equilibrium: the 1x response equals the linear FRF
     (K - w^2 M + i w C)^-1 F of the mass, damping and stiffness matrices (with a centred damper,
-    C includes C_0). 24 balls and no clearance keep the varying compliance (a parametric effect
-    that does not vanish at small amplitude) below 1 %, so that the linear limit is exact; with
-    the paper's 8 balls and 5 um gap the x stiffness jumps by 25 % per ball pass."""
+    C includes C_0). 24 balls (on a 0.1 m pitch circle, where they fit) and no clearance keep
+    the varying compliance (a parametric effect that does not vanish at small amplitude) below
+    1 %, so that the linear limit is exact; with the paper's 8 balls and 5 um gap the x
+    stiffness jumps by 25 % per ball pass."""
     omega = 150.0
     p = jaxrotor.paper_parameters(
         sfd_location=location, defect_width=0.0, contact_law="hertz", n_balls=24
     )
     p = jaxrotor.replace(p, "bearing.radial_clearance", 0.0)
+    p = jaxrotor.replace(p, "bearing.pitch_diameter", 0.1)  # 24 balls fit on a 0.1 m circle
     p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 1e-6)  # ~1 % of the static deflection
     if location != "none":
         p = jaxrotor.centre_damper(p, omega)

@@ -122,13 +122,23 @@ def test_protocol_validation():
 
 
 def test_divergence_from_a_too_large_step_is_reported():
+    """At 10 rad/s a 2 ms step resolves the defect lines (22 steps per period of 3 f_i) but not
+    the ball contacts (about 1e4 rad/s on the station masses): RK4 diverges, and says so."""
     p = jaxrotor.paper_parameters()
     with pytest.raises(jaxrotor.SimulationDiverged, match=r"t = .* s") as err:
         jaxrotor.simulate(
-            p, 100.0, dt=2e-3, transient_seconds=0.0, record_seconds=1.0, sample_rate=500.0
+            p, 10.0, dt=2e-3, transient_seconds=0.0, record_seconds=1.0, sample_rate=500.0
         )
     assert err.value.time > 0 and err.value.state.shape == (12,)
     assert "ball load" in err.value.cause or "non-finite" in err.value.cause
+
+
+def test_too_coarse_a_step_for_the_defect_lines_is_refused_before_running():
+    p = jaxrotor.paper_parameters()
+    with pytest.raises(jaxrotor.ParameterError, match=r"dt = 0.002 s at speed = 100 rad/s gives"):
+        jaxrotor.simulate(p, 100.0, dt=2e-3, record_seconds=1.0, sample_rate=500.0)
+    with pytest.raises(jaxrotor.ParameterError, match=r"speed <= 2208 rad/s"):
+        jaxrotor.simulate(p, 1e5, record_seconds=0.01)
 
 
 def test_damper_too_stiff_for_the_step_is_reported():

@@ -3,6 +3,7 @@ sharded equals single-device."""
 
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -83,14 +84,14 @@ def test_a_diverging_case_is_recorded_and_the_rest_goes_on():
     assert bad[1] is None and ("non-finite" in bad[3] or "clearance" in bad[3])
 
 
-def run_sweep(out, *extra):
+def run_sweep(out, *extra, speeds="80:120:9"):
     return [
         sys.executable,
         "-m",
         "jaxrotor.cli",
         "sweep",
         "--speeds",
-        "80:120:5",
+        speeds,
         "--defect-widths",
         "1e-3",
         "--sfd",
@@ -109,29 +110,77 @@ def run_sweep(out, *extra):
     ]
 
 
-def test_sweep_resumes_after_a_kill(tmp_path):
-    out = tmp_path / "sweep"
-    proc = subprocess.Popen(run_sweep(out), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+def _case_files(out):
+    return {
+        p.name: p.stat().st_mtime_ns
+        for p in (out / "cases").glob("*")
+        if p.suffix in (".json", ".npz")
+    }
+
+
+def _kill_after(cmd, out, at_least, delay, sig=signal.SIGKILL):
+    """Start ``cmd``, wait until ``at_least`` cases are written, then ``delay`` s more, and send
+    ``sig``; returns the process's stderr."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 300
-    while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < 2:
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    partial = sorted(p.name for p in (out / "cases").glob("*.json"))
-    assert 2 <= len(partial) < 5, partial
+    while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < at_least:
+        if proc.poll() is not None:
+            break
+        time.sleep(0.01)
+    time.sleep(delay)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    return proc.returncode, err
+
+
+def test_sweep_resumes_after_kills_at_random_points(tmp_path):
+    """Killed (SIGKILL) three times at random points, then finished: every case is there and
+    loads, nothing finished was computed or written again, and the stray temporaries are gone."""
+    out = tmp_path / "sweep"
+    rng = random.Random(12)
+    seen: dict[str, int] = {}
+    for _ in range(3):
+        done_before = len(list((out / "cases").glob("*.json"))) if out.exists() else 0
+        _kill_after(run_sweep(out), out, done_before + 1, rng.uniform(0.0, 0.3))
+        now = _case_files(out)
+        assert all(now[name] == t for name, t in seen.items()), "a finished case was rewritten"
+        seen = now
+    partial = sorted(n for n in seen if n.endswith(".json"))
+    assert 3 <= len(partial) < 9, partial
     stray = out / "cases" / "none_speed-130.npz.abc123.tmp"  # as a kill mid-write leaves one
     stray.write_bytes(b"")
     done = subprocess.run(run_sweep(out), capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert f"{len(partial)} finished cases found, skipping them" in done.stderr
     assert not list(out.rglob("*.tmp")), "stray temporaries are removed on resume"
-    final = sorted(p.name for p in (out / "cases").glob("*.json"))
-    assert len(final) == 5 and set(partial) <= set(final)
-    for name in final:
+    final = _case_files(out)
+    assert all(final[name] == t for name, t in seen.items()), "a finished case was recomputed"
+    names = sorted(n for n in final if n.endswith(".json"))
+    assert len(names) == 9 and set(partial) <= set(names)
+    for name in names:
         meta = json.loads((out / "cases" / name).read_text())
         assert meta["status"] == "ok" and meta["protocol"]["record_s"] == 0.5
         assert "defect.width" in meta["parameters"]
+        assert meta["diagnostics"]["max_eccentricity_ratio"] is None  # no damper
+        assert meta["diagnostics"]["finite"] is True
+        assert meta["channels"]["disk_y"]["unit"] == "m" and meta["peaks"]["disk_y"]
+        with np.load(out / "cases" / name.replace(".json", ".npz")) as data:
+            assert data["disk_y"].shape == (5000,) and np.all(np.isfinite(data["disk_y"]))
     assert (out / "waterfall_none_L1mm.png").exists() and (out / "waterfall_none_L1mm.npz").exists()
+
+
+@pytest.mark.parametrize(
+    "sig, code, word",
+    [(signal.SIGINT, 130, "interrupted (Ctrl-C)"), (signal.SIGTERM, 143, "terminated (SIGTERM)")],
+)
+def test_sweep_interrupted_says_what_finished_and_resumes(tmp_path, sig, code, word):
+    out = tmp_path / "sweep"
+    rc, err = _kill_after(run_sweep(out, speeds="80:120:5"), out, 1, 0.0, sig)
+    assert rc == code, err
+    lines = [line for line in err.splitlines() if word in line]
+    assert len(lines) == 1 and "Traceback" not in err
+    assert "cases finished" in lines[0] and "rerun the same command to resume" in lines[0]
+    assert str(out / "cases") in lines[0]
 
 
 SHARD = r"""

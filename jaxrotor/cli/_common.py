@@ -1,10 +1,15 @@
-"""What every subcommand shares: flag types, number lists, error reporting and progress printing."""
+"""What every subcommand shares: the parser, flag types, number lists, the output folder, the run's
+status for interruption messages, and progress printing."""
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -14,27 +19,97 @@ def eprint(*parts) -> None:
 
 
 class UsageError(ValueError):
-    """A bad flag value found after parsing (exit status 2); the message names the flag."""
+    """A bad flag or flag value (exit status 2); the message names the flag, the value and what
+    is allowed."""
 
 
-def positive_float(text: str) -> float:
+class Terminated(BaseException):
+    """SIGTERM, raised where the process is so that cleanup runs (exit status 143)."""
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with every default shown in ``--help`` and errors raised as :class:`UsageError`
+    (the command prints them on one line instead of argparse's usage block)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message):  # pyright: ignore[reportIncompatibleMethodOverride]
+        if "(choose from " in message:  # argparse's choices: say "allowed", as every message does
+            message = message.replace(" (choose from ", "; allowed: ").removesuffix(")")
+        raise UsageError(f"{message} (see {self.prog} --help)")
+
+
+def _number(text: str, allowed: str, ok) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (value > 0 and value != float("inf")):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number; allowed: {allowed}") from None
+    if not (math.isfinite(value) and ok(value)):
+        raise argparse.ArgumentTypeError(f"{text!r} is out of range; allowed: {allowed}")
     return value
 
 
-def non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (value >= 0 and value != float("inf")):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
-    return value
+def positive(unit: str = ""):
+    """A flag type: a finite number > 0 (in ``unit``)."""
+    allowed = f"a finite number > 0{' ' + unit if unit else ''}"
+
+    def parse(text: str) -> float:
+        return _number(text, allowed, lambda v: v > 0)
+
+    parse.__name__ = "number"
+    return parse
+
+
+def non_negative(unit: str = ""):
+    """A flag type: a finite number >= 0 (in ``unit``)."""
+    allowed = f"a finite number >= 0{' ' + unit if unit else ''}"
+
+    def parse(text: str) -> float:
+        return _number(text, allowed, lambda v: v >= 0)
+
+    parse.__name__ = "number"
+    return parse
+
+
+def counting(least: int = 1):
+    """A flag type: an integer >= ``least``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not an integer; allowed: an integer >= {least}"
+            ) from None
+        if value < least:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is out of range; allowed: an integer >= {least}"
+            )
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """``--flag -1e-3`` -> ``--flag=-1e-3``: argparse takes a negative number in scientific
+    notation for an option, so the value would be lost ("expected one argument") before its range
+    could be checked."""
+    out: list[str] = []
+    for token in argv:
+        prev = out[-1] if out else ""
+        if prev.startswith("--") and "=" not in prev and _looks_negative(token):
+            out[-1] = f"{prev}={token}"
+        else:
+            out.append(token)
+    return out
+
+
+def _looks_negative(text: str) -> bool:
+    """'-1e-3', '-5', '-.5', '-5,10': a value, not a flag (flags start with a letter)."""
+    return len(text) > 1 and text[0] == "-" and (text[1].isdigit() or text[1] == ".")
 
 
 def number_list(text: str, flag: str) -> list[float]:
@@ -51,43 +126,103 @@ def number_list(text: str, flag: str) -> list[float]:
             values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         raise UsageError(
-            f"{flag} = {text!r}: expected START:STOP:COUNT (e.g. 50:250:21) or a "
-            "comma-separated list of numbers"
+            f"{flag} = {text!r}: not a list of numbers; allowed: START:STOP:COUNT (COUNT >= 1 "
+            "evenly spaced values, e.g. 50:250:21) or a comma-separated list"
         ) from None
     if not values:
         raise UsageError(f"{flag} = {text!r}: no values")
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{flag} = {text!r}: allowed: finite numbers")
     return values
 
 
-class ProgressPrinter:
-    """Prints :class:`jaxrotor.simulate.SimulationProgress` events to stderr, at most every
-    ``every`` seconds: a line before compiling, then the share done and, once the rate is steady,
-    the time left. The first chunk's rate includes compilation, so the estimate starts after it
-    (and after at least 2 s of steady running)."""
+class OutputFolder:
+    """The ``--out`` folder, checked before any computation: a folder (not a file) that can be
+    created and written. :meth:`cleanup` removes what this run created if it is still empty."""
 
-    def __init__(self, every: float = 2.0):
-        self.every = every
+    def __init__(self, path: Path, flag: str = "--out"):
+        self.path = Path(path)
+        if self.path.exists() and not self.path.is_dir():
+            raise UsageError(f"{flag} = {path} is a file; allowed: a folder (new or existing)")
+        missing, p = [], self.path
+        while not p.exists():
+            missing.append(p)
+            p = p.parent
+        if not p.is_dir():
+            raise UsageError(f"{flag} = {path}: {p} is a file; allowed: a folder (new or existing)")
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise UsageError(f"{flag} = {path}: cannot create it ({err.strerror})") from None
+        self.created = missing  # deepest first
+        try:
+            fd, probe = tempfile.mkstemp(dir=self.path, prefix=".jaxrotor-write-test-")
+            os.close(fd)
+            os.remove(probe)
+        except OSError as err:
+            self.cleanup()
+            raise UsageError(f"{flag} = {path}: cannot write there ({err.strerror})") from None
+
+    def cleanup(self) -> str:
+        """Remove the folders this run created that are still empty; returns what was left."""
+        for folder in self.created:
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+        if self.path.exists():
+            files = [f for f in self.path.rglob("*") if f.is_file()]
+            return f"{len(files)} file(s) in {self.path}" if files else f"{self.path} (empty)"
+        return "no output folder"
+
+
+class Status:
+    """What the run has done so far, in words, for the line printed on an interruption."""
+
+    def __init__(self, text: str = "nothing finished yet", resumable: bool = False):
+        self.text, self.resumable = text, resumable
+
+
+class ProgressPrinter:
+    """Prints :class:`jaxrotor.simulate.SimulationProgress` events to stderr: a line before
+    compiling, then the share done at most every ``every`` seconds and, once the rate is steady,
+    the time left. The first chunk's rate includes compilation, so the estimate starts after it
+    (and after at least 2 s of steady running). Always keeps ``status`` up to date, even when
+    ``quiet``."""
+
+    def __init__(self, status: Status | None = None, every: float = 2.0, quiet: bool = False):
+        self.every, self.quiet = every, quiet
+        self.status = status or Status()
         self.last = -float("inf")
         self.mark = None  # (time, steps) after the first chunk: the steady rate starts there
 
     def __call__(self, event) -> None:
+        frac = event.steps_done / max(event.steps_total, 1)
+        self.status.text = (
+            f"{event.phase} {100 * frac:.1f} % done ({event.steps_done:.3g} of "
+            f"{event.steps_total:.3g} RK4 steps)"
+        )
+        if self.quiet:
+            return
         if event.phase == "setup":
-            eprint("jaxrotor: building the model and compiling it ...")
+            eprint(
+                "jaxrotor: building and compiling the model (kept in the compilation cache for "
+                "the next run) ..."
+            )
             return
         now = time.perf_counter()
-        if self.mark is None:
+        first = self.mark is None
+        if first:
             self.mark = (now, event.steps_done)
-            return
         done = event.steps_done >= event.steps_total
-        if now - self.last < self.every and not done:
+        if now - self.last < self.every and not done and not first:
             return
         self.last = now
-        frac = event.steps_done / max(event.steps_total, 1)
-        t0, s0 = self.mark
         line = (
             f"jaxrotor: {event.phase:9s} {100 * frac:5.1f}%  {event.steps_done:.2e}/"
             f"{event.steps_total:.2e} steps, {event.elapsed_s:6.1f} s elapsed"
         )
+        t0, s0 = self.mark or (now, 0)
         if done:
             line += ", done"
         elif now - t0 >= 2.0 and event.steps_done > s0:
@@ -97,8 +232,8 @@ class ProgressPrinter:
 
 
 def print_sweep_progress(event) -> None:
-    """Prints a :class:`jaxrotor.sweeps.SweepProgress` event (ETA after the first batch, which
-    includes compilation)."""
+    """Prints a :class:`jaxrotor.sweeps.SweepProgress` event (the time left once a batch after
+    the first, which includes compilation, is done)."""
     line = (
         f"jaxrotor sweep: batch {event.batch}/{event.n_batches} ({event.cases_done}/"
         f"{event.cases_total} cases, {event.failed} failed), {event.elapsed_s:.1f} s elapsed"

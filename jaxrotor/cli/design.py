@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import UsageError, eprint, non_negative_float, positive_float
+from ._common import OutputFolder, UsageError, counting, eprint, non_negative, positive
 
 HELP = "tune the damper by gradients to lower fault-line amplitudes"
+CHANNELS = ("disk_x", "disk_y", "station_b_x", "station_b_y", "journal_x", "journal_y")
 DESIGN_NAMES = {
     "clearance": "damper.radial_clearance",
     "stiffness": "damper.retainer_stiffness",
@@ -17,62 +18,59 @@ DESIGN_NAMES = {
 }
 
 
-def add_parser(sub) -> None:
+def add_parser(sub, common) -> None:
     des = sub.add_parser(
         "design",
         help=HELP,
+        parents=[common],
         description="Optimise damper parameters (log space, within bounds, optax adam) to lower "
-        "the amplitude of fault lines n f_i +- m f, then verify the design by an "
-        "independent re-simulation with the full protocol.",
+        "the amplitude of fault lines n f_i +- m f, then verify the design by an independent "
+        "re-simulation with the full protocol.",
     )
     des.add_argument(
         "--objective",
         default=None,
-        help="comma-separated fault lines, e.g. '2f_i+f,2f_i' (default: the k largest)",
+        help="comma-separated fault lines, e.g. '2f_i+f,2f_i' (default: the "
+        "--k-largest largest fault lines of the channel)",
     )
-    des.add_argument("--k-largest", type=int, default=3, help="k for the default objective (3)")
+    des.add_argument("--k-largest", type=counting(1), default=3, help="k for the default objective")
     des.add_argument(
-        "--channel",
-        default="station_b_y",
-        choices=["disk_x", "disk_y", "station_b_x", "station_b_y", "journal_x", "journal_y"],
-        help="measured channel (station_b_y)",
+        "--channel", default="station_b_y", choices=list(CHANNELS), help="measured channel"
     )
     des.add_argument(
         "--quantity",
         choices=["displacement", "acceleration"],
         default="displacement",
-        help="lines in displacement [m] or acceleration [m/s^2] (displacement)",
+        help="lines in displacement [m] or acceleration [m/s^2]",
     )
-    des.add_argument("--speeds", default="100", help="comma-separated speeds [rad/s] (100)")
+    des.add_argument("--speeds", default="100", help="comma-separated speeds [rad/s]")
     des.add_argument(
         "--combine",
         choices=["mean", "max"],
         default="mean",
-        help="combine speeds by mean or smooth max (mean)",
+        help="combine speeds by mean or smooth max",
     )
     des.add_argument(
         "--params",
         default="clearance,stiffness,viscosity",
-        help="design variables among clearance, stiffness, viscosity, length, radius",
+        help=f"design variables among {', '.join(DESIGN_NAMES)}",
     )
     des.add_argument(
         "--bounds",
         default="",
-        help="e.g. 'clearance=4e-5:2.5e-4,stiffness=5e5:2e7,viscosity=2e-3:0.2' (SI)",
+        help="name=lo:hi,... in SI units, e.g. 'clearance=4e-5:2.5e-4,"
+        "stiffness=5e5:2e7,viscosity=2e-3:0.2' (default: those)",
     )
-    des.add_argument("--steps", type=int, default=20, help="optimizer iterations (20)")
+    des.add_argument("--steps", type=counting(1), default=20, help="optimizer iterations")
     des.add_argument(
-        "--learning-rate",
-        type=positive_float,
-        default=0.2,
-        help="adam step in log-sigmoid coordinates (0.2)",
+        "--learning-rate", type=positive(), default=0.2, help="adam step in log-sigmoid coordinates"
     )
-    des.add_argument("--sfd", choices=["A", "B"], default="B", help="damper location (B)")
+    des.add_argument("--sfd", choices=["A", "B"], default="B", help="damper location")
     des.add_argument(
         "--eccentricity-limit",
-        type=positive_float,
+        type=positive(),
         default=0.8,
-        help="largest allowed journal eccentricity ratio (0.8)",
+        help="largest allowed journal eccentricity ratio (< 1)",
     )
     des.add_argument(
         "--defect-profile",
@@ -82,50 +80,68 @@ def add_parser(sub) -> None:
     )
     des.add_argument(
         "--verify-periods",
-        type=non_negative_float,
+        type=non_negative("shaft periods"),
         default=500,
-        help="transient periods of the verification runs (500, the paper's)",
+        help="transient periods of the verification runs (the paper's 500)",
     )
-    des.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results") / "design",
-        help="output folder (./results/design)",
-    )
+    des.add_argument("--out", type=Path, default=Path("results") / "design", help="output folder")
     des.set_defaults(run=run)
 
 
 def _parse(args):
-    from .. import sensitivity as sens
+    import jaxrotor
 
-    try:
-        wrt = tuple(DESIGN_NAMES[n.strip()] for n in args.params.split(",") if n.strip())
-    except KeyError as err:
-        raise UsageError(f"--params: unknown {err}; allowed: {sorted(DESIGN_NAMES)}") from None
+    from .. import analysis
+
+    names = [n.strip() for n in args.params.split(",") if n.strip()]
+    unknown = [n for n in names if n not in DESIGN_NAMES]
+    if unknown or not names:
+        raise UsageError(
+            f"--params = {args.params!r}: {unknown or 'none given'}; allowed: "
+            f"{', '.join(DESIGN_NAMES)}, comma-separated"
+        )
+    wrt = tuple(DESIGN_NAMES[n] for n in names)
     bounds = {}
-    try:
-        for item in filter(None, args.bounds.split(",")):
+    for item in filter(None, args.bounds.split(",")):
+        try:
             name, rng = item.split("=")
             lo, hi = (float(v) for v in rng.split(":"))
-            bounds[DESIGN_NAMES[name.strip()]] = (lo, hi)
-    except (ValueError, KeyError):
-        raise UsageError(
-            f"--bounds = {args.bounds!r}: expected name=lo:hi,... with names among "
-            f"{sorted(DESIGN_NAMES)}, e.g. clearance=4e-5:2.5e-4"
-        ) from None
+            path = DESIGN_NAMES[name.strip()]
+        except (ValueError, KeyError):
+            raise UsageError(
+                f"--bounds = {args.bounds!r}: {item!r} is not name=lo:hi; allowed: names among "
+                f"{', '.join(DESIGN_NAMES)}, e.g. clearance=4e-5:2.5e-4"
+            ) from None
+        if not 0 < lo < hi < float("inf"):
+            raise UsageError(
+                f"--bounds = {args.bounds!r}: {name} = {lo:g}:{hi:g}; allowed: "
+                "0 < lo < hi (SI units)"
+            )
+        bounds[path] = (lo, hi)
     try:
         speeds = tuple(float(s) for s in args.speeds.split(","))
     except ValueError:
-        raise UsageError(f"--speeds = {args.speeds!r}: expected comma-separated numbers") from None
-    if any(not w > 0 for w in speeds):
-        raise UsageError("--speeds must be > 0 rad/s")
+        raise UsageError(
+            f"--speeds = {args.speeds!r}: not a list of numbers; allowed: "
+            "comma-separated speeds > 0 rad/s"
+        ) from None
+    if not speeds or any(not 0 < w < float("inf") for w in speeds):
+        raise UsageError(f"--speeds = {args.speeds!r}; allowed: comma-separated speeds > 0 rad/s")
+    if not args.eccentricity_limit < 1:
+        raise UsageError(
+            f"--eccentricity-limit = {args.eccentricity_limit:g}; allowed: "
+            "0 < limit < 1 (the journal must stay off the damper wall)"
+        )
     lines = tuple(s.strip() for s in args.objective.split(",")) if args.objective else None
     try:
         for lab in lines or ():
-            sens.parse_line(lab)
+            analysis.parse_line(lab)
     except ValueError as err:
-        raise UsageError(f"--objective: {err}") from None
-    return wrt, bounds, speeds, lines
+        raise UsageError(f"--objective = {args.objective!r}: {err}") from None
+    params = jaxrotor.paper_parameters(sfd_location=args.sfd, defect_profile=args.defect_profile)
+    for w in speeds:
+        jaxrotor.check_resolution(params, w, 1e-5)
+    return wrt, bounds, speeds, lines, params
 
 
 def _print_iteration(rec) -> None:
@@ -152,14 +168,10 @@ def run(args: argparse.Namespace) -> int:
     from .. import sensitivity as sens
     from ..files import save_figure, write_json
 
-    try:
-        wrt, bounds, speeds, lines = _parse(args)
-    except UsageError as err:
-        eprint(f"jaxrotor design: error: {err}")
-        return 2
-    params = jaxrotor.paper_parameters(sfd_location=args.sfd, defect_profile=args.defect_profile)
+    wrt, bounds, speeds, lines, params = _parse(args)
+    args.out_folder = OutputFolder(args.out)
     out = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    args.status.text = "the design did not finish; nothing written yet"
     objective = sens.make_objective(
         params,
         lines,
@@ -172,20 +184,16 @@ def run(args: argparse.Namespace) -> int:
     eprint(
         f"jaxrotor design: objective lines {objective.lines} of {args.channel} at {speeds} rad/s"
     )
-    try:
-        result = dsg.design(
-            objective,
-            params,
-            wrt=wrt,
-            bounds=bounds,
-            steps=args.steps,
-            optimizer=optax.adam(args.learning_rate),
-            eccentricity_limit=args.eccentricity_limit,
-            progress=_print_iteration,
-        )
-    except ValueError as err:
-        eprint(f"jaxrotor design: error: {err}")
-        return 2
+    result = dsg.design(
+        objective,
+        params,
+        wrt=wrt,
+        bounds=bounds,
+        steps=args.steps,
+        optimizer=optax.adam(args.learning_rate),
+        eccentricity_limit=args.eccentricity_limit,
+        progress=_print_iteration,
+    )
     units = {p: dsg.UNITS.get(p, "") for p in result.wrt}
     write_json(
         out / "history.json",

@@ -5,15 +5,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import eprint
+from ._common import OutputFolder, counting, eprint
 
 HELP = "reproduce the paper's study (Figs. 5-19) and write report.md"
 
 
-def add_parser(sub) -> None:
+def add_parser(sub, common) -> None:
     rep = sub.add_parser(
         "reproduce",
         help=HELP,
+        parents=[common],
         description="Run every case of the paper's Sec. 3 with its protocol (dt = 1e-5 s, 500 "
         "transient periods), write the figures and report.md comparing each of the "
         "paper's numbers with the simulation. --quick shortens the protocol (CI).",
@@ -22,7 +23,7 @@ def add_parser(sub) -> None:
         "--out",
         type=Path,
         default=Path("results") / "reproduce",
-        help="output folder (./results/reproduce)",
+        help="output folder",
     )
     rep.add_argument(
         "--quick",
@@ -31,7 +32,7 @@ def add_parser(sub) -> None:
     )
     rep.add_argument(
         "--cpu-devices",
-        type=int,
+        type=counting(1),
         default=None,
         metavar="N",
         help="on a CPU, run N cases at once, one per XLA host device (default: one "
@@ -43,6 +44,8 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..study import reproduce
 
+    args.out_folder = OutputFolder(args.out)
+    args.status.text = "the study's runs were not finished; no figure written yet"
     report = reproduce(args.out, quick=args.quick, progress=eprint)
     print(f"jaxrotor: wrote the figures and {report}")
     return 0

@@ -1,34 +1,43 @@
-"""``jaxrotor simulate``: one operating point, saved as ``result.npz`` and ``summary.json``."""
+"""``jaxrotor simulate``: one operating point, saved as result.npz, summary.json and plots."""
 
 from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import json
 import platform
 import time
 from pathlib import Path
 
-from ._common import ProgressPrinter, eprint, non_negative_float, positive_float
+from ._common import (
+    OutputFolder,
+    ProgressPrinter,
+    UsageError,
+    counting,
+    eprint,
+    non_negative,
+    positive,
+)
 
 HELP = "simulate one operating point and save the response"
+PEAK_CHANNELS = ("disk_y", "station_b_y")
 
 
-def add_parser(sub) -> None:
+def add_parser(sub, common) -> None:
     sim = sub.add_parser(
         "simulate",
         help=HELP,
+        parents=[common],
         description="Simulate one speed with the paper's parameters (changed by the flags) and "
-        "write result.npz and summary.json. With no flags: the paper's default case "
+        "write result.npz, summary.json and the plots. With no flags: the paper's default case "
         "(100 rad/s, 1 mm defect, no damper, 500 transient periods).",
     )
-    sim.add_argument(
-        "--speed", type=positive_float, default=100.0, help="shaft speed [rad/s] (100)"
-    )
+    sim.add_argument("--speed", type=positive("rad/s"), default=100.0, help="shaft speed [rad/s]")
     sim.add_argument(
         "--defect-width",
-        type=non_negative_float,
+        type=non_negative("m"),
         default=1.0e-3,
-        help="inner-race defect width L on bearing B [m] (1e-3; 0 = healthy)",
+        help="inner-race defect width L on bearing B [m]; 0 = healthy",
     )
     sim.add_argument(
         "--sfd",
@@ -39,27 +48,28 @@ def add_parser(sub) -> None:
     group = sim.add_mutually_exclusive_group()
     group.add_argument(
         "--transient-periods",
-        type=non_negative_float,
+        type=non_negative("shaft periods"),
         default=None,
-        help="discarded transient in shaft periods (default 500, the paper's)",
+        help="discarded transient in shaft periods (500, the paper's, unless "
+        "--transient-seconds is given)",
     )
     group.add_argument(
-        "--transient-seconds", type=non_negative_float, default=None, help="discarded transient [s]"
+        "--transient-seconds", type=non_negative("s"), default=None, help="discarded transient [s]"
     )
-    sim.add_argument("--record", type=positive_float, default=1.0, help="recorded time [s] (1.0)")
+    sim.add_argument("--record", type=positive("s"), default=1.0, help="recorded time [s]")
     sim.add_argument(
         "--sample-rate",
-        type=positive_float,
+        type=positive("Hz"),
         default=10_000.0,
-        help="output sample rate [Hz] (10000; must be 1/(dt n))",
+        help="output sample rate [Hz]; must be 1/(dt n) for an integer n",
     )
-    sim.add_argument("--dt", type=positive_float, default=1.0e-5, help="RK4 time step [s] (1e-5)")
+    sim.add_argument("--dt", type=positive("s"), default=1.0e-5, help="RK4 time step [s]")
     sim.add_argument(
         "--ehl-table",
         choices=["coarse", "fine"],
         default="fine",
-        help="EHL load table: fine (16 384 nodes; the default, fastest on a CPU) or "
-        "coarse (1 024 nodes + a Halley step); equal to 1e-12",
+        help="EHL load table: fine (16 384 nodes, fastest on a CPU) or coarse "
+        "(1 024 nodes + a Halley step); equal to 1e-12",
     )
     sim.add_argument(
         "--contact-law",
@@ -73,7 +83,7 @@ def add_parser(sub) -> None:
         default="rectangular",
         help="rectangular window (paper, Eq. 17) or smooth geometric entry/exit",
     )
-    sim.add_argument("--n-balls", type=int, default=8, help="number of balls (8, assumed)")
+    sim.add_argument("--n-balls", type=counting(3), default=8, help="number of balls (assumed)")
     sim.add_argument(
         "--centre-damper",
         action="store_true",
@@ -83,7 +93,7 @@ def add_parser(sub) -> None:
         "--initial-state",
         choices=["equilibrium", "rest"],
         default="equilibrium",
-        help="start at rest at the static equilibrium (default) or at the centres",
+        help="start at rest at the static equilibrium or at the bearing centres",
     )
     sim.add_argument(
         "--out",
@@ -93,11 +103,63 @@ def add_parser(sub) -> None:
     )
     sim.add_argument(
         "--plot",
-        action="store_true",
-        help="also write spectrum.png, time_frequency.png and orbit.png",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="write spectrum.png, time_frequency.png and orbit.png",
     )
     sim.add_argument("--quiet", action="store_true", help="no progress lines")
     sim.set_defaults(run=run)
+
+
+def check_spectra(params, speed: float, protocol, record_seconds: float | None = None) -> None:
+    """The record and sample rate must carry the spectra that are reported: a record of at least
+    2 shaft periods (lines f apart land 2 bins apart, which the Hann window resolves) and a
+    sample rate above twice 3 f_i (the first three defect harmonics below the Nyquist frequency).
+    ``record_seconds``: the record as asked for (default: the protocol's)."""
+    from ..simulate import resolved_line_frequency
+
+    shaft_hz = speed / (2 * 3.141592653589793)
+    least = 2.0 / shaft_hz
+    record = protocol.record_seconds if record_seconds is None else record_seconds
+    if record < least * (1 - 1e-9):
+        raise UsageError(
+            f"--record = {record:g} s is too short for the spectra at "
+            f"{speed:g} rad/s; allowed: >= {least:.4g} s (2 shaft periods, so that lines f apart "
+            "are resolved)"
+        )
+    line = resolved_line_frequency(params, speed)
+    if protocol.sample_rate <= 2 * line:
+        raise UsageError(
+            f"--sample-rate = {protocol.sample_rate:g} Hz at {speed:g} rad/s puts 3 f_i "
+            f"({line:.4g} Hz) above the Nyquist frequency; allowed: > {2 * line:.4g} Hz"
+        )
+
+
+def peak_table(channels: dict, sample_rate: float, bearing, speed: float) -> dict:
+    """The labelled largest spectral lines of the disk and station B (summary.json's ``peaks``)."""
+    from .. import analysis
+
+    out = {}
+    for channel in PEAK_CHANNELS:
+        if channel not in channels:
+            continue
+        f, a = analysis.amplitude_spectrum(channels[channel], sample_rate)
+        out[channel] = [
+            {"frequency_hz": pk.frequency, "amplitude_m": pk.amplitude, "label": pk.label}
+            for pk in analysis.label_peaks(f, a, bearing, speed, count=12)
+        ]
+    out["note"] = (
+        "Hann-windowed amplitude spectrum; labels n f_i +- m f, k Nf_cage within 1.5 bins "
+        "(bin = 1/record); label null = off the grid"
+    )
+    return out
+
+
+def frequencies_table(bearing, speed: float) -> dict:
+    """summary.json's ``characteristic_frequencies_hz``: the values and what each name means."""
+    from .. import analysis
+
+    return {**analysis.fault_frequencies(bearing, speed), "names": analysis.FREQUENCY_NAMES}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -106,7 +168,6 @@ def run(args: argparse.Namespace) -> int:
 
     import jaxrotor
 
-    from .. import analysis
     from ..files import save_npz, write_json
 
     params = jaxrotor.paper_parameters(
@@ -117,24 +178,22 @@ def run(args: argparse.Namespace) -> int:
         defect_profile=args.defect_profile,
         ehl_table=args.ehl_table,
     )
-    try:
-        jaxrotor.validate(params)
-        protocol = jaxrotor.make_protocol(
-            args.speed,
-            dt=args.dt,
-            transient_periods=args.transient_periods,
-            transient_seconds=args.transient_seconds,
-            record_seconds=args.record,
-            sample_rate=args.sample_rate,
-            initial_state=args.initial_state,
-        )
-        if args.centre_damper:
-            params = jaxrotor.centre_damper(params, args.speed)
-    except jaxrotor.ParameterError as err:
-        eprint(f"jaxrotor simulate: error: {err}")
-        return 2
+    jaxrotor.validate(params)
+    protocol = jaxrotor.make_protocol(
+        args.speed,
+        dt=args.dt,
+        transient_periods=args.transient_periods,
+        transient_seconds=args.transient_seconds,
+        record_seconds=args.record,
+        sample_rate=args.sample_rate,
+        initial_state=args.initial_state,
+    )
+    jaxrotor.check_resolution(params, args.speed, protocol.dt)
+    check_spectra(params, args.speed, protocol, args.record)
     out = args.out or Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
-    out.mkdir(parents=True, exist_ok=True)
+    args.out_folder = OutputFolder(out)
+    if args.centre_damper:
+        params = jaxrotor.centre_damper(params, args.speed)
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
     if not args.quiet:
         eprint(
@@ -142,31 +201,27 @@ def run(args: argparse.Namespace) -> int:
             f"{steps:.3g} RK4 steps of {protocol.dt:g} s"
         )
     start = time.perf_counter()
-    try:
-        result = jaxrotor.simulate(
-            params,
-            args.speed,
-            protocol=protocol,
-            progress=None if args.quiet else ProgressPrinter(),
-        )
-    except jaxrotor.SimulationDiverged as err:
-        eprint(f"jaxrotor simulate: {err}")
-        return 1
+    result = jaxrotor.simulate(
+        params,
+        args.speed,
+        protocol=protocol,
+        progress=ProgressPrinter(args.status, quiet=args.quiet),
+    )
     wall = time.perf_counter() - start
-
-    freqs = jaxrotor.characteristic_frequencies(params.bearing, args.speed)
+    args.status.text = "the simulation finished; writing its files"
+    for note in result.warnings:
+        eprint(f"jaxrotor simulate: warning: {note}")
     summary = {
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
         "speed": {"value": args.speed, "unit": "rad/s", "hz": args.speed / (2 * np.pi)},
         "parameters": jaxrotor.describe(params),
         "protocol": protocol.as_dict(),
-        "characteristic_frequencies_hz": {k: float(v) for k, v in freqs._asdict().items()},
-        "diagnostics": {
-            k: (bool(v) if isinstance(v, (bool, np.bool_)) else float(v))
-            for k, v in result.diagnostics.items()
-        },
+        "characteristic_frequencies_hz": frequencies_table(params.bearing, args.speed),
+        "diagnostics": result.diagnostics,
+        "warnings": list(result.warnings),
         "channels": result.summary(),
+        "peaks": peak_table(result.channels, result.sample_rate, params.bearing, args.speed),
         "run": {
             "wall_seconds": wall,
             "rk4_steps": steps,
@@ -177,35 +232,20 @@ def run(args: argparse.Namespace) -> int:
             "machine": platform.machine(),
         },
     }
-    summary["peaks"] = {}
-    for channel in ("disk_y", "station_b_y"):
-        f, a = analysis.amplitude_spectrum(result.channels[channel], result.sample_rate)
-        summary["peaks"][channel] = [
-            {"frequency_hz": pk.frequency, "amplitude_m": pk.amplitude, "label": pk.label}
-            for pk in analysis.label_peaks(f, a, params.bearing, args.speed, count=12)
-        ]
-    summary["peaks"]["note"] = (
-        "Hann-windowed amplitude spectrum; labels n f_i +- m f, k Nf_cage "
-        "within 1.5 bins (bin = 1/record); label null = off the grid"
-    )
-    import json
-
     arrays = {
         "time": np.asarray(result.time),
         **{k: np.asarray(v) for k, v in result.channels.items()},
     }
     save_npz(out / "result.npz", **arrays, summary_json=json.dumps(summary))
     write_json(out / "summary.json", summary, indent=2)
-    print(
-        f"jaxrotor: wrote {out / 'result.npz'} and {out / 'summary.json'} "
-        f"({wall:.1f} s, {1e6 * wall / max(steps, 1):.1f} us/step)"
-    )
+    written = ["result.npz", "summary.json"]
     if args.plot:
         plot_run(result, params, args.speed, out)
-        print(
-            f"jaxrotor: wrote {out / 'spectrum.png'}, {out / 'time_frequency.png'}, "
-            f"{out / 'orbit.png'}"
-        )
+        written += ["spectrum.png", "time_frequency.png", "orbit.png"]
+    print(
+        f"jaxrotor: wrote {', '.join(written)} in {out} ({wall:.1f} s, "
+        f"{1e6 * wall / max(steps, 1):.1f} us/step)"
+    )
     return 0
 
 

@@ -7,38 +7,42 @@ import json
 from pathlib import Path
 
 from ._common import (
+    OutputFolder,
     UsageError,
+    counting,
     eprint,
-    non_negative_float,
+    non_negative,
     number_list,
-    positive_float,
+    positive,
     print_sweep_progress,
 )
 
-HELP = "vectorized sweep over speeds, defect widths and damper layouts (resumable)"
+HELP = "sweep speeds, defect widths and damper layouts over the CPU cores (resumable)"
 LAYOUTS = ("none", "A", "B")
 
 
-def add_parser(sub) -> None:
+def add_parser(sub, common) -> None:
     swp = sub.add_parser(
         "sweep",
         help=HELP,
+        parents=[common],
         description="Run every combination of speeds, defect widths and SFD layouts in batches "
-        "sharded over the CPU cores, writing each case as its batch finishes; rerun "
-        "the same command to resume after an interruption (finished cases are "
-        "skipped).",
+        "sharded over the CPU cores, writing each case as its batch finishes; rerun the same "
+        "command to resume after an interruption (finished cases are skipped).",
     )
     swp.add_argument(
         "--speeds",
         required=True,
-        help="START:STOP:COUNT (COUNT evenly spaced speeds, ends included, e.g. "
-        "50:250:21) or a comma-separated list [rad/s]",
+        help="START:STOP:COUNT (COUNT evenly spaced speeds, both ends included, "
+        "e.g. 50:250:21) or a comma-separated list [rad/s]",
     )
-    swp.add_argument("--defect-widths", default="1e-3", help="comma-separated widths [m] (1e-3)")
+    swp.add_argument(
+        "--defect-widths", default="1e-3", help="defect widths [m], in the same two formats"
+    )
     swp.add_argument("--sfd", default="none", help="comma-separated layouts among none,A,B")
     swp.add_argument(
         "--cpu-devices",
-        type=int,
+        type=counting(1),
         default=None,
         metavar="N",
         help="on a CPU, shard each batch over N XLA host devices (default: one per "
@@ -47,22 +51,23 @@ def add_parser(sub) -> None:
     grp = swp.add_mutually_exclusive_group()
     grp.add_argument(
         "--transient-periods",
-        type=non_negative_float,
+        type=non_negative("shaft periods"),
         default=None,
-        help="transient in periods of the slowest speed (default 500)",
+        help="transient in periods of the slowest speed (500 unless --transient-seconds is given)",
     )
     grp.add_argument(
-        "--transient-seconds", type=non_negative_float, default=None, help="transient [s]"
+        "--transient-seconds", type=non_negative("s"), default=None, help="transient [s]"
     )
-    swp.add_argument("--record", type=positive_float, default=0.5, help="recorded time [s] (0.5)")
+    swp.add_argument("--record", type=positive("s"), default=0.5, help="recorded time [s]")
     swp.add_argument(
-        "--sample-rate",
-        type=positive_float,
-        default=10_000.0,
-        help="output sample rate [Hz] (10000)",
+        "--sample-rate", type=positive("Hz"), default=10_000.0, help="output sample rate [Hz]"
     )
-    swp.add_argument("--batch-size", type=int, default=8, help="cases per compiled batch (8)")
-    swp.add_argument("--channel", default="disk_y", help="channel of the combined waterfall")
+    swp.add_argument("--batch-size", type=counting(1), default=8, help="cases per compiled batch")
+    swp.add_argument(
+        "--channel",
+        default="disk_y",
+        help="channel of the combined waterfall (a displacement, e.g. station_b_y)",
+    )
     swp.add_argument("--out", type=Path, required=True, help="output folder")
     swp.set_defaults(run=run, spread_cores=True)
 
@@ -70,18 +75,20 @@ def add_parser(sub) -> None:
 def _parse(args):
     import jaxrotor
 
+    from ..simulate import CHANNEL_UNITS
     from ..sweeps import sweep_protocol
+    from .simulate import check_spectra
 
     speeds = number_list(args.speeds, "--speeds")
     widths = number_list(args.defect_widths, "--defect-widths")
     layouts = [s.strip() for s in args.sfd.split(",") if s.strip()]
     bad = [s for s in layouts if s not in LAYOUTS]
     if bad or not layouts:
-        raise UsageError(f"--sfd: {bad or layouts} not among none, A, B")
+        raise UsageError(
+            f"--sfd = {args.sfd!r}: {bad or 'no layout'}; allowed: none, A, B, comma-separated"
+        )
     if any(not w > 0 for w in speeds):
-        raise UsageError("--speeds: every speed must be > 0 rad/s")
-    if args.batch_size < 1:
-        raise UsageError("--batch-size must be >= 1")
+        raise UsageError(f"--speeds = {args.speeds!r}: allowed: speeds > 0 rad/s")
     proto = sweep_protocol(
         speeds,
         transient_periods=args.transient_periods,
@@ -90,23 +97,33 @@ def _parse(args):
         sample_rate=args.sample_rate,
     )
     for loc in layouts:
+        params = jaxrotor.paper_parameters(sfd_location=loc)
+        names = {n for n in CHANNEL_UNITS if not n.startswith("journal") and "damper" not in n}
+        if loc != "none":
+            names = set(CHANNEL_UNITS)
+        if args.channel not in names:
+            raise UsageError(
+                f"--channel = {args.channel!r} (layout {loc}); allowed: {', '.join(sorted(names))}"
+            )
         for w in widths:
-            jaxrotor.validate(jaxrotor.paper_parameters(sfd_location=loc, defect_width=w))
+            jaxrotor.validate(jaxrotor.replace(params, "defect.width", w))
+    params = jaxrotor.paper_parameters()
+    jaxrotor.check_resolution(params, max(speeds), proto.dt)
+    check_spectra(params, min(speeds), proto, args.record)  # the record, at the slowest speed
+    check_spectra(params, max(speeds), proto)  # the sample rate, at the fastest
     return speeds, widths, layouts, proto
 
 
 def run(args: argparse.Namespace) -> int:
-
     import jaxrotor
 
     from ..files import remove_stray_temporaries, save_npz, write_json
+    from ..simulate import channel_summary
     from ..sweeps import Case, sample_times, sweep
+    from .simulate import frequencies_table, peak_table
 
-    try:
-        speeds, widths, layouts, proto = _parse(args)
-    except (UsageError, jaxrotor.ParameterError) as err:
-        eprint(f"jaxrotor sweep: error: {err}")
-        return 2
+    speeds, widths, layouts, proto = _parse(args)
+    args.out_folder = OutputFolder(args.out)
     cases_dir = args.out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
     spec = {
@@ -117,17 +134,25 @@ def run(args: argparse.Namespace) -> int:
     }
     spec_path = args.out / "sweep.json"
     if spec_path.exists() and json.loads(spec_path.read_text()) != json.loads(json.dumps(spec)):
-        eprint(f"jaxrotor sweep: error: {args.out} holds a different sweep; use another --out")
-        return 2
+        raise UsageError(
+            f"--out = {args.out} holds a different sweep (sweep.json); allowed: the "
+            "same sweep's folder (to resume) or a new one"
+        )
     write_json(spec_path, spec)
     removed = remove_stray_temporaries(cases_dir) + remove_stray_temporaries(args.out)
     if removed:
         eprint(f"jaxrotor sweep: removed {len(removed)} unfinished file(s) of an interrupted run")
     times = sample_times(proto)
+    total = len(speeds) * len(widths) * len(layouts)
+    args.status.resumable = True
 
-    def stem(loc, case):
-        return cases_dir / f"{loc}_{case.key}"
+    def stem(loc, case, suffix):  # not Path.with_suffix: the keys hold dots (width-0.001)
+        return cases_dir / f"{loc}_{case.key}{suffix}"
 
+    def finished() -> int:
+        return len(list(cases_dir.glob("*.json")))
+
+    args.status.text = f"{finished()} of {total} cases finished, in {cases_dir}"
     for loc in layouts:
         params = jaxrotor.paper_parameters(sfd_location=loc)
         done = {p.stem[len(loc) + 1 :] for p in cases_dir.glob(f"{loc}_*.json")}
@@ -136,6 +161,14 @@ def run(args: argparse.Namespace) -> int:
 
         def save(entries, protocol, loc=loc, params=params):
             for case, channels, diag, error in entries:
+                case_params = jaxrotor.replace(params, "defect.width", case.leaves["defect.width"])
+                diag = dict(
+                    diag,
+                    max_eccentricity_ratio=diag["max_eccentricity_ratio"]
+                    if loc != "none"
+                    else None,
+                    finite=bool(diag["finite"]),
+                )
                 meta = {
                     "sfd": loc,
                     "speed_rad_s": case.speed,
@@ -144,14 +177,17 @@ def run(args: argparse.Namespace) -> int:
                     "error": error,
                     "diagnostics": diag,
                     "protocol": protocol.as_dict(),
-                    "parameters": jaxrotor.describe(
-                        jaxrotor.replace(params, "defect.width", case.leaves["defect.width"])
-                    ),
+                    "characteristic_frequencies_hz": frequencies_table(params.bearing, case.speed),
+                    "parameters": jaxrotor.describe(case_params),
                 }
-                path = stem(loc, case)
                 if channels is not None:
-                    save_npz(path.with_suffix(".npz"), time=times, **channels)
-                write_json(path.with_suffix(".json"), meta)
+                    meta["channels"] = channel_summary(channels)
+                    meta["peaks"] = peak_table(
+                        channels, protocol.sample_rate, params.bearing, case.speed
+                    )
+                    save_npz(stem(loc, case, ".npz"), time=times, **channels)
+                write_json(stem(loc, case, ".json"), meta)  # last: it marks the case done
+            args.status.text = f"{finished()} of {total} cases finished, in {cases_dir}"
 
         sweep(
             params,
@@ -164,8 +200,7 @@ def run(args: argparse.Namespace) -> int:
             progress=print_sweep_progress,
         )
     failed = write_waterfalls(args, speeds, widths, layouts, proto, stem, Case)
-    n = len(speeds) * len(widths) * len(layouts)
-    print(f"jaxrotor: {n} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}")
+    print(f"jaxrotor: {total} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}")
     return 0
 
 
@@ -182,12 +217,12 @@ def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> i
         for width in widths:
             rows = []
             for w in speeds:
-                path = stem(loc, case_type(w, {"defect.width": width}))
-                meta = json.loads(path.with_suffix(".json").read_text())
+                case = case_type(w, {"defect.width": width})
+                meta = json.loads(stem(loc, case, ".json").read_text())
                 if meta["status"] != "ok":
                     failed += 1
                     continue
-                with np.load(path.with_suffix(".npz")) as data:
+                with np.load(stem(loc, case, ".npz")) as data:
                     rows.append((w, data[args.channel]))
             if not rows:
                 continue

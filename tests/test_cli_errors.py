@@ -1,0 +1,164 @@
+"""The command on bad input and interruption: a one-line message naming the flag, its value and
+what is allowed, exit status 2 (130 on Ctrl-C, 143 on SIGTERM), no traceback, no file left."""
+
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from jaxrotor import __version__
+
+# (subcommand and flags, the text the message must contain: the flag or parameter it names)
+BAD_INPUTS = [
+    (["simulate", "--speed", "1e5"], "speed = 100000 rad/s"),
+    (["simulate", "--speed", "abc"], "--speed: 'abc' is not a number"),
+    (["simulate", "--speed", "-3"], "--speed: '-3' is out of range"),
+    (["simulate", "--speed", "inf"], "--speed: 'inf' is out of range"),
+    (["simulate", "--speed", "nan"], "--speed: 'nan' is out of range"),
+    (["simulate", "--n-balls", "100"], "bearing.n_balls = 100"),
+    (["simulate", "--n-balls", "2"], "--n-balls: '2' is out of range"),
+    (["simulate", "--n-balls", "2.5"], "--n-balls: '2.5' is not an integer"),
+    (["simulate", "--record", "1e-6"], "--record = 1e-06 s"),
+    (["simulate", "--record", "0"], "--record: '0' is out of range"),
+    (["simulate", "--defect-width", "-1e-3"], "--defect-width: '-1e-3' is out of range"),
+    (["simulate", "--defect-width", "0.02"], "defect.width = 0.02"),
+    (["simulate", "--sfd", "C"], "--sfd: invalid choice: 'C'"),
+    (["simulate", "--contact-law", "wet"], "--contact-law: invalid choice: 'wet'"),
+    (["simulate", "--dt", "0"], "--dt: '0' is out of range"),
+    (["simulate", "--dt", "1e-3", "--sample-rate", "1000"], "dt = 0.001 s"),
+    (["simulate", "--sample-rate", "30000"], "sample_rate = 30000.0 Hz"),
+    (["simulate", "--sample-rate", "3000"], "sample_rate = 3000.0 Hz"),
+    (["simulate", "--speed", "2000", "--sample-rate", "5000"], "--sample-rate = 5000 Hz"),
+    (["simulate", "--transient-periods", "-5"], "--transient-periods: '-5' is out of range"),
+    (["simulate", "--transient-periods", "5", "--transient-seconds", "1"], "not allowed with"),
+    (["simulate", "--bogus"], "unrecognized arguments: --bogus"),
+    (["sweep", "--speeds", "abc"], "--speeds = 'abc'"),
+    (["sweep", "--speeds", "50:100:0"], "--speeds = '50:100:0'"),
+    (["sweep", "--speeds", "-5,10"], "--speeds = '-5,10'"),
+    (["sweep", "--speeds", "50:100:3", "--channel", "foo"], "--channel = 'foo'"),
+    (["sweep", "--speeds", "50:100:3", "--channel", "journal_x"], "--channel = 'journal_x'"),
+    (["sweep", "--speeds", "50:100:3", "--sfd", "none,C"], "--sfd = 'none,C'"),
+    (["sweep", "--speeds", "50:100:3", "--batch-size", "0"], "--batch-size: '0' is out of range"),
+    (["sweep", "--speeds", "50:100:3", "--defect-widths", "0.02"], "defect.width = 0.02"),
+    (["sweep", "--speeds", "50:100:3", "--cpu-devices", "0"], "--cpu-devices: '0' is out of range"),
+    (["sweep", "--speeds", "50:100:3", "--record", "0.01"], "--record = 0.01 s"),
+    (["design", "--params", "clearance,mass"], "--params = 'clearance,mass'"),
+    (["design", "--bounds", "clearance=1e-4"], "--bounds = 'clearance=1e-4'"),
+    (["design", "--bounds", "clearance=2:1"], "--bounds = 'clearance=2:1'"),
+    (["design", "--objective", "2g+f"], "--objective = '2g+f'"),
+    (["design", "--speeds", "0"], "--speeds = '0'"),
+    (["design", "--eccentricity-limit", "1.5"], "--eccentricity-limit = 1.5"),
+    (["design", "--steps", "0"], "--steps: '0' is out of range"),
+    (["reproduce", "--cpu-devices", "-1"], "--cpu-devices: '-1' is out of range"),
+    ([], "the following arguments are required: command"),
+]
+
+
+def _cli(args, **kw):
+    return subprocess.run(
+        [sys.executable, "-m", "jaxrotor.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **kw,
+    )
+
+
+def _with_out(args, out):
+    needs_out = args and args[0] in ("simulate", "sweep", "design", "reproduce")
+    return [*args, "--out", str(out)] if needs_out else args
+
+
+@pytest.fixture(scope="module")
+def bad_input_runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bad")
+    outs = [root / f"case{i}" / "out" for i in range(len(BAD_INPUTS))]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        procs = list(
+            pool.map(
+                lambda a: _cli(_with_out(*a)),
+                [(args, out) for (args, _), out in zip(BAD_INPUTS, outs, strict=True)],
+            )
+        )
+    return procs, outs
+
+
+def test_there_are_at_least_thirty_bad_inputs():
+    assert len(BAD_INPUTS) >= 30
+
+
+@pytest.mark.parametrize(
+    "i", range(len(BAD_INPUTS)), ids=[" ".join(a) or "(none)" for a, _ in BAD_INPUTS]
+)
+def test_bad_input_exits_2_with_one_line_naming_it(bad_input_runs, i):
+    procs, outs = bad_input_runs
+    proc, (args, named) = procs[i], BAD_INPUTS[i]
+    assert proc.returncode == 2, (args, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert named in lines[0], lines[0]
+    assert (
+        "allowed" in lines[0]
+        or "not allowed with" in lines[0]
+        or "required" in lines[0]
+        or "unrecognized" in lines[0]
+    ), lines[0]
+    assert "Traceback" not in proc.stderr and proc.stdout == ""
+    assert not outs[i].parent.exists(), "a failed run leaves no folder behind"
+
+
+def test_out_that_is_a_file_or_cannot_be_written(tmp_path):
+    a_file = tmp_path / "a-file"
+    a_file.write_text("mine")
+    for out, named in (
+        (a_file, "is a file"),
+        (a_file / "below", "is a file"),
+        ("/proc/jaxrotor-test/out", "cannot create it"),
+    ):
+        proc = _cli(["simulate", "--out", str(out)])
+        assert proc.returncode == 2 and named in proc.stderr and "--out" in proc.stderr
+        assert "Traceback" not in proc.stderr
+    assert a_file.read_text() == "mine"
+
+
+def test_version_and_help_with_defaults():
+    proc = _cli(["--version"])
+    assert proc.returncode == 0 and proc.stdout.strip() == f"jaxrotor {__version__}"
+    help_text = _cli(["simulate", "--help"]).stdout
+    for default in (
+        "(default: 100.0)",
+        "(default: 1e-05)",
+        "(default: 10000.0)",
+        "(default: True)",
+    ):
+        assert default in help_text, default
+    assert "START:STOP:COUNT" in _cli(["sweep", "--help"]).stdout
+
+
+@pytest.mark.parametrize(
+    "sig, code, word",
+    [(signal.SIGINT, 130, "interrupted (Ctrl-C)"), (signal.SIGTERM, 143, "terminated (SIGTERM)")],
+)
+def test_simulate_interrupted_exits_with_one_line_and_leaves_nothing(tmp_path, sig, code, word):
+    out = tmp_path / "new" / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "jaxrotor.cli", "simulate", "--out", str(out)],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stderr is not None
+    line = ""
+    while "transient" not in line and proc.poll() is None:
+        line = proc.stderr.readline()
+    time.sleep(0.5)
+    proc.send_signal(sig)
+    err = proc.stderr.read()
+    proc.wait(timeout=60)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err
+    lines = [x for x in err.splitlines() if word in x]
+    assert len(lines) == 1 and "% done" in lines[0] and "rerun the same command" in lines[0]
+    assert not (tmp_path / "new").exists(), "the folders this run made are removed"
