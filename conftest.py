@@ -13,20 +13,22 @@ jaxrotor.runtime.setup()
 
 
 class _CompileLog(logging.Handler):
-    def __init__(self, name):
+    def __init__(self, names):
         super().__init__(logging.DEBUG)
-        self.name_, self.count = name, 0
+        self.names, self.count, self.seen = names, 0, []
 
     def emit(self, record):
-        if record.getMessage().startswith(f"Compiling jit({self.name_})"):
+        message = record.getMessage()
+        if any(message.startswith(f"Compiling jit({name})") for name in self.names):
             self.count += 1
+            self.seen.append(message.split(" with ")[0])
 
 
 @contextlib.contextmanager
-def _count_compilations(function_name: str):
-    """Counts XLA compilations of the jitted function ``function_name`` inside the block, from
+def _count_compilations(*function_names: str):
+    """Counts XLA compilations of the jitted functions ``function_names`` inside the block, from
     JAX's own compile log (``jax.log_compiles``): ``with count(...) as c: ...; c.count``."""
-    handler = _CompileLog(function_name)
+    handler = _CompileLog(function_names)
     logger = logging.getLogger("jax")
     logger.addHandler(handler)
     try:

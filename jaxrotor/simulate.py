@@ -239,7 +239,7 @@ def plausibility_warnings(params: SystemParams, diagnostics: dict, initial_state
     """Computable but implausible states of a finished concrete run, in words: a ball load above
     the bearing's static capacity estimate, or a journal resting near the damper wall."""
     out = []
-    capacity = float(static_load_capacity(params.bearing))
+    capacity = float(_static_load_capacity_jit(params.bearing))
     if diagnostics["max_ball_load"] > capacity:
         out.append(
             f"the largest ball load, {diagnostics['max_ball_load']:.4g} N, exceeds the bearing's "
@@ -304,15 +304,18 @@ def _observe(model: rotor.SystemModel, times, states):
 _observe_jit = jax.jit(_observe)
 
 
-def _initial(model, protocol):
-    if protocol.initial_state == "rest":
+def _initial(model, initial_state: str):
+    """The state at rest at the bearing centres ("rest") or at the static equilibrium."""
+    if initial_state == "rest":
         return jnp.zeros(2 * rotor.n_dof(model.params))
     q, _ = rotor.static_equilibrium(model)
     return rotor.state_from_positions(q)
 
 
-_initial_jit = jax.jit(_initial, static_argnames=("protocol",))
+# static in the start only, not the protocol: a new record length reuses the compiled solve
+_initial_jit = jax.jit(_initial, static_argnames=("initial_state",))
 _build_model_jit = jax.jit(rotor.build_model)
+_static_load_capacity_jit = jax.jit(static_load_capacity)  # op by op, the Hertz solve takes 0.2 s
 
 
 # ----------------------------------------------------------------------------- public API
@@ -411,7 +414,11 @@ def simulate(
 
 def _simulate_traced(params, speed, protocol: Protocol, given_state=None) -> SimulationResult:
     model = rotor.build_model(params, speed)
-    y = given_state if protocol.initial_state == "given" else _initial(model, protocol)
+    y = (
+        given_state
+        if protocol.initial_state == "given"
+        else _initial(model, protocol.initial_state)
+    )
     if protocol.transient_steps:
         y, _ = integrate(rotor.vector_field, y, 0, protocol.dt, 1, protocol.transient_steps, model)
     _, states = integrate(
@@ -441,8 +448,10 @@ def _simulate_traced(params, speed, protocol: Protocol, given_state=None) -> Sim
     )
 
 
-def _sample_times(protocol: Protocol, first_step, n):
-    return (first_step + protocol.steps_per_sample * (1 + jnp.arange(n))) * protocol.dt
+def _sample_times(protocol: Protocol, first_step, n, xp=jnp):
+    """Times [s] of ``n`` samples after step ``first_step`` (``xp``: numpy on the host, so that
+    a new length compiles nothing)."""
+    return (first_step + protocol.steps_per_sample * (1 + xp.arange(n))) * protocol.dt
 
 
 class SimulationProgress(NamedTuple):
@@ -480,7 +489,7 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
     runtime.warn_if_slow_loops(total, _run_platform())
     report("setup", 0)
     model = _build_model_jit(params, speed)
-    y = given_state if p.initial_state == "given" else _initial_jit(model, p)
+    y = given_state if p.initial_state == "given" else _initial_jit(model, p.initial_state)
     _check_initial(params, y, p.initial_state)
     y0 = np.asarray(y)
     chunk = max(round(chunk_seconds / (p.dt * p.steps_per_sample)), 1)
@@ -496,11 +505,12 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
             take = min(chunk, n_total - done)
             step0 = first + done * p.steps_per_sample
             y_end, states = _run_chunk(model, y, step0, p.dt, chunk, p.steps_per_sample)
-            # observe the whole chunk (one compilation), keep the samples asked for
-            channels, diag = _observe_jit(model, _sample_times(p, step0, chunk), states)
-            channels = {k: c[:take] for k, c in channels.items()}
-            diag = {k: d[:take] for k, d in diag.items()}
-            states, times = states[:take], _sample_times(p, step0, take)
+            # observe the whole chunk (one compilation), keep the samples asked for; sliced on
+            # the host, since slicing a device array to a new length compiles a program
+            channels, diag = _observe_jit(model, _sample_times(p, step0, chunk, np), states)
+            channels = {k: np.asarray(c)[:take] for k, c in channels.items()}
+            diag = {k: np.asarray(d)[:take] for k, d in diag.items()}
+            states, times = np.asarray(states)[:take], _sample_times(p, step0, take, np)
             _check_chunk(params, speed, p, y, times, states, diag)
             y = states[-1] if take < chunk else y_end
             if phase == "record":
