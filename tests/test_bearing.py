@@ -1,29 +1,18 @@
 """Ball bearing: kinematics, Hertz constants, load distribution, defect, bearing force (the contact
 law itself: tests/test_contact.py)."""
 
-import dataclasses
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from scipy import optimize, special
+from _helpers import brentq, with_
+from scipy import special
 
 import jaxrotor
 from jaxrotor import bearing as brg
 
-
-def _brentq(f, a, b, **kw) -> float:
-    """scipy's brentq root of f in [a, b], as a float."""
-    return float(optimize.root_scalar(f, bracket=(a, b), method="brentq", **kw).root)
-
-
 P = jaxrotor.paper_parameters()
 B = P.bearing
-
-
-def with_(obj, **kw):
-    return dataclasses.replace(obj, **kw)
 
 
 # ----------------------------------------------------------------------------- kinematics
@@ -92,7 +81,7 @@ def scipy_hertz(rx, ry, e_prime):
         kk, ee = special.ellipk(m), special.ellipe(m)
         return (k**2 * ee - kk) / (kk - ee) - ratio
 
-    k = _brentq(f, 1 + 1e-9, 100.0, xtol=1e-15, rtol=1e-15)
+    k = brentq(f, 1 + 1e-9, 100.0, xtol=1e-15, rtol=1e-15)
     m = 1 - 1 / k**2
     kk, ee = special.ellipk(m), special.ellipe(m)
     r = rx * ry / (rx + ry)
@@ -187,7 +176,7 @@ def radial_load_distribution(b, clearance, load):
     def fy(dy):
         return float(brg.bearing_force(b, None, law, kin, 0.0, -dy)[1]) - load
 
-    dy = _brentq(fy, clearance, clearance + 1e-3, xtol=1e-16)
+    dy = brentq(fy, clearance, clearance + 1e-3, xtol=1e-16)
     loads = np.asarray(brg.ball_loads(b, None, law, kin, 0.0, -dy)[0])
     return loads
 

@@ -1,30 +1,18 @@
 """The ball contact law (jaxrotor.contact): its inverse against an independent brentq solve, its
 tangent stiffness against Eqs. 5-9 written out, and its gradients against finite differences."""
 
-import dataclasses
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from scipy import optimize
+from _helpers import brentq, with_
 
 import jaxrotor
 from jaxrotor import bearing as brg
 from jaxrotor import contact
 
-
-def _brentq(f, a, b, **kw) -> float:
-    """scipy's brentq root of f in [a, b], as a float."""
-    return float(optimize.root_scalar(f, bracket=(a, b), method="brentq", **kw).root)
-
-
 P = jaxrotor.paper_parameters()
 B = P.bearing
-
-
-def with_(obj, **kw):
-    return dataclasses.replace(obj, **kw)
 
 
 APPROACHES = jnp.concatenate(
@@ -105,7 +93,7 @@ def reference_ehl_load(approach, law):
     return np.array(
         [
             np.exp(
-                _brentq(
+                brentq(
                     lambda w, d=d: delta(w) - d, -400.0, 40.0, xtol=1e-15, rtol=1e-15, maxiter=500
                 )
             )
