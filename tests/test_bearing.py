@@ -89,6 +89,31 @@ def scipy_hertz(rx, ry, e_prime):
     return k, (np.pi * k * e_prime) * np.sqrt(2 * ee * r / 9) / kk**1.5
 
 
+def test_max_contact_pressure_against_hertz_closed_forms():
+    """p_max = 3Q/(2 pi a b): the sphere on a flat, p_0 = (6 Q E*^2 / (pi^3 R^2))^(1/3) (Hertz),
+    and the bearing's elliptical contacts with semi-axes from an independent scipy solution of
+    the ellipticity (Hamrock & Dowson's a, b); the static capacity reaches 4.2 GPa exactly."""
+    e_prime = B.youngs_modulus / (1 - B.poisson_ratio**2)
+    radius, load = 4e-3, 250.0
+    sphere = brg.hertz_point_contact(radius, radius, e_prime)
+    p0 = (6 * load * (e_prime / 2) ** 2 / (np.pi**3 * radius**2)) ** (1 / 3)
+    np.testing.assert_allclose(brg.max_contact_pressure(sphere, load, e_prime), p0, rtol=1e-12)
+    for c in brg.race_contacts(B):
+        rx, ry = float(c.rolling_radius), float(c.transverse_radius)
+        k, _ = scipy_hertz(rx, ry, e_prime)
+        ee, r = special.ellipe(1 - 1 / k**2), rx * ry / (rx + ry)
+        a = (6 * k**2 * ee * load * r / (np.pi * e_prime)) ** (1 / 3)
+        b = (6 * ee * load * r / (np.pi * k * e_prime)) ** (1 / 3)
+        want = 3 * load / (2 * np.pi * a * b)
+        np.testing.assert_allclose(brg.max_contact_pressure(c, load, e_prime), want, rtol=1e-9)
+    capacity = float(brg.static_load_capacity(B))
+    worst = max(float(brg.max_contact_pressure(c, capacity, e_prime)) for c in brg.race_contacts(B))
+    np.testing.assert_allclose(worst, brg.STATIC_CONTACT_PRESSURE, rtol=1e-12)
+    assert (
+        1e3 < capacity < 2e4
+    )  # kN per ball for an 8.7 mm ball: the order a bearing catalogue gives
+
+
 def test_race_contacts_against_independent_hertz_solution():
     inner, outer = brg.race_contacts(B)
     e_prime = B.youngs_modulus / (1 - B.poisson_ratio**2)
