@@ -143,7 +143,8 @@ def test_sweep_resumes_after_kills_at_random_points(tmp_path):
         done_before = len(list((out / "cases").glob("*.json"))) if out.exists() else 0
         _kill_after(run_sweep(out), out, done_before + 1, rng.uniform(0.0, 0.3))
         now = _case_files(out)
-        assert all(now[name] == t for name, t in seen.items()), "a finished case was rewritten"
+        rewritten = sorted(name for name, t in seen.items() if now[name] != t)
+        assert not rewritten, f"finished cases rewritten: {rewritten}"
         seen = now
     partial = sorted(n for n in seen if n.endswith(".json"))
     assert 3 <= len(partial) < 9, partial
@@ -154,7 +155,8 @@ def test_sweep_resumes_after_kills_at_random_points(tmp_path):
     assert f"{len(partial)} finished cases found, skipping them" in done.stderr
     assert not list(out.rglob("*.tmp")), "stray temporaries are removed on resume"
     final = _case_files(out)
-    assert all(final[name] == t for name, t in seen.items()), "a finished case was recomputed"
+    recomputed = sorted(name for name, t in seen.items() if final[name] != t)
+    assert not recomputed, f"finished cases recomputed: {recomputed}"
     names = sorted(n for n in final if n.endswith(".json"))
     assert len(names) == 9 and set(partial) <= set(names)
     for name in names:
