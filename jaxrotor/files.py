@@ -9,6 +9,7 @@ either the old file or the complete new one, never a torn one. Temporaries are n
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from collections.abc import Callable
@@ -42,9 +43,21 @@ def write_text(path: Path | str, text: str) -> Path:
     return write_atomic(path, lambda f: f.write(text), binary=False)
 
 
+def json_ready(data: Any) -> Any:
+    """``data`` with every non-finite float (NaN, inf: a diverged run's diagnostics) as None,
+    since JSON has no such numbers (``null`` then means "not a finite number")."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: json_ready(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [json_ready(v) for v in data]
+    return data
+
+
 def write_json(path: Path | str, data: Any, **dump_kw: Any) -> Path:
-    """Write ``data`` as indented JSON to ``path`` atomically (NaN and inf refused: use None)."""
-    text = json.dumps(data, indent=dump_kw.pop("indent", 1), allow_nan=False, **dump_kw)
+    """Write ``data`` as indented JSON to ``path`` atomically (non-finite floats as null)."""
+    text = json.dumps(json_ready(data), indent=dump_kw.pop("indent", 1), allow_nan=False, **dump_kw)
     return write_text(path, text + "\n")
 
 

@@ -87,9 +87,8 @@ def test_an_error_during_a_write_leaves_no_temporary(tmp_path):
 def test_writers_round_trip(tmp_path):
     files.write_json(tmp_path / "a.json", {"x": [1.0, None], "ok": True})
     assert json.loads((tmp_path / "a.json").read_text()) == {"x": [1.0, None], "ok": True}
-    with pytest.raises(ValueError):
-        files.write_json(tmp_path / "b.json", {"x": float("nan")})  # NaN is not JSON
-    assert not (tmp_path / "b.json").exists()
+    files.write_json(tmp_path / "b.json", {"x": float("nan"), "y": [float("inf"), 2.0]})
+    assert json.loads((tmp_path / "b.json").read_text()) == {"x": None, "y": [None, 2.0]}
     files.save_npz(tmp_path / "c.npz", y=np.arange(3.0))
     with np.load(tmp_path / "c.npz") as data:
         np.testing.assert_array_equal(data["y"], [0.0, 1.0, 2.0])

@@ -4,6 +4,7 @@ sharded equals single-device."""
 import json
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -139,12 +140,17 @@ def test_sweep_resumes_after_kills_at_random_points(tmp_path):
     out = tmp_path / "sweep"
     rng = random.Random(12)
     seen: dict[str, int] = {}
+    logs = []
     for _ in range(3):
         done_before = len(list((out / "cases").glob("*.json"))) if out.exists() else 0
-        _kill_after(run_sweep(out), out, done_before + 1, rng.uniform(0.0, 0.3))
+        _, err = _kill_after(run_sweep(out), out, done_before + 1, rng.uniform(0.0, 0.3))
+        logs.append(err)
+        # the run planned only the unfinished cases ("batch b/n (done/total cases") ...)
+        planned = {int(m) for m in re.findall(r"batch \d+/\d+ \(\d+/(\d+) cases", err)}
+        assert planned <= {9 - done_before}, (done_before, planned, err)
         now = _case_files(out)
         rewritten = sorted(name for name, t in seen.items() if now[name] != t)
-        assert not rewritten, f"finished cases rewritten: {rewritten}"
+        assert not rewritten, f"finished cases rewritten: {rewritten}; the runs said: {logs}"
         seen = now
     partial = sorted(n for n in seen if n.endswith(".json"))
     assert 3 <= len(partial) < 9, partial
