@@ -27,25 +27,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import ArrayLike
 
-from .contact import (
-    FILM_LOAD_EXPONENT,
-    ContactLaw,
-    approach_of_load,
-    ball_load,
-    make_contact_law,
-    tangent_compliance,
-    tangent_stiffness,
-)
+from .contact import FILM_LOAD_EXPONENT, ContactLaw, ball_load, make_contact_law
 from .params import BearingParams, DefectParams
-
-__all__ = [
-    "ContactLaw",
-    "approach_of_load",
-    "ball_load",
-    "tangent_compliance",
-    "tangent_stiffness",
-]  # the contact law's solver, re-exported from jaxrotor.contact
-
 
 # ----------------------------------------------------------------------------- 1. kinematics
 

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import functools
 import os
-import re
 import warnings
 from collections.abc import MutableMapping
 from pathlib import Path
@@ -116,12 +115,6 @@ def enable_loop_kernels(environ: MutableMapping[str, str] | None = None) -> bool
             stacklevel=2,
         )
     return True
-
-
-def loop_threshold_from_flags(flags: str) -> int | None:
-    """The small-while-loop byte threshold that ``flags`` (an ``XLA_FLAGS`` value) sets, or None."""
-    match = re.search(rf"{LOOP_OPTION}=(\d+)", flags)
-    return int(match.group(1)) if match else None
 
 
 @functools.cache

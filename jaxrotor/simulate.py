@@ -508,13 +508,12 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
             # observe the whole chunk (one compilation), keep the samples asked for; sliced on
             # the host, since slicing a device array to a new length compiles a program
             channels, diag = _observe_jit(model, _sample_times(p, step0, chunk, np), states)
-            channels = {k: np.asarray(c)[:take] for k, c in channels.items()}
             diag = {k: np.asarray(d)[:take] for k, d in diag.items()}
             states, times = np.asarray(states)[:take], _sample_times(p, step0, take, np)
             _check_chunk(params, speed, p, y, times, states, diag)
             y = states[-1] if take < chunk else y_end
             if phase == "record":
-                pieces.append((times, channels))
+                pieces.append((times, {k: np.asarray(c)[:take] for k, c in channels.items()}))
                 diags.append(diag)
             done += take
             steps_done += take * p.steps_per_sample

@@ -96,10 +96,8 @@ def test_flag_added_once_and_never_over_the_users_options(monkeypatch):
     mine = {"XLA_FLAGS": f"--xla_backend_extra_options={runtime.LOOP_OPTION}=1"}
     assert not runtime.enable_loop_kernels(mine)
     assert mine["XLA_FLAGS"].endswith("=1")
-    assert runtime.loop_threshold_from_flags(mine["XLA_FLAGS"]) == 1
     empty = {}
     assert runtime.enable_loop_kernels(empty) and empty["XLA_FLAGS"] == runtime.LOOP_FLAG
-    assert runtime.loop_threshold_from_flags(empty["XLA_FLAGS"]) == runtime.LOOP_THRESHOLD_BYTES
 
 
 def test_too_late_warns_but_still_sets_the_flag_for_child_processes(monkeypatch):

@@ -122,7 +122,7 @@ def _left(args) -> str:
     if args.out_folder is None:
         return "nothing written"
     left = args.out_folder.cleanup()
-    return f"left {left}" if "file" in left else "nothing written"
+    return f"left {left} file(s) in {args.out_folder.path}" if left else "nothing written"
 
 
 def _stopped(args) -> str:

@@ -163,17 +163,15 @@ class OutputFolder:
             self.cleanup()
             raise UsageError(f"{flag} = {path}: cannot write there ({err.strerror})") from None
 
-    def cleanup(self) -> str:
-        """Remove the folders this run created that are still empty; returns what was left."""
+    def cleanup(self) -> int:
+        """Remove the folders this run created that are still empty; returns how many files
+        are left in the output folder."""
         for folder in self.created:
             try:
                 folder.rmdir()
             except OSError:
                 break
-        if self.path.exists():
-            files = [f for f in self.path.rglob("*") if f.is_file()]
-            return f"{len(files)} file(s) in {self.path}" if files else f"{self.path} (empty)"
-        return "no output folder"
+        return sum(f.is_file() for f in self.path.rglob("*")) if self.path.exists() else 0
 
 
 class Status:

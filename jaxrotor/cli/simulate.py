@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
+import math
 import platform
 import time
 from pathlib import Path
@@ -118,7 +119,7 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
     ``record_seconds``: the record as asked for (default: the protocol's)."""
     from ..simulate import resolved_line_frequency
 
-    shaft_hz = speed / (2 * 3.141592653589793)
+    shaft_hz = speed / (2 * math.pi)
     least = 2.0 / shaft_hz
     record = protocol.record_seconds if record_seconds is None else record_seconds
     if record < least * (1 - 1e-9):
