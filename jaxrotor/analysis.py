@@ -112,6 +112,7 @@ class Peak(NamedTuple):
     frequency: float  # Hz
     amplitude: float  # unit of the signal
     label: str | None  # e.g. "2f_i+f"; None if no line of the grid is within tolerance
+    exact: bool = False  # True: measured at the line's exact frequency (:func:`line_peaks`)
 
 
 # ----------------------------------------------------------------------------- the line grammar
@@ -266,6 +267,44 @@ def label_peaks(
             )
         )
     return out
+
+
+def line_amplitude(x, time, frequency):
+    """Amplitude [unit of x] of the component of ``x`` at ``frequency`` [Hz]: the Hann-weighted
+    projection on cos and sin at that exact frequency (``time`` [s], the samples' times).
+
+    Exact for a sinusoid over whole periods, within the Hann sidelobes (< 1e-3 relative for
+    records of a few periods) otherwise, wherever the line falls between bins; smooth in ``x``
+    and ``frequency`` (jnp inside a trace, numpy otherwise)."""
+    xp = _array_module(x, time, frequency)
+    x = xp.asarray(x)
+    x = x - xp.mean(x)
+    w = hann(x.shape[-1], xp)
+    phase = 2.0 * np.pi * frequency * xp.asarray(time)
+    re, im = xp.sum(w * x * xp.cos(phase)), xp.sum(w * x * xp.sin(phase))
+    return 2.0 * xp.sqrt(re**2 + im**2 + 1e-60) / xp.sum(w)
+
+
+def line_peaks(
+    x, time, sample_rate: float, bearing: BearingParams, speed, *, count: int = 12, f_max=None
+) -> list[Peak]:
+    """:func:`label_peaks` of ``x``'s spectrum, with every labelled peak measured at its line's
+    exact frequency (:func:`line_amplitude`): frequency and amplitude are the line's, not the
+    nearest bin's (a line between bins reads up to 15 % low at the bin maximum of a Hann
+    spectrum). Unlabelled peaks keep the bin values (``exact=False``). One entry per label."""
+    freqs, amps = amplitude_spectrum(x, sample_rate)
+    x, time = np.asarray(x), np.asarray(time)
+    out, seen = [], set()
+    for peak in label_peaks(freqs, amps, bearing, speed, count=count, f_max=f_max):
+        if peak.label is None:
+            out.append(peak)
+            continue
+        if peak.label in seen:
+            continue
+        seen.add(peak.label)
+        f = float(line_frequency(peak.label, bearing, speed))
+        out.append(Peak(f, float(line_amplitude(x, time, f)), peak.label, True))
+    return sorted(out, key=lambda pk: -pk.amplitude)
 
 
 def amplitude_at(freqs, amps, frequency: float, search_bins: int = 2) -> float:

@@ -188,3 +188,95 @@ def plot_convergence(history: list[dict], wrt, *, ax=None):
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return ax
+
+
+def plot_campbell(campbell, *, ax=None, title=None, label_lines=True):
+    """Campbell diagram: damped mode frequencies [Hz] against speed [rad/s], the excitation
+    lines (1x bold, N f_cage dashed, fault lines n f_i +- m f thin), and where each excitation
+    crosses a mode (large circles: 1x, the critical speeds; small crosses: the other lines)."""
+    ax = _axes(ax)
+    w = np.asarray(campbell.speeds)
+    for j in range(campbell.frequency_hz.shape[1]):
+        dominant = campbell.dominant[len(w) // 2][j]
+        ax.plot(
+            w,
+            campbell.frequency_hz[:, j],
+            lw=2.0,
+            color=f"C{j % 10}",
+            label=f"mode {j + 1} ({dominant})",
+        )
+    top = 1.15 * float(np.max(campbell.frequency_hz))
+    for label, hz in campbell.excitations.items():
+        style = (
+            {"color": "k", "lw": 1.6}
+            if label == "f"
+            else {"color": "0.35", "lw": 1.0, "ls": "--"}
+            if "Nf_cage" in label
+            else {"color": "0.6", "lw": 0.6}
+        )
+        ax.plot(w, hz, **style)
+        if label_lines:
+            inside = np.nonzero(np.asarray(hz) <= top)[0]
+            if len(inside):
+                i = inside[-1]
+                ax.annotate(
+                    label,
+                    (w[i], hz[i]),
+                    fontsize=6,
+                    color=style["color"],
+                    xytext=(2, 0),
+                    textcoords="offset points",
+                )
+    for c in campbell.crossings:
+        if c.line == "f":
+            ax.plot([c.speed], [c.frequency_hz], "o", ms=8, mfc="none", mec="C3", mew=1.5)
+        else:
+            ax.plot([c.speed], [c.frequency_hz], "x", ms=4, color="C3")
+    ax.set_ylim(0, top)
+    ax.set_xlim(w[0], w[-1])
+    ax.set_xlabel("shaft speed [rad/s]")
+    ax.set_ylabel("frequency [Hz]")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+def plot_bode(
+    linear: dict, nonlinear: dict | None = None, *, axes=None, title=None, unit_scale=1e6
+):
+    """Unbalance response: amplitude [um] (log) and phase [deg] against speed [rad/s]: the linear
+    model (line) and, if given, the 1x component of nonlinear simulations (markers).
+    ``linear``/``nonlinear``: dicts with ``speeds_rad_s``, ``amplitude_m``, ``phase_deg``."""
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    amp_ax, ph_ax = axes
+    w = np.asarray(linear["speeds_rad_s"])
+    amp_ax.semilogy(
+        w, np.asarray(linear["amplitude_m"]) * unit_scale, "-", color="C0", label="linear model"
+    )
+    ph_ax.plot(w, linear["phase_deg"], "-", color="C0")
+    if nonlinear is not None:
+        wn = np.asarray(nonlinear["speeds_rad_s"])
+        amp_ax.semilogy(
+            wn,
+            np.asarray(nonlinear["amplitude_m"]) * unit_scale,
+            "o",
+            ms=4,
+            color="C3",
+            label="nonlinear simulation, 1x",
+        )
+        ph_ax.plot(wn, nonlinear["phase_deg"], "o", ms=4, color="C3")
+    amp_ax.set_ylabel("1x amplitude [um]")
+    ph_ax.set_ylabel("phase against the unbalance [deg]")
+    ph_ax.set_xlabel("shaft speed [rad/s]")
+    ph_ax.set_ylim(-190, 190)
+    for a in axes:
+        a.grid(alpha=0.3, which="both")
+    amp_ax.legend(fontsize=8)
+    if title:
+        amp_ax.set_title(title, fontsize=9)
+    return axes

@@ -22,21 +22,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .analysis import amplitude_spectrum, hann, label_peaks, line_frequency, parse_line
+from .analysis import amplitude_spectrum, label_peaks, line_amplitude, line_frequency, parse_line
 from .params import SystemParams, get, replace
 from .simulate import Protocol, make_protocol, simulate
-
-
-def line_amplitude(x, time, frequency):
-    """Amplitude [unit of x] of the component of ``x`` at ``frequency`` [Hz] (Hann projection).
-
-    Exact for a sinusoid over whole periods; smooth in ``x`` and ``frequency``.
-    """
-    x = x - jnp.mean(x)
-    w = hann(x.shape[-1])
-    phase = 2.0 * np.pi * frequency * time
-    re, im = jnp.sum(w * x * jnp.cos(phase)), jnp.sum(w * x * jnp.sin(phase))
-    return 2.0 * jnp.sqrt(re**2 + im**2 + 1e-60) / jnp.sum(w)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -88,7 +88,7 @@ def test_simulate_writes_plots_by_default_and_honest_fields(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     peaks = summary["peaks"]["disk_y"]
     assert len(peaks) >= 5
-    assert all(set(p) == {"frequency_hz", "amplitude_m", "label"} for p in peaks)
+    assert all(set(p) == {"frequency_hz", "amplitude_m", "label", "measured"} for p in peaks)
     assert any(p["label"] and "f_i" in p["label"] for p in peaks)
     # one vocabulary: the line grammar's symbols name the characteristic frequencies
     freqs = summary["characteristic_frequencies_hz"]
@@ -102,6 +102,29 @@ def test_simulate_writes_plots_by_default_and_honest_fields(tmp_path, capsys):
     assert cli.main([*args, "--no-plot", "--out", str(tmp_path / "bare")]) == 0
     assert not list((tmp_path / "bare").glob("*.png"))
     capsys.readouterr()
+
+
+def test_default_simulate_peaks_are_the_lines_exact_amplitudes(tmp_path):
+    """The default run's summary peaks against an independent projection of result.npz: the
+    discrete Fourier sum at each line's exact frequency (numpy, Hann-weighted), within 2 %."""
+    out = tmp_path / "default"
+    assert cli.main(["simulate", "--no-plot", "--quiet", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    data = np.load(out / "result.npz")
+    t, x = data["time"], data["disk_y"] - data["disk_y"].mean()
+    n = len(x)
+    w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)
+    named = [p for p in summary["peaks"]["disk_y"] if p["label"]]
+    assert len(named) >= 5
+    freqs = summary["characteristic_frequencies_hz"]
+    symbols = {"f_i": freqs["f_i"], "f": freqs["f"], "Nf_cage": freqs["Nf_cage"]}
+    for p in named:
+        line = analysis.parse_line(p["label"])
+        f = line.n * symbols["f_i"] + line.m * symbols["f"] + line.k * symbols["Nf_cage"]
+        assert abs(p["frequency_hz"] - f) < 1e-9 * f
+        exact = 2 * abs(np.sum(w * x * np.exp(-2j * np.pi * f * t))) / w.sum()
+        assert abs(p["amplitude_m"] / exact - 1) < 0.02, (p, exact)
+        assert p["measured"] == "at the line frequency"
 
 
 def test_design_command_lowers_the_objective_and_verifies(tmp_path):

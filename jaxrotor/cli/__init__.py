@@ -1,6 +1,7 @@
 """The ``jaxrotor`` command: a thin layer over the API, one module per subcommand.
 
-    jaxrotor simulate | sweep | design | reproduce [flags]   (jaxrotor SUBCOMMAND --help)
+    jaxrotor simulate | sweep | design | reproduce | modes | campbell [flags]
+    (jaxrotor SUBCOMMAND --help)
 
 Before any JAX computation it makes the process set-up of :func:`jaxrotor.runtime.setup` (float64,
 one XLA:CPU kernel per time-stepping loop, JAX's persistent compilation cache unless
@@ -16,14 +17,15 @@ where it is).
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import warnings
 
-from . import design, reproduce, simulate, sweep
+from . import campbell, design, modes, reproduce, simulate, sweep
 from ._common import ArgumentParser, Status, Terminated, UsageError, eprint, join_negative_values
 
-SUBCOMMANDS = (simulate, reproduce, sweep, design)
+SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell)
 
 
 def _version() -> str:
@@ -101,6 +103,9 @@ def _run(args, name: str) -> int:
     except SimulationDiverged as err:
         eprint(f"{name}: {err}; {_left(args)}")
         return 1
+    except BrokenPipeError:  # the reader of stdout went away (e.g. `| head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
+        return 0
     except KeyboardInterrupt:
         eprint(f"{name}: interrupted (Ctrl-C): {_stopped(args)}")
         return 130

@@ -136,22 +136,29 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
         )
 
 
-def peak_table(channels: dict, sample_rate: float, bearing, speed: float) -> dict:
-    """The labelled largest spectral lines of the disk and station B (summary.json's ``peaks``)."""
+def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float) -> dict:
+    """The labelled largest spectral lines of the disk and station B (summary.json's ``peaks``):
+    each labelled line measured at its exact frequency (:func:`jaxrotor.analysis.line_peaks`)."""
     from .. import analysis
 
     out = {}
     for channel in PEAK_CHANNELS:
         if channel not in channels:
             continue
-        f, a = analysis.amplitude_spectrum(channels[channel], sample_rate)
         out[channel] = [
-            {"frequency_hz": pk.frequency, "amplitude_m": pk.amplitude, "label": pk.label}
-            for pk in analysis.label_peaks(f, a, bearing, speed, count=12)
+            {
+                "frequency_hz": pk.frequency,
+                "amplitude_m": pk.amplitude,
+                "label": pk.label,
+                "measured": "at the line frequency" if pk.exact else "bin maximum",
+            }
+            for pk in analysis.line_peaks(channels[channel], time, sample_rate, bearing, speed)
         ]
     out["note"] = (
-        "Hann-windowed amplitude spectrum; labels n f_i +- m f, k Nf_cage within 1.5 bins "
-        "(bin = 1/record); label null = off the grid"
+        "peaks of the Hann-windowed amplitude spectrum, named n f_i +- m f, k Nf_cage when a line "
+        "lies within 1.5 bins (bin = 1/record); a named line's frequency and amplitude are then "
+        "those of the line itself (Hann-weighted projection at its exact frequency, whether or "
+        "not it falls on a bin); label null = off the grid (bin maximum)"
     )
     return out
 
@@ -222,7 +229,13 @@ def run(args: argparse.Namespace) -> int:
         "diagnostics": result.diagnostics,
         "warnings": list(result.warnings),
         "channels": result.summary(),
-        "peaks": peak_table(result.channels, result.sample_rate, params.bearing, args.speed),
+        "peaks": peak_table(
+            result.channels,
+            result.absolute_time,
+            result.sample_rate,
+            params.bearing,
+            args.speed,
+        ),
         "run": {
             "wall_seconds": wall,
             "rk4_steps": steps,
@@ -260,7 +273,8 @@ def plot_run(result, params, speed, out: Path) -> None:
     fr = analysis.fault_frequencies(params.bearing, speed)
     x = np.asarray(result.channels["disk_y"])
     f, a = analysis.amplitude_spectrum(x, result.sample_rate)
-    peaks = analysis.label_peaks(f, a, params.bearing, speed, count=12)
+    t = np.asarray(result.absolute_time)
+    peaks = analysis.line_peaks(x, t, result.sample_rate, params.bearing, speed)
     tag = (
         f"{speed:g} rad/s, L = {float(params.defect.width) * 1e3:g} mm, "
         f"SFD {params.damper.location}"
@@ -286,7 +300,6 @@ def plot_run(result, params, speed, out: Path) -> None:
     )
     fig.tight_layout()
     save_figure(fig, out / "time_frequency.png")
-    t = np.asarray(result.absolute_time)
     _, (xs, ys) = analysis.poincare_section(
         t, [result.channels["disk_x"], result.channels["disk_y"]], speed
     )

@@ -183,7 +183,11 @@ def run(args: argparse.Namespace) -> int:
                 if channels is not None:
                     meta["channels"] = channel_summary(channels)
                     meta["peaks"] = peak_table(
-                        channels, protocol.sample_rate, params.bearing, case.speed
+                        channels,
+                        protocol.transient_seconds + times,  # the time since the start
+                        protocol.sample_rate,
+                        params.bearing,
+                        case.speed,
                     )
                     save_npz(stem(loc, case, ".npz"), time=times, **channels)
                 write_json(stem(loc, case, ".json"), meta)  # last: it marks the case done

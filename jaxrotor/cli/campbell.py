@@ -1,0 +1,160 @@
+"""``jaxrotor campbell``: Campbell diagram, critical speeds and the unbalance response (Bode)."""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+from pathlib import Path
+
+from ._common import OutputFolder, UsageError, eprint, number_list
+from .modes import add_layout_flags, layout_parameters
+
+HELP = "Campbell diagram with the fault lines, critical speeds and the Bode plot"
+
+
+def add_parser(sub, common) -> None:
+    p = sub.add_parser(
+        "campbell",
+        help=HELP,
+        parents=[common],
+        description="Modes of the linearised healthy machine over --speeds, the excitation lines "
+        "(1x, N f_cage, n f_i +- m f) and where they cross the modes; the critical speeds (1x "
+        "crossings); the linear unbalance response beside the 1x amplitude of the nonlinear "
+        "simulation at the same speeds. Writes campbell.png, campbell.json, bode.png.",
+    )
+    p.add_argument(
+        "--speeds",
+        required=True,
+        help="START:STOP:COUNT (COUNT evenly spaced speeds, both ends included, e.g. 50:1600:32) "
+        "or a comma-separated list [rad/s], at least 2, increasing",
+    )
+    add_layout_flags(p)
+    p.add_argument(
+        "--channel",
+        default="disk_y",
+        help="coordinate of the Bode plot (disk_x, disk_y, station_a_x, ..., journal_y)",
+    )
+    p.add_argument(
+        "--nonlinear",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="simulate the nonlinear model at the same speeds (0.3 s transient, then >= 3 "
+        "shaft periods) for the 1x beside the linear Bode plot",
+    )
+    p.add_argument("--out", type=Path, default=Path("results") / "campbell", help="output folder")
+    p.set_defaults(run=run, spread_cores=True)
+
+
+def _speeds(args) -> list[float]:
+    speeds = number_list(args.speeds, "--speeds")
+    if len(speeds) < 2 or any(b <= a for a, b in itertools.pairwise(speeds)):
+        raise UsageError(f"--speeds = {args.speeds!r}: allowed: at least 2 increasing speeds")
+    if speeds[0] < 0:
+        raise UsageError(f"--speeds = {args.speeds!r}: allowed: speeds >= 0 rad/s")
+    return speeds
+
+
+def nonlinear_synchronous(params, speeds, channel: str, progress=None) -> dict:
+    """The 1x amplitude [m] and phase [deg] of ``channel`` from nonlinear runs of the healthy
+    machine (the one the linear model describes) at ``speeds`` (> 0 only): a 0.3 s transient from
+    the static equilibrium, then the last whole shaft periods of the record."""
+    import numpy as np
+
+    import jaxrotor
+    from jaxrotor import modal
+
+    speeds = [w for w in speeds if w > 0]
+    record = max(0.2, 3 * 2 * math.pi / min(speeds))
+    results = jaxrotor.sweep(
+        modal.healthy(params),  # the machine the linear model describes
+        speeds,
+        transient_seconds=0.3,
+        record_seconds=record,
+        batch_size=2,
+        progress=progress,
+    )
+    proto = jaxrotor.sweeps.sweep_protocol(speeds, transient_seconds=0.3, record_seconds=record)
+    t = proto.transient_seconds + jaxrotor.sweeps.sample_times(proto)
+    amp, phase = [], []
+    for case, channels, _, error in results.values():
+        if error is not None:
+            amp.append(float("nan"))
+            phase.append(float("nan"))
+            continue
+        x = np.asarray(channels[channel])
+        periods = math.floor(proto.record_seconds * case.speed / (2 * math.pi))
+        n = max(round(periods * 2 * math.pi / case.speed * proto.sample_rate), 8)
+        u = modal.synchronous_component(x[-n:], t[-n:], case.speed)
+        amp.append(abs(u))
+        phase.append(math.degrees(math.atan2(u.imag, u.real)))
+    return {"speeds_rad_s": speeds, "amplitude_m": amp, "phase_deg": phase}
+
+
+def run(args: argparse.Namespace) -> int:
+    import jaxrotor
+    from jaxrotor import modal, plots
+
+    from ..files import save_figure, write_json
+    from ._common import print_sweep_progress
+
+    speeds = _speeds(args)
+    params = layout_parameters(args, speeds[0])
+    names = jaxrotor.rotor.coordinate_names(params)
+    if args.channel not in names:
+        raise UsageError(f"--channel = {args.channel!r}; allowed: {', '.join(names)}")
+    if speeds[0] == 0 and args.contact_law == "ehl":
+        raise UsageError(
+            "--speeds starts at 0 rad/s with --contact-law ehl (no EHL film at standstill); "
+            "allowed: speeds > 0, or --contact-law hertz"
+        )
+    if args.nonlinear:
+        jaxrotor.check_resolution(params, max(speeds), 1e-5)
+    args.out_folder = OutputFolder(args.out)
+    args.status.text = "the linear analysis was not finished"
+    eprint(f"jaxrotor campbell: modes at {len(speeds)} speeds ...")
+    camp = modal.campbell(params, speeds)
+    linear = modal.bode(params, speeds, args.channel)
+    nonlinear = None
+    if args.nonlinear:
+        args.status.text = "the linear analysis is done; the nonlinear runs were not finished"
+        eprint(f"jaxrotor campbell: nonlinear runs at {len(speeds)} speeds for the 1x ...")
+        nonlinear = nonlinear_synchronous(params, speeds, args.channel, print_sweep_progress)
+    tag = f"SFD {args.sfd}, {args.contact_law} contact"
+    fig, ax = plots.new_figure(figsize=(9, 6))
+    plots.plot_campbell(camp, ax=ax, title=f"Campbell diagram - healthy machine, {tag}")
+    fig.tight_layout()
+    save_figure(fig, args.out / "campbell.png")
+    fig, axes = plots.new_figure(2, 1, figsize=(8, 6))
+    plots.plot_bode(
+        linear, nonlinear, axes=axes, title=f"unbalance response of {args.channel} - {tag}"
+    )
+    fig.tight_layout()
+    save_figure(fig, args.out / "bode.png")
+    write_json(
+        args.out / "campbell.json",
+        {
+            "command": "jaxrotor " + " ".join(args.argv),
+            "sfd": args.sfd,
+            "contact_law": args.contact_law,
+            "speeds_rad_s": speeds,
+            "critical_speeds_rad_s": camp.critical_speeds,
+            "modes_hz": camp.frequency_hz.tolist(),
+            "damping_ratios": camp.damping_ratio.tolist(),
+            "dominant": [list(d) for d in camp.dominant],
+            "whirl": [list(d) for d in camp.whirl],
+            "excitations_hz": {k: v.tolist() for k, v in camp.excitations.items()},
+            "crossings": [c._asdict() for c in camp.crossings],
+            "bode": {"channel": args.channel, "linear": linear, "nonlinear": nonlinear},
+            "parameters": jaxrotor.describe(params),
+            "note": "modes of the healthy machine linearised at each speed (docs/model.md §6); "
+            "critical speeds: where 1x meets a damped mode frequency",
+        },
+        indent=2,
+    )
+    crit = ", ".join(f"{w:.4g}" for w in camp.critical_speeds) or "none in range"
+    print(
+        f"jaxrotor: critical speeds {crit} rad/s; wrote campbell.png, campbell.json, bode.png in "
+        f"{args.out}"
+    )
+    return 0

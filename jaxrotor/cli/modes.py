@@ -1,0 +1,85 @@
+"""``jaxrotor modes``: natural frequencies, damping ratios and whirl of the linearised system."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from ._common import eprint, non_negative
+
+HELP = "natural frequencies, damping ratios, whirl and mode shapes at one speed"
+
+
+def add_layout_flags(parser) -> None:
+    """``--sfd`` and ``--contact-law``, shared with ``campbell``."""
+    parser.add_argument(
+        "--sfd",
+        choices=["none", "A", "B"],
+        default="none",
+        help="squeeze-film damper under bearing A (healthy), B (faulty) or none",
+    )
+    parser.add_argument(
+        "--contact-law",
+        choices=["ehl", "hertz"],
+        default="ehl",
+        help="ball contact: Hertz with EHL films in series (paper) or dry Hertz (speed 0 too)",
+    )
+    parser.add_argument(
+        "--centre-damper",
+        action="store_true",
+        help="offset the retainer spring so the static journal sits at the centre",
+    )
+
+
+def add_parser(sub, common) -> None:
+    p = sub.add_parser(
+        "modes",
+        help=HELP,
+        parents=[common],
+        description="Linearise the healthy machine about its static equilibrium at --speed "
+        "(bearing tangent stiffness with the EHL film and centrifugal load, the pi-film's "
+        "damping averaged over velocity directions; docs/model.md §6) and print its damped "
+        "modes sorted by frequency.",
+    )
+    p.add_argument("--speed", type=non_negative("rad/s"), default=100.0, help="shaft speed [rad/s]")
+    add_layout_flags(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object (key 'modes')")
+    p.set_defaults(run=run)
+
+
+def layout_parameters(args, speed: float):
+    import jaxrotor
+
+    params = jaxrotor.paper_parameters(sfd_location=args.sfd, contact_law=args.contact_law)
+    if args.centre_damper:
+        params = jaxrotor.centre_damper(params, max(speed, 1e-9))
+    return params
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import modal
+    from ..files import json_ready
+
+    params = layout_parameters(args, args.speed)
+    lin, found = modal.system_modes(params, args.speed)
+    table = {
+        "sfd": args.sfd,
+        "contact_law": args.contact_law,
+        **modal.modes_table(lin, found),
+    }
+    if args.json:
+        print(json.dumps(json_ready(table), indent=2))
+        return 0
+    print(
+        f"jaxrotor modes: {args.speed:g} rad/s ({args.speed / 6.283185307179586:.4g} Hz shaft), "
+        f"SFD {args.sfd}, {args.contact_law} contact"
+    )
+    print(f"{'mode':>4} {'frequency [Hz]':>15} {'damping ratio':>14} {'whirl':>9}  dominant")
+    for i, row in enumerate(table["modes"], 1):
+        print(
+            f"{i:4d} {row['frequency_hz']:15.2f} {row['damping_ratio']:14.4f} "
+            f"{row['whirl']:>9}  {row['dominant']}"
+        )
+    if table["overdamped_eigenvalues_per_s"]:
+        eprint(f"overdamped eigenvalues [1/s]: {table['overdamped_eigenvalues_per_s']}")
+    return 0

@@ -1,0 +1,444 @@
+"""Linear rotordynamics: the system linearised about its static equilibrium at a speed.
+
+What a rotordynamics engineer asks for first: natural frequencies and damping ratios, whirl
+directions and mode shapes (:func:`modes`), a Campbell diagram with the excitation orders of a
+bearing fault overlaid and their crossings with the modes (:func:`campbell`), critical speeds, and
+the linear unbalance response (:func:`unbalance_response`, a Bode plot).
+
+The linearisation (:func:`linearize`), docs/model.md §6:
+
+- the healthy machine (defect width 0: the defect is the excitation, not part of the structure);
+- positions: the static equilibrium under gravity (no unbalance) with the contact law at the speed
+  (EHL film and centrifugal ball load, Eqs. 5–10);
+- stiffness K = -df/dq by ``jax.jacfwd``: shaft springs, the bearings' tangent stiffness at their
+  static ball loads, the retainer spring. The bearing stiffness varies as the balls pass (the
+  varying compliance); K is its mean over :data:`BALL_POSITIONS` cage positions one ball pitch
+  apart, and :attr:`LinearSystem.stiffness_range` gives the spread;
+- damping C = -df/dv: disk and station dampers, and the pi-film damper. At v = 0 the pi-film is
+  not differentiable: the half of the film that carries pressure depends on the direction of the
+  velocity, so the force is positively homogeneous in v but not linear. We use its mean over all
+  velocity directions, which is exactly half the full (2 pi) short-bearing film:
+  C_rr = (K_s/c) pi (1 + 2 eps^2) / (2 (1 - eps^2)^{5/2}),
+  C_tt = (K_s/c) pi / (2 (1 - eps^2)^{3/2}), no cross term (exact at the centre, where it is C_0
+  for every direction). At v = 0 the film gives no stiffness (the force is proportional to v).
+
+Everything here runs on concrete values (numpy for the eigenvalue problems); the linearisation
+itself is jit-compiled once per layout.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import analysis, rotor
+from . import damper as sfd_model
+from .bearing import cage_speed_ratio
+from .params import ParameterError, SystemParams, replace, validate
+
+BALL_POSITIONS = 16  # cage positions over one ball pitch averaged in the bearing stiffness
+# |ellipticity| below this: the mode is called "planar" (no whirl direction)
+PLANAR_ELLIPTICITY = 0.1
+
+
+class LinearSystem(NamedTuple):
+    """M q'' + C q' + K q = F, about the static positions ``q0`` [m] at ``speed`` [rad/s].
+
+    ``mass`` [kg], ``damping`` [N s/m], ``stiffness`` [N/m] (n, n); ``stiffness_range``: the
+    element-wise (min, max) of K over the ball positions (the varying compliance);
+    ``coordinates``: the names of q (:func:`jaxrotor.rotor.coordinate_names`)."""
+
+    mass: np.ndarray
+    damping: np.ndarray
+    stiffness: np.ndarray
+    stiffness_range: tuple[np.ndarray, np.ndarray]
+    q0: np.ndarray
+    speed: float
+    coordinates: tuple[str, ...]
+
+
+def pi_film_damping(sfd, x, y):
+    """2x2 damping matrix [N s/m] of the pi-film at journal position (x, y) [m], v -> 0: the mean
+    over velocity directions of the film's (homogeneous, not linear) response, i.e. half the full
+    2 pi film (module docstring)."""
+    e2 = (x**2 + y**2) / sfd.radial_clearance**2
+    scale = sfd_model.force_coefficient(sfd) / sfd.radial_clearance
+    c_rr = scale * 0.5 * np.pi * (1.0 + 2.0 * e2) / (1.0 - e2) ** 2.5
+    c_tt = scale * 0.5 * np.pi / (1.0 - e2) ** 1.5
+    r = jnp.sqrt(x**2 + y**2)
+    safe = jnp.where(r > 0, r, 1.0)
+    nx, ny = jnp.where(r > 0, x / safe, 1.0), jnp.where(r > 0, y / safe, 0.0)
+    n = jnp.stack([nx, ny])
+    t = jnp.stack([-ny, nx])
+    return c_rr * jnp.outer(n, n) + c_tt * jnp.outer(t, t)
+
+
+def _at_shaft_angle(model: rotor.SystemModel) -> rotor.SystemModel:
+    """The model with its clock in shaft angle: at "time" phi [rad] the shaft has turned by phi
+    (the contact law stays the one built at the true speed)."""
+    return model._replace(speed=jnp.asarray(1.0, dtype=float))
+
+
+def _tangent(model: rotor.SystemModel, angle):
+    """(q0, K, C) at one shaft angle [rad]: the static positions and -df/dq, -df/dv there."""
+    clocked = _at_shaft_angle(model)
+    q0, _ = rotor.static_equilibrium(clocked, angle)
+    v0 = jnp.zeros_like(q0)
+
+    def f(q, v):
+        return rotor.generalized_forces(clocked, angle, q, v, unbalance=False, damper=False)
+
+    k = -jax.jacfwd(f, argnums=0)(q0, v0)
+    c = -jax.jacfwd(f, argnums=1)(q0, v0)
+    p = model.params
+    if p.damper.location != "none":
+        film = pi_film_damping(p.damper, q0[rotor.JOURNAL_X], q0[rotor.JOURNAL_Y])
+        c = c.at[rotor.JOURNAL, rotor.JOURNAL].add(film)
+    return q0, k, c
+
+
+@jax.jit
+def _linearize(params: SystemParams, speed, angles):
+    model = rotor.build_model(params, speed)
+    q0, k, c = jax.vmap(lambda a: _tangent(model, a))(angles)
+    return q0, k, c, jnp.diag(rotor.masses(params))
+
+
+def healthy(params: SystemParams) -> SystemParams:
+    """``params`` without the defect (the structure whose modes are computed)."""
+    return replace(params, "defect.width", 0.0)
+
+
+def linearize(
+    params: SystemParams, speed: float, *, ball_positions: int = BALL_POSITIONS
+) -> LinearSystem:
+    """The healthy system linearised about its static equilibrium at ``speed`` [rad/s] >= 0.
+
+    Speed 0 needs the dry contact law (``bearing.contact_law = "hertz"``): the EHL film has no
+    entrainment at standstill. See the module docstring for what is linearised and how.
+    """
+    validate(params)
+    speed = float(speed)
+    if not (math.isfinite(speed) and speed >= 0):
+        raise ParameterError(f"speed = {speed!r} rad/s; allowed: a finite speed >= 0 rad/s")
+    if speed == 0 and params.bearing.contact_law == "ehl":
+        raise ParameterError(
+            "speed = 0 rad/s with bearing.contact_law = 'ehl': no entrainment, no EHL film; "
+            "allowed: speed > 0, or the dry law (contact_law 'hertz') for the standstill stiffness"
+        )
+    if not (isinstance(ball_positions, int) and ball_positions >= 1):
+        raise ParameterError(f"ball_positions = {ball_positions!r}; allowed: an integer >= 1")
+    b = params.bearing
+    pitch = 2.0 * np.pi / b.n_balls / float(cage_speed_ratio(b))  # shaft angle per ball pitch
+    angles = jnp.asarray(pitch * np.arange(ball_positions) / ball_positions)
+    q0, k, c, m = (np.asarray(a) for a in _linearize(healthy(params), speed, angles))
+    if not (np.all(np.isfinite(k)) and np.all(np.isfinite(q0))):
+        raise ParameterError(
+            f"no static equilibrium found at speed = {speed:g} rad/s (non-finite stiffness); "
+            "check the damper clearance and retainer stiffness"
+        )
+    return LinearSystem(
+        mass=m,
+        damping=c.mean(axis=0),
+        stiffness=k.mean(axis=0),
+        stiffness_range=(k.min(axis=0), k.max(axis=0)),
+        q0=q0.mean(axis=0),
+        speed=speed,
+        coordinates=rotor.coordinate_names(params),
+    )
+
+
+# ----------------------------------------------------------------------------- modes
+
+
+class Modes(NamedTuple):
+    """Oscillatory modes sorted by frequency, and the overdamped (real) eigenvalues.
+
+    ``eigenvalues`` lambda = -zeta omega_n + i omega_d [1/s] (the one with Im > 0 of each pair);
+    ``frequency_hz`` the damped natural frequency omega_d / 2 pi; ``natural_frequency_hz``
+    |lambda| / 2 pi; ``damping_ratio`` -Re(lambda)/|lambda|; ``whirl`` "forward" (with the
+    shaft, counter-clockwise in (x, y)), "backward" or "planar"; ``dominant`` the coordinate with
+    the largest share of kinetic energy; ``shapes`` the eigenvectors (n, m), each scaled so that
+    its largest entry is 1; ``overdamped`` the real eigenvalues [1/s]."""
+
+    eigenvalues: np.ndarray
+    frequency_hz: np.ndarray
+    natural_frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    whirl: tuple[str, ...]
+    dominant: tuple[str, ...]
+    shapes: np.ndarray
+    overdamped: np.ndarray
+
+
+def whirl_direction(ux: complex, uy: complex) -> str:
+    """Whirl of the motion Re((ux, uy) e^{i w t}), w > 0: "forward" if counter-clockwise in (x, y)
+    (the shaft's sense), "backward" if clockwise, "planar" if nearly a straight line.
+
+    x = cos wt, y = sin wt (forward) is (ux, uy) = (1, -i): ellipticity
+    -2 Im(conj(ux) uy) / (|ux|^2 + |uy|^2) = +1."""
+    norm = abs(ux) ** 2 + abs(uy) ** 2
+    if norm == 0:
+        return "planar"
+    ellipticity = -2.0 * (np.conj(ux) * uy).imag / norm
+    if ellipticity > PLANAR_ELLIPTICITY:
+        return "forward"
+    if ellipticity < -PLANAR_ELLIPTICITY:
+        return "backward"
+    return "planar"
+
+
+def modes(mass, damping, stiffness, coordinates: Sequence[str] | None = None) -> Modes:
+    """Damped modes of M q'' + C q' + K q = 0 (any n; C may hold gyroscopic terms).
+
+    Coordinates come in (x, y) pairs of one mass each for the whirl directions; ``coordinates``
+    names them (default q0, q1, ...)."""
+    m, c, k = (np.asarray(a, dtype=float) for a in (mass, damping, stiffness))
+    n = m.shape[0]
+    names = tuple(coordinates) if coordinates is not None else tuple(f"q{i}" for i in range(n))
+    inv_m = np.linalg.inv(m)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-inv_m @ k, -inv_m @ c]])
+    lam, vec = np.linalg.eig(a)
+    scale = max(float(np.max(np.abs(lam))), 1.0)
+    oscillatory = lam.imag > 1e-9 * scale
+    real = np.abs(lam.imag) <= 1e-9 * scale
+    order = np.argsort(lam.imag[oscillatory])
+    lam_o, vec_o = lam[oscillatory][order], vec[:n, oscillatory][:, order]
+    shapes = vec_o / vec_o[np.argmax(np.abs(vec_o), axis=0), np.arange(vec_o.shape[1])]
+    energy = np.diag(m)[:, None] * np.abs(shapes) ** 2
+    dominant = tuple(names[i] for i in np.argmax(energy, axis=0))
+    whirl = []
+    for j in range(shapes.shape[1]):
+        i = int(np.argmax(energy[:, j])) // 2 * 2  # the (x, y) pair of the dominant mass
+        whirl.append(whirl_direction(shapes[i, j], shapes[i + 1, j]) if i + 1 < n else "planar")
+    absl = np.abs(lam_o)
+    return Modes(
+        eigenvalues=lam_o,
+        frequency_hz=lam_o.imag / (2 * np.pi),
+        natural_frequency_hz=absl / (2 * np.pi),
+        damping_ratio=-lam_o.real / absl,
+        whirl=tuple(whirl),
+        dominant=dominant,
+        shapes=shapes,
+        overdamped=np.sort(lam[real].real),
+    )
+
+
+def undamped_frequencies(mass, stiffness) -> np.ndarray:
+    """Undamped natural frequencies [Hz] of M q'' + K q = 0 (K symmetrised), ascending."""
+    m, k = np.asarray(mass, dtype=float), np.asarray(stiffness, dtype=float)
+    w2 = np.linalg.eigvals(np.linalg.solve(m, 0.5 * (k + k.T)))
+    return np.sort(np.sqrt(np.maximum(w2.real, 0.0))) / (2 * np.pi)
+
+
+def system_modes(params: SystemParams, speed: float, **kw) -> tuple[LinearSystem, Modes]:
+    """:func:`linearize` then :func:`modes` at ``speed`` [rad/s]."""
+    lin = linearize(params, speed, **kw)
+    return lin, modes(lin.mass, lin.damping, lin.stiffness, lin.coordinates)
+
+
+def modes_table(lin: LinearSystem, found: Modes) -> dict:
+    """JSON-ready: ``{"speed_rad_s", "modes": [...], "overdamped", "undamped_hz", ...}``, the modes
+    sorted by frequency, each with ``frequency_hz``, ``damping_ratio``, ``whirl``, ``dominant``."""
+    rows = []
+    for j in range(len(found.frequency_hz)):
+        shape = found.shapes[:, j]
+        rows.append(
+            {
+                "frequency_hz": float(found.frequency_hz[j]),
+                "natural_frequency_hz": float(found.natural_frequency_hz[j]),
+                "damping_ratio": float(found.damping_ratio[j]),
+                "whirl": found.whirl[j],
+                "dominant": found.dominant[j],
+                "shape": {
+                    name: {"magnitude": float(abs(u)), "phase_deg": float(np.degrees(np.angle(u)))}
+                    for name, u in zip(lin.coordinates, shape, strict=True)
+                },
+            }
+        )
+    return {
+        "speed_rad_s": lin.speed,
+        "modes": rows,
+        "overdamped_eigenvalues_per_s": [float(x) for x in found.overdamped],
+        "undamped_frequencies_hz": [
+            float(x) for x in undamped_frequencies(lin.mass, lin.stiffness)
+        ],
+        "static_positions_m": dict(zip(lin.coordinates, map(float, lin.q0), strict=True)),
+        "note": "healthy machine linearised about its static equilibrium (docs/model.md §6): "
+        "bearing tangent stiffness averaged over the ball positions, the pi-film's damping "
+        "averaged over velocity directions; whirl 'forward' = with the shaft",
+    }
+
+
+# ----------------------------------------------------------------------------- Campbell
+
+
+def excitation_lines(max_n: int = 3, max_m: int = 2) -> list[analysis.Line]:
+    """The orders a Campbell diagram overlays: 1x, N f_cage, and n f_i + m f (n <= max_n,
+    |m| <= max_m)."""
+    lines = [analysis.Line(m=1), analysis.Line(k=1)]
+    lines += [analysis.Line(n, m) for n in range(1, max_n + 1) for m in range(-max_m, max_m + 1)]
+    return lines
+
+
+class Crossing(NamedTuple):
+    """An excitation line meeting a mode: at ``speed`` [rad/s] the line's frequency equals the
+    mode's (``frequency_hz``); ``mode`` indexes the modes in frequency order."""
+
+    line: str
+    mode: int
+    speed: float
+    frequency_hz: float
+
+
+class Campbell(NamedTuple):
+    """Damped mode frequencies [Hz] (S, m) and damping ratios over ``speeds`` [rad/s], the
+    excitation lines [Hz] {label: (S,)}, their crossings with the modes, and the critical speeds
+    (the 1x crossings) [rad/s]."""
+
+    speeds: np.ndarray
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    whirl: list[tuple[str, ...]]
+    dominant: list[tuple[str, ...]]
+    excitations: dict
+    crossings: list[Crossing]
+    critical_speeds: list[float]
+
+
+def crossings(speeds, line_hz, mode_hz) -> list[tuple[float, float]]:
+    """Where ``line_hz`` (S,) meets ``mode_hz`` (S,) on the speed grid: [(speed, frequency)] by
+    linear interpolation between grid points of opposite sign of the difference."""
+    s, d = np.asarray(speeds, float), np.asarray(line_hz, float) - np.asarray(mode_hz, float)
+    out = []
+    for i in range(len(s) - 1):
+        if d[i] == 0:
+            out.append((float(s[i]), float(line_hz[i])))
+        elif d[i] * d[i + 1] < 0:
+            a = d[i] / (d[i] - d[i + 1])
+            out.append(
+                (
+                    float(s[i] + a * (s[i + 1] - s[i])),
+                    float(mode_hz[i] + a * (mode_hz[i + 1] - mode_hz[i])),
+                )
+            )
+    if len(s) and d[-1] == 0:
+        out.append((float(s[-1]), float(line_hz[-1])))
+    return out
+
+
+def campbell(
+    params: SystemParams, speeds: Sequence[float], lines: Sequence[analysis.Line] | None = None
+) -> Campbell:
+    """Modes at each speed [rad/s], the excitation ``lines`` (default :func:`excitation_lines`)
+    and where they cross. Modes are followed by frequency order (this model has no gyroscopic
+    coupling, so its modes do not veer through each other)."""
+    speeds = np.asarray(speeds, dtype=float)
+    if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0):
+        raise ParameterError(f"speeds = {speeds!r}; allowed: at least 2 increasing speeds [rad/s]")
+    found = [system_modes(params, w)[1] for w in speeds]
+    count = min(len(m.frequency_hz) for m in found)
+    freq = np.stack([m.frequency_hz[:count] for m in found])
+    zeta = np.stack([m.damping_ratio[:count] for m in found])
+    lines = list(lines) if lines is not None else excitation_lines()
+    b = params.bearing
+    excitations = {ln.label: np.array([ln.frequency(b, w) for w in speeds]) for ln in lines}
+    cross = [
+        Crossing(label, j, s, f)
+        for label, hz in excitations.items()
+        for j in range(count)
+        for s, f in crossings(speeds, hz, freq[:, j])
+    ]
+    critical = sorted(c.speed for c in cross if c.line == "f")
+    return Campbell(
+        speeds,
+        freq,
+        zeta,
+        [m.whirl[:count] for m in found],
+        [m.dominant[:count] for m in found],
+        excitations,
+        sorted(cross, key=lambda c: c.speed),
+        critical,
+    )
+
+
+# ----------------------------------------------------------------------------- unbalance response
+
+
+def receptance(lin: LinearSystem, frequency_hz: float) -> np.ndarray:
+    """H(w) = (K - w^2 M + i w C)^-1 [m/N] at ``frequency_hz``."""
+    w = 2 * np.pi * float(frequency_hz)
+    return np.linalg.inv(lin.stiffness - w**2 * lin.mass + 1j * w * lin.damping)
+
+
+def unbalance_response(lin: LinearSystem, params: SystemParams) -> np.ndarray:
+    """Complex amplitudes [m] (n,) of the steady 1x response to the disk unbalance at the
+    linearisation speed: q(t) = Re(u e^{i w t}), with the force m_r e w^2 (cos wt, sin wt), i.e.
+    the complex force (1, -i) m_r e w^2 on the disk's (x, y). |u| is the amplitude, angle(u)
+    the phase against the force's x component."""
+    w = lin.speed
+    r = params.rotor
+    force = np.zeros(lin.mass.shape[0], complex)
+    force[rotor.DISK] = (
+        np.array([1.0, -1.0j]) * float(r.disk_mass * r.unbalance_eccentricity) * w**2
+    )
+    return receptance(lin, w / (2 * np.pi)) @ force
+
+
+def bode(params: SystemParams, speeds: Sequence[float], channel: str = "disk_y") -> dict:
+    """Linear unbalance response of ``channel`` over ``speeds`` [rad/s]: ``{"speeds_rad_s",
+    "amplitude_m", "phase_deg"}`` (phase against the unbalance force's x component, cos wt)."""
+    names = rotor.coordinate_names(params)
+    if channel not in names:
+        raise ParameterError(f"channel = {channel!r}; allowed: {names}")
+    i = names.index(channel)
+    u = np.array([unbalance_response(linearize(params, w), params)[i] for w in speeds])
+    return {
+        "speeds_rad_s": [float(w) for w in speeds],
+        "amplitude_m": np.abs(u).tolist(),
+        "phase_deg": np.degrees(np.angle(u)).tolist(),
+    }
+
+
+def synchronous_component(x, time, speed) -> complex:
+    """Complex 1x amplitude [unit of x] of a record: x ~ Re(u e^{i w t}), by a Hann-weighted
+    projection at the exact shaft frequency (the same convention as :func:`unbalance_response`)."""
+    x = np.asarray(x, float) - np.mean(x)
+    t = np.asarray(time, float)
+    w = analysis.hann(len(x), np)
+    return complex(2.0 * np.sum(w * x * np.exp(-1j * speed * t)) / np.sum(w))
+
+
+def closest_mode(found: Modes, frequency_hz: float) -> int:
+    """Index of the mode whose damped frequency is nearest ``frequency_hz``."""
+    return int(np.argmin(np.abs(found.frequency_hz - frequency_hz)))
+
+
+__all__ = [
+    "BALL_POSITIONS",
+    "Campbell",
+    "Crossing",
+    "LinearSystem",
+    "Modes",
+    "bode",
+    "campbell",
+    "closest_mode",
+    "crossings",
+    "excitation_lines",
+    "healthy",
+    "linearize",
+    "modes",
+    "modes_table",
+    "pi_film_damping",
+    "receptance",
+    "synchronous_component",
+    "system_modes",
+    "unbalance_response",
+    "undamped_frequencies",
+    "whirl_direction",
+]
