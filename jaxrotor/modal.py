@@ -204,10 +204,11 @@ def modes(mass, damping, stiffness, coordinates: Sequence[str] | None = None) ->
     inv_m = np.linalg.inv(m)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-inv_m @ k, -inv_m @ c]])
     lam, vec = np.linalg.eig(a)
+    lam, vec = np.asarray(lam, complex), np.asarray(vec, complex)
     scale = max(float(np.max(np.abs(lam))), 1.0)
-    oscillatory = lam.imag > 1e-9 * scale
-    real = np.abs(lam.imag) <= 1e-9 * scale
-    order = np.argsort(lam.imag[oscillatory])
+    oscillatory = np.imag(lam) > 1e-9 * scale
+    real = np.abs(np.imag(lam)) <= 1e-9 * scale
+    order = np.argsort(np.imag(lam)[oscillatory])
     lam_o, vec_o = lam[oscillatory][order], vec[:n, oscillatory][:, order]
     shapes = vec_o / vec_o[np.argmax(np.abs(vec_o), axis=0), np.arange(vec_o.shape[1])]
     energy = np.diag(m)[:, None] * np.abs(shapes) ** 2
@@ -219,13 +220,13 @@ def modes(mass, damping, stiffness, coordinates: Sequence[str] | None = None) ->
     absl = np.abs(lam_o)
     return Modes(
         eigenvalues=lam_o,
-        frequency_hz=lam_o.imag / (2 * np.pi),
+        frequency_hz=np.imag(lam_o) / (2 * np.pi),
         natural_frequency_hz=absl / (2 * np.pi),
-        damping_ratio=-lam_o.real / absl,
+        damping_ratio=-np.real(lam_o) / absl,
         whirl=tuple(whirl),
         dominant=dominant,
         shapes=shapes,
-        overdamped=np.sort(lam[real].real),
+        overdamped=np.sort(np.real(lam[real])),
     )
 
 
@@ -338,25 +339,25 @@ def campbell(
     """Modes at each speed [rad/s], the excitation ``lines`` (default :func:`excitation_lines`)
     and where they cross. Modes are followed by frequency order (this model has no gyroscopic
     coupling, so its modes do not veer through each other)."""
-    speeds = np.asarray(speeds, dtype=float)
-    if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0):
-        raise ParameterError(f"speeds = {speeds!r}; allowed: at least 2 increasing speeds [rad/s]")
-    found = [system_modes(params, w)[1] for w in speeds]
+    grid = np.asarray(speeds, dtype=float)
+    if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0):
+        raise ParameterError(f"speeds = {grid!r}; allowed: at least 2 increasing speeds [rad/s]")
+    found = [system_modes(params, w)[1] for w in grid]
     count = min(len(m.frequency_hz) for m in found)
     freq = np.stack([m.frequency_hz[:count] for m in found])
     zeta = np.stack([m.damping_ratio[:count] for m in found])
     lines = list(lines) if lines is not None else excitation_lines()
     b = params.bearing
-    excitations = {ln.label: np.array([ln.frequency(b, w) for w in speeds]) for ln in lines}
+    excitations = {ln.label: np.array([ln.frequency(b, w) for w in grid]) for ln in lines}
     cross = [
         Crossing(label, j, s, f)
         for label, hz in excitations.items()
         for j in range(count)
-        for s, f in crossings(speeds, hz, freq[:, j])
+        for s, f in crossings(grid, hz, freq[:, j])
     ]
     critical = sorted(c.speed for c in cross if c.line == "f")
     return Campbell(
-        speeds,
+        grid,
         freq,
         zeta,
         [m.whirl[:count] for m in found],

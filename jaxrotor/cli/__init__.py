@@ -1,6 +1,6 @@
 """The ``jaxrotor`` command: a thin layer over the API, one module per subcommand.
 
-    jaxrotor simulate | sweep | design | reproduce | modes | campbell [flags]
+    jaxrotor simulate | sweep | design | reproduce | modes | campbell | jump [flags]
     (jaxrotor SUBCOMMAND --help)
 
 Before any JAX computation it makes the process set-up of :func:`jaxrotor.runtime.setup` (float64,
@@ -22,10 +22,10 @@ import signal
 import sys
 import warnings
 
-from . import campbell, design, modes, reproduce, simulate, sweep
+from . import campbell, design, jump, modes, reproduce, simulate, sweep
 from ._common import ArgumentParser, Status, Terminated, UsageError, eprint, join_negative_values
 
-SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell)
+SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell, jump)
 
 
 def _version() -> str:

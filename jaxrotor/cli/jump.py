@@ -1,0 +1,157 @@
+"""``jaxrotor jump``: the multiple-orbit band of a rotor on a pi-film SFD, two ways."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ._common import OutputFolder, UsageError, eprint, non_negative, number_list, positive
+
+HELP = "the jump of a rigid rotor on the SFD: CCO band against run-up/run-down integration"
+
+
+def add_parser(sub, common) -> None:
+    p = sub.add_parser(
+        "jump",
+        help=HELP,
+        parents=[common],
+        description="A rigid rotor of mass M on the paper's pi-film damper with a centring "
+        "spring k and unbalance u (docs/model.md §7): the band of coexisting orbits from the "
+        "circular-centred-orbit balance and from stepped, phase-continuous run-up and run-down "
+        "time integration; and, for the paper's rotor with the damper on B and on A, the number "
+        "of distinct orbits reached from 16 initial states at each --attractor-speeds. Writes "
+        "jump.json and jump.png.",
+    )
+    p.add_argument("--mass", type=positive("kg"), default=10.0, help="rotor mass M [kg]")
+    p.add_argument("--stiffness", type=positive("N/m"), default=2.0e6, help="centring spring k")
+    p.add_argument(
+        "--unbalance-ratio",
+        type=non_negative("(u / c_s)"),
+        default=0.4,
+        help="unbalance eccentricity u as a fraction of the damper clearance c_s = 80 um",
+    )
+    p.add_argument("--gravity", type=non_negative("m/s^2"), default=0.0, help="gravity [m/s^2]")
+    p.add_argument(
+        "--speeds",
+        default="1300:1700:81",
+        help="speed levels of the run-up (and, reversed, the run-down): START:STOP:COUNT or a "
+        "comma-separated list [rad/s]",
+    )
+    p.add_argument("--dwell", type=positive("s"), default=0.15, help="time held at each level")
+    p.add_argument(
+        "--attractor-speeds",
+        default="100,150,200",
+        help="speeds [rad/s] of the paper's rotor searched for coexisting orbits ('none': skip)",
+    )
+    p.add_argument("--out", type=Path, default=Path("results") / "jump", help="output folder")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    import jaxrotor
+    from jaxrotor import jump, plots
+
+    from ..files import save_figure, write_json
+
+    levels = number_list(args.speeds, "--speeds")
+    if len(levels) < 3 or any(w <= 0 for w in levels) or np.any(np.diff(levels) <= 0):
+        raise UsageError(
+            f"--speeds = {args.speeds!r}: allowed: at least 3 increasing speeds > 0 rad/s"
+        )
+    attractor_speeds = (
+        []
+        if args.attractor_speeds == "none"
+        else number_list(args.attractor_speeds, "--attractor-speeds")
+    )
+    if any(w <= 0 for w in attractor_speeds):
+        raise UsageError(f"--attractor-speeds = {args.attractor_speeds!r}: allowed: speeds > 0")
+    sfd = jaxrotor.paper_parameters(sfd_location="B").damper
+    rig = jump.JumpRig(
+        args.mass,
+        args.stiffness,
+        args.unbalance_ratio * float(sfd.radial_clearance),
+        args.gravity,
+        sfd,
+    )
+    jump.check_rig(rig)
+    args.out_folder = OutputFolder(args.out)
+    args.status.text = "the CCO analysis was not finished"
+    cco = jump.cco_band(rig, levels)
+    eprint(f"jaxrotor jump: CCO bands {cco.bands} rad/s; run-up and run-down ...")
+    args.status.text = "the run-up/run-down integration was not finished"
+    up = jump.stepped_sweep(rig, levels, dwell_s=args.dwell)
+    down = jump.stepped_sweep(rig, levels[::-1], dwell_s=args.dwell)
+    band = jump.time_band(up, down)
+    eprint(f"jaxrotor jump: time-integration band {band} rad/s")
+    attractors = []
+    for loc in ("B", "A"):
+        for w in attractor_speeds:
+            args.status.text = f"searching the paper rotor (SFD {loc}) for coexisting orbits"
+            count, _ = jump.count_attractors(jaxrotor.paper_parameters(sfd_location=loc), w)
+            eprint(f"jaxrotor jump: paper rotor, SFD {loc}, {w:g} rad/s: {count} distinct orbit(s)")
+            attractors.append(
+                {"sfd": loc, "speed_rad_s": w, "initial_states": 16, "distinct_orbits": count}
+            )
+    main_band = cco.bands[0] if cco.bands else None
+    agreement = None
+    if main_band and band:
+        agreement = {
+            "low_relative_difference": band[0] / main_band[0] - 1,
+            "high_relative_difference": band[1] / main_band[1] - 1,
+        }
+    fig, ax = plots.new_figure(figsize=(8, 5))
+    for w, sols in zip(cco.speeds, cco.solutions, strict=True):
+        ax.plot([w] * len(sols), sols, ".", color="0.6", ms=3)
+    ax.plot([], [], ".", color="0.6", label="CCO solutions")
+    ax.plot(up.speeds, up.eccentricity, "-", color="C3", label="run-up (time integration)")
+    ax.plot(down.speeds, down.eccentricity, "--", color="C0", label="run-down (time integration)")
+    for lo, hi in cco.bands:
+        ax.axvspan(lo, hi, color="C2", alpha=0.12)
+    ax.set_xlabel("shaft speed [rad/s]")
+    ax.set_ylabel("orbit eccentricity ratio |x| / c_s [-]")
+    ax.set_ylim(0, 1)
+    ax.set_title(
+        f"rigid rotor on the pi-film SFD: M = {args.mass:g} kg, k = {args.stiffness:g} N/m, "
+        f"u = {args.unbalance_ratio:g} c_s (shaded: CCO band of 3 orbits)",
+        fontsize=9,
+    )
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save_figure(fig, args.out / "jump.png")
+    write_json(
+        args.out / "jump.json",
+        {
+            "command": "jaxrotor " + " ".join(args.argv),
+            "rig": {
+                "mass_kg": args.mass,
+                "stiffness_n_per_m": args.stiffness,
+                "unbalance_m": rig.unbalance,
+                "gravity_m_per_s2": args.gravity,
+                "damper": jaxrotor.describe(sfd, "damper."),
+            },
+            "cco_band_rad_s": list(main_band) if main_band else None,
+            "cco_bands_rad_s": [list(b) for b in cco.bands],
+            "time_band_rad_s": band,
+            "agreement": agreement,
+            "run_up": {
+                "speeds_rad_s": up.speeds.tolist(),
+                "eccentricity": up.eccentricity.tolist(),
+            },
+            "run_down": {
+                "speeds_rad_s": down.speeds.tolist(),
+                "eccentricity": down.eccentricity.tolist(),
+            },
+            "cco_solutions": [s.tolist() for s in cco.solutions],
+            "protocol": {"dwell_s": args.dwell, "ramp_s": 0.01, "dt_s": 1e-5},
+            "paper_rotor_attractors": attractors,
+        },
+        indent=2,
+    )
+    print(
+        f"jaxrotor: CCO band {main_band}, time band {band} rad/s; wrote jump.json, jump.png "
+        f"in {args.out}"
+    )
+    return 0

@@ -1,0 +1,376 @@
+"""The jump: multiple steady orbits of a rotor on a pi-film squeeze-film damper (paper Fig. 6).
+
+The paper's Fig. 6 is a cited SFD rotor whose parameters it does not give. This module builds the
+textbook rig instead, a rigid rotor of mass M on the damper with a centring spring k and an
+unbalance eccentricity u (gravity optional), and finds its band of coexisting orbits two
+independent ways (docs/model.md §7):
+
+- :func:`cco_band`: circular centred orbit (CCO) analysis, the algebraic balance of the closed-form
+  pi-film forces on a circular orbit of eccentricity ratio eps whirling at the shaft speed w,
+  F_r = -K w 2 eps^2 / (1 - eps^2)^2 and F_t = -K w pi eps / (2 (1 - eps^2)^{3/2}) with
+  K = mu R l^3 / c^2 (Eq. 3 with eps_dot = 0):
+
+      (M u w^2)^2 = ((k - M w^2) c eps - F_r)^2 + F_t^2;
+
+  the band is the speed range with three roots eps in (0, 1);
+- :func:`stepped_sweep`: the time integration of the same rig (RK4, the damper of
+  :mod:`jaxrotor.damper`), the speed stepped up (or down) level by level, each step a short
+  linear ramp, phase-continuous (the shaft angle is the integral of the speed, the unbalance force
+  includes the m u w_dot term), then a dwell long enough to settle; the orbit is measured at the
+  end of each dwell. :func:`time_band` is where the run-up and the run-down orbits differ.
+
+:func:`count_attractors` looks for coexisting orbits of the full rotor model at fixed speeds from
+many initial states at once (``jax.vmap``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import damper as sfd_model
+from .integrate import RK4, rk_step
+from .params import DamperParams, ParameterError, paper_parameters
+
+
+class JumpRig(NamedTuple):
+    """Rigid rotor on a pi-film SFD: ``mass`` M [kg], centring ``stiffness`` k [N/m],
+    ``unbalance`` eccentricity u [m] (force M u w^2), ``gravity`` [m/s^2] along -y, ``damper``
+    (its geometry and oil; location ignored)."""
+
+    mass: float
+    stiffness: float
+    unbalance: float
+    gravity: float
+    damper: DamperParams
+
+
+def issue_rig(unbalance_ratio: float = 0.4) -> JumpRig:
+    """The case of docs/model.md §7: M = 10 kg, k = 2e6 N/m, u = 0.4 c, g = 0, the paper's
+    damper (mu = 0.02 Pa s, c = 80 um, l = 11 mm, R = 30 mm)."""
+    sfd = paper_parameters(sfd_location="B").damper
+    return JumpRig(10.0, 2.0e6, unbalance_ratio * float(sfd.radial_clearance), 0.0, sfd)
+
+
+def check_rig(rig: JumpRig) -> JumpRig:
+    for name in ("mass", "stiffness"):
+        value = float(getattr(rig, name))
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"rig.{name} = {value!r}; allowed: a finite number > 0")
+    for name in ("unbalance", "gravity"):
+        value = float(getattr(rig, name))
+        if not (math.isfinite(value) and value >= 0):
+            raise ParameterError(f"rig.{name} = {value!r}; allowed: a finite number >= 0")
+    return rig
+
+
+# ----------------------------------------------------------------------------- CCO analysis
+
+
+def cco_residual(rig: JumpRig, speed, eps):
+    """G(eps) = ((k - M w^2) c eps - F_r)^2 + F_t^2 - (M u w^2)^2 [N^2]: zero on a CCO."""
+    sfd = rig.damper
+    c, big_k, w = sfd.radial_clearance, sfd_model.force_coefficient(sfd), speed
+    q2 = 1.0 - eps**2
+    f_r = -big_k * w * 2.0 * eps**2 / q2**2
+    f_t = -big_k * w * np.pi * eps / (2.0 * q2**1.5)
+    return (
+        ((rig.stiffness - rig.mass * w**2) * c * eps - f_r) ** 2
+        + f_t**2
+        - (rig.mass * rig.unbalance * w**2) ** 2
+    )
+
+
+def cco_solutions(rig: JumpRig, speed: float, grid: int = 20001) -> np.ndarray:
+    """Every CCO eccentricity ratio eps in (0, 1) at ``speed`` [rad/s]: the sign changes of
+    :func:`cco_residual` on a grid, each refined by bisection to 1e-12."""
+    e = np.linspace(1e-6, 1.0 - 1e-9, grid)
+    g = np.asarray(cco_residual(rig, speed, e))
+    roots = []
+    for i in np.nonzero(np.sign(g[1:]) != np.sign(g[:-1]))[0]:
+        lo, hi = e[i], e[i + 1]
+        g_lo = g[i]
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            g_mid = float(cco_residual(rig, speed, mid))
+            if np.sign(g_mid) == np.sign(g_lo):
+                lo, g_lo = mid, g_mid
+            else:
+                hi = mid
+            if hi - lo < 1e-12:
+                break
+        roots.append(0.5 * (lo + hi))
+    return np.array(roots)
+
+
+def _band_edge(rig, inside: float, outside: float, tol: float) -> float:
+    """Bisect the speed between one with 3 CCO roots (``inside``) and one with 1."""
+    while abs(outside - inside) > tol:
+        mid = 0.5 * (inside + outside)
+        if len(cco_solutions(rig, mid)) >= 3:
+            inside = mid
+        else:
+            outside = mid
+    return 0.5 * (inside + outside)
+
+
+class CcoBand(NamedTuple):
+    """The CCO picture over ``speeds`` [rad/s]: ``solutions`` (one array of eps per speed),
+    ``bands`` [(low, high)] rad/s where three orbits coexist, each edge refined by bisection
+    (an open end at the grid's edge is the grid's value)."""
+
+    speeds: np.ndarray
+    solutions: list[np.ndarray]
+    bands: list[tuple[float, float]]
+
+
+def cco_band(rig: JumpRig, speeds, tol: float = 0.01) -> CcoBand:
+    """CCO solutions on the speed grid and the bands of three solutions, edges to ``tol``
+    [rad/s]."""
+    check_rig(rig)
+    speeds = np.asarray(speeds, float)
+    sols = [cco_solutions(rig, w) for w in speeds]
+    multi = np.array([len(s) >= 3 for s in sols])
+    bands = []
+    i = 0
+    while i < len(speeds):
+        if not multi[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < len(speeds) and multi[j + 1]:
+            j += 1
+        low = speeds[i] if i == 0 else _band_edge(rig, speeds[i], speeds[i - 1], tol)
+        high = speeds[j] if j == len(speeds) - 1 else _band_edge(rig, speeds[j], speeds[j + 1], tol)
+        bands.append((float(low), float(high)))
+        i = j + 1
+    return CcoBand(speeds, sols, bands)
+
+
+# ----------------------------------------------------------------------------- time integration
+
+
+class SteppedProfile(NamedTuple):
+    """Speed levels w_k [rad/s], each reached by a linear ramp of ``ramp_s`` then held for
+    ``dwell_s`` (the first level is held from t = 0)."""
+
+    levels: np.ndarray
+    ramp_s: float
+    dwell_s: float
+
+    def knots(self):
+        """(t_j, w_j) of the piecewise-linear speed w(t)."""
+        t, w = [0.0, self.dwell_s], [self.levels[0], self.levels[0]]
+        for level in self.levels[1:]:
+            t += [t[-1] + self.ramp_s, t[-1] + self.ramp_s + self.dwell_s]
+            w += [level, level]
+        return np.array(t), np.array(w, float)
+
+    @property
+    def duration_s(self) -> float:
+        return self.dwell_s + (len(self.levels) - 1) * (self.ramp_s + self.dwell_s)
+
+
+def piecewise_linear_speed(knot_t, knot_w):
+    """w(t), w_dot(t) and the shaft angle phi(t) = int_0^t w [rad] (exact for the piecewise-linear
+    speed through the knots), as functions of t [s] (jnp, traced t)."""
+    knot_t, knot_w = np.asarray(knot_t, float), np.asarray(knot_w, float)
+    slope = np.diff(knot_w) / np.diff(knot_t)
+    angle = np.concatenate([[0.0], np.cumsum(0.5 * (knot_w[1:] + knot_w[:-1]) * np.diff(knot_t))])
+    kt, kw, sl, ka = (jnp.asarray(a) for a in (knot_t, knot_w, slope, angle))
+
+    def at(t):
+        j = jnp.clip(jnp.searchsorted(kt, t, side="right") - 1, 0, len(slope) - 1)
+        tau = t - kt[j]
+        return kw[j] + sl[j] * tau, sl[j], ka[j] + kw[j] * tau + 0.5 * sl[j] * tau**2
+
+    return at
+
+
+def unbalance_force(mass_eccentricity, speed, acceleration, angle):
+    """Force [N] of an unbalance m e [kg m] on a shaft at angle phi, speed w, acceleration w_dot:
+    m e (w^2 cos phi + w_dot sin phi, w^2 sin phi - w_dot cos phi)."""
+    c, s = jnp.cos(angle), jnp.sin(angle)
+    w2 = speed**2
+    return mass_eccentricity * jnp.stack([w2 * c + acceleration * s, w2 * s - acceleration * c])
+
+
+def _rig_field(rig: JumpRig, profile):
+    def field(t, y, _):
+        x, vx = y[:2], y[2:]
+        w, wdot, phi = profile(t)
+        fx, fy = sfd_model.squeeze_film_force(rig.damper, x[0], x[1], vx[0], vx[1])
+        force = (
+            -rig.stiffness * x
+            + jnp.stack([fx, fy])
+            + unbalance_force(rig.mass * rig.unbalance, w, wdot, phi)
+            - jnp.array([0.0, rig.mass * rig.gravity])
+        )
+        return jnp.concatenate([vx, force / rig.mass])
+
+    return field
+
+
+class SweepResult(NamedTuple):
+    """Orbit at the end of each dwell of a stepped sweep: ``speeds`` [rad/s] (in the order run),
+    ``eccentricity`` the mean |x| / c over the last ``measure_s`` of the dwell, ``spread`` its
+    max - min there (0 for a circular orbit)."""
+
+    speeds: np.ndarray
+    eccentricity: np.ndarray
+    spread: np.ndarray
+
+
+def stepped_sweep(
+    rig: JumpRig,
+    levels,
+    *,
+    dwell_s: float = 0.15,
+    ramp_s: float = 0.01,
+    dt: float = 1e-5,
+    measure_s: float = 0.02,
+    sample_every: int = 10,
+) -> SweepResult:
+    """Integrate the rig through the speed ``levels`` [rad/s] in order (up or down), from rest at
+    the centre, and measure the orbit at the end of each dwell."""
+    check_rig(rig)
+    levels = np.asarray(levels, float)
+    prof = SteppedProfile(levels, ramp_s, dwell_s)
+    field = _rig_field(rig, piecewise_linear_speed(*prof.knots()))
+    steps = round(prof.duration_s / dt / sample_every) * sample_every
+    n_out = steps // sample_every
+
+    @jax.jit
+    def run():
+        def inner(y, n):
+            return rk_step(field, RK4, n * dt, y, dt, None), None
+
+        def outer(y, i):
+            y, _ = jax.lax.scan(inner, y, i * sample_every + jnp.arange(sample_every))
+            return y, jnp.hypot(y[0], y[1])
+
+        return jax.lax.scan(outer, jnp.zeros(4), jnp.arange(n_out))[1]
+
+    radius = np.asarray(run()) / float(rig.damper.radial_clearance)
+    t = dt * sample_every * (1 + np.arange(n_out))
+    ends = dwell_s + np.arange(len(levels)) * (ramp_s + dwell_s)
+    ecc, spread = [], []
+    for end in ends:
+        sel = (t > end - measure_s) & (t <= end + 1e-12)
+        ecc.append(float(np.mean(radius[sel])))
+        spread.append(float(np.ptp(radius[sel])))
+    return SweepResult(levels, np.array(ecc), np.array(spread))
+
+
+def time_band(up: SweepResult, down: SweepResult, threshold: float = 0.02):
+    """[low, high] rad/s where the run-up and run-down orbits differ by more than ``threshold``
+    in eps (edges: half-way to the next level), or None where they agree everywhere."""
+    speeds = up.speeds
+    order = np.argsort(down.speeds)
+    if not np.allclose(down.speeds[order], speeds):
+        raise ParameterError("time_band: the run-up and run-down must visit the same levels")
+    differ = np.abs(up.eccentricity - down.eccentricity[order]) > threshold
+    if not differ.any():
+        return None
+    i, j = np.nonzero(differ)[0][[0, -1]]
+    low = speeds[i] if i == 0 else 0.5 * (speeds[i] + speeds[i - 1])
+    high = speeds[j] if j == len(speeds) - 1 else 0.5 * (speeds[j] + speeds[j + 1])
+    return [float(low), float(high)]
+
+
+# ----------------------------------------------------------------------------- full rotor
+
+
+def count_attractors(
+    params,
+    speed: float,
+    *,
+    n_initial: int = 16,
+    seed: int = 0,
+    transient_seconds: float = 0.3,
+    record_seconds: float = 0.05,
+    tolerance: float = 0.02,
+):
+    """Distinct steady orbits of the full rotor model at ``speed`` [rad/s] from ``n_initial``
+    random initial states at once (vmapped): the damper journal anywhere within 0.8 of its
+    clearance (or, without a damper, the disk within 5 um of its equilibrium) with velocities up
+    to 10 mm/s, the rest at the static equilibrium. Two orbits are the same when their disk and
+    journal (x, y) 1x amplitudes and RMS agree within ``tolerance`` (relative).
+
+    Returns ``(count, features)``: features (n_initial, k) per start, NaN for a diverged one."""
+    from . import rotor
+    from .simulate import _initial_jit, make_protocol, simulate
+
+    proto = make_protocol(
+        speed,
+        transient_seconds=transient_seconds,
+        record_seconds=record_seconds,
+        initial_state="given",
+    )
+    q_eq = np.asarray(_initial_jit(rotor.build_model(params, speed), "equilibrium"))
+    n = rotor.n_dof(params)
+    rng = np.random.default_rng(seed)
+    starts = np.tile(q_eq, (n_initial, 1))
+    r = rng.uniform(0, 1, n_initial)
+    a = rng.uniform(0, 2 * np.pi, n_initial)
+    if params.damper.location != "none":
+        c = float(params.damper.radial_clearance)
+        idx = list(range(rotor.JOURNAL.start, rotor.JOURNAL.stop))
+        radius = 0.8 * c * np.sqrt(r)
+    else:
+        idx = list(range(rotor.DISK.start, rotor.DISK.stop))
+        radius = 5e-6 * np.sqrt(r)
+    starts[:, idx[0]] = radius * np.cos(a)
+    starts[:, idx[1]] = radius * np.sin(a)
+    starts[:, n:] = rng.uniform(-1e-2, 1e-2, (n_initial, n))
+    starts[0] = q_eq  # one start at the static equilibrium itself
+    channels = [
+        c
+        for c in ("disk_x", "disk_y", "journal_x", "journal_y")
+        if c in rotor.coordinate_names(params)
+    ]
+
+    @jax.jit
+    def features(y0):
+        res = simulate(params, speed, protocol=proto, initial_state=y0)
+        t = res.time + proto.transient_seconds
+        w = 0.5 - 0.5 * jnp.cos(2 * jnp.pi * jnp.arange(t.shape[0]) / t.shape[0])
+        out = []
+        for ch in channels:
+            x = res.channels[ch] - jnp.mean(res.channels[ch])
+            u = 2 * jnp.sum(w * x * jnp.exp(-1j * speed * t)) / jnp.sum(w)
+            out += [jnp.abs(u), jnp.sqrt(jnp.mean(x**2))]
+        ok = res.diagnostics["finite"] & (res.diagnostics["max_eccentricity_ratio"] < 1)
+        return jnp.where(ok, jnp.stack(out), jnp.nan)
+
+    feats = np.asarray(jax.vmap(features)(jnp.asarray(starts)))
+    groups: list[np.ndarray] = []
+    for f in feats:
+        if not np.all(np.isfinite(f)):
+            continue
+        if not any(
+            np.all(np.abs(f - g) <= tolerance * np.maximum(np.abs(g), 1e-12)) for g in groups
+        ):
+            groups.append(f)
+    return len(groups), feats
+
+
+__all__ = [
+    "CcoBand",
+    "JumpRig",
+    "SteppedProfile",
+    "SweepResult",
+    "cco_band",
+    "cco_residual",
+    "cco_solutions",
+    "count_attractors",
+    "issue_rig",
+    "piecewise_linear_speed",
+    "stepped_sweep",
+    "time_band",
+    "unbalance_force",
+]
