@@ -60,7 +60,7 @@ def constants(model) -> np.ndarray:
         float(r.shaft_stiffness),
         float(r.disk_damping),
         float(r.station_damping),
-        float(model.unbalance_force),
+        float(model.mass_eccentricity * model.speed**2),
         float(force_coefficient(s) / s.radial_clearance),
         float(s.radial_clearance),
         float(s.retainer_stiffness),

@@ -244,7 +244,13 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True):
 
 
 def plot_bode(
-    linear: dict, nonlinear: dict | None = None, *, axes=None, title=None, unit_scale=1e6
+    linear: dict,
+    nonlinear: dict | None = None,
+    *,
+    axes=None,
+    title=None,
+    unit_scale=1e6,
+    nonlinear_label="nonlinear simulation, 1x",
 ):
     """Unbalance response: amplitude [um] (log) and phase [deg] against speed [rad/s]: the linear
     model (line) and, if given, the 1x component of nonlinear simulations (markers).
@@ -267,7 +273,7 @@ def plot_bode(
             "o",
             ms=4,
             color="C3",
-            label="nonlinear simulation, 1x",
+            label=nonlinear_label,
         )
         ph_ax.plot(wn, nonlinear["phase_deg"], "o", ms=4, color="C3")
     amp_ax.set_ylabel("1x amplitude [um]")
@@ -280,3 +286,41 @@ def plot_bode(
     if title:
         amp_ax.set_title(title, fontsize=9)
     return axes
+
+
+def plot_order_map(omap, *, ax=None, order_lines=None, max_order=20, title=None, unit_scale=1e6):
+    """Order map: amplitude [um] (log colour) over shaft order [-] and speed [rad/s], with
+    vertical lines at the orders of ``order_lines`` {label: order} (a bearing's fault orders are
+    constant: every frequency scales with the speed)."""
+    from matplotlib.colors import LogNorm
+
+    ax = _axes(ax)
+    sel = omap.orders <= max_order
+    amp = np.asarray(omap.amplitude)[:, sel] * unit_scale
+    top = float(np.max(amp))
+    mesh = ax.pcolormesh(
+        omap.orders[sel],
+        omap.speeds,
+        np.maximum(amp, top * 1e-5),
+        shading="nearest",
+        norm=LogNorm(vmin=top * 1e-5, vmax=top),
+        cmap="viridis",
+    )
+    ax.figure.colorbar(mesh, ax=ax, label="amplitude [um]")
+    for label, order in (order_lines or {}).items():
+        if order <= max_order:
+            ax.axvline(order, color="w", lw=0.6, ls="--", alpha=0.7)
+            ax.annotate(
+                label,
+                (order, omap.speeds[-1]),
+                color="w",
+                fontsize=7,
+                rotation=90,
+                va="top",
+                ha="right",
+            )
+    ax.set_xlabel("order (multiple of the shaft frequency) [-]")
+    ax.set_ylabel("shaft speed [rad/s]")
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax

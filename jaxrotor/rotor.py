@@ -53,12 +53,14 @@ class SystemModel(NamedTuple):
     """
 
     params: SystemParams
-    speed: jax.Array  # omega [rad/s]
+    speed: jax.Array  # omega at t = 0 [rad/s]
     law: brg.ContactLaw
     defect: brg.DefectGeometry
     inverse_mass: jax.Array  # (n,) [1/kg]
     static_load: jax.Array  # (n,) gravity and spring preload [N]
-    unbalance_force: jax.Array  # m_r e omega^2 [N]
+    mass_eccentricity: jax.Array  # m_r e [kg m]
+    start_angle: jax.Array  # shaft angle phi at t = 0 [rad]
+    acceleration: jax.Array  # d omega / dt [rad/s^2] (0: constant speed)
 
 
 def masses(params: SystemParams):
@@ -70,8 +72,16 @@ def masses(params: SystemParams):
     return jnp.repeat(jnp.stack([jnp.asarray(x, dtype=float) for x in m]), 2)
 
 
-def build_model(params: SystemParams, speed) -> SystemModel:
-    """Derive the per-run constants at shaft speed ``speed`` [rad/s]."""
+def build_model(
+    params: SystemParams, speed, start_angle=0.0, acceleration=0.0, law_speed=None
+) -> SystemModel:
+    """Derive the per-run constants at shaft speed ``speed`` [rad/s].
+
+    The shaft angle is phi(t) = ``start_angle`` + omega t + alpha t^2 / 2 with alpha =
+    ``acceleration`` [rad/s^2] (a run-up piece; 0 for a constant speed), so that a run continued
+    from another keeps its phase. The contact law (EHL film, centrifugal load) is the one at
+    ``law_speed`` (default ``speed``): constant over the piece.
+    """
     r, s = params.rotor, params.damper
     m = masses(params)
     load = -r.gravity * m * jnp.tile(jnp.array([0.0, 1.0]), m.shape[0] // 2)
@@ -80,11 +90,13 @@ def build_model(params: SystemParams, speed) -> SystemModel:
     return SystemModel(
         params=params,
         speed=jnp.asarray(speed, dtype=float),
-        law=brg.contact_law(params.bearing, speed),
+        law=brg.contact_law(params.bearing, speed if law_speed is None else law_speed),
         defect=brg.defect_geometry(params.bearing, params.defect),
         inverse_mass=1.0 / m,
         static_load=load,
-        unbalance_force=r.disk_mass * r.unbalance_eccentricity * speed**2,
+        mass_eccentricity=jnp.asarray(r.disk_mass * r.unbalance_eccentricity, dtype=float),
+        start_angle=jnp.asarray(start_angle, dtype=float),
+        acceleration=jnp.asarray(acceleration, dtype=float),
     )
 
 
@@ -96,10 +108,21 @@ class Forces(NamedTuple):
     damper: jax.Array  # (2,) film force on the journal; zeros without a damper
 
 
+def shaft_angle(model: SystemModel, t):
+    """phi(t) = phi_0 + omega t + alpha t^2 / 2 [rad] at time t [s] (omega t at a constant speed
+    from angle 0, exactly: the added terms are zeros)."""
+    return model.start_angle + model.speed * t + 0.5 * model.acceleration * t * t
+
+
+def shaft_speed(model: SystemModel, t):
+    """omega(t) = omega + alpha t [rad/s]."""
+    return model.speed + model.acceleration * t
+
+
 def kinematics(model: SystemModel, t) -> brg.BearingKinematics:
-    """Cage, shaft and defect angles at time t [s]: shaft angle omega t."""
+    """Cage, shaft and defect angles at time t [s], from the shaft angle :func:`shaft_angle`."""
     p = model.params
-    return brg.kinematics(p.bearing, p.defect, model.speed * t)
+    return brg.kinematics(p.bearing, p.defect, shaft_angle(model, t))
 
 
 def _bearing_displacements(params: SystemParams, q):
@@ -156,8 +179,15 @@ def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True, damper=Tr
     f = _support(model, q, v, kin, damper)
     k, c_o = r.shaft_stiffness, r.station_damping
     f_disk = -r.disk_damping * v[DISK] - k * (2.0 * disk - sta_a - sta_b)
-    if unbalance:  # m_r e omega^2 (cos omega t, sin omega t)
-        f_disk = f_disk + model.unbalance_force * jnp.stack([kin.shaft_cos, kin.shaft_sin])
+    if unbalance:  # m_r e (omega^2 (cos phi, sin phi) + alpha (sin phi, -cos phi))
+        radial = model.mass_eccentricity * shaft_speed(model, t) ** 2
+        tangential = model.mass_eccentricity * model.acceleration
+        f_disk = f_disk + jnp.stack(
+            [
+                radial * kin.shaft_cos + tangential * kin.shaft_sin,
+                radial * kin.shaft_sin - tangential * kin.shaft_cos,
+            ]
+        )
     f_a = -c_o * v[STATION_A] - k * (sta_a - disk) + f.bearing_a
     f_b = -c_o * v[STATION_B] - k * (sta_b - disk) + f.bearing_b
     parts = [f_disk, f_a, f_b]
@@ -338,6 +368,8 @@ __all__ = [
     "linear_matrices",
     "masses",
     "n_dof",
+    "shaft_angle",
+    "shaft_speed",
     "static_equilibrium",
     "support_forces",
     "vector_field",

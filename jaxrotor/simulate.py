@@ -149,7 +149,15 @@ def make_protocol(
 
 @partial(
     jax.tree_util.register_dataclass,
-    data_fields=["time", "channels", "speed", "params", "diagnostics", "final_state"],
+    data_fields=[
+        "time",
+        "channels",
+        "speed",
+        "params",
+        "diagnostics",
+        "final_state",
+        "start_angle",
+    ],
     meta_fields=["protocol", "warnings"],
 )
 @dataclasses.dataclass(frozen=True)
@@ -161,8 +169,10 @@ class SimulationResult:
     damper forces), ``speed`` [rad/s], the ``params`` used, the ``protocol``, ``diagnostics``
     (``max_eccentricity_ratio``: None without a damper on the concrete path, ``max_ball_load``
     [N], ``finite``), ``final_state`` (the state (q, v) at the last sample, to continue a run,
-    e.g. in a run-up) and ``warnings``: computable but implausible states (concrete path only,
-    see :func:`plausibility_warnings`).
+    e.g. in a run-up), ``warnings``: computable but implausible states (concrete path only,
+    see :func:`plausibility_warnings`), and ``start_angle``: the shaft angle at the start of the
+    run [rad]. To continue a run with its phase, pass ``initial_state=res.final_state`` and
+    ``start_angle=res.final_shaft_angle``.
     """
 
     time: Any
@@ -173,6 +183,12 @@ class SimulationResult:
     final_state: Any
     protocol: Protocol
     warnings: tuple[str, ...] = ()
+    start_angle: Any = 0.0
+
+    @property
+    def final_shaft_angle(self):
+        """The shaft angle at the last sample [rad]: where a continued run starts."""
+        return self.start_angle + self.speed * (self.time[-1] + self.protocol.transient_seconds)
 
     @property
     def absolute_time(self):
@@ -334,6 +350,7 @@ def simulate(
     chunk_seconds=0.2,
     progress=None,
     protocol: Protocol | None = None,
+    start_angle=0.0,
 ) -> SimulationResult:
     """Simulate the system at shaft speed ``speed`` [rad/s] and return the recorded response.
 
@@ -351,6 +368,8 @@ def simulate(
         :class:`SimulationProgress` before the run and after every chunk (the ``jaxrotor``
         command prints them).
       protocol: a ready :class:`Protocol` (required when ``speed`` is traced, e.g. under vmap).
+      start_angle: the shaft angle at t = 0 [rad] (the cage and the defect follow it): a previous
+        run's ``final_shaft_angle`` continues it without a phase jump.
 
     Usable inside ``jax.jit``, ``jax.vmap`` and ``jax.jacfwd`` with respect to ``speed`` and any
     parameter leaf; pass ``protocol=make_protocol(...)`` there, since step counts must be static.
@@ -407,13 +426,20 @@ def simulate(
                 f"initial_state: a state array of shape ({n},) is needed for this "
                 f"layout, got {None if given_state is None else given_state.shape}"
             )
-    if is_traced((params, speed, given_state)):
-        return _simulate_traced(params, speed, protocol, given_state)
-    return _simulate_chunked(params, speed, protocol, chunk_seconds, progress, given_state)
+    if not is_traced(start_angle) and not np.isfinite(float(start_angle)):
+        raise ParameterError(f"start_angle = {start_angle!r}; allowed: a finite angle [rad]")
+    start_angle = jnp.asarray(start_angle, dtype=float)
+    if is_traced((params, speed, given_state, start_angle)):
+        return _simulate_traced(params, speed, protocol, given_state, start_angle)
+    return _simulate_chunked(
+        params, speed, protocol, chunk_seconds, progress, given_state, start_angle
+    )
 
 
-def _simulate_traced(params, speed, protocol: Protocol, given_state=None) -> SimulationResult:
-    model = rotor.build_model(params, speed)
+def _simulate_traced(
+    params, speed, protocol: Protocol, given_state=None, start_angle: Any = 0.0
+) -> SimulationResult:
+    model = rotor.build_model(params, speed, start_angle)
     y = (
         given_state
         if protocol.initial_state == "given"
@@ -445,6 +471,7 @@ def _simulate_traced(params, speed, protocol: Protocol, given_state=None) -> Sim
         diagnostics,
         states[-1],
         protocol,
+        start_angle=start_angle,
     )
 
 
@@ -477,7 +504,15 @@ def _run_platform() -> str:
     return getattr(device, "platform", device) or jax.default_backend()
 
 
-def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress, given_state=None):
+def _simulate_chunked(
+    params,
+    speed,
+    protocol: Protocol,
+    chunk_seconds,
+    progress,
+    given_state=None,
+    start_angle: Any = 0.0,
+):
     p = protocol
     total = p.transient_steps + p.n_samples * p.steps_per_sample
     start = _time.perf_counter()
@@ -488,7 +523,7 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
 
     runtime.warn_if_slow_loops(total, _run_platform())
     report("setup", 0)
-    model = _build_model_jit(params, speed)
+    model = _build_model_jit(params, speed, start_angle)
     y = given_state if p.initial_state == "given" else _initial_jit(model, p.initial_state)
     _check_initial(params, y, p.initial_state)
     y0 = np.asarray(y)
@@ -540,6 +575,7 @@ def _simulate_chunked(params, speed, protocol: Protocol, chunk_seconds, progress
         np.asarray(y),
         p,
         tuple(notes),
+        float(start_angle),
     )
 
 

@@ -1,6 +1,7 @@
 """The ``jaxrotor`` command: a thin layer over the API, one module per subcommand.
 
-    jaxrotor simulate | sweep | design | reproduce | modes | campbell | jump [flags]
+    jaxrotor simulate | sweep | design | reproduce | modes | campbell | runup | jump
+    [flags]
     (jaxrotor SUBCOMMAND --help)
 
 Before any JAX computation it makes the process set-up of :func:`jaxrotor.runtime.setup` (float64,
@@ -22,10 +23,10 @@ import signal
 import sys
 import warnings
 
-from . import campbell, design, jump, modes, reproduce, simulate, sweep
+from . import campbell, design, jump, modes, reproduce, runup, simulate, sweep
 from ._common import ArgumentParser, Status, Terminated, UsageError, eprint, join_negative_values
 
-SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell, jump)
+SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell, runup, jump)
 
 
 def _version() -> str:

@@ -1,0 +1,153 @@
+"""``jaxrotor runup``: a run-up or coast-down, its order map and its 1x against speed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from ._common import OutputFolder, ProgressPrinter, UsageError, eprint, non_negative, positive
+from .modes import add_layout_flags, layout_parameters
+
+HELP = "run-up or coast-down at a linear speed ramp: order map and 1x amplitude/phase"
+
+
+def add_parser(sub, common) -> None:
+    p = sub.add_parser(
+        "runup",
+        help=HELP,
+        parents=[common],
+        description="Integrate the system while the speed ramps linearly from A to B rad/s in S "
+        "seconds (A > B: a coast-down), phase-continuous, with the m e omega_dot unbalance term; "
+        "write the order map (speed x order, the record resampled to shaft angle), the 1x "
+        "amplitude and phase against speed beside the linear unbalance response, runup.npz and "
+        "runup.json.",
+    )
+    p.add_argument("--speeds", required=True, help="A:B, the start and end speeds [rad/s]")
+    p.add_argument("--seconds", type=positive("s"), required=True, help="ramp duration [s]")
+    p.add_argument(
+        "--defect-width",
+        type=non_negative("m"),
+        default=1.0e-3,
+        help="inner-race defect width L on bearing B [m]; 0 = healthy",
+    )
+    add_layout_flags(p)
+    p.add_argument("--channel", default="disk_y", help="channel of the order map and the 1x")
+    p.add_argument(
+        "--revolutions",
+        type=int,
+        default=16,
+        help="revolutions per order-map window (order resolution 1/N)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--out", type=Path, default=Path("results") / "runup", help="output folder")
+    p.set_defaults(run=run)
+
+
+def _speeds(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise UsageError(
+            f"--speeds = {text!r}: allowed: START:STOP in rad/s, e.g. 50:1600 (a coast-down: "
+            "1600:50)"
+        ) from None
+    if not (math.isfinite(a) and math.isfinite(b)) or a == b or min(a, b) <= 0:
+        raise UsageError(f"--speeds = {text!r}: allowed: two different finite speeds > 0 rad/s")
+    return a, b
+
+
+def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    import numpy as np
+
+    import jaxrotor
+    from jaxrotor import modal, plots
+    from jaxrotor import runup as R
+
+    from ..files import save_figure, save_npz, write_json
+
+    start, stop = _speeds(args.speeds)
+    if args.revolutions < 2:
+        raise UsageError(f"--revolutions = {args.revolutions}; allowed: an integer >= 2")
+    params = layout_parameters(args, min(start, stop))
+    params = dataclasses.replace(
+        params, defect=dataclasses.replace(params.defect, width=args.defect_width)
+    )
+    jaxrotor.validate(params)
+    names = jaxrotor.rotor.coordinate_names(params)
+    if args.channel not in names:
+        raise UsageError(f"--channel = {args.channel!r}; allowed: {', '.join(names)}")
+    turns = 0.5 * (start + stop) * args.seconds / (2 * math.pi)
+    if turns < args.revolutions:
+        raise UsageError(
+            f"--seconds = {args.seconds:g}: the shaft turns {turns:.1f} times, fewer than one "
+            f"order-map window (--revolutions = {args.revolutions}); allowed: a longer ramp"
+        )
+    profile = R.SpeedProfile.ramp(start, stop, args.seconds)
+    jaxrotor.check_resolution(params, max(start, stop), 1e-5)
+    args.out_folder = OutputFolder(args.out)
+    if not args.quiet:
+        kind = "run-up" if stop > start else "coast-down"
+        eprint(
+            f"jaxrotor: {kind} {start:g} -> {stop:g} rad/s in {args.seconds:g} s, SFD {args.sfd}"
+        )
+    result = R.runup(params, profile, progress=ProgressPrinter(args.status, quiet=args.quiet))
+    args.status.text = "the run finished; writing its files"
+    omap = R.order_map(result, args.channel, revolutions=args.revolutions)
+    sync = R.synchronous(omap)
+    picks = np.linspace(0, len(omap.speeds) - 1, min(len(omap.speeds), 40)).round().astype(int)
+    linear = modal.bode(params, [float(omap.speeds[i]) for i in picks], args.channel)
+    tag = f"SFD {args.sfd}, L = {args.defect_width * 1e3:g} mm, {start:g} -> {stop:g} rad/s"
+    fr = jaxrotor.analysis.fault_frequencies(params.bearing, 1.0)
+    order_lines = {"1x": 1.0, "Nf_cage": fr["Nf_cage"] / fr["f"]}
+    order_lines.update({f"{n}f_i" if n > 1 else "f_i": n * fr["f_i"] / fr["f"] for n in (1, 2, 3)})
+    fig, ax = plots.new_figure(figsize=(9, 5.5))
+    plots.plot_order_map(
+        omap,
+        ax=ax,
+        order_lines=order_lines,
+        max_order=20,
+        title=f"order map of {args.channel} - {tag}",
+    )
+    fig.tight_layout()
+    save_figure(fig, args.out / "order_map.png")
+    fig, axes = plots.new_figure(2, 1, figsize=(8, 6))
+    plots.plot_bode(
+        linear,
+        sync,
+        axes=axes,
+        title=f"1x of {args.channel} - {tag}",
+        nonlinear_label="run-up, 1x (order tracking)",
+    )
+    fig.tight_layout()
+    save_figure(fig, args.out / "synchronous.png")
+    summary = {
+        "command": "jaxrotor " + " ".join(args.argv),
+        "profile": {"times_s": profile.times.tolist(), "speeds_rad_s": profile.speeds.tolist()},
+        "channel": args.channel,
+        "synchronous": sync,
+        "linear_unbalance_response": linear,
+        "order_map": {"revolutions_per_window": args.revolutions, "orders": len(omap.orders)},
+        "protocol": {
+            "dt_s": result.dt,
+            "sample_rate_hz": result.sample_rate,
+            "chunk_s": result.chunk_seconds,
+            "note": "contact law (EHL film, centrifugal load) at each chunk's mid speed; angles, "
+            "speed and the unbalance force (with m e omega_dot) exact at every step",
+        },
+        "parameters": jaxrotor.describe(params),
+    }
+    save_npz(
+        args.out / "runup.npz",
+        time=result.time,
+        speed=result.speed,
+        shaft_angle=result.shaft_angle,
+        **result.channels,
+        summary_json=json.dumps(summary),
+    )
+    write_json(args.out / "runup.json", summary, indent=2)
+    print(f"jaxrotor: wrote order_map.png, synchronous.png, runup.npz, runup.json in {args.out}")
+    return 0
