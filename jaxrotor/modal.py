@@ -334,7 +334,9 @@ def crossings(speeds, line_hz, mode_hz) -> list[tuple[float, float]]:
 
 
 def campbell(
-    params: SystemParams, speeds: Sequence[float], lines: Sequence[analysis.Line] | None = None
+    params: SystemParams,
+    speeds: Sequence[float] | np.ndarray,
+    lines: Sequence[analysis.Line] | None = None,
 ) -> Campbell:
     """Modes at each speed [rad/s], the excitation ``lines`` (default :func:`excitation_lines`)
     and where they cross. Modes are followed by frequency order (this model has no gyroscopic

@@ -115,7 +115,13 @@ def test_pi_film_damping_is_the_direction_mean_of_the_half_film():
 def test_receptance_of_an_oscillator_is_the_closed_form():
     m, c, k = 2.0, 40.0, 5.0e4
     lin = modal.LinearSystem(
-        np.eye(1) * m, np.eye(1) * c, np.eye(1) * k, (None, None), np.zeros(1), 0.0, ("x",)
+        np.eye(1) * m,
+        np.eye(1) * c,
+        np.eye(1) * k,
+        (np.eye(1) * k, np.eye(1) * k),
+        np.zeros(1),
+        0.0,
+        ("x",),
     )
     for f in (5.0, 25.2, 80.0):
         w = 2 * np.pi * f

@@ -85,7 +85,22 @@ def test_reproduce_quick_writes_every_figure_and_the_report(quick_study, capsys)
     for quote in PAPER_QUOTES:
         assert quote in report, quote
     assert "run outside that plan: 0." in report, "the figures must list every case they read"
-    assert len(rows) == 37 and all(isinstance(r["holds"], bool) and r["test"] for r in rows)
+    assert len(rows) == 44 and all(isinstance(r["holds"], bool) and r["test"] for r in rows)
+    # every row that does not hold has a computed cause; the computed sections are there
+    for r in rows:
+        assert (r["cause"] is None) == r["holds"], r
+        if not r["holds"]:
+            assert "Hz" in r["cause"] or "rad/s" in r["cause"], r
+    for heading in (
+        "## Why each row that does not hold does not (computed)",
+        "## Modal analysis of the study's machine",
+        "## The paper against its own equations",
+        "## Sensitivity to the values the paper does not give",
+    ):
+        assert heading in report
+    assert (out / "campbell.png").stat().st_size > 10_000
+    # amplitude tests state their tolerance
+    assert all("+-30 %" in r["test"] for r in rows if r["test"].startswith("amplitude within"))
     assert {r["figure"] for r in rows} >= {
         "5",
         "6",
@@ -122,12 +137,12 @@ def test_selected_rows_match_an_independent_computation(quick_study):
     f_none = _fundamental(_quick_run("none", 100.0), 100.0)
     f_a = _fundamental(_quick_run("A", 100.0), 100.0)
     row = _row(rows, "8", "fundamental at 100 rad/s")
-    np.testing.assert_allclose(_numbers(row["simulated"])[0], f_none, rtol=5e-3)  # 3 digits
-    assert row["holds"] == (0.5 < f_none / 2.2e-7 < 2.0)
+    np.testing.assert_allclose(_numbers(row["simulated"])[0], f_none, rtol=5e-4)  # 4 digits
+    assert row["holds"] == (abs(f_none / 2.2e-7 - 1) <= 0.3)
     assert "2.2 × 10^-7 m" in row["paper"]
     row = _row(rows, "12", "SFD on A: fundamental unchanged")
-    np.testing.assert_allclose(_numbers(row["simulated"])[:2], [f_a, f_none], rtol=5e-3)
-    assert row["holds"] == (abs(f_a / f_none - 1) < 0.2)
+    np.testing.assert_allclose(_numbers(row["simulated"])[:2], [f_a, f_none], rtol=5e-4)
+    assert row["holds"] == (abs(f_a / f_none - 1) <= 0.1)
     # a healthy bearing excites its varying-compliance frequency N f_cage and harmonics
     row = _row(rows, "5", "healthy bearing shows the VC frequency and its harmonics")
     assert row["holds"] and "Nf_cage" in row["simulated"]
@@ -144,7 +159,7 @@ def test_the_case_plan_is_derived_from_the_figures():
         assert len(cases) == len(set(cases))
         assert set(cases) == {c for f in study.FIGURES for c in f.cases(quick)}
     assert len(study.study_cases(True)) == 20 and len(study.study_cases(False)) == 24
-    assert [t.name for t in study.study_tasks(True)] == ["fig6-up", "fig6-down"]
+    assert [t.name for t in study.study_tasks(True)] == ["fig6-rig", "fig6-attractors"]
     # every paper value a claim quotes is in the table, quoted in full
     assert all(v.quote and v.section for v in study.PAPER.values())
 

@@ -14,13 +14,15 @@ then loops over the registry.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 
 from ..files import save_figure
+from . import causes as causes_module
 from .figures import FIGURES, Claim, StudyFigure, waterfall_speeds
 from .paper import PAPER, PaperValue
-from .report import write_report
+from .report import Sections, write_report
 from .runner import CHANNEL, Case, Run, Runner, Task, parallel_map
 
 __all__ = [
@@ -40,6 +42,12 @@ __all__ = [
     "study_tasks",
     "waterfall_speeds",
 ]
+
+
+def _fundamental(runner: Runner, location: str) -> float:
+    from .figures import amplitude
+
+    return amplitude(runner.run(location, 100.0), "f", 100.0)
 
 
 def study_cases(quick: bool) -> list[Case]:
@@ -81,6 +89,24 @@ def reproduce(
         if figure is not None:
             save_figure(figure, out / f"{fig.name}.png", dpi=fig.dpi)
         claims += rows
-    report = write_report(out, claims, quick, runner)
+    paper_seconds = runner.elapsed
+    log(f"[{runner.elapsed:7.1f} s] the paper's cases and figures done; computed sections ...")
+    start = time.perf_counter()
+    causes = {i: causes_module.cause(c) for i, c in enumerate(claims, 1) if not c.holds}
+    figure, _ = causes_module.campbell_figure()
+    save_figure(figure, out / "campbell.png", dpi=90)
+    fundamentals = {loc: _fundamental(runner, loc) for loc in ("none", "A", "B")}
+    table, _, _ = causes_module.sensitivity(runner.devices, log)
+    sections = Sections(
+        causes_module.modal_table_markdown(),
+        causes_module.mirror_markdown(fundamentals),
+        table,
+        time.perf_counter() - start,
+    )
+    report = write_report(out, claims, quick, runner, sections, causes)
+    log(
+        f"[{runner.elapsed:7.1f} s] paper's cases and figures {paper_seconds:.0f} s, computed "
+        f"sections {sections.seconds:.0f} s"
+    )
     log(f"[{runner.elapsed:7.1f} s] wrote {report}")
     return report

@@ -17,9 +17,7 @@ import numpy as np
 
 from .. import analysis as A
 from .. import plots
-from ..params import paper_parameters, replace
-from ..rotor import centre_damper
-from ..simulate import simulate
+from ..params import paper_parameters
 from .paper import PAPER
 from .runner import CHANNEL, Case, Run, Runner, Task
 
@@ -37,6 +35,9 @@ class Claim(NamedTuple):
     simulated: str  # the simulated value(s)
     holds: bool
     test: str  # the test applied, e.g. "the same label is the largest"
+    # what a cause is computed from (jaxrotor.study.causes): "cases" [(location, speed)],
+    # "lines" [labels], "frequencies_hz" [Hz]
+    context: dict = {}  # noqa: RUF012  (a NamedTuple default, never mutated)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -71,19 +72,38 @@ def waterfall_speeds(quick: bool) -> list[float]:
 # ----------------------------------------------------------------------------- measurements
 
 
+TOLERANCE = 0.30  # an amplitude or ratio "holds" within +-30 % of the paper's value
+
+
 def amplitude(run: Run, label: str, speed: float) -> float:
-    """Amplitude [m] of a line in the spectrum: the largest bin within 1 bin of its frequency."""
-    return A.amplitude_at(
-        run.freqs, run.amps, float(A.line_frequency(label, BEARING, speed)), search_bins=1
-    )
+    """Amplitude [m] of a line, measured at its exact frequency (Hann-weighted projection)."""
+    res = run.result
+    f = float(A.line_frequency(label, BEARING, speed))
+    return float(A.line_amplitude(np.asarray(res.channels[CHANNEL]), res.absolute_time, f))
+
+
+def fault_lines(run: Run, speed: float, count: int = 30) -> list[A.Peak]:
+    """The labelled fault lines (f_i in the label) among the ``count`` largest peaks, each
+    measured at its exact frequency, largest first."""
+    res = run.result
+    x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
+    peaks = A.line_peaks(x, t, res.sample_rate, BEARING, speed, count=count)
+    return [p for p in peaks if p.label and "f_i" in p.label]
 
 
 def top_fault_line(run: Run, speed: float) -> tuple[str | None, float]:
     """(label, amplitude [m]) of the largest labelled fault line (f_i in its label)."""
-    for peak in A.label_peaks(run.freqs, run.amps, BEARING, speed, count=30):
-        if peak.label and "f_i" in peak.label:
-            return peak.label, peak.amplitude
-    return None, 0.0
+    lines = fault_lines(run, speed)
+    return (lines[0].label, lines[0].amplitude) if lines else (None, 0.0)
+
+
+def within(value: float, target: float, tolerance: float = TOLERANCE) -> bool:
+    """|value / target - 1| <= tolerance."""
+    return bool(abs(value / target - 1.0) <= tolerance)
+
+
+def pct(tolerance: float = TOLERANCE) -> str:
+    return f"+-{tolerance * 100:.0f} %"
 
 
 def label_order(label: str | None, speed: float) -> float:
@@ -111,9 +131,18 @@ def _quote(key: str) -> str:
 def _spectrum(run: Run, speed: float, title: str):
     fig, ax = plots.new_figure()
     fr = A.fault_frequencies(BEARING, speed)
-    peaks = A.label_peaks(run.freqs, run.amps, BEARING, speed, count=10, f_max=14 * fr["f_i"])
+    res = run.result
+    x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
+    peaks = A.line_peaks(x, t, res.sample_rate, BEARING, speed, count=10, f_max=14 * fr["f_i"])
     plots.plot_spectrum(
-        run.freqs, run.amps, peaks, ax=ax, f_max=14 * fr["f_i"], shaft_hz=fr["f"], title=title
+        run.freqs,
+        run.amps,
+        peaks,
+        ax=ax,
+        f_max=14 * fr["f_i"],
+        shaft_hz=fr["f"],
+        title=title + f" ({CHANNEL})",
+        log=True,
     )
     fig.tight_layout()
     return fig
@@ -121,6 +150,43 @@ def _spectrum(run: Run, speed: float, title: str):
 
 def _one(location: str, speed: float, width: float = 1e-3):
     return lambda quick: [Case(location, speed, width)]
+
+
+def _context(cases, lines=(), frequencies=()) -> dict:
+    return {
+        "cases": [(loc, float(w)) for loc, w in cases],
+        "lines": [lab for lab in lines if lab],
+        "frequencies_hz": [float(f) for f in frequencies],
+    }
+
+
+def _label_claim(figure, claim, key, run_label, amp, location, speed) -> Claim:
+    """'the largest fault line is <paper's label>'."""
+    paper_label = PAPER[key].value if isinstance(PAPER[key].value, str) else PAPER[key].value[0]
+    return Claim(
+        figure,
+        claim,
+        _quote(key),
+        f"{run_label}, {amp:.4g} m",
+        run_label == paper_label,
+        "the same label is the largest fault line",
+        _context([(location, speed)], [paper_label, run_label]),
+    )
+
+
+def _amplitude_claim(figure, claim, key, value, location, speed, label=None) -> Claim:
+    """'<amplitude> within +-30 % of the paper's value'."""
+    target = PAPER[key].value
+    target = target[1] if isinstance(target, tuple) else target
+    return Claim(
+        figure,
+        claim,
+        _quote(key),
+        f"{value:.4g} m",
+        within(value, target),
+        f"amplitude within {pct()} of the paper's {target:g} m",
+        {**_context([(location, speed)], [label] if label else []), "target_m": target},
+    )
 
 
 # ----------------------------------------------------------------------------- Fig. 5
@@ -132,11 +198,11 @@ def fig05(runner: Runner):
     fig = _spectrum(
         run, 100.0, "Fig. 5 - healthy bearing, 100 rad/s: varying compliance N f_cage and harmonics"
     )
-    vc = [
-        p
-        for p in A.label_peaks(run.freqs, run.amps, BEARING, 100.0, count=10)
-        if p.label and "Nf_cage" in p.label
-    ]
+    res = run.result
+    peaks = A.line_peaks(
+        np.asarray(res.channels[CHANNEL]), res.absolute_time, res.sample_rate, BEARING, 100.0
+    )
+    vc = [p for p in peaks[:10] if p.label and "Nf_cage" in p.label]
     return fig, [
         Claim(
             "5",
@@ -145,72 +211,99 @@ def fig05(runner: Runner):
             ", ".join(str(p.label) for p in vc[:3]) or "none",
             len(vc) >= 2,
             "at least 2 of the 10 largest peaks are k Nf_cage lines",
+            _context([("none", 100.0)], [p.label for p in vc[:3]]),
         )
     ]
 
 
 # ----------------------------------------------------------------------------- Fig. 6
 
-
-def fig6_speeds(quick: bool) -> np.ndarray:
-    return np.linspace(1400.0, 1650.0, 3 if quick else 6)
+FIG6_ATTRACTOR_SPEEDS = (100.0, 150.0)  # [rad/s] the paper rotor, SFD on B, searched for orbits
 
 
-def continued_runs(speeds, quick: bool, log, direction: str) -> list[float]:
-    """Fig. 6: the journal's orbit radius [m] at each speed, each run continued from the previous
-    speed's final state, going ``up`` or ``down`` (SFD on B, centred spring, 100 um unbalance);
-    returned in the order of ``speeds``."""
-    p = paper_parameters(sfd_location="B", defect_width=0.0)
-    p = replace(p, "rotor.unbalance_eccentricity", 100e-6)
-    order = list(speeds) if direction == "up" else list(speeds)[::-1]
-    state, radii = None, []
-    for w in order:
-        pc = centre_damper(p, w)
-        log(f"        Fig. 6 run-{direction} {w:7.1f} rad/s")
-        res = simulate(
-            pc,
-            w,
-            transient_seconds=0.1 if quick else 0.5,
-            record_seconds=0.05 if quick else 0.2,
-            initial_state="equilibrium" if state is None else state,
-        )
-        x, y = np.asarray(res.channels["journal_x"]), np.asarray(res.channels["journal_y"])
-        radii.append(float(np.max(np.hypot(x - x.mean(), y - y.mean()))))
-        state = res.final_state
-    return radii if direction == "up" else radii[::-1]
+def fig6_levels(quick: bool) -> np.ndarray:
+    """Speed levels [rad/s] of the rig's run-up and run-down."""
+    return np.arange(1300.0, 1701.0, 20.0 if quick else 5.0)
+
+
+def _fig6_rig(quick: bool, log):
+    from .. import jump
+
+    rig = jump.issue_rig()
+    levels = fig6_levels(quick)
+    log("        Fig. 6 rig: CCO balance and run-up/run-down")
+    cco = jump.cco_band(rig, levels)
+    up = jump.stepped_sweep(rig, levels)
+    down = jump.stepped_sweep(rig, levels[::-1])
+    return cco, up, down, jump.time_band(up, down)
+
+
+def _fig6_attractors(quick: bool, log):
+    from .. import jump
+
+    p = paper_parameters(sfd_location="B")
+    counts = []
+    for w in FIG6_ATTRACTOR_SPEEDS:
+        log(f"        Fig. 6 paper rotor, SFD B, {w:g} rad/s: 16 initial states")
+        counts.append(jump.count_attractors(p, w, n_initial=8 if quick else 16)[0])
+    return counts
 
 
 def _fig6_tasks(quick: bool, log) -> list[Task]:
-    speeds = fig6_speeds(quick)
-    steps = len(speeds) * (0.15 if quick else 0.7) / 1e-5
+    rig_steps = 2 * len(fig6_levels(quick)) * 0.16 / 1e-5 / 20  # a 4-DOF rig: ~20x cheaper
     return [
-        Task(f"fig6-{d}", steps, lambda d=d: continued_runs(speeds, quick, log, d))
-        for d in ("up", "down")
+        Task("fig6-rig", rig_steps, lambda: _fig6_rig(quick, log)),
+        Task("fig6-attractors", 16 * 0.35 / 1e-5, lambda: _fig6_attractors(quick, log)),
     ]
 
 
 @register("fig06_multiple_solutions", lambda quick: [], tasks=_fig6_tasks)
 def fig06(runner: Runner):
-    speeds = fig6_speeds(runner.quick)
-    up, down = np.array(runner.tasks["fig6-up"]), np.array(runner.tasks["fig6-down"])
+    cco, up, down, band = runner.tasks["fig6-rig"]
+    counts = runner.tasks["fig6-attractors"]
     fig, ax = plots.new_figure()
-    ax.plot(speeds, up * 1e6, "o-", label="run-up")
-    ax.plot(speeds, down * 1e6, "s--", label="run-down")
+    for w, sols in zip(cco.speeds, cco.solutions, strict=True):
+        ax.plot([w] * len(sols), sols, ".", color="0.6", ms=3)
+    ax.plot([], [], ".", color="0.6", label="CCO solutions")
+    ax.plot(up.speeds, up.eccentricity, "-", color="C3", label="run-up (time integration)")
+    ax.plot(down.speeds, down.eccentricity, "--", color="C0", label="run-down")
+    lo, hi = PAPER["fig6.band"].value
+    ax.axvspan(lo, hi, color="C2", alpha=0.12, label="the paper's band (1480, 1550) rad/s")
     ax.set_xlabel("speed [rad/s]")
-    ax.set_ylabel("journal orbit radius [um]")
-    ax.set_title("Fig. 6 - SFD on B, centred, e = 100 um: run-up vs run-down", fontsize=9)
-    ax.legend()
+    ax.set_ylabel("orbit eccentricity ratio [-]")
+    ax.set_ylim(0, 1)
+    ax.set_title(
+        "Fig. 6 - rigid rotor on the paper's SFD (M = 10 kg, k = 2e6 N/m, u = 0.4 c_s)", fontsize=9
+    )
+    ax.legend(fontsize=8)
     fig.tight_layout()
-    jump = float(np.max(np.abs(up - down)))
+    main = cco.bands[0] if cco.bands else None
+    band_text = f"({main[0]:.5g}, {main[1]:.5g})" if main else "none"
+    time_text = f"({band[0]:.5g}, {band[1]:.5g})" if band else "none"
+    rig_holds = bool(main and band and within(main[0], lo, 0.1) and within(main[1], hi, 0.1))
     return fig, [
         Claim(
             "6",
-            "co-existing orbits (jump) in a speed band",
+            "co-existing orbits in a speed band (an SFD rotor of the kind the paper cites)",
             _quote("fig6.band") + " (their SFD rotor, parameters not given)",
-            f"max run-up/run-down difference {jump * 1e6:.3g} um",
-            jump > 1e-6,
-            "run-up and run-down orbit radii differ by > 1 um at some speed",
-        )
+            f"rig: CCO band {band_text}, run-up/run-down band {time_text} rad/s",
+            rig_holds,
+            "the rig's CCO band exists and both its edges are within +-10 % of (1480, 1550) "
+            "rad/s; the run-up/run-down band confirms it",
+            {"rig_band": main, "time_band": band},
+        ),
+        Claim(
+            "6",
+            "co-existing orbits of the paper's own rotor (SFD on B)",
+            _quote("fig6.band"),
+            ", ".join(
+                f"{w:g} rad/s: {n} orbit(s)"
+                for w, n in zip(FIG6_ATTRACTOR_SPEEDS, counts, strict=True)
+            ),
+            any(n > 1 for n in counts),
+            "more than one distinct orbit from random initial states at some speed",
+            _context([("B", w) for w in FIG6_ATTRACTOR_SPEEDS]),
+        ),
     ]
 
 
@@ -241,39 +334,41 @@ def fig07(runner: Runner):
     fig = _waterfall(runs, speeds, speeds, "Fig. 7 - waterfall over speed, L = 1 mm")
     (lab50, a50), (lab250, a250) = top_fault_line(runs[0], 50.0), top_fault_line(runs[-1], 250.0)
     o50, o250 = label_order(lab50, 50.0), label_order(lab250, 250.0)
-    same = "the same label is the largest fault line"
+    both = _context([("none", 50.0), ("none", 250.0)], [lab50, lab250, "4f_i+f", "f_i"])
     return fig, [
-        Claim(
-            "7",
-            "50 rad/s: largest line 4f_i+f",
-            _quote("fig7.top_50"),
-            f"{lab50}, {a50:.3g} m",
-            lab50 == "4f_i+f",
-            same,
+        _label_claim("7", "50 rad/s: largest line 4f_i+f", "fig7.top_50", lab50, a50, "none", 50.0),
+        _amplitude_claim(
+            "7", "50 rad/s: the largest line's amplitude", "fig7.top_50", a50, "none", 50.0, lab50
         ),
-        Claim(
+        _label_claim(
+            "7", "250 rad/s: largest line f_i", "fig7.top_250", lab250, a250, "none", 250.0
+        ),
+        _amplitude_claim(
             "7",
-            "250 rad/s: largest line f_i",
-            _quote("fig7.top_250"),
-            f"{lab250}, {a250:.3g} m",
-            lab250 == "f_i",
-            same,
+            "250 rad/s: the largest line's amplitude",
+            "fig7.top_250",
+            a250,
+            "none",
+            250.0,
+            lab250,
         ),
         Claim(
             "7",
             "with speed the largest line moves to lower orders",
             _quote("fig7.order_down"),
-            f"{o50:.1f}x f -> {o250:.1f}x f",
+            f"{o50:.3g}x f -> {o250:.3g}x f",
             o250 < o50,
             "order of the largest line at 250 rad/s < at 50 rad/s",
+            both,
         ),
         Claim(
             "7",
             "with speed the largest line grows",
             _quote("fig7.amplitude_up"),
-            f"{a50:.3g} -> {a250:.3g} m",
+            f"{a50:.4g} -> {a250:.4g} m",
             a250 > a50,
             "largest line at 250 rad/s > at 50 rad/s",
+            both,
         ),
     ]
 
@@ -287,42 +382,37 @@ def fig08(runner: Runner):
     fig = _spectrum(run, 100.0, "Fig. 8 - L = 1 mm, 100 rad/s, no SFD")
     top, a_top = top_fault_line(run, 100.0)
     fund = amplitude(run, "f", 100.0)
+    ratio = a_top / fund
     claims = [
-        Claim(
-            "8",
-            "100 rad/s: largest line 2f_i+f",
-            _quote("fig8.top"),
-            f"{top}, {a_top:.3g} m",
-            top == "2f_i+f",
-            "the same label is the largest fault line",
+        _label_claim("8", "100 rad/s: largest line 2f_i+f", "fig8.top", top, a_top, "none", 100.0),
+        _amplitude_claim(
+            "8", "100 rad/s: the largest line's amplitude", "fig8.top", a_top, "none", 100.0, top
         ),
-        Claim(
-            "8",
-            "fundamental at 100 rad/s",
-            _quote("fig8.fundamental"),
-            f"{fund:.3g} m",
-            0.5 < fund / PAPER["fig8.fundamental"].value < 2.0,
-            "within a factor 2 of the paper's value",
+        _amplitude_claim(
+            "8", "fundamental at 100 rad/s", "fig8.fundamental", fund, "none", 100.0, "f"
         ),
         Claim(
             "8",
             "largest fault line ~4x the fundamental",
             _quote("fig8.top_to_fundamental"),
-            f"{a_top / fund:.2g}x",
-            a_top / fund > 2.0,
-            "ratio > 2",
+            f"{ratio:.3g}x",
+            within(ratio, 4.0),
+            f"ratio within {pct()} of 4",
+            _context([("none", 100.0)], [top, "f"]),
         ),
     ]
-    for lab in PAPER["fig8.above_fundamental"].value:
+    for i, lab in enumerate(PAPER["fig8.above_fundamental"].value):
         a = amplitude(run, lab, 100.0)
+        factor = 2.0 if i < 2 else 1.0  # "much higher" (2f_i, 2f_i+2f); "also greater"
         claims.append(
             Claim(
                 "8",
                 f"{lab} above the fundamental",
                 _quote("fig8.above_fundamental"),
-                f"{a:.3g} m",
-                a > fund,
-                f"A({lab}) > A(f) = {fund:.3g} m",
+                f"{a:.4g} m",
+                a > factor * fund,
+                f"A({lab}) > {factor:g} A(f) = {factor * fund:.4g} m",
+                _context([("none", 100.0)], [lab, "f"]),
             )
         )
     return fig, claims
@@ -333,16 +423,12 @@ def fig09(runner: Runner):
     run = runner.run("none", 150.0)
     fig = _spectrum(run, 150.0, "Fig. 9 - L = 1 mm, 150 rad/s, no SFD")
     top, a_top = top_fault_line(run, 150.0)
-    fund = amplitude(run, "f", 150.0)
+    three = [p.label for p in fault_lines(run, 150.0)[:3]]
     claims = [
-        Claim(
-            "9",
-            "150 rad/s: largest line 2f_i-2f",
-            _quote("fig9.top"),
-            f"{top}, {a_top:.3g} m",
-            top == "2f_i-2f",
-            "the same label is the largest fault line",
-        )
+        _label_claim("9", "150 rad/s: largest line 2f_i-2f", "fig9.top", top, a_top, "none", 150.0),
+        _amplitude_claim(
+            "9", "150 rad/s: the largest line's amplitude", "fig9.top", a_top, "none", 150.0, top
+        ),
     ]
     for lab in ("f_i+2f", "2f_i-f"):
         a = amplitude(run, lab, 150.0)
@@ -351,9 +437,10 @@ def fig09(runner: Runner):
                 "9",
                 f"{lab} among the dominant lines",
                 _quote("fig9.dominant"),
-                f"{a:.3g} m",
-                a > fund,
-                f"A({lab}) > A(f) = {fund:.3g} m",
+                f"{a:.4g} m; the 3 largest: {', '.join(map(str, three))}",
+                lab in three,
+                f"{lab} is one of the 3 largest fault lines",
+                _context([("none", 150.0)], [lab, *three]),
             )
         )
     return fig, claims
@@ -375,6 +462,8 @@ def _width_figure(runner: Runner, number: str, speed: float, label: str, end: in
     same = sum(t == label for t in tops)
     amps = [amplitude(r, label, speed) for r in runs]
     key = f"fig{number}"
+    lo, hi = PAPER[f"{key}.growth"].value
+    ctx = _context([("none", speed)], [label, *dict.fromkeys(t for t in tops if t)])
     return fig, [
         Claim(
             number,
@@ -383,14 +472,25 @@ def _width_figure(runner: Runner, number: str, speed: float, label: str, end: in
             f"{same}/5: " + ", ".join(str(t) for t in tops),
             same == 5,
             "the same label is the largest fault line at each of the 5 widths",
+            ctx,
         ),
         Claim(
             number,
             f"{label} grows with width (0.5 -> {WIDTHS[end] * 1e3:g} mm)",
             _quote(f"{key}.growth"),
-            f"{amps[0]:.3g} -> {amps[end]:.3g} m",
+            f"{amps[0]:.4g} -> {amps[end]:.4g} m",
             amps[end] > amps[0],
             f"A({label}) at {WIDTHS[end] * 1e3:g} mm > at 0.5 mm",
+            ctx,
+        ),
+        Claim(
+            number,
+            f"{label} amplitudes at 0.5 and {WIDTHS[end] * 1e3:g} mm",
+            _quote(f"{key}.growth"),
+            f"{amps[0]:.4g} and {amps[end]:.4g} m",
+            within(amps[0], lo) and within(amps[end], hi),
+            f"both within {pct()} of the paper's {lo:g} and {hi:g} m",
+            ctx,
         ),
     ]
 
@@ -413,14 +513,17 @@ def fig11(runner: Runner):
 
 
 def _line_falls(number, side, speed, label, run, reference):
+    """'<line> falls from a to b with the damper': it falls, by the paper's ratio +-30 %."""
     a, a0 = amplitude(run, label, speed), amplitude(reference, label, speed)
+    before, after = PAPER[f"fig{number}.{label}"].value
     return Claim(
         number,
-        f"SFD on {side}, {speed:g} rad/s: {label} {'decreases' if speed == 100.0 else 'falls'}",
+        f"SFD on {side}, {speed:g} rad/s: {label} falls by the paper's ratio",
         _quote(f"fig{number}.{label}"),
-        f"{a:.3g} m (from {a0:.3g})" if speed == 100.0 else f"{a0:.3g} -> {a:.3g} m",
-        a < a0,
-        f"A({label}) with the damper < without",
+        f"{a0:.4g} -> {a:.4g} m (ratio {a / a0:.3g}; paper {after / before:.3g})",
+        a < a0 and within(a / a0, after / before),
+        f"A({label}) with the damper < without, and the ratio within {pct()} of the paper's",
+        _context([(side, speed), ("none", speed)], [label]),
     )
 
 
@@ -433,24 +536,20 @@ def fig12(runner: Runner):
     run, ref = runner.run("A", 100.0), runner.run("none", 100.0)
     fig = _spectrum(run, 100.0, "Fig. 12 - SFD on healthy bearing A, 100 rad/s")
     f_a, f_0 = amplitude(run, "f", 100.0), amplitude(ref, "f", 100.0)
-    top = top_fault_line(run, 100.0)[0]
+    top, a_top = top_fault_line(run, 100.0)
     return fig, [
         *(_line_falls("12", "A", 100.0, lab, run, ref) for lab in ("2f_i+f", "2f_i", "2f_i+2f")),
         Claim(
             "12",
             "SFD on A: fundamental unchanged",
             _quote("fig12.fundamental"),
-            f"{f_a:.3g} m (none: {f_0:.3g})",
-            abs(f_a / f_0 - 1) < 0.2,
-            "A(f) within 20 % of the no-damper value",
+            f"{f_a:.4g} m (none: {f_0:.4g})",
+            within(f_a, f_0, 0.1),
+            "A(f) within +-10 % of the no-damper value",
+            _context([("A", 100.0), ("none", 100.0)], ["f"]),
         ),
-        Claim(
-            "12",
-            "SFD on A: largest line still 2f_i+f",
-            _quote("fig12.top"),
-            str(top),
-            top == "2f_i+f",
-            "the same label is the largest fault line",
+        _label_claim(
+            "12", "SFD on A: largest line still 2f_i+f", "fig12.top", top, a_top, "A", 100.0
         ),
     ]
 
@@ -467,24 +566,21 @@ def fig14(runner: Runner):
     run, ref = runner.run("B", 100.0), runner.run("none", 100.0)
     fig = _spectrum(run, 100.0, "Fig. 14 - SFD on faulty bearing B, 100 rad/s")
     f_b, f_0 = amplitude(run, "f", 100.0), amplitude(ref, "f", 100.0)
-    top = top_fault_line(run, 100.0)[0]
+    top, a_top = top_fault_line(run, 100.0)
+    before, after = PAPER["fig14.fundamental"].value
     return fig, [
         *(_line_falls("14", "B", 100.0, lab, run, ref) for lab in ("2f_i+f", "2f_i", "2f_i+2f")),
         Claim(
             "14",
-            "SFD on B: fundamental falls",
+            "SFD on B: fundamental falls by the paper's ratio",
             _quote("fig14.fundamental"),
-            f"{f_0:.3g} -> {f_b:.3g} m",
-            f_b < f_0,
-            "A(f) with the damper < without",
+            f"{f_0:.4g} -> {f_b:.4g} m (ratio {f_b / f_0:.3g}; paper {after / before:.3g})",
+            f_b < f_0 and within(f_b / f_0, after / before),
+            f"A(f) with the damper < without, and the ratio within {pct()} of the paper's",
+            _context([("B", 100.0), ("none", 100.0)], ["f"]),
         ),
-        Claim(
-            "14",
-            "SFD on B: dominant line shifts to 2f_i",
-            _quote("fig14.top"),
-            str(top),
-            top == "2f_i",
-            "the same label is the largest fault line",
+        _label_claim(
+            "14", "SFD on B: dominant line shifts to 2f_i", "fig14.top", top, a_top, "B", 100.0
         ),
     ]
 
@@ -493,16 +589,18 @@ def fig14(runner: Runner):
 def fig15(runner: Runner):
     run, ref = runner.run("B", 150.0), runner.run("none", 150.0)
     fig = _spectrum(run, 150.0, "Fig. 15 - SFD on faulty bearing B, 150 rad/s")
-    a_top, fund = top_fault_line(run, 150.0)[1], amplitude(run, "f", 150.0)
+    top, a_top = top_fault_line(run, 150.0)
+    fund = amplitude(run, "f", 150.0)
     return fig, [
         *(_line_falls("15", "B", 150.0, lab, run, ref) for lab in ("f_i+f", "f_i")),
         Claim(
             "15",
             "SFD on B, 150 rad/s: fault lines below the fundamental",
             _quote("fig15.below_fundamental"),
-            f"{a_top:.3g} vs {fund:.3g} m",
+            f"{top} {a_top:.4g} vs f {fund:.4g} m",
             a_top < fund,
             "largest fault line < A(f)",
+            _context([("B", 150.0)], [top, "f"]),
         ),
     ]
 
@@ -558,6 +656,7 @@ def fig16(runner: Runner):
                 f"{o:.1f}x f",
                 lo <= o <= hi,
                 f"frequency of the largest mean STFT energy above 1.5 f within {lo:g}-{hi:g} x f",
+                _context([("none", w)], frequencies=[o * w / (2 * np.pi)]),
             )
         )
     return fig, claims
@@ -601,5 +700,6 @@ def conclusion3(runner: Runner):
             f"none {rms['none']:.3g}, A {rms['A']:.3g}, B {rms['B']:.3g} m",
             holds,
             "fault-band RMS (above 2.5 f) at 100 rad/s: B < 0.5 none, A < none, B < A",
+            _context([(loc, 100.0) for loc in ("none", "A", "B")]),
         )
     ]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
 from ..files import write_json, write_text
 from .figures import Claim
@@ -14,25 +15,34 @@ PROTOCOLS = {
 }
 
 CAUSES = [
-    "Absolute amplitudes and which n f_i ± m f line is largest depend on values the paper does "
-    "not give: the number of balls (8 assumed), the bearing clearance (5 um), the unbalance "
-    "(20 um), the damper journal mass (0.5 kg) and the measured channel. None was tuned to the "
-    "paper's numbers; a 'no' in the table is reported as computed.",
-    "The paper's rectangular defect window is used (as in the paper); its load jumps make "
-    "fixed-step RK4 first-order accurate at the edges, so small lines carry errors of order "
-    "1e-5 relative (docs/model.md).",
-    "Fig. 6 of the paper is Zhu et al.'s SFD rotor, whose parameters are not given; here the "
-    "damper-on-B rotor with a centred spring and a 100 um unbalance is run up and down.",
+    "Values the paper does not give are assumed, not fitted: the number of balls (8), the bearing "
+    "clearance (5 um), the unbalance (20 um), the damper journal mass (0.5 kg), the groove "
+    "curvatures (0.52) and the measured channel (the disk's vertical displacement). None was "
+    "tuned to the paper's numbers; the sensitivity section shows what each would change.",
+    "The paper's rectangular defect window is used; its load jumps make fixed-step RK4 "
+    "first-order accurate at the edges, so small lines carry errors of order 1e-5 relative "
+    "(docs/model.md).",
     "Eq. 18 shares the static load between the bearings by path stiffness, so the damper side "
     "carries less weight than a half-and-half split would give.",
 ]
+
+
+class Sections(NamedTuple):
+    """The report's computed sections beside the paper's cases (timed apart)."""
+
+    modal_table: str
+    mirror: str
+    sensitivity: str
+    seconds: float  # wall time of these sections [s]
 
 
 def _cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def report_markdown(claims: list[Claim], quick: bool, runner: Runner) -> str:
+def report_markdown(
+    claims: list[Claim], quick: bool, runner: Runner, sections: Sections, causes: dict
+) -> str:
     lines = [
         "# jaxrotor: the paper's Section 3, reproduced",
         "",
@@ -40,20 +50,52 @@ def report_markdown(claims: list[Claim], quick: bool, runner: Runner) -> str:
         "amplitude spectra; default parameters of `jaxrotor.paper_parameters()` (values the paper "
         "does not give are assumed, see README). The paper's words are quoted as printed.",
         "",
-        "| Fig. | claim | paper | simulated | test | holds |",
-        "|---|---|---|---|---|---|",
+        "| # | Fig. | claim | paper | simulated | test | holds |",
+        "|---|---|---|---|---|---|---|",
     ]
     lines += [
-        f"| {c.figure} | {_cell(c.claim)} | {_cell(c.paper)} | {_cell(c.simulated)} | "
+        f"| {i} | {c.figure} | {_cell(c.claim)} | {_cell(c.paper)} | {_cell(c.simulated)} | "
         f"{_cell(c.test)} | {'yes' if c.holds else 'no'} |"
-        for c in claims
+        for i, c in enumerate(claims, 1)
     ]
     held = sum(c.holds for c in claims)
     lines += [
         "",
         f"{held} of {len(claims)} statements hold.",
         "",
-        "## Where the simulation and the paper differ, and why",
+        "## Why each row that does not hold does not (computed)",
+        "",
+        "From the linear model of each case (docs/model.md §6): the mode nearest each line and "
+        "the receptance |H_B->disk_y| from a vertical force at bearing B (where the defect acts) "
+        "to the measured channel. A fault line's amplitude is about the defect's force times "
+        "that receptance, so the line nearest a lightly damped disk mode wins.",
+        "",
+    ]
+    lines += [f"- row {i}: {causes[i]}" for i, c in enumerate(claims, 1) if not c.holds]
+    lines += [
+        "",
+        "## Modal analysis of the study's machine",
+        "",
+        "Healthy machine linearised about its static equilibrium at each speed (`jaxrotor "
+        "modes`); Campbell diagrams with the fault lines in `campbell.png`.",
+        "",
+        sections.modal_table,
+        "",
+        "## The paper against its own equations",
+        "",
+        sections.mirror,
+        "",
+        "## Sensitivity to the values the paper does not give",
+        "",
+        "One change at a time from the defaults, each case a 0.2 s transient from the static "
+        "equilibrium and a 0.5 s record (structure, not the paper's protocol); the disk_y mode "
+        "from the linear model.",
+        "",
+        sections.sensitivity,
+        "",
+        f"These sections took {sections.seconds:.0f} s beside the paper's cases.",
+        "",
+        "## Other differences",
         "",
     ]
     lines += [f"- {cause}" for cause in CAUSES]
@@ -69,9 +111,13 @@ def report_markdown(claims: list[Claim], quick: bool, runner: Runner) -> str:
     return "\n".join(lines)
 
 
-def write_report(out: Path, claims: list[Claim], quick: bool, runner: Runner) -> Path:
+def write_report(
+    out: Path, claims: list[Claim], quick: bool, runner: Runner, sections: Sections, causes: dict
+) -> Path:
     """Write ``report.md`` and ``report.json`` into ``out``; returns the path of ``report.md``."""
-    path = write_text(Path(out) / "report.md", report_markdown(claims, quick, runner))
+    path = write_text(
+        Path(out) / "report.md", report_markdown(claims, quick, runner, sections, causes)
+    )
     write_json(
         Path(out) / "report.json",
         [
@@ -82,8 +128,9 @@ def write_report(out: Path, claims: list[Claim], quick: bool, runner: Runner) ->
                 "simulated": c.simulated,
                 "test": c.test,
                 "holds": bool(c.holds),
+                "cause": causes.get(i),
             }
-            for c in claims
+            for i, c in enumerate(claims, 1)
         ],
     )
     return path

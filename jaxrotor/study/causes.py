@@ -1,0 +1,322 @@
+"""Computed causes for the report: the linear model behind every row that does not hold, the modal
+tables, the paper against its own equations, and the sensitivity of the quoted numbers to the
+values the paper does not give.
+
+A fault line's amplitude in the measured channel is, to first order, the defect's force at
+bearing B times the receptance from B to the channel at the line's frequency. So the row's cause
+is computed from :mod:`jaxrotor.modal`: the modes of the layout at that speed, the mode nearest
+each line, and |H(disk_y <- F_y at station B)|. Nothing here changes a parameter to make a row
+hold; the sensitivity section only shows what each unknown would do.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from .. import analysis as A
+from .. import modal
+from ..params import paper_parameters, replace
+from ..simulate import simulate
+from .figures import BEARING, Claim
+from .runner import CHANNEL, parallel_map
+
+STUDY_SPEEDS = (50.0, 100.0, 150.0, 200.0, 250.0)  # [rad/s] the speeds the paper's figures use
+SOURCE = "station_b_y"  # the defect's force enters at bearing B's station, mostly vertically
+
+
+@functools.cache
+def system(location: str, speed: float) -> tuple[modal.LinearSystem, modal.Modes]:
+    """The study's machine (default parameters, ``location`` damper) linearised at ``speed``."""
+    return modal.system_modes(paper_parameters(sfd_location=location), speed)
+
+
+def receptance_from_b(location: str, speed: float, frequency_hz: float) -> float:
+    """|H(disk_y <- F_y at station B)| [m/N] at ``frequency_hz``."""
+    lin, _ = system(location, speed)
+    names = lin.coordinates
+    h = modal.receptance(lin, frequency_hz)
+    return float(abs(h[names.index(CHANNEL), names.index(SOURCE)]))
+
+
+def linear_fundamental(location: str, speed: float) -> float:
+    """The linear model's 1x amplitude [m] of the disk's vertical displacement."""
+    lin, _ = system(location, speed)
+    u = modal.unbalance_response(lin, paper_parameters(sfd_location=location))
+    return float(abs(u[lin.coordinates.index(CHANNEL)]))
+
+
+def nearest_mode_text(location: str, speed: float, frequency_hz: float) -> str:
+    _, found = system(location, speed)
+    j = modal.closest_mode(found, frequency_hz)
+    return (
+        f"{frequency_hz - found.frequency_hz[j]:+.1f} Hz from the {found.dominant[j]} mode at "
+        f"{found.frequency_hz[j]:.1f} Hz (zeta {found.damping_ratio[j]:.3f})"
+    )
+
+
+def line_text(location: str, speed: float, label: str) -> str:
+    f = float(A.line_frequency(label, BEARING, speed))
+    if label == "f":
+        return (
+            f"f = {f:.2f} Hz: the linear unbalance response is "
+            f"{linear_fundamental(location, speed):.3g} m (it scales with the assumed unbalance "
+            "e = 20 um)"
+        )
+    return (
+        f"{label} = {f:.2f} Hz, {nearest_mode_text(location, speed, f)}, |H_B->disk_y| = "
+        f"{receptance_from_b(location, speed, f):.3g} m/N"
+    )
+
+
+def cause(claim: Claim) -> str:
+    """Why ``claim`` does not hold, computed from its context (the linear model of each case)."""
+    ctx: dict[str, Any] = claim.context
+    if "rig_band" in ctx:
+        band, t_band = ctx["rig_band"], ctx["time_band"]
+        if not band:
+            return "the rig has no band of three CCO solutions on the speed grid"
+        return (
+            f"the rig's CCO band is ({band[0]:.5g}, {band[1]:.5g}) rad/s and the time "
+            f"integration's {t_band}; the paper's rotor is not given, so the edges are compared "
+            "with a textbook rig, not with it"
+        )
+    parts = []
+    lines = list(dict.fromkeys(ctx.get("lines", [])))
+    for location, speed in dict.fromkeys(tuple(c) for c in ctx.get("cases", [])):
+        texts = [line_text(location, speed, lab) for lab in lines]
+        texts += [
+            f"{f:.1f} Hz is {nearest_mode_text(location, speed, f)}"
+            for f in ctx.get("frequencies_hz", [])
+        ]
+        if not texts:
+            _, found = system(location, speed)
+            texts = [
+                "modes below 400 Hz: "
+                + ", ".join(
+                    f"{f:.1f} Hz ({d})"
+                    for f, d in zip(found.frequency_hz, found.dominant, strict=True)
+                    if f < 400
+                )
+            ]
+        parts.append(f"SFD {location}, {speed:g} rad/s: " + "; ".join(texts))
+    defect_lines = [lab for lab in lines if "f_i" in lab]
+    if len(defect_lines) >= 2 and ctx.get("cases"):
+        location, speed = ctx["cases"][0]
+        h = {
+            lab: receptance_from_b(location, speed, float(A.line_frequency(lab, BEARING, speed)))
+            for lab in defect_lines
+        }
+        best = max(h, key=lambda lab: h[lab])
+        parts.append(
+            f"the receptance favours {best} ({h[best] / min(h.values()):.2g}x the least of "
+            + ", ".join(defect_lines)
+            + ")"
+        )
+    if "target_m" in ctx and lines == ["f"] and ctx.get("cases"):
+        location, speed = ctx["cases"][0]
+        e = float(paper_parameters().rotor.unbalance_eccentricity)
+        need = e * ctx["target_m"] / linear_fundamental(location, speed)
+        parts.append(
+            f"the 1x is linear in the unbalance: the paper's {ctx['target_m']:g} m needs "
+            f"e = {need * 1e6:.3g} um in the linear model (20 um assumed)"
+        )
+    return ". ".join(parts) if parts else "no context recorded"
+
+
+# ----------------------------------------------------------------------------- modal tables
+
+
+def modal_table_markdown(max_hz: float = 1500.0) -> str:
+    """The modes of each layout at each study speed: frequency [Hz], dominant coordinate, zeta."""
+    rows = [
+        "| SFD | speed [rad/s] | modes below "
+        f"{max_hz:g} Hz: frequency [Hz] (dominant coordinate, damping ratio) |",
+        "|---|---|---|",
+    ]
+    for location in ("none", "A", "B"):
+        for speed in STUDY_SPEEDS:
+            _, found = system(location, speed)
+            cells = [
+                f"{f:.1f} ({d}, {z:.3f})"
+                for f, d, z in zip(
+                    found.frequency_hz, found.dominant, found.damping_ratio, strict=True
+                )
+                if f < max_hz
+            ]
+            rows.append(f"| {location} | {speed:g} | {'; '.join(cells)} |")
+    return "\n".join(rows)
+
+
+def campbell_figure(speeds: Any = None):
+    """Campbell diagrams of the three layouts (one panel each) with the fault lines."""
+    from .. import plots
+
+    speeds = np.linspace(20.0, 300.0, 15) if speeds is None else speeds
+    fig, axes = plots.new_figure(1, 3, figsize=(18, 5.5))
+    out = {}
+    for ax, location in zip(axes, ("none", "A", "B"), strict=True):
+        camp = modal.campbell(paper_parameters(sfd_location=location), speeds)
+        plots.plot_campbell(camp, ax=ax, title=f"Campbell diagram, SFD {location}")
+        ax.set_ylim(0, 500)
+        out[location] = camp
+    fig.tight_layout()
+    return fig, out
+
+
+def mirror_markdown(fundamentals: dict) -> str:
+    """The paper's 1x claims for the damper on A and on B against the linear model, for which the
+    two layouts are mirror images (m_A = m_B, one bearing type, the disk at mid-span)."""
+    lin_a, lin_b = linear_fundamental("A", 100.0), linear_fundamental("B", 100.0)
+    lin_0 = linear_fundamental("none", 100.0)
+    _, modes_a = system("A", 100.0)
+    _, modes_b = system("B", 100.0)
+    same = np.allclose(modes_a.frequency_hz, modes_b.frequency_hz, rtol=1e-9)
+    return "\n".join(
+        [
+            "The paper says the damper on the healthy bearing A leaves the fundamental unchanged "
+            "(Fig. 12) while the damper on the faulty bearing B lowers it from 2.2e-7 to 1.5e-7 m "
+            "(Fig. 14). Under its own Eq. 18 the two layouts are mirror images: the stations have "
+            "the same mass (m_A = m_B = 1 kg), the same bearing and shaft spring, and the "
+            "unbalance sits on the disk at mid-span. The 1x response to the unbalance does not "
+            "involve the defect, so to first order it cannot tell A from B:",
+            "",
+            f"- linear model, disk_y at 100 rad/s: no damper {lin_0:.4g} m, damper on A "
+            f"{lin_a:.4g} m, damper on B {lin_b:.4g} m (A/B = {lin_a / lin_b:.12f}); the modes of "
+            f"the two layouts are {'identical' if same else 'different'};",
+            "- nonlinear simulation (the study's runs): "
+            + ", ".join(f"{k} {v:.4g} m" for k, v in fundamentals.items())
+            + " (A and B differ only through the defect's interaction with the damper side).",
+            "",
+            "So the paper's pair of 1x statements contradict each other under its equations: a "
+            "damper that changes the 1x on one side changes it equally on the other.",
+        ]
+    )
+
+
+# ----------------------------------------------------------------------------- sensitivity
+
+
+class Variant(NamedTuple):
+    """One-at-a-time change of an unknown: its name, the parameter path and value."""
+
+    name: str
+    path: str
+    value: Any
+
+
+VARIANTS = [
+    Variant("N = 7 balls", "bearing.n_balls", 7),
+    Variant("N = 9 balls", "bearing.n_balls", 9),
+    Variant("bearing clearance 2.5 um", "bearing.radial_clearance", 2.5e-6),
+    Variant("bearing clearance 10 um", "bearing.radial_clearance", 10.0e-6),
+    Variant("unbalance 10 um", "rotor.unbalance_eccentricity", 10.0e-6),
+    Variant("unbalance 40 um", "rotor.unbalance_eccentricity", 40.0e-6),
+    Variant("journal mass 0.25 kg", "damper.journal_mass", 0.25),
+    Variant("journal mass 1 kg", "damper.journal_mass", 1.0),
+    Variant("groove curvature 0.51", "bearing.inner_groove_curvature", 0.51),
+    Variant("groove curvature 0.54", "bearing.inner_groove_curvature", 0.54),
+]
+
+
+def _vary(params, v: Variant | None):
+    if v is None:
+        return params
+    if v.path == "bearing.n_balls":
+        import dataclasses
+
+        return dataclasses.replace(
+            params, bearing=dataclasses.replace(params.bearing, n_balls=v.value)
+        )
+    if v.path == "bearing.inner_groove_curvature":  # both grooves
+        params = replace(params, "bearing.outer_groove_curvature", v.value)
+    return replace(params, v.path, v.value)
+
+
+def _measure(job):
+    """(variant, location, speed) -> the quoted quantities of one short run."""
+    variant, location, speed = job
+    p = _vary(paper_parameters(sfd_location=location), variant)
+    record, _ = A.bin_aligned_record(speed, p.bearing, 0.5)
+    res = simulate(p, speed, transient_seconds=0.2, record_seconds=record)
+    x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
+    peaks = A.line_peaks(x, t, res.sample_rate, p.bearing, speed, count=30)
+    fault = [pk for pk in peaks if pk.label and "f_i" in pk.label]
+
+    def amp(label):
+        return float(A.line_amplitude(x, t, float(A.line_frequency(label, p.bearing, speed))))
+
+    _, found = modal.system_modes(p, speed)
+    disk_y = [f for f, d in zip(found.frequency_hz, found.dominant, strict=True) if d == "disk_y"]
+    return {
+        "top": fault[0].label if fault else None,
+        "top_amplitude": fault[0].amplitude if fault else 0.0,
+        "f": amp("f"),
+        "2f_i+f": amp("2f_i+f"),
+        "disk_y_mode_hz": disk_y[0] if disk_y else float("nan"),
+    }
+
+
+SENSITIVITY_CASES = (("none", 100.0), ("none", 150.0), ("B", 100.0))
+
+
+def sensitivity(devices=None, log=lambda s: None) -> tuple[str, dict, float]:
+    """Run every variant at the sensitivity cases (a 0.2 s transient, 0.5 s records); returns
+    (Markdown table, raw numbers, wall time [s])."""
+    start = time.perf_counter()
+    variants: list[Variant | None] = [None, *VARIANTS]
+    jobs = [(v, loc, w) for v in variants for loc, w in SENSITIVITY_CASES]
+    log(f"        sensitivity: {len(jobs)} short runs")
+    import jax
+
+    results = parallel_map(_measure, jobs, list(devices or jax.local_devices()))
+    table = {
+        (j[0].name if j[0] else "default", j[1], j[2]): r
+        for j, r in zip(jobs, results, strict=True)
+    }
+    rows = [
+        "| change (one at a time) | disk_y mode, none / B [Hz] | 100 rad/s: largest line, A "
+        "[m] | A(f) at 100 [m] | 150 rad/s: largest line | SFD B / none at 2f_i+f, 100 rad/s |",
+        "|---|---|---|---|---|---|",
+    ]
+    for v in variants:
+        name = v.name if v else "default"
+        n100, n150, b100 = (table[(name, loc, w)] for loc, w in SENSITIVITY_CASES)
+        rows.append(
+            f"| {name} | {n100['disk_y_mode_hz']:.1f} / {b100['disk_y_mode_hz']:.1f} | "
+            f"{n100['top']}, {n100['top_amplitude']:.3g} | {n100['f']:.3g} | {n150['top']} | "
+            f"{b100['2f_i+f'] / n100['2f_i+f']:.3g} |"
+        )
+    flips = [
+        f"{key[0]} ({key[1]}, {key[2]:g} rad/s)"
+        for key, r in table.items()
+        if (key[1], key[2]) == ("none", 100.0) and r["top"] == "2f_i+f"
+    ] + [
+        f"{key[0]} ({key[1]}, {key[2]:g} rad/s)"
+        for key, r in table.items()
+        if (key[1], key[2]) == ("none", 150.0) and r["top"] == "2f_i-2f"
+    ]
+    rows += [
+        "",
+        "Paper: largest line 2f_i+f at 100 rad/s and 2f_i-2f at 150 rad/s (no damper); B/none "
+        "at 2f_i+f 1.52/8.1 = 0.188. Changes that give the paper's largest line: "
+        + (", ".join(flips) if flips else "none")
+        + ".",
+    ]
+    return "\n".join(rows), table, time.perf_counter() - start
+
+
+__all__ = [
+    "VARIANTS",
+    "campbell_figure",
+    "cause",
+    "linear_fundamental",
+    "mirror_markdown",
+    "modal_table_markdown",
+    "receptance_from_b",
+    "sensitivity",
+    "system",
+]
