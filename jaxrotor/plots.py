@@ -35,37 +35,114 @@ def _axes(ax, projection=None):
     return fig.add_subplot(111, projection=projection)
 
 
+def fault_cursors(bearing, speed, orders: int = 4, sidebands: int = 2) -> dict:
+    """{label: frequency [Hz]}: n f_i (n = 1..``orders``) and their shaft sidebands
+    n f_i +- m f (m = 1..``sidebands``), for :func:`plot_spectrum`'s ``cursors``."""
+    out = {}
+    for n in range(1, orders + 1):
+        for m in range(-sidebands, sidebands + 1):
+            line = analysis.Line(n, m)
+            out[line.label] = float(line.frequency(bearing, speed))
+    return out
+
+
+def _place_labels(ax, peaks, f_max, log):
+    """Number the labelled peaks (1 = largest) at their markers and list them beside the axes:
+    number, label, frequency [Hz], amplitude [m]. Numbers do not collide where labels would."""
+    shown = [p for p in peaks if p.label and not (f_max and p.frequency > f_max)]
+    shown.sort(key=lambda pk: -pk.amplitude)
+    rows = []
+    for k, p in enumerate(shown, 1):
+        ax.annotate(
+            str(k),
+            (p.frequency, p.amplitude),
+            textcoords="offset points",
+            xytext=(0, 5),
+            ha="center",
+            fontsize=6,
+        )
+        rows.append(f"{k:>2} {p.label:<10} {p.frequency:8.2f} Hz {p.amplitude:.3g} m")
+    if rows:
+        ax.text(
+            1.01,
+            1.0,
+            "\n".join(["peaks (at the line frequency)", *rows]),
+            transform=ax.transAxes,
+            va="top",
+            ha="left",
+            fontsize=6.5,
+            family="monospace",
+        )
+
+
 def plot_spectrum(
-    freqs, amps, peaks=None, *, ax=None, f_max=None, shaft_hz=None, title=None, log=False
+    freqs,
+    amps,
+    peaks=None,
+    *,
+    ax=None,
+    f_max=None,
+    shaft_hz=None,
+    title=None,
+    log=False,
+    cursors=None,
+    reference=None,
+    band=None,
+    channel=None,
 ):
-    """Amplitude spectrum [m] vs frequency [Hz], peaks marked and labelled (n f_i ± m f ...)."""
+    """Amplitude spectrum [m] vs frequency [Hz], peaks marked and labelled (n f_i ± m f ...).
+
+    ``log``: a logarithmic amplitude axis; ``cursors`` {label: Hz}: dashed lines at n f_i (and
+    dotted at their sidebands, labels with + or -), e.g. :func:`fault_cursors`; ``reference``
+    ``(freqs, amps, label)``: a spectrum drawn beneath in grey (e.g. the healthy bearing);
+    ``band`` (low, high) [Hz]: shaded, where the fault lines are; ``channel``: named on the
+    amplitude axis."""
     ax = _axes(ax)
     freqs, amps = np.asarray(freqs), np.asarray(amps)
-    sel = freqs <= (f_max or freqs[-1])
-    ax.plot(freqs[sel], amps[sel], lw=0.8, color="C0")
+    top = f_max or freqs[-1]
+    sel = freqs <= top
+    if band is not None:
+        ax.axvspan(*band, color="C1", alpha=0.08, lw=0)
+    if reference is not None:
+        rf, ra, rlabel = reference
+        rf, ra = np.asarray(rf), np.asarray(ra)
+        rsel = rf <= top
+        ax.plot(rf[rsel], ra[rsel], lw=0.8, color="0.6", label=rlabel)
+    ax.plot(freqs[sel], amps[sel], lw=0.8, color="C0", label="this run" if reference else None)
+    for label, f in (cursors or {}).items():
+        if f <= top:
+            side = "+" in label or "-" in label
+            ax.axvline(f, color="C3", lw=0.5, ls=":" if side else "--", alpha=0.5 if side else 0.8)
+            if not side:
+                ax.text(
+                    f,
+                    1.0,
+                    label,
+                    transform=ax.get_xaxis_transform(),
+                    fontsize=7,
+                    color="C3",
+                    ha="center",
+                    va="bottom",
+                )
     for p in peaks or []:
         if f_max and p.frequency > f_max:
             continue
         ax.plot([p.frequency], [p.amplitude], "v", color="C3" if p.label else "0.5", ms=4)
-        if p.label:
-            ax.annotate(
-                p.label,
-                (p.frequency, p.amplitude),
-                textcoords="offset points",
-                xytext=(0, 5),
-                ha="center",
-                fontsize=7,
-                rotation=60,
-            )
+    _place_labels(ax, peaks or [], f_max, log)
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("amplitude [m]")
+    ax.set_ylabel(f"{channel} amplitude [m]" if channel else "amplitude [m]")
     if log:
         ax.set_yscale("log")
-    if shaft_hz:
+        positive = amps[sel][amps[sel] > 0]
+        if positive.size:
+            ax.set_ylim(max(positive.min(), positive.max() * 1e-5), positive.max() * 3)
+    if shaft_hz and not cursors:
         sec = ax.secondary_xaxis("top", functions=(lambda f: f / shaft_hz, lambda r: r * shaft_hz))
         sec.set_xlabel("frequency / shaft frequency f [-]")
+    if reference is not None:
+        ax.legend(fontsize=7, loc="upper right")
     if title:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=9, pad=14 if cursors else None)
     ax.grid(alpha=0.3)
     return ax
 
@@ -103,13 +180,29 @@ def plot_waterfall(
 
 
 def plot_time_frequency(
-    tf: analysis.TimeFrequency, *, ax=None, f_max=None, shaft_hz=None, title=None
+    tf: analysis.TimeFrequency,
+    *,
+    ax=None,
+    f_max=None,
+    shaft_hz=None,
+    title=None,
+    vmax=None,
+    log=False,
 ):
-    """Time–frequency map (like Figs. 16–19): amplitude [m] colour over time [s] and frequency."""
+    """Time–frequency map (like Figs. 16–19): amplitude [m] colour over time [s] and frequency.
+
+    ``vmax`` [m]: the top of the colour scale (pass the same to panels that are compared);
+    ``log``: a logarithmic colour scale over 4 decades below it."""
+    from matplotlib.colors import LogNorm, Normalize
+
     ax = _axes(ax)
     sel = tf.freqs <= (f_max or tf.freqs[-1])
     y = tf.freqs[sel] / shaft_hz if shaft_hz else tf.freqs[sel]
-    mesh = ax.pcolormesh(tf.times, y, tf.amplitude[:, sel].T, shading="auto", cmap="viridis")
+    z = tf.amplitude[:, sel].T
+    top = float(vmax if vmax is not None else np.max(z))
+    norm = LogNorm(vmin=top * 1e-4, vmax=top) if log else Normalize(vmin=0.0, vmax=top)
+    shown = np.maximum(z, top * 1e-4) if log else z
+    mesh = ax.pcolormesh(tf.times, y, shown, shading="auto", cmap="viridis", norm=norm)
     ax.figure.colorbar(mesh, ax=ax, label="amplitude [m]")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("frequency / f [-]" if shaft_hz else "frequency [Hz]")
@@ -119,6 +212,64 @@ def plot_time_frequency(
         fontsize=9,
     )
     return ax
+
+
+def plot_waterfall_map(
+    wf: analysis.Waterfall,
+    *,
+    ax=None,
+    parameter_label="speed [rad/s]",
+    parameter_scale=1.0,
+    max_order=30.0,
+    order_lines=None,
+    title=None,
+):
+    """Waterfall as a 2-D map: amplitude [m] (log colour, 4 decades) over order (frequency / f)
+    and the swept parameter, with dashed lines at ``order_lines`` {label: order} (constant orders:
+    every bearing frequency scales with the speed)."""
+    from matplotlib.colors import LogNorm
+
+    ax = _axes(ax)
+    par = np.asarray(wf.parameter) * parameter_scale
+    order = np.asarray(wf.freqs)[None, :] / np.asarray(wf.shaft_hz)[:, None]
+    amp = np.asarray(wf.amplitude)
+    top = float(np.max(np.where(order <= max_order, amp, 0.0)))
+    grid = np.linspace(0.0, max_order, 1200)
+    rows = np.stack([np.interp(grid, order[k], amp[k]) for k in range(len(par))])
+    mesh = ax.pcolormesh(
+        grid,
+        par,
+        np.maximum(rows, top * 1e-4),
+        shading="nearest",
+        norm=LogNorm(vmin=top * 1e-4, vmax=top),
+        cmap="viridis",
+    )
+    ax.figure.colorbar(mesh, ax=ax, label="amplitude [m]")
+    for label, o in (order_lines or {}).items():
+        if o <= max_order:
+            ax.axvline(o, color="w", lw=0.6, ls="--", alpha=0.7)
+            ax.text(
+                o,
+                1.0,
+                label,
+                transform=ax.get_xaxis_transform(),
+                fontsize=7,
+                ha="center",
+                va="bottom",
+            )
+    ax.set_xlabel("order: frequency / shaft frequency f [-]")
+    ax.set_ylabel(parameter_label)
+    if title:
+        ax.set_title(title, fontsize=9, pad=14)
+    return ax
+
+
+def bearing_orders(bearing, harmonics: int = 3) -> dict:
+    """{label: order}: 1x, N f_cage / f and n f_i / f (constant at every speed)."""
+    fr = analysis.fault_frequencies(bearing, 1.0)
+    out = {"1x": 1.0, "Nf_cage": fr["Nf_cage"] / fr["f"]}
+    out.update({analysis.line_label(n): n * fr["f_i"] / fr["f"] for n in range(1, harmonics + 1)})
+    return out
 
 
 def plot_orbit(x, y, *, ax=None, section=None, title=None, scale=1e6):

@@ -213,7 +213,8 @@ def run(args: argparse.Namespace) -> int:
 
     # independent verification: concrete runs with the full protocol, before and after
     verify = {}
-    fig, axes = plots.new_figure(len(speeds), 1, figsize=(9, 3.5 * len(speeds)), squeeze=False)
+    fig, axes = plots.new_figure(len(speeds), 1, figsize=(12, 3.8 * len(speeds)), squeeze=False)
+    colours = {"before": "0.55", "after": "C0"}
     for k, w in enumerate(speeds):
         record, _ = analysis.bin_aligned_record(w, params.bearing, 1.0)
         proto = jaxrotor.make_protocol(
@@ -230,12 +231,50 @@ def run(args: argparse.Namespace) -> int:
                 "max_eccentricity_ratio": float(res.diagnostics["max_eccentricity_ratio"]),
             }
             f, a = analysis.amplitude_spectrum(res.channels[args.channel], res.sample_rate)
-            axes[k, 0].plot(np.asarray(f), np.asarray(a), lw=0.8, label=tag)
-        axes[k, 0].set_xlim(0, 14 * fr["f_i"])
-        axes[k, 0].set_xlabel("frequency [Hz]")
-        axes[k, 0].set_ylabel(f"{args.channel} amplitude [m]")
-        axes[k, 0].set_title(f"{w:g} rad/s: before / after design (full protocol)", fontsize=9)
-        axes[k, 0].legend()
+            ax = axes[k, 0]
+            ax.semilogy(np.asarray(f), np.asarray(a), lw=0.8, label=tag, color=colours[tag])
+            for lab, amp in row[tag]["line_amplitudes"].items():
+                freq = float(analysis.line_frequency(lab, params.bearing, w))
+                ax.plot([freq], [amp], "o", mfc="none", color=colours[tag], ms=6)
+        ax = axes[k, 0]
+        for lab in objective.lines:  # the objective's lines
+            freq = float(analysis.line_frequency(lab, params.bearing, w))
+            ax.axvline(freq, color="C3", lw=0.6, ls="--")
+            ax.text(
+                freq,
+                1.0,
+                lab,
+                transform=ax.get_xaxis_transform(),
+                fontsize=7,
+                color="C3",
+                ha="center",
+                va="bottom",
+            )
+        ax.set_xlim(0, 14 * fr["f_i"])
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"{args.channel} amplitude [m]")
+        ax.set_title(
+            f"{w:g} rad/s: before / after design (full protocol); circles: the objective's lines "
+            "at their exact frequencies",
+            fontsize=9,
+            pad=14,
+        )
+        ax.legend(fontsize=8, loc="lower left")
+        table = ["line        before [m]  after [m]   ratio"]
+        for lab in objective.lines:
+            b_amp = row["before"]["line_amplitudes"][lab]
+            a_amp = row["after"]["line_amplitudes"][lab]
+            table.append(f"{lab:<10} {b_amp:10.3g} {a_amp:10.3g} {a_amp / b_amp:7.3f}")
+        ax.text(
+            1.01,
+            1.0,
+            "\n".join(table),
+            transform=ax.transAxes,
+            va="top",
+            ha="left",
+            fontsize=7,
+            family="monospace",
+        )
         verify[str(w)] = row
     fig.tight_layout()
     save_figure(fig, out / "before_after.png")

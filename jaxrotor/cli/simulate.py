@@ -108,6 +108,12 @@ def add_parser(sub, common) -> None:
         default=True,
         help="write spectrum.png, time_frequency.png and orbit.png",
     )
+    sim.add_argument(
+        "--healthy-overlay",
+        action="store_true",
+        help="also simulate the healthy bearing (L = 0) and draw its spectrum beneath "
+        "(doubles the run time)",
+    )
     sim.add_argument("--quiet", action="store_true", help="no progress lines")
     sim.set_defaults(run=run)
 
@@ -254,7 +260,13 @@ def run(args: argparse.Namespace) -> int:
     write_json(out / "summary.json", summary, indent=2)
     written = ["result.npz", "summary.json"]
     if args.plot:
-        plot_run(result, params, args.speed, out)
+        healthy = None
+        if args.healthy_overlay:
+            args.status.text = "the run finished; simulating the healthy bearing for the overlay"
+            healthy = jaxrotor.simulate(
+                jaxrotor.replace(params, "defect.width", 0.0), args.speed, protocol=protocol
+            )
+        plot_run(result, params, args.speed, out, healthy)
         written += ["spectrum.png", "time_frequency.png", "orbit.png"]
     print(
         f"jaxrotor: wrote {', '.join(written)} in {out} ({wall:.1f} s, "
@@ -263,8 +275,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def plot_run(result, params, speed, out: Path) -> None:
-    """``spectrum.png``, ``time_frequency.png`` and ``orbit.png`` of the disk (atomic writes)."""
+def plot_run(result, params, speed, out: Path, healthy=None) -> None:
+    """``spectrum.png`` (log amplitude, n f_i cursors and sidebands, the fault band shaded, the
+    healthy run beneath if given), ``time_frequency.png`` (a long window beside a few-ms window
+    that resolves the impacts) and ``orbit.png`` (disk, stations, journal). Atomic writes."""
     import numpy as np
 
     from .. import analysis, plots
@@ -279,37 +293,56 @@ def plot_run(result, params, speed, out: Path) -> None:
         f"{speed:g} rad/s, L = {float(params.defect.width) * 1e3:g} mm, "
         f"SFD {params.damper.location}"
     )
-    fig, ax = plots.new_figure()
+    reference = None
+    if healthy is not None:
+        hf, ha = analysis.amplitude_spectrum(
+            np.asarray(healthy.channels["disk_y"]), result.sample_rate
+        )
+        reference = (hf, ha, "healthy bearing (L = 0)")
+    f_max = min(14 * fr["f_i"], float(f[-1]))
+    fig, ax = plots.new_figure(figsize=(10, 5))
     plots.plot_spectrum(
         f,
         a,
         peaks,
         ax=ax,
-        f_max=min(14 * fr["f_i"], float(f[-1])),
-        shaft_hz=fr["f"],
+        f_max=f_max,
         title=f"disk vertical displacement - {tag}",
+        log=True,
+        cursors=plots.fault_cursors(params.bearing, speed),
+        reference=reference,
+        band=(0.5 * fr["f_i"], min(4.5 * fr["f_i"], f_max)),
+        channel="disk_y",
     )
     fig.tight_layout()
     save_figure(fig, out / "spectrum.png")
-    tf = analysis.stft(
+    long = analysis.stft(
         x, result.sample_rate, window_seconds=min(0.1, 0.5 * result.protocol.record_seconds)
     )
-    fig, ax = plots.new_figure()
+    short_window = 0.005  # [s] shorter than a ball pass, so the impacts show
+    head = x[: max(int(0.1 * result.sample_rate), 4 * int(short_window * result.sample_rate))]
+    short = analysis.stft(head, result.sample_rate, window_seconds=short_window, overlap=0.9)
+    fig, axes = plots.new_figure(1, 2, figsize=(13, 4.5))
     plots.plot_time_frequency(
-        tf, ax=ax, f_max=20 * fr["f"], shaft_hz=fr["f"], title=f"disk vertical displacement - {tag}"
+        long, ax=axes[0], f_max=20 * fr["f"], shaft_hz=fr["f"], title=f"disk_y - {tag}", log=True
+    )
+    plots.plot_time_frequency(
+        short,
+        ax=axes[1],
+        f_max=min(2000.0, 0.5 * result.sample_rate),
+        title=f"disk_y, {short_window * 1e3:g} ms window: the defect impacts (ball pass "
+        f"{1e3 / fr['f_i']:.1f} ms)",
     )
     fig.tight_layout()
     save_figure(fig, out / "time_frequency.png")
-    _, (xs, ys) = analysis.poincare_section(
-        t, [result.channels["disk_x"], result.channels["disk_y"]], speed
-    )
-    fig, ax = plots.new_figure()
-    plots.plot_orbit(
-        result.channels["disk_x"],
-        result.channels["disk_y"],
-        ax=ax,
-        section=(xs, ys),
-        title=f"disk orbit - {tag}",
-    )
+    bodies = [("disk", "disk"), ("station_a", "station A"), ("station_b", "station B")]
+    if params.damper.location != "none":
+        bodies.append(("journal", "damper journal"))
+    fig, axes = plots.new_figure(1, len(bodies), figsize=(4.2 * len(bodies), 4.2), squeeze=False)
+    for ax, (name, words) in zip(axes[0], bodies, strict=True):
+        cx, cy = result.channels[f"{name}_x"], result.channels[f"{name}_y"]
+        _, (xs, ys) = analysis.poincare_section(t, [cx, cy], speed)
+        plots.plot_orbit(cx, cy, ax=ax, section=(xs, ys), title=f"{words} orbit")
+    fig.suptitle(tag, fontsize=9)
     fig.tight_layout()
     save_figure(fig, out / "orbit.png")

@@ -128,8 +128,8 @@ def _quote(key: str) -> str:
     return PAPER[key].quote
 
 
-def _spectrum(run: Run, speed: float, title: str):
-    fig, ax = plots.new_figure()
+def _spectrum(run: Run, speed: float, title: str, healthy: Run | None = None):
+    fig, ax = plots.new_figure(figsize=(10, 4.8))
     fr = A.fault_frequencies(BEARING, speed)
     res = run.result
     x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
@@ -141,8 +141,11 @@ def _spectrum(run: Run, speed: float, title: str):
         ax=ax,
         f_max=14 * fr["f_i"],
         shaft_hz=fr["f"],
-        title=title + f" ({CHANNEL})",
+        title=title,
         log=True,
+        cursors=plots.fault_cursors(BEARING, speed),
+        reference=(healthy.freqs, healthy.amps, "healthy bearing (L = 0)") if healthy else None,
+        channel=CHANNEL,
     )
     fig.tight_layout()
     return fig
@@ -318,10 +321,16 @@ def _waterfall(runs, parameter, speeds, title, parameter_label="speed [rad/s]"):
         speeds,
         f_max=1500.0,
     )
-    fig, ax = plots.new_figure(figsize=(9, 6), projection="3d")
-    plots.plot_waterfall(
-        wf, ax=ax, orders=True, f_max=30, parameter_label=parameter_label, title=title
+    fig, ax = plots.new_figure(figsize=(10, 5.5))
+    plots.plot_waterfall_map(
+        wf,
+        ax=ax,
+        parameter_label=parameter_label,
+        max_order=30,
+        order_lines=plots.bearing_orders(BEARING),
+        title=title + f" ({CHANNEL}; 2-D map, log colour)",
     )
+    fig.tight_layout()
     return fig
 
 
@@ -376,10 +385,12 @@ def fig07(runner: Runner):
 # ----------------------------------------------------------------------------- Figs. 8, 9
 
 
-@register("fig08_spectrum_100", _one("none", 100.0))
+@register("fig08_spectrum_100", lambda quick: [Case("none", 100.0, 1e-3), Case("none", 100.0, 0.0)])
 def fig08(runner: Runner):
     run = runner.run("none", 100.0)
-    fig = _spectrum(run, 100.0, "Fig. 8 - L = 1 mm, 100 rad/s, no SFD")
+    fig = _spectrum(
+        run, 100.0, "Fig. 8 - L = 1 mm, 100 rad/s, no SFD", healthy=runner.run("none", 100.0, 0.0)
+    )
     top, a_top = top_fault_line(run, 100.0)
     fund = amplitude(run, "f", 100.0)
     ratio = a_top / fund
@@ -612,20 +623,26 @@ def _time_frequency(runner: Runner, panels, title, figsize):
     """Panels [(location, speed, width, panel title)]; returns the figure and, per panel, the
     frequency (in multiples of f) where the mean energy above 1.5 f is largest."""
     fig, axes = plots.new_figure(1, len(panels), figsize=figsize, squeeze=False)
-    peak_orders = []
-    for ax, (loc, w, width, panel) in zip(axes[0], panels, strict=True):
+    peak_orders, maps = [], []
+    for loc, w, width, _ in panels:
         res = runner.run(loc, w, width).result
-        fr = A.fault_frequencies(BEARING, w)
-        tf = A.stft(
-            np.asarray(res.channels[CHANNEL]),
-            res.sample_rate,
-            window_seconds=min(0.1, 0.5 * res.protocol.record_seconds),
+        maps.append(
+            A.stft(
+                np.asarray(res.channels[CHANNEL]),
+                res.sample_rate,
+                window_seconds=min(0.1, 0.5 * res.protocol.record_seconds),
+            )
         )
-        plots.plot_time_frequency(tf, ax=ax, f_max=20 * fr["f"], shaft_hz=fr["f"], title=panel)
+    top = max(float(np.max(tf.amplitude)) for tf in maps)  # one colour scale for every panel
+    for ax, (_, w, _, panel), tf in zip(axes[0], panels, maps, strict=True):
+        fr = A.fault_frequencies(BEARING, w)
+        plots.plot_time_frequency(
+            tf, ax=ax, f_max=20 * fr["f"], shaft_hz=fr["f"], title=panel, vmax=top, log=True
+        )
         sel = tf.freqs > 1.5 * fr["f"]
         energy = (tf.amplitude[:, sel] ** 2).mean(axis=0)
         peak_orders.append(tf.freqs[sel][int(np.argmax(energy))] / fr["f"])
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(title + f" ({CHANNEL}; one colour scale)", fontsize=10)
     fig.tight_layout()
     return fig, peak_orders
 
