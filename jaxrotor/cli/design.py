@@ -237,12 +237,12 @@ def run(args: argparse.Namespace) -> int:
                 freq = float(analysis.line_frequency(lab, params.bearing, w))
                 ax.plot([freq], [amp], "o", mfc="none", color=colours[tag], ms=6)
         ax = axes[k, 0]
-        for lab in objective.lines:  # the objective's lines
-            freq = float(analysis.line_frequency(lab, params.bearing, w))
-            ax.axvline(freq, color="C3", lw=0.6, ls="--")
+        freqs = [float(analysis.line_frequency(lab, params.bearing, w)) for lab in objective.lines]
+        for n, (lab, freq) in enumerate(zip(objective.lines, freqs, strict=True)):
+            ax.axvline(freq, color="C3", lw=0.6, ls="--")  # the objective's lines, staggered
             ax.text(
                 freq,
-                1.0,
+                1.0 + 0.06 * (n % 2),
                 lab,
                 transform=ax.get_xaxis_transform(),
                 fontsize=7,
@@ -250,14 +250,14 @@ def run(args: argparse.Namespace) -> int:
                 ha="center",
                 va="bottom",
             )
-        ax.set_xlim(0, 14 * fr["f_i"])
+        ax.set_xlim(0, min(14 * fr["f_i"], 2.5 * max(freqs)))
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"{args.channel} amplitude [m]")
         ax.set_title(
             f"{w:g} rad/s: before / after design (full protocol); circles: the objective's lines "
             "at their exact frequencies",
             fontsize=9,
-            pad=14,
+            pad=22,
         )
         ax.legend(fontsize=8, loc="lower left")
         table = ["line        before [m]  after [m]   ratio"]
