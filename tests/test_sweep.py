@@ -175,6 +175,7 @@ def test_sweep_resumes_after_kills_at_random_points(tmp_path):
         with np.load(out / "cases" / name.replace(".json", ".npz")) as data:
             assert data["disk_y"].shape == (5000,) and np.all(np.isfinite(data["disk_y"]))
     assert (out / "waterfall_none_L1mm.png").exists() and (out / "waterfall_none_L1mm.npz").exists()
+    assert (out / "waterfall_none_L1mm_map.png").stat().st_size > 10_000
 
 
 @pytest.mark.parametrize(

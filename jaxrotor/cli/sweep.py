@@ -209,12 +209,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> int:
-    """A waterfall per layout and width from the saved cases (``waterfall_<sfd>_L<w>mm.png`` and
-    ``.npz``); returns the number of failed cases."""
+    """A waterfall per layout and width from the saved cases (``waterfall_<sfd>_L<w>mm.png``, its
+    2-D order map ``..._map.png`` and ``.npz``); returns the number of failed cases."""
     import numpy as np
 
     from .. import analysis, plots
     from ..files import save_figure, save_npz
+    from ..params import paper_parameters
 
     failed = 0
     for loc in layouts:
@@ -253,4 +254,13 @@ def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> i
                 title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm",
             )
             save_figure(fig, args.out / f"waterfall_{tag}.png", dpi=100)
+            fig, ax = plots.new_figure(figsize=(10, 5.5))
+            plots.plot_waterfall_map(
+                wf,
+                ax=ax,
+                order_lines=plots.bearing_orders(paper_parameters().bearing),
+                title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm (log colour)",
+            )
+            fig.tight_layout()
+            save_figure(fig, args.out / f"waterfall_{tag}_map.png", dpi=100)
     return failed
