@@ -53,6 +53,21 @@ BAD_INPUTS = [
     (["design", "--eccentricity-limit", "1.5"], "--eccentricity-limit = 1.5"),
     (["design", "--steps", "0"], "--steps: '0' is out of range"),
     (["reproduce", "--cpu-devices", "-1"], "--cpu-devices: '-1' is out of range"),
+    (["modes", "--speed", "-1"], "--speed: '-1' is out of range"),
+    (["modes", "--speed", "0"], "speed = 0 rad/s with bearing.contact_law = 'ehl'"),
+    (["modes", "--sfd", "C"], "--sfd: invalid choice: 'C'"),
+    (["campbell", "--speeds", "100"], "--speeds = '100'"),
+    (["campbell", "--speeds", "300,200"], "--speeds = '300,200'"),
+    (["campbell", "--speeds", "0:300:4"], "--speeds starts at 0 rad/s"),
+    (["campbell", "--speeds", "100:300:4", "--channel", "foo"], "--channel = 'foo'"),
+    (["runup", "--speeds", "abc", "--seconds", "1"], "--speeds = 'abc'"),
+    (["runup", "--speeds", "100:100", "--seconds", "1"], "--speeds = '100:100'"),
+    (["runup", "--speeds", "100:300", "--seconds", "0"], "--seconds: '0' is out of range"),
+    (["runup", "--speeds", "100:300", "--seconds", "0.1"], "--seconds = 0.1"),
+    (["runup", "--speeds", "100:3000", "--seconds", "1"], "dt = 1e-05 s at speed = 3000"),
+    (["jump", "--mass", "-1"], "--mass: '-1' is out of range"),
+    (["jump", "--speeds", "1,2"], "--speeds = '1,2'"),
+    (["jump", "--attractor-speeds", "-5"], "--attractor-speeds = '-5'"),
     ([], "the following arguments are required: command"),
 ]
 
@@ -68,7 +83,15 @@ def _cli(args, **kw):
 
 
 def _with_out(args, out):
-    needs_out = args and args[0] in ("simulate", "sweep", "design", "reproduce")
+    needs_out = args and args[0] in (
+        "simulate",
+        "sweep",
+        "design",
+        "reproduce",
+        "campbell",
+        "runup",
+        "jump",
+    )
     return [*args, "--out", str(out)] if needs_out else args
 
 
