@@ -268,7 +268,13 @@ def sensitivity(devices=None, log=lambda s: None) -> tuple[str, dict, float]:
     (Markdown table, raw numbers, wall time [s])."""
     start = time.perf_counter()
     variants: list[Variant | None] = [None, *VARIANTS]
-    jobs = [(v, loc, w) for v in variants for loc, w in SENSITIVITY_CASES]
+    jobs = [
+        (v, loc, w)
+        for v in variants
+        for loc, w in SENSITIVITY_CASES
+        # N is a static choice (a compilation per layout): its damper case is left out
+        if not (v is not None and v.path == "bearing.n_balls" and loc != "none")
+    ]
     log(f"        sensitivity: {len(jobs)} short runs")
     import jax
 
@@ -284,11 +290,14 @@ def sensitivity(devices=None, log=lambda s: None) -> tuple[str, dict, float]:
     ]
     for v in variants:
         name = v.name if v else "default"
-        n100, n150, b100 = (table[(name, loc, w)] for loc, w in SENSITIVITY_CASES)
+        n100, n150, b100 = (table.get((name, loc, w)) for loc, w in SENSITIVITY_CASES)
+        assert n100 is not None and n150 is not None
+        mode_b = f"{b100['disk_y_mode_hz']:.1f}" if b100 else "-"
+        ratio = f"{b100['2f_i+f'] / n100['2f_i+f']:.3g}" if b100 else "- (not run)"
         rows.append(
-            f"| {name} | {n100['disk_y_mode_hz']:.1f} / {b100['disk_y_mode_hz']:.1f} | "
+            f"| {name} | {n100['disk_y_mode_hz']:.1f} / {mode_b} | "
             f"{n100['top']}, {n100['top_amplitude']:.3g} | {n100['f']:.3g} | {n150['top']} | "
-            f"{b100['2f_i+f'] / n100['2f_i+f']:.3g} |"
+            f"{ratio} |"
         )
     flips = [
         f"{key[0]} ({key[1]}, {key[2]:g} rad/s)"
