@@ -214,6 +214,36 @@ def plot_time_frequency(
     return ax
 
 
+def _log_order_map(ax, orders, parameter, amplitude, label, decades, order_lines, max_order):
+    """pcolormesh of ``amplitude`` (parameter, order) on a log colour scale ``decades`` deep, a
+    colour bar, and dashed white lines at ``order_lines`` {label: order} up to ``max_order``."""
+    from matplotlib.colors import LogNorm
+
+    top = float(np.max(amplitude))
+    floor = top * 10.0**-decades
+    mesh = ax.pcolormesh(
+        orders,
+        parameter,
+        np.maximum(amplitude, floor),
+        shading="nearest",
+        norm=LogNorm(vmin=floor, vmax=top),
+        cmap="viridis",
+    )
+    ax.figure.colorbar(mesh, ax=ax, label=label)
+    for name, order in (order_lines or {}).items():
+        if order <= max_order:
+            ax.axvline(order, color="w", lw=0.6, ls="--", alpha=0.7)
+            ax.text(
+                order,
+                1.0,
+                name,
+                transform=ax.get_xaxis_transform(),
+                fontsize=7,
+                ha="center",
+                va="bottom",
+            )
+
+
 def plot_waterfall_map(
     wf: analysis.Waterfall,
     *,
@@ -227,36 +257,13 @@ def plot_waterfall_map(
     """Waterfall as a 2-D map: amplitude [m] (log colour, 4 decades) over order (frequency / f)
     and the swept parameter, with dashed lines at ``order_lines`` {label: order} (constant orders:
     every bearing frequency scales with the speed)."""
-    from matplotlib.colors import LogNorm
-
     ax = _axes(ax)
     par = np.asarray(wf.parameter) * parameter_scale
     order = np.asarray(wf.freqs)[None, :] / np.asarray(wf.shaft_hz)[:, None]
     amp = np.asarray(wf.amplitude)
-    top = float(np.max(np.where(order <= max_order, amp, 0.0)))
     grid = np.linspace(0.0, max_order, 1200)
     rows = np.stack([np.interp(grid, order[k], amp[k]) for k in range(len(par))])
-    mesh = ax.pcolormesh(
-        grid,
-        par,
-        np.maximum(rows, top * 1e-4),
-        shading="nearest",
-        norm=LogNorm(vmin=top * 1e-4, vmax=top),
-        cmap="viridis",
-    )
-    ax.figure.colorbar(mesh, ax=ax, label="amplitude [m]")
-    for label, o in (order_lines or {}).items():
-        if o <= max_order:
-            ax.axvline(o, color="w", lw=0.6, ls="--", alpha=0.7)
-            ax.text(
-                o,
-                1.0,
-                label,
-                transform=ax.get_xaxis_transform(),
-                fontsize=7,
-                ha="center",
-                va="bottom",
-            )
+    _log_order_map(ax, grid, par, rows, "amplitude [m]", 4, order_lines, max_order)
     ax.set_xlabel("order: frequency / shaft frequency f [-]")
     ax.set_ylabel(parameter_label)
     if title:
@@ -443,33 +450,12 @@ def plot_order_map(omap, *, ax=None, order_lines=None, max_order=20, title=None,
     """Order map: amplitude [um] (log colour) over shaft order [-] and speed [rad/s], with
     vertical lines at the orders of ``order_lines`` {label: order} (a bearing's fault orders are
     constant: every frequency scales with the speed)."""
-    from matplotlib.colors import LogNorm
-
     ax = _axes(ax)
     sel = omap.orders <= max_order
     amp = np.asarray(omap.amplitude)[:, sel] * unit_scale
-    top = float(np.max(amp))
-    mesh = ax.pcolormesh(
-        omap.orders[sel],
-        omap.speeds,
-        np.maximum(amp, top * 1e-5),
-        shading="nearest",
-        norm=LogNorm(vmin=top * 1e-5, vmax=top),
-        cmap="viridis",
+    _log_order_map(
+        ax, omap.orders[sel], omap.speeds, amp, "amplitude [um]", 5, order_lines, max_order
     )
-    ax.figure.colorbar(mesh, ax=ax, label="amplitude [um]")
-    for label, order in (order_lines or {}).items():
-        if order <= max_order:
-            ax.axvline(order, color="w", lw=0.6, ls="--", alpha=0.7)
-            ax.annotate(
-                label,
-                (order, omap.speeds[-1]),
-                color="w",
-                fontsize=7,
-                rotation=90,
-                va="top",
-                ha="right",
-            )
     ax.set_xlabel("order (multiple of the shaft frequency) [-]")
     ax.set_ylabel("shaft speed [rad/s]")
     if title:
