@@ -112,10 +112,15 @@ def run_sweep(out, *extra, speeds="80:120:9"):
 
 
 def _case_files(out):
+    """{name: mtime} of the files of the finished cases: those whose .json (written last, the
+    mark of a finished case) exists. A kill between a case's .npz and its .json leaves an
+    unfinished case, which the next run computes again, as it should."""
+    cases = out / "cases"
+    finished = {p.name.removesuffix(".json") for p in cases.glob("*.json")}
     return {
         p.name: p.stat().st_mtime_ns
-        for p in (out / "cases").glob("*")
-        if p.suffix in (".json", ".npz")
+        for p in cases.glob("*")
+        if p.suffix in (".json", ".npz") and p.name.rsplit(".", 1)[0] in finished
     }
 
 
