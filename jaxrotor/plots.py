@@ -401,6 +401,15 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True):
     return ax
 
 
+def _unwrapped_deg(phase_deg):
+    """Phase [deg] without the 360-degree jumps (continuous through resonance)."""
+    values = np.asarray(phase_deg, dtype=float)
+    ok = np.isfinite(values)
+    out = values.copy()
+    out[ok] = np.degrees(np.unwrap(np.radians(values[ok])))
+    return out
+
+
 def plot_bode(
     linear: dict,
     nonlinear: dict | None = None,
@@ -422,7 +431,7 @@ def plot_bode(
     amp_ax.semilogy(
         w, np.asarray(linear["amplitude_m"]) * unit_scale, "-", color="C0", label="linear model"
     )
-    ph_ax.plot(w, linear["phase_deg"], "-", color="C0")
+    ph_ax.plot(w, _unwrapped_deg(linear["phase_deg"]), "-", color="C0")
     if nonlinear is not None:
         wn = np.asarray(nonlinear["speeds_rad_s"])
         amp_ax.semilogy(
@@ -433,11 +442,10 @@ def plot_bode(
             color="C3",
             label=nonlinear_label,
         )
-        ph_ax.plot(wn, nonlinear["phase_deg"], "o", ms=4, color="C3")
+        ph_ax.plot(wn, _unwrapped_deg(nonlinear["phase_deg"]), "o", ms=4, color="C3")
     amp_ax.set_ylabel("1x amplitude [um]")
     ph_ax.set_ylabel("phase against the unbalance [deg]")
     ph_ax.set_xlabel("shaft speed [rad/s]")
-    ph_ax.set_ylim(-190, 190)
     for a in axes:
         a.grid(alpha=0.3, which="both")
     amp_ax.legend(fontsize=8)
