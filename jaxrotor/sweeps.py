@@ -148,6 +148,8 @@ class SweepProgress(NamedTuple):
     cases_total: int  # cases this call runs (skipped ones excluded)
     failed: int  # cases done so far whose run left the model's domain
     elapsed_s: float  # wall time since the call [s]
+    workers: int | None = None  # on a cluster (jaxrotor.distributed): the workers connected
+    in_flight: int | None = None  # on a cluster: batches submitted and not yet back
 
 
 def sweep(
@@ -210,36 +212,7 @@ def sweep(
     runtime.warn_if_slow_loops(steps * len(cases), _run_platform())
     for b in range(n_batches):
         chunk = cases[b * batch_size : (b + 1) * batch_size]
-        padded = chunk + [chunk[-1]] * (batch_size - len(chunk))
-        w = np.array([c.speed for c in padded])
-        v = np.array([[c.leaves[n] for n in names] for c in padded]).reshape(batch_size, len(names))
-        w, v = jnp.asarray(w), jnp.asarray(v)
-        if sharding is not None:
-            w, v = jax.device_put(w, sharding), jax.device_put(v, sharding)
-        channels, diag = jax.block_until_ready(_batched(params, w, v, names, proto, lanes, mesh))
-        channels = {k: np.asarray(x) for k, x in channels.items()}
-        diag = {k: np.asarray(x) for k, x in diag.items()}
-        entries = []
-        for i, case in enumerate(chunk):
-            ok = bool(diag["finite"][i]) and float(diag["max_eccentricity_ratio"][i]) < 1.0
-            error = (
-                None
-                if ok
-                else (
-                    "non-finite state (diverged): try a smaller dt"
-                    if not diag["finite"][i]
-                    else "journal reached the damper clearance "
-                    f"(eps = {diag['max_eccentricity_ratio'][i]:.3f})"
-                )
-            )
-            entries.append(
-                (
-                    case,
-                    {k: x[i] for k, x in channels.items()} if ok else None,
-                    {k: float(x[i]) for k, x in diag.items()},
-                    error,
-                )
-            )
+        entries = _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding)
         for e in entries:
             out[e[0].key] = e
         if on_batch:
@@ -257,6 +230,71 @@ def sweep(
                 )
             )
     return out
+
+
+def _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding) -> list:
+    """Run ``chunk`` (at most ``batch_size`` cases, padded by repeating the last one, so that one
+    compilation serves every batch); returns ``[(case, channels, diagnostics, error)]``."""
+    padded = chunk + [chunk[-1]] * (batch_size - len(chunk))
+    w = np.array([c.speed for c in padded])
+    v = np.array([[c.leaves[n] for n in names] for c in padded]).reshape(batch_size, len(names))
+    w, v = jnp.asarray(w), jnp.asarray(v)
+    if sharding is not None:
+        w, v = jax.device_put(w, sharding), jax.device_put(v, sharding)
+    channels, diag = jax.block_until_ready(_batched(params, w, v, names, proto, lanes, mesh))
+    channels = {k: np.asarray(x) for k, x in channels.items()}
+    diag = {k: np.asarray(x) for k, x in diag.items()}
+    entries = []
+    for i, case in enumerate(chunk):
+        ok = bool(diag["finite"][i]) and float(diag["max_eccentricity_ratio"][i]) < 1.0
+        error = (
+            None
+            if ok
+            else (
+                "non-finite state (diverged): try a smaller dt"
+                if not diag["finite"][i]
+                else "journal reached the damper clearance "
+                f"(eps = {diag['max_eccentricity_ratio'][i]:.3f})"
+            )
+        )
+        entries.append(
+            (
+                case,
+                {k: x[i] for k, x in channels.items()} if ok else None,
+                {k: float(x[i]) for k, x in diag.items()},
+                error,
+            )
+        )
+    return entries
+
+
+def run_batch(
+    params: SystemParams,
+    cases: Sequence[Case],
+    protocol: Protocol,
+    *,
+    batch_size: int | None = None,
+    devices=None,
+    lanes: int | str | None = "auto",
+) -> list:
+    """One batch of :func:`sweep` on this process's ``devices``: the ``cases`` (their leaves
+    must all name the same paths), padded to ``batch_size`` (default: their number) so that
+    batches of one size share one compilation. Returns ``[(case, channels, diagnostics,
+    error)]`` as :func:`sweep`'s values. The task a cluster worker runs
+    (:mod:`jaxrotor.distributed`)."""
+    cases = list(cases)
+    if not cases:
+        return []
+    names = tuple(cases[0].leaves)
+    devices = list(devices) if devices is not None else jax.local_devices()
+    size = len(cases) if batch_size is None else batch_size
+    size = int(math.ceil(size / len(devices)) * len(devices))
+    chosen = default_lanes(devices) if lanes == "auto" else lanes
+    if chosen is not None and (not isinstance(chosen, int) or chosen < 1):
+        raise ValueError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
+    mesh = _mesh(devices) if len(devices) > 1 else None
+    sharding = _batch_sharding(mesh) if mesh is not None else None
+    return _run_batch(params, cases, names, protocol, size, chosen, mesh, sharding)
 
 
 def sample_times(protocol: Protocol):

@@ -236,6 +236,8 @@ def print_sweep_progress(event) -> None:
         f"jaxrotor sweep: batch {event.batch}/{event.n_batches} ({event.cases_done}/"
         f"{event.cases_total} cases, {event.failed} failed), {event.elapsed_s:.1f} s elapsed"
     )
+    if getattr(event, "workers", None) is not None:
+        line += f"; cluster: {event.workers} worker(s), {event.in_flight} batch(es) in flight"
     if 1 < event.batch < event.n_batches:
         per_batch = event.elapsed_s / event.batch
         line += f", ~{per_batch * (event.n_batches - event.batch):.0f} s left"

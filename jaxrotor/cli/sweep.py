@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 from pathlib import Path
 
@@ -68,6 +69,20 @@ def add_parser(sub, common) -> None:
         default="disk_y",
         help="channel of the combined waterfall (a displacement, e.g. station_b_y)",
     )
+    swp.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the batches as Dask tasks: 'local' starts a cluster of worker processes on "
+        "this machine, an address (tcp://host:8786) uses a running scheduler's workers "
+        "(pip install 'jaxrotor[distributed]'; docs/distributed.md)",
+    )
+    swp.add_argument(
+        "--workers",
+        type=counting(1),
+        default=None,
+        help="with --scheduler local: worker processes, one thread each (default: one per core)",
+    )
     swp.add_argument("--out", type=Path, required=True, help="output folder")
     swp.set_defaults(run=run, spread_cores=True)
 
@@ -115,15 +130,40 @@ def _parse(args):
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..sweeps import sweep
+
+    speeds, widths, layouts, proto = _parse(args)
+    if args.workers is not None and args.scheduler != "local":
+        raise UsageError(f"--workers = {args.workers}: allowed only with --scheduler local")
+    args.out_folder = OutputFolder(args.out)
+    with contextlib.ExitStack() as stack:
+        run_sweep = sweep
+        if args.scheduler is not None:
+            from .. import distributed
+
+            client = stack.enter_context(distributed.connect(args.scheduler, workers=args.workers))
+            info = client.scheduler_info()
+            eprint(
+                f"jaxrotor sweep: Dask scheduler {info.get('address', args.scheduler)}, "
+                f"{len(info.get('workers', {}))} worker(s)"
+            )
+
+            def run_sweep(*a, **kw):
+                return distributed.cluster_sweep(client, *a, **kw)
+
+        return _run_cases(args, speeds, widths, layouts, proto, run_sweep)
+
+
+def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
+    """Run the cases not yet on disk with ``run_sweep`` (:func:`jaxrotor.sweep` or its cluster
+    form), writing each as its batch finishes, then the waterfalls."""
     import jaxrotor
 
     from ..files import remove_stray_temporaries, save_npz, write_json
     from ..simulate import channel_summary
-    from ..sweeps import Case, sample_times, sweep
+    from ..sweeps import Case, sample_times
     from .simulate import frequencies_table, peak_table
 
-    speeds, widths, layouts, proto = _parse(args)
-    args.out_folder = OutputFolder(args.out)
     cases_dir = args.out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
     spec = {
@@ -193,7 +233,7 @@ def run(args: argparse.Namespace) -> int:
                 write_json(stem(loc, case, ".json"), meta)  # last: it marks the case done
             args.status.text = f"{finished()} of {total} cases finished, in {cases_dir}"
 
-        sweep(
+        run_sweep(
             params,
             speeds,
             leaves={"defect.width": widths},
