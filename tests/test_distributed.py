@@ -123,3 +123,17 @@ def test_sweep_command_on_a_local_cluster_writes_the_same_cases(tmp_path):
     assert again.returncode == 0, again.stderr[-2000:]
     assert "8 finished cases found, skipping them" in again.stderr
     assert before == {p.name: p.stat().st_mtime_ns for p in (cluster / "cases").iterdir()}
+
+
+def test_study_cases_run_on_the_cluster(client):
+    from jaxrotor import study
+
+    cases = [study.Case("none", 100.0, 1e-3), study.Case("B", 150.0, 1e-3)]
+    log: list[str] = []
+    remote = study.Runner(True, log.append, client=client)
+    remote.prefetch(cases)
+    local = study.Runner(True, lambda s: None)
+    local.prefetch(cases)
+    for case in cases:
+        np.testing.assert_array_equal(remote.runs[case].amps, local.runs[case].amps)
+    assert sum("on the cluster" in line for line in log) == 2

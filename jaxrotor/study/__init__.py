@@ -65,17 +65,20 @@ def reproduce(
     quick: bool = False,
     progress: Callable[[str], None] | None = None,
     devices=None,
+    client=None,
 ) -> Path:
     """Run the study, write the figures and ``report.md`` into ``out``; returns the report path.
 
     The cases run concurrently, one per device of ``devices`` (default: all local devices; the
     ``jaxrotor reproduce`` command gives the CPU one device per core), longest first.
-    ``progress`` (None: silent) receives one line of text per finished run and stage.
+    ``progress`` (None: silent) receives one line of text per finished run and stage. With a
+    Dask ``client`` (:func:`jaxrotor.distributed.connect`) the cases run as tasks on its
+    workers instead.
     """
     log = progress or (lambda s: None)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runner = Runner(quick, log, devices)
+    runner = Runner(quick, log, devices, client)
     cases, tasks = study_cases(quick), study_tasks(quick, log)
     log(
         f"jaxrotor reproduce: {len(cases)} cases + {len(tasks)} other runs on "

@@ -42,6 +42,31 @@ class Task(NamedTuple):
     run: Callable[[], Any]
 
 
+def case_protocol(quick: bool, speed: float) -> dict:
+    """The study's protocol of a case at ``speed`` [rad/s] (see :class:`Runner`)."""
+    record, _ = analysis.bin_aligned_record(
+        speed, paper_parameters().bearing, 0.25 if quick else 1.0
+    )
+    if quick:
+        return {"transient_seconds": 0.2, "record_seconds": record}
+    return {"transient_periods": 500, "record_seconds": record}
+
+
+def simulate_case(case: Case, quick: bool) -> Run:
+    """Run one case of the study (here or as a task on a Dask worker)."""
+    params = paper_parameters(sfd_location=case.location, defect_width=case.width)
+    res = simulate(params, case.speed, **case_protocol(quick, case.speed))
+    freqs, amps = analysis.amplitude_spectrum(res.channels[CHANNEL], res.sample_rate)
+    return Run(res, np.asarray(freqs), np.asarray(amps))
+
+
+def _cluster_case(case: Case, quick: bool) -> Run:
+    from ..distributed import worker_setup
+
+    worker_setup()
+    return simulate_case(case, quick)
+
+
 def parallel_map(fn, items, devices):
     """[fn(item) for item in items], each call run under ``jax.default_device`` of a free device,
     as many at once as there are devices (XLA releases the GIL while it computes)."""
@@ -73,20 +98,16 @@ class Runner:
     at least 1 s. Records are whole shaft periods with f_i within 0.05 bin of a bin.
     """
 
-    def __init__(self, quick: bool, log: Callable[[str], None], devices=None):
+    def __init__(self, quick: bool, log: Callable[[str], None], devices=None, client=None):
         self.quick, self.log, self.start = quick, log, time.perf_counter()
+        self.client = client  # a Dask client: the cases run as tasks on its workers
         self.runs: dict[Case, Run] = {}
         self.tasks: dict[str, Any] = {}
         self.devices = list(devices) if devices is not None else jax.local_devices()
         self.outside_plan: list[Case] = []  # cases a figure read that the plan did not list
 
     def protocol(self, speed: float) -> dict:
-        record, _ = analysis.bin_aligned_record(
-            speed, paper_parameters().bearing, 0.25 if self.quick else 1.0
-        )
-        if self.quick:
-            return {"transient_seconds": 0.2, "record_seconds": record}
-        return {"transient_periods": 500, "record_seconds": record}
+        return case_protocol(self.quick, speed)
 
     def rk4_steps(self, speed: float) -> float:
         proto = self.protocol(speed)
@@ -95,15 +116,15 @@ class Runner:
 
     def _simulate(self, case: Case) -> Run:
         t0 = time.perf_counter()
-        params = paper_parameters(sfd_location=case.location, defect_width=case.width)
-        res = simulate(params, case.speed, **self.protocol(case.speed))
+        run = simulate_case(case, self.quick)
+        self._logged(case, f"{time.perf_counter() - t0:.1f} s")
+        return run
+
+    def _logged(self, case: Case, note: str) -> None:
         self.log(
             f"[{time.perf_counter() - self.start:7.1f} s] SFD {case.location:4s} "
-            f"{case.speed:6.1f} rad/s  L = {case.width * 1e3:.2f} mm  "
-            f"({time.perf_counter() - t0:.1f} s)"
+            f"{case.speed:6.1f} rad/s  L = {case.width * 1e3:.2f} mm  ({note})"
         )
-        freqs, amps = analysis.amplitude_spectrum(res.channels[CHANNEL], res.sample_rate)
-        return Run(res, np.asarray(freqs), np.asarray(amps))
 
     def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
         """Run the ``cases`` not yet cached and the ``tasks``, spread over the devices, longest
@@ -114,6 +135,9 @@ class Runner:
         whole study slower with both cores busy (4 min 49 s against 4 min 18 s, measured).
         """
         todo = [c for c in dict.fromkeys(Case(*c) for c in cases) if c not in self.runs]
+        if self.client is not None and todo:
+            self._prefetch_on_cluster(todo, tasks)
+            return
         jobs = [(self.rk4_steps(c.speed), c, lambda c=c: self._simulate(c)) for c in todo]
         jobs += [(t.rk4_steps, t.name, t.run) for t in tasks if t.name not in self.tasks]
         jobs.sort(key=lambda job: -job[0])
@@ -123,6 +147,23 @@ class Runner:
                 self.runs[key] = value
             else:
                 self.tasks[key] = value
+
+    def _prefetch_on_cluster(self, todo: list[Case], tasks: Iterable[Task]) -> None:
+        """The cases as Dask tasks (longest first), the other computations here meanwhile."""
+        import distributed
+
+        order = sorted(todo, key=lambda c: -self.rk4_steps(c.speed))
+        futures = {
+            self.client.submit(_cluster_case, c, self.quick, pure=False, retries=3): c  # pyright: ignore[reportOptionalMemberAccess]
+            for c in order
+        }
+        for t in tasks:
+            if t.name not in self.tasks:
+                self.tasks[t.name] = t.run()
+        for future in distributed.as_completed(list(futures)):
+            case = futures[future]
+            self.runs[case] = future.result()
+            self._logged(case, "on the cluster")
 
     def run(self, location: str = "none", speed: float = 100.0, width: float = 1e-3) -> Run:
         """The cached run of a case (simulated now, and counted outside the plan, if missing)."""
