@@ -88,7 +88,7 @@ def connect(address: str, *, workers: int | None = None, compilation_cache: bool
         client = distributed.Client(cluster)
     else:
         try:
-            client = distributed.Client(address, timeout="20s")
+            client = distributed.Client(address, timeout="10s")
         except OSError as err:
             raise ParameterError(
                 f"--scheduler = {address!r}: no Dask scheduler answers there ({err})"

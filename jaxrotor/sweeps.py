@@ -10,9 +10,8 @@ share run ``lanes`` at a time under ``vmap`` (``lax.map`` with ``batch_size``): 
 GPU; one after another on a CPU, where XLA:CPU compiles the single-trajectory loop into one kernel
 that runs faster per trajectory than the vmapped one (1.9–2.4 against 2.5–4.5 µs per
 trajectory-step for batches of 1–128 on one device, two runs of ``benchmarks/run.py``).
-For several machines, call ``jax.distributed.initialize()`` on each before jaxrotor and give each
-process its share of the cases (``cases[process_index::process_count]``); the results are keyed,
-so they merge.
+For several machines, :mod:`jaxrotor.distributed` runs each batch (:func:`run_batch`) as a Dask
+task on a worker's own devices (docs/distributed.md).
 
 All cases of one sweep share one protocol: the transient in seconds (``transient_periods`` is
 converted at the slowest speed, so every case gets at least that many periods) and the record.

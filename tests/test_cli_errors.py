@@ -53,6 +53,8 @@ BAD_INPUTS = [
     (["design", "--eccentricity-limit", "1.5"], "--eccentricity-limit = 1.5"),
     (["design", "--steps", "0"], "--steps: '0' is out of range"),
     (["reproduce", "--cpu-devices", "-1"], "--cpu-devices: '-1' is out of range"),
+    (["reproduce", "--workers", "2"], "--workers = 2: allowed only with --scheduler local"),
+    (["sweep", "--speeds", "50:100:3", "--workers", "2"], "--workers = 2: allowed only with"),
     (["modes", "--speed", "-1"], "--speed: '-1' is out of range"),
     (["modes", "--speed", "0"], "speed = 0 rad/s with bearing.contact_law = 'ehl'"),
     (["modes", "--sfd", "C"], "--sfd: invalid choice: 'C'"),
