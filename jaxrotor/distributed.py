@@ -25,8 +25,8 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from .params import ParameterError, SystemParams, replace, validate
-from .sweeps import Case, SweepProgress, make_cases, sweep_protocol
+from .params import ParameterError, SystemParams
+from .sweeps import SweepProgress, plan
 
 _READY = False  # this process has made the jaxrotor set-up (a worker)
 
@@ -135,22 +135,19 @@ def cluster_sweep(
     (``SweepProgress.workers`` and ``.in_flight`` say what the cluster is doing). A task whose
     worker died runs again elsewhere (up to ``retries`` times for other errors)."""
     distributed = _require()
-    leaves = dict(leaves or {})
-    if progress is not None and not callable(progress):
-        raise ParameterError(f"progress = {progress!r}; allowed: None or a callable")
-    validate(params)
-    for name in leaves:
-        for v in leaves[name]:
-            validate(replace(params, name, float(v)))
-    proto = protocol or sweep_protocol(
+    cases, proto = plan(
+        params,
         speeds,
+        leaves,
+        skip,
+        progress,
+        protocol=protocol,
         transient_periods=transient_periods,
         transient_seconds=transient_seconds,
         record_seconds=record_seconds,
         sample_rate=sample_rate,
         dt=dt,
     )
-    cases: list[Case] = [c for c in make_cases(speeds, leaves) if not (skip and c.key in skip)]
     n_batches = math.ceil(len(cases) / batch_size) if cases else 0
     batches = [cases[b * batch_size : (b + 1) * batch_size] for b in range(n_batches)]
     remote_params = client.scatter(params, broadcast=True)

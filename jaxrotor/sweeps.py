@@ -151,6 +151,29 @@ class SweepProgress(NamedTuple):
     in_flight: int | None = None  # on a cluster: batches submitted and not yet back
 
 
+def plan(
+    params: SystemParams,
+    speeds: Sequence[float],
+    leaves: dict | None,
+    skip: set | None,
+    progress,
+    *,
+    protocol: Protocol | None = None,
+    **protocol_kw,
+) -> tuple[list[Case], Protocol]:
+    """Check a sweep's inputs and derive its cases (the ones in ``skip`` left out) and protocol:
+    what :func:`sweep` and :func:`jaxrotor.distributed.cluster_sweep` share."""
+    leaves = dict(leaves or {})
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress = {progress!r}; allowed: None or a callable")
+    validate(params)
+    for name in leaves:
+        for v in leaves[name]:
+            validate(replace(params, name, float(v)))
+    cases = [c for c in make_cases(speeds, leaves) if not (skip and c.key in skip)]
+    return cases, protocol or sweep_protocol(speeds, **protocol_kw)
+
+
 def sweep(
     params: SystemParams,
     speeds: Sequence[float],
@@ -180,25 +203,22 @@ def sweep(
     ``lanes``: how many of a device's cases share one vmapped kernel ("auto":
     :func:`default_lanes`; None: all of them).
     """
-    leaves = dict(leaves or {})
-    if progress is not None and not callable(progress):
-        raise ParameterError(f"progress = {progress!r}; allowed: None or a callable")
-    validate(params)
-    for name in leaves:
-        for v in leaves[name]:
-            validate(replace(params, name, float(v)))
-    cases = [c for c in make_cases(speeds, leaves) if not (skip and c.key in skip)]
-    proto = protocol or sweep_protocol(
+    cases, proto = plan(
+        params,
         speeds,
+        leaves,
+        skip,
+        progress,
+        protocol=protocol,
         transient_periods=transient_periods,
         transient_seconds=transient_seconds,
         record_seconds=record_seconds,
         sample_rate=sample_rate,
         dt=dt,
     )
+    names = tuple(dict(leaves or {}))
     devices = list(devices) if devices is not None else jax.local_devices()
     batch_size = int(math.ceil(batch_size / len(devices)) * len(devices))
-    names = tuple(leaves)
     if lanes == "auto":
         lanes = default_lanes(devices)
     if lanes is not None and (not isinstance(lanes, int) or lanes < 1):
