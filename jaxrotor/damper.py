@@ -63,14 +63,27 @@ def sommerfeld_integrals(eps, sin_t1, cos_t1) -> SommerfeldIntegrals:
     return SommerfeldIntegrals(i1, i2, i3)
 
 
+def full_film_integrals(eps) -> SommerfeldIntegrals:
+    """The Sommerfeld integrals over the whole film [0, 2 pi] (no cavitation):
+    I_1 = pi (1 + 2 eps^2) / (1 - eps^2)^{5/2}, I_2 = 0, I_3 = pi / (1 - eps^2)^{3/2}; linear in
+    the velocity, and twice the mean of the pi-film's over the film's position theta_1."""
+    q2 = 1.0 - eps * eps
+    inv_q3 = 1.0 / (q2 * jnp.sqrt(q2))
+    return SommerfeldIntegrals(
+        np.pi * (1.0 + 2.0 * eps * eps) * inv_q3 / q2, jnp.zeros_like(eps), np.pi * inv_q3
+    )
+
+
 def force_coefficient(sfd: DamperParams):
     """K = mu_s R_s l_s^3 / c_s^2 [N s] of Eq. 3."""
     return sfd.viscosity * sfd.radius * sfd.length**3 / sfd.radial_clearance**2
 
 
 def linear_damping(sfd: DamperParams):
-    """C_0 = pi mu R l^3 / (2 c^3) [N s/m]: the damper's e -> 0 limit (linear, isotropic)."""
-    return 0.5 * np.pi * force_coefficient(sfd) / sfd.radial_clearance
+    """The damper's e -> 0 limit [N s/m] (linear, isotropic): C_0 = pi mu R l^3 / (2 c^3) for the
+    pi-film, 2 C_0 for the full film."""
+    half = 0.5 * np.pi * force_coefficient(sfd) / sfd.radial_clearance
+    return 2.0 * half if sfd.film == "full" else half
 
 
 def eccentricity_ratio(sfd: DamperParams, x, y):
@@ -79,7 +92,8 @@ def eccentricity_ratio(sfd: DamperParams, x, y):
 
 
 def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
-    """Pi-film force (F_x, F_y) [N] on the journal at (x, y) [m] moving at (vx, vy) [m/s] (Eq. 3).
+    """Film force (F_x, F_y) [N] on the journal at (x, y) [m] moving at (vx, vy) [m/s] (Eq. 3):
+    the pi-film (the paper's) or, with ``sfd.film == "full"``, the uncavitated 2 pi film.
 
     Finite and differentiable as e -> 0 (it tends to -C_0 v) and as v -> 0 (it tends to 0).
     For eps >= 1 (journal at the clearance) the result is NaN; the integrator reports it as
@@ -102,7 +116,10 @@ def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
     sin_t1, cos_t1 = v_r * inv_speed, jnp.where(still, -1.0, -v_t * inv_speed)
     eps = r2 * inv_e / sfd.radial_clearance
     eps = jnp.where(eps < 1.0, eps, jnp.nan)
-    ints = sommerfeld_integrals(eps, sin_t1, cos_t1)
+    if sfd.film == "full":  # the whole film carries pressure: no theta_1, linear in v
+        ints = full_film_integrals(eps)
+    else:
+        ints = sommerfeld_integrals(eps, sin_t1, cos_t1)
     scale = force_coefficient(sfd) / sfd.radial_clearance
     f_r = -scale * (ints.i1 * v_r + ints.i2 * v_t)
     f_t = -scale * (ints.i2 * v_r + ints.i3 * v_t)
@@ -128,9 +145,10 @@ def checked_squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
 def radial_squeeze_damping(sfd: DamperParams, eps):
     """Upper bound of the radial damping coefficient (K/c) I_1 [N s/m] at eccentricity ``eps``.
 
-    I_1 over the most loaded half-film (theta_1 = pi/2, pure radial squeeze towards the wall).
+    I_1 over the most loaded half-film (theta_1 = pi/2, pure radial squeeze towards the wall), or
+    over the whole film for ``sfd.film == "full"``.
     """
-    ints = sommerfeld_integrals(eps, 1.0, 0.0)
+    ints = full_film_integrals(eps) if sfd.film == "full" else sommerfeld_integrals(eps, 1.0, 0.0)
     return force_coefficient(sfd) / sfd.radial_clearance * ints.i1
 
 

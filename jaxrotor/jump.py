@@ -72,12 +72,16 @@ def check_rig(rig: JumpRig) -> JumpRig:
 
 
 def cco_residual(rig: JumpRig, speed, eps):
-    """G(eps) = ((k - M w^2) c eps - F_r)^2 + F_t^2 - (M u w^2)^2 [N^2]: zero on a CCO."""
+    """G(eps) = ((k - M w^2) c eps - F_r)^2 + F_t^2 - (M u w^2)^2 [N^2]: zero on a CCO (the
+    pi-film's forces, or the full film's, F_r = 0 and F_t = -K w pi eps / (1 - eps^2)^{3/2})."""
     sfd = rig.damper
     c, big_k, w = sfd.radial_clearance, sfd_model.force_coefficient(sfd), speed
     q2 = 1.0 - eps**2
-    f_r = -big_k * w * 2.0 * eps**2 / q2**2
-    f_t = -big_k * w * np.pi * eps / (2.0 * q2**1.5)
+    if sfd.film == "full":  # the whole film: no radial force on a centred circular orbit
+        f_r, f_t = 0.0 * eps, -big_k * w * np.pi * eps / q2**1.5
+    else:
+        f_r = -big_k * w * 2.0 * eps**2 / q2**2
+        f_t = -big_k * w * np.pi * eps / (2.0 * q2**1.5)
     return (
         ((rig.stiffness - rig.mass * w**2) * c * eps - f_r) ** 2
         + f_t**2

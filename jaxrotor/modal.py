@@ -62,14 +62,17 @@ class LinearSystem(NamedTuple):
     coordinates: tuple[str, ...]
 
 
-def pi_film_damping(sfd, x, y):
-    """2x2 damping matrix [N s/m] of the pi-film at journal position (x, y) [m], v -> 0: the mean
-    over velocity directions of the film's (homogeneous, not linear) response, i.e. half the full
-    2 pi film (module docstring)."""
+def film_damping(sfd, x, y):
+    """2x2 damping matrix [N s/m] of the damper film at journal position (x, y) [m], v -> 0.
+
+    The full (2 pi) film is linear in v: (K/c) diag(I_1, I_3) in the radial/tangential basis. The
+    pi-film is homogeneous in v but not linear: the mean over velocity directions of its
+    response, half the full film's (module docstring)."""
     e2 = (x**2 + y**2) / sfd.radial_clearance**2
     scale = sfd_model.force_coefficient(sfd) / sfd.radial_clearance
-    c_rr = scale * 0.5 * np.pi * (1.0 + 2.0 * e2) / (1.0 - e2) ** 2.5
-    c_tt = scale * 0.5 * np.pi / (1.0 - e2) ** 1.5
+    share = 1.0 if sfd.film == "full" else 0.5
+    c_rr = scale * share * np.pi * (1.0 + 2.0 * e2) / (1.0 - e2) ** 2.5
+    c_tt = scale * share * np.pi / (1.0 - e2) ** 1.5
     r = jnp.sqrt(x**2 + y**2)
     safe = jnp.where(r > 0, r, 1.0)
     nx, ny = jnp.where(r > 0, x / safe, 1.0), jnp.where(r > 0, y / safe, 0.0)
@@ -97,7 +100,7 @@ def _tangent(model: rotor.SystemModel, angle):
     c = -jax.jacfwd(f, argnums=1)(q0, v0)
     p = model.params
     if p.damper.location != "none":
-        film = pi_film_damping(p.damper, q0[rotor.JOURNAL_X], q0[rotor.JOURNAL_Y])
+        film = film_damping(p.damper, q0[rotor.JOURNAL_X], q0[rotor.JOURNAL_Y])
         c = c.at[rotor.JOURNAL, rotor.JOURNAL].add(film)
     return q0, k, c
 
@@ -433,11 +436,11 @@ __all__ = [
     "closest_mode",
     "crossings",
     "excitation_lines",
+    "film_damping",
     "healthy",
     "linearize",
     "modes",
     "modes_table",
-    "pi_film_damping",
     "receptance",
     "synchronous_component",
     "system_modes",

@@ -56,6 +56,7 @@ EHL_TABLES = {
     "fine": EhlTable(nodes=16384, halley_steps=0),
 }
 DEFECT_PROFILES = ("rectangular", "smooth")
+FILM_MODELS = ("pi", "full")
 SFD_LOCATIONS = ("none", "A", "B")
 
 
@@ -158,6 +159,11 @@ class DamperParams:
         "N", "upward (+y) force of an offset retainer spring; 0 = the paper's Eq. 18", "assumed"
     )
     location: str = _static("which bearing the SFD carries: 'none', 'A' or 'B'")
+    film: str = _static(
+        "'pi' (half film, cavitated where the pressure would be negative; the paper) or 'full' "
+        "(uncavitated 2 pi film)",
+        default="pi",
+    )
 
 
 @_pytree
@@ -179,6 +185,7 @@ def paper_parameters(
     contact_law: str = "ehl",
     defect_profile: str = "rectangular",
     ehl_table: str = "fine",
+    sfd_film: str = "pi",
 ) -> SystemParams:
     """The paper's parameter set (Sec. 2.4, read as docs/model.md §1), the missing values chosen.
 
@@ -193,6 +200,7 @@ def paper_parameters(
     - m_s = 0.5 kg; no spring preload (the paper's Eq. 18), see :func:`jaxrotor.centre_damper`;
     - g = 9.81 m/s^2; cage and defect start at angle 0; defect deeper than the ball can drop.
 
+    ``sfd_film``: the damper's film model, 'pi' (the paper's) or 'full' (uncavitated).
     ``ehl_table`` ('fine', the default, or 'coarse') only chooses how the EHL law is inverted
     (speed, not physics: both agree to 1e-12), see :class:`BearingParams`.
     """
@@ -235,6 +243,7 @@ def paper_parameters(
             journal_mass=0.5,
             spring_preload=0.0,
             location=sfd_location,
+            film=sfd_film,
         ),
     )
 
@@ -408,6 +417,8 @@ def validate(params: SystemParams) -> SystemParams:
         raise ParameterError(
             f"defect.profile = {params.defect.profile!r}; allowed: {DEFECT_PROFILES}"
         )
+    if params.damper.film not in FILM_MODELS:
+        raise ParameterError(f"damper.film = {params.damper.film!r}; allowed: {FILM_MODELS}")
     if params.damper.location not in SFD_LOCATIONS:
         raise ParameterError(
             f"damper.location = {params.damper.location!r}; allowed: {SFD_LOCATIONS} "

@@ -58,6 +58,7 @@ BAD_INPUTS = [
     (["modes", "--speed", "-1"], "--speed: '-1' is out of range"),
     (["modes", "--speed", "0"], "speed = 0 rad/s with bearing.contact_law = 'ehl'"),
     (["modes", "--sfd", "C"], "--sfd: invalid choice: 'C'"),
+    (["simulate", "--film", "half"], "--film: invalid choice: 'half'"),
     (["campbell", "--speeds", "100"], "--speeds = '100'"),
     (["campbell", "--speeds", "300,200"], "--speeds = '300,200'"),
     (["campbell", "--speeds", "0:300:4"], "--speeds starts at 0 rad/s"),

@@ -37,10 +37,11 @@ def test_sommerfeld_integrals_match_quadrature(eps):
         )
 
 
-def pressure_force(sfd, x, y, vx, vy):
+def pressure_force(sfd, x, y, vx, vy, cavitated=True):
     """First-principles reference: short-bearing pressure of a non-spinning journal in the fixed
     frame, h(a) = c - x cos a - y sin a, p(a, z) = 6 mu dh/dt (z^2 - l^2/4)/h^3 (Eq. 2 with
-    p = 0 at the ends), cavitated where negative (pi-film), integrated over the journal surface."""
+    p = 0 at the ends), cavitated where negative (pi-film) or not (full film), integrated over the
+    journal surface."""
     c, mu, r, land = (
         float(sfd.radial_clearance),
         float(sfd.viscosity),
@@ -49,7 +50,8 @@ def pressure_force(sfd, x, y, vx, vy):
     )
     h = lambda a: c - x * np.cos(a) - y * np.sin(a)
     hdot = lambda a: -vx * np.cos(a) - vy * np.sin(a)
-    p_axial = lambda a: max(-mu * land**3 * hdot(a) / h(a) ** 3, 0.0)  # ∫ p dz over the land
+    floor = 0.0 if cavitated else -np.inf
+    p_axial = lambda a: max(-mu * land**3 * hdot(a) / h(a) ** 3, floor)  # ∫ p dz over the land
     # dh/dt changes sign where vx cos a + vy sin a = 0: split quad there
     a0 = np.arctan2(-vx, vy) % np.pi
     pts = sorted({a0, a0 + np.pi})
@@ -158,3 +160,41 @@ def test_eccentricity_at_clearance_is_an_error():
     assert np.all(
         np.isfinite(np.array(damper.checked_squeeze_film_force(SFD, 0.999 * c, 0.0, 0.0, 0.01)))
     )
+
+
+FULL = jaxrotor.replace(SFD, "film", "full")
+
+
+def test_full_film_force_matches_uncavitated_pressure_quadrature():
+    rng = np.random.default_rng(3)
+    c = float(FULL.radial_clearance)
+    for eps in [*list(rng.uniform(0, 0.9, 8)), 1e-6, 0.9]:
+        ang = rng.uniform(0, 2 * np.pi)
+        x, y = eps * c * np.cos(ang), eps * c * np.sin(ang)
+        vx, vy = rng.normal(size=2) * 0.02
+        got = damper.squeeze_film_force(FULL, x, y, vx, vy)
+        want = pressure_force(FULL, x, y, vx, vy, cavitated=False)
+        np.testing.assert_allclose(np.array(got), want, rtol=1e-8, atol=1e-10)
+
+
+def test_full_film_linear_limit_is_twice_c0_and_twice_the_pi_mean():
+    c0 = float(damper.linear_damping(SFD))
+    assert np.isclose(float(damper.linear_damping(FULL)), 2 * c0, rtol=1e-15)
+    for direction in (0.0, 1.0, 2.5):
+        v = 0.01 * np.array([np.cos(direction), np.sin(direction)])
+        f = np.array(damper.squeeze_film_force(FULL, 0.0, 0.0, *v))
+        np.testing.assert_allclose(f, -2 * c0 * v, rtol=1e-12)
+    # the full film's integrals are twice the pi-film's averaged over theta_1 (quadrature grid)
+    theta1 = np.linspace(0, 2 * np.pi, 4096, endpoint=False)
+    for eps in (0.0, 0.4, 0.8):
+        half = damper.sommerfeld_integrals(eps, np.sin(theta1), np.cos(theta1))
+        full = damper.full_film_integrals(eps)
+        np.testing.assert_allclose(
+            [float(f) for f in full], [2 * float(np.mean(h)) for h in half], atol=1e-9, rtol=1e-9
+        )
+
+
+def test_film_model_is_validated():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    with pytest.raises(jaxrotor.ParameterError, match=r"damper\.film"):
+        jaxrotor.validate(jaxrotor.replace(p, "damper.film", "quarter"))

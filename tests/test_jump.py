@@ -9,21 +9,33 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+import jaxrotor
 from jaxrotor import cli, jump
 from jaxrotor import damper as sfd_model
 
 
 def test_cco_forces_are_the_damper_models_on_a_circular_orbit():
     rig = jump.issue_rig()
-    sfd, c = rig.damper, float(rig.damper.radial_clearance)
-    big_k = float(sfd_model.force_coefficient(sfd))
-    for eps, w in ((0.2, 300.0), (0.6, 1400.0), (0.9, 800.0)):
-        # journal at (eps c, 0) moving +y at eps c w: radial = x, tangential = y
-        fx, fy = sfd_model.squeeze_film_force(sfd, eps * c, 0.0, 0.0, eps * c * w)
-        assert np.isclose(float(fx), -big_k * w * 2 * eps**2 / (1 - eps**2) ** 2, rtol=1e-10)
-        assert np.isclose(
-            float(fy), -big_k * w * math.pi * eps / (2 * (1 - eps**2) ** 1.5), rtol=1e-10
-        )
+    c = float(rig.damper.radial_clearance)
+    m, k, u = rig.mass, rig.stiffness, rig.unbalance
+    for film in ("pi", "full"):
+        sfd = jaxrotor.replace(rig.damper, "film", film)
+        big_k = float(sfd_model.force_coefficient(sfd))
+        for eps, w in ((0.2, 300.0), (0.6, 1400.0), (0.9, 800.0)):
+            # journal at (eps c, 0) moving +y at eps c w: radial = x, tangential = y
+            fx, fy = (
+                float(f) for f in sfd_model.squeeze_film_force(sfd, eps * c, 0, 0, eps * c * w)
+            )
+            if film == "pi":
+                assert np.isclose(fx, -big_k * w * 2 * eps**2 / (1 - eps**2) ** 2, rtol=1e-10)
+                assert np.isclose(fy, -big_k * w * math.pi * eps / (2 * (1 - eps**2) ** 1.5))
+            else:  # the full film: no radial force, twice the tangential one
+                assert abs(fx) < 1e-9 * abs(fy)
+                assert np.isclose(fy, -big_k * w * math.pi * eps / (1 - eps**2) ** 1.5)
+            # the CCO residual is the balance of exactly these forces
+            balance = ((k - m * w**2) * c * eps - fx) ** 2 + fy**2
+            got = float(jump.cco_residual(rig._replace(damper=sfd), w, eps))
+            assert np.isclose(got, balance - (m * u * w**2) ** 2, rtol=1e-9, atol=1e-9 * balance)
 
 
 def test_cco_small_unbalance_is_the_linear_response():

@@ -102,13 +102,19 @@ def test_pi_film_damping_is_the_direction_mean_of_the_half_film():
             [[np.mean(ints.i1), np.mean(ints.i2)], [np.mean(ints.i2), np.mean(ints.i3)]]
         )
         # the journal below the centre: radial = -y, tangential = +x
-        film = np.asarray(modal.pi_film_damping(sfd, 0.0, -eps * c))
+        film = np.asarray(modal.film_damping(sfd, 0.0, -eps * c))
         assert np.allclose(film[1, 1], mean[0, 0], rtol=1e-9)
         assert np.allclose(film[0, 0], mean[1, 1], rtol=1e-9)
         assert abs(film[0, 1]) < 1e-9 * film[0, 0] and abs(mean[0, 1]) < 1e-9 * mean[0, 0]
+    # the full film is linear in v: twice the pi-film's direction mean
+    full = jaxrotor.replace(sfd, "film", "full")
+    np.testing.assert_allclose(
+        modal.film_damping(full, 0.0, -0.5 * c),
+        2 * np.asarray(modal.film_damping(sfd, 0.0, -0.5 * c)),
+    )
     # at the centre, C_0 in every direction
     assert np.allclose(
-        modal.pi_film_damping(sfd, 0.0, 0.0), np.eye(2) * float(sfd_model.linear_damping(sfd))
+        modal.film_damping(sfd, 0.0, 0.0), np.eye(2) * float(sfd_model.linear_damping(sfd))
     )
 
 

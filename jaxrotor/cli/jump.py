@@ -32,6 +32,12 @@ def add_parser(sub, common) -> None:
     )
     p.add_argument("--gravity", type=non_negative("m/s^2"), default=0.0, help="gravity [m/s^2]")
     p.add_argument(
+        "--film",
+        choices=["pi", "full"],
+        default="pi",
+        help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
+    )
+    p.add_argument(
         "--speeds",
         default="1300:1700:81",
         help="speed levels of the run-up (and, reversed, the run-down): START:STOP:COUNT or a "
@@ -67,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if any(w <= 0 for w in attractor_speeds):
         raise UsageError(f"--attractor-speeds = {args.attractor_speeds!r}: allowed: speeds > 0")
-    sfd = jaxrotor.paper_parameters(sfd_location="B").damper
+    sfd = jaxrotor.paper_parameters(sfd_location="B", sfd_film=args.film).damper
     rig = jump.JumpRig(
         args.mass,
         args.stiffness,

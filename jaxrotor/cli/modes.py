@@ -25,6 +25,12 @@ def add_layout_flags(parser) -> None:
         help="ball contact: Hertz with EHL films in series (paper) or dry Hertz (speed 0 too)",
     )
     parser.add_argument(
+        "--film",
+        choices=["pi", "full"],
+        default="pi",
+        help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
+    )
+    parser.add_argument(
         "--centre-damper",
         action="store_true",
         help="offset the retainer spring so the static journal sits at the centre",
@@ -50,7 +56,9 @@ def add_parser(sub, common) -> None:
 def layout_parameters(args, speed: float):
     import jaxrotor
 
-    params = jaxrotor.paper_parameters(sfd_location=args.sfd, contact_law=args.contact_law)
+    params = jaxrotor.paper_parameters(
+        sfd_location=args.sfd, contact_law=args.contact_law, sfd_film=args.film
+    )
     if args.centre_damper:
         params = jaxrotor.centre_damper(params, max(speed, 1e-9))
     return params

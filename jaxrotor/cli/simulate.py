@@ -86,6 +86,12 @@ def add_parser(sub, common) -> None:
     )
     sim.add_argument("--n-balls", type=counting(3), default=8, help="number of balls (assumed)")
     sim.add_argument(
+        "--film",
+        choices=["pi", "full"],
+        default="pi",
+        help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
+    )
+    sim.add_argument(
         "--centre-damper",
         action="store_true",
         help="offset the retainer spring so the static journal sits at the centre",
@@ -191,6 +197,7 @@ def run(args: argparse.Namespace) -> int:
         contact_law=args.contact_law,
         defect_profile=args.defect_profile,
         ehl_table=args.ehl_table,
+        sfd_film=args.film,
     )
     jaxrotor.validate(params)
     protocol = jaxrotor.make_protocol(
