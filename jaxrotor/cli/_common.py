@@ -93,6 +93,17 @@ def counting(least: int = 1):
     return parse
 
 
+def add_film_flag(parser) -> None:
+    """``--film pi|full``: the damper's film model (:data:`jaxrotor.params.FILM_MODELS`), shared by
+    every subcommand that builds a damper."""
+    parser.add_argument(
+        "--film",
+        choices=["pi", "full"],
+        default="pi",
+        help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
+    )
+
+
 def join_negative_values(argv: list[str]) -> list[str]:
     """``--flag -1e-3`` -> ``--flag=-1e-3``: argparse takes a negative number in scientific
     notation for an option, so the value would be lost ("expected one argument") before its range

@@ -5,7 +5,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import OutputFolder, UsageError, eprint, non_negative, number_list, positive
+from ._common import (
+    OutputFolder,
+    UsageError,
+    add_film_flag,
+    eprint,
+    non_negative,
+    number_list,
+    positive,
+)
 
 HELP = "the jump of a rigid rotor on the SFD: CCO band against run-up/run-down integration"
 
@@ -31,12 +39,7 @@ def add_parser(sub, common) -> None:
         help="unbalance eccentricity u as a fraction of the damper clearance c_s = 80 um",
     )
     p.add_argument("--gravity", type=non_negative("m/s^2"), default=0.0, help="gravity [m/s^2]")
-    p.add_argument(
-        "--film",
-        choices=["pi", "full"],
-        default="pi",
-        help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
-    )
+    add_film_flag(p)
     p.add_argument(
         "--speeds",
         default="1300:1700:81",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ._common import eprint, non_negative
+from ._common import add_film_flag, eprint, non_negative
 
 HELP = "natural frequencies, damping ratios, whirl and mode shapes at one speed"
 
@@ -24,12 +24,7 @@ def add_layout_flags(parser) -> None:
         default="ehl",
         help="ball contact: Hertz with EHL films in series (paper) or dry Hertz (speed 0 too)",
     )
-    parser.add_argument(
-        "--film",
-        choices=["pi", "full"],
-        default="pi",
-        help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
-    )
+    add_film_flag(parser)
     parser.add_argument(
         "--centre-damper",
         action="store_true",

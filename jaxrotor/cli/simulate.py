@@ -14,6 +14,7 @@ from ._common import (
     OutputFolder,
     ProgressPrinter,
     UsageError,
+    add_film_flag,
     counting,
     eprint,
     non_negative,
@@ -85,12 +86,7 @@ def add_parser(sub, common) -> None:
         help="rectangular window (paper, Eq. 17) or smooth geometric entry/exit",
     )
     sim.add_argument("--n-balls", type=counting(3), default=8, help="number of balls (assumed)")
-    sim.add_argument(
-        "--film",
-        choices=["pi", "full"],
-        default="pi",
-        help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
-    )
+    add_film_flag(sim)
     sim.add_argument(
         "--centre-damper",
         action="store_true",
