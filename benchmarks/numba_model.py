@@ -25,7 +25,9 @@ def constants(model) -> np.ndarray:
     """Flatten a jaxrotor SystemModel into the float vector this module reads."""
     p = model.params
     b, d, r, s = p.bearing, p.defect, p.rotor, p.damper
-    law, geom = model.law, model.defect
+    law, geom = model.law, model.defects[0]
+    if len(model.defects) != 1 or geom.kind != "inner" or geom.bearing != "B":
+        raise ValueError("the numba loop models one inner-race defect on bearing B")
     loc = {"none": 0, "A": 1, "B": 2}[s.location]
     n = b.n_balls
     phase = 2 * np.pi * np.arange(n) / n
@@ -52,9 +54,9 @@ def constants(model) -> np.ndarray:
         1.0 if b.contact_law == "ehl" else 0.0,
         float(EHL_TABLES[b.ehl_table].halley_steps) if b.contact_law == "ehl" else 4.0,
         float(geom.half_width),
-        float(geom.ball_radius),
-        float(geom.raceway_radius),
-        float(geom.max_depth),
+        0.5 * float(b.ball_diameter),
+        float(geom.window_radius),
+        float(geom.drop_inner),
         float(min(float(geom.depth_cap), 1e300)),
         1.0 if geom.profile == "smooth" else 0.0,
         float(r.shaft_stiffness),

@@ -116,35 +116,45 @@ class Peak(NamedTuple):
 
 
 # ----------------------------------------------------------------------------- the line grammar
-# One grammar names every line the package reports or optimises: n f_i + m f + k N f_cage, with
-# f the shaft frequency, f_i the inner-race (BPFI) frequency and N f_cage the varying-compliance
-# frequency (= BPFO). Labels: "f", "3f", "f_i", "2f_i+f", "f_i-2f", "Nf_cage", "2Nf_cage".
+# One grammar names every line the package reports or optimises:
+# n f_i + m f + k N f_cage + b f_b + c f_cage, with f the shaft frequency, f_i the inner-race
+# (BPFI) frequency, N f_cage the outer-race ball pass frequency (BPFO; also the varying-compliance
+# frequency), f_b the ball spin frequency (BSF) and f_cage the cage frequency (FTF). Labels: "f",
+# "3f", "f_i", "2f_i+f", "f_i-2f", "Nf_cage", "2Nf_cage+f", "2f_b", "2f_b-f_cage".
 
 
 class Line(NamedTuple):
-    """The spectral line n f_i + m f + k N f_cage (integers)."""
+    """The spectral line n f_i + m f + k N f_cage + b f_b + c f_cage (integers)."""
 
-    n: int = 0  # multiple of f_i
+    n: int = 0  # multiple of f_i (BPFI)
     m: int = 0  # multiple of the shaft frequency f
-    k: int = 0  # multiple of the varying-compliance frequency N f_cage
+    k: int = 0  # multiple of N f_cage (BPFO, the varying compliance)
+    b: int = 0  # multiple of the ball spin frequency f_b (BSF)
+    c: int = 0  # multiple of the cage frequency f_cage (FTF)
 
     @property
     def label(self) -> str:
-        return line_label(self.n, self.m, self.k)
+        return line_label(*self)
 
     @property
     def order(self) -> int:
-        """|n| + |m| + |k|: the simplest line of several close ones wins a label."""
-        return abs(self.n) + abs(self.m) + abs(self.k)
+        """|n| + |m| + |k| + |b| + |c|: the simplest line of several close ones wins a label."""
+        return sum(abs(x) for x in self)
 
     def frequency(self, bearing: BearingParams, speed) -> float:
         """[Hz] at shaft speed ``speed`` [rad/s] (jnp-safe: traced speeds too)."""
         c = characteristic_frequencies(bearing, speed)
-        return self.n * c.ball_pass_inner + self.m * c.shaft + self.k * c.ball_pass_outer
+        return (
+            self.n * c.ball_pass_inner
+            + self.m * c.shaft
+            + self.k * c.ball_pass_outer
+            + self.b * c.ball_spin
+            + self.c * c.cage
+        )
 
 
-_SYMBOLS = {"f_i": 0, "f": 1, "Nf_cage": 2}  # term symbol -> index in Line
-_TERM = re.compile(r"([+-]?)(\d*)(Nf_cage|f_i|f)")
+_SYMBOLS = {"f_i": 0, "f": 1, "Nf_cage": 2, "f_b": 3, "f_cage": 4}  # term symbol -> Line index
+_TERM = re.compile(r"([+-]?)(\d*)(Nf_cage|f_cage|f_i|f_b|f)")
 
 
 def _term(k: int, sym: str) -> str:
@@ -154,24 +164,34 @@ def _term(k: int, sym: str) -> str:
     return ("-" if k < 0 else "+") + mag + sym
 
 
-def line_label(n: int, m: int = 0, k: int = 0) -> str:
-    """Label of n f_i + m f + k N f_cage: (2, 1) -> '2f_i+f', (0, 3) -> '3f', (1, -2) ->
-    'f_i-2f', (0, 0, 2) -> '2Nf_cage'.
+def line_label(n: int, m: int = 0, k: int = 0, b: int = 0, c: int = 0) -> str:
+    """Label of n f_i + m f + k N f_cage + b f_b + c f_cage: (2, 1) -> '2f_i+f', (0, 3) -> '3f',
+    (1, -2) -> 'f_i-2f', (0, 0, 2) -> '2Nf_cage'; the outer-race and ball families are written
+    with the BPFO and BSF term first: (0, 1, 1) -> 'Nf_cage+f', (0, 0, 0, 2, -1) ->
+    '2f_b-f_cage'.
 
-    >>> line_label(2, 1), line_label(1, -2), line_label(0, 0, 2)
-    ('2f_i+f', 'f_i-2f', '2Nf_cage')
+    >>> line_label(2, 1), line_label(1, -2), line_label(0, 0, 2), line_label(0, -1, 1)
+    ('2f_i+f', 'f_i-2f', '2Nf_cage', 'Nf_cage-f')
+    >>> line_label(0, 0, 0, 2, -1)
+    '2f_b-f_cage'
     """
-    s = _term(n, "f_i") + _term(m, "f") + _term(k, "Nf_cage")
+    if n == 0 and (k != 0 or b != 0):  # BPFO / BSF family: the fault term leads
+        s = _term(k, "Nf_cage") + _term(b, "f_b") + _term(c, "f_cage") + _term(m, "f")
+    else:
+        s = _term(n, "f_i") + _term(m, "f") + _term(k, "Nf_cage") + _term(b, "f_b")
+        s += _term(c, "f_cage")
     return s[1:] if s.startswith("+") else (s or "0")
 
 
 def parse_line(label: str) -> Line:
     """The :class:`Line` of a label (the inverse of :func:`line_label`; spaces ignored).
 
-    >>> parse_line("2f_i+f"), parse_line("f_i-2f"), parse_line("3Nf_cage")
-    (Line(n=2, m=1, k=0), Line(n=1, m=-2, k=0), Line(n=0, m=0, k=3))
+    >>> parse_line("2f_i+f"), parse_line("3Nf_cage-f")
+    (Line(n=2, m=1, k=0, b=0, c=0), Line(n=0, m=-1, k=3, b=0, c=0))
+    >>> parse_line("2f_b+f_cage")
+    Line(n=0, m=0, k=0, b=2, c=1)
     """
-    coeffs = [0, 0, 0]
+    coeffs = [0, 0, 0, 0, 0]
     text = label.replace(" ", "") if isinstance(label, str) else ""
     pos = 0
     for match in _TERM.finditer(text):
@@ -180,10 +200,11 @@ def parse_line(label: str) -> Line:
         sign = -1 if match.group(1) == "-" else 1
         coeffs[_SYMBOLS[match.group(3)]] += sign * int(match.group(2) or 1)
         pos = match.end()
-    if not text or pos != len(text) or coeffs == [0, 0, 0]:
+    if not text or pos != len(text) or not any(coeffs):
         raise ValueError(
-            f"spectral line {label!r} is not a line label; allowed: n f_i ± m f or k Nf_cage, "
-            "e.g. '2f_i+f', 'f_i-2f', '3f' or '2Nf_cage'"
+            f"spectral line {label!r} is not a line label; allowed: sums of integer multiples "
+            "of f_i, f, Nf_cage, f_b and f_cage, e.g. '2f_i+f', 'f_i-2f', '3f', '2Nf_cage+f' or "
+            "'2f_b-f_cage'"
         )
     return Line(*coeffs)
 
@@ -201,15 +222,23 @@ def candidate_lines(
     max_n: int = 12,
     max_m: int = 6,
     vc_harmonics: int = 6,
+    kinds: Sequence[str] = ("inner",),
 ):
-    """Frequencies [Hz] and labels of the grid n f_i + m f (n >= 0, |m| <= max_m), k N f_cage."""
-    grid = [
-        Line(n, m)
-        for n in range(0, max_n + 1)
-        for m in range(-max_m, max_m + 1)
-        if not (n == 0 and m <= 0)
-    ]
+    """Frequencies [Hz] and labels of the grid the defect ``kinds`` excite, with the shaft's
+    harmonics m f and the varying compliance k N f_cage always:
+
+    - 'inner': n f_i + m f (n >= 0, |m| <= max_m);
+    - 'outer': k N f_cage + m f (BPFO, its harmonics, the unbalance's sidebands, |m| <= 2);
+    - 'ball': b f_b + c f_cage (BSF and its harmonics, the cage's sidebands, |c| <= 2).
+    """
+    grid = [Line(m=m) for m in range(1, max_m + 1)]
+    if "inner" in kinds:
+        grid += [Line(n, m) for n in range(1, max_n + 1) for m in range(-max_m, max_m + 1)]
     grid += [Line(k=k) for k in range(1, vc_harmonics + 1)]
+    if "outer" in kinds:
+        grid += [Line(m=m, k=k) for k in range(1, max_n + 1) for m in range(-2, 3)]
+    if "ball" in kinds:
+        grid += [Line(b=b, c=c) for b in range(1, 2 * max_n + 1) for c in range(-2, 3)]
     lines = []
     for line in grid:
         freq = float(line.frequency(bearing, speed))
@@ -248,15 +277,17 @@ def label_peaks(
     count: int = 12,
     tolerance_bins: float = 1.5,
     f_max: float | None = None,
+    kinds: Sequence[str] = ("inner",),
 ) -> list[Peak]:
     """Table of the largest peaks: (frequency [Hz], amplitude, label n f_i ± m f / k N f_cage).
 
-    A peak is named after the simplest grid line within ``tolerance_bins`` bins; a peak off the
-    grid gets ``label=None``. Sorted by decreasing amplitude.
+    A peak is named after the simplest line of :func:`candidate_lines` (of the defect ``kinds``)
+    within ``tolerance_bins`` bins; a peak off the grid gets ``label=None``. Sorted by decreasing
+    amplitude.
     """
     freqs, amps = np.asarray(freqs), np.asarray(amps)
     df = float(freqs[1] - freqs[0])
-    lines = candidate_lines(bearing, speed, f_max=f_max or float(freqs[-1]))
+    lines = candidate_lines(bearing, speed, f_max=f_max or float(freqs[-1]), kinds=kinds)
     out = []
     for i in find_peaks(freqs, amps, count=count):
         out.append(
@@ -286,7 +317,15 @@ def line_amplitude(x, time, frequency):
 
 
 def line_peaks(
-    x, time, sample_rate: float, bearing: BearingParams, speed, *, count: int = 12, f_max=None
+    x,
+    time,
+    sample_rate: float,
+    bearing: BearingParams,
+    speed,
+    *,
+    count: int = 12,
+    f_max=None,
+    kinds: Sequence[str] = ("inner",),
 ) -> list[Peak]:
     """:func:`label_peaks` of ``x``'s spectrum, with every labelled peak measured at its line's
     exact frequency (:func:`line_amplitude`): frequency and amplitude are the line's, not the
@@ -295,7 +334,7 @@ def line_peaks(
     freqs, amps = amplitude_spectrum(x, sample_rate)
     x, time = np.asarray(x), np.asarray(time)
     out, seen = [], set()
-    for peak in label_peaks(freqs, amps, bearing, speed, count=count, f_max=f_max):
+    for peak in label_peaks(freqs, amps, bearing, speed, count=count, f_max=f_max, kinds=kinds):
         if peak.label is None:
             out.append(peak)
             continue

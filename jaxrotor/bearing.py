@@ -1,4 +1,4 @@
-"""Deep-groove ball bearing with an inner-race defect (paper Eqs. 5–17, read as docs/model.md §1).
+"""Deep-groove ball bearings with localized defects (paper Eqs. 5–17, read as docs/model.md §1).
 
 Pieces, in the order the force is built:
 
@@ -9,8 +9,8 @@ Pieces, in the order the force is built:
 4. the contact law Q(delta) at one speed: the unique load of a ball for a geometric approach
    delta, dry Hertz or Hertz with both EHL films in series, its tangent stiffness exactly Eq. 9
    (built here; solved and differentiated in :mod:`jaxrotor.contact`);
-5. the inner-race defect that turns with the shaft (rectangular, Eq. 17, or a smooth geometric
-   profile);
+5. the defects: on the inner race, turning with the shaft (the paper's; rectangular, Eq. 17, or
+   a smooth geometric profile), on the outer race, or on a ball;
 6. the bearing force as a sum over balls (Eq. 11 as corrected), and per-ball loads.
 
 All lengths in m, forces in N, angles in rad, speeds in rad/s.
@@ -260,73 +260,148 @@ def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
     )
 
 
-# ----------------------------------------------------------------------------- 5. defect
+# ----------------------------------------------------------------------------- 5. defects
+
+
+def spin_ratio(b: BearingParams):
+    """Ball spin relative to the cage over the shaft speed, BSF/f = d_m/(2 D_b) (1 - gamma^2)
+    [-]: the angle a spot on a ball turns per radian of the shaft."""
+    gamma = b.ball_diameter / b.pitch_diameter
+    return 0.5 * b.pitch_diameter / b.ball_diameter * (1.0 - gamma**2)
+
+
+def _cap_drop(rb, half_chord):
+    """r - sqrt(r^2 - e^2) [m]: how far a circle of radius r sinks between two edges e apart
+    from its centre line (the sagitta)."""
+    return rb - jnp.sqrt(rb**2 - half_chord**2)
+
+
+def _window_radius(b: BearingParams, kind: str):
+    """The radius [m] on which a defect's chord is measured: the inner raceway, the outer
+    raceway or the ball."""
+    if kind == "inner":
+        return inner_raceway_radius(b)
+    if kind == "outer":
+        return outer_raceway_radius(b)
+    return 0.5 * b.ball_diameter
+
+
+def defect_drop(b: BearingParams, kind: str, half_chord, contact: str = "inner"):
+    """Extra radial freedom [m] of a ball over a defect whose edges are ``half_chord`` [m] from
+    its centre line (L/2 for the paper's rectangular window), uncapped (docs/model.md §9).
+
+    - inner race (the paper's Eq. 13 as corrected): the ball sinks between the edges,
+      r_b - sqrt(r_b^2 - e^2); the raceway's own curvature is left out, as in the paper;
+    - outer race: ball and concave raceway, both circles exactly: the ball sinks
+      r_b - sqrt(r_b^2 - e^2) - (R - sqrt(R^2 - e^2)) (the concave race gives some of it back);
+    - ball (a pit on the ball, at the ``contact`` 'inner' or 'outer' race): the race enters the
+      pit, r_b - sqrt(r_b^2 - e^2) + (r - sqrt(r^2 - e^2)) on the convex inner race, the outer
+      race's expression on the concave one.
+    All are L^2/(8 R_x) to first order, R_x the contact's rolling radius, except the paper's.
+    """
+    rb = 0.5 * b.ball_diameter
+    drop = _cap_drop(rb, half_chord)
+    if kind == "outer" or (kind == "ball" and contact == "outer"):
+        drop = drop - _cap_drop(outer_raceway_radius(b), half_chord)
+    elif kind == "ball":
+        drop = drop + _cap_drop(inner_raceway_radius(b), half_chord)
+    return drop
 
 
 def defect_max_depth(b: BearingParams, d: DefectParams):
-    """Extra radial freedom c_d [m] of a ball over a slot of width L (Eq. 13 as corrected).
-
-    c_d = r_b - sqrt(r_b^2 - L^2/4), r_b = D_b/2, capped by the spall depth.
-    """
-    rb = 0.5 * b.ball_diameter
-    drop = rb - jnp.sqrt(rb**2 - 0.25 * d.width**2)
-    return jnp.minimum(drop, d.depth)
+    """The largest extra radial freedom c_d [m] a defect of width L gives (rectangular window),
+    capped by the spall depth: Eq. 13 as corrected for the inner race, r_b - sqrt(r_b^2 - L^2/4);
+    see :func:`defect_drop` (a ball's pit: at its deeper, inner-race contact)."""
+    return jnp.minimum(defect_drop(b, d.kind, 0.5 * d.width), d.depth)
 
 
 def defect_half_angle(b: BearingParams, d: DefectParams):
-    """Half the angular width of the defect seen from the bearing centre, arcsin(L/(2r)) [rad]
-    (Eq. 15 is this half-width; docs/model.md)."""
-    return jnp.arcsin(0.5 * d.width / inner_raceway_radius(b))
+    """Half the defect's angular width, arcsin(L/(2 rho)) [rad], rho the radius it lies on (the
+    inner raceway: Eq. 15 is this half-width, docs/model.md; the outer raceway; the ball)."""
+    return jnp.arcsin(0.5 * d.width / _window_radius(b, d.kind))
 
 
 @functools.partial(
     jax.tree_util.register_dataclass,
-    data_fields=["half_width", "ball_radius", "raceway_radius", "max_depth", "depth_cap"],
-    meta_fields=["profile"],
+    data_fields=[
+        "half_width",
+        "window_radius",
+        "depth_cap",
+        "initial_cos",
+        "initial_sin",
+        "turn_ratio",
+        "drop_inner",
+        "drop_outer",
+    ],
+    meta_fields=["profile", "kind", "bearing", "ball"],
 )
 @dataclasses.dataclass(frozen=True)
 class DefectGeometry:
-    """Derived defect constants [m] (computed once per run from Bearing/DefectParams)."""
+    """Derived constants of one defect (computed once per run from Bearing/DefectParams)."""
 
-    half_width: ArrayLike  # L/2
-    ball_radius: ArrayLike  # r_b
-    raceway_radius: ArrayLike  # r, inner raceway radius
-    max_depth: ArrayLike  # c_d (Eq. 13 as corrected), capped by the spall depth
-    depth_cap: ArrayLike  # spall depth
+    half_width: ArrayLike  # L/2 [m]
+    window_radius: ArrayLike  # radius the chord is measured on [m] (:func:`_window_radius`)
+    depth_cap: ArrayLike  # spall depth [m]
+    initial_cos: ArrayLike  # cos, sin of the defect's angle at phi = 0
+    initial_sin: ArrayLike
+    turn_ratio: ArrayLike  # its angle per radian of shaft: 1 inner, 0 outer, BSF/f ball
+    drop_inner: ArrayLike  # rectangular drop [m] at full width: a race defect's; a ball's pit
+    drop_outer: ArrayLike  # at the inner race, and (drop_outer) facing the outer race
     profile: str
+    kind: str
+    bearing: str
+    ball: int
 
 
 def defect_geometry(b: BearingParams, d: DefectParams) -> DefectGeometry:
+    """The per-run constants of defect ``d`` on bearing ``b``."""
+    turn = {"inner": 1.0, "outer": 0.0}.get(d.kind)
+    hw = 0.5 * d.width
     return DefectGeometry(
-        0.5 * d.width,
-        0.5 * b.ball_diameter,
-        inner_raceway_radius(b),
-        defect_max_depth(b, d),
-        d.depth,
-        d.profile,
+        half_width=hw,
+        window_radius=_window_radius(b, d.kind),
+        depth_cap=d.depth,
+        initial_cos=jnp.cos(d.initial_angle),
+        initial_sin=jnp.sin(d.initial_angle),
+        turn_ratio=spin_ratio(b) if turn is None else jnp.asarray(turn),
+        drop_inner=jnp.minimum(defect_drop(b, d.kind, hw, "inner"), d.depth),
+        drop_outer=jnp.minimum(defect_drop(b, d.kind, hw, "outer"), d.depth),
+        profile=d.profile,
+        kind=d.kind,
+        bearing=d.bearing,
+        ball=d.ball,
     )
 
 
-def defect_depth_under_balls(geom: DefectGeometry, cos_rel, sin_rel):
-    """Extra clearance of each ball [m] given cos/sin of its angle relative to the defect centre.
+def _smooth_drop(b: BearingParams, geom: DefectGeometry, edge, contact: str):
+    return jnp.minimum(defect_drop(b, geom.kind, edge, contact), geom.depth_cap)
 
-    The defect turns with the shaft (docs/model.md on Eq. 17), so the relative angle is
-    theta_j - (theta_d0 + omega t). A ball is over the slot when it is on the defect's side
-    (cos > 0) and its chord distance s = r sin(rel) from the defect centre is below L/2 — the same
-    window as mod(theta_j - theta_d, 2 pi) within the angular width of Eq. 15, without ``mod``.
 
-    ``rectangular`` (paper, Eq. 17): c_d inside the window, 0 outside.
-    ``smooth``: the ball centre follows the slot's edges: it rests on the nearer edge at distance
-    L/2 - |s|, so the drop is r_b - sqrt(r_b^2 - (L/2 - |s|)^2), continuous, c_d at the centre.
+def defect_depth_under_balls(b: BearingParams, geom: DefectGeometry, cos_rel, sin_rel):
+    """Extra clearance [m] given cos/sin of the angle from the defect's centre to each ball
+    (race defects), or of the spot's spin angle from the outward radial direction (a ball's).
+
+    A race defect is under a ball when the ball is on its side (cos > 0) and the chord distance
+    s = rho |sin(rel)| from the defect centre is below L/2 — the window of Eq. 15 without
+    ``mod``. A ball's pit meets the outer race when it faces out (cos > 0) and the inner race when
+    it faces in, each within |s| < L/2, s = r_b sin(psi): twice per spin revolution.
+
+    ``rectangular`` (paper, Eq. 17): the full drop inside the window, 0 outside.
+    ``smooth``: the contact follows the defect's edges: the drop of :func:`defect_drop` for the
+    nearer edge at L/2 - |s|, continuous, the full drop at the centre.
     """
-    chord = geom.raceway_radius * jnp.abs(sin_rel)
-    inside = (cos_rel > 0.0) & (chord < geom.half_width)
+    chord = geom.window_radius * jnp.abs(sin_rel)
+    inside = chord < geom.half_width
+    facing_out = cos_rel > 0.0
+    if geom.kind != "ball":
+        inside = inside & facing_out
     if geom.profile == "rectangular":
-        drop = geom.max_depth
+        drop_in, drop_out = geom.drop_inner, geom.drop_outer
     else:
         edge = jnp.where(inside, geom.half_width - chord, 0.0)
-        rb = geom.ball_radius
-        drop = jnp.minimum(rb - jnp.sqrt(rb**2 - edge**2), geom.depth_cap)
+        drop_in = _smooth_drop(b, geom, edge, "inner")
+        drop_out = drop_in if geom.kind != "ball" else _smooth_drop(b, geom, edge, "outer")
+    drop = drop_in if geom.kind != "ball" else jnp.where(facing_out, drop_out, drop_in)
     return jnp.where(inside, drop, 0.0)
 
 
@@ -351,79 +426,90 @@ class BearingKinematics(NamedTuple):
     cage_sin: jax.Array
     shaft_cos: jax.Array  # shaft angle phi (omega t at a constant speed): the unbalance direction
     shaft_sin: jax.Array
-    defect_cos: (
-        jax.Array
-    )  # defect centre theta_d0 + phi (an inner-race defect turns with the shaft)
-    defect_sin: jax.Array
+    # per defect, (cos, sin) of its angle: an inner-race defect's centre theta_d0 + phi, an outer
+    # race defect's fixed angle, a ball pit's spin angle psi_0 + (BSF/f) phi
+    defects: tuple = ()
 
 
-def kinematics(b: BearingParams, d: DefectParams, shaft_angle) -> BearingKinematics:
+def kinematics(b: BearingParams, defects, shaft_angle) -> BearingKinematics:
     """Cage, shaft and defect angles for a shaft angle phi [rad] (omega t at a constant speed).
 
     Pure rolling with the outer race fixed: the cage turns by (omega_c/omega) phi (Eq. 16), ball j
-    sits at theta_0 + (omega_c/omega) phi + 2 pi (j-1)/N (Eq. 14 as corrected), the defect centre
-    at theta_d0 + phi (Eq. 17 as corrected). Two cos/sin pairs; the defect's by angle addition.
+    sits at theta_0 + (omega_c/omega) phi + 2 pi (j-1)/N (Eq. 14 as corrected), an inner-race
+    defect's centre at theta_d0 + phi (Eq. 17 as corrected; by angle addition, no trig), an
+    outer-race defect stays where it is, a ball's pit spins at BSF relative to the cage.
+    ``defects``: a tuple of :class:`DefectGeometry`.
     """
     cage = b.initial_cage_angle + cage_speed_ratio(b) * shaft_angle
     shaft_cos, shaft_sin = jnp.cos(shaft_angle), jnp.sin(shaft_angle)
-    c0, s0 = jnp.cos(d.initial_angle), jnp.sin(d.initial_angle)
-    return BearingKinematics(
-        jnp.cos(cage),
-        jnp.sin(cage),
-        shaft_cos,
-        shaft_sin,
-        shaft_cos * c0 - shaft_sin * s0,
-        shaft_sin * c0 + shaft_cos * s0,
-    )
+    angles = []
+    for g in defects:
+        c0, s0 = g.initial_cos, g.initial_sin
+        if g.kind == "inner":
+            angles.append((shaft_cos * c0 - shaft_sin * s0, shaft_sin * c0 + shaft_cos * s0))
+        elif g.kind == "outer":
+            angles.append((jnp.asarray(c0), jnp.asarray(s0)))
+        else:
+            spin = jnp.arctan2(s0, c0) + g.turn_ratio * shaft_angle
+            angles.append((jnp.cos(spin), jnp.sin(spin)))
+    return BearingKinematics(jnp.cos(cage), jnp.sin(cage), shaft_cos, shaft_sin, tuple(angles))
 
 
 def ball_approaches(
-    b: BearingParams, defect: DefectGeometry | None, kin: BearingKinematics, dx, dy, cos_j, sin_j
+    b: BearingParams, defects, kin: BearingKinematics, station: str, dx, dy, cos_j, sin_j
 ):
     """delta_j [m] of each ball (Eq. 12 as corrected): dx cos theta_j + dy sin theta_j - mu_b -
-    defect depth_j, for the inner race displaced by (dx, dy) [m] from the outer race."""
+    the depths of the defects of bearing ``station`` ('A' or 'B') under ball j, for the inner
+    race displaced by (dx, dy) [m] from the outer race. Several defects' depths add up."""
     approach = dx * cos_j + dy * sin_j - b.radial_clearance
-    if defect is not None:
-        cos_rel = cos_j * kin.defect_cos + sin_j * kin.defect_sin
-        sin_rel = sin_j * kin.defect_cos - cos_j * kin.defect_sin
-        approach = approach - defect_depth_under_balls(defect, cos_rel, sin_rel)
+    for g, (cd, sd) in zip(defects, kin.defects, strict=True):
+        if g.bearing != station:
+            continue
+        if g.kind == "ball":
+            depth = defect_depth_under_balls(b, g, cd, sd)
+            depth = jnp.where(jnp.arange(b.n_balls) == g.ball, depth, 0.0)
+        else:
+            cos_rel = cos_j * cd + sin_j * sd
+            sin_rel = sin_j * cd - cos_j * sd
+            depth = defect_depth_under_balls(b, g, cos_rel, sin_rel)
+        approach = approach - depth
     return approach
 
 
 def ball_loads(
-    b: BearingParams, defect: DefectGeometry | None, law: ContactLaw, kin: BearingKinematics, dx, dy
+    b: BearingParams, defects, law: ContactLaw, kin: BearingKinematics, station: str, dx, dy
 ):
     """Per-ball inner-contact loads Q_j [N], shape (N,), and the ball directions (cos, sin).
 
-    (dx, dy) [m]: inner race relative to outer race (Eq. 12; with an SFD on this bearing,
-    station minus journal). ``defect=None`` is a healthy bearing.
+    (dx, dy) [m]: inner race relative to outer race of bearing ``station`` (Eq. 12; with an SFD
+    on this bearing, station minus journal); ``defects=()`` is a healthy bearing.
     """
     cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
-    approach = ball_approaches(b, defect, kin, dx, dy, cos_j, sin_j)
+    approach = ball_approaches(b, defects, kin, station, dx, dy, cos_j, sin_j)
     loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
     return loads, cos_j, sin_j
 
 
 def bearing_force(
-    b: BearingParams, defect: DefectGeometry | None, law: ContactLaw, kin: BearingKinematics, dx, dy
+    b: BearingParams, defects, law: ContactLaw, kin: BearingKinematics, station: str, dx, dy
 ):
     """Force on the inner race (shaft) [N]: F_x = -sum Q_j cos theta_j, F_y = -sum Q_j sin theta_j.
 
     Eq. 11 as corrected (docs/model.md); the outer race receives the opposite force.
     """
-    loads, cos_j, sin_j = ball_loads(b, defect, law, kin, dx, dy)
+    loads, cos_j, sin_j = ball_loads(b, defects, law, kin, station, dx, dy)
     return -jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)
 
 
 def bearing_pair_forces(
     b: BearingParams,
-    defect: DefectGeometry,
+    defects,
     law: ContactLaw,
     kin: BearingKinematics,
-    healthy_rel,
-    faulty_rel,
+    rel_a,
+    rel_b,
 ):
-    """Forces [N], shape (2,) each, on the inner races of the healthy and the faulty bearing.
+    """Forces [N], shape (2,) each, on the inner races of bearings A and B.
 
     The same as two :func:`bearing_force` calls (both bearings share geometry, contact law and
     cage angle), with one contact solve over all 2N balls: half the per-call work of the solver.
@@ -431,8 +517,8 @@ def bearing_pair_forces(
     cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
     approach = jnp.stack(
         [
-            ball_approaches(b, None, kin, healthy_rel[0], healthy_rel[1], cos_j, sin_j),
-            ball_approaches(b, defect, kin, faulty_rel[0], faulty_rel[1], cos_j, sin_j),
+            ball_approaches(b, defects, kin, "A", rel_a[0], rel_a[1], cos_j, sin_j),
+            ball_approaches(b, defects, kin, "B", rel_b[0], rel_b[1], cos_j, sin_j),
         ]
     )
     loads = ball_load(approach, law, ehl=b.contact_law == "ehl")

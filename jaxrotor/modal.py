@@ -38,8 +38,9 @@ import numpy as np
 
 from . import analysis, rotor
 from . import damper as sfd_model
+from . import params as params_module
 from .bearing import cage_speed_ratio
-from .params import ParameterError, SystemParams, replace, validate
+from .params import ParameterError, SystemParams, validate
 
 BALL_POSITIONS = 16  # cage positions over one ball pitch averaged in the bearing stiffness
 # |ellipticity| below this: the mode is called "planar" (no whirl direction)
@@ -113,8 +114,8 @@ def _linearize(params: SystemParams, speed, angles):
 
 
 def healthy(params: SystemParams) -> SystemParams:
-    """``params`` without the defect (the structure whose modes are computed)."""
-    return replace(params, "defect.width", 0.0)
+    """``params`` without the defects (the structure whose modes are computed)."""
+    return params_module.healthy(params)
 
 
 def linearize(

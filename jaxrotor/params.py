@@ -56,6 +56,8 @@ EHL_TABLES = {
     "fine": EhlTable(nodes=16384, halley_steps=0),
 }
 DEFECT_PROFILES = ("rectangular", "smooth")
+DEFECT_KINDS = ("inner", "outer", "ball")
+BEARINGS = ("A", "B")
 FILM_MODELS = ("pi", "full")
 SFD_LOCATIONS = ("none", "A", "B")
 
@@ -134,14 +136,27 @@ class BearingParams:
 @_pytree
 @dataclasses.dataclass(frozen=True)
 class DefectParams:
-    """Localized inner-race defect of bearing B that turns with the shaft (Eqs. 13, 15, 17)."""
+    """A localized defect (docs/model.md §9): on the inner race, turning with the shaft (the
+    paper's, Eqs. 13, 15, 17), on the outer race, fixed in the housing, or on one ball, turning
+    with the ball's spin and going round with the cage; on bearing A or B."""
 
     width: float = _leaf("m", "defect width L along the raceway (chord), 0 = healthy")
     depth: float = _leaf("m", "spall depth cap; inf = deeper than the ball can drop", "assumed")
-    initial_angle: float = _leaf("rad", "angle of the defect centre at t = 0, theta_d0", "assumed")
+    initial_angle: float = _leaf(
+        "rad",
+        "where the defect is at t = 0: inner, the centre's angle theta_d0 (then + phi); outer, "
+        "its fixed angle in the housing (-pi/2 = the bottom, y up); ball, the spot's spin angle "
+        "from the outward radial direction (then + (BSF/f) phi)",
+        "assumed",
+    )
     profile: str = _static(
         "'rectangular' (paper, Eq. 17) or 'smooth' (ball centre follows the edges)"
     )
+    kind: str = _static(
+        "'inner' (race, the paper's), 'outer' (race) or 'ball' (rolling element)", default="inner"
+    )
+    bearing: str = _static("which bearing carries it: 'A' or 'B' (the paper's)", default="B")
+    ball: int = _static("which ball carries a 'ball' defect, 0 to N-1", default=0)
 
 
 @_pytree
@@ -175,6 +190,28 @@ class SystemParams:
     bearing: BearingParams
     defect: DefectParams
     damper: DamperParams
+    # further defects beside ``defect``, any kind on either bearing; their depths add up where two
+    # are under one ball (paths "extra_defects.0.width", ...)
+    extra_defects: tuple[DefectParams, ...] = ()
+
+
+def all_defects(params: SystemParams) -> tuple[DefectParams, ...]:
+    """``params.defect`` followed by ``params.extra_defects``."""
+    return (params.defect, *params.extra_defects)
+
+
+def healthy(params: SystemParams) -> SystemParams:
+    """``params`` with every defect's width 0 (the same machine without its faults)."""
+    return dataclasses.replace(
+        params,
+        defect=dataclasses.replace(params.defect, width=0.0),
+        extra_defects=tuple(dataclasses.replace(d, width=0.0) for d in params.extra_defects),
+    )
+
+
+def defect_kinds(params: SystemParams) -> tuple[str, ...]:
+    """The kinds of the defects of ``params`` ('inner', 'outer', 'ball'), each once, in order."""
+    return tuple(dict.fromkeys(d.kind for d in all_defects(params)))
 
 
 def paper_parameters(
@@ -186,6 +223,8 @@ def paper_parameters(
     defect_profile: str = "rectangular",
     ehl_table: str = "fine",
     sfd_film: str = "pi",
+    defect_kind: str = "inner",
+    defect_bearing: str = "B",
 ) -> SystemParams:
     """The paper's parameter set (Sec. 2.4, read as docs/model.md §1), the missing values chosen.
 
@@ -201,6 +240,9 @@ def paper_parameters(
     - g = 9.81 m/s^2; cage and defect start at angle 0; defect deeper than the ball can drop.
 
     ``sfd_film``: the damper's film model, 'pi' (the paper's) or 'full' (uncavitated).
+    ``defect_kind`` ('inner', the paper's, 'outer' or 'ball') and ``defect_bearing`` ('B', the
+    paper's, or 'A') place the defect; an outer-race defect starts at the bottom of the housing
+    (-pi/2, the load zone under gravity), the others at angle 0.
     ``ehl_table`` ('fine', the default, or 'coarse') only chooses how the EHL law is inverted
     (speed, not physics: both agree to 1e-12), see :class:`BearingParams`.
     """
@@ -232,7 +274,12 @@ def paper_parameters(
             ehl_table=ehl_table,
         ),
         defect=DefectParams(
-            width=defect_width, depth=math.inf, initial_angle=0.0, profile=defect_profile
+            width=defect_width,
+            depth=math.inf,
+            initial_angle=-0.5 * math.pi if defect_kind == "outer" else 0.0,
+            profile=defect_profile,
+            kind=defect_kind,
+            bearing=defect_bearing,
         ),
         damper=DamperParams(
             viscosity=0.02,
@@ -251,27 +298,43 @@ def paper_parameters(
 # ----------------------------------------------------------------------------- access by path
 
 
+def _child(node: Any, name: str) -> Any:
+    return node[int(name)] if isinstance(node, tuple) else getattr(node, name)
+
+
 def get(params: Any, path: str) -> Any:
-    """Value at a dotted path, e.g. ``get(p, "damper.viscosity")``."""
+    """Value at a dotted path, e.g. ``get(p, "damper.viscosity")``, ``"extra_defects.0.width"``."""
     for name in path.split("."):
-        params = getattr(params, name)
+        params = _child(params, name)
     return params
 
 
 def replace(params: Any, path: str, value: Any) -> Any:
     """A copy of ``params`` with the field at dotted ``path`` set to ``value``."""
     head, _, rest = path.partition(".")
-    if not rest:
-        return dataclasses.replace(params, **{head: value})
-    return dataclasses.replace(params, **{head: replace(getattr(params, head), rest, value)})
+    new = value if not rest else replace(_child(params, head), rest, value)
+    if isinstance(params, tuple):
+        i = int(head)
+        return (*params[:i], new, *params[i + 1 :])
+    return dataclasses.replace(params, **{head: new})
+
+
+def _members(params: Any, prefix: str):
+    """(path, field, value) of each field, the members of tuples of dataclasses flattened."""
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        path = prefix + f.name
+        if isinstance(value, tuple):
+            for i, item in enumerate(value):
+                yield f"{path}.{i}", f, item
+        else:
+            yield path, f, value
 
 
 def leaf_paths(params: Any, prefix: str = "") -> list[str]:
     """Dotted paths of every float leaf, in field order."""
     out = []
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        path = prefix + f.name
+    for path, f, value in _members(params, prefix):
         if dataclasses.is_dataclass(value):
             out += leaf_paths(value, path + ".")
         elif not f.metadata.get("static"):
@@ -282,9 +345,7 @@ def leaf_paths(params: Any, prefix: str = "") -> list[str]:
 def describe(params: Any, prefix: str = "") -> dict[str, dict]:
     """``{path: {"value", "unit", "doc", "source"}}`` for every field (leaves, static choices)."""
     out = {}
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        path = prefix + f.name
+    for path, f, value in _members(params, prefix):
         if dataclasses.is_dataclass(value):
             out.update(describe(value, path + "."))
             continue
@@ -349,14 +410,42 @@ def is_traced(tree: Any) -> bool:
     return any(isinstance(x, Tracer) for x in jax.tree_util.tree_leaves(tree))
 
 
+def _rule_path(path: str) -> str:
+    """The path whose rule applies: "extra_defects.2.width" -> "defect.width"."""
+    parts = path.split(".")
+    return "defect." + parts[-1] if parts[0] == "extra_defects" else path
+
+
 def _check(path: str, value: Any, ok, allowed: str) -> None:
     if is_traced(value):
         return
     arr = np.asarray(value, dtype=float)
-    if path != "defect.depth" and not np.all(np.isfinite(arr)):
+    if _rule_path(path) != "defect.depth" and not np.all(np.isfinite(arr)):
         raise ParameterError(f"{path} = {value!r} is not finite; allowed: {allowed}")
     if np.any(np.isnan(arr)) or not np.all(ok(arr)):
         raise ParameterError(f"{path} = {value!r} is out of range; allowed: {allowed}")
+
+
+def _validate_defect(name: str, d: DefectParams, b: BearingParams) -> None:
+    """The checks of one defect that involve more than its own value: the width against the
+    ball, the static choices."""
+    if not any(is_traced(v) for v in (d.width, b.ball_diameter)):
+        _check(
+            f"{name}.width",
+            d.width,
+            lambda a: a < np.asarray(b.ball_diameter),
+            f"0 <= width < ball_diameter = {b.ball_diameter} m (a ball cannot fall into a wider "
+            "slot)",
+        )
+    for field, allowed in (("profile", DEFECT_PROFILES), ("kind", DEFECT_KINDS)):
+        if getattr(d, field) not in allowed:
+            raise ParameterError(f"{name}.{field} = {getattr(d, field)!r}; allowed: {allowed}")
+    if d.bearing not in BEARINGS:
+        raise ParameterError(f"{name}.bearing = {d.bearing!r}; allowed: {BEARINGS}")
+    if not isinstance(d.ball, (int, np.integer)) or not 0 <= d.ball < b.n_balls:
+        raise ParameterError(
+            f"{name}.ball = {d.ball!r}; allowed: an integer 0 to {b.n_balls - 1} (N - 1)"
+        )
 
 
 def validate(params: SystemParams) -> SystemParams:
@@ -366,10 +455,11 @@ def validate(params: SystemParams) -> SystemParams:
     """
     for path in leaf_paths(params):
         value = get(params, path)
-        if path in _POSITIVE:
+        rule = _rule_path(path)
+        if rule in _POSITIVE:
             _check(path, value, lambda a: a > 0, "> 0 (finite)")
-        elif path in _NON_NEGATIVE:
-            allowed = ">= 0 (inf allowed)" if path == "defect.depth" else ">= 0 (finite)"
+        elif rule in _NON_NEGATIVE:
+            allowed = ">= 0 (inf allowed)" if rule == "defect.depth" else ">= 0 (finite)"
             _check(path, value, lambda a: a >= 0, allowed)
         else:
             _check(path, value, lambda a: np.ones_like(a, bool), "any finite value")
@@ -391,14 +481,6 @@ def validate(params: SystemParams) -> SystemParams:
             lambda a: a < np.asarray(b.pitch_diameter),
             f"< pitch_diameter = {b.pitch_diameter} m",
         )
-    if not any(is_traced(v) for v in (params.defect.width, b.ball_diameter)):
-        _check(
-            "defect.width",
-            params.defect.width,
-            lambda a: a < np.asarray(b.ball_diameter),
-            f"0 <= width < ball_diameter = {b.ball_diameter} m (a ball cannot fall into a wider "
-            "slot)",
-        )
     if not isinstance(b.n_balls, (int, np.integer)) or b.n_balls < 3:
         raise ParameterError(f"bearing.n_balls = {b.n_balls!r}; allowed: an integer >= 3")
     if not is_traced((b.ball_diameter, b.pitch_diameter)):
@@ -413,10 +495,8 @@ def validate(params: SystemParams) -> SystemParams:
         raise ParameterError(f"bearing.contact_law = {b.contact_law!r}; allowed: {CONTACT_LAWS}")
     if b.ehl_table not in EHL_TABLES:
         raise ParameterError(f"bearing.ehl_table = {b.ehl_table!r}; allowed: {tuple(EHL_TABLES)}")
-    if params.defect.profile not in DEFECT_PROFILES:
-        raise ParameterError(
-            f"defect.profile = {params.defect.profile!r}; allowed: {DEFECT_PROFILES}"
-        )
+    for i, d in enumerate(all_defects(params)):
+        _validate_defect("defect" if i == 0 else f"extra_defects.{i - 1}", d, b)
     if params.damper.film not in FILM_MODELS:
         raise ParameterError(f"damper.film = {params.damper.film!r}; allowed: {FILM_MODELS}")
     if params.damper.location not in SFD_LOCATIONS:

@@ -35,15 +35,31 @@ def _axes(ax, projection=None):
     return fig.add_subplot(111, projection=projection)
 
 
-def fault_cursors(bearing, speed, orders: int = 4, sidebands: int = 2) -> dict:
-    """{label: frequency [Hz]}: n f_i (n = 1..``orders``) and their shaft sidebands
-    n f_i +- m f (m = 1..``sidebands``), for :func:`plot_spectrum`'s ``cursors``."""
+def fault_cursors(bearing, speed, orders: int = 4, sidebands: int = 2, kinds=("inner",)) -> dict:
+    """{label: frequency [Hz]}: the fault lines of the defect ``kinds`` for
+    :func:`plot_spectrum`'s ``cursors``: n f_i +- m f (inner race), k Nf_cage +- m f (outer
+    race), 2b f_b +- c f_cage (a ball's pit, twice per spin), n, k, b = 1..``orders``,
+    m, c = 0..``sidebands``."""
     out = {}
     for n in range(1, orders + 1):
         for m in range(-sidebands, sidebands + 1):
-            line = analysis.Line(n, m)
-            out[line.label] = float(line.frequency(bearing, speed))
+            lines = {
+                "inner": analysis.Line(n, m),
+                "outer": analysis.Line(k=n, m=m),
+                "ball": analysis.Line(b=2 * n, c=m),
+            }
+            for kind in kinds:
+                line = lines[kind]
+                out[line.label] = float(line.frequency(bearing, speed))
     return out
+
+
+def fault_base_frequency(bearing, speed, kinds=("inner",)) -> float:
+    """[Hz] of the lowest fault line of the defect ``kinds`` (f_i, Nf_cage, 2 f_b): the scale of
+    a spectrum's axis and band."""
+    fr = analysis.fault_frequencies(bearing, speed)
+    base = {"inner": fr["f_i"], "outer": fr["Nf_cage"], "ball": 2 * fr["f_b"]}
+    return max(base[k] for k in kinds)
 
 
 def _place_labels(ax, peaks, f_max, log):

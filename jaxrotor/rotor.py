@@ -30,7 +30,7 @@ import jax.numpy as jnp
 
 from . import bearing as brg
 from . import damper as sfd_model
-from .params import SystemParams
+from .params import SystemParams, all_defects
 
 # The coordinates of each mass in q (and in v = dq/dt): named once, used everywhere.
 DISK = slice(0, 2)  # (x_r, y_r) [m]
@@ -55,7 +55,7 @@ class SystemModel(NamedTuple):
     params: SystemParams
     speed: jax.Array  # omega at t = 0 [rad/s]
     law: brg.ContactLaw
-    defect: brg.DefectGeometry
+    defects: tuple  # of brg.DefectGeometry, one per defect (params.all_defects)
     inverse_mass: jax.Array  # (n,) [1/kg]
     static_load: jax.Array  # (n,) gravity and spring preload [N]
     mass_eccentricity: jax.Array  # m_r e [kg m]
@@ -91,7 +91,7 @@ def build_model(
         params=params,
         speed=jnp.asarray(speed, dtype=float),
         law=brg.contact_law(params.bearing, speed if law_speed is None else law_speed),
-        defect=brg.defect_geometry(params.bearing, params.defect),
+        defects=tuple(brg.defect_geometry(params.bearing, d) for d in all_defects(params)),
         inverse_mass=1.0 / m,
         static_load=load,
         mass_eccentricity=jnp.asarray(r.disk_mass * r.unbalance_eccentricity, dtype=float),
@@ -121,8 +121,7 @@ def shaft_speed(model: SystemModel, t):
 
 def kinematics(model: SystemModel, t) -> brg.BearingKinematics:
     """Cage, shaft and defect angles at time t [s], from the shaft angle :func:`shaft_angle`."""
-    p = model.params
-    return brg.kinematics(p.bearing, p.defect, shaft_angle(model, t))
+    return brg.kinematics(model.params.bearing, model.defects, shaft_angle(model, t))
 
 
 def _bearing_displacements(params: SystemParams, q):
@@ -139,9 +138,7 @@ def _support(model: SystemModel, q, v, kin: brg.BearingKinematics, damper=True) 
     p = model.params
     b = p.bearing
     rel_a, rel_b = _bearing_displacements(p, q)
-    fa, fb = brg.bearing_pair_forces(
-        b, model.defect, model.law, kin, rel_a, rel_b
-    )  # A healthy, B defect
+    fa, fb = brg.bearing_pair_forces(b, model.defects, model.law, kin, rel_a, rel_b)
     if p.damper.location == "none" or not damper:
         fs = jnp.zeros(2, q.dtype)
     else:
@@ -163,8 +160,8 @@ def ball_loads(model: SystemModel, t, q):
     p = model.params
     kin = kinematics(model, t)
     rel_a, rel_b = _bearing_displacements(p, q)
-    la = brg.ball_loads(p.bearing, None, model.law, kin, rel_a[0], rel_a[1])[0]
-    lb = brg.ball_loads(p.bearing, model.defect, model.law, kin, rel_b[0], rel_b[1])[0]
+    la = brg.ball_loads(p.bearing, model.defects, model.law, kin, "A", rel_a[0], rel_a[1])[0]
+    lb = brg.ball_loads(p.bearing, model.defects, model.law, kin, "B", rel_b[0], rel_b[1])[0]
     return la, lb
 
 

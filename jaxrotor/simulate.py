@@ -31,7 +31,7 @@ from . import damper as sfd_model
 from . import rotor, runtime
 from .bearing import STATIC_CONTACT_PRESSURE, characteristic_frequencies, static_load_capacity
 from .integrate import integrate
-from .params import ParameterError, SystemParams, is_traced, validate
+from .params import ParameterError, SystemParams, defect_kinds, is_traced, validate
 
 # Above this a ball load means the run has diverged: at 5e4 N the Hertz peak pressure of these
 # contacts exceeds 10 GPa, beyond any steel raceway (static limit about 4 GPa).
@@ -222,30 +222,48 @@ class PlausibilityWarning(RuntimeWarning):
     """A run that the model can compute but whose state no real machine would reach."""
 
 
-# The integration must resolve the defect's third harmonic: at least this many RK4 steps per
-# period of 3 f_i (docs/model.md §3). At the paper's dt = 1e-5 s this allows up to 2 200 rad/s.
+# The integration must resolve each defect's third harmonic: at least this many RK4 steps per
+# period of 3 f_i (inner race; 3 Nf_cage outer race; 3 x 2 f_b, a ball's pit strikes twice per
+# spin) (docs/model.md §3). At the paper's dt = 1e-5 s this allows up to 2 200 rad/s (inner).
 RESOLVED_LINE_ORDER = 3  # n of n f_i
 MIN_STEPS_PER_PERIOD = 20
 # the journal resting this close to the damper wall (eccentricity ratio) is implausible
 NEAR_WALL_ECCENTRICITY = 0.9
+_DEFECT_LINES = {"inner": ("f_i", 1), "outer": ("Nf_cage", 1), "ball": ("f_b", 2)}
+
+
+def resolved_line(params: SystemParams, speed) -> tuple[str, float]:
+    """The highest line :func:`check_resolution` guarantees, (label, frequency [Hz]): 3 f_i for
+    the paper's inner-race defect, the largest of 3 f_i, 3 Nf_cage, 6 f_b over the defect kinds."""
+    freqs = characteristic_frequencies(params.bearing, float(speed))
+    by_symbol = {"f_i": freqs.ball_pass_inner, "Nf_cage": freqs.ball_pass_outer}
+    by_symbol["f_b"] = freqs.ball_spin
+    best = ("", -1.0)
+    for kind in defect_kinds(params):
+        symbol, strikes = _DEFECT_LINES[kind]
+        order = RESOLVED_LINE_ORDER * strikes
+        f = order * float(by_symbol[symbol])
+        if f > best[1]:
+            best = (f"{order}{symbol}", f)
+    return best
 
 
 def resolved_line_frequency(params: SystemParams, speed) -> float:
-    """3 f_i [Hz]: the highest line whose resolution :func:`check_resolution` guarantees."""
-    f_i = characteristic_frequencies(params.bearing, float(speed)).ball_pass_inner
-    return RESOLVED_LINE_ORDER * float(f_i)
+    """[Hz] of :func:`resolved_line` (3 f_i for the paper's defect)."""
+    return resolved_line(params, speed)[1]
 
 
 def check_resolution(params: SystemParams, speed, dt) -> None:
     """Raise :class:`~jaxrotor.ParameterError` unless an RK4 step of ``dt`` [s] resolves the
-    lines up to 3 f_i at ``speed`` [rad/s]: at least :data:`MIN_STEPS_PER_PERIOD` steps per
-    period."""
-    line = resolved_line_frequency(params, speed)
+    lines up to :func:`resolved_line` (3 f_i for an inner-race defect) at ``speed`` [rad/s]: at
+    least :data:`MIN_STEPS_PER_PERIOD` steps per period."""
+    label, line = resolved_line(params, speed)
+    name = "3 f_i" if label == "3f_i" else label
     steps = 1.0 / (line * dt)
     if steps < MIN_STEPS_PER_PERIOD:
         raise ParameterError(
             f"dt = {dt:g} s at speed = {float(speed):g} rad/s gives {steps:.2g} RK4 steps per "
-            f"period of 3 f_i ({line:.4g} Hz); allowed: at least {MIN_STEPS_PER_PERIOD}, i.e. "
+            f"period of {name} ({line:.4g} Hz); allowed: at least {MIN_STEPS_PER_PERIOD}, i.e. "
             f"dt <= {1.0 / (MIN_STEPS_PER_PERIOD * line):.3g} s, or speed <= "
             f"{float(speed) * steps / MIN_STEPS_PER_PERIOD:.4g} rad/s at this dt"
         )

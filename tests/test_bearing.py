@@ -175,16 +175,17 @@ def test_centrifugal_load():
 
 def test_pair_forces_equal_two_single_bearing_forces():
     law = brg.contact_law(B, 150.0)
-    geom = brg.defect_geometry(B, P.defect)
+    geom = (brg.defect_geometry(B, P.defect),)
     for t in (0.0, 0.0123, 0.31):
-        kin = brg.kinematics(B, P.defect, 150.0 * t)
+        kin = brg.kinematics(B, geom, 150.0 * t)
         ra, rb = jnp.array([1e-6, -2.3e-5]), jnp.array([-4e-6, -2.6e-5])
         fa, fb = brg.bearing_pair_forces(B, geom, law, kin, ra, rb)
+        healthy = brg.kinematics(B, (), 150.0 * t)
         np.testing.assert_allclose(
-            fa, jnp.stack(brg.bearing_force(B, None, law, kin, *ra)), rtol=1e-14
+            fa, jnp.stack(brg.bearing_force(B, (), law, healthy, "A", *ra)), rtol=1e-14
         )
         np.testing.assert_allclose(
-            fb, jnp.stack(brg.bearing_force(B, geom, law, kin, *rb)), rtol=1e-14
+            fb, jnp.stack(brg.bearing_force(B, geom, law, kin, "B", *rb)), rtol=1e-14
         )
 
 
@@ -196,13 +197,13 @@ def radial_load_distribution(b, clearance, load):
     with scipy brentq on the bearing force, return Q_max and the loads."""
     b = with_(b, contact_law="hertz", radial_clearance=clearance, initial_cage_angle=-np.pi / 2)
     law = brg.contact_law(b, 0.0)
-    kin = brg.kinematics(b, P.defect, 0.0)
+    kin = brg.kinematics(b, (), 0.0)
 
     def fy(dy):
-        return float(brg.bearing_force(b, None, law, kin, 0.0, -dy)[1]) - load
+        return float(brg.bearing_force(b, (), law, kin, "B", 0.0, -dy)[1]) - load
 
     dy = brentq(fy, clearance, clearance + 1e-3, xtol=1e-16)
-    loads = np.asarray(brg.ball_loads(b, None, law, kin, 0.0, -dy)[0])
+    loads = np.asarray(brg.ball_loads(b, (), law, kin, "B", 0.0, -dy)[0])
     return loads
 
 
@@ -247,14 +248,11 @@ def test_defect_turns_with_the_shaft(profile):
     ts = np.linspace(0, 0.2, 601)
     hits = 0
     for t in ts:
-        kin = brg.kinematics(B, d, omega * t)
+        kin = brg.kinematics(B, (geom,), omega * t)
         cj, sj = brg.ball_directions(B, kin.cage_cos, kin.cage_sin)
+        ((dc, ds),) = kin.defects
         depth = np.asarray(
-            brg.defect_depth_under_balls(
-                geom,
-                cj * kin.defect_cos + sj * kin.defect_sin,
-                sj * kin.defect_cos - cj * kin.defect_sin,
-            )
+            brg.defect_depth_under_balls(B, geom, cj * dc + sj * ds, sj * dc - cj * ds)
         )
         theta = B.initial_cage_angle + wc * t + 2 * np.pi * np.arange(B.n_balls) / B.n_balls
         rel = np.mod(theta - (0.3 + omega * t) + np.pi, 2 * np.pi) - np.pi
@@ -269,7 +267,7 @@ def test_smooth_profile_is_continuous_and_matches_at_the_centre():
     geom = brg.defect_geometry(B, d)
     r = float(brg.inner_raceway_radius(B))
     ang = np.linspace(-0.05, 0.05, 20001)
-    depth = np.asarray(brg.defect_depth_under_balls(geom, np.cos(ang), np.sin(ang)))
+    depth = np.asarray(brg.defect_depth_under_balls(B, geom, np.cos(ang), np.sin(ang)))
     assert np.isclose(depth.max(), brg.defect_max_depth(B, d), rtol=1e-6, atol=0)
     assert np.max(np.abs(np.diff(depth))) < 1e-3 * depth.max()  # no jump
     s = r * np.abs(np.sin(ang))
@@ -283,20 +281,20 @@ def test_smooth_profile_is_continuous_and_matches_at_the_centre():
 
 def force_history(b, defect, omega, dx, dy, ts):
     law = brg.contact_law(b, omega)
-    geom = None if defect is None else brg.defect_geometry(b, defect)
+    geom = () if defect is None else (brg.defect_geometry(b, defect),)
 
     def f(t):
-        kin = brg.kinematics(b, P.defect if defect is None else defect, omega * t)
-        return jnp.stack(brg.bearing_force(b, geom, law, kin, dx, dy))
+        kin = brg.kinematics(b, geom, omega * t)
+        return jnp.stack(brg.bearing_force(b, geom, law, kin, "B", dx, dy))
 
     return np.asarray(jax.vmap(f)(jnp.asarray(ts)))
 
 
 def test_force_opposes_displacement_and_equals_sum_of_ball_loads():
     law = brg.contact_law(B, 100.0)
-    kin = brg.kinematics(B, P.defect, 100.0 * 0.0123)
-    loads, c, s = brg.ball_loads(B, None, law, kin, 3e-6, -9e-6)
-    fx, fy = brg.bearing_force(B, None, law, kin, 3e-6, -9e-6)
+    kin = brg.kinematics(B, (), 100.0 * 0.0123)
+    loads, c, s = brg.ball_loads(B, (), law, kin, "B", 3e-6, -9e-6)
+    fx, fy = brg.bearing_force(B, (), law, kin, "B", 3e-6, -9e-6)
     assert np.isclose(fx, -np.sum(loads * c), rtol=1e-12, atol=0) and np.isclose(
         fy, -np.sum(loads * s), rtol=1e-12, atol=0
     )

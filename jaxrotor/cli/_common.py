@@ -104,6 +104,86 @@ def add_film_flag(parser) -> None:
     )
 
 
+DEFECT_SPEC_KEYS = {"width": "m", "depth": "m", "angle": "rad", "ball": "index"}
+
+
+def add_defect_flag(parser) -> None:
+    """``--defect KIND[@BEARING][,key=value...]``, repeatable (the defects of a run)."""
+    parser.add_argument(
+        "--defect",
+        action="append",
+        default=None,
+        metavar="KIND[@BEARING][,KEY=VALUE]",
+        help="a defect: KIND inner (the paper's), outer or ball, on bearing A or B (default B); "
+        "keys width [m] (default --defect-width), depth [m] (default inf), angle [rad] (inner: "
+        "the centre at t = 0, default 0; outer: fixed in the housing, default -1.5708 = the "
+        "bottom, in the load zone; ball: the pit's spin angle, default 0) and ball (which ball, "
+        "default 0). Repeat for several defects, e.g. --defect outer --defect ball@A,width=5e-4. "
+        "Default: one inner-race defect on B",
+    )
+
+
+def parse_defect(spec: str, width: float, profile: str):
+    """One ``--defect`` value as a :class:`jaxrotor.DefectParams` (``width`` [m] and ``profile``
+    the defaults); :class:`UsageError` naming the flag, the value and what is allowed."""
+    from ..params import BEARINGS, DEFECT_KINDS, DefectParams
+
+    head, *pairs = spec.split(",")
+    kind, _, bearing = head.partition("@")
+    bearing = bearing or "B"
+    if kind not in DEFECT_KINDS or bearing not in BEARINGS:
+        raise UsageError(
+            f"--defect = {spec!r}: allowed KIND[@BEARING] with KIND one of {DEFECT_KINDS} and "
+            f"BEARING one of {BEARINGS}, e.g. 'outer' or 'ball@A,width=5e-4'"
+        )
+    values = {"width": width, "depth": math.inf, "angle": -0.5 * math.pi if kind == "outer" else 0}
+    values["ball"] = 0
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or key not in DEFECT_SPEC_KEYS:
+            raise UsageError(
+                f"--defect = {spec!r}: {pair!r} is not KEY=VALUE; allowed keys "
+                f"{tuple(DEFECT_SPEC_KEYS)}"
+            )
+        try:
+            values[key] = int(text) if key == "ball" else float(text)
+        except ValueError:
+            unit = DEFECT_SPEC_KEYS[key]
+            raise UsageError(
+                f"--defect = {spec!r}: {key} = {text!r} is not a number; allowed: "
+                + ("an integer ball index" if key == "ball" else f"a number [{unit}]")
+            ) from None
+    return DefectParams(
+        width=values["width"],
+        depth=values["depth"],
+        initial_angle=values["angle"],
+        profile=profile,
+        kind=kind,
+        bearing=bearing,
+        ball=values["ball"],
+    )
+
+
+def apply_defects(params, specs, width: float, profile: str):
+    """``params`` with the defects of the ``--defect`` values ``specs`` (None: unchanged, the
+    paper's one inner-race defect on B)."""
+    import dataclasses
+
+    if not specs:
+        return params
+    defects = [parse_defect(spec, width, profile) for spec in specs]
+    return dataclasses.replace(params, defect=defects[0], extra_defects=tuple(defects[1:]))
+
+
+def describe_defects(params) -> str:
+    """'inner@B 1 mm' or 'outer@B 1 mm + ball@A 0.5 mm': the defects, in words, for titles."""
+    from ..params import all_defects
+
+    return " + ".join(
+        f"{d.kind}@{d.bearing} {float(d.width) * 1e3:g} mm" for d in all_defects(params)
+    )
+
+
 def join_negative_values(argv: list[str]) -> list[str]:
     """``--flag -1e-3`` -> ``--flag=-1e-3``: argparse takes a negative number in scientific
     notation for an option, so the value would be lost ("expected one argument") before its range

@@ -14,15 +14,18 @@ from ._common import (
     OutputFolder,
     ProgressPrinter,
     UsageError,
+    add_defect_flag,
     add_film_flag,
+    apply_defects,
     counting,
+    describe_defects,
     eprint,
     non_negative,
     positive,
 )
 
 HELP = "simulate one operating point and save the response"
-PEAK_CHANNELS = ("disk_y", "station_b_y")
+PEAK_CHANNELS = ("disk_y", "station_a_y", "station_b_y")  # the stations with a defect only
 
 
 def add_parser(sub, common) -> None:
@@ -39,7 +42,8 @@ def add_parser(sub, common) -> None:
         "--defect-width",
         type=non_negative("m"),
         default=1.0e-3,
-        help="inner-race defect width L on bearing B [m]; 0 = healthy",
+        help="defect width L [m] (of the paper's inner-race defect on bearing B, or the "
+        "default of each --defect); 0 = healthy",
     )
     sim.add_argument(
         "--sfd",
@@ -86,6 +90,7 @@ def add_parser(sub, common) -> None:
         help="rectangular window (paper, Eq. 17) or smooth geometric entry/exit",
     )
     sim.add_argument("--n-balls", type=counting(3), default=8, help="number of balls (assumed)")
+    add_defect_flag(sim)
     add_film_flag(sim)
     sim.add_argument(
         "--centre-damper",
@@ -125,7 +130,7 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
     2 shaft periods (lines f apart land 2 bins apart, which the Hann window resolves) and a
     sample rate above twice 3 f_i (the first three defect harmonics below the Nyquist frequency).
     ``record_seconds``: the record as asked for (default: the protocol's)."""
-    from ..simulate import resolved_line_frequency
+    from ..simulate import resolved_line
 
     shaft_hz = speed / (2 * math.pi)
     least = 2.0 / shaft_hz
@@ -136,22 +141,31 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
             f"{speed:g} rad/s; allowed: >= {least:.4g} s (2 shaft periods, so that lines f apart "
             "are resolved)"
         )
-    line = resolved_line_frequency(params, speed)
+    label, line = resolved_line(params, speed)
+    label = "3 f_i" if label == "3f_i" else label
     if protocol.sample_rate <= 2 * line:
         raise UsageError(
-            f"--sample-rate = {protocol.sample_rate:g} Hz at {speed:g} rad/s puts 3 f_i "
+            f"--sample-rate = {protocol.sample_rate:g} Hz at {speed:g} rad/s puts {label} "
             f"({line:.4g} Hz) above the Nyquist frequency; allowed: > {2 * line:.4g} Hz"
         )
 
 
-def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float) -> dict:
-    """The labelled largest spectral lines of the disk and station B (summary.json's ``peaks``):
-    each labelled line measured at its exact frequency (:func:`jaxrotor.analysis.line_peaks`)."""
+def peak_table(
+    channels: dict, time, sample_rate: float, bearing, speed: float, defects=None
+) -> dict:
+    """The labelled largest spectral lines of the disk and of each station with a defect
+    (summary.json's ``peaks``): each labelled line measured at its exact frequency
+    (:func:`jaxrotor.analysis.line_peaks`), named from the line families of the ``defects``
+    (default: the paper's inner-race defect on B)."""
     from .. import analysis
+    from ..params import DefectParams
 
+    defects = defects or (DefectParams(1e-3, math.inf, 0.0, "rectangular"),)
+    kinds = tuple(dict.fromkeys(d.kind for d in defects))
+    stations = {f"station_{d.bearing.lower()}_y" for d in defects}
     out = {}
     for channel in PEAK_CHANNELS:
-        if channel not in channels:
+        if channel not in channels or (channel.startswith("station") and channel not in stations):
             continue
         out[channel] = [
             {
@@ -160,10 +174,13 @@ def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float) 
                 "label": pk.label,
                 "measured": "at the line frequency" if pk.exact else "bin maximum",
             }
-            for pk in analysis.line_peaks(channels[channel], time, sample_rate, bearing, speed)
+            for pk in analysis.line_peaks(
+                channels[channel], time, sample_rate, bearing, speed, kinds=kinds
+            )
         ]
     out["note"] = (
-        "peaks of the Hann-windowed amplitude spectrum, named n f_i +- m f, k Nf_cage when a line "
+        "peaks of the Hann-windowed amplitude spectrum, named n f_i +- m f, k Nf_cage +- m f, "
+        "b f_b +- c f_cage (the families of the run's defect kinds) when a line "
         "lies within 1.5 bins (bin = 1/record); a named line's frequency and amplitude are then "
         "those of the line itself (Hann-weighted projection at its exact frequency, whether or "
         "not it falls on a bin); label null = off the grid (bin maximum)"
@@ -195,6 +212,7 @@ def run(args: argparse.Namespace) -> int:
         ehl_table=args.ehl_table,
         sfd_film=args.film,
     )
+    params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
     jaxrotor.validate(params)
     protocol = jaxrotor.make_protocol(
         args.speed,
@@ -214,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
     if not args.quiet:
         eprint(
-            f"jaxrotor: {args.speed:g} rad/s, defect {args.defect_width:g} m, SFD {args.sfd}, "
+            f"jaxrotor: {args.speed:g} rad/s, defect {describe_defects(params)}, SFD {args.sfd}, "
             f"{steps:.3g} RK4 steps of {protocol.dt:g} s"
         )
     start = time.perf_counter()
@@ -244,6 +262,7 @@ def run(args: argparse.Namespace) -> int:
             result.sample_rate,
             params.bearing,
             args.speed,
+            jaxrotor.params.all_defects(params),
         ),
         "run": {
             "wall_seconds": wall,
@@ -267,7 +286,7 @@ def run(args: argparse.Namespace) -> int:
         if args.healthy_overlay:
             args.status.text = "the run finished; simulating the healthy bearing for the overlay"
             healthy = jaxrotor.simulate(
-                jaxrotor.replace(params, "defect.width", 0.0), args.speed, protocol=protocol
+                jaxrotor.params.healthy(params), args.speed, protocol=protocol
             )
         plot_run(result, params, args.speed, out, healthy)
         written += ["spectrum.png", "time_frequency.png", "orbit.png"]
@@ -286,23 +305,23 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
 
     from .. import analysis, plots
     from ..files import save_figure
+    from ..params import defect_kinds
 
     fr = analysis.fault_frequencies(params.bearing, speed)
+    kinds = defect_kinds(params)
+    base = plots.fault_base_frequency(params.bearing, speed, kinds)
     x = np.asarray(result.channels["disk_y"])
     f, a = analysis.amplitude_spectrum(x, result.sample_rate)
     t = np.asarray(result.absolute_time)
-    peaks = analysis.line_peaks(x, t, result.sample_rate, params.bearing, speed)
-    tag = (
-        f"{speed:g} rad/s, L = {float(params.defect.width) * 1e3:g} mm, "
-        f"SFD {params.damper.location}"
-    )
+    peaks = analysis.line_peaks(x, t, result.sample_rate, params.bearing, speed, kinds=kinds)
+    tag = f"{speed:g} rad/s, {describe_defects(params)}, SFD {params.damper.location}"
     reference = None
     if healthy is not None:
         hf, ha = analysis.amplitude_spectrum(
             np.asarray(healthy.channels["disk_y"]), result.sample_rate
         )
-        reference = (hf, ha, "healthy bearing (L = 0)")
-    f_max = min(14 * fr["f_i"], float(f[-1]))
+        reference = (hf, ha, "healthy bearings (L = 0)")
+    f_max = min(14 * base, float(f[-1]))
     fig, ax = plots.new_figure(figsize=(10, 5))
     plots.plot_spectrum(
         f,
@@ -312,9 +331,9 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
         f_max=f_max,
         title=f"disk vertical displacement - {tag}",
         log=True,
-        cursors=plots.fault_cursors(params.bearing, speed),
+        cursors=plots.fault_cursors(params.bearing, speed, kinds=kinds),
         reference=reference,
-        band=(0.5 * fr["f_i"], min(4.5 * fr["f_i"], f_max)),
+        band=(0.5 * base, min(4.5 * base, f_max)),
         channel="disk_y",
     )
     fig.tight_layout()
@@ -334,7 +353,7 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
         ax=axes[1],
         f_max=min(2000.0, 0.5 * result.sample_rate),
         title=f"disk_y, {short_window * 1e3:g} ms window: the defect impacts (ball pass "
-        f"{1e3 / fr['f_i']:.1f} ms)",
+        f"{1e3 / base:.1f} ms)",
     )
     fig.tight_layout()
     save_figure(fig, out / "time_frequency.png")
