@@ -1,6 +1,6 @@
 """The ``jaxrotor`` command: a thin layer over the API, one module per subcommand.
 
-    jaxrotor simulate | sweep | design | reproduce | modes | campbell | runup | jump
+    jaxrotor simulate | sweep | design | reproduce | modes | campbell | runup | jump | identify
     [flags]
     (jaxrotor SUBCOMMAND --help)
 
@@ -23,10 +23,10 @@ import signal
 import sys
 import warnings
 
-from . import campbell, design, jump, modes, reproduce, runup, simulate, sweep
+from . import campbell, design, identify, jump, modes, reproduce, runup, simulate, sweep
 from ._common import ArgumentParser, Status, Terminated, UsageError, eprint, join_negative_values
 
-SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell, runup, jump)
+SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell, runup, jump, identify)
 
 
 def _version() -> str:

@@ -1,0 +1,164 @@
+"""``jaxrotor identify``: fit parameters to measured line amplitudes (jaxrotor.identify)."""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+from pathlib import Path
+
+from ._common import (
+    OutputFolder,
+    UsageError,
+    add_defect_flag,
+    add_film_flag,
+    apply_defects,
+    eprint,
+    non_negative,
+    positive,
+)
+
+HELP = "fit parameters to target line amplitudes (Levenberg-Marquardt, standard errors)"
+
+
+def add_parser(sub, common) -> None:
+    p = sub.add_parser(
+        "identify",
+        help=HELP,
+        parents=[common],
+        description="Fit the --free parameters so that the model's line amplitudes match the "
+        "targets (a JSON list of {line, channel, speed [rad/s], amplitude [m], sigma [m]}): "
+        "Levenberg-Marquardt in log space on jacfwd Jacobians, within bounds; writes "
+        "identify.json (fitted values and standard errors, singular values, what is not "
+        "identifiable, residuals). docs/model.md §10.",
+    )
+    p.add_argument("--targets", type=Path, required=True, help="targets JSON file")
+    p.add_argument(
+        "--free",
+        default="rotor.unbalance_eccentricity",
+        help="comma-separated dotted paths of the float leaves to fit (see `describe`), e.g. "
+        "rotor.unbalance_eccentricity,damper.radial_clearance",
+    )
+    p.add_argument(
+        "--bounds",
+        default="",
+        help="PATH=LOW:HIGH,... in the leaves' SI units (default: the plausible range of "
+        "jaxrotor.identify.PLAUSIBLE_BOUNDS, else a factor 10 about the start)",
+    )
+    p.add_argument(
+        "--sfd",
+        choices=["none", "A", "B"],
+        default="none",
+        help="squeeze-film damper under bearing A, B or none",
+    )
+    p.add_argument(
+        "--n-balls",
+        default="8",
+        help="number of balls, or a comma list to enumerate (a discrete unknown), e.g. 7,8,9",
+    )
+    p.add_argument(
+        "--defect-width", type=non_negative("m"), default=1.0e-3, help="defect width L [m]"
+    )
+    p.add_argument(
+        "--defect-profile",
+        choices=["rectangular", "smooth"],
+        default="rectangular",
+        help="rectangular window (paper, Eq. 17) or smooth",
+    )
+    add_defect_flag(p)
+    add_film_flag(p)
+    p.add_argument(
+        "--transient-seconds",
+        type=non_negative("s"),
+        default=0.3,
+        help="discarded transient of each run [s] (the targets are steady-state lines)",
+    )
+    p.add_argument("--record", type=positive("s"), default=0.5, help="least record of each run [s]")
+    p.add_argument("--max-iterations", type=int, default=25, help="Levenberg-Marquardt steps")
+    p.add_argument(
+        "--out", type=Path, default=None, help="output folder (default ./results/identify-<time>)"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(run=run)
+
+
+def parse_bounds(text: str) -> dict:
+    out = {}
+    for item in filter(None, text.split(",")):
+        path, sep, span = item.partition("=")
+        low, sep2, high = span.partition(":")
+        try:
+            if not (sep and sep2):
+                raise ValueError
+            out[path] = (float(low), float(high))
+        except ValueError:
+            raise UsageError(
+                f"--bounds = {text!r}: {item!r} is not PATH=LOW:HIGH; allowed e.g. "
+                "damper.radial_clearance=4e-5:2.5e-4"
+            ) from None
+    return out
+
+
+def parse_balls(text: str) -> list[int]:
+    try:
+        values = [int(x) for x in text.split(",") if x]
+    except ValueError:
+        values = []
+    if not values or min(values) < 3:
+        raise UsageError(f"--n-balls = {text!r}; allowed: integers >= 3, comma-separated")
+    return values
+
+
+def run(args: argparse.Namespace) -> int:
+    import jaxrotor
+
+    from .. import identify as ident
+    from ..files import write_json
+
+    if not args.targets.is_file():
+        raise UsageError(f"--targets = {str(args.targets)!r}: no such file")
+    targets = ident.load_targets(args.targets)
+    free = [p for p in args.free.split(",") if p]
+    bounds = parse_bounds(args.bounds)
+    balls = parse_balls(args.n_balls)
+    params = jaxrotor.paper_parameters(
+        sfd_location=args.sfd,
+        defect_width=args.defect_width,
+        defect_profile=args.defect_profile,
+        sfd_film=args.film,
+        n_balls=balls[0],
+    )
+    params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
+    out = args.out or Path("results") / _dt.datetime.now().strftime("identify-%Y%m%d-%H%M%S")
+    args.out_folder = OutputFolder(out)
+    kwargs = {
+        "bounds": bounds,
+        "transient_seconds": args.transient_seconds,
+        "min_record": args.record,
+        "max_iterations": args.max_iterations,
+        "progress": None if args.quiet else eprint,
+    }
+    if not args.quiet:
+        eprint(
+            f"jaxrotor identify: {len(targets)} targets, free {', '.join(free)}, SFD {args.sfd}, "
+            f"N = {', '.join(map(str, balls))}"
+        )
+    best, fits = ident.identify_discrete(params, targets, free, balls, **kwargs)
+    report = {
+        "command": "jaxrotor " + " ".join(args.argv),
+        "created": _dt.datetime.now().isoformat(timespec="seconds"),
+        "targets": ident.target_dicts(targets),
+        **best.as_dict(),
+        "by_n_balls": {
+            str(n): {"chi2": f.cost, "fitted": f.as_dict()["fitted"]} for n, f in fits.items()
+        },
+        "parameters": jaxrotor.describe(best.params),
+    }
+    write_json(out / "identify.json", report, indent=2)
+    for path in best.free:
+        print(f"{path} = {best.values[path]:.6g} +- {best.stderr[path]:.2g}")
+    dof = best.degrees_of_freedom
+    print(f"chi2 = {best.cost:.4g} ({dof} degrees of freedom), N = {best.n_balls}")
+    for words in best.unidentifiable:
+        print(f"not identifiable: {words}")
+    print(f"jaxrotor: wrote identify.json in {out}")
+    return 0

@@ -1,0 +1,126 @@
+"""Identification from line amplitudes (jaxrotor.identify): a synthetic truth recovered within its
+standard errors, the standard error against finite differences, the targets format, the CLI."""
+
+import json
+import math
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxrotor
+from jaxrotor import cli
+from jaxrotor import identify as ident
+
+FREE = ("rotor.unbalance_eccentricity", "damper.radial_clearance")
+LINES = ("f", "2f_i", "2f_i+f", "f_i")
+SPEEDS = (100.0, 150.0)
+KW: dict = {"transient_seconds": 0.15, "min_record": 0.25}
+
+
+def synthetic_targets(truth, relative_sigma=0.02):
+    probe = [ident.Target(line, "disk_y", s, 1.0, 1.0) for s in SPEEDS for line in LINES]
+    values = jnp.log(jnp.array([float(jaxrotor.get(truth, p)) for p in FREE]))
+    amps = np.asarray(ident.predictor(truth, FREE, probe, **KW)(values))
+    return [
+        t._replace(amplitude=float(a), sigma=relative_sigma * float(a))
+        for t, a in zip(probe, amps, strict=True)
+    ]
+
+
+@pytest.fixture(scope="module")
+def truth():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 30e-6)
+    return jaxrotor.replace(p, "damper.radial_clearance", 100e-6)
+
+
+def test_synthetic_unbalance_and_damper_clearance_recovered_within_standard_errors(truth):
+    targets = synthetic_targets(truth)
+    # noise of one sigma's order on each target (fixed signs): the fit must land within a few
+    # standard errors of the truth, and the errors must be the size the noise implies
+    signs = np.array([1, -1, 1, 1, -1, 1, -1, -1], float)
+    noisy = [
+        t._replace(amplitude=t.amplitude + s * 0.8 * t.sigma)
+        for t, s in zip(targets, signs, strict=True)
+    ]
+    start = jaxrotor.paper_parameters(sfd_location="B")  # 20 um, 80 um: 33 % and 20 % off
+    fit = ident.identify(start, noisy, FREE, **KW)
+    for path in FREE:
+        want = float(jaxrotor.get(truth, path))
+        assert abs(fit.values[path] - want) < 3 * fit.stderr[path], (path, fit.values, fit.stderr)
+        assert 1e-3 < fit.stderr[path] / want < 0.05
+    assert fit.at_bound == [] and fit.unidentifiable == []
+    assert fit.cost < 3 * len(targets)  # chi^2 of noise at 0.8 sigma, less what the fit absorbs
+    exact = ident.identify(start, targets, FREE, **KW)  # noise-free: the truth itself
+    for path in FREE:
+        assert abs(exact.values[path] / float(jaxrotor.get(truth, path)) - 1) < 1e-6
+
+
+def test_standard_error_is_sigma_over_the_finite_difference_slope(truth):
+    """One parameter, one target: stderr = sigma / |dA/dp| (delta method); the slope from a
+    central finite difference of two concrete runs."""
+    target = synthetic_targets(truth)[0]  # the 1x line at 100 rad/s
+    free = ("rotor.unbalance_eccentricity",)
+    fit = ident.identify(truth, [target], free, **KW)
+    amp = ident.predictor(truth, free, [target], **KW)
+    e = 30e-6
+    h = 1e-3 * e
+    slope = float(amp(jnp.log(jnp.array([e + h])))[0] - amp(jnp.log(jnp.array([e - h])))[0]) / (
+        2 * h
+    )
+    assert abs(fit.stderr[free[0]] / (target.sigma / abs(slope)) - 1) < 1e-4
+    # the 1x line is linear in the unbalance to first order: slope ~ A / e
+    assert abs(slope * e / target.amplitude - 1) < 0.05
+
+
+def test_a_parameter_the_targets_cannot_see_is_reported_unidentifiable(truth):
+    """The 1x line at one speed pins the unbalance; with the bearing oil's pressure-viscosity
+    coefficient free too (it barely moves a 1x line) the fit says which combination is lost."""
+    target = synthetic_targets(truth)[0]
+    fit = ident.identify(
+        truth, [target], ("rotor.unbalance_eccentricity", "bearing.pressure_viscosity"), **KW
+    )
+    assert fit.singular_values[-1] == 0.0  # one target, two unknowns
+    assert len(fit.unidentifiable) >= 1 and "pressure_viscosity" in fit.unidentifiable[-1]
+
+
+def test_targets_format_errors_name_the_entry():
+    good = {"line": "f", "channel": "disk_y", "speed": 100.0, "amplitude": 1e-7, "sigma": 1e-8}
+    assert ident.parse_targets([good])[0].speed == 100.0
+    for bad, words in (
+        ({**good, "line": "3g"}, "targets[0].line"),
+        ({**good, "channel": "shaft"}, "targets[0].channel"),
+        ({**good, "sigma": 0}, "targets[0].sigma"),
+        ({k: v for k, v in good.items() if k != "speed"}, "missing ['speed']"),
+    ):
+        with pytest.raises(
+            jaxrotor.ParameterError, match=r".*" + words.replace("[", r"\[").replace("]", r"\]")
+        ):
+            ident.parse_targets([good, bad][1:])
+    with pytest.raises(jaxrotor.ParameterError, match="not a float leaf"):
+        ident.identify(jaxrotor.paper_parameters(), [ident.Target(**good)], ["bearing.n_balls"])
+
+
+def test_paper_targets_quote_the_paper():
+    from jaxrotor.study.paper import PAPER
+
+    t = ident.paper_targets("figs7-9")
+    assert t[0][:4] == ("f", "disk_y", 100.0, PAPER["fig8.fundamental"].value)
+    assert {(x.line, x.speed) for x in t} >= {("2f_i+f", 100.0), ("2f_i-2f", 150.0), ("f_i", 250.0)}
+    assert all(math.isclose(x.sigma, 0.1 * x.amplitude) for x in t)
+
+
+def test_identify_command_writes_the_fit(tmp_path, truth):
+    targets = synthetic_targets(truth)[:1]
+    path = tmp_path / "targets.json"
+    path.write_text(json.dumps(ident.target_dicts(targets)))
+    out = tmp_path / "fit"
+    argv = ["identify", "--targets", str(path), "--sfd", "B", "--transient-seconds", "0.15"]
+    argv += ["--record", "0.25", "--quiet", "--out", str(out), "--n-balls", "8"]
+    assert cli.main(argv) == 0
+    report = json.loads((out / "identify.json").read_text())
+    fitted = report["fitted"]["rotor.unbalance_eccentricity"]
+    assert abs(fitted["value"] / 30e-6 - 1) < 3 * fitted["stderr"] / 30e-6
+    assert set(report) >= {"singular_values", "residuals", "unidentifiable", "targets", "chi2"}
+    assert cli.main(["identify", "--targets", str(tmp_path / "none.json")]) == 2
