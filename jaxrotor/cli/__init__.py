@@ -1,6 +1,7 @@
 """The ``jaxrotor`` command: a thin layer over the API, one module per subcommand.
 
-    jaxrotor simulate | sweep | design | reproduce | modes | campbell | runup | jump | identify
+    jaxrotor simulate | sweep | design | reproduce | modes | campbell | runup | jump | identify |
+    uncertainty
     [flags]
     (jaxrotor SUBCOMMAND --help)
 
@@ -23,10 +24,32 @@ import signal
 import sys
 import warnings
 
-from . import campbell, design, identify, jump, modes, reproduce, runup, simulate, sweep
+from . import (
+    campbell,
+    design,
+    identify,
+    jump,
+    modes,
+    reproduce,
+    runup,
+    simulate,
+    sweep,
+    uncertainty,
+)
 from ._common import ArgumentParser, Status, Terminated, UsageError, eprint, join_negative_values
 
-SUBCOMMANDS = (simulate, reproduce, sweep, design, modes, campbell, runup, jump, identify)
+SUBCOMMANDS = (
+    simulate,
+    reproduce,
+    sweep,
+    design,
+    modes,
+    campbell,
+    runup,
+    jump,
+    identify,
+    uncertainty,
+)
 
 
 def _version() -> str:
