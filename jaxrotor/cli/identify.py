@@ -31,7 +31,13 @@ def add_parser(sub, common) -> None:
         "identify.json (fitted values and standard errors, singular values, what is not "
         "identifiable, residuals). docs/model.md §10.",
     )
-    p.add_argument("--targets", type=Path, required=True, help="targets JSON file")
+    p.add_argument(
+        "--targets",
+        type=Path,
+        required=True,
+        help="targets JSON file, or paper:fundamental / paper:figs7-9 for the paper's quoted "
+        "amplitudes (no SFD, L = 1 mm, disk_y, sigma 10 %%)",
+    )
     p.add_argument(
         "--free",
         default="rotor.unbalance_eccentricity",
@@ -114,9 +120,13 @@ def run(args: argparse.Namespace) -> int:
     from .. import identify as ident
     from ..files import write_json
 
-    if not args.targets.is_file():
-        raise UsageError(f"--targets = {str(args.targets)!r}: no such file")
-    targets = ident.load_targets(args.targets)
+    name = str(args.targets)
+    if name.startswith("paper:"):
+        targets = ident.paper_targets(name.removeprefix("paper:"))
+    elif not args.targets.is_file():
+        raise UsageError(f"--targets = {name!r}: no such file")
+    else:
+        targets = ident.load_targets(args.targets)
     free = [p for p in args.free.split(",") if p]
     bounds = parse_bounds(args.bounds)
     balls = parse_balls(args.n_balls)
