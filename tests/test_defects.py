@@ -76,19 +76,23 @@ def test_ball_pit_drops_are_the_races_entering_the_pit():
     geom = brg.defect_geometry(B, defect("ball", width))
     # the race circle moving onto a slotted convex ball: the inner race is a convex circle
     inner = circle_on_edges(R_IN, width / 2, convex_radius=RB)
-    np.testing.assert_allclose(float(geom.drop_inner), inner, rtol=1e-6)
+    np.testing.assert_allclose(float(np.asarray(geom.drop_inner)), inner, rtol=1e-6)
     # the outer race (concave, radius R) around the slotted ball: R - sqrt(R^2 - e^2) is the rim's
     # sagitta, r_b - sqrt(r_b^2 - e^2) the pit's: check against both circles' chords directly
     e = width / 2
     want_outer = (RB - math.sqrt(RB**2 - e**2)) - (R_OUT - math.sqrt(R_OUT**2 - e**2))
-    np.testing.assert_allclose(float(geom.drop_outer), want_outer, rtol=1e-12)
+    np.testing.assert_allclose(float(np.asarray(geom.drop_outer)), want_outer, rtol=1e-12)
     # first order: L^2 / (8 R_x) with the contacts' rolling radii (Harris)
     inner_c, outer_c = brg.race_contacts(B)
     np.testing.assert_allclose(
-        float(geom.drop_inner), width**2 / (8 * float(inner_c.rolling_radius)), rtol=0.02
+        float(np.asarray(geom.drop_inner)),
+        width**2 / (8 * float(inner_c.rolling_radius)),
+        rtol=0.02,
     )
     np.testing.assert_allclose(
-        float(geom.drop_outer), width**2 / (8 * float(outer_c.rolling_radius)), rtol=0.02
+        float(np.asarray(geom.drop_outer)),
+        width**2 / (8 * float(outer_c.rolling_radius)),
+        rtol=0.02,
     )
 
 
@@ -138,8 +142,8 @@ def test_ball_defect_strikes_both_races_twice_per_spin_and_turns_with_the_cage()
     hit = depth[:, 3]
     geom = brg.defect_geometry(B, d)
     fr = brg.characteristic_frequencies(B, omega)
-    strikes_out = entries(np.isclose(hit, float(geom.drop_outer)))
-    strikes_in = entries(np.isclose(hit, float(geom.drop_inner)))
+    strikes_out = entries(np.isclose(hit, float(np.asarray(geom.drop_outer))))
+    strikes_in = entries(np.isclose(hit, float(np.asarray(geom.drop_inner))))
     assert abs(strikes_out - fr.ball_spin * seconds) <= 1  # BSF against the outer race
     assert abs(strikes_in - fr.ball_spin * seconds) <= 1  # and against the inner race
     # the pit's spin angle advances at BSF/f per shaft radian: the closed form d_m/(2D)(1-g^2)
@@ -164,9 +168,11 @@ def test_several_defects_add_and_stay_on_their_own_bearing():
             fa, jnp.stack(brg.bearing_force(B, geoms[1:2], law, only_a, "A", *rel_a)), rtol=1e-13
         )
         cj, sj = brg.ball_directions(B, kin.cage_cos, kin.cage_sin)
-        both = brg.ball_approaches(B, geoms, kin, "B", *rel_b, cj, sj)
+        both = brg.ball_approaches(B, geoms, kin, "B", rel_b[0], rel_b[1], cj, sj)
         singles = [
-            brg.ball_approaches(B, (g,), brg.kinematics(B, (g,), omega * t), "B", *rel_b, cj, sj)
+            brg.ball_approaches(
+                B, (g,), brg.kinematics(B, (g,), omega * t), "B", rel_b[0], rel_b[1], cj, sj
+            )
             for g in (geoms[0], geoms[2])
         ]
         base = rel_b[0] * cj + rel_b[1] * sj - B.radial_clearance
@@ -211,7 +217,7 @@ def test_labels_of_the_new_families_parse_back():
 
 # ----------------------------------------------------------------------------- spectra
 
-SHORT = {"transient_seconds": 0.3, "record_seconds": 0.5}
+SHORT: dict = {"transient_seconds": 0.3, "record_seconds": 0.5}
 
 
 def fault_lines(params, speed=100.0, channel="disk_y"):
@@ -264,8 +270,8 @@ def test_ball_defect_spectrum_is_the_bsf_family_with_cage_sidebands():
     fault = [pk for pk in peaks if pk.label and analysis.parse_line(pk.label).b != 0]
     healthy = [pk for pk in peaks if pk.label and analysis.parse_line(pk.label).b == 0]
     assert fault and fault[0].amplitude > healthy[0].amplitude  # the largest lines are BSF's
-    assert any(analysis.parse_line(pk.label).c != 0 for pk in fault[:5])  # cage sidebands
-    assert all(analysis.parse_line(pk.label).b % 2 == 0 for pk in fault[:5])  # 2 strikes/spin
+    assert any(analysis.parse_line(str(pk.label)).c != 0 for pk in fault[:5])  # cage sidebands
+    assert all(analysis.parse_line(str(pk.label)).b % 2 == 0 for pk in fault[:5])  # 2 strikes/spin
     h = jaxrotor.healthy(p)
     res_h, _ = fault_lines(h)
     family = [f"{2 * b}f_b" for b in range(1, 5)] + [f"{2 * b}f_b-f_cage" for b in range(1, 5)]

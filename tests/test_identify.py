@@ -112,14 +112,19 @@ def test_paper_targets_quote_the_paper():
 
 
 def test_identify_command_writes_the_fit(tmp_path, truth):
-    targets = synthetic_targets(truth)[:1]
+    every = synthetic_targets(truth)
+    targets = every[:3]  # f, 2f_i and 2f_i+f at 100 rad/s: three lines, two unknowns
     path = tmp_path / "targets.json"
     path.write_text(json.dumps(ident.target_dicts(targets)))
     out = tmp_path / "fit"
     argv = ["identify", "--targets", str(path), "--sfd", "B", "--transient-seconds", "0.15"]
-    argv += ["--record", "0.25", "--quiet", "--out", str(out), "--n-balls", "8"]
+    argv += ["--free", ",".join(FREE)]
+    argv += ["--record", "0.25", "--quiet", "--out", str(out), "--n-balls", "7,8"]
     assert cli.main(argv) == 0
     report = json.loads((out / "identify.json").read_text())
+    # the number of balls is enumerated: only the truth's 8 fits the three lines (chi2 ~ 0)
+    assert set(report["by_n_balls"]) == {"7", "8"} and report["n_balls"] == 8
+    assert report["by_n_balls"]["8"]["chi2"] < 1e-6 < report["by_n_balls"]["7"]["chi2"]
     fitted = report["fitted"]["rotor.unbalance_eccentricity"]
     assert abs(fitted["value"] / 30e-6 - 1) < 3 * fitted["stderr"] / 30e-6
     assert set(report) >= {"singular_values", "residuals", "unidentifiable", "targets", "chi2"}

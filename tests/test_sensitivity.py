@@ -91,5 +91,5 @@ def test_acceleration_objective_scales_each_line(paper_case):
     acc = np.asarray(S.line_amplitudes(res, acc_obj, 100.0))
     fr = jaxrotor.characteristic_frequencies(p.bearing, 100.0)
     fi, f = fr.ball_pass_inner, fr.shaft
-    freqs = np.array([n * fi + m * f for n, m, _ in map(analysis.parse_line, obj.lines)])
+    freqs = np.array([n * fi + m * f for n, m, *_ in map(analysis.parse_line, obj.lines)])
     np.testing.assert_allclose(acc, disp * (2 * np.pi * freqs) ** 2, rtol=1e-12)

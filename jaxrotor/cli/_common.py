@@ -184,6 +184,24 @@ def describe_defects(params) -> str:
     )
 
 
+def parse_ranges(text: str, flag: str, example: str) -> dict:
+    """``PATH=LOW:HIGH,...`` as ``{path: (low, high)}`` (``--bounds``, ``--vary``);
+    :class:`UsageError` naming ``flag`` for an item that is not of that form."""
+    out = {}
+    for item in filter(None, text.split(",")):
+        path, sep, span = item.partition("=")
+        low, sep2, high = span.partition(":")
+        try:
+            if not (sep and sep2):
+                raise ValueError
+            out[path] = (float(low), float(high))
+        except ValueError:
+            raise UsageError(
+                f"{flag} = {text!r}: {item!r} is not PATH=LOW:HIGH; allowed e.g. {example}"
+            ) from None
+    return out
+
+
 def join_negative_values(argv: list[str]) -> list[str]:
     """``--flag -1e-3`` -> ``--flag=-1e-3``: argparse takes a negative number in scientific
     notation for an option, so the value would be lost ("expected one argument") before its range

@@ -14,6 +14,7 @@ from ._common import (
     apply_defects,
     eprint,
     non_negative,
+    parse_ranges,
     positive,
 )
 
@@ -88,20 +89,7 @@ def add_parser(sub, common) -> None:
 
 
 def parse_bounds(text: str) -> dict:
-    out = {}
-    for item in filter(None, text.split(",")):
-        path, sep, span = item.partition("=")
-        low, sep2, high = span.partition(":")
-        try:
-            if not (sep and sep2):
-                raise ValueError
-            out[path] = (float(low), float(high))
-        except ValueError:
-            raise UsageError(
-                f"--bounds = {text!r}: {item!r} is not PATH=LOW:HIGH; allowed e.g. "
-                "damper.radial_clearance=4e-5:2.5e-4"
-            ) from None
-    return out
+    return parse_ranges(text, "--bounds", "damper.radial_clearance=4e-5:2.5e-4")
 
 
 def parse_balls(text: str) -> list[int]:

@@ -15,6 +15,7 @@ from ._common import (
     counting,
     eprint,
     non_negative,
+    parse_ranges,
     positive,
 )
 
@@ -64,19 +65,7 @@ def add_parser(sub, common) -> None:
 
 
 def parse_vary(text: str) -> dict:
-    out = {}
-    for item in filter(None, text.split(",")):
-        path, sep, span = item.partition("=")
-        low, sep2, high = span.partition(":")
-        try:
-            if not (sep and sep2):
-                raise ValueError
-            out[path] = (float(low), float(high))
-        except ValueError:
-            raise UsageError(
-                f"--vary = {text!r}: {item!r} is not PATH=LOW:HIGH; allowed e.g. "
-                "bearing.radial_clearance=2.5e-6:1e-5"
-            ) from None
+    out = parse_ranges(text, "--vary", "bearing.radial_clearance=2.5e-6:1e-5")
     if not out:
         raise UsageError("--vary: allowed at least one PATH=LOW:HIGH")
     return out
