@@ -13,6 +13,13 @@ K = mu R l^3 / c^2, the radial and tangential forces on the journal are
 
 i.e. F = -(K/c) [[I1, I2], [I2, I3]] (v_r, v_t) in the (radial, tangential) basis. The matrix is
 positive semi-definite (Cauchy–Schwarz), so the film never does positive work on the journal.
+
+Beyond the paper (docs/model.md §12): end seals (``end_seal``, a pressure p_end = -(l/2) dh/dt /
+C_e at each end, C_e the seal's flow conductance, as a ratio to the film's centre pressure) add a
+linear damping (3/2) sigma_e C_0 exactly; fluid inertia (``inertia``) adds the temporal term, an
+added mass M(q) = (kappa rho R l^3 / 12) ∫ n n^T / h dtheta over the pressurised arc, and the
+axial convective term, -(kappa rho R l^3 / 6) ∫ (v.n)^2 / h^2 n dtheta, with kappa = 12/10 the
+parabolic-profile factor; the squeeze Reynolds number is rho omega c^2 / mu.
 """
 
 from __future__ import annotations
@@ -93,7 +100,9 @@ def eccentricity_ratio(sfd: DamperParams, x, y):
 
 def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
     """Film force (F_x, F_y) [N] on the journal at (x, y) [m] moving at (vx, vy) [m/s] (Eq. 3):
-    the pi-film (the paper's) or, with ``sfd.film == "full"``, the uncavitated 2 pi film.
+    the pi-film (the paper's) or, with ``sfd.film == "full"``, the uncavitated 2 pi film; with
+    the end seals' damping (:func:`seal_damping`) and, with ``sfd.inertia``, the convective
+    inertia force (the added mass, :func:`added_mass`, is the equations of motion's).
 
     Finite and differentiable as e -> 0 (it tends to -C_0 v) and as v -> 0 (it tends to 0).
     For eps >= 1 (journal at the clearance) the result is NaN; the integrator reports it as
@@ -123,7 +132,12 @@ def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
     scale = force_coefficient(sfd) / sfd.radial_clearance
     f_r = -scale * (ints.i1 * v_r + ints.i2 * v_t)
     f_t = -scale * (ints.i2 * v_r + ints.i3 * v_t)
-    return f_r * nx - f_t * ny, f_r * ny + f_t * nx
+    seal = seal_damping(sfd)
+    fx, fy = f_r * nx - f_t * ny - seal * vx, f_r * ny + f_t * nx - seal * vy
+    if sfd.inertia:  # the velocity-dependent part; the added mass acts in the equations of motion
+        cx, cy = convective_force(sfd, x, y, vx, vy)
+        fx, fy = fx + cx, fy + cy
+    return fx, fy
 
 
 class JournalAtClearance(ValueError):
@@ -165,3 +179,89 @@ def squeeze_step_ratio(sfd: DamperParams, eps, dt):
     """
     c_rr = radial_squeeze_damping(sfd, jnp.minimum(eps, 1.0 - 1e-6))
     return dt * c_rr / sfd.journal_mass
+
+
+# ----------------------------------------------------------------------------- beyond the paper
+# End seals and fluid inertia (docs/model.md §12). In the fixed frame the film is
+# h = c - x cos(theta) - y sin(theta), dh/dt = -(v . n), n = (cos theta, sin theta); the axial flow
+# of the short damper is q = -z dh/dt (continuity), and the averaged axial momentum balance
+# -dp/dz = 12 mu q / h^3 + (kappa rho / h)(dq/dt + d(q^2/h)/dz) gives, with p = p_end at z = +-l/2,
+# F = R (l^3/12) ∫ [12 mu h_t / h^3 + kappa rho (h_tt / h - 2 h_t^2 / h^2)] n dtheta + seal term,
+# over the arc where the film is squeezed (v . n > 0; the whole film for the full-film model).
+
+INERTIA_PROFILE_FACTOR = 1.2  # kappa: the parabolic profile's momentum flux over the mean flow's
+FILM_NODES = 24  # Gauss-Legendre nodes over the pressurised arc
+
+
+def squeeze_reynolds_number(sfd: DamperParams, speed):
+    """Re_s = rho omega c^2 / mu [-] at whirl frequency ``speed`` [rad/s]: fluid inertia against
+    viscosity in the film (lubrication theory assumes Re_s << 1; 0.41 for the paper's damper at
+    1500 rad/s with rho = 860 kg/m^3)."""
+    return sfd.density * speed * sfd.radial_clearance**2 / sfd.viscosity
+
+
+def seal_damping(sfd: DamperParams):
+    """The end seals' linear damping [N s/m]: (3/2) sigma_e C_film, C_film the film's own linear
+    limit (:func:`linear_damping`). The seal pressure p_end = -(l/2) dh/dt / C_e is uniform in z;
+    over a squeezed half film ∫ (v.n) n dtheta = (pi/2) v for any position, so the force is
+    exactly linear and isotropic; sigma_e = c^3 / (3 mu l C_e) is p_end over the film's centre
+    pressure at h = c (0: open ends)."""
+    return 1.5 * sfd.end_seal * linear_damping(sfd)
+
+
+def _arc(sfd: DamperParams, vx, vy):
+    """Quadrature nodes (cos, sin) and weights over the pressurised arc: Gauss-Legendre over the
+    half film centred on the velocity's direction (pi-film), the trapezoid rule over the whole
+    film (full)."""
+    u, w = np.polynomial.legendre.leggauss(FILM_NODES)
+    if sfd.film == "full":  # periodic: the trapezoid rule converges geometrically
+        theta = 2.0 * np.pi * np.arange(2 * FILM_NODES) / (2 * FILM_NODES)
+        weight = np.full(2 * FILM_NODES, np.pi / FILM_NODES)
+        return jnp.asarray(np.cos(theta)), jnp.asarray(np.sin(theta)), jnp.asarray(weight)
+    speed2 = vx**2 + vy**2
+    still = speed2 == 0.0
+    inv = jnp.where(still, 0.0, 1.0 / jnp.sqrt(jnp.where(still, 1.0, speed2)))
+    cv, sv = jnp.where(still, 1.0, vx * inv), vy * inv  # direction of v (any, if v = 0)
+    half = 0.5 * np.pi * u
+    ch, sh = jnp.asarray(np.cos(half)), jnp.asarray(np.sin(half))
+    return cv * ch - sv * sh, sv * ch + cv * sh, jnp.asarray(0.5 * np.pi * w)
+
+
+def _inertia_scale(sfd: DamperParams):
+    return INERTIA_PROFILE_FACTOR * sfd.density * sfd.radius * sfd.length**3 / 12.0
+
+
+def added_mass(sfd: DamperParams, x, y, vx, vy):
+    """The film's added mass [kg], a 2x2 matrix: M = (kappa rho R l^3 / 12) ∫ n n^T / h dtheta
+    over the pressurised arc (temporal inertia: the force -M a). At the centre kappa pi rho R l^3
+    / (12 c) for the full film, half that for the pi-film."""
+    cos_t, sin_t, w = _arc(sfd, vx, vy)
+    h = sfd.radial_clearance - x * cos_t - y * sin_t
+    g = w / h
+    m = jnp.array(
+        [[jnp.sum(g * cos_t * cos_t), jnp.sum(g * cos_t * sin_t)], [0.0, jnp.sum(g * sin_t**2)]]
+    )
+    m = m.at[1, 0].set(m[0, 1])
+    return _inertia_scale(sfd) * m
+
+
+def convective_force(sfd: DamperParams, x, y, vx, vy):
+    """(F_x, F_y) [N] of the axial convective inertia of the film:
+    -(kappa rho R l^3 / 6) ∫ (v.n)^2 / h^2 n dtheta over the pressurised arc."""
+    cos_t, sin_t, w = _arc(sfd, vx, vy)
+    h = sfd.radial_clearance - x * cos_t - y * sin_t
+    vn = vx * cos_t + vy * sin_t
+    g = w * vn * vn / (h * h)
+    scale = -2.0 * _inertia_scale(sfd)
+    return scale * jnp.sum(g * cos_t), scale * jnp.sum(g * sin_t)
+
+
+def film_force_by_quadrature(sfd: DamperParams, x, y, vx, vy):
+    """The viscous film force (F_x, F_y) [N] by quadrature of -mu R l^3 ∫ (v.n) n / h^3 dtheta
+    over the pressurised arc: an independent evaluation of :func:`squeeze_film_force` (open
+    ends) through the fixed-frame film that the inertia terms use."""
+    cos_t, sin_t, w = _arc(sfd, vx, vy)
+    h = sfd.radial_clearance - x * cos_t - y * sin_t
+    vn = vx * cos_t + vy * sin_t
+    g = -sfd.viscosity * sfd.radius * sfd.length**3 * w * vn / h**3
+    return jnp.sum(g * cos_t), jnp.sum(g * sin_t)

@@ -28,6 +28,7 @@ itself is jit-compiled once per layout.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -79,7 +80,19 @@ def film_damping(sfd, x, y):
     nx, ny = jnp.where(r > 0, x / safe, 1.0), jnp.where(r > 0, y / safe, 0.0)
     n = jnp.stack([nx, ny])
     t = jnp.stack([-ny, nx])
-    return c_rr * jnp.outer(n, n) + c_tt * jnp.outer(t, t)
+    seal = sfd_model.seal_damping(sfd) * jnp.eye(2)  # the end seals: linear, isotropic
+    return c_rr * jnp.outer(n, n) + c_tt * jnp.outer(t, t) + seal
+
+
+def film_mass(sfd, x, y):
+    """2x2 added mass [kg] of a film with fluid inertia at journal position (x, y) [m], v -> 0:
+    the full film's, or for the pi-film its mean over velocity directions (half the full
+    film's, as for the damping); zeros without ``sfd.inertia``."""
+    if not sfd.inertia:
+        return jnp.zeros((2, 2))
+    share = 1.0 if sfd.film == "full" else 0.5
+    full = dataclasses.replace(sfd, film="full")
+    return share * sfd_model.added_mass(full, x, y, 0.0, 0.0)
 
 
 def _at_shaft_angle(model: rotor.SystemModel) -> rotor.SystemModel:
@@ -110,7 +123,12 @@ def _tangent(model: rotor.SystemModel, angle):
 def _linearize(params: SystemParams, speed, angles):
     model = rotor.build_model(params, speed)
     q0, k, c = jax.vmap(lambda a: _tangent(model, a))(angles)
-    return q0, k, c, jnp.diag(rotor.masses(params))
+    m = jnp.diag(rotor.masses(params))
+    if params.damper.location != "none":
+        qm = jnp.mean(q0, axis=0)
+        added = film_mass(params.damper, qm[rotor.JOURNAL_X], qm[rotor.JOURNAL_Y])
+        m = m.at[rotor.JOURNAL, rotor.JOURNAL].add(added)
+    return q0, k, c, m
 
 
 def healthy(params: SystemParams) -> SystemParams:

@@ -173,11 +173,27 @@ class DamperParams:
     spring_preload: float = _leaf(
         "N", "upward (+y) force of an offset retainer spring; 0 = the paper's Eq. 18", "assumed"
     )
+    density: float = _leaf(
+        "kg/m^3", "damper oil density rho (fluid inertia, with inertia=True)", "assumed"
+    )
+    end_seal: float = _leaf(
+        "-",
+        "end-seal coefficient sigma_e = c^3/(3 mu l C_e), C_e the seal's flow conductance per "
+        "unit circumference: the seal pressure over the film's centre pressure; 0 = open ends "
+        "(the paper's)",
+        "assumed",
+    )
     location: str = _static("which bearing the SFD carries: 'none', 'A' or 'B'")
     film: str = _static(
         "'pi' (half film, cavitated where the pressure would be negative; the paper) or 'full' "
         "(uncavitated 2 pi film)",
         default="pi",
+    )
+    inertia: bool = _static(
+        "fluid inertia of the film (temporal: an added mass; axial convective); False = the "
+        "paper's lubrication theory",
+        "numerics",
+        default=False,
     )
 
 
@@ -225,6 +241,8 @@ def paper_parameters(
     sfd_film: str = "pi",
     defect_kind: str = "inner",
     defect_bearing: str = "B",
+    sfd_inertia: bool = False,
+    sfd_end_seal: float = 0.0,
 ) -> SystemParams:
     """The paper's parameter set (Sec. 2.4, read as docs/model.md §1), the missing values chosen.
 
@@ -239,7 +257,9 @@ def paper_parameters(
     - m_s = 0.5 kg; no spring preload (the paper's Eq. 18), see :func:`jaxrotor.centre_damper`;
     - g = 9.81 m/s^2; cage and defect start at angle 0; defect deeper than the ball can drop.
 
-    ``sfd_film``: the damper's film model, 'pi' (the paper's) or 'full' (uncavitated).
+    ``sfd_film``: the damper's film model, 'pi' (the paper's) or 'full' (uncavitated);
+    ``sfd_inertia`` its fluid inertia and ``sfd_end_seal`` its end-seal coefficient (off and 0 in
+    the paper; oil density 860 kg/m^3 assumed).
     ``defect_kind`` ('inner', the paper's, 'outer' or 'ball') and ``defect_bearing`` ('B', the
     paper's, or 'A') place the defect; an outer-race defect starts at the bottom of the housing
     (-pi/2, the load zone under gravity), the others at angle 0.
@@ -289,8 +309,11 @@ def paper_parameters(
             retainer_stiffness=2.0e6,
             journal_mass=0.5,
             spring_preload=0.0,
+            density=860.0,
+            end_seal=sfd_end_seal,
             location=sfd_location,
             film=sfd_film,
+            inertia=sfd_inertia,
         ),
     )
 
@@ -384,6 +407,7 @@ _POSITIVE = [
     "damper.radius",
     "damper.retainer_stiffness",
     "damper.journal_mass",
+    "damper.density",
 ]
 _NON_NEGATIVE = [
     "rotor.disk_damping",
@@ -395,6 +419,7 @@ _NON_NEGATIVE = [
     "bearing.pressure_viscosity",
     "defect.width",
     "defect.depth",
+    "damper.end_seal",
 ]
 
 

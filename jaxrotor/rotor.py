@@ -194,11 +194,28 @@ def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True, damper=Tr
     return jnp.concatenate(parts) + model.static_load
 
 
+def accelerations(model: SystemModel, t, q, v):
+    """d v / dt [m/s^2]: M^-1 f, with the film's added mass on the journal when the damper has
+    fluid inertia ((m_s I + M_film(q, v)) a_s = f_s, docs/model.md §12)."""
+    f = generalized_forces(model, t, q, v)
+    acc = f * model.inverse_mass
+    sfd = model.params.damper
+    if sfd.location != "none" and sfd.inertia:
+        m = sfd_model.added_mass(sfd, q[JOURNAL_X], q[JOURNAL_Y], v[JOURNAL_X], v[JOURNAL_Y])
+        m = m + sfd.journal_mass * jnp.eye(2)
+        det = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+        fx, fy = f[JOURNAL_X], f[JOURNAL_Y]
+        ax = (m[1, 1] * fx - m[0, 1] * fy) / det
+        ay = (m[0, 0] * fy - m[1, 0] * fx) / det
+        acc = acc.at[JOURNAL_X].set(ax).at[JOURNAL_Y].set(ay)
+    return acc
+
+
 def vector_field(t, state, model: SystemModel):
     """d(state)/dt for state = (q, v)."""
     n = state.shape[0] // 2
     q, v = state[:n], state[n:]
-    return jnp.concatenate([v, generalized_forces(model, t, q, v) * model.inverse_mass])
+    return jnp.concatenate([v, accelerations(model, t, q, v)])
 
 
 # ----------------------------------------------------------------------------- static equilibrium
@@ -356,6 +373,7 @@ __all__ = [
     "STATION_B",
     "Forces",
     "SystemModel",
+    "accelerations",
     "ball_loads",
     "build_model",
     "centre_damper",

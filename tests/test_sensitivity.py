@@ -11,13 +11,11 @@ from jaxrotor import sensitivity as S
 
 def test_line_grammar_round_trips_and_rejects_bad_labels():
     assert S.parse_line is analysis.parse_line  # one grammar for the labeller and the objectives
-    assert analysis.parse_line("2f_i+f") == (2, 1, 0) and analysis.parse_line("f_i-2f") == (
-        1,
-        -2,
-        0,
-    )
-    assert analysis.parse_line("3f") == (0, 3, 0) and analysis.parse_line("10f_i-f") == (10, -1, 0)
-    assert analysis.parse_line("2Nf_cage") == (0, 0, 2)
+    assert analysis.parse_line("2f_i+f") == (2, 1, 0, 0, 0)
+    assert analysis.parse_line("f_i-2f") == (1, -2, 0, 0, 0)
+    assert analysis.parse_line("3f") == (0, 3, 0, 0, 0)
+    assert analysis.parse_line("10f_i-f") == (10, -1, 0, 0, 0)
+    assert analysis.parse_line("2Nf_cage") == (0, 0, 2, 0, 0)
     for n in range(0, 5):
         for m in range(-3, 4):
             for k in (0, 1, 3):

@@ -94,14 +94,36 @@ def counting(least: int = 1):
 
 
 def add_film_flag(parser) -> None:
-    """``--film pi|full``: the damper's film model (:data:`jaxrotor.params.FILM_MODELS`), shared by
-    every subcommand that builds a damper."""
+    """``--film pi|full`` (:data:`jaxrotor.params.FILM_MODELS`), ``--fluid-inertia`` and
+    ``--end-seal``: the damper's model, shared by every subcommand that builds a damper."""
     parser.add_argument(
         "--film",
         choices=["pi", "full"],
         default="pi",
         help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
     )
+    parser.add_argument(
+        "--fluid-inertia",
+        action="store_true",
+        help="the damper film's fluid inertia (an added mass and the axial convective term; "
+        "docs/model.md §12); off in the paper's lubrication theory",
+    )
+    parser.add_argument(
+        "--end-seal",
+        type=non_negative("-"),
+        default=0.0,
+        help="damper end-seal coefficient sigma_e: the seal pressure over the film's centre "
+        "pressure (0 = open ends, the paper's)",
+    )
+
+
+def damper_model_kwargs(args) -> dict:
+    """The ``paper_parameters`` keywords of ``--film``, ``--fluid-inertia`` and ``--end-seal``."""
+    return {
+        "sfd_film": args.film,
+        "sfd_inertia": args.fluid_inertia,
+        "sfd_end_seal": args.end_seal,
+    }
 
 
 DEFECT_SPEC_KEYS = {"width": "m", "depth": "m", "angle": "rad", "ball": "index"}

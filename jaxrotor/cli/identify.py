@@ -12,6 +12,7 @@ from ._common import (
     add_defect_flag,
     add_film_flag,
     apply_defects,
+    damper_model_kwargs,
     eprint,
     non_negative,
     parse_ranges,
@@ -122,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
         sfd_location=args.sfd,
         defect_width=args.defect_width,
         defect_profile=args.defect_profile,
-        sfd_film=args.film,
+        **damper_model_kwargs(args),
         n_balls=balls[0],
     )
     params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)

@@ -9,6 +9,7 @@ from ._common import (
     OutputFolder,
     UsageError,
     add_film_flag,
+    damper_model_kwargs,
     eprint,
     non_negative,
     number_list,
@@ -76,7 +77,12 @@ def run(args: argparse.Namespace) -> int:
     )
     if any(w <= 0 for w in attractor_speeds):
         raise UsageError(f"--attractor-speeds = {args.attractor_speeds!r}: allowed: speeds > 0")
-    sfd = jaxrotor.paper_parameters(sfd_location="B", sfd_film=args.film).damper
+    if args.fluid_inertia or args.end_seal:
+        raise UsageError(
+            "--fluid-inertia / --end-seal: the jump rig's CCO balance and its rigid-rotor "
+            "equations model the open-ended film without inertia; allowed: --film pi|full only"
+        )
+    sfd = jaxrotor.paper_parameters(sfd_location="B", **damper_model_kwargs(args)).damper
     rig = jump.JumpRig(
         args.mass,
         args.stiffness,

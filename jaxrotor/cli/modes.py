@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ._common import add_film_flag, eprint, non_negative
+from ._common import add_film_flag, damper_model_kwargs, eprint, non_negative
 
 HELP = "natural frequencies, damping ratios, whirl and mode shapes at one speed"
 
@@ -52,7 +52,7 @@ def layout_parameters(args, speed: float):
     import jaxrotor
 
     params = jaxrotor.paper_parameters(
-        sfd_location=args.sfd, contact_law=args.contact_law, sfd_film=args.film
+        sfd_location=args.sfd, contact_law=args.contact_law, **damper_model_kwargs(args)
     )
     if args.centre_damper:
         params = jaxrotor.centre_damper(params, max(speed, 1e-9))

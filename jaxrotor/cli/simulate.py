@@ -18,6 +18,7 @@ from ._common import (
     add_film_flag,
     apply_defects,
     counting,
+    damper_model_kwargs,
     describe_defects,
     eprint,
     non_negative,
@@ -210,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
         contact_law=args.contact_law,
         defect_profile=args.defect_profile,
         ehl_table=args.ehl_table,
-        sfd_film=args.film,
+        **damper_model_kwargs(args),
     )
     params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
     jaxrotor.validate(params)

@@ -13,6 +13,7 @@ from ._common import (
     add_film_flag,
     apply_defects,
     counting,
+    damper_model_kwargs,
     eprint,
     non_negative,
     parse_ranges,
@@ -83,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     vary = parse_vary(args.vary)
     lines = [x for x in args.lines.split(",") if x]
     params = jaxrotor.paper_parameters(
-        sfd_location=args.sfd, defect_width=args.defect_width, sfd_film=args.film
+        sfd_location=args.sfd, defect_width=args.defect_width, **damper_model_kwargs(args)
     )
     params = apply_defects(params, args.defect, args.defect_width, "rectangular")
     protocol = jaxrotor.make_protocol(

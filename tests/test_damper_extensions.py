@@ -1,0 +1,129 @@
+"""End seals and fluid inertia of the damper (docs/model.md §12): the fixed-frame quadrature
+against Eq. 3's closed forms, the seal term against quadrature of its pressure field, the added
+mass and the convective force at the centre against closed forms, the squeeze Reynolds number."""
+
+import dataclasses
+import math
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxrotor
+from jaxrotor import damper as sfd_model
+
+SFD = jaxrotor.paper_parameters(sfd_location="B").damper
+C = SFD.radial_clearance
+RNG = np.random.default_rng(7)
+
+
+def states(n=12, eps_max=0.6):
+    for _ in range(n):
+        r, a = eps_max * C * RNG.random(), 2 * np.pi * RNG.random()
+        v, b = 0.05 * RNG.random() + 1e-3, 2 * np.pi * RNG.random()
+        yield r * math.cos(a), r * math.sin(a), v * math.cos(b), v * math.sin(b)
+
+
+@pytest.mark.parametrize("film", ["pi", "full"])
+def test_fixed_frame_quadrature_is_the_closed_form_film(film):
+    sfd = dataclasses.replace(SFD, film=film)
+    for x, y, vx, vy in states():
+        want = np.array(sfd_model.squeeze_film_force(sfd, x, y, vx, vy))
+        got = np.array(sfd_model.film_force_by_quadrature(sfd, x, y, vx, vy))
+        np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-12 * np.abs(want).max())
+
+
+def seal_force_by_pressure(sfd, x, y, vx, vy, sigma, nodes=4000):
+    """Independent: integrate p = p_end + (z^2 - l^2/4)/2 12 mu h_t / h^3 over the squeezed part
+    of the film (h_t < 0) and the length (midpoint rule in theta, exact in z), with the seal's
+    conductance C_e = c^3 / (3 mu l sigma), p_end = -(l/2) h_t / C_e."""
+    theta = (np.arange(nodes) + 0.5) * 2 * np.pi / nodes
+    n = np.stack([np.cos(theta), np.sin(theta)])
+    h = C - x * n[0] - y * n[1]
+    ht = -(vx * n[0] + vy * n[1])
+    mu, r, length = sfd.viscosity, sfd.radius, sfd.length
+    squeezed = ht < 0 if sfd.film == "pi" else np.ones_like(ht, bool)
+    conductance = C**3 / (3 * mu * length * sigma)
+    p_end = -(length / 2) * ht / conductance
+    # ∫ p dz over [-l/2, l/2] = l p_end - (l^3/12) 12 mu h_t / h^3
+    line = length * p_end - length**3 * mu * ht / h**3
+    return -r * np.sum(np.where(squeezed, line, 0.0) * n, axis=1) * (2 * np.pi / nodes)
+
+
+@pytest.mark.parametrize("film", ["pi", "full"])
+def test_end_seal_force_against_quadrature_of_its_pressure(film):
+    sigma = 0.7
+    sfd = dataclasses.replace(SFD, film=film, end_seal=sigma)
+    for x, y, vx, vy in states(6, 0.5):
+        want = seal_force_by_pressure(sfd, x, y, vx, vy, sigma)
+        got = np.array(sfd_model.squeeze_film_force(sfd, x, y, vx, vy))
+        np.testing.assert_allclose(got, want, rtol=2e-4)
+    # the linear limit: C = (1 + 3 sigma / 2) C_film
+    c0 = float(sfd_model.linear_damping(sfd))
+    f = np.array(sfd_model.squeeze_film_force(sfd, 0.0, 0.0, 1e-3, 0.0))
+    np.testing.assert_allclose(-f[0] / 1e-3, (1 + 1.5 * sigma) * c0, rtol=1e-12)
+
+
+def test_added_mass_against_closed_forms():
+    sfd = dataclasses.replace(SFD, film="full", inertia=True)
+    k = sfd_model.INERTIA_PROFILE_FACTOR * sfd.density * sfd.radius * sfd.length**3 / 12
+    m0 = np.asarray(sfd_model.added_mass(sfd, 0.0, 0.0, 0.0, 0.0))
+    np.testing.assert_allclose(m0, k * np.pi / C * np.eye(2), rtol=1e-13, atol=1e-15)
+    # off centre along x: ∫ cos^2 / (1 - e cos) = 2 pi (1/sqrt(1 - e^2) - 1) / e^2 (Gradshteyn)
+    e = 0.4
+    m = np.asarray(sfd_model.added_mass(sfd, e * C, 0.0, 0.0, 0.0))
+    want_xx = k / C * 2 * np.pi * (1 / math.sqrt(1 - e**2) - 1) / e**2
+    want_yy = k / C * 2 * np.pi * (1 - math.sqrt(1 - e**2)) / e**2  # ∫ sin^2 / (1 - e cos)
+    np.testing.assert_allclose(
+        [m[0, 0], m[1, 1], m[0, 1]], [want_xx, want_yy, 0.0], rtol=1e-9, atol=1e-15
+    )
+    # the pi-film at the centre: half the film, half the added mass (any direction of motion)
+    pi = dataclasses.replace(sfd, film="pi")
+    m_pi = np.asarray(sfd_model.added_mass(pi, 0.0, 0.0, 0.3, -0.2))
+    np.testing.assert_allclose(m_pi, 0.5 * k * np.pi / C * np.eye(2), rtol=1e-12, atol=1e-15)
+
+
+def test_convective_force_at_the_centre():
+    """pi-film at the centre: ∫ over the squeezed half of (v.n)^2 n = (4/3) |v| v, so
+    F = -(2/9) kappa rho R l^3 |v| v / c^2; the full film's cancels by symmetry."""
+    sfd = dataclasses.replace(SFD, inertia=True)
+    v = np.array([0.03, -0.04])
+    f = np.array(sfd_model.convective_force(sfd, 0.0, 0.0, *v))
+    kappa = sfd_model.INERTIA_PROFILE_FACTOR
+    want = -2 / 9 * kappa * sfd.density * sfd.radius * sfd.length**3 * np.linalg.norm(v) * v / C**2
+    np.testing.assert_allclose(f, want, rtol=1e-12)
+    full = np.array(sfd_model.convective_force(dataclasses.replace(sfd, film="full"), 0, 0, *v))
+    assert np.abs(full).max() < 1e-12 * np.abs(want).max()
+    # quadratic in the velocity everywhere
+    f1 = np.array(sfd_model.convective_force(sfd, 0.3 * C, -0.2 * C, *v))
+    f2 = np.array(sfd_model.convective_force(sfd, 0.3 * C, -0.2 * C, *(2 * v)))
+    np.testing.assert_allclose(f2, 4 * f1, rtol=1e-12)
+
+
+def test_squeeze_reynolds_number_of_the_paper_damper():
+    assert abs(float(sfd_model.squeeze_reynolds_number(SFD, 1500.0)) - 0.413) < 0.002
+
+
+def test_a_run_with_fluid_inertia_and_seals():
+    """At 100 rad/s Re_s = 0.03: inertia moves the response by little; sealed ends damp the
+    journal more. The added mass enters the journal's equation ((m_s + M) a = f)."""
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    proto = jaxrotor.make_protocol(100.0, transient_seconds=0.2, record_seconds=0.2)
+    base = jaxrotor.simulate(p, 100.0, protocol=proto)
+    wet = jaxrotor.simulate(jaxrotor.replace(p, "damper.inertia", True), 100.0, protocol=proto)
+    sealed = jaxrotor.simulate(jaxrotor.replace(p, "damper.end_seal", 2.0), 100.0, protocol=proto)
+    rms = {
+        k: float(np.std(np.asarray(r.channels["journal_x"])))
+        for k, r in (("base", base), ("wet", wet), ("sealed", sealed))
+    }
+    assert abs(rms["wet"] / rms["base"] - 1) < 0.05, rms
+    assert rms["sealed"] < rms["base"], rms
+    model = jaxrotor.build_model(jaxrotor.replace(p, "damper.inertia", True), 100.0)
+    q = jnp.asarray(wet.final_state[:8])
+    v = jnp.asarray(wet.final_state[8:])
+    acc = np.asarray(jaxrotor.rotor.accelerations(model, 0.0, q, v))
+    f = np.asarray(jaxrotor.rotor.generalized_forces(model, 0.0, q, v))
+    m = np.asarray(sfd_model.added_mass(model.params.damper, q[6], q[7], v[6], v[7]))
+    np.testing.assert_allclose(
+        (p.damper.journal_mass * np.eye(2) + m) @ acc[6:8], f[6:8], rtol=1e-10
+    )
