@@ -3,13 +3,25 @@ time-stepping loop (``jaxrotor.runtime.setup``), made here, never at library imp
 
 import contextlib
 import logging
+import os
+import tempfile
 
 import jax
 import pytest
 
 import jaxrotor
 
-jaxrotor.runtime.setup()
+# One persistent compilation cache for the whole run, shared by the test processes (pytest-xdist
+# workers inherit this environment), the jaxrotor commands the tests start (XDG_CACHE_HOME) and
+# the notebooks' kernels (JAX_COMPILATION_CACHE_DIR): a program compiled once is read back by the
+# others. A fresh folder per run (never the user's cache), kept by the first process that sets it.
+_CACHE_ROOT = os.environ.setdefault(
+    "JAXROTOR_TEST_CACHE", tempfile.mkdtemp(prefix="jaxrotor-test-cache-")
+)
+os.environ["XDG_CACHE_HOME"] = _CACHE_ROOT
+_JAX_CACHE = os.path.join(_CACHE_ROOT, "jaxrotor", "jax")
+os.environ["JAX_COMPILATION_CACHE_DIR"] = _JAX_CACHE
+jaxrotor.runtime.setup(compilation_cache=_JAX_CACHE)
 
 
 class _CompileLog(logging.Handler):

@@ -155,6 +155,13 @@ def test_design_command_lowers_the_objective_and_verifies(tmp_path):
     )
     row = report["verification_full_protocol"]["100.0"]
     assert row["after"]["objective"] < row["before"]["objective"]
+    # the design under the other damper models; its own model's row is the design's objective
+    robust = report["robustness"]
+    assert len(robust) == 4 and [r["design_model"] for r in robust.values()].count(True) == 1
+    own = next(r for r in robust.values() if r["design_model"])
+    short = report["objective_short_protocol"]
+    assert abs(own["initial"] / short["before"] - 1) < 1e-6
+    assert abs(own["final"] / short["after"] - 1) < 1e-6
     for name in ("convergence.png", "before_after.png"):
         assert (out / name).stat().st_size > 10_000
     assert cli.main(["design", "--params", "clearance,mass"]) == 2

@@ -174,6 +174,10 @@ def test_simulate_interrupted_exits_with_one_line_and_leaves_nothing(tmp_path, s
         [sys.executable, "-m", "jaxrotor.cli", "simulate", "--out", str(out)],
         stderr=subprocess.PIPE,
         text=True,
+        # a test process may run with SIGINT ignored (a shell's background job, a pytest-xdist
+        # worker), which a child inherits: Python then never raises KeyboardInterrupt. The
+        # command runs as from a terminal, with the default disposition.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     assert proc.stderr is not None
     line = ""
@@ -181,15 +185,6 @@ def test_simulate_interrupted_exits_with_one_line_and_leaves_nothing(tmp_path, s
         line = proc.stderr.readline()
     time.sleep(0.5)
     proc.send_signal(sig)
-    # Seen once, on a machine with other jobs on both cores: the signal was lost (it arrived while
-    # XLA executed a chunk) and the run finished. As a user would press Ctrl-C again, the test
-    # repeats the signal every 2 s while the run goes on; one line must still say what stopped.
-    for _ in range(10):
-        try:
-            proc.wait(timeout=2)
-            break
-        except subprocess.TimeoutExpired:
-            proc.send_signal(sig)
     err = proc.stderr.read()
     proc.wait(timeout=60)
     assert proc.returncode == code, err

@@ -44,7 +44,7 @@ def test_paper_parameters_values_and_sources():
 def test_every_physical_value_is_a_float_leaf_and_choices_are_static():
     p = jaxrotor.paper_parameters(sfd_location="B")
     leaves = jax.tree_util.tree_leaves(p)
-    assert len(leaves) == len(jaxrotor.leaf_paths(p)) == 8 + 11 + 3 + 7
+    assert len(leaves) == len(jaxrotor.leaf_paths(p)) == 8 + 11 + 3 + 9
     assert all(isinstance(x, float) for x in leaves)
     treedef = jax.tree_util.tree_structure(p)
     assert "'B'" in str(treedef) and "ehl" in str(treedef)

@@ -20,9 +20,9 @@ def test_line_grammar_round_trips_and_rejects_bad_labels():
         for m in range(-3, 4):
             for k in (0, 1, 3):
                 if (n, m, k) != (0, 0, 0):
-                    assert analysis.parse_line(analysis.line_label(n, m, k)) == (n, m, k)
+                    assert analysis.parse_line(analysis.line_label(n, m, k))[:3] == (n, m, k)
     for bad in ("2g+f", "", "f_if", "2f_i f", "0", "+"):
-        with pytest.raises(ValueError, match="allowed: n f_i"):
+        with pytest.raises(ValueError, match="allowed: sums of integer multiples"):
             analysis.parse_line(bad)
     # frequencies from the closed forms of Eq. 19 and the cage speed
     fr = jaxrotor.characteristic_frequencies(jaxrotor.paper_parameters().bearing, 100.0)

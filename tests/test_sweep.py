@@ -127,7 +127,15 @@ def _case_files(out):
 def _kill_after(cmd, out, at_least, delay, sig=signal.SIGKILL):
     """Start ``cmd``, wait until ``at_least`` cases are written, then ``delay`` s more, and send
     ``sig``; returns the process's stderr."""
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # as from a terminal: SIGINT not ignored even where this process ignores it (a shell's
+        # background job, a pytest-xdist worker)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 300
     while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < at_least:
         if proc.poll() is not None:

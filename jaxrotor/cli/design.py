@@ -5,7 +5,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import OutputFolder, UsageError, counting, eprint, non_negative, positive
+from ._common import (
+    OutputFolder,
+    UsageError,
+    add_film_flag,
+    counting,
+    damper_model_kwargs,
+    eprint,
+    non_negative,
+    positive,
+)
 
 HELP = "tune the damper by gradients to lower fault-line amplitudes"
 CHANNELS = ("disk_x", "disk_y", "station_b_x", "station_b_y", "journal_x", "journal_y")
@@ -78,6 +87,14 @@ def add_parser(sub, common) -> None:
         default="rectangular",
         help="defect window: the paper's rectangular one, or smooth",
     )
+    add_film_flag(des)
+    des.add_argument(
+        "--robustness",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="report the objective of the initial and the final design under the other damper "
+        "models (pi/full film, fluid inertia, end seals), short protocol",
+    )
     des.add_argument(
         "--verify-periods",
         type=non_negative("shaft periods"),
@@ -138,10 +155,48 @@ def _parse(args):
             analysis.parse_line(lab)
     except ValueError as err:
         raise UsageError(f"--objective = {args.objective!r}: {err}") from None
-    params = jaxrotor.paper_parameters(sfd_location=args.sfd, defect_profile=args.defect_profile)
+    params = jaxrotor.paper_parameters(
+        sfd_location=args.sfd, defect_profile=args.defect_profile, **damper_model_kwargs(args)
+    )
     for w in speeds:
         jaxrotor.check_resolution(params, w, 1e-5)
     return wrt, bounds, speeds, lines, params
+
+
+DAMPER_MODELS = {  # name -> (film, inertia, end_seal)
+    "pi film": ("pi", False, 0.0),
+    "full film": ("full", False, 0.0),
+    "pi film + fluid inertia": ("pi", True, 0.0),
+    "pi film + end seals (sigma_e = 1)": ("pi", False, 1.0),
+}
+
+
+def robustness(objective, initial, final) -> dict:
+    """The objective [m] of the initial and the final design under each of :data:`DAMPER_MODELS`
+    (the objective's short protocol): how much of the design's gain survives a different
+    damper model. The design's own model is marked."""
+    import dataclasses
+
+    import numpy as np
+
+    from .. import sensitivity as sens
+
+    own = (initial.damper.film, initial.damper.inertia, float(initial.damper.end_seal))
+    out = {}
+    for name, (film, inertia, seal) in DAMPER_MODELS.items():
+        row = {}
+        for tag, p in (("initial", initial), ("final", final)):
+            model = dataclasses.replace(p.damper, film=film, inertia=inertia, end_seal=seal)
+            value = sens.evaluate(objective, dataclasses.replace(p, damper=model))
+            row[tag] = float(np.asarray(value))
+        row["ratio"] = row["final"] / row["initial"]
+        row["design_model"] = (film, inertia, seal) == own
+        out[name] = row
+        eprint(
+            f"jaxrotor design: under the {name}: J {row['initial']:.4e} -> {row['final']:.4e} m "
+            f"({row['ratio']:.3f}x)" + (" (the design's model)" if row["design_model"] else "")
+        )
+    return out
 
 
 def _print_iteration(rec) -> None:
@@ -294,6 +349,7 @@ def run(args: argparse.Namespace) -> int:
             "after": result.final_objective,
         },
         "verification_full_protocol": verify,
+        "robustness": robustness(objective, params, result.params) if args.robustness else None,
         "parameters": jaxrotor.describe(result.params),
     }
     write_json(out / "design.json", report, default=float)
