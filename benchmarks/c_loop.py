@@ -60,7 +60,13 @@ def _lib():
         lib = ctypes.CDLL(str(build()))
         dp = ctypes.POINTER(ctypes.c_double)
         lib.integrate.argtypes = [
-            dp, dp, ctypes.c_double, ctypes.c_int, ctypes.c_long, ctypes.c_long, ctypes.c_double
+            dp,
+            dp,
+            ctypes.c_double,
+            ctypes.c_int,
+            ctypes.c_long,
+            ctypes.c_long,
+            ctypes.c_double,
         ]
         lib.integrate.restype = ctypes.c_int
         lib.integrate_batch.argtypes = [
@@ -96,9 +102,7 @@ def integrate_batch(y0s, cs, n_steps: int, dt: float) -> np.ndarray:
     ys = np.ascontiguousarray(y0s, dtype=float).copy()
     cs = np.ascontiguousarray(cs, dtype=float)
     b, dim = ys.shape
-    code = _lib().integrate_batch(
-        _ptr(ys), _ptr(cs), GUESS_XI[0], b, dim, cs.shape[1], n_steps, dt
-    )
+    code = _lib().integrate_batch(_ptr(ys), _ptr(cs), GUESS_XI[0], b, dim, cs.shape[1], n_steps, dt)
     if code != 0:
         raise ValueError("the C loop handles the fine EHL table or the dry law, <= 32 balls")
     return ys
