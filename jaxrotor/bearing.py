@@ -345,8 +345,8 @@ class DefectGeometry:
     initial_cos: ArrayLike  # cos, sin of the defect's angle at phi = 0
     initial_sin: ArrayLike
     turn_ratio: ArrayLike  # its angle per radian of shaft: 1 inner, 0 outer, BSF/f ball
-    drop_inner: ArrayLike  # rectangular drop [m] at full width: a race defect's; a ball's pit
-    drop_outer: ArrayLike  # at the inner race, and (drop_outer) facing the outer race
+    drop_inner: ArrayLike  # rectangular drop [m] at full width: a race defect's, or a ball's pit
+    drop_outer: ArrayLike  # meeting the inner race; a ball's pit meeting the outer race [m]
     profile: str
     kind: str
     bearing: str
@@ -449,9 +449,10 @@ def kinematics(b: BearingParams, defects, shaft_angle) -> BearingKinematics:
             angles.append((shaft_cos * c0 - shaft_sin * s0, shaft_sin * c0 + shaft_cos * s0))
         elif g.kind == "outer":
             angles.append((jnp.asarray(c0), jnp.asarray(s0)))
-        else:
-            spin = jnp.arctan2(s0, c0) + g.turn_ratio * shaft_angle
-            angles.append((jnp.cos(spin), jnp.sin(spin)))
+        else:  # psi_0 + (BSF/f) phi, by angle addition from the pit's start
+            turned = g.turn_ratio * shaft_angle
+            ct, st = jnp.cos(turned), jnp.sin(turned)
+            angles.append((ct * c0 - st * s0, st * c0 + ct * s0))
     return BearingKinematics(jnp.cos(cage), jnp.sin(cage), shaft_cos, shaft_sin, tuple(angles))
 
 

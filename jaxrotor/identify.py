@@ -151,10 +151,17 @@ def paper_targets(which: str = "fundamental") -> list[Target]:
 # ----------------------------------------------------------------------------- the model
 
 
-def short_protocols(speeds, bearing, transient_seconds: float, min_record: float):
-    from .sensitivity import short_protocols as protocols
+def _plan(targets, bearing, transient_seconds: float, min_record: float):
+    """(keys, protocols): each target's (line, channel, speed), and one short protocol per
+    distinct speed in sorted order (:func:`jaxrotor.sensitivity.short_protocols`)."""
+    from .sensitivity import short_protocols
 
-    return protocols(speeds, bearing, transient_seconds=transient_seconds, min_record=min_record)
+    keys = tuple((t.line, t.channel, float(t.speed)) for t in targets)
+    speeds = sorted({k[2] for k in keys})
+    protocols = short_protocols(
+        speeds, bearing, transient_seconds=transient_seconds, min_record=min_record
+    )
+    return keys, protocols
 
 
 def _amplitudes(params, ln_p, free, keys, protocols):
@@ -177,10 +184,6 @@ def _amplitudes(params, ln_p, free, keys, protocols):
     return jnp.stack(out)
 
 
-def _target_keys(targets) -> tuple:
-    return tuple((t.line, t.channel, float(t.speed)) for t in targets)
-
-
 def predictor(
     params: SystemParams,
     free: Sequence[str],
@@ -191,9 +194,7 @@ def predictor(
 ) -> Callable:
     """``amplitudes(ln_p)`` [m]: the model's amplitude of each target's line for the free leaves
     at exp(ln_p), one short run per distinct speed (traceable: jit, jacfwd)."""
-    keys = _target_keys(targets)
-    speeds = sorted({k[2] for k in keys})
-    protocols = short_protocols(speeds, params.bearing, transient_seconds, min_record)
+    keys, protocols = _plan(targets, params.bearing, transient_seconds, min_record)
     return lambda ln_p: _amplitudes(params, ln_p, tuple(free), keys, protocols)
 
 
@@ -324,9 +325,7 @@ def identify(
     lo, hi = np.log(box[:, 0]), np.log(box[:, 1])
     start = np.array([float(np.asarray(get(params, p))) for p in free])
     z = np.clip(np.log(start), lo, hi)
-    keys = _target_keys(targets)
-    speeds = sorted({k[2] for k in keys})
-    protocols = short_protocols(speeds, params.bearing, transient_seconds, min_record)
+    keys, protocols = _plan(targets, params.bearing, transient_seconds, min_record)
     measured = jnp.asarray([t.amplitude for t in targets])
     sigma = jnp.asarray([t.sigma for t in targets])
 

@@ -12,6 +12,7 @@ from ._common import (
     add_defect_flag,
     add_film_flag,
     apply_defects,
+    counting,
     damper_model_kwargs,
     eprint,
     non_negative,
@@ -81,7 +82,9 @@ def add_parser(sub, common) -> None:
         help="discarded transient of each run [s] (the targets are steady-state lines)",
     )
     p.add_argument("--record", type=positive("s"), default=0.5, help="least record of each run [s]")
-    p.add_argument("--max-iterations", type=int, default=25, help="Levenberg-Marquardt steps")
+    p.add_argument(
+        "--max-iterations", type=counting(1), default=25, help="Levenberg-Marquardt steps"
+    )
     p.add_argument(
         "--out", type=Path, default=None, help="output folder (default ./results/identify-<time>)"
     )

@@ -151,17 +151,13 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
         )
 
 
-def peak_table(
-    channels: dict, time, sample_rate: float, bearing, speed: float, defects=None
-) -> dict:
+def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float, defects) -> dict:
     """The labelled largest spectral lines of the disk and of each station with a defect
     (summary.json's ``peaks``): each labelled line measured at its exact frequency
     (:func:`jaxrotor.analysis.line_peaks`), named from the line families of the ``defects``
-    (default: the paper's inner-race defect on B)."""
+    (:func:`jaxrotor.all_defects` of the run's parameters)."""
     from .. import analysis
-    from ..params import DefectParams
 
-    defects = defects or (DefectParams(1e-3, math.inf, 0.0, "rectangular"),)
     kinds = tuple(dict.fromkeys(d.kind for d in defects))
     stations = {f"station_{d.bearing.lower()}_y" for d in defects}
     out = {}

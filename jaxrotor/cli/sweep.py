@@ -228,6 +228,7 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
                         protocol.sample_rate,
                         params.bearing,
                         case.speed,
+                        jaxrotor.all_defects(params),
                     )
                     save_npz(stem(loc, case, ".npz"), time=times, **channels)
                 write_json(stem(loc, case, ".json"), meta)  # last: it marks the case done
