@@ -456,13 +456,10 @@ def kinematics(b: BearingParams, defects, shaft_angle) -> BearingKinematics:
     return BearingKinematics(jnp.cos(cage), jnp.sin(cage), shaft_cos, shaft_sin, tuple(angles))
 
 
-def ball_approaches(
-    b: BearingParams, defects, kin: BearingKinematics, station: str, dx, dy, cos_j, sin_j
-):
-    """delta_j [m] of each ball (Eq. 12 as corrected): dx cos theta_j + dy sin theta_j - mu_b -
-    the depths of the defects of bearing ``station`` ('A' or 'B') under ball j, for the inner
-    race displaced by (dx, dy) [m] from the outer race. Several defects' depths add up."""
-    approach = dx * cos_j + dy * sin_j - b.radial_clearance
+def defect_depths(b: BearingParams, defects, kin: BearingKinematics, station: str, cos_j, sin_j):
+    """The summed depths [m], shape (N,), of the defects of bearing ``station`` ('A' or 'B') under
+    each ball at ball directions (cos_j, sin_j): a function of time only (the angles)."""
+    total = jnp.zeros(b.n_balls)
     for g, (cd, sd) in zip(defects, kin.defects, strict=True):
         if g.bearing != station:
             continue
@@ -473,8 +470,45 @@ def ball_approaches(
             cos_rel = cos_j * cd + sin_j * sd
             sin_rel = sin_j * cd - cos_j * sd
             depth = defect_depth_under_balls(b, g, cos_rel, sin_rel)
-        approach = approach - depth
-    return approach
+        total = total + depth
+    return total
+
+
+def ball_approaches(
+    b: BearingParams, defects, kin: BearingKinematics, station: str, dx, dy, cos_j, sin_j
+):
+    """delta_j [m] of each ball (Eq. 12 as corrected): dx cos theta_j + dy sin theta_j - mu_b -
+    the depths of the defects of bearing ``station`` ('A' or 'B') under ball j, for the inner
+    race displaced by (dx, dy) [m] from the outer race. Several defects' depths add up."""
+    depth = defect_depths(b, defects, kin, station, cos_j, sin_j)
+    return dx * cos_j + dy * sin_j - b.radial_clearance - depth
+
+
+class BallGeometry(NamedTuple):
+    """Where the balls of both bearings are at one instant, a function of time only (built once
+    per stage time by :func:`ball_geometry`; the state enters later, in :func:`pair_forces`)."""
+
+    cos: jax.Array  # (N,) cos theta_j, shared by both bearings (one cage angle)
+    sin: jax.Array  # (N,) sin theta_j
+    depth: jax.Array  # (2, N) defect depth under each ball of bearings A and B [m]
+
+
+def ball_geometry(b: BearingParams, defects, kin: BearingKinematics) -> BallGeometry:
+    """Ball directions (Eq. 14) and the defect depths under them (Eqs. 15–17) for both bearings."""
+    cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
+    depth = jnp.stack([defect_depths(b, defects, kin, s, cos_j, sin_j) for s in ("A", "B")])
+    return BallGeometry(cos_j, sin_j, depth)
+
+
+def pair_forces(b: BearingParams, law: ContactLaw, balls: BallGeometry, rel_a, rel_b):
+    """Forces [N], shape (2,) each, on the inner races of bearings A and B displaced by rel_a,
+    rel_b [m] from their outer races, the balls at ``balls``: one contact solve over all 2N
+    balls (both bearings share geometry, contact law and cage angle)."""
+    rel = jnp.stack([rel_a, rel_b])  # (2, 2)
+    approach = rel[:, :1] * balls.cos + rel[:, 1:] * balls.sin - b.radial_clearance - balls.depth
+    loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
+    fx, fy = -jnp.sum(loads * balls.cos, axis=-1), -jnp.sum(loads * balls.sin, axis=-1)
+    return jnp.stack([fx[0], fy[0]]), jnp.stack([fx[1], fy[1]])
 
 
 def ball_loads(
@@ -515,13 +549,4 @@ def bearing_pair_forces(
     The same as two :func:`bearing_force` calls (both bearings share geometry, contact law and
     cage angle), with one contact solve over all 2N balls: half the per-call work of the solver.
     """
-    cos_j, sin_j = ball_directions(b, kin.cage_cos, kin.cage_sin)
-    approach = jnp.stack(
-        [
-            ball_approaches(b, defects, kin, "A", rel_a[0], rel_a[1], cos_j, sin_j),
-            ball_approaches(b, defects, kin, "B", rel_b[0], rel_b[1], cos_j, sin_j),
-        ]
-    )
-    loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
-    fx, fy = -jnp.sum(loads * cos_j, axis=-1), -jnp.sum(loads * sin_j, axis=-1)
-    return jnp.stack([fx[0], fy[0]]), jnp.stack([fx[1], fy[1]])
+    return pair_forces(b, law, ball_geometry(b, defects, kin), rel_a, rel_b)

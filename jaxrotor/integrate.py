@@ -43,18 +43,40 @@ RK4 = ButcherTableau(
 ).check()
 
 
-VectorField = Callable[[Any, jax.Array, Any], jax.Array]  # f(t [s], y, args) -> dy/dt
+VectorField = Callable[..., jax.Array]  # f(t [s], y, args) -> dy/dt, or f(t, y, args, u)
+TimeInputs = Callable[[Any, Any], Any]  # inputs(t [s], args) -> a pytree of time-only values
 
 
-def rk_step(f: VectorField, tableau: ButcherTableau, t, y, dt, args):
-    """One explicit RK step from (t, y) of size dt; ``f(t, y, args)``."""
+def stage_times(tableau: ButcherTableau) -> tuple[np.ndarray, tuple[int, ...]]:
+    """The distinct stage offsets c (in units of dt) and, per stage, the index of its offset
+    (RK4: offsets (0, 1/2, 1), stages (0, 1, 1, 2))."""
+    offsets, index = np.unique(np.asarray(tableau.c, dtype=float), return_inverse=True)
+    return offsets, tuple(int(i) for i in index)
+
+
+def step_inputs(inputs: TimeInputs, tableau: ButcherTableau, t, dt, args):
+    """``inputs`` at the distinct stage times t + c dt of one step, stacked on a leading axis
+    (one vectorised evaluation: ``vmap``)."""
+    offsets, _ = stage_times(tableau)
+    times = t + jnp.asarray(offsets) * dt
+    return jax.vmap(inputs, in_axes=(0, None))(times, args)
+
+
+def rk_step(f: VectorField, tableau: ButcherTableau, t, y, dt, args, u=None):
+    """One explicit RK step from (t, y) of size dt; ``f(t, y, args)``, or ``f(t, y, args, u_i)``
+    when ``u`` (from :func:`step_inputs`) gives the time-only inputs of each stage."""
+    _, index = stage_times(tableau)
     ks = []
     for i in range(len(tableau.b)):
         yi = y
         for j, aij in enumerate(tableau.a[i][:i]):
             if aij != 0.0:
                 yi = yi + (dt * aij) * ks[j]
-        ks.append(f(t + tableau.c[i] * dt, yi, args))
+        ti = t + tableau.c[i] * dt
+        if u is None:
+            ks.append(f(ti, yi, args))
+        else:
+            ks.append(f(ti, yi, args, jax.tree.map(lambda a, i=index[i]: a[i], u)))
     incr = sum(float(bi) * k for bi, k in zip(tableau.b, ks, strict=True) if bi != 0.0)
     return y + dt * incr
 
@@ -69,21 +91,43 @@ def integrate(
     args,
     tableau: ButcherTableau = RK4,
     t0=0.0,
+    inputs: TimeInputs | None = None,
 ):
     """Advance ``n_samples * steps_per_sample`` steps from step index ``first_step``.
 
     Returns ``(y_final, samples)`` with ``samples[i]`` the state after
     ``(i + 1) * steps_per_sample`` steps; the time of step n is ``t0 + n * dt``.
     ``first_step`` may be traced (an integer array), so chunks reuse one compilation.
+
+    ``inputs(t, args)``: the vector field's time-only values (angles, say), then passed as
+    ``f(t, y, args, u)``. They are evaluated for the next step's stage times inside each step
+    and carried by the scan, so that each is computed once per stage time, in one vectorised
+    block, and read by every stage that needs it (XLA would otherwise recompute them inside
+    each fused consumer).
     """
     first_step = jnp.asarray(first_step)
+    if inputs is None:
 
-    def inner(y, n):
-        return rk_step(f, tableau, t0 + n * dt, y, dt, args), None
+        def inner(y, n):
+            return rk_step(f, tableau, t0 + n * dt, y, dt, args), None
 
-    def outer(y, i):
+        def outer(y, i):
+            steps = first_step + i * steps_per_sample + jnp.arange(steps_per_sample)
+            y, _ = jax.lax.scan(inner, y, steps)
+            return y, y
+
+        return jax.lax.scan(outer, y0, jnp.arange(n_samples))
+
+    def inner_u(carry, n):
+        y, u = carry
+        u_next = step_inputs(inputs, tableau, t0 + (n + 1) * dt, dt, args)
+        return (rk_step(f, tableau, t0 + n * dt, y, dt, args, u), u_next), None
+
+    def outer_u(carry, i):
         steps = first_step + i * steps_per_sample + jnp.arange(steps_per_sample)
-        y, _ = jax.lax.scan(inner, y, steps)
-        return y, y
+        carry, _ = jax.lax.scan(inner_u, carry, steps)
+        return carry, carry[0]
 
-    return jax.lax.scan(outer, y0, jnp.arange(n_samples))
+    u0 = step_inputs(inputs, tableau, t0 + first_step * dt, dt, args)
+    (y, _), samples = jax.lax.scan(outer_u, (y0, u0), jnp.arange(n_samples))
+    return y, samples

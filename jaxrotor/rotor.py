@@ -124,6 +124,21 @@ def kinematics(model: SystemModel, t) -> brg.BearingKinematics:
     return brg.kinematics(model.params.bearing, model.defects, shaft_angle(model, t))
 
 
+class TimeInputs(NamedTuple):
+    """What the right-hand side needs of the time alone (no state): the angles, the balls'
+    directions and the defect depths under them. :func:`time_inputs` builds it; the integrator
+    evaluates it once per stage time and hands it to :func:`vector_field`."""
+
+    kin: brg.BearingKinematics
+    balls: brg.BallGeometry
+
+
+def time_inputs(t, model: SystemModel) -> TimeInputs:
+    """:class:`TimeInputs` at time t [s] (the ``inputs`` of :func:`jaxrotor.integrate.integrate`)."""
+    kin = kinematics(model, t)
+    return TimeInputs(kin, brg.ball_geometry(model.params.bearing, model.defects, kin))
+
+
 def _bearing_displacements(params: SystemParams, q):
     """Inner race relative to outer race [m] at A and B (Eq. 12; minus the journal under an
     SFD)."""
@@ -134,11 +149,10 @@ def _bearing_displacements(params: SystemParams, q):
     return rel_a, rel_b
 
 
-def _support(model: SystemModel, q, v, kin: brg.BearingKinematics, damper=True) -> Forces:
+def _support(model: SystemModel, q, v, u: TimeInputs, damper=True) -> Forces:
     p = model.params
-    b = p.bearing
     rel_a, rel_b = _bearing_displacements(p, q)
-    fa, fb = brg.bearing_pair_forces(b, model.defects, model.law, kin, rel_a, rel_b)
+    fa, fb = brg.pair_forces(p.bearing, model.law, u.balls, rel_a, rel_b)
     if p.damper.location == "none" or not damper:
         fs = jnp.zeros(2, q.dtype)
     else:
@@ -152,7 +166,7 @@ def _support(model: SystemModel, q, v, kin: brg.BearingKinematics, damper=True) 
 
 def support_forces(model: SystemModel, t, q, v) -> Forces:
     """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
-    return _support(model, q, v, kinematics(model, t))
+    return _support(model, q, v, time_inputs(t, model))
 
 
 def ball_loads(model: SystemModel, t, q):
@@ -165,15 +179,19 @@ def ball_loads(model: SystemModel, t, q):
     return la, lb
 
 
-def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True, damper=True):
+def generalized_forces(
+    model: SystemModel, t, q, v, *, unbalance=True, damper=True, u: TimeInputs | None = None
+):
     """Right-hand side of M a = f(t, q, v) [N] (Eq. 18), one entry per coordinate.
 
     ``damper=False`` drops the film force (it vanishes at v = 0; the static problem uses this so
-    that a trial position beyond the clearance does not give NaN)."""
+    that a trial position beyond the clearance does not give NaN). ``u``: :func:`time_inputs` at
+    t, when the caller has it."""
     r, s = model.params.rotor, model.params.damper
-    kin = kinematics(model, t)
+    u = time_inputs(t, model) if u is None else u
+    kin = u.kin
     disk, sta_a, sta_b = q[DISK], q[STATION_A], q[STATION_B]
-    f = _support(model, q, v, kin, damper)
+    f = _support(model, q, v, u, damper)
     k, c_o = r.shaft_stiffness, r.station_damping
     f_disk = -r.disk_damping * v[DISK] - k * (2.0 * disk - sta_a - sta_b)
     if unbalance:  # m_r e (omega^2 (cos phi, sin phi) + alpha (sin phi, -cos phi))
@@ -194,10 +212,11 @@ def generalized_forces(model: SystemModel, t, q, v, *, unbalance=True, damper=Tr
     return jnp.concatenate(parts) + model.static_load
 
 
-def accelerations(model: SystemModel, t, q, v):
+def accelerations(model: SystemModel, t, q, v, u: TimeInputs | None = None):
     """d v / dt [m/s^2]: M^-1 f, with the film's added mass on the journal when the damper has
-    fluid inertia ((m_s I + M_film(q, v)) a_s = f_s, docs/model.md §12)."""
-    f = generalized_forces(model, t, q, v)
+    fluid inertia ((m_s I + M_film(q, v)) a_s = f_s, docs/model.md §12). ``u``: as
+    :func:`generalized_forces`."""
+    f = generalized_forces(model, t, q, v, u=u)
     acc = f * model.inverse_mass
     sfd = model.params.damper
     if sfd.location != "none" and sfd.inertia:
@@ -211,11 +230,11 @@ def accelerations(model: SystemModel, t, q, v):
     return acc
 
 
-def vector_field(t, state, model: SystemModel):
-    """d(state)/dt for state = (q, v)."""
+def vector_field(t, state, model: SystemModel, u: TimeInputs | None = None):
+    """d(state)/dt for state = (q, v); ``u``: :func:`time_inputs` at t (computed when absent)."""
     n = state.shape[0] // 2
     q, v = state[:n], state[n:]
-    return jnp.concatenate([v, accelerations(model, t, q, v)])
+    return jnp.concatenate([v, accelerations(model, t, q, v, u)])
 
 
 # ----------------------------------------------------------------------------- static equilibrium
@@ -373,6 +392,7 @@ __all__ = [
     "STATION_B",
     "Forces",
     "SystemModel",
+    "TimeInputs",
     "accelerations",
     "ball_loads",
     "build_model",
@@ -387,5 +407,6 @@ __all__ = [
     "shaft_speed",
     "static_equilibrium",
     "support_forces",
+    "time_inputs",
     "vector_field",
 ]

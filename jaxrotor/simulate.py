@@ -298,7 +298,16 @@ def plausibility_warnings(params: SystemParams, diagnostics: dict, initial_state
 
 @partial(jax.jit, static_argnames=("dt", "n_samples", "steps_per_sample"))
 def _run_chunk(model, y0, first_step, dt, n_samples, steps_per_sample):
-    return integrate(rotor.vector_field, y0, first_step, dt, n_samples, steps_per_sample, model)
+    return integrate(
+        rotor.vector_field,
+        y0,
+        first_step,
+        dt,
+        n_samples,
+        steps_per_sample,
+        model,
+        inputs=rotor.time_inputs,
+    )
 
 
 def _observe(model: rotor.SystemModel, times, states):
@@ -464,7 +473,16 @@ def _simulate_traced(
         else _initial(model, protocol.initial_state)
     )
     if protocol.transient_steps:
-        y, _ = integrate(rotor.vector_field, y, 0, protocol.dt, 1, protocol.transient_steps, model)
+        y, _ = integrate(
+            rotor.vector_field,
+            y,
+            0,
+            protocol.dt,
+            1,
+            protocol.transient_steps,
+            model,
+            inputs=rotor.time_inputs,
+        )
     _, states = integrate(
         rotor.vector_field,
         y,
@@ -473,6 +491,7 @@ def _simulate_traced(
         protocol.n_samples,
         protocol.steps_per_sample,
         model,
+        inputs=rotor.time_inputs,
     )
     times = _sample_times(protocol, protocol.transient_steps, protocol.n_samples)
     channels, diag = _observe(model, times, states)

@@ -1,6 +1,8 @@
 """RK4: the tableau, convergence order on the linearised system (exact solution by expm), chunking,
 and the convergence of the nonlinear model with and without the defect."""
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -62,6 +64,32 @@ def test_chunks_continue_exactly_and_time_comes_from_the_step_index():
     y_b, s_b = integrate(f, y_a, 40, 1e-3, 12, 5, None)
     np.testing.assert_array_equal(np.asarray(y_all), np.asarray(y_b))
     np.testing.assert_array_equal(np.asarray(s_all), np.concatenate([s_a, s_b]))
+
+
+def test_time_inputs_are_carried_once_per_stage_time():
+    """With ``inputs``, each stage sees the inputs at its own time t + c dt (the carried values
+    equal the field computing them itself), chunks still continue exactly, and the rotor's field
+    gives the same trajectory either way (a ball defect and an inner-race one: both kinds of
+    turning angle)."""
+    f = lambda t, y, args: jnp.stack([y[1], -y[0] + jnp.cos(3.0 * t)])
+    g = lambda t, y, args, u: jnp.stack([y[1], -y[0] + u])
+    forcing = lambda t, args: jnp.cos(3.0 * t)
+    y0 = jnp.array([1.0, 0.0])
+    y_f, s_f = integrate(f, y0, 7, 1e-3, 20, 5, None, t0=0.25)
+    y_g, s_g = integrate(g, y0, 7, 1e-3, 20, 5, None, t0=0.25, inputs=forcing)
+    np.testing.assert_allclose(np.asarray(s_g), np.asarray(s_f), rtol=1e-14, atol=1e-15)
+    y_a, _ = integrate(g, y0, 7, 1e-3, 8, 5, None, t0=0.25, inputs=forcing)
+    y_b, _ = integrate(g, y_a, 47, 1e-3, 12, 5, None, t0=0.25, inputs=forcing)
+    np.testing.assert_array_equal(np.asarray(y_b), np.asarray(y_g))
+
+    p = jaxrotor.paper_parameters(sfd_location="B", defect_kind="ball")
+    p = dataclasses.replace(p, extra_defects=(jaxrotor.paper_parameters().defect,))
+    model = jaxrotor.build_model(p, 150.0)
+    y = rotor.state_from_positions(jaxrotor.static_equilibrium(model)[0])
+    plain = integrate(rotor.vector_field, y, 3, 1e-5, 30, 10, model)[1]
+    carried = integrate(rotor.vector_field, y, 3, 1e-5, 30, 10, model, inputs=rotor.time_inputs)[1]
+    scale = float(jnp.max(jnp.abs(plain)))
+    np.testing.assert_allclose(np.asarray(carried), np.asarray(plain), rtol=0, atol=1e-12 * scale)
 
 
 def nonlinear_end_state(params, dt, t_end=0.08):
