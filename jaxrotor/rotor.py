@@ -134,7 +134,7 @@ class TimeInputs(NamedTuple):
 
 
 def time_inputs(t, model: SystemModel) -> TimeInputs:
-    """:class:`TimeInputs` at time t [s] (the ``inputs`` of :func:`jaxrotor.integrate.integrate`)."""
+    """:class:`TimeInputs` at time t [s]: the ``inputs`` of :func:`jaxrotor.integrate.integrate`."""
     kin = kinematics(model, t)
     return TimeInputs(kin, brg.ball_geometry(model.params.bearing, model.defects, kin))
 

@@ -75,7 +75,7 @@ def test_time_inputs_are_carried_once_per_stage_time():
     g = lambda t, y, args, u: jnp.stack([y[1], -y[0] + u])
     forcing = lambda t, args: jnp.cos(3.0 * t)
     y0 = jnp.array([1.0, 0.0])
-    y_f, s_f = integrate(f, y0, 7, 1e-3, 20, 5, None, t0=0.25)
+    _, s_f = integrate(f, y0, 7, 1e-3, 20, 5, None, t0=0.25)
     y_g, s_g = integrate(g, y0, 7, 1e-3, 20, 5, None, t0=0.25, inputs=forcing)
     np.testing.assert_allclose(np.asarray(s_g), np.asarray(s_f), rtol=1e-14, atol=1e-15)
     y_a, _ = integrate(g, y0, 7, 1e-3, 8, 5, None, t0=0.25, inputs=forcing)
