@@ -53,3 +53,14 @@ def _count_compilations(*function_names: str):
 @pytest.fixture
 def count_compilations():
     return _count_compilations
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (``--dist loadgroup``, pyproject.toml), the tests of a file that share a
+    module-scoped fixture run on one worker, so that the fixture is computed once; the other
+    tests go to whichever worker is free."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        defs = info.name2fixturedefs.values() if info is not None else ()
+        if any(d.scope == "module" for group in defs for d in group):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))

@@ -1,6 +1,8 @@
 """The command on bad input and interruption: a one-line message naming the flag, its value and
 what is allowed, exit status 2 (130 on Ctrl-C, 143 on SIGTERM), no traceback, no file left."""
 
+import contextlib
+import io
 import signal
 import subprocess
 import sys
@@ -9,7 +11,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from jaxrotor import __version__
+from jaxrotor import __version__, cli
 
 # (subcommand and flags, the text the message must contain: the flag or parameter it names)
 BAD_INPUTS = [
@@ -98,18 +100,39 @@ def _with_out(args, out):
     return [*args, "--out", str(out)] if needs_out else args
 
 
+def _in_process(args) -> subprocess.CompletedProcess:
+    """``jaxrotor ARGS`` called in this process (``jaxrotor.cli.main``), its output captured."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = cli.main(args)
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
+
+
+# The first bad input of each subcommand runs as a real process (the installed command, from
+# interpreter start to exit status); the others call the same entry point in this process,
+# which saves a JAX import per input.
+AS_PROCESS = sorted(
+    {(a[0] if a else ""): i for i, (a, _) in reversed(list(enumerate(BAD_INPUTS)))}.values()
+)
+
+
 @pytest.fixture(scope="module")
 def bad_input_runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("bad")
     outs = [root / f"case{i}" / "out" for i in range(len(BAD_INPUTS))]
+    argv = [_with_out(args, out) for (args, _), out in zip(BAD_INPUTS, outs, strict=True)]
     with ThreadPoolExecutor(max_workers=2) as pool:
-        procs = list(
-            pool.map(
-                lambda a: _cli(_with_out(*a)),
-                [(args, out) for (args, _), out in zip(BAD_INPUTS, outs, strict=True)],
-            )
+        processes = dict(
+            zip(AS_PROCESS, pool.map(_cli, [argv[i] for i in AS_PROCESS]), strict=True)
         )
+    procs = [processes[i] if i in processes else _in_process(a) for i, a in enumerate(argv)]
     return procs, outs
+
+
+def test_each_subcommand_is_checked_as_a_real_process():
+    assert {BAD_INPUTS[i][0][:1][0] if BAD_INPUTS[i][0] else "" for i in AS_PROCESS} == {
+        a[0] if a else "" for a, _ in BAD_INPUTS
+    }
 
 
 def test_there_are_at_least_thirty_bad_inputs():

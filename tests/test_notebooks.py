@@ -1,12 +1,17 @@
 """Every notebook in notebooks/ runs top to bottom (nbclient, a fresh kernel, no outputs kept).
 
 Each notebook runs in its own Python process (nbclient there, the kernel under it), apart from
-this one: the test process has run Dask clusters and other event loops by then, and twice in
-fifteen runs a kernel sat idle while its client waited for a reply that never came. A run that
-has not finished after NOTEBOOK_SECONDS is killed and started once more; a second hang fails."""
+the test processes, which have run Dask clusters and other event loops by then: twice in fifteen
+runs a kernel sat idle while its client waited for a reply that never came, and once a notebook
+took 300 s where it takes 15. The kernel talks to its client over Unix sockets in a folder of its
+own (no TCP ports, which Dask's clusters and other kernels also pick). A run that has not
+finished after NOTEBOOK_SECONDS is killed and started once more; a second hang fails. A slow run
+warns with the time of each cell, to tell a slow cell from a slow handshake."""
 
+import json
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -15,17 +20,33 @@ nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
 NOTEBOOKS = sorted((Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
-NOTEBOOK_SECONDS = 420  # the slowest notebook takes about 40 s here
+NOTEBOOK_SECONDS = 240  # the slowest notebook takes about 40 s here, 45 s beside other tests
+SLOW_SECONDS = 90
 
 RUNNER = r"""
-import sys
+import json, sys, tempfile, time
+from datetime import datetime
+from pathlib import Path
 import nbclient, nbformat
+from jupyter_client.manager import KernelManager
+start = time.perf_counter()
 path = sys.argv[1]
 nb = nbformat.read(path, as_version=4)
-client = nbclient.NotebookClient(
-    nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": sys.argv[2]}}
-)
-client.execute()
+with tempfile.TemporaryDirectory(prefix="jaxrotor-kernel-") as sockets:
+    km = KernelManager(kernel_name="python3", transport="ipc", ip=str(Path(sockets) / "k"))
+    client = nbclient.NotebookClient(
+        nb, km=km, timeout=200, resources={"metadata": {"path": sys.argv[2]}}
+    )
+    client.execute()
+def seconds(cell):
+    t = cell.get("metadata", {}).get("execution", {})
+    a, b = t.get("iopub.execute_input"), t.get("shell.execute_reply")
+    if not (a and b):
+        return None
+    parse = lambda s: datetime.fromisoformat(s.replace("Z", "+00:00"))
+    return round((parse(b) - parse(a)).total_seconds(), 1)
+cells = [seconds(c) for c in nb.cells if c.cell_type == "code"]
+print(json.dumps({"cells": cells, "total": round(time.perf_counter() - start, 1)}))
 errors = [
     o.get("ename", "") + ": " + o.get("evalue", "")
     for c in nb.cells
@@ -62,3 +83,7 @@ def test_notebook_executes(path, monkeypatch):
         print(f"{path.name}: no result after {NOTEBOOK_SECONDS} s; running it once more")
         proc = _execute(path)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    timing = json.loads(proc.stdout.strip().splitlines()[-1])
+    if timing["total"] > SLOW_SECONDS:
+        message = f"{path.name} took {timing['total']} s; its cells [s]: {timing['cells']}"
+        warnings.warn(message, stacklevel=1)

@@ -99,7 +99,7 @@ def reproduce(
     figure, _ = causes_module.campbell_figure()
     save_figure(figure, out / "campbell.png", dpi=90)
     fundamentals = {loc: _fundamental(runner, loc) for loc in ("none", "A", "B")}
-    table, _, _ = causes_module.sensitivity(runner.devices, log)
+    table, _, _ = causes_module.sensitivity(runner.devices, log, quick)
     sections = Sections(
         causes_module.modal_table_markdown(),
         causes_module.mirror_markdown(fundamentals),

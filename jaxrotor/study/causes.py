@@ -22,7 +22,7 @@ from .. import modal
 from ..params import paper_parameters, replace
 from ..simulate import simulate
 from .figures import BEARING, Claim
-from .runner import CHANNEL, parallel_map
+from .runner import CHANNEL, SENSITIVITY_PROTOCOL, parallel_map
 
 STUDY_SPEEDS = (50.0, 100.0, 150.0, 200.0, 250.0)  # [rad/s] the speeds the paper's figures use
 SOURCE = "station_b_y"  # the defect's force enters at bearing B's station, mostly vertically
@@ -237,11 +237,12 @@ def _vary(params, v: Variant | None):
 
 
 def _measure(job):
-    """(variant, location, speed) -> the quoted quantities of one short run."""
-    variant, location, speed = job
+    """(variant, location, speed, quick) -> the quoted quantities of one short run."""
+    variant, location, speed, quick = job
+    transient, at_least = SENSITIVITY_PROTOCOL[quick]
     p = _vary(paper_parameters(sfd_location=location), variant)
-    record, _ = A.bin_aligned_record(speed, p.bearing, 0.5)
-    res = simulate(p, speed, transient_seconds=0.2, record_seconds=record)
+    record, _ = A.bin_aligned_record(speed, p.bearing, at_least)
+    res = simulate(p, speed, transient_seconds=transient, record_seconds=record)
     x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
     peaks = A.line_peaks(x, t, res.sample_rate, p.bearing, speed, count=30)
     fault = [pk for pk in peaks if pk.label and "f_i" in pk.label]
@@ -263,13 +264,14 @@ def _measure(job):
 SENSITIVITY_CASES = (("none", 100.0), ("none", 150.0), ("B", 100.0))
 
 
-def sensitivity(devices=None, log=lambda s: None) -> tuple[str, dict, float]:
-    """Run every variant at the sensitivity cases (a 0.2 s transient, 0.5 s records); returns
-    (Markdown table, raw numbers, wall time [s])."""
+def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dict, float]:
+    """Run every variant at the sensitivity cases (a 0.2 s transient, 0.5 s records; ``quick``:
+    0.1 s and 0.25 s, as the quick study's cases); returns (Markdown table, raw numbers, wall
+    time [s])."""
     start = time.perf_counter()
     variants: list[Variant | None] = [None, *VARIANTS]
     jobs = [
-        (v, loc, w)
+        (v, loc, w, quick)
         for v in variants
         for loc, w in SENSITIVITY_CASES
         # N is a static choice (a compilation per layout): its damper case is left out

@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 from ..files import write_json, write_text
 from .figures import Claim
-from .runner import CHANNEL, Runner
+from .runner import CHANNEL, SENSITIVITY_PROTOCOL, Runner
 
 PROTOCOLS = {
     True: "QUICK (transient 0.2 s from the static equilibrium, records >= 0.25 s)",
@@ -43,6 +43,7 @@ def _cell(text: str) -> str:
 def report_markdown(
     claims: list[Claim], quick: bool, runner: Runner, sections: Sections, causes: dict
 ) -> str:
+    transient, record = SENSITIVITY_PROTOCOL[quick]
     lines = [
         "# jaxrotor: the paper's Section 3, reproduced",
         "",
@@ -87,9 +88,9 @@ def report_markdown(
         "",
         "## Sensitivity to the values the paper does not give",
         "",
-        "One change at a time from the defaults, each case a 0.2 s transient from the static "
-        "equilibrium and a 0.5 s record (structure, not the paper's protocol); the disk_y mode "
-        "from the linear model.",
+        f"One change at a time from the defaults, each case a {transient:g} s transient from the "
+        f"static equilibrium and a {record:g} s record (structure, not the paper's protocol); the "
+        "disk_y mode from the linear model.",
         "",
         sections.sensitivity,
         "",

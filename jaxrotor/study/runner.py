@@ -42,6 +42,10 @@ class Task(NamedTuple):
     run: Callable[[], Any]
 
 
+# the sensitivity section's runs, (transient, shortest record) [s], by ``quick``
+SENSITIVITY_PROTOCOL = {False: (0.2, 0.5), True: (0.1, 0.25)}
+
+
 def case_protocol(quick: bool, speed: float) -> dict:
     """The study's protocol of a case at ``speed`` [rad/s] (see :class:`Runner`)."""
     record, _ = analysis.bin_aligned_record(
