@@ -55,10 +55,22 @@ def count_compilations():
     return _count_compilations
 
 
+# the files whose tests take longest start first, so that no worker is left with them at the end
+SLOW_FILES = (
+    "tests/test_study.py",
+    "tests/test_identify.py",
+    "tests/test_notebooks.py",
+    "tests/test_distributed.py",
+    "tests/test_sweep.py",
+)
+
+
 def pytest_collection_modifyitems(config, items):
     """Under pytest-xdist (``--dist loadgroup``, pyproject.toml), the tests of a file that share a
     module-scoped fixture run on one worker, so that the fixture is computed once; the other
-    tests go to whichever worker is free."""
+    tests go to whichever worker is free. :data:`SLOW_FILES` go first."""
+    rank = {name: i for i, name in enumerate(SLOW_FILES)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::")[0], len(rank)))
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         defs = info.name2fixturedefs.values() if info is not None else ()

@@ -52,7 +52,8 @@ def test_synthetic_unbalance_and_damper_clearance_recovered_within_standard_erro
         assert 1e-3 < fit.stderr[path] / want < 0.05
     assert fit.at_bound == [] and fit.unidentifiable == []
     assert fit.cost < 3 * len(targets)  # chi^2 of noise at 0.8 sigma, less what the fit absorbs
-    exact = ident.identify(start, targets, FREE, **KW)  # noise-free: the truth itself
+    # noise-free, from where the noisy fit ended (a few stderr off): the truth itself
+    exact = ident.identify(fit.params, targets, FREE, **KW)
     for path in FREE:
         assert abs(exact.values[path] / float(jaxrotor.get(truth, path)) - 1) < 1e-6
 

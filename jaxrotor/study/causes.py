@@ -274,8 +274,9 @@ def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dic
         (v, loc, w, quick)
         for v in variants
         for loc, w in SENSITIVITY_CASES
-        # N is a static choice (a compilation per layout): its damper case is left out
-        if not (v is not None and v.path == "bearing.n_balls" and loc != "none")
+        # N is a static choice (a compilation per layout): its damper case is left out, and the
+        # quick study leaves N alone (two compilations for a structure check)
+        if not (v is not None and v.path == "bearing.n_balls" and (loc != "none" or quick))
     ]
     log(f"        sensitivity: {len(jobs)} short runs")
     import jax
@@ -293,7 +294,9 @@ def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dic
     for v in variants:
         name = v.name if v else "default"
         n100, n150, b100 = (table.get((name, loc, w)) for loc, w in SENSITIVITY_CASES)
-        assert n100 is not None and n150 is not None
+        if n100 is None or n150 is None:  # the quick study's N variants
+            rows.append(f"| {name} | not run in the quick study | | | | |")
+            continue
         mode_b = f"{b100['disk_y_mode_hz']:.1f}" if b100 else "-"
         ratio = f"{b100['2f_i+f'] / n100['2f_i+f']:.3g}" if b100 else "- (not run)"
         rows.append(
