@@ -500,15 +500,26 @@ def ball_geometry(b: BearingParams, defects, kin: BearingKinematics) -> BallGeom
     return BallGeometry(cos_j, sin_j, depth)
 
 
-def pair_forces(b: BearingParams, law: ContactLaw, balls: BallGeometry, rel_a, rel_b):
-    """Forces [N], shape (2,) each, on the inner races of bearings A and B displaced by rel_a,
-    rel_b [m] from their outer races, the balls at ``balls``: one contact solve over all 2N
-    balls (both bearings share geometry, contact law and cage angle)."""
+def pair_loads(b: BearingParams, law: ContactLaw, balls: BallGeometry, rel_a, rel_b):
+    """Inner-contact loads Q_j [N], shape (2, N), of bearings A and B with their inner races
+    displaced by rel_a, rel_b [m] from their outer races, the balls at ``balls``: one contact
+    solve over all 2N balls (both bearings share geometry, contact law and cage angle)."""
     rel = jnp.stack([rel_a, rel_b])  # (2, 2)
     approach = rel[:, :1] * balls.cos + rel[:, 1:] * balls.sin - b.radial_clearance - balls.depth
-    loads = ball_load(approach, law, ehl=b.contact_law == "ehl")
+    return ball_load(approach, law, ehl=b.contact_law == "ehl")
+
+
+def forces_from_loads(balls: BallGeometry, loads):
+    """Forces [N], shape (2,) each, on the inner races of A and B from their ball loads (2, N):
+    F = -sum_j Q_j (cos theta_j, sin theta_j) (Eq. 11)."""
     fx, fy = -jnp.sum(loads * balls.cos, axis=-1), -jnp.sum(loads * balls.sin, axis=-1)
     return jnp.stack([fx[0], fy[0]]), jnp.stack([fx[1], fy[1]])
+
+
+def pair_forces(b: BearingParams, law: ContactLaw, balls: BallGeometry, rel_a, rel_b):
+    """Forces [N], shape (2,) each, on the inner races of bearings A and B: :func:`pair_loads`
+    summed by :func:`forces_from_loads`."""
+    return forces_from_loads(balls, pair_loads(b, law, balls, rel_a, rel_b))
 
 
 def ball_loads(

@@ -4,7 +4,8 @@ A method is a Butcher tableau (numpy, checked on construction); :func:`rk_step` 
 step; :func:`integrate` runs ``n_samples`` outer scan iterations of ``steps_per_sample`` inner
 steps each and returns the state after each outer iteration (decimated output). Time is computed
 from the integer step index, t_n = n dt, never accumulated, so the shaft, cage and defect phases
-stay exact over millions of steps.
+stay exact over millions of steps. A vector field may take its time-only values (angles, say)
+from an ``inputs`` function, which :func:`integrate` evaluates once per stage time and carries.
 """
 
 from __future__ import annotations

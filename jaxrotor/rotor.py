@@ -150,9 +150,14 @@ def _bearing_displacements(params: SystemParams, q):
 
 
 def _support(model: SystemModel, q, v, u: TimeInputs, damper=True) -> Forces:
+    return _support_and_loads(model, q, v, u, damper)[0]
+
+
+def _support_and_loads(model: SystemModel, q, v, u: TimeInputs, damper=True):
     p = model.params
     rel_a, rel_b = _bearing_displacements(p, q)
-    fa, fb = brg.pair_forces(p.bearing, model.law, u.balls, rel_a, rel_b)
+    loads = brg.pair_loads(p.bearing, model.law, u.balls, rel_a, rel_b)
+    fa, fb = brg.forces_from_loads(u.balls, loads)
     if p.damper.location == "none" or not damper:
         fs = jnp.zeros(2, q.dtype)
     else:
@@ -161,12 +166,18 @@ def _support(model: SystemModel, q, v, u: TimeInputs, damper=True) -> Forces:
                 p.damper, q[JOURNAL_X], q[JOURNAL_Y], v[JOURNAL_X], v[JOURNAL_Y]
             )
         )
-    return Forces(fa, fb, fs)
+    return Forces(fa, fb, fs), loads
 
 
 def support_forces(model: SystemModel, t, q, v) -> Forces:
     """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
     return _support(model, q, v, time_inputs(t, model))
+
+
+def support_forces_and_loads(model: SystemModel, t, q, v) -> tuple[Forces, jax.Array]:
+    """:func:`support_forces` and the ball loads [N], shape (2, N) (bearings A, B), of the same
+    contact solve."""
+    return _support_and_loads(model, q, v, time_inputs(t, model))
 
 
 def ball_loads(model: SystemModel, t, q):
@@ -407,6 +418,7 @@ __all__ = [
     "shaft_speed",
     "static_equilibrium",
     "support_forces",
+    "support_forces_and_loads",
     "time_inputs",
     "vector_field",
 ]

@@ -320,7 +320,9 @@ def _observe(model: rotor.SystemModel, times, states):
     channels.update(
         {name.replace("_x", "_vx").replace("_y", "_vy"): v[:, i] for i, name in enumerate(names)}
     )
-    forces = jax.vmap(lambda t, qq, vv: rotor.support_forces(model, t, qq, vv))(times, q, v)
+    forces, ball_loads = jax.vmap(
+        lambda t, qq, vv: rotor.support_forces_and_loads(model, t, qq, vv)
+    )(times, q, v)
     channels.update(
         bearing_a_fx=forces.bearing_a[:, 0],
         bearing_a_fy=forces.bearing_a[:, 1],
@@ -334,12 +336,7 @@ def _observe(model: rotor.SystemModel, times, states):
             damper_fy=forces.damper[:, 1],
             journal_eccentricity_ratio=eps,
         )
-
-    def max_load(t, qq):
-        la, lb = rotor.ball_loads(model, t, qq)
-        return jnp.maximum(jnp.max(la), jnp.max(lb))
-
-    loads = jax.vmap(max_load)(times, q)
+    loads = jnp.max(ball_loads, axis=(1, 2))
     finite = jnp.all(jnp.isfinite(states), axis=1)
     return channels, {"eccentricity": eps, "max_ball_load": loads, "finite": finite}
 
