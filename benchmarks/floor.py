@@ -3,11 +3,12 @@
     pip install -e ".[bench]" && python benchmarks/floor.py
 
 The paper's case with the damper on the faulty bearing (EHL contact, fine table, dt = 1e-5 s,
-100 rad/s). Prints (1) the C loop's agreement with jaxrotor over 1e5 steps; (2) µs per RK4 step of
-one trajectory, jaxrotor against C, best of 3; (3) per-trajectory µs per step of 64 trajectories:
-jaxrotor's best of one-after-another, vmap and 2 host devices (fresh processes, as
-benchmarks/run.py), against the C loop on 2 OpenMP threads; (4) the ratios. Needs a C compiler
-(``cc``); the loop is built by benchmarks/c_loop.py.
+100 rad/s). Prints (1) the C loop's agreement with jaxrotor over 1e5 steps; (2) µs per RK4 step
+of one trajectory, jaxrotor against C, best of 7 interleaved; (3) per-trajectory µs per step of
+64 trajectories: jaxrotor's best of one-after-another, vmap and 2 host devices (fresh processes,
+as benchmarks/run.py; best of 3 processes, vmap once), against the C loop on 2 OpenMP threads
+(best of 7); (4) the ratios. Needs a C compiler (``cc``); the loop is built by
+benchmarks/c_loop.py.
 """
 
 import os
@@ -16,6 +17,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
+
+
+REPEATS = 7  # interleaved, best of each: the machine is noisy
 
 
 def main():
@@ -53,7 +57,7 @@ def main():
     # (2) one trajectory
     best_j = best_c = float("inf")
     jax.block_until_ready(_run_chunk(model, y0, 0, 1e-5, 2000, 10))
-    for _ in range(3):
+    for _ in range(REPEATS):
         t0 = time.perf_counter()
         for k in range(n // 20_000):
             jax.block_until_ready(_run_chunk(model, y0, k * 20_000, 1e-5, 2000, 10))
@@ -68,18 +72,23 @@ def main():
 
     # (3) 64 trajectories
     batch, steps = 64, 6250
+
+    def best_child(repeats=3, **kw):  # each in a fresh process; vmap is never the best here
+        return min((child(batch, steps, **kw) for _ in range(repeats)), key=lambda r: r[KEY])
+
+    KEY = "us_per_traj_step"
     runs = {
-        "one after another": child(batch, steps),
-        "vmap": child(batch, steps, mode="vmap"),
-        "2 host devices": child(batch, steps, devices=2),
+        "one after another": best_child(),
+        "vmap": best_child(1, mode="vmap"),
+        "2 host devices": best_child(devices=2),
     }
-    best = min(r["us_per_traj_step"] for r in runs.values())
+    best = min(r[KEY] for r in runs.values())
     ys = np.repeat(y0n[None], batch, 0)
     cs = np.stack([NM.constants(jaxrotor.build_model(p, w)) for w in np.linspace(80, 120, batch)])
     threads = os.environ.get("OMP_NUM_THREADS", str(os.cpu_count()))
     c_loop.integrate_batch(ys, cs, 10, 1e-5)
     best_cb = float("inf")
-    for _ in range(3):
+    for _ in range(REPEATS):
         t0 = time.perf_counter()
         c_loop.integrate_batch(ys, cs, steps, 1e-5)
         best_cb = min(best_cb, 1e6 * (time.perf_counter() - t0) / (batch * steps))
