@@ -431,6 +431,31 @@ class BearingKinematics(NamedTuple):
     defects: tuple = ()
 
 
+def turning_angles(b: BearingParams, defects, shaft_angle):
+    """The angles [rad] whose cos and sin :func:`kinematics` needs, shape (2 + k,): the shaft
+    angle phi, the cage angle theta_0 + (omega_c/omega) phi (Eq. 16), and the turned angle
+    (BSF/f) phi of each of the k ball defects (in the order of ``defects``)."""
+    cage = b.initial_cage_angle + cage_speed_ratio(b) * shaft_angle
+    turned = [g.turn_ratio * shaft_angle for g in defects if g.kind == "ball"]
+    return jnp.stack([jnp.asarray(a, dtype=float) for a in (shaft_angle, cage, *turned)])
+
+
+def kinematics_from_trig(b: BearingParams, defects, cos, sin) -> BearingKinematics:
+    """:func:`kinematics` from the cos and sin of :func:`turning_angles` (no trig here)."""
+    angles, ball = [], 2
+    for g in defects:
+        c0, s0 = g.initial_cos, g.initial_sin
+        if g.kind == "inner":  # theta_d0 + phi
+            angles.append((cos[0] * c0 - sin[0] * s0, sin[0] * c0 + cos[0] * s0))
+        elif g.kind == "outer":
+            angles.append((jnp.asarray(c0), jnp.asarray(s0)))
+        else:  # psi_0 + (BSF/f) phi, by angle addition from the pit's start
+            ct, st = cos[ball], sin[ball]
+            angles.append((ct * c0 - st * s0, st * c0 + ct * s0))
+            ball += 1
+    return BearingKinematics(cos[1], sin[1], cos[0], sin[0], tuple(angles))
+
+
 def kinematics(b: BearingParams, defects, shaft_angle) -> BearingKinematics:
     """Cage, shaft and defect angles for a shaft angle phi [rad] (omega t at a constant speed).
 
@@ -438,22 +463,11 @@ def kinematics(b: BearingParams, defects, shaft_angle) -> BearingKinematics:
     sits at theta_0 + (omega_c/omega) phi + 2 pi (j-1)/N (Eq. 14 as corrected), an inner-race
     defect's centre at theta_d0 + phi (Eq. 17 as corrected; by angle addition, no trig), an
     outer-race defect stays where it is, a ball's pit spins at BSF relative to the cage.
-    ``defects``: a tuple of :class:`DefectGeometry`.
+    ``defects``: a tuple of :class:`DefectGeometry`. One vector cos and sin of
+    :func:`turning_angles`, then :func:`kinematics_from_trig`.
     """
-    cage = b.initial_cage_angle + cage_speed_ratio(b) * shaft_angle
-    shaft_cos, shaft_sin = jnp.cos(shaft_angle), jnp.sin(shaft_angle)
-    angles = []
-    for g in defects:
-        c0, s0 = g.initial_cos, g.initial_sin
-        if g.kind == "inner":
-            angles.append((shaft_cos * c0 - shaft_sin * s0, shaft_sin * c0 + shaft_cos * s0))
-        elif g.kind == "outer":
-            angles.append((jnp.asarray(c0), jnp.asarray(s0)))
-        else:  # psi_0 + (BSF/f) phi, by angle addition from the pit's start
-            turned = g.turn_ratio * shaft_angle
-            ct, st = jnp.cos(turned), jnp.sin(turned)
-            angles.append((ct * c0 - st * s0, st * c0 + ct * s0))
-    return BearingKinematics(jnp.cos(cage), jnp.sin(cage), shaft_cos, shaft_sin, tuple(angles))
+    angles = turning_angles(b, defects, shaft_angle)
+    return kinematics_from_trig(b, defects, jnp.cos(angles), jnp.sin(angles))
 
 
 def defect_depths(b: BearingParams, defects, kin: BearingKinematics, station: str, cos_j, sin_j):

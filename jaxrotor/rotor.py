@@ -125,18 +125,25 @@ def kinematics(model: SystemModel, t) -> brg.BearingKinematics:
 
 
 class TimeInputs(NamedTuple):
-    """What the right-hand side needs of the time alone (no state): the angles, the balls'
-    directions and the defect depths under them. :func:`time_inputs` builds it; the integrator
-    evaluates it once per stage time and hands it to :func:`vector_field`."""
+    """What the right-hand side needs of the time alone: the cos and sin of the turning angles
+    (:func:`jaxrotor.bearing.turning_angles`: shaft, cage, ball defects). :func:`time_inputs`
+    builds it; the integrator evaluates it once per stage time, in one vectorised block, and
+    hands it to :func:`vector_field`, which derives the rest (ball directions, defect depths)."""
 
-    kin: brg.BearingKinematics
-    balls: brg.BallGeometry
+    cos: jax.Array
+    sin: jax.Array
 
 
 def time_inputs(t, model: SystemModel) -> TimeInputs:
     """:class:`TimeInputs` at time t [s]: the ``inputs`` of :func:`jaxrotor.integrate.integrate`."""
-    kin = kinematics(model, t)
-    return TimeInputs(kin, brg.ball_geometry(model.params.bearing, model.defects, kin))
+    angles = brg.turning_angles(model.params.bearing, model.defects, shaft_angle(model, t))
+    return TimeInputs(jnp.cos(angles), jnp.sin(angles))
+
+
+def _kinematics_and_balls(model: SystemModel, u: TimeInputs):
+    b = model.params.bearing
+    kin = brg.kinematics_from_trig(b, model.defects, u.cos, u.sin)
+    return kin, brg.ball_geometry(b, model.defects, kin)
 
 
 def _bearing_displacements(params: SystemParams, q):
@@ -155,9 +162,10 @@ def _support(model: SystemModel, q, v, u: TimeInputs, damper=True) -> Forces:
 
 def _support_and_loads(model: SystemModel, q, v, u: TimeInputs, damper=True):
     p = model.params
+    _, balls = _kinematics_and_balls(model, u)
     rel_a, rel_b = _bearing_displacements(p, q)
-    loads = brg.pair_loads(p.bearing, model.law, u.balls, rel_a, rel_b)
-    fa, fb = brg.forces_from_loads(u.balls, loads)
+    loads = brg.pair_loads(p.bearing, model.law, balls, rel_a, rel_b)
+    fa, fb = brg.forces_from_loads(balls, loads)
     if p.damper.location == "none" or not damper:
         fs = jnp.zeros(2, q.dtype)
     else:
@@ -200,7 +208,7 @@ def generalized_forces(
     t, when the caller has it."""
     r, s = model.params.rotor, model.params.damper
     u = time_inputs(t, model) if u is None else u
-    kin = u.kin
+    kin, _ = _kinematics_and_balls(model, u)
     disk, sta_a, sta_b = q[DISK], q[STATION_A], q[STATION_B]
     f = _support(model, q, v, u, damper)
     k, c_o = r.shaft_stiffness, r.station_damping
