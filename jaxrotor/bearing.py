@@ -499,8 +499,9 @@ def ball_approaches(
 
 
 class BallGeometry(NamedTuple):
-    """Where the balls of both bearings are at one instant, a function of time only (built once
-    per stage time by :func:`ball_geometry`; the state enters later, in :func:`pair_forces`)."""
+    """Where the balls of both bearings are at one instant, a function of time only (built from
+    that instant's kinematics by :func:`ball_geometry`; the state enters later, in
+    :func:`pair_loads`)."""
 
     cos: jax.Array  # (N,) cos theta_j, shared by both bearings (one cage angle)
     sin: jax.Array  # (N,) sin theta_j

@@ -156,13 +156,8 @@ def _bearing_displacements(params: SystemParams, q):
     return rel_a, rel_b
 
 
-def _support(model: SystemModel, q, v, u: TimeInputs, damper=True) -> Forces:
-    return _support_and_loads(model, q, v, u, damper)[0]
-
-
-def _support_and_loads(model: SystemModel, q, v, u: TimeInputs, damper=True):
+def _support_and_loads(model: SystemModel, q, v, balls: brg.BallGeometry, damper=True):
     p = model.params
-    _, balls = _kinematics_and_balls(model, u)
     rel_a, rel_b = _bearing_displacements(p, q)
     loads = brg.pair_loads(p.bearing, model.law, balls, rel_a, rel_b)
     fa, fb = brg.forces_from_loads(balls, loads)
@@ -179,13 +174,14 @@ def _support_and_loads(model: SystemModel, q, v, u: TimeInputs, damper=True):
 
 def support_forces(model: SystemModel, t, q, v) -> Forces:
     """Bearing forces (Eqs. 11–17) and the damper film force (Eq. 3) at time t [s]."""
-    return _support(model, q, v, time_inputs(t, model))
+    return support_forces_and_loads(model, t, q, v)[0]
 
 
 def support_forces_and_loads(model: SystemModel, t, q, v) -> tuple[Forces, jax.Array]:
     """:func:`support_forces` and the ball loads [N], shape (2, N) (bearings A, B), of the same
     contact solve."""
-    return _support_and_loads(model, q, v, time_inputs(t, model))
+    _, balls = _kinematics_and_balls(model, time_inputs(t, model))
+    return _support_and_loads(model, q, v, balls)
 
 
 def ball_loads(model: SystemModel, t, q):
@@ -208,9 +204,9 @@ def generalized_forces(
     t, when the caller has it."""
     r, s = model.params.rotor, model.params.damper
     u = time_inputs(t, model) if u is None else u
-    kin, _ = _kinematics_and_balls(model, u)
+    kin, balls = _kinematics_and_balls(model, u)
     disk, sta_a, sta_b = q[DISK], q[STATION_A], q[STATION_B]
-    f = _support(model, q, v, u, damper)
+    f, _ = _support_and_loads(model, q, v, balls, damper)
     k, c_o = r.shaft_stiffness, r.station_damping
     f_disk = -r.disk_damping * v[DISK] - k * (2.0 * disk - sta_a - sta_b)
     if unbalance:  # m_r e (omega^2 (cos phi, sin phi) + alpha (sin phi, -cos phi))
