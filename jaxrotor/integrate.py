@@ -107,28 +107,18 @@ def integrate(
     each fused consumer).
     """
     first_step = jnp.asarray(first_step)
-    if inputs is None:
 
-        def inner(y, n):
-            return rk_step(f, tableau, t0 + n * dt, y, dt, args), None
+    def inputs_at(n):  # of step n; None (an empty pytree in the carry) without ``inputs``
+        return None if inputs is None else step_inputs(inputs, tableau, t0 + n * dt, dt, args)
 
-        def outer(y, i):
-            steps = first_step + i * steps_per_sample + jnp.arange(steps_per_sample)
-            y, _ = jax.lax.scan(inner, y, steps)
-            return y, y
-
-        return jax.lax.scan(outer, y0, jnp.arange(n_samples))
-
-    def inner_u(carry, n):
+    def inner(carry, n):
         y, u = carry
-        u_next = step_inputs(inputs, tableau, t0 + (n + 1) * dt, dt, args)
-        return (rk_step(f, tableau, t0 + n * dt, y, dt, args, u), u_next), None
+        return (rk_step(f, tableau, t0 + n * dt, y, dt, args, u), inputs_at(n + 1)), None
 
-    def outer_u(carry, i):
+    def outer(carry, i):
         steps = first_step + i * steps_per_sample + jnp.arange(steps_per_sample)
-        carry, _ = jax.lax.scan(inner_u, carry, steps)
+        carry, _ = jax.lax.scan(inner, carry, steps)
         return carry, carry[0]
 
-    u0 = step_inputs(inputs, tableau, t0 + first_step * dt, dt, args)
-    (y, _), samples = jax.lax.scan(outer_u, (y0, u0), jnp.arange(n_samples))
+    (y, _), samples = jax.lax.scan(outer, (y0, inputs_at(first_step)), jnp.arange(n_samples))
     return y, samples

@@ -111,8 +111,12 @@ def _in_process(args) -> subprocess.CompletedProcess:
 # The first bad input of each subcommand runs as a real process (the installed command, from
 # interpreter start to exit status); the others call the same entry point in this process,
 # which saves a JAX import per input.
+def _subcommand(args) -> str:
+    return args[0] if args else ""
+
+
 AS_PROCESS = sorted(
-    {(a[0] if a else ""): i for i, (a, _) in reversed(list(enumerate(BAD_INPUTS)))}.values()
+    {_subcommand(a): i for i, (a, _) in reversed(list(enumerate(BAD_INPUTS)))}.values()
 )
 
 
@@ -130,9 +134,8 @@ def bad_input_runs(tmp_path_factory):
 
 
 def test_each_subcommand_is_checked_as_a_real_process():
-    assert {BAD_INPUTS[i][0][:1][0] if BAD_INPUTS[i][0] else "" for i in AS_PROCESS} == {
-        a[0] if a else "" for a, _ in BAD_INPUTS
-    }
+    covered = [_subcommand(BAD_INPUTS[i][0]) for i in AS_PROCESS]
+    assert sorted(covered) == sorted({_subcommand(a) for a, _ in BAD_INPUTS})
 
 
 def test_there_are_at_least_thirty_bad_inputs():

@@ -3,10 +3,11 @@
 Each notebook runs in its own Python process (nbclient there, the kernel under it), apart from
 the test processes, which have run Dask clusters and other event loops by then: twice in fifteen
 runs a kernel sat idle while its client waited for a reply that never came, and once a notebook
-took 300 s where it takes 15. The kernel talks to its client over Unix sockets in a folder of its
-own (no TCP ports, which Dask's clusters and other kernels also pick). A run that has not
-finished after NOTEBOOK_SECONDS is killed and started once more; a second hang fails. A slow run
-warns with the time of each cell, to tell a slow cell from a slow handshake."""
+took 300 s where it takes 15 (the cause is not found). The kernel talks to its client over Unix
+sockets in a folder of its own, so that no TCP port is shared with a Dask cluster or another
+kernel, one suspect. A run that has not finished after NOTEBOOK_SECONDS is killed and started
+once more; a second hang fails. A slow run warns with the time of each cell, to tell a slow cell
+from a slow handshake."""
 
 import json
 import subprocess
