@@ -93,12 +93,19 @@ def integrate(
     tableau: ButcherTableau = RK4,
     t0=0.0,
     inputs: TimeInputs | None = None,
+    skip_samples: int = 0,
 ):
-    """Advance ``n_samples * steps_per_sample`` steps from step index ``first_step``.
+    """Advance ``(skip_samples + n_samples) * steps_per_sample`` steps from step index
+    ``first_step``.
 
     Returns ``(y_final, samples)`` with ``samples[i]`` the state after
-    ``(i + 1) * steps_per_sample`` steps; the time of step n is ``t0 + n * dt``.
+    ``(skip_samples + i + 1) * steps_per_sample`` steps; the time of step n is ``t0 + n * dt``.
     ``first_step`` may be traced (an integer array), so chunks reuse one compilation.
+
+    ``skip_samples``: outer iterations run first and not returned (a transient), in the same
+    loop as the samples: one copy of the step in the program, where a separate transient loop
+    would be a second copy for XLA to compile. The samples are written into a buffer carried by
+    the loop (index ``max(i - skip_samples, 0)``), so the memory is that of the samples alone.
 
     ``inputs(t, args)``: the vector field's time-only values (angles, say), then passed as
     ``f(t, y, args, u)``. They are evaluated for the next step's stage times inside each step
@@ -115,10 +122,29 @@ def integrate(
         y, u = carry
         return (rk_step(f, tableau, t0 + n * dt, y, dt, args, u), inputs_at(n + 1)), None
 
-    def outer(carry, i):
+    def block(carry, i):  # the steps of outer iteration i
         steps = first_step + i * steps_per_sample + jnp.arange(steps_per_sample)
         carry, _ = jax.lax.scan(inner, carry, steps)
-        return carry, carry[0]
+        return carry
 
-    (y, _), samples = jax.lax.scan(outer, (y0, inputs_at(first_step)), jnp.arange(n_samples))
+    carry0 = (y0, inputs_at(first_step))
+    if not skip_samples:
+
+        def sampled(carry, i):
+            carry = block(carry, i)
+            return carry, carry[0]
+
+        (y, _), samples = jax.lax.scan(sampled, carry0, jnp.arange(n_samples))
+        return y, samples
+
+    def written(state, i):
+        carry, samples = state
+        carry = block(carry, i)
+        slot = jnp.maximum(i - skip_samples, 0)  # the transient overwrites slot 0
+        return (carry, jax.lax.dynamic_update_index_in_dim(samples, carry[0], slot, 0)), None
+
+    samples0 = jnp.zeros((n_samples, *jnp.shape(y0)), jnp.result_type(y0))
+    ((y, _), samples), _ = jax.lax.scan(
+        written, (carry0, samples0), jnp.arange(skip_samples + n_samples)
+    )
     return y, samples

@@ -68,6 +68,13 @@ class Protocol:
     n_samples: int
     initial_state: str
 
+    def __post_init__(self):
+        if self.transient_steps % self.steps_per_sample:  # make_protocol rounds it so
+            raise ParameterError(
+                f"transient_steps = {self.transient_steps}; allowed: a multiple of "
+                f"steps_per_sample = {self.steps_per_sample} (a whole number of samples)"
+            )
+
     @property
     def sample_rate(self) -> float:
         return 1.0 / (self.dt * self.steps_per_sample)
@@ -469,26 +476,16 @@ def _simulate_traced(
         if protocol.initial_state == "given"
         else _initial(model, protocol.initial_state)
     )
-    if protocol.transient_steps:
-        y, _ = integrate(
-            rotor.vector_field,
-            y,
-            0,
-            protocol.dt,
-            1,
-            protocol.transient_steps,
-            model,
-            inputs=rotor.time_inputs,
-        )
-    _, states = integrate(
+    _, states = integrate(  # the transient and the record in one loop: one compiled step
         rotor.vector_field,
         y,
-        protocol.transient_steps,
+        0,
         protocol.dt,
         protocol.n_samples,
         protocol.steps_per_sample,
         model,
         inputs=rotor.time_inputs,
+        skip_samples=protocol.transient_steps // protocol.steps_per_sample,
     )
     times = _sample_times(protocol, protocol.transient_steps, protocol.n_samples)
     channels, diag = _observe(model, times, states)

@@ -64,6 +64,10 @@ def test_chunks_continue_exactly_and_time_comes_from_the_step_index():
     y_b, s_b = integrate(f, y_a, 40, 1e-3, 12, 5, None)
     np.testing.assert_array_equal(np.asarray(y_all), np.asarray(y_b))
     np.testing.assert_array_equal(np.asarray(s_all), np.concatenate([s_a, s_b]))
+    # a transient in the same loop: the first 8 samples run and are not returned
+    y_skip, s_skip = integrate(f, y0, 0, 1e-3, 12, 5, None, skip_samples=8)
+    np.testing.assert_array_equal(np.asarray(y_skip), np.asarray(y_b))
+    np.testing.assert_array_equal(np.asarray(s_skip), np.asarray(s_b))
 
 
 def test_time_inputs_are_carried_once_per_stage_time():
