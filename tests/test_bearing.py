@@ -287,7 +287,7 @@ def force_history(b, defect, omega, dx, dy, ts):
         kin = brg.kinematics(b, geom, omega * t)
         return jnp.stack(brg.bearing_force(b, geom, law, kin, "B", dx, dy))
 
-    return np.asarray(jax.vmap(f)(jnp.asarray(ts)))
+    return np.asarray(jax.jit(jax.vmap(f))(jnp.asarray(ts)))  # one compilation, not op by op
 
 
 def test_force_opposes_displacement_and_equals_sum_of_ball_loads():

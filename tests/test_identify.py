@@ -35,17 +35,29 @@ def truth():
     return jaxrotor.replace(p, "damper.radial_clearance", 100e-6)
 
 
-def test_synthetic_unbalance_and_damper_clearance_recovered_within_standard_errors(truth):
-    targets = synthetic_targets(truth)
-    # noise of one sigma's order on each target (fixed signs): the fit must land within a few
-    # standard errors of the truth, and the errors must be the size the noise implies
+@pytest.fixture(scope="module")
+def targets(truth):
+    return synthetic_targets(truth)
+
+
+@pytest.fixture(scope="module")
+def noisy(targets):
+    """The targets with noise of one sigma's order (fixed signs), and the fit to them from the
+    paper's values (20 um, 80 um: 33 % and 20 % off the truth)."""
     signs = np.array([1, -1, 1, 1, -1, 1, -1, -1], float)
     noisy = [
         t._replace(amplitude=t.amplitude + s * 0.8 * t.sigma)
         for t, s in zip(targets, signs, strict=True)
     ]
-    start = jaxrotor.paper_parameters(sfd_location="B")  # 20 um, 80 um: 33 % and 20 % off
-    fit = ident.identify(start, noisy, FREE, **KW)
+    return noisy, ident.identify(jaxrotor.paper_parameters(sfd_location="B"), noisy, FREE, **KW)
+
+
+def test_synthetic_unbalance_and_damper_clearance_recovered_within_standard_errors(
+    truth, targets, noisy
+):
+    # the fit must land within a few standard errors of the truth, and the errors must be the
+    # size the noise implies
+    _, fit = noisy
     for path in FREE:
         want = float(jaxrotor.get(truth, path))
         assert abs(fit.values[path] - want) < 3 * fit.stderr[path], (path, fit.values, fit.stderr)
@@ -58,27 +70,32 @@ def test_synthetic_unbalance_and_damper_clearance_recovered_within_standard_erro
         assert abs(exact.values[path] / float(jaxrotor.get(truth, path)) - 1) < 1e-6
 
 
-def test_standard_error_is_sigma_over_the_finite_difference_slope(truth):
-    """One parameter, one target: stderr = sigma / |dA/dp| (delta method); the slope from a
-    central finite difference of two concrete runs."""
-    target = synthetic_targets(truth)[0]  # the 1x line at 100 rad/s
-    free = ("rotor.unbalance_eccentricity",)
-    fit = ident.identify(truth, [target], free, **KW)
-    amp = ident.predictor(truth, free, [target], **KW)
-    e = 30e-6
-    h = 1e-3 * e
-    slope = float(amp(jnp.log(jnp.array([e + h])))[0] - amp(jnp.log(jnp.array([e - h])))[0]) / (
-        2 * h
-    )
-    assert abs(fit.stderr[free[0]] / (target.sigma / abs(slope)) - 1) < 1e-4
-    # the 1x line is linear in the unbalance to first order: slope ~ A / e
-    assert abs(slope * e / target.amplitude - 1) < 0.05
+def test_standard_errors_are_the_delta_method_with_finite_difference_slopes(truth, noisy):
+    """stderr = sqrt(diag((J^T J)^-1)) with J = d r / d ln p, r = (A - measured) / sigma (the
+    delta method), J from central finite differences of concrete runs at the fitted values."""
+    targets, fit = noisy
+    amp = ident.predictor(truth, FREE, targets, **KW)
+    sigma = np.array([t.sigma for t in targets])
+    z = np.log([fit.values[path] for path in FREE])
+    h = 1e-4
+    columns = []
+    for i in range(len(FREE)):
+        dz = np.zeros(len(FREE))
+        dz[i] = h
+        up, down = (np.asarray(amp(jnp.asarray(z + s * dz))) for s in (1, -1))
+        columns.append((up - down) / (2 * h) / sigma)
+    jac = np.stack(columns, axis=1)
+    stderr = np.exp(z) * np.sqrt(np.diag(np.linalg.inv(jac.T @ jac)))
+    for path, want in zip(FREE, stderr, strict=True):
+        assert abs(fit.stderr[path] / want - 1) < 1e-4, (path, fit.stderr[path], want)
+    # the 1x line (target 0) is linear in the unbalance to first order: d ln A / d ln e ~ 1
+    assert abs(jac[0, 0] * sigma[0] / targets[0].amplitude - 1) < 0.05
 
 
-def test_a_parameter_the_targets_cannot_see_is_reported_unidentifiable(truth):
+def test_a_parameter_the_targets_cannot_see_is_reported_unidentifiable(truth, targets):
     """The 1x line at one speed pins the unbalance; with the bearing oil's pressure-viscosity
     coefficient free too (it barely moves a 1x line) the fit says which combination is lost."""
-    target = synthetic_targets(truth)[0]
+    target = targets[0]
     fit = ident.identify(
         truth, [target], ("rotor.unbalance_eccentricity", "bearing.pressure_viscosity"), **KW
     )
@@ -112,18 +129,19 @@ def test_paper_targets_quote_the_paper():
     assert all(math.isclose(x.sigma, 0.1 * x.amplitude) for x in t)
 
 
-def test_identify_command_writes_the_fit(tmp_path, truth):
-    every = synthetic_targets(truth)
-    targets = every[:3]  # f, 2f_i and 2f_i+f at 100 rad/s: three lines, two unknowns
+def test_identify_command_writes_the_fit(tmp_path, targets):
+    targets = targets[:3]  # f, 2f_i and 2f_i+f at 100 rad/s: three lines, two unknowns
     path = tmp_path / "targets.json"
     path.write_text(json.dumps(ident.target_dicts(targets)))
     out = tmp_path / "fit"
     argv = ["identify", "--targets", str(path), "--sfd", "B", "--transient-seconds", "0.15"]
     argv += ["--free", ",".join(FREE)]
     argv += ["--record", "0.25", "--quiet", "--out", str(out), "--n-balls", "7,8"]
+    argv += ["--max-iterations", "6"]
     assert cli.main(argv) == 0
     report = json.loads((out / "identify.json").read_text())
-    # the number of balls is enumerated: only the truth's 8 fits the three lines (chi2 ~ 0)
+    # the number of balls is enumerated: only the truth's 8 fits the three lines (chi2 ~ 0; N = 8
+    # converges in 5 iterations, N = 7 stays near chi2 = 900 for all of its 25 by default)
     assert set(report["by_n_balls"]) == {"7", "8"} and report["n_balls"] == 8
     assert report["by_n_balls"]["8"]["chi2"] < 1e-6 < report["by_n_balls"]["7"]["chi2"]
     fitted = report["fitted"]["rotor.unbalance_eccentricity"]

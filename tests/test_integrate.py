@@ -11,7 +11,7 @@ from scipy.linalg import expm
 
 import jaxrotor
 from jaxrotor import rotor
-from jaxrotor.integrate import RK4, ButcherTableau, integrate
+from jaxrotor.integrate import RK4, ButcherTableau, integrate, rk_step
 
 
 def test_tableau_checks_itself():
@@ -30,9 +30,9 @@ def linearised_system(location="none"):
     p = jaxrotor.paper_parameters(sfd_location=location, defect_width=0.0)
     if location != "none":
         p = jaxrotor.centre_damper(p, 100.0)
-    model = jaxrotor.build_model(p, 100.0)
-    q0, _ = jaxrotor.static_equilibrium(model)
-    m, c, k = (np.asarray(a) for a in jaxrotor.linear_matrices(model, q0))
+    model = jax.jit(jaxrotor.build_model)(p, 100.0)  # jitted: one compilation, not op by op
+    q0, _ = jax.jit(jaxrotor.static_equilibrium)(model)
+    m, c, k = (np.asarray(a) for a in jax.jit(jaxrotor.linear_matrices)(model, q0))
     n = m.shape[0]
     minv = np.linalg.inv(m)
     return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]])
@@ -96,19 +96,24 @@ def test_time_inputs_are_carried_once_per_stage_time():
     np.testing.assert_allclose(np.asarray(carried), np.asarray(plain), rtol=0, atol=1e-12 * scale)
 
 
-def nonlinear_end_state(params, dt, t_end=0.08):
+@jax.jit
+def nonlinear_end_state(model, y0, dt, n_steps):
+    """The state after ``n_steps`` RK4 steps of size ``dt`` [s] (both traced: one compilation
+    serves every step size; ``integrate`` is this loop of ``rk_step`` with static counts)."""
+    step = lambda n, y: rk_step(rotor.vector_field, RK4, n * dt, y, dt, model)
+    return jax.lax.fori_loop(0, n_steps, step, y0)[:6]
+
+
+def observed_order(params, t_end=0.08):
     model = jaxrotor.build_model(params, 100.0)
-    q, _ = jaxrotor.static_equilibrium(model)
-    run = jax.jit(lambda y: integrate(rotor.vector_field, y, 0, dt, 1, round(t_end / dt), model)[0])
-    return np.asarray(run(rotor.state_from_positions(q)))[:6]
+    y0 = rotor.state_from_positions(jaxrotor.static_equilibrium(model)[0])
 
+    def end(dt):
+        return np.asarray(nonlinear_end_state(model, y0, dt, round(t_end / dt)))
 
-def observed_order(params):
-    ref = nonlinear_end_state(params, 1e-5 / 16)
+    ref = end(1e-5 / 16)
     dts = [4e-5, 2e-5, 1e-5]
-    errs = [
-        np.max(np.abs(nonlinear_end_state(params, dt) - ref)) / np.max(np.abs(ref)) for dt in dts
-    ]
+    errs = [np.max(np.abs(end(dt) - ref)) / np.max(np.abs(ref)) for dt in dts]
     return np.polyfit(np.log(dts), np.log(errs), 1)[0], errs
 
 

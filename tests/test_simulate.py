@@ -81,28 +81,40 @@ def test_vmap_over_a_parameter_leaf():
         np.testing.assert_allclose(batched[i], np.asarray(run(w)), rtol=1e-12, atol=1e-18)
 
 
-@pytest.mark.parametrize(
-    "path", ["damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"]
-)
-def test_jacfwd_matches_central_differences(path):
+DESIGN_LEAVES = ("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity")
+
+
+@pytest.fixture(scope="module")
+def vibration_power():
+    """The vibration power [m^2] of station B as a function of the three damper leaves (one
+    vector, so that one compiled jacfwd gives every derivative), its value at the paper's
+    values, and the jacfwd gradient there."""
     p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
     proto = jaxrotor.make_protocol(
         100.0, transient_seconds=0.02, record_seconds=0.02, sample_rate=20_000.0
     )
 
-    def objective(value):
-        res = jaxrotor.simulate(jaxrotor.replace(p, path, value), 100.0, protocol=proto)
-        x = res.channels["station_b_y"]
-        return jnp.mean((x - jnp.mean(x)) ** 2)  # vibration power [m^2]
+    def objective(values):
+        q = p
+        for i, path in enumerate(DESIGN_LEAVES):
+            q = jaxrotor.replace(q, path, values[i])
+        x = jaxrotor.simulate(q, 100.0, protocol=proto).channels["station_b_y"]
+        return jnp.mean((x - jnp.mean(x)) ** 2)
 
-    x0 = float(jaxrotor.get(p, path))
-    grad = float(jax.jit(jax.jacfwd(objective))(x0))
-    f = jax.jit(objective)
-    h = 1e-4 * x0
-    fd = float((f(x0 + h) - f(x0 - h)) / (2 * h))
-    fd2 = float((f(x0 + h / 2) - f(x0 - h / 2)) / h)
+    x0 = np.array([float(jaxrotor.get(p, path)) for path in DESIGN_LEAVES])
+    return jax.jit(objective), x0, np.asarray(jax.jit(jax.jacfwd(objective))(jnp.asarray(x0)))
+
+
+@pytest.mark.parametrize("path", DESIGN_LEAVES)
+def test_jacfwd_matches_central_differences(path, vibration_power):
+    f, x0, grad = vibration_power
+    i = DESIGN_LEAVES.index(path)
+    h = np.zeros(3)
+    h[i] = 1e-4 * x0[i]
+    fd = float((f(x0 + h) - f(x0 - h)) / (2 * h[i]))
+    fd2 = float((f(x0 + h / 2) - f(x0 - h / 2)) / h[i])
     assert np.isclose(fd, fd2, rtol=1e-4, atol=0), "finite differences not converged"
-    np.testing.assert_allclose(grad, fd2, rtol=1e-5, err_msg=f"d objective / d {path}")
+    np.testing.assert_allclose(grad[i], fd2, rtol=1e-5, err_msg=f"d objective / d {path}")
 
 
 def test_protocol_validation():
