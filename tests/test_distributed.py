@@ -96,9 +96,14 @@ def _sweep_cmd(out, *extra):
 
 def test_sweep_command_on_a_local_cluster_writes_the_same_cases(tmp_path):
     plain, cluster = tmp_path / "plain", tmp_path / "cluster"
-    for out, extra in ((plain, ()), (cluster, ("--scheduler", "local", "--workers", "2"))):
-        proc = subprocess.run(_sweep_cmd(out, *extra), capture_output=True, text=True, timeout=600)
-        assert proc.returncode == 0, proc.stderr[-2000:]
+    # without the cluster in this process (its compiled batch lands in the persistent cache that
+    # the workers read), then on a cluster of two worker processes, as a user runs it
+    from jaxrotor import cli
+
+    assert cli.main(_sweep_cmd(plain)[3:]) == 0
+    extra = ("--scheduler", "local", "--workers", "2")
+    proc = subprocess.run(_sweep_cmd(cluster, *extra), capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
     assert "cluster: 2 worker(s)" in proc.stderr
     names = sorted(p.name for p in (plain / "cases").iterdir())
     assert names == sorted(p.name for p in (cluster / "cases").iterdir()) and len(names) == 16
@@ -106,13 +111,14 @@ def test_sweep_command_on_a_local_cluster_writes_the_same_cases(tmp_path):
         if name.endswith(".npz"):
             a, b = np.load(plain / "cases" / name), np.load(cluster / "cases" / name)
             assert a.files == b.files
-            for k in a.files:  # the in-process run shards over 2 devices: rounding apart
+            for k in a.files:  # equal to rounding (the devices' split may differ)
                 np.testing.assert_allclose(b[k], a[k], rtol=1e-9, atol=1e-12 * np.abs(a[k]).max())
         else:
             ja = json.loads((plain / "cases" / name).read_text())
             jb = json.loads((cluster / "cases" / name).read_text())
             assert ja["status"] == jb["status"] == "ok" and ja["parameters"] == jb["parameters"]
-    # resume on the cluster: everything is found, nothing is computed again
+    # resume on the cluster: everything is found, nothing is computed again, and with nothing
+    # left to run no cluster is started
     before = {p.name: p.stat().st_mtime_ns for p in (cluster / "cases").iterdir()}
     again = subprocess.run(
         _sweep_cmd(cluster, "--scheduler", "local", "--workers", "2"),
@@ -122,6 +128,7 @@ def test_sweep_command_on_a_local_cluster_writes_the_same_cases(tmp_path):
     )
     assert again.returncode == 0, again.stderr[-2000:]
     assert "8 finished cases found, skipping them" in again.stderr
+    assert "Dask scheduler" not in again.stderr
     assert before == {p.name: p.stat().st_mtime_ns for p in (cluster / "cases").iterdir()}
 
 

@@ -55,8 +55,8 @@ jaxrotor.runtime.enable_x64()
 from jaxrotor import rotor
 from jaxrotor.simulate import _run_chunk
 p = jaxrotor.paper_parameters(sfd_location="B", defect_width=1e-3, ehl_table="fine")
-model = jaxrotor.build_model(p, 100.0)
-q, _ = jaxrotor.static_equilibrium(model)
+model = jax.jit(jaxrotor.build_model)(p, 100.0)  # jitted: compiled once, not op by op
+q, _ = jax.jit(jaxrotor.static_equilibrium)(model)
 y = rotor.state_from_positions(q)
 run = jax.jit(_run_chunk, static_argnums=(3, 4, 5))
 text = run.lower(model, y, 0, 1e-5, 200, 10).compile().as_text()

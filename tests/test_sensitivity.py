@@ -43,7 +43,8 @@ def paper_case():
     # the paper's case (rectangular defect window): the window's jumps happen at times set by the
     # kinematics alone, so the response is smooth in the damper parameters
     p = jaxrotor.paper_parameters(sfd_location="B")
-    obj = S.make_objective(p, k_largest=3, transient_seconds=0.05, min_record=0.25)
+    # notebooks/04_damper_design.ipynb's objective: the same compiled programs (persistent cache)
+    obj = S.make_objective(p, k_largest=3, transient_seconds=0.05, min_record=0.2)
     return p, obj
 
 

@@ -59,26 +59,21 @@ def test_concrete_chunked_path_equals_traced_path():
     assert bool(traced.diagnostics["finite"])
 
 
-def test_vmap_over_speeds_equals_loop():
+def test_vmap_over_speeds_and_a_parameter_leaf_equals_loop():
+    """One vmapped program over (speed, defect width) pairs: the speed (the model's kinematics
+    and contact law) and a parameter leaf batched together, each lane the run alone."""
     p = jaxrotor.paper_parameters(sfd_location="B")
     speeds = jnp.array([80.0, 100.0, 130.0])
-    proto = short_protocol()
-    run = lambda w: jaxrotor.simulate(p, w, protocol=proto).channels["station_b_y"]
-    batched = np.asarray(jax.vmap(run)(speeds))
-    looped = np.stack([np.asarray(run(w)) for w in speeds])
-    np.testing.assert_allclose(batched, looped, rtol=1e-12, atol=1e-18)
-
-
-def test_vmap_over_a_parameter_leaf():
-    p = jaxrotor.paper_parameters(sfd_location="B")
-    proto = short_protocol()
     widths = jnp.array([0.5e-3, 1.0e-3, 2.0e-3])
-    run = lambda w: jaxrotor.simulate(
-        jaxrotor.replace(p, "defect.width", w), 100.0, protocol=proto
-    ).channels["disk_y"]
-    batched = np.asarray(jax.vmap(run)(widths))
-    for i, w in enumerate(widths):
-        np.testing.assert_allclose(batched[i], np.asarray(run(w)), rtol=1e-12, atol=1e-18)
+    proto = short_protocol()
+
+    def run(w, width):
+        q = jaxrotor.replace(p, "defect.width", width)
+        return jaxrotor.simulate(q, w, protocol=proto).channels["station_b_y"]
+
+    batched = np.asarray(jax.vmap(run)(speeds, widths))
+    looped = np.stack([np.asarray(run(w, width)) for w, width in zip(speeds, widths, strict=True)])
+    np.testing.assert_allclose(batched, looped, rtol=1e-12, atol=1e-18)
 
 
 DESIGN_LEAVES = ("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity")

@@ -141,15 +141,18 @@ def run(args: argparse.Namespace) -> int:
         if args.scheduler is not None:
             from .. import distributed
 
-            client = stack.enter_context(distributed.connect(args.scheduler, workers=args.workers))
-            info = client.scheduler_info()
-            eprint(
-                f"jaxrotor sweep: Dask scheduler {info.get('address', args.scheduler)}, "
-                f"{len(info.get('workers', {}))} worker(s)"
-            )
+            clients = []
 
-            def run_sweep(*a, **kw):
-                return distributed.cluster_sweep(client, *a, **kw)
+            def run_sweep(*a, **kw):  # connects when there is a case to run, not to resume none
+                if not clients:
+                    client = distributed.connect(args.scheduler, workers=args.workers)
+                    clients.append(stack.enter_context(client))
+                    info = clients[0].scheduler_info()
+                    eprint(
+                        f"jaxrotor sweep: Dask scheduler {info.get('address', args.scheduler)}, "
+                        f"{len(info.get('workers', {}))} worker(s)"
+                    )
+                return distributed.cluster_sweep(clients[0], *a, **kw)
 
         return _run_cases(args, speeds, widths, layouts, proto, run_sweep)
 
@@ -198,6 +201,8 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
         done = {p.stem[len(loc) + 1 :] for p in cases_dir.glob(f"{loc}_*.json")}
         if done:
             eprint(f"jaxrotor sweep: SFD {loc}: {len(done)} finished cases found, skipping them")
+        if len(done) >= len(speeds) * len(widths):
+            continue  # all of this layout's cases are on disk
 
         def save(entries, protocol, loc=loc, params=params):
             for case, channels, diag, error in entries:
