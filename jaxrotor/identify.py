@@ -9,7 +9,8 @@ chosen continuous leaves of the parameters by Levenberg–Marquardt in log space
   model at that speed (one run per distinct speed);
 - the Jacobian J = d r / d ln p by forward-mode autodiff (``jax.jacfwd``) through the RK4 runs;
 - each step solves (J^T J + lambda diag(J^T J)) dz = -J^T r, clipped to the bounds; lambda falls
-  on success and grows on failure;
+  on success and grows on failure; the fit stops when the cost or ln p stops moving (relative
+  drop or step below ``tolerance``), or when the proposed step itself is below it (a minimum);
 - standard errors from the covariance (J^T J)^-1 of ln p at the fit (sigma taken as given, not
   rescaled by the fit's chi^2; both are reported), stderr(p) = p stderr(ln p);
 - the singular values of J and their directions: a direction whose singular value is below
@@ -345,6 +346,8 @@ def identify(
     for it in range(1, max_iterations + 1):
         a, g = jac.T @ jac, jac.T @ r
         step = np.linalg.solve(a + lam * np.diag(np.diag(a)) + 1e-30 * np.eye(len(z)), -g)
+        if float(np.max(np.abs(step))) < tolerance:  # at a minimum: the step would not move ln p
+            break
         trial = np.clip(z + step, lo, hi)
         jac_t, r_t = evaluate(trial)
         cost_t = float(r_t @ r_t)

@@ -100,6 +100,9 @@ def test_a_parameter_the_targets_cannot_see_is_reported_unidentifiable(truth, ta
         truth, [target], ("rotor.unbalance_eccentricity", "bearing.pressure_viscosity"), **KW
     )
     assert fit.singular_values[-1] == 0.0  # one target, two unknowns
+    # started at the truth (zero residual): the first step is below the tolerance, so the fit
+    # stops there instead of raising the damping until it gives up (~19 evaluations)
+    assert fit.iterations == 1
     assert len(fit.unidentifiable) >= 1 and "pressure_viscosity" in fit.unidentifiable[-1]
 
 
