@@ -120,8 +120,12 @@ def design(
         )
         return total, (value, eps_max, sag, v)
 
+    def loss_twice(x):  # (loss, (loss, terms)): one evaluation, the second without tangents
+        out = loss(x)
+        return out[0], out
+
     def step(u, state):
-        grad, (total, aux) = jax.jacfwd(lambda x: (loss(x)[0], loss(x)), has_aux=True)(u)
+        grad, (total, aux) = jax.jacfwd(loss_twice, has_aux=True)(u)
         updates, state = optimizer.update(grad, state, u)
         return optax.apply_updates(u, updates), state, total, aux, grad
 

@@ -174,7 +174,11 @@ def sensitivities(
             q = replace(q, path, v[i])
         return evaluate(objective, q)
 
-    jac, value = jax.jit(jax.jacfwd(lambda v: (f(v), f(v)), has_aux=True))(values)
+    def value_twice(v):  # (J, J): the second, an aux output, is J's value without a tangent
+        j = f(v)
+        return j, j
+
+    jac, value = jax.jit(jax.jacfwd(value_twice, has_aux=True))(values)
     value = float(value)
     grad = {p: float(g) for p, g in zip(wrt, np.asarray(jac), strict=True)}
     norm = {p: grad[p] * float(values[i]) / value for i, p in enumerate(wrt)}
