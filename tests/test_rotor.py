@@ -1,5 +1,6 @@
 """Equations of motion: static equilibrium, statics, symmetry, the linear (Jeffcott) limit."""
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -72,11 +73,12 @@ def test_small_unbalance_matches_linear_frequency_response(location):
     p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 1e-6)  # ~1 % of the static deflection
     if location != "none":
         p = jaxrotor.centre_damper(p, omega)
-    model = jaxrotor.build_model(p, omega)
-    q0, _ = jaxrotor.static_equilibrium(model)
+    model = jax.jit(jaxrotor.build_model)(p, omega)  # jitted: one compilation, not op by op
+    q0, _ = jax.jit(jaxrotor.static_equilibrium)(model)
     fr = jaxrotor.characteristic_frequencies(p.bearing, omega)
     ts = np.linspace(0, 1 / fr.ball_pass_outer, 16, endpoint=False)
-    mats = [jaxrotor.linear_matrices(model, q0, t) for t in ts]
+    matrices = jax.jit(jaxrotor.linear_matrices)
+    mats = [matrices(model, q0, t) for t in ts]
     m, c = (np.asarray(a) for a in mats[0][:2])
     k = np.mean([np.asarray(x[2]) for x in mats], axis=0)
     n = m.shape[0]

@@ -246,9 +246,10 @@ def _fig6_attractors(quick: bool, log):
 
     p = paper_parameters(sfd_location="B")
     counts = []
+    n_initial = 8 if quick else 16
     for w in FIG6_ATTRACTOR_SPEEDS:
-        log(f"        Fig. 6 paper rotor, SFD B, {w:g} rad/s: 16 initial states")
-        counts.append(jump.count_attractors(p, w, n_initial=8 if quick else 16)[0])
+        log(f"        Fig. 6 paper rotor, SFD B, {w:g} rad/s: {n_initial} initial states")
+        counts.append(jump.count_attractors(p, w, n_initial=n_initial)[0])
     return counts
 
 
