@@ -1,5 +1,6 @@
 """simulate(): transformations (jit, vmap, jacfwd), paths, protocol, divergence reporting."""
 
+import dataclasses
 from typing import Any
 
 import jax
@@ -126,6 +127,10 @@ def test_protocol_validation():
         jax.vmap(lambda w: jaxrotor.simulate(p, w).channels["disk_x"])(jnp.array([1.0, 2.0]))
     proto = jaxrotor.make_protocol(100.0, transient_periods=500)
     assert proto.transient_steps == int(np.ceil(500 * 2 * np.pi / 100.0 / 1e-5 / 10)) * 10
+    # a hand-made protocol must keep the transient a whole number of samples (the record's
+    # first sample then comes one sample after it, in the same loop)
+    with pytest.raises(jaxrotor.ParameterError, match="transient_steps = 15; allowed: a multiple"):
+        dataclasses.replace(proto, transient_steps=15)
 
 
 def test_divergence_from_a_too_large_step_is_reported():
