@@ -230,7 +230,7 @@ class Fit:
     directions: list  # [{path: coefficient}] the right singular vectors, same order
     unidentifiable: list  # the directions with singular value < 1, in words
     residuals: list  # [{target..., "model", "normalized"}]
-    iterations: int
+    iterations: int  # of the Levenberg-Marquardt loop; 1 when the start is a minimum already
     n_balls: int
     params: SystemParams  # the fitted parameters
 

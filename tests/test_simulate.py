@@ -82,9 +82,9 @@ DESIGN_LEAVES = ("damper.radial_clearance", "damper.retainer_stiffness", "damper
 
 @pytest.fixture(scope="module")
 def vibration_power():
-    """The vibration power [m^2] of station B as a function of the three damper leaves (one
-    vector, so that one compiled jacfwd gives every derivative), its value at the paper's
-    values, and the jacfwd gradient there."""
+    """(f, x0, grad): f the vibration power [m^2] of station B as a function of the three
+    damper leaves (one vector, so that one compiled jacfwd gives every derivative), jitted; x0
+    the paper's values; grad the jacfwd gradient there."""
     p = jaxrotor.paper_parameters(sfd_location="B", defect_profile="smooth")
     proto = jaxrotor.make_protocol(
         100.0, transient_seconds=0.02, record_seconds=0.02, sample_rate=20_000.0
