@@ -4,6 +4,7 @@ time-stepping loop (``jaxrotor.runtime.setup``), made here, never at library imp
 import contextlib
 import logging
 import os
+import shutil
 import tempfile
 
 import jax
@@ -15,6 +16,7 @@ import jaxrotor
 # workers inherit this environment), the jaxrotor commands the tests start (XDG_CACHE_HOME) and
 # the notebooks' kernels (JAX_COMPILATION_CACHE_DIR): a program compiled once is read back by the
 # others. A fresh folder per run (never the user's cache), kept by the first process that sets it.
+_OWN_CACHE = "JAXROTOR_TEST_CACHE" not in os.environ  # this process made it: it removes it
 _CACHE_ROOT = os.environ.setdefault(
     "JAXROTOR_TEST_CACHE", tempfile.mkdtemp(prefix="jaxrotor-test-cache-")
 )
@@ -22,6 +24,12 @@ os.environ["XDG_CACHE_HOME"] = _CACHE_ROOT
 _JAX_CACHE = os.path.join(_CACHE_ROOT, "jaxrotor", "jax")
 os.environ["JAX_COMPILATION_CACHE_DIR"] = _JAX_CACHE
 jaxrotor.runtime.setup(compilation_cache=_JAX_CACHE)
+
+
+def pytest_unconfigure(config):
+    """The run's cache folder goes with the run (the process that made it, after its workers)."""
+    if _OWN_CACHE:
+        shutil.rmtree(_CACHE_ROOT, ignore_errors=True)
 
 
 class _CompileLog(logging.Handler):

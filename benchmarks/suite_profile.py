@@ -8,8 +8,8 @@ in each test process (the pytest-xdist workers; not the notebooks' kernels, the 
 processes or Dask workers the tests start) and writes, per process, the wall time of each test
 and the seconds of its backend compilations and of tracing and lowering, into
 ``$SUITE_PROFILE_DIR`` (default: ``suite-profile/`` here). The report lists the slowest tests
-with those shares and the totals, and counts the compilations shorter than 0.1 s (single
-operations run eagerly, op by op).
+with those shares, the files by the sum over their tests, and the totals; it counts the
+compilations shorter than 0.1 s (single operations run eagerly, op by op).
 """
 
 from __future__ import annotations
@@ -31,6 +31,8 @@ TRACE = (
     "/jax/core/compile/jaxpr_to_mlir_module_duration",
 )
 
+SHORT = "eager"  # the seconds of a test's compilations under 0.1 s
+
 _current = ["<collection>"]
 _seconds: dict = collections.defaultdict(lambda: collections.defaultdict(float))
 _short = [0, 0.0]  # compilations under 0.1 s: count, seconds
@@ -41,6 +43,7 @@ def _listener(event: str, duration_secs: float, **kwargs: str | int) -> None:
     if event == COMPILE and duration_secs < 0.1:
         _short[0] += 1
         _short[1] += duration_secs
+        _seconds[_current[0]][SHORT] += duration_secs
 
 
 def pytest_configure(config):
@@ -78,6 +81,15 @@ def report() -> None:
     print(f"{'wall s':>7} {'compile s':>9} {'trace s':>7}  test")
     for wall, comp, trace, name in rows[:30]:
         print(f"{wall:7.1f} {comp:9.1f} {trace:7.1f}  {name}")
+    files: dict = collections.defaultdict(lambda: [0.0, 0.0, 0.0])
+    for path in sorted(OUT.glob("*.json")):
+        for name, v in json.loads(path.read_text())["tests"].items():
+            row = files[name.split("::")[0]]
+            for i, key in enumerate(("wall", COMPILE, SHORT)):
+                row[i] += v.get(key, 0.0)
+    print(f"\n{'wall s':>7} {'compile s':>9} {'eager s':>7}  file (all its tests)")
+    for name, (wall, comp, eager) in sorted(files.items(), key=lambda kv: -kv[1][0])[:20]:
+        print(f"{wall:7.1f} {comp:9.1f} {eager:7.1f}  {name}")
     total = [sum(r[i] for r in rows) for i in range(3)]
     print(
         f"all tests in the test processes: {total[0]:.0f} s, of which XLA compilation "

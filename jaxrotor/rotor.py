@@ -23,6 +23,7 @@ stiffness of each path: a soft damper side carries less than half the disk weigh
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import NamedTuple
 
 import jax
@@ -72,6 +73,9 @@ def masses(params: SystemParams):
     return jnp.repeat(jnp.stack([jnp.asarray(x, dtype=float) for x in m]), 2)
 
 
+# called on concrete values, a model function runs as one compiled program per layout, not op by
+# op; inside jit, vmap or jacfwd (inline=True) it is traced into the caller's program as before
+@functools.partial(jax.jit, inline=True)
 def build_model(
     params: SystemParams, speed, start_angle=0.0, acceleration=0.0, law_speed=None
 ) -> SystemModel:
@@ -277,6 +281,7 @@ def _initial_guess(model: SystemModel):
 SHORTEST_STEP = 0.5**11  # the shortest Newton step the equilibrium solve tries, in full steps
 
 
+@functools.partial(jax.jit, static_argnames=("iterations",), inline=True)
 def static_equilibrium(model: SystemModel, t=0.0, iterations: int = 60):
     """Positions q [m] where the static forces balance (no unbalance, v = 0), by damped Newton.
 

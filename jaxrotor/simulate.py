@@ -470,6 +470,26 @@ def simulate(
 def _simulate_traced(
     params, speed, protocol: Protocol, given_state=None, start_angle: Any = 0.0
 ) -> SimulationResult:
+    times, channels, diagnostics, final = _traced_run(
+        params, speed, protocol, given_state, start_angle
+    )
+    return SimulationResult(
+        times - protocol.transient_seconds,
+        channels,
+        speed,
+        params,
+        diagnostics,
+        final,
+        protocol,
+        start_angle=start_angle,
+    )
+
+
+@partial(jax.jit, static_argnames=("protocol",), inline=True)
+def _traced_run(params, speed, protocol: Protocol, given_state, start_angle):
+    """(sample times [s] from the start, channels, diagnostics, final state) of one run as one
+    program: inlined under an enclosing ``jit``, and compiled whole (never op by op) when
+    ``simulate`` is called under a bare ``vmap`` or ``jacfwd``."""
     model = rotor.build_model(params, speed, start_angle)
     y = (
         given_state
@@ -494,16 +514,7 @@ def _simulate_traced(
         "max_ball_load": jnp.max(diag["max_ball_load"]),
         "finite": jnp.all(diag["finite"]),
     }
-    return SimulationResult(
-        times - protocol.transient_seconds,
-        channels,
-        speed,
-        params,
-        diagnostics,
-        states[-1],
-        protocol,
-        start_angle=start_angle,
-    )
+    return times, channels, diagnostics, states[-1]
 
 
 def _sample_times(protocol: Protocol, first_step, n, xp=jnp):

@@ -154,5 +154,5 @@ def test_spectrum_is_the_same_traced_and_concrete_and_differentiable():
     assert np.isclose(a_np[12], 2.0, rtol=1e-12, atol=0) and np.isclose(
         a_np[37], 0.5, rtol=1e-12, atol=0
     )
-    g = jax.grad(lambda s: A.amplitude_spectrum(s * x, 1e4)[1][12])(1.0)
+    g = jax.jit(jax.grad(lambda s: A.amplitude_spectrum(s * x, 1e4)[1][12]))(1.0)
     assert np.isclose(float(g), 2.0, rtol=1e-10, atol=0)  # the line scales with the signal

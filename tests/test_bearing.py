@@ -176,17 +176,20 @@ def test_centrifugal_load():
 def test_pair_forces_equal_two_single_bearing_forces():
     law = brg.contact_law(B, 150.0)
     geom = (brg.defect_geometry(B, P.defect),)
-    for t in (0.0, 0.0123, 0.31):
-        kin = brg.kinematics(B, geom, 150.0 * t)
-        ra, rb = jnp.array([1e-6, -2.3e-5]), jnp.array([-4e-6, -2.6e-5])
+
+    @jax.jit  # one program per shaft angle's forces, not one per operation
+    def forces(angle, ra, rb):
+        kin = brg.kinematics(B, geom, angle)
         fa, fb = brg.bearing_pair_forces(B, geom, law, kin, ra, rb)
-        healthy = brg.kinematics(B, (), 150.0 * t)
-        np.testing.assert_allclose(
-            fa, jnp.stack(brg.bearing_force(B, (), law, healthy, "A", *ra)), rtol=1e-14
-        )
-        np.testing.assert_allclose(
-            fb, jnp.stack(brg.bearing_force(B, geom, law, kin, "B", *rb)), rtol=1e-14
-        )
+        healthy = brg.kinematics(B, (), angle)
+        single_a = jnp.stack(brg.bearing_force(B, (), law, healthy, "A", *ra))
+        return fa, fb, single_a, jnp.stack(brg.bearing_force(B, geom, law, kin, "B", *rb))
+
+    for t in (0.0, 0.0123, 0.31):
+        ra, rb = jnp.array([1e-6, -2.3e-5]), jnp.array([-4e-6, -2.6e-5])
+        fa, fb, single_a, single_b = forces(150.0 * t, ra, rb)
+        np.testing.assert_allclose(fa, single_a, rtol=1e-14)
+        np.testing.assert_allclose(fb, single_b, rtol=1e-14)
 
 
 # ----------------------------------------------------------------------------- load distribution

@@ -14,6 +14,12 @@ from jaxrotor import contact
 P = jaxrotor.paper_parameters()
 B = P.bearing
 
+# the library's functions, each compiled as one program (run eagerly they would compile every
+# operation on its own, per array shape)
+ball_load = jax.jit(contact.ball_load, static_argnames=("ehl", "iterations"))
+approach_of_load = jax.jit(contact.approach_of_load)
+contact_law = jax.jit(brg.contact_law)
+
 
 APPROACHES = jnp.concatenate(
     [-jnp.logspace(-4, -12, 200), jnp.array([0.0]), jnp.logspace(-12, -4.3, 400)]
@@ -26,11 +32,11 @@ def test_contact_law_solves_its_equation_and_is_monotonic(law_name, omega):
     if law_name == "ehl" and omega == 0.0:
         pytest.skip("no entrainment, no film")
     b = with_(B, contact_law=law_name)
-    law = brg.contact_law(b, omega)
-    q = np.asarray(contact.ball_load(APPROACHES, law, ehl=law_name == "ehl"))
+    law = contact_law(b, omega)
+    q = np.asarray(ball_load(APPROACHES, law, ehl=law_name == "ehl"))
     assert np.all(np.isfinite(q)) and np.all(q >= 0)
     loaded = q > 1e-6
-    back = np.asarray(contact.approach_of_load(q[loaded], law))
+    back = np.asarray(approach_of_load(q[loaded], law))
     np.testing.assert_allclose(back, np.asarray(APPROACHES)[loaded], rtol=1e-9, atol=1e-17)
     assert np.all(np.diff(q) >= 0), "load must not decrease with approach"
     assert np.all(np.diff(q)[np.asarray(APPROACHES)[1:] > 0] > 0), "strictly increasing in contact"
@@ -41,10 +47,10 @@ def test_contact_law_solves_its_equation_and_is_monotonic(law_name, omega):
 
 
 def test_dry_law_without_centrifugal_is_series_hertz():
-    law = brg.contact_law(with_(B, contact_law="hertz"), 0.0)
+    law = contact_law(with_(B, contact_law="hertz"), 0.0)
     k_eff = (law.inner_stiffness ** (-2 / 3) + law.outer_stiffness ** (-2 / 3)) ** -1.5
     d = jnp.linspace(1e-7, 3e-5, 50)
-    np.testing.assert_allclose(contact.ball_load(d, law, ehl=False), k_eff * d**1.5, rtol=1e-13)
+    np.testing.assert_allclose(ball_load(d, law, ehl=False), k_eff * d**1.5, rtol=1e-13)
 
 
 def eq5_hertz_stiffness(q, law):
@@ -56,10 +62,10 @@ def eq5_hertz_stiffness(q, law):
 
 @pytest.mark.parametrize("omega", [50.0, 250.0])
 def test_tangent_stiffness_is_eq9_series_stiffness(omega):
-    law = brg.contact_law(B, omega)
+    law = contact_law(B, omega)
     d = jnp.array([-2e-7, 0.0, 1e-7, 1e-6, 5e-6, 2e-5])
-    q = np.asarray(contact.ball_load(d, law, ehl=True))
-    k_ad = np.asarray(jax.vmap(jax.grad(lambda a: contact.ball_load(a, law, ehl=True)))(d))
+    q = np.asarray(ball_load(d, law, ehl=True))
+    k_ad = np.asarray(jax.vmap(jax.grad(lambda a: ball_load(a, law, ehl=True)))(d))
     p = 0.067
     h_i, h_o = (
         float(law.inner_film) * q**-p,
@@ -108,20 +114,20 @@ def test_ehl_load_table_matches_an_independent_solve(omega, table):
     """The tabulated inverse law (quintic Hermite in asinh(delta/s); 'coarse' with its Halley
     step) is within 1e-12 of a brentq solve from deep out of contact (< 1e-15 N) to 5 kN; one
     more Halley step agrees as well."""
-    law = brg.contact_law(with_(B, ehl_table=table), omega)
+    law = contact_law(with_(B, ehl_table=table), omega)
     reach = max(3e-6, 15 * float(law.inner_film + law.outer_film))  # well out of contact
     d = np.concatenate(
         [-np.logspace(np.log10(reach), -10, 150), [0.0], np.logspace(-10, np.log10(6e-5), 250)]
     )
     ref = reference_ehl_load(d, law)
     assert ref.min() < 1e-15 and ref.max() > 3e3
-    table = np.asarray(contact.ball_load(jnp.asarray(d), law, ehl=True))
+    table = np.asarray(ball_load(jnp.asarray(d), law, ehl=True))
     np.testing.assert_allclose(table, ref, rtol=1e-12)
-    polished = np.asarray(contact.ball_load(jnp.asarray(d), law, ehl=True, iterations=2))
+    polished = np.asarray(ball_load(jnp.asarray(d), law, ehl=True, iterations=2))
     np.testing.assert_allclose(polished, ref, rtol=1e-12)
     # between the nodes the interpolant is smooth: no steps at the 1e-12 level over a fine grid
     fine = np.linspace(1e-6, 1.001e-6, 2001)
-    q = np.asarray(contact.ball_load(jnp.asarray(fine), law, ehl=True))
+    q = np.asarray(ball_load(jnp.asarray(fine), law, ehl=True))
     second = np.diff(q, 2)
     assert np.all(np.abs(second - second.mean()) < 1e-9 * q.mean())
 
@@ -129,7 +135,7 @@ def test_ehl_load_table_matches_an_independent_solve(omega, table):
 def test_ehl_table_covers_the_physical_range():
     """Loads beyond the table's ends are either negligible (< 1e-30 N) or beyond 1e4 N."""
     for omega in (5.0, 250.0, 1650.0):
-        law = brg.contact_law(B, omega)
+        law = contact_law(B, omega)
         s = float(law.inner_film + law.outer_film)
         ends = s * np.sinh(np.array(contact.GUESS_XI))  # the same ends for both tables
         q = reference_ehl_load(ends, law)
@@ -138,8 +144,8 @@ def test_ehl_table_covers_the_physical_range():
 
 def test_gradients_finite_at_contact_onset_and_match_finite_differences():
     for name in ("hertz", "ehl"):
-        law = brg.contact_law(with_(B, contact_law=name), 100.0)
-        f = lambda a, law=law, name=name: contact.ball_load(a, law, ehl=name == "ehl")
+        law = contact_law(with_(B, contact_law=name), 100.0)
+        f = lambda a, law=law, name=name: ball_load(a, law, ehl=name == "ehl")
         for a0 in (0.0, -1e-9, 1e-9, 1e-6):
             g = float(jax.grad(f)(a0))
             assert np.isfinite(g) and g >= 0
@@ -150,7 +156,7 @@ def test_gradients_finite_at_contact_onset_and_match_finite_differences():
     # and with respect to bearing parameters through the law's constants
     def load_of(clearance_free_param):
         b = with_(B, oil_viscosity=clearance_free_param)
-        return contact.ball_load(jnp.asarray(2e-6), brg.contact_law(b, 100.0), ehl=True)
+        return ball_load(jnp.asarray(2e-6), contact_law(b, 100.0), ehl=True)
 
     g = float(jax.grad(load_of)(0.02))
     fd = float((load_of(0.02 * (1 + 1e-6)) - load_of(0.02 * (1 - 1e-6))) / (0.04e-6))
@@ -159,7 +165,7 @@ def test_gradients_finite_at_contact_onset_and_match_finite_differences():
 
 def test_written_out_law_tangent_equals_autodiff():
     """The JVP rule's d delta/d(law constants) at fixed Q equals jax.jvp of approach_of_load."""
-    law = brg.contact_law(B, 150.0)
+    law = contact_law(B, 150.0)
     rng = np.random.default_rng(3)
     d_law = jax.tree.map(lambda x: jnp.asarray(rng.normal(size=np.shape(x))) * x, law)
     q = jnp.array([1e-12, 1e-3, 0.2, 5.0, 300.0, 2000.0])

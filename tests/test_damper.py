@@ -114,14 +114,15 @@ def test_linear_damper_limit():
 
 
 def test_finite_and_differentiable_at_zero_eccentricity_and_zero_velocity():
-    grad = jax.jacfwd(lambda z: jnp.stack(damper.squeeze_film_force(SFD, *z)))
+    force = jax.jit(lambda z: jnp.stack(damper.squeeze_film_force(SFD, *z)))
+    grad = jax.jit(jax.jacfwd(force))
     for z in (
         [0.0, 0.0, 0.01, 0.02],
         [1e-5, 2e-5, 0.0, 0.0],
         [0.0, 0.0, 0.0, 0.0],
         [1e-12, 0.0, 1e-9, 0.0],
     ):
-        f = np.array(damper.squeeze_film_force(SFD, *z))
+        f = np.array(force(jnp.array(z)))
         j = np.array(grad(jnp.array(z)))
         assert np.all(np.isfinite(f)) and np.all(np.isfinite(j)), f"non-finite at {z}: {f} {j}"
     # the velocity Jacobian at e = 0 is -C0 I, whatever the direction of v

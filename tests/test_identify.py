@@ -14,7 +14,7 @@ from jaxrotor import identify as ident
 
 FREE = ("rotor.unbalance_eccentricity", "damper.radial_clearance")
 LINES = ("f", "2f_i", "2f_i+f", "f_i")
-SPEEDS = (100.0, 150.0)
+SPEEDS = (100.0,)  # one run per fit (a second speed is a second simulation in each program)
 KW: dict = {"transient_seconds": 0.15, "min_record": 0.25}
 
 
@@ -44,7 +44,7 @@ def targets(truth):
 def noisy(targets):
     """The targets with noise of one sigma's order (fixed signs), and the fit to them from the
     paper's values (20 um, 80 um: 33 % and 20 % off the truth)."""
-    signs = np.array([1, -1, 1, 1, -1, 1, -1, -1], float)
+    signs = np.array([1, -1, -1, 1], float)
     noisy = [
         t._replace(amplitude=t.amplitude + s * 0.8 * t.sigma)
         for t, s in zip(targets, signs, strict=True)
@@ -133,7 +133,8 @@ def test_paper_targets_quote_the_paper():
 
 
 def test_identify_command_writes_the_fit(tmp_path, targets):
-    targets = targets[:3]  # f, 2f_i and 2f_i+f at 100 rad/s: three lines, two unknowns
+    # the fixture's noise-free targets (four lines, two unknowns): N = 8 runs the program that the
+    # fits above compiled
     path = tmp_path / "targets.json"
     path.write_text(json.dumps(ident.target_dicts(targets)))
     out = tmp_path / "fit"
@@ -143,8 +144,7 @@ def test_identify_command_writes_the_fit(tmp_path, targets):
     argv += ["--max-iterations", "6"]
     assert cli.main(argv) == 0
     report = json.loads((out / "identify.json").read_text())
-    # the number of balls is enumerated: only the truth's 8 fits the three lines (chi2 ~ 0; N = 8
-    # converges in 5 iterations, N = 7 stays near chi2 = 900 for all of its 25 by default)
+    # the number of balls is enumerated: only the truth's 8 fits the four lines (chi2 ~ 0)
     assert set(report["by_n_balls"]) == {"7", "8"} and report["n_balls"] == 8
     assert report["by_n_balls"]["8"]["chi2"] < 1e-6 < report["by_n_balls"]["7"]["chi2"]
     fitted = report["fitted"]["rotor.unbalance_eccentricity"]

@@ -51,8 +51,7 @@ def test_speed_profile_angle_and_unbalance_force():
     prof = jump.SteppedProfile(np.array([100.0, 180.0, 140.0]), 0.05, 0.1)
     at = jump.piecewise_linear_speed(*prof.knots())
     t = np.linspace(0, prof.duration_s, 200_001)
-    w = np.array(jax.vmap(lambda s: at(s)[0])(t))
-    phi = np.array(jax.vmap(lambda s: at(s)[2])(t))
+    w, _, phi = (np.array(a) for a in jax.jit(jax.vmap(at))(t))
     quad = np.concatenate([[0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(t))])
     assert np.max(np.abs(phi - quad)) < 1e-9  # the trapezoid rule is exact on linear pieces
     assert np.isclose(w[-1], 140.0) and np.isclose(at(0.12)[1], 80.0 / 0.05)
@@ -62,8 +61,9 @@ def test_speed_profile_angle_and_unbalance_force():
     def position(s):
         return me * jnp.stack([jnp.cos(at(s)[2]), jnp.sin(at(s)[2])])
 
+    acceleration = jax.jit(jax.jacfwd(jax.jacfwd(position)))
     for s in (0.05, 0.125, 0.2, 0.27):  # dwell, ramp up, dwell, ramp down
-        acc = jax.jacfwd(jax.jacfwd(position))(s)
+        acc = acceleration(s)
         speed, accel, angle = at(s)
         assert np.allclose(
             jump.unbalance_force(me, speed, accel, angle), -acc, rtol=1e-9, atol=1e-12

@@ -53,11 +53,14 @@ def test_batched_sweep_equals_single_runs_and_does_not_recompile(count_compilati
 
 
 def test_lanes_vmapped_or_one_after_another_agree():
-    p = jaxrotor.paper_parameters(sfd_location="A")
-    speeds = [80.0, 100.0, 120.0]
+    # the first test's sweep (lax.map one by one, CPU's default: its compiled program), then both
+    # vmapped, then two groups of two vmapped (the third case padded)
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    speeds, width = [80.0, 100.0, 120.0], {"defect.width": [1e-3]}
     runs = [
-        S.sweep(p, speeds, batch_size=3, lanes=lanes, **KW) for lanes in (None, 1, 2)
-    ]  # all vmapped; lax.map one by one; groups of two
+        S.sweep(p, speeds, leaves=width, batch_size=batch, lanes=lanes, **KW)
+        for batch, lanes in ((2, 1), (2, None), (4, 2))
+    ]
     assert S.default_lanes(jax.devices()) == 1  # CPU
     for key, (_, ref, _, _) in runs[0].items():
         for other in runs[1:]:
