@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import collections
 import json
+import logging
 import os
 import subprocess
 import sys
@@ -36,20 +37,37 @@ SHORT = "eager"  # the seconds of a test's compilations under 0.1 s
 _current = ["<collection>"]
 _seconds: dict = collections.defaultdict(lambda: collections.defaultdict(float))
 _short = [0, 0.0]  # compilations under 0.1 s: count, seconds
+_misses: list = []  # [test, program name, persistent-cache key, compile seconds]
 
 
 def _listener(event: str, duration_secs: float, **kwargs: str | int) -> None:
     _seconds[_current[0]][event] += duration_secs
-    if event == COMPILE and duration_secs < 0.1:
-        _short[0] += 1
-        _short[1] += duration_secs
-        _seconds[_current[0]][SHORT] += duration_secs
+    if event == COMPILE:
+        if _misses and _misses[-1][3] is None:  # the compilation of the last cache miss
+            _misses[-1][3] = duration_secs
+        if duration_secs < 0.1:
+            _short[0] += 1
+            _short[1] += duration_secs
+            _seconds[_current[0]][SHORT] += duration_secs
+
+
+class _CacheMisses(logging.Handler):
+    """JAX's log line of each program not found in the persistent compilation cache."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = record.getMessage()
+        if message.startswith("PERSISTENT COMPILATION CACHE MISS"):
+            _, name, _, key = message.split("'")[:4]
+            _misses.append([_current[0], name, key, None])
 
 
 def pytest_configure(config):
     import jax.monitoring
 
     jax.monitoring.register_event_duration_secs_listener(_listener)
+    logger = logging.getLogger("jax._src.compiler")
+    logger.addHandler(_CacheMisses(logging.DEBUG))
+    logger.setLevel(logging.DEBUG)
 
 
 @pytest.hookimpl(hookwrapper=True)
@@ -65,7 +83,7 @@ def pytest_sessionfinish(session):
     if not _seconds:
         return
     OUT.mkdir(parents=True, exist_ok=True)
-    data = {"tests": {k: dict(v) for k, v in _seconds.items()}, "short": _short}
+    data = {"tests": {k: dict(v) for k, v in _seconds.items()}, "short": _short, "misses": _misses}
     (OUT / f"{os.environ.get('PYTEST_XDIST_WORKER', 'main')}.json").write_text(json.dumps(data))
 
 
@@ -90,6 +108,22 @@ def report() -> None:
     print(f"\n{'wall s':>7} {'compile s':>9} {'eager s':>7}  file (all its tests)")
     for name, (wall, comp, eager) in sorted(files.items(), key=lambda kv: -kv[1][0])[:20]:
         print(f"{wall:7.1f} {comp:9.1f} {eager:7.1f}  {name}")
+    # the same program compiled by several processes: each compiled it before another had
+    # written it to the shared persistent cache
+    by_key: dict = collections.defaultdict(list)
+    for path in sorted(OUT.glob("*.json")):
+        for test, name, key, seconds in json.loads(path.read_text()).get("misses", []):
+            by_key[(name, key)].append((seconds or 0.0, test))
+    programs: dict = collections.defaultdict(lambda: [0, 0, 0.0, 0.0])
+    for (name, _), compiles in by_key.items():
+        row = programs[name]
+        row[0] += 1
+        row[1] += len(compiles)
+        row[2] += sum(c[0] for c in compiles)
+        row[3] += sum(c[0] for c in sorted(compiles)[:-1])  # all but one: duplicates
+    print(f"\n{'compile s':>9} {'of it again s':>13} {'programs':>8} {'compiles':>8}  name")
+    for name, (n_keys, n, secs, again) in sorted(programs.items(), key=lambda kv: -kv[1][2])[:20]:
+        print(f"{secs:9.1f} {again:13.1f} {n_keys:8d} {n:8d}  {name}")
     total = [sum(r[i] for r in rows) for i in range(3)]
     print(
         f"all tests in the test processes: {total[0]:.0f} s, of which XLA compilation "

@@ -25,6 +25,7 @@ many initial states at once (``jax.vmap``).
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -289,6 +290,25 @@ def time_band(up: SweepResult, down: SweepResult, threshold: float = 0.02):
 # ----------------------------------------------------------------------------- full rotor
 
 
+@functools.partial(jax.jit, static_argnames=("proto", "channels"))
+def _orbit_features(params, y0, speed, proto, channels: tuple[str, ...]):
+    """The 1x amplitude and the RMS [m] of each of ``channels`` over the record of one run from
+    the state ``y0`` (NaN where the run diverged or the journal reached the clearance): one
+    compilation per layout, protocol and number of starts, whatever the speed."""
+    from .simulate import simulate
+
+    res = simulate(params, speed, protocol=proto, initial_state=y0)
+    t = res.time + proto.transient_seconds
+    w = 0.5 - 0.5 * jnp.cos(2 * jnp.pi * jnp.arange(t.shape[0]) / t.shape[0])
+    out = []
+    for ch in channels:
+        x = res.channels[ch] - jnp.mean(res.channels[ch])
+        u = 2 * jnp.sum(w * x * jnp.exp(-1j * speed * t)) / jnp.sum(w)
+        out += [jnp.abs(u), jnp.sqrt(jnp.mean(x**2))]
+    ok = res.diagnostics["finite"] & (res.diagnostics["max_eccentricity_ratio"] < 1)
+    return jnp.where(ok, jnp.stack(out), jnp.nan)
+
+
 def count_attractors(
     params,
     speed: float,
@@ -307,7 +327,7 @@ def count_attractors(
 
     Returns ``(count, features)``: features (n_initial, k) per start, NaN for a diverged one."""
     from . import rotor
-    from .simulate import _initial_jit, make_protocol, simulate
+    from .simulate import _initial_jit, make_protocol
 
     proto = make_protocol(
         speed,
@@ -332,26 +352,15 @@ def count_attractors(
     starts[:, idx[1]] = radius * np.sin(a)
     starts[:, n:] = rng.uniform(-1e-2, 1e-2, (n_initial, n))
     starts[0] = q_eq  # one start at the static equilibrium itself
-    channels = [
+    channels = tuple(
         c
         for c in ("disk_x", "disk_y", "journal_x", "journal_y")
         if c in rotor.coordinate_names(params)
-    ]
+    )
 
-    @jax.jit
-    def features(y0):
-        res = simulate(params, speed, protocol=proto, initial_state=y0)
-        t = res.time + proto.transient_seconds
-        w = 0.5 - 0.5 * jnp.cos(2 * jnp.pi * jnp.arange(t.shape[0]) / t.shape[0])
-        out = []
-        for ch in channels:
-            x = res.channels[ch] - jnp.mean(res.channels[ch])
-            u = 2 * jnp.sum(w * x * jnp.exp(-1j * speed * t)) / jnp.sum(w)
-            out += [jnp.abs(u), jnp.sqrt(jnp.mean(x**2))]
-        ok = res.diagnostics["finite"] & (res.diagnostics["max_eccentricity_ratio"] < 1)
-        return jnp.where(ok, jnp.stack(out), jnp.nan)
-
-    feats = np.asarray(jax.vmap(features)(jnp.asarray(starts)))
+    run = jax.vmap(_orbit_features, in_axes=(None, 0, None, None, None))  # every start at once
+    w = jnp.asarray(speed, dtype=float)
+    feats = np.asarray(run(params, jnp.asarray(starts), w, proto, channels))
     groups: list[np.ndarray] = []
     for f in feats:
         if not np.all(np.isfinite(f)):

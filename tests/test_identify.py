@@ -3,6 +3,7 @@ standard errors, the standard error against finite differences, the targets form
 
 import json
 import math
+import re
 
 import jax.numpy as jnp
 import numpy as np
@@ -92,18 +93,33 @@ def test_standard_errors_are_the_delta_method_with_finite_difference_slopes(trut
     assert abs(jac[0, 0] * sigma[0] / targets[0].amplitude - 1) < 0.05
 
 
-def test_a_parameter_the_targets_cannot_see_is_reported_unidentifiable(truth, targets):
-    """The 1x line at one speed pins the unbalance; with the bearing oil's pressure-viscosity
-    coefficient free too (it barely moves a 1x line) the fit says which combination is lost."""
+def test_a_combination_the_targets_cannot_see_is_reported_unidentifiable(truth, targets):
+    """One line (1x at one speed) and two unknowns: the fit names the direction of (ln e,
+    ln c_s) that it cannot see, and moving along it leaves the line unchanged to first order
+    (central finite differences of concrete runs), while the unbalance alone moves it."""
     target = targets[0]
-    fit = ident.identify(
-        truth, [target], ("rotor.unbalance_eccentricity", "bearing.pressure_viscosity"), **KW
-    )
+    fit = ident.identify(truth, [target], FREE, **KW)
     assert fit.singular_values[-1] == 0.0  # one target, two unknowns
     # started at the truth (zero residual): the first step is below the tolerance, so the fit
     # stops there instead of raising the damping until it gives up (~19 evaluations)
     assert fit.iterations == 1
-    assert len(fit.unidentifiable) >= 1 and "pressure_viscosity" in fit.unidentifiable[-1]
+    (lost,) = fit.unidentifiable
+    coefficient = dict.fromkeys(FREE, 0.0)
+    for sign, value, path in re.findall(r"([+-]?)\s*([\d.]+) ln\(([\w.]+)\)", lost):
+        coefficient[path] = float(value) * (-1.0 if sign == "-" else 1.0)
+    direction = np.array([coefficient[path] for path in FREE])  # terms under 0.05 not printed
+    amp = ident.predictor(truth, FREE, [target], **KW)
+    z = np.log([float(jaxrotor.get(truth, path)) for path in FREE])
+
+    def slope(d, h=1e-4):
+        up, down = (float(amp(jnp.asarray(z + s * h * d))[0]) for s in (1, -1))
+        return (up - down) / (2 * h) / target.amplitude  # d ln A along d
+
+    along_e = slope(np.array([1.0, 0.0]))
+    assert abs(along_e - 1) < 0.05  # the 1x line is linear in the unbalance to first order
+    # along the lost direction (as printed: two decimals, terms under 0.05 left out) the line
+    # moves by a few per cent of what the unbalance moves it
+    assert abs(slope(direction / np.linalg.norm(direction))) < 0.05 * abs(along_e), lost
 
 
 def test_targets_format_errors_name_the_entry():
