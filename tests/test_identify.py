@@ -71,6 +71,26 @@ def test_synthetic_unbalance_and_damper_clearance_recovered_within_standard_erro
         assert abs(exact.values[path] / float(jaxrotor.get(truth, path)) - 1) < 1e-6
 
 
+def test_the_predictor_runs_each_speed_once_and_reads_each_line_of_its_run(truth):
+    """Targets at two speeds, in mixed order: each amplitude is the line read from the run at its
+    own speed (a simulation per speed with the short protocol, independent of the predictor)."""
+    from jaxrotor.analysis import line_frequency
+    from jaxrotor.sensitivity import line_amplitude, short_protocols
+
+    wanted = [("2f_i", 150.0), ("f", 100.0), ("f", 150.0), ("f_i", 100.0)]
+    probe = [ident.Target(line, "disk_y", w, 1.0, 1.0) for line, w in wanted]
+    z = jnp.log(jnp.array([float(jaxrotor.get(truth, p)) for p in FREE]))
+    got = np.asarray(ident.predictor(truth, FREE, probe, **KW)(z))
+    speeds = (100.0, 150.0)
+    protocols = dict(zip(speeds, short_protocols(speeds, truth.bearing, **KW), strict=True))
+    runs = {w: jaxrotor.simulate(truth, w, protocol=proto) for w, proto in protocols.items()}
+    for (line, w), amplitude in zip(wanted, got, strict=True):
+        res = runs[w]
+        t = np.asarray(res.time) + protocols[w].transient_seconds
+        want = line_amplitude(res.channels["disk_y"], t, line_frequency(line, truth.bearing, w))
+        np.testing.assert_allclose(amplitude, float(want), rtol=1e-9, err_msg=f"{line} at {w}")
+
+
 def test_standard_errors_are_the_delta_method_with_finite_difference_slopes(truth, noisy):
     """stderr = sqrt(diag((J^T J)^-1)) with J = d r / d ln p, r = (A - measured) / sigma (the
     delta method), J from central finite differences of concrete runs at the fitted values."""
