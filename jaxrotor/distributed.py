@@ -150,9 +150,11 @@ def cluster_sweep(
     )
     n_batches = math.ceil(len(cases) / batch_size) if cases else 0
     batches = [cases[b * batch_size : (b + 1) * batch_size] for b in range(n_batches)]
-    remote_params = client.scatter(params, broadcast=True)
+    # the parameters (about 1 kB) go inside each task, not scattered: a scattered copy is data on
+    # some workers, and a killed worker that held the only finished copy cancels every task that
+    # needs it ("lost dependencies"); a task that carries its inputs simply runs again elsewhere
     futures = [
-        client.submit(_task, remote_params, chunk, proto, batch_size, pure=False, retries=retries)
+        client.submit(_task, params, chunk, proto, batch_size, pure=False, retries=retries)
         for chunk in batches
     ]
     out: dict[str, Any] = {}
