@@ -25,7 +25,7 @@ def main() -> None:
     from jaxrotor import jump, rotor
     from jaxrotor.simulate import _initial_jit, make_protocol
 
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description="count_attractors call after call")
     parser.add_argument("--starts", type=int, default=8)
     n = parser.parse_args().starts
     p = jaxrotor.paper_parameters(sfd_location="B")
@@ -55,7 +55,8 @@ def main() -> None:
         return np.asarray(batched(p, starts, w, proto, channels))
 
     best = {"one after another": [], "vmapped": []}
-    one_after_another(), vmapped()  # compiled
+    one_after_another()  # compiled first
+    vmapped()
     for _ in range(3):
         for name, run in (("one after another", one_after_another), ("vmapped", vmapped)):
             start = time.perf_counter()
