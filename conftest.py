@@ -39,15 +39,17 @@ class _CompileLog(logging.Handler):
 
     def emit(self, record):
         message = record.getMessage()
-        if any(message.startswith(f"Compiling jit({name})") for name in self.names):
+        wanted = (f"Compiling jit({name})" for name in self.names) if self.names else ["Compiling "]
+        if any(message.startswith(w) for w in wanted):
             self.count += 1
             self.seen.append(message.split(" with ")[0])
 
 
 @contextlib.contextmanager
 def _count_compilations(*function_names: str):
-    """Counts XLA compilations of the jitted functions ``function_names`` inside the block, from
-    JAX's own compile log (``jax.log_compiles``): ``with count(...) as c: ...; c.count``."""
+    """Counts XLA compilations of the jitted functions ``function_names`` (none given: of every
+    program) inside the block, from JAX's own compile log (``jax.log_compiles``):
+    ``with count(...) as c: ...; c.count``."""
     handler = _CompileLog(function_names)
     logger = logging.getLogger("jax")
     logger.addHandler(handler)

@@ -60,9 +60,10 @@ def test_concrete_chunked_path_equals_traced_path():
     assert bool(traced.diagnostics["finite"])
 
 
-def test_vmap_over_speeds_and_a_parameter_leaf_equals_loop():
+def test_vmap_over_speeds_and_a_parameter_leaf_equals_loop(count_compilations):
     """One vmapped program over (speed, defect width) pairs: the speed (the model's kinematics
-    and contact law) and a parameter leaf batched together, each lane the run alone."""
+    and contact law) and a parameter leaf batched together, each lane the run alone. A bare
+    vmap (no jit around it) compiles the run as one program, not operation by operation."""
     p = jaxrotor.paper_parameters(sfd_location="B")
     speeds = jnp.array([80.0, 100.0, 130.0])
     widths = jnp.array([0.5e-3, 1.0e-3, 2.0e-3])
@@ -72,7 +73,10 @@ def test_vmap_over_speeds_and_a_parameter_leaf_equals_loop():
         q = jaxrotor.replace(p, "defect.width", width)
         return jaxrotor.simulate(q, w, protocol=proto).channels["station_b_y"]
 
-    batched = np.asarray(jax.vmap(run)(speeds, widths))
+    with count_compilations() as compiled:  # every compilation
+        batched = np.asarray(jax.vmap(run)(speeds, widths))
+    assert compiled.seen.count("Compiling jit(_traced_run)") == 1
+    assert compiled.count < 10, compiled.seen  # op by op: hundreds
     looped = np.stack([np.asarray(run(w, width)) for w, width in zip(speeds, widths, strict=True)])
     np.testing.assert_allclose(batched, looped, rtol=1e-12, atol=1e-18)
 
