@@ -76,7 +76,7 @@ def test_vmap_over_speeds_and_a_parameter_leaf_equals_loop(count_compilations):
     with count_compilations() as compiled:  # every compilation
         batched = np.asarray(jax.vmap(run)(speeds, widths))
     assert compiled.seen.count("Compiling jit(_traced_run)") == 1
-    assert compiled.count < 10, compiled.seen  # op by op: hundreds
+    assert compiled.count < 10, compiled.seen  # op by op it was 138 in a fresh process
     looped = np.stack([np.asarray(run(w, width)) for w, width in zip(speeds, widths, strict=True)])
     np.testing.assert_allclose(batched, looped, rtol=1e-12, atol=1e-18)
 
