@@ -15,6 +15,7 @@ Gradients use forward mode (``jax.jacfwd``): memory does not grow with the numbe
 from __future__ import annotations
 
 import dataclasses
+import functools
 import warnings
 from collections.abc import Sequence
 
@@ -150,6 +151,30 @@ class Sensitivity:
     warnings: list
 
 
+def _value_at(values, params: SystemParams, objective: FaultLineObjective, wrt: tuple[str, ...]):
+    """J with the leaves ``wrt`` set to ``values``."""
+    q = params
+    for i, path in enumerate(wrt):
+        q = replace(q, path, values[i])
+    return evaluate(objective, q)
+
+
+# module-level programs with the parameters an argument: a second call (other values, the same
+# objective and layout) reuses the compiled program instead of tracing a new closure
+_value = jax.jit(_value_at, static_argnames=("objective", "wrt"))
+
+
+@functools.partial(jax.jit, static_argnames=("objective", "wrt"))
+def _gradient(values, params, objective, wrt):
+    """(dJ/d values, J) from one evaluation: J is the jacfwd's aux output, without a tangent."""
+
+    def value_twice(v):
+        j = _value_at(v, params, objective, wrt)
+        return j, j
+
+    return jax.jacfwd(value_twice, has_aux=True)(values)
+
+
 def sensitivities(
     objective: FaultLineObjective,
     params: SystemParams,
@@ -166,25 +191,15 @@ def sensitivities(
     single stable periodic orbit (or the record is too short), and a warning says so: the
     gradient then means little.
     """
+    wrt = tuple(wrt)
     values = jnp.array([float(get(params, p)) for p in wrt])
-
-    def f(v):
-        q = params
-        for i, path in enumerate(wrt):
-            q = replace(q, path, v[i])
-        return evaluate(objective, q)
-
-    def value_twice(v):  # (J, J): the second, an aux output, is J's value without a tangent
-        j = f(v)
-        return j, j
-
-    jac, value = jax.jit(jax.jacfwd(value_twice, has_aux=True))(values)
+    jac, value = _gradient(values, params, objective, wrt)
     value = float(value)
     grad = {p: float(g) for p, g in zip(wrt, np.asarray(jac), strict=True)}
     norm = {p: grad[p] * float(values[i]) / value for i, p in enumerate(wrt)}
     fd, notes = None, []
     if check:
-        fj = jax.jit(f)
+        fj = lambda v: _value(v, params, objective, wrt)
         fd = {}
         for i, path in enumerate(wrt):
             est = []

@@ -48,7 +48,9 @@ def paper_case():
     return p, obj
 
 
-def test_gradient_of_each_design_parameter_matches_central_differences(paper_case):
+def test_gradient_of_each_design_parameter_matches_central_differences(
+    paper_case, count_compilations
+):
     p, obj = paper_case
     assert len(obj.lines) == 3 and all("f_i" in line for line in obj.lines)
     sens = S.sensitivities(obj, p, check=True)
@@ -59,6 +61,12 @@ def test_gradient_of_each_design_parameter_matches_central_differences(paper_cas
         np.testing.assert_allclose(g, fd_h4, rtol=1e-3, err_msg=f"dJ/d{path}: jacfwd vs central FD")
         x = float(jaxrotor.get(p, path))
         assert np.isclose(sens.normalized[path], g * x / sens.value, rtol=1e-12, atol=0)
+    # another design point of the same objective and layout: the compiled gradient is reused
+    # (its value is the same function's primal, which the finite differences above checked)
+    q = jaxrotor.replace(p, "damper.radial_clearance", 90e-6)
+    with count_compilations() as compiled:  # any program
+        other = S.sensitivities(obj, q, check=False)
+    assert compiled.count == 0 and other.value != sens.value
 
 
 def test_speed_set_objective_gradient(paper_case):
