@@ -19,13 +19,14 @@ import jaxrotor
 from jaxrotor import sweeps as S
 
 KW: dict[str, Any] = {"transient_seconds": 0.01, "record_seconds": 0.01}
+CLEARANCE = {"damper.radial_clearance": [8e-5]}  # the paper's value, as a swept leaf
 
 
 def test_batched_sweep_equals_single_runs_and_does_not_recompile(count_compilations):
     p = jaxrotor.paper_parameters(sfd_location="B")
     with count_compilations("_batched") as compiled:
         out = S.sweep(
-            p, [80.0, 100.0, 120.0], leaves={"defect.width": [1e-3]}, batch_size=2, **KW
+            p, [80.0, 100.0, 120.0], leaves=CLEARANCE, batch_size=2, **KW
         )  # 2 batches, the second padded
     assert compiled.count == 1, "one compilation for every batch"
     proto = S.sweep_protocol([80.0, 100.0, 120.0], **KW)
@@ -41,7 +42,7 @@ def test_batched_sweep_equals_single_runs_and_does_not_recompile(count_compilati
         S.sweep(
             p,
             [90.0, 95.0],
-            leaves={"defect.width": [2e-3]},
+            leaves={"damper.radial_clearance": [9e-5]},
             batch_size=2,
             progress=events.append,
             **KW,
@@ -56,9 +57,9 @@ def test_lanes_vmapped_or_one_after_another_agree():
     # the first test's sweep (lax.map one by one, CPU's default: its compiled program), then both
     # vmapped, then two groups of two vmapped (the third case padded)
     p = jaxrotor.paper_parameters(sfd_location="B")
-    speeds, width = [80.0, 100.0, 120.0], {"defect.width": [1e-3]}
+    speeds = [80.0, 100.0, 120.0]
     runs = [
-        S.sweep(p, speeds, leaves=width, batch_size=batch, lanes=lanes, **KW)
+        S.sweep(p, speeds, leaves=CLEARANCE, batch_size=batch, lanes=lanes, **KW)
         for batch, lanes in ((2, 1), (2, None), (4, 2))
     ]
     assert S.default_lanes(jax.devices()) == 1  # CPU
@@ -75,13 +76,8 @@ def test_lanes_vmapped_or_one_after_another_agree():
 def test_a_diverging_case_is_recorded_and_the_rest_goes_on():
     p = jaxrotor.paper_parameters(sfd_location="B")
     out = S.sweep(
-        p,
-        [100.0],
-        leaves={"damper.radial_clearance": [8e-5, 1.2e-5]},
-        batch_size=2,
-        transient_seconds=0.0,
-        record_seconds=0.02,
-    )
+        p, [100.0], leaves={"damper.radial_clearance": [8e-5, 1.2e-5]}, batch_size=2, **KW
+    )  # the program of the first test (the same leaf, protocol and batch size)
     ok = out["speed-100_damper.radial_clearance-8e-05"]
     bad = out["speed-100_damper.radial_clearance-1.2e-05"]
     assert ok[3] is None and np.all(np.isfinite(ok[1]["disk_y"]))
