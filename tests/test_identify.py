@@ -3,7 +3,6 @@ standard errors, the standard error against finite differences, the targets form
 
 import json
 import math
-import re
 
 import jax.numpy as jnp
 import numpy as np
@@ -124,10 +123,8 @@ def test_a_combination_the_targets_cannot_see_is_reported_unidentifiable(truth, 
     # stops there instead of raising the damping until it gives up (~19 evaluations)
     assert fit.iterations == 1
     (lost,) = fit.unidentifiable
-    coefficient = dict.fromkeys(FREE, 0.0)
-    for sign, value, path in re.findall(r"([+-]?)\s*([\d.]+) ln\(([\w.]+)\)", lost):
-        coefficient[path] = float(value) * (-1.0 if sign == "-" else 1.0)
-    direction = np.array([coefficient[path] for path in FREE])  # terms under 0.05 not printed
+    direction = np.array([fit.directions[-1][path] for path in FREE])  # unit, singular value 0
+    assert "damper.radial_clearance" in lost  # the words name it (its largest coefficient)
     amp = ident.predictor(truth, FREE, [target], **KW)
     z = np.log([float(jaxrotor.get(truth, path)) for path in FREE])
 
@@ -137,9 +134,10 @@ def test_a_combination_the_targets_cannot_see_is_reported_unidentifiable(truth, 
 
     along_e = slope(np.array([1.0, 0.0]))
     assert abs(along_e - 1) < 0.05  # the 1x line is linear in the unbalance to first order
-    # along the lost direction (as printed: two decimals, terms under 0.05 left out) the line
-    # moves by a few per cent of what the unbalance moves it
-    assert abs(slope(direction / np.linalg.norm(direction))) < 0.05 * abs(along_e), lost
+    # along the lost direction (the fit's right singular vector of singular value 0) the line
+    # does not move to first order: measured 3.5e-11 of along_e, central differences at h =
+    # 1e-4 leave O(h^2) = 1e-8; a direction off by delta rad would give ~delta
+    assert abs(slope(direction)) < 1e-6 * abs(along_e), (lost, direction)
 
 
 def test_targets_format_errors_name_the_entry():
