@@ -62,8 +62,8 @@ FILM_MODELS = ("pi", "full")
 SFD_LOCATIONS = ("none", "A", "B")
 
 
-def _leaf(unit: str, doc: str, source: str = "paper"):
-    return dataclasses.field(metadata={"unit": unit, "doc": doc, "source": source})
+def _leaf(unit: str, doc: str, source: str = "paper", **kw):
+    return dataclasses.field(metadata={"unit": unit, "doc": doc, "source": source}, **kw)
 
 
 def _static(doc: str, source: str = "paper", **kw):

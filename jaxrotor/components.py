@@ -1,0 +1,304 @@
+"""The parts a machine is assembled from (docs/machine.md), each a frozen PyTree dataclass.
+
+A component knows its own physics and nothing of the machine around it: the machine hands it a
+:class:`Layout` (where each node's coordinates sit in q) and asks it for
+
+- ``linear(layout, speed)``: its linear contributions, a list of ``(dofs, M, C, G, K)`` blocks
+  (``G`` multiplied by the spin speed, as in :mod:`jaxrotor.shaft`), empty for a purely
+  nonlinear part;
+- ``force(layout, q, v, shaft_angle, speed)`` (nonlinear supports only): the generalised force
+  [N] it puts on the coordinates, an array of the machine's size.
+
+Nodes are integers: the shaft nodes 0 .. S-1 (4 coordinates each: x, y, theta_x, theta_y),
+then the point nodes S .. S+P-1 (2 coordinates: x, y), which carry what Eq. 18 is made of
+(lumped masses, a damper journal, a housing). :data:`GROUND` (-1) is the fixed frame.
+
+Machine-level continuous values are float leaves, so ``jax.grad`` and ``jax.jacfwd`` reach a
+support stiffness, a disk inertia or a damper clearance alike; the node indices are static.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import bearing as brg
+from . import damper as sfd_model
+from .params import BearingParams, DamperParams, _leaf, _pytree, _static
+from .shaft import disk_matrices
+
+GROUND = -1  # the fixed frame
+
+
+class Layout(NamedTuple):
+    """Where the nodes' coordinates sit in q: ``offsets[i]`` the first index of node i,
+    ``sizes[i]`` its count (4 for a shaft node, 2 for a point node)."""
+
+    offsets: tuple[int, ...]
+    sizes: tuple[int, ...]
+
+    @property
+    def n_dof(self) -> int:
+        return sum(self.sizes)
+
+    def translation(self, node: int) -> np.ndarray:
+        """The (x, y) indices of node ``node`` (empty for :data:`GROUND`)."""
+        if node == GROUND:
+            return np.array([], dtype=int)
+        return np.array([self.offsets[node], self.offsets[node] + 1])
+
+    def dofs(self, node: int) -> np.ndarray:
+        """Every coordinate index of node ``node``."""
+        return np.arange(self.offsets[node], self.offsets[node] + self.sizes[node])
+
+
+def _pair_dofs(layout: Layout, a: int, b: int) -> np.ndarray:
+    return np.concatenate([layout.translation(a), layout.translation(b)])
+
+
+def _two_point(block2, a: int, b: int):
+    """The 4x4 (or 2x2 with ground) matrix of a 2x2 ``block2`` joining translations a and b:
+    [[B, -B], [-B, B]]."""
+    if b == GROUND:
+        return block2
+    if a == GROUND:
+        return block2
+    return jnp.block([[block2, -block2], [-block2, block2]])
+
+
+def _pair_nodes(a: int, b: int) -> tuple[int, int]:
+    """(a, b) with a ground at the second place."""
+    return (b, a) if a == GROUND else (a, b)
+
+
+def _zeros(n):
+    return jnp.zeros((n, n))
+
+
+# ----------------------------------------------------------------------------- masses
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class Disk:
+    """A rigid disk at a shaft node, with an unbalance m e at angle ``unbalance_angle``."""
+
+    mass: float = _leaf("kg", "disk mass m", "machine")
+    diametral_inertia: float = _leaf("kg m^2", "diametral moment of inertia I_d", "machine")
+    polar_inertia: float = _leaf("kg m^2", "polar moment of inertia I_p", "machine")
+    unbalance: float = _leaf("kg m", "unbalance m e (mass times eccentricity)", "machine")
+    unbalance_angle: float = _leaf("rad", "unbalance angle at shaft angle 0, from +x", "machine")
+    node: int = _static("shaft node", "machine")
+
+    def linear(self, layout: Layout, speed):
+        m, g = disk_matrices(self.mass, self.diametral_inertia, self.polar_inertia)
+        return [(layout.dofs(self.node), m, _zeros(4), g, _zeros(4))]
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class PointMass:
+    """A lumped mass on a node's translations (Eq. 18's m_r, m_A, m_B, m_s), with an optional
+    unbalance m e at angle ``unbalance_angle`` (Eq. 18's disk: m_r e omega^2 (cos, sin))."""
+
+    mass: float = _leaf("kg", "lumped mass", "machine")
+    unbalance: float = _leaf("kg m", "unbalance m e", "machine", default=0.0)
+    unbalance_angle: float = _leaf("rad", "unbalance angle at shaft angle 0", "machine", default=0.0)
+    node: int = _static("node", "machine", default=0)
+
+    def linear(self, layout: Layout, speed):
+        m = self.mass * jnp.eye(2)
+        return [(layout.translation(self.node), m, _zeros(2), _zeros(2), _zeros(2))]
+
+
+# ----------------------------------------------------------------------------- linear joins
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class Spring:
+    """An isotropic spring and dashpot between the translations of two nodes (or a node and
+    :data:`GROUND`): Eq. 18's shaft springs k, the disk damping c and the station damping c_o
+    (a dashpot to ground), a retainer spring."""
+
+    stiffness: float = _leaf("N/m", "spring stiffness", "machine")
+    damping: float = _leaf("N s/m", "viscous damping", "machine", default=0.0)
+    node: int = _static("first node", "machine", default=0)
+    other: int = _static("second node, or GROUND (-1)", "machine", default=GROUND)
+
+    def linear(self, layout: Layout, speed):
+        a, b = _pair_nodes(self.node, self.other)
+        eye = jnp.eye(2)
+        k, c = _two_point(self.stiffness * eye, a, b), _two_point(self.damping * eye, a, b)
+        n = k.shape[0]
+        return [(_pair_dofs(layout, a, b), _zeros(n), c, _zeros(n), k)]
+
+
+def _interpolated(value, speeds, speed):
+    """A coefficient [any unit] constant (a scalar) or tabulated over ``speeds`` [rad/s]
+    (linear interpolation, held constant beyond the table)."""
+    value = jnp.asarray(value, dtype=float)
+    if value.ndim == 0:
+        return value
+    return jnp.interp(speed, speeds, value)
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class LinearBearing:
+    """A linear bearing between a shaft node's translations and the ground (or a housing node):
+    f = -K d - C d', d the shaft's displacement relative to the housing, with cross terms.
+
+    Each coefficient is a scalar or an array over ``speeds`` [rad/s] (tabulated, interpolated
+    linearly in speed, held at the ends): a fluid-film bearing's coefficients, say."""
+
+    kxx: Any = _leaf("N/m", "direct stiffness x", "machine")
+    kyy: Any = _leaf("N/m", "direct stiffness y", "machine")
+    kxy: Any = _leaf("N/m", "cross stiffness: force x per displacement y", "machine", default=0.0)
+    kyx: Any = _leaf("N/m", "cross stiffness: force y per displacement x", "machine", default=0.0)
+    cxx: Any = _leaf("N s/m", "direct damping x", "machine", default=0.0)
+    cyy: Any = _leaf("N s/m", "direct damping y", "machine", default=0.0)
+    cxy: Any = _leaf("N s/m", "cross damping", "machine", default=0.0)
+    cyx: Any = _leaf("N s/m", "cross damping", "machine", default=0.0)
+    speeds: Any = _leaf("rad/s", "the speeds of a tabulated bearing (empty: constant)", "machine", default=())
+    node: int = _static("shaft node", "machine", default=0)
+    housing: int = _static("housing node, or GROUND (-1)", "machine", default=GROUND)
+
+    def coefficients(self, speed):
+        """(K, C), 2x2 each [N/m, N s/m], at ``speed`` [rad/s]."""
+        s = jnp.asarray(self.speeds, dtype=float)
+        at = lambda v: _interpolated(v, s, speed)
+        k = jnp.array([[at(self.kxx), at(self.kxy)], [at(self.kyx), at(self.kyy)]])
+        c = jnp.array([[at(self.cxx), at(self.cxy)], [at(self.cyx), at(self.cyy)]])
+        return k, c
+
+    def linear(self, layout: Layout, speed):
+        k, c = self.coefficients(speed)
+        a, b = self.node, self.housing
+        k4, c4 = _two_point(k, a, b), _two_point(c, a, b)
+        n = k4.shape[0]
+        return [(_pair_dofs(layout, a, b), _zeros(n), c4, _zeros(n), k4)]
+
+
+# ----------------------------------------------------------------------------- nonlinear supports
+
+
+def _scatter(layout: Layout, pairs) -> jax.Array:
+    """An n-vector with each (dofs, force) of ``pairs`` added at its indices."""
+    out = jnp.zeros(layout.n_dof)
+    for dofs, f in pairs:
+        if len(dofs):
+            out = out.at[dofs].add(f)
+    return out
+
+
+def _translation(layout: Layout, q, node):
+    if node == GROUND:
+        return jnp.zeros(2, dtype=q.dtype)
+    return q[layout.translation(node)]
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class BallBearing:
+    """The nonlinear ball bearing of Eqs. 5–17 (:mod:`jaxrotor.bearing`): Hertz contact with
+    clearance, cage kinematics, centrifugal load, the EHL film in series, and its own defects.
+
+    Inner race on shaft node ``node``, outer race on ``housing`` (ground, or a damper journal's
+    point node). The defects' ``bearing`` field is ignored: every defect here is this bearing's.
+    """
+
+    bearing: BearingParams
+    defects: tuple = ()  # of jaxrotor.DefectParams
+    node: int = _static("node of the inner race (the shaft)", "machine", default=0)
+    housing: int = _static("node of the outer race, or GROUND (-1)", "machine", default=GROUND)
+
+    def linear(self, layout: Layout, speed):
+        return []
+
+    def geometry(self):
+        """The per-run defect constants (:func:`jaxrotor.bearing.defect_geometry`), each marked
+        as this bearing's."""
+        own = tuple(dataclasses.replace(d, bearing="B") for d in self.defects)
+        return tuple(brg.defect_geometry(self.bearing, d) for d in own)
+
+    def relative(self, layout: Layout, q):
+        """Inner race minus outer race [m], (2,) (Eq. 12)."""
+        return _translation(layout, q, self.node) - _translation(layout, q, self.housing)
+
+    def ball_loads(self, layout: Layout, q, shaft_angle, law, geometry):
+        """Per-ball loads Q_j [N] (N,) and the ball directions at shaft angle phi [rad]."""
+        kin = brg.kinematics(self.bearing, geometry, shaft_angle)
+        dx, dy = self.relative(layout, q)
+        return brg.ball_loads(self.bearing, geometry, law, kin, "B", dx, dy)
+
+    def force(self, layout: Layout, q, v, shaft_angle, cache):
+        """Generalised force [N]: F on the inner race's node, -F on the outer race's (Eq. 11)."""
+        law, geometry = cache
+        loads, cos_j, sin_j = self.ball_loads(layout, q, shaft_angle, law, geometry)
+        f = jnp.stack([-jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)])
+        return _scatter(
+            layout, [(layout.translation(self.node), f), (layout.translation(self.housing), -f)]
+        )
+
+    def static_force(self, layout: Layout, q, shaft_angle, cache):
+        """:meth:`force` at rest (the same: a ball bearing has no velocity term)."""
+        return self.force(layout, q, jnp.zeros_like(q), shaft_angle, cache)
+
+    def prepare(self, speed):
+        """What the force needs once per run: the contact law at ``speed`` and the defects."""
+        return brg.contact_law(self.bearing, speed), self.geometry()
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class SqueezeFilmDamper:
+    """The squeeze-film damper of Eqs. 1–4 (:mod:`jaxrotor.damper`: pi or full film, fluid
+    inertia, end seals) between a journal point node and the ground, with its retainer spring
+    k_a and the spring's preload (``damper.retainer_stiffness``, ``damper.spring_preload``,
+    +y); the journal's mass is a :class:`PointMass` of the machine (``damper.journal_mass`` is
+    not used here). The film's added mass (``damper.inertia``) is not yet in the machine's
+    equations: a machine file refuses it."""
+
+    damper: DamperParams
+    journal: int = _static("the journal's point node", "machine", default=0)
+
+    def linear(self, layout: Layout, speed):
+        k = self.damper.retainer_stiffness * jnp.eye(2)
+        return [(layout.translation(self.journal), _zeros(2), _zeros(2), _zeros(2), k)]
+
+    def prepare(self, speed):
+        return None
+
+    def force(self, layout: Layout, q, v, shaft_angle, cache):
+        """The film force and the spring preload on the journal [N] (the retainer spring itself
+        is in :meth:`linear`)."""
+        dofs = layout.translation(self.journal)
+        (x, y), (vx, vy) = q[dofs], v[dofs]
+        fx, fy = sfd_model.squeeze_film_force(self.damper, x, y, vx, vy)
+        return _scatter(layout, [(dofs, jnp.stack([fx, fy + self.damper.spring_preload]))])
+
+    def static_force(self, layout: Layout, q, shaft_angle, cache):
+        """The preload alone [N] (the film force vanishes at rest; leaving it out keeps a trial
+        position beyond the clearance finite)."""
+        dofs = layout.translation(self.journal)
+        return _scatter(layout, [(dofs, jnp.stack([0.0, self.damper.spring_preload]))])
+
+
+LINEAR_KINDS = (Disk, PointMass, Spring, LinearBearing)
+SUPPORT_KINDS = (LinearBearing, BallBearing, SqueezeFilmDamper)
+
+__all__ = [
+    "GROUND",
+    "BallBearing",
+    "Disk",
+    "Layout",
+    "LinearBearing",
+    "PointMass",
+    "Spring",
+    "SqueezeFilmDamper",
+]

@@ -1,0 +1,701 @@
+"""A machine assembled from components: a finite-element shaft with gyroscopics, disks, lumped
+masses, springs and supports (linear bearings, nonlinear ball bearings, squeeze-film dampers).
+
+    M q'' + (C + omega G) q' + K q = f_gravity + f_unbalance(t) + sum_s f_s(q, q', t)       (1)
+
+``M, C, G, K`` are assembled once from the linear components (:mod:`jaxrotor.components`,
+:mod:`jaxrotor.shaft`), one loop over them; each nonlinear support adds its own force. The
+paper's Eq. 18 machine is one such assembly (:func:`paper_machine`): four point nodes, the
+shaft springs k and the dampers c, c_o as :class:`~jaxrotor.components.Spring`, the ball
+bearings and the damper as supports.
+
+Conventions (docs/machine.md): x horizontal, y up, the shaft along z spinning at +omega (x
+towards y); shaft nodes carry (x, y, theta_x, theta_y), point nodes (x, y); SI units.
+
+What is here: the assembly (:func:`layout`, :func:`linear_matrices`), the equations of motion
+(:func:`vector_field`), the static equilibrium (:func:`static_equilibrium`), the linearisation
+about it (:func:`linearize`), modes with whirl and logarithmic decrement (:func:`modes`), the
+Campbell diagram (:func:`campbell`), the unbalance response (:func:`unbalance_response`) and a
+fixed-step RK4 run (:func:`simulate`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import integrate
+from . import modal as modal_module
+from .components import (
+    GROUND,
+    BallBearing,
+    Disk,
+    Layout,
+    LinearBearing,
+    PointMass,
+    Spring,
+    SqueezeFilmDamper,
+)
+from .params import ParameterError, SystemParams, _leaf, _pytree, _static, all_defects
+from .shaft import NODE_DOF_NAMES
+
+LINEAR_PARTS = ("elements", "disks", "masses", "springs")
+
+
+@_pytree
+@dataclasses.dataclass(frozen=True)
+class Machine:
+    """Nodes and what joins them. ``shaft_nodes`` shaft nodes (0 .. S-1) carry 4 coordinates,
+    then the ``point_nodes`` (named) carry 2. Every continuous value is a float leaf."""
+
+    elements: tuple = ()  # jaxrotor.shaft.ShaftElement
+    disks: tuple = ()  # Disk
+    masses: tuple = ()  # PointMass
+    springs: tuple = ()  # Spring
+    supports: tuple = ()  # LinearBearing, BallBearing, SqueezeFilmDamper
+    gravity_x: float = _leaf("m/s^2", "gravitational acceleration along x", "machine", default=0.0)
+    gravity_y: float = _leaf(
+        "m/s^2", "gravitational acceleration along y (-9.81: y up)", "machine", default=-9.81
+    )
+    shaft_nodes: int = _static("number of shaft nodes (4 coordinates each)", "machine", default=0)
+    point_nodes: tuple = _static("names of the point nodes (2 coordinates each)", "machine", default=())
+    name: str = _static("the machine's name", "machine", default="machine")
+    torsion: bool = _static(
+        "also compute the torsional modes of the shaft and disks (linear, decoupled from "
+        "bending; modes and Campbell only)",
+        "machine",
+        default=False,
+    )
+
+
+def layout(machine: Machine) -> Layout:
+    """Where each node's coordinates sit in q: shaft nodes first, then point nodes."""
+    sizes = (4,) * machine.shaft_nodes + (2,) * len(machine.point_nodes)
+    offsets = tuple(int(x) for x in np.concatenate([[0], np.cumsum(sizes)[:-1]])) if sizes else ()
+    return Layout(offsets, sizes)
+
+
+def node_names(machine: Machine) -> tuple[str, ...]:
+    """``"node0"``, ... for the shaft nodes, then the point nodes' names."""
+    return tuple(f"node{i}" for i in range(machine.shaft_nodes)) + tuple(machine.point_nodes)
+
+
+def coordinate_names(machine: Machine) -> tuple[str, ...]:
+    """The name of every coordinate of q: ``node3_theta_x``, ``disk_y``, ..."""
+    names = []
+    for i, node in enumerate(node_names(machine)):
+        for d in NODE_DOF_NAMES[: layout(machine).sizes[i]]:
+            names.append(f"{node}_{d}")
+    return tuple(names)
+
+
+def node_positions(machine: Machine) -> np.ndarray:
+    """Axial position z [m] of each shaft node (node 0 at z = 0)."""
+    z = np.zeros(machine.shaft_nodes)
+    for e in machine.elements:
+        z[e.node + 1] = z[e.node] + float(e.length)
+    return z
+
+
+def _linear_components(machine: Machine):
+    parts = [*machine.disks, *machine.masses, *machine.springs]
+    return parts + [s for s in machine.supports if isinstance(s, (LinearBearing, SqueezeFilmDamper))]
+
+
+def nonlinear_supports(machine: Machine) -> tuple:
+    """The supports with a force of their own (ball bearings, dampers), in order."""
+    return tuple(s for s in machine.supports if isinstance(s, (BallBearing, SqueezeFilmDamper)))
+
+
+class LinearMatrices(NamedTuple):
+    """M, C, G, K of Eq. (1), (n, n) each [kg.., N s/m.., kg m^2 (G per rad/s of spin), N/m..]."""
+
+    mass: jax.Array
+    damping: jax.Array
+    gyroscopic: jax.Array
+    stiffness: jax.Array
+
+
+def linear_matrices(machine: Machine, speed=0.0) -> LinearMatrices:
+    """Assemble the linear part of Eq. (1) at ``speed`` [rad/s] (tabulated bearings): one loop
+    over the shaft elements and one over the other linear components."""
+    lay = layout(machine)
+    n = lay.n_dof
+    mats = [jnp.zeros((n, n)) for _ in range(4)]
+    for e in machine.elements:
+        dofs = np.concatenate([lay.dofs(e.node), lay.dofs(e.node + 1)])
+        m, g, k = e.matrices()
+        for i, block in ((0, m), (2, g), (3, k)):
+            mats[i] = mats[i].at[np.ix_(dofs, dofs)].add(block)
+    for part in _linear_components(machine):
+        for dofs, m, c, g, k in part.linear(lay, speed):
+            for i, block in enumerate((m, c, g, k)):
+                mats[i] = mats[i].at[np.ix_(dofs, dofs)].add(block)
+    return LinearMatrices(*mats)
+
+
+def torsional_matrices(machine: Machine):
+    """(M, K) [kg m^2, N m/rad] (S, S) of the shaft nodes' twist about z: the elements'
+    :meth:`~jaxrotor.shaft.ShaftElement.torsion_matrices` and the disks' polar inertia."""
+    n = machine.shaft_nodes
+    m, k = jnp.zeros((n, n)), jnp.zeros((n, n))
+    for e in machine.elements:
+        me, ke = e.torsion_matrices()
+        idx = np.ix_([e.node, e.node + 1], [e.node, e.node + 1])
+        m, k = m.at[idx].add(me), k.at[idx].add(ke)
+    for d in machine.disks:
+        m = m.at[d.node, d.node].add(d.polar_inertia)
+    return m, k
+
+
+def gravity_load(machine: Machine, mass) -> jax.Array:
+    """f = M a_g [N]: the consistent load of a uniform acceleration (gravity_x, gravity_y) on
+    every translation (exact for the consistent mass matrix: a rigid translation)."""
+    lay = layout(machine)
+    a = jnp.zeros(lay.n_dof)
+    for node in range(len(lay.sizes)):
+        a = a.at[lay.translation(node)].set(jnp.stack([machine.gravity_x, machine.gravity_y]))
+    return mass @ a
+
+
+def _unbalanced(machine: Machine):
+    return [(d.node, d.unbalance, d.unbalance_angle) for d in (*machine.disks, *machine.masses)]
+
+
+def unbalance_force(machine: Machine, shaft_angle, speed) -> jax.Array:
+    """u omega^2 (cos(phi + a), sin(phi + a)) [N] on the translations of each unbalanced disk
+    or mass (u = m e [kg m], a its angle), at shaft angle phi [rad]."""
+    lay = layout(machine)
+    f = jnp.zeros(lay.n_dof)
+    for node, u, a in _unbalanced(machine):
+        c, s = jnp.cos(shaft_angle + a), jnp.sin(shaft_angle + a)
+        f = f.at[lay.translation(node)].add(u * speed**2 * jnp.stack([c, s]))
+    return f
+
+
+# ----------------------------------------------------------------------------- equations of motion
+
+
+class MachineModel(NamedTuple):
+    """What the right-hand side needs at one speed, derived once per run."""
+
+    machine: Machine
+    speed: jax.Array  # [rad/s]
+    inverse_mass: jax.Array  # M^-1 (n, n)
+    damping: jax.Array  # C + omega G (n, n)
+    stiffness: jax.Array  # K (n, n)
+    static_load: jax.Array  # gravity [N] (n,)
+    caches: tuple  # per nonlinear support: its per-run constants (contact law, defects)
+
+
+@functools.partial(jax.jit, inline=True)
+def build_model(machine: Machine, speed) -> MachineModel:
+    """The per-run constants of ``machine`` at shaft speed ``speed`` [rad/s]."""
+    speed = jnp.asarray(speed, dtype=float)
+    mats = linear_matrices(machine, speed)
+    return MachineModel(
+        machine=machine,
+        speed=speed,
+        inverse_mass=jnp.linalg.inv(mats.mass),
+        damping=mats.damping + speed * mats.gyroscopic,
+        stiffness=mats.stiffness,
+        static_load=gravity_load(machine, mats.mass),
+        caches=tuple(s.prepare(speed) for s in nonlinear_supports(machine)),
+    )
+
+
+def support_forces(model: MachineModel, q, v, shaft_angle, *, static=False) -> jax.Array:
+    """The sum of the nonlinear supports' forces [N] (n,); ``static``: their forces at rest
+    (each support's ``static_force``: no film force)."""
+    lay = layout(model.machine)
+    f = jnp.zeros(lay.n_dof)
+    for s, cache in zip(nonlinear_supports(model.machine), model.caches, strict=True):
+        if static:
+            f = f + s.static_force(lay, q, shaft_angle, cache)
+        else:
+            f = f + s.force(lay, q, v, shaft_angle, cache)
+    return f
+
+
+def generalized_forces(model: MachineModel, t, q, v, *, unbalance=True, static=False):
+    """The right-hand side of M q'' = f [N] (Eq. 1) at time t [s] (shaft angle omega t);
+    ``static``: the supports' forces at rest (:func:`support_forces`)."""
+    angle = model.speed * t
+    f = model.static_load - model.stiffness @ q - model.damping @ v
+    f = f + support_forces(model, q, v, angle, static=static)
+    if unbalance:
+        f = f + unbalance_force(model.machine, angle, model.speed)
+    return f
+
+
+def vector_field(t, state, model: MachineModel, u=None):
+    """d(q, v)/dt of Eq. (1)."""
+    n = state.shape[0] // 2
+    q, v = state[:n], state[n:]
+    return jnp.concatenate([v, model.inverse_mass @ generalized_forces(model, t, q, v)])
+
+
+# ----------------------------------------------------------------------------- static equilibrium
+
+
+def _guide_stiffness(machine: Machine):
+    """A soft isotropic spring [N/m] across each ball bearing that guides Newton into contact
+    (the iteration matrix only; the residual is exact, so the root is unchanged)."""
+    lay = layout(machine)
+    n = lay.n_dof
+    k = jnp.zeros((n, n))
+    for s in machine.supports:
+        if isinstance(s, BallBearing):
+            a, b = (s.housing, s.node) if s.node == GROUND else (s.node, s.housing)
+            sp = Spring(stiffness=1e6, node=a, other=b)
+            for dofs, _, _, _, kb in sp.linear(lay, 0.0):
+                k = k.at[np.ix_(dofs, dofs)].add(kb)
+    return k
+
+
+@functools.partial(jax.jit, static_argnames=("iterations",), inline=True)
+def static_equilibrium(model: MachineModel, iterations: int = 80):
+    """Positions q [m] where the static forces balance (no unbalance, v = 0, shaft angle 0),
+    by Newton's method with a line search; the iteration matrix holds a soft spring across each
+    ball bearing (:func:`_guide_stiffness`) so that the first steps find the contact. Returns
+    ``(q, residual_norm [N])``."""
+    n = layout(model.machine).n_dof
+    zeros_v = jnp.zeros(n)
+    guide = _guide_stiffness(model.machine)
+
+    def residual(q):
+        return generalized_forces(model, 0.0, q, zeros_v, unbalance=False, static=True)
+
+    def step(_, carry):
+        q, norm = carry
+        r = residual(q)
+        jac = jax.jacfwd(residual)(q)
+        dq = jnp.linalg.solve(guide - jac, r)
+        norm = jnp.linalg.norm(r)
+
+        def shorter(state):
+            a, _ = state
+            return a / 2.0, jnp.linalg.norm(residual(q + (a / 2.0) * dq))
+
+        def keep(state):
+            a, trial = state
+            return (trial >= norm) & (a > 0.5**20)
+
+        a, trial = jax.lax.while_loop(keep, shorter, (jnp.asarray(2.0), jnp.asarray(jnp.inf)))
+        moved = trial < norm
+        return q + jnp.where(moved, a, 0.0) * dq, jnp.where(moved, trial, norm)
+
+    q0 = jnp.zeros(n)
+    return jax.lax.fori_loop(0, iterations, step, (q0, jnp.asarray(jnp.inf)))
+
+
+# ----------------------------------------------------------------------------- linearisation
+
+
+class LinearSystem(NamedTuple):
+    """M q'' + (C + omega G) q' + K q = F about ``q0`` [m] at ``speed`` [rad/s]; ``damping`` is
+    C alone and ``gyroscopic`` G (per rad/s of spin), so that the undamped system (C = 0, G
+    kept) is at hand."""
+
+    mass: np.ndarray
+    damping: np.ndarray
+    gyroscopic: np.ndarray
+    stiffness: np.ndarray
+    q0: np.ndarray
+    speed: float
+    coordinates: tuple[str, ...]
+
+
+BALL_POSITIONS = modal_module.BALL_POSITIONS
+
+
+def _has_nonlinear(machine: Machine) -> bool:
+    return bool(nonlinear_supports(machine))
+
+
+@jax.jit
+def _linearize_nonlinear(machine: Machine, speed, angles):
+    model = build_model(machine, speed)
+    q0, _ = static_equilibrium(model)
+    zeros_v = jnp.zeros_like(q0)
+    lay = layout(machine)
+
+    def k_at(angle):
+        def f(q):
+            return support_forces(model, q, zeros_v, angle, static=True)
+
+        return -jax.jacfwd(f)(q0)
+
+    k = jax.vmap(k_at)(angles)
+    c = jnp.zeros((lay.n_dof, lay.n_dof))
+    m = jnp.zeros((lay.n_dof, lay.n_dof))
+    for s in machine.supports:
+        if isinstance(s, SqueezeFilmDamper):
+            dofs = lay.translation(s.journal)
+            x, y = q0[dofs[0]], q0[dofs[1]]
+            c = c.at[np.ix_(dofs, dofs)].add(modal_module.film_damping(s.damper, x, y))
+            m = m.at[np.ix_(dofs, dofs)].add(modal_module.film_mass(s.damper, x, y))
+    return q0, jnp.mean(k, axis=0), c, m
+
+
+def linearize(machine: Machine, speed: float, *, ball_positions: int = BALL_POSITIONS) -> LinearSystem:
+    """The healthy machine linearised about its static equilibrium at ``speed`` [rad/s].
+
+    Linear parts as assembled; each ball bearing's tangent stiffness -df/dq at the static
+    positions, averaged over ``ball_positions`` cage positions one ball pitch apart (the varying
+    compliance, as :func:`jaxrotor.modal.linearize`); each damper's film damping averaged over
+    velocity directions (:func:`jaxrotor.modal.film_damping`). A purely linear machine needs no
+    equilibrium (q0 = 0: its modes do not depend on it)."""
+    speed = float(speed)
+    if not (math.isfinite(speed) and speed >= 0):
+        raise ParameterError(f"speed = {speed!r} rad/s; allowed: a finite speed >= 0 rad/s")
+    mats = [np.asarray(a) for a in jax.jit(linear_matrices)(machine, speed)]
+    m, c, g, k = mats
+    n = m.shape[0]
+    q0 = np.zeros(n)
+    machine = healthy(machine)
+    if _has_nonlinear(machine):
+        for s in nonlinear_supports(machine):
+            if isinstance(s, BallBearing) and speed == 0 and s.bearing.contact_law == "ehl":
+                raise ParameterError(
+                    "speed = 0 rad/s with a ball bearing whose contact_law is 'ehl': no "
+                    "entrainment, no EHL film; allowed: speed > 0, or contact_law 'hertz'"
+                )
+        pitches = []
+        for s in nonlinear_supports(machine):
+            if isinstance(s, BallBearing):
+                from .bearing import cage_speed_ratio
+
+                pitches.append(2 * np.pi / s.bearing.n_balls / float(cage_speed_ratio(s.bearing)))
+        pitch = pitches[0] if pitches else 1.0
+        angles = jnp.asarray(pitch * np.arange(ball_positions) / ball_positions)
+        q0_, kn, cn, mn = (np.asarray(a) for a in _linearize_nonlinear(machine, speed, angles))
+        if not (np.all(np.isfinite(kn)) and np.all(np.isfinite(q0_))):
+            raise ParameterError(
+                f"no static equilibrium found at speed = {speed:g} rad/s (non-finite stiffness)"
+            )
+        q0, k, c, m = q0_, k + kn, c + cn, m + mn
+    return LinearSystem(m, c, g, k, q0, speed, coordinate_names(machine))
+
+
+def healthy(machine: Machine) -> Machine:
+    """``machine`` with every defect's width 0."""
+    supports = tuple(
+        dataclasses.replace(s, defects=tuple(dataclasses.replace(d, width=0.0) for d in s.defects))
+        if isinstance(s, BallBearing)
+        else s
+        for s in machine.supports
+    )
+    return dataclasses.replace(machine, supports=supports)
+
+
+# ----------------------------------------------------------------------------- modes
+
+
+class MachineModes(NamedTuple):
+    """The damped modes (:class:`jaxrotor.modal.Modes`) with, for each, the logarithmic
+    decrement delta = 2 pi zeta / sqrt(1 - zeta^2) [-], the whirl of the translations (summed
+    over the nodes, "forward" with the shaft), and the undamped natural frequency [Hz] (the
+    same machine with C = 0, the gyroscopic coupling kept; matched mode by mode)."""
+
+    modes: modal_module.Modes
+    log_decrement: np.ndarray
+    whirl: tuple[str, ...]
+    undamped_hz: np.ndarray
+
+
+def _translation_whirl(machine: Machine, shapes) -> tuple[str, ...]:
+    lay = layout(machine)
+    out = []
+    for j in range(shapes.shape[1]):
+        num = den = 0.0
+        for node in range(len(lay.sizes)):
+            ux, uy = shapes[lay.translation(node), j]
+            num += -2.0 * float((np.conj(ux) * uy).imag)
+            den += float(abs(ux) ** 2 + abs(uy) ** 2)
+        e = num / den if den > 0 else 0.0
+        if e > modal_module.PLANAR_ELLIPTICITY:
+            out.append("forward")
+        elif e < -modal_module.PLANAR_ELLIPTICITY:
+            out.append("backward")
+        else:
+            out.append("planar")
+    return tuple(out)
+
+
+def _torsional_hz(machine: Machine) -> np.ndarray:
+    """Torsional natural frequencies [Hz] (undamped; the rigid-body twist left out)."""
+    if not (machine.torsion and machine.shaft_nodes):
+        return np.zeros(0)
+    m, k = (np.asarray(a) for a in jax.jit(torsional_matrices)(machine))
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(m, k)).real)
+    scale = max(float(np.max(np.abs(w2))), 1.0)
+    return np.sqrt(w2[w2 > 1e-9 * scale]) / (2 * np.pi)
+
+
+def modes(lin: LinearSystem, machine: Machine) -> MachineModes:
+    """Modes of :func:`linearize`'s system at its speed, with the torsional ones merged in by
+    frequency when ``machine.torsion`` (whirl "torsional", dominant "torsion", no damping)."""
+    total_c = lin.damping + lin.speed * lin.gyroscopic
+    found = modal_module.modes(lin.mass, total_c, lin.stiffness, lin.coordinates)
+    undamped = modal_module.modes(lin.mass, lin.speed * lin.gyroscopic, lin.stiffness)
+    und = undamped.frequency_hz
+    matched = [und[np.argmin(np.abs(und - f))] if len(und) else np.nan for f in found.frequency_hz]
+    whirl = list(_translation_whirl(machine, found.shapes))
+    tors = _torsional_hz(machine)
+    if len(tors):
+        n = lin.mass.shape[0]
+        freq = np.concatenate([found.frequency_hz, tors])
+        order = np.argsort(freq, kind="stable")
+        pad = np.zeros((n, len(tors)), complex)
+        found = modal_module.Modes(
+            eigenvalues=np.concatenate([found.eigenvalues, 2j * np.pi * tors])[order],
+            frequency_hz=freq[order],
+            natural_frequency_hz=np.concatenate([found.natural_frequency_hz, tors])[order],
+            damping_ratio=np.concatenate([found.damping_ratio, np.zeros(len(tors))])[order],
+            whirl=tuple(np.array([*found.whirl, *["torsional"] * len(tors)])[order]),
+            dominant=tuple(np.array([*found.dominant, *["torsion"] * len(tors)])[order]),
+            shapes=np.concatenate([found.shapes, pad], axis=1)[:, order],
+            overdamped=found.overdamped,
+        )
+        matched = list(np.concatenate([matched, tors])[order])
+        whirl = [str(w) for w in np.array([*whirl, *["torsional"] * len(tors)])[order]]
+    z = found.damping_ratio
+    log_dec = 2 * np.pi * z / np.sqrt(np.maximum(1 - z**2, 1e-300))
+    return MachineModes(found, log_dec, tuple(whirl), np.asarray(matched, dtype=float))
+
+
+def machine_modes(machine: Machine, speed: float) -> tuple[LinearSystem, MachineModes]:
+    """:func:`linearize` then :func:`modes`."""
+    lin = linearize(machine, speed)
+    return lin, modes(lin, machine)
+
+
+def modes_table(lin: LinearSystem, found: MachineModes, count: int | None = None) -> dict:
+    """JSON-ready modes: each with ``frequency_hz`` (damped), ``frequency_rad_s``,
+    ``undamped_frequency_hz`` / ``_rad_s`` (C = 0, gyroscopics kept), ``damping_ratio``,
+    ``log_decrement``, ``whirl`` and ``dominant``."""
+    m = found.modes
+    rows = []
+    for j in range(len(m.frequency_hz))[:count]:
+        rows.append(
+            {
+                "frequency_hz": float(m.frequency_hz[j]),
+                "frequency_rad_s": float(2 * np.pi * m.frequency_hz[j]),
+                "undamped_frequency_hz": float(found.undamped_hz[j]),
+                "undamped_frequency_rad_s": float(2 * np.pi * found.undamped_hz[j]),
+                "damping_ratio": float(m.damping_ratio[j]),
+                "log_decrement": float(found.log_decrement[j]),
+                "whirl": found.whirl[j],
+                "dominant": m.dominant[j],
+            }
+        )
+    return {
+        "speed_rad_s": lin.speed,
+        "speed_rpm": lin.speed * 60 / (2 * np.pi),
+        "modes": rows,
+        "note": "frequency_hz: damped natural frequency Im(lambda)/2 pi; undamped_frequency_hz: "
+        "the same machine without its damping C (the gyroscopic coupling kept); whirl of the "
+        "translations, 'forward' = with the shaft's spin (x towards y)",
+    }
+
+
+# ----------------------------------------------------------------------------- Campbell
+
+
+class MachineCampbell(NamedTuple):
+    """Damped frequencies [Hz] (S, m), damping ratios, log decrements and whirl over ``speeds``
+    [rad/s], modes in frequency order at each speed."""
+
+    speeds: np.ndarray
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    log_decrement: np.ndarray
+    whirl: list[tuple[str, ...]]
+    critical_speeds: list[float]
+
+
+def campbell(machine: Machine, speeds: Sequence[float] | np.ndarray, count: int = 8) -> MachineCampbell:
+    """The first ``count`` modes at each speed [rad/s], and the critical speeds where 1x meets a
+    forward mode (linear interpolation on the grid)."""
+    grid = np.asarray(speeds, dtype=float)
+    if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0):
+        raise ParameterError(f"speeds = {grid!r}; allowed: at least 2 increasing speeds [rad/s]")
+    found = [machine_modes(machine, w)[1] for w in grid]
+    count = min(count, *(len(f.modes.frequency_hz) for f in found))
+    freq = np.stack([f.modes.frequency_hz[:count] for f in found])
+    zeta = np.stack([f.modes.damping_ratio[:count] for f in found])
+    logd = np.stack([f.log_decrement[:count] for f in found])
+    whirl = [f.whirl[:count] for f in found]
+    one_x = grid / (2 * np.pi)
+    critical = []
+    for j in range(count):
+        for s, _ in modal_module.crossings(grid, one_x, freq[:, j]):
+            i = min(int(np.searchsorted(grid, s)), len(grid) - 1)
+            if whirl[i][j] != "backward":
+                critical.append(s)
+    return MachineCampbell(grid, freq, zeta, logd, whirl, sorted(critical))
+
+
+# ----------------------------------------------------------------------------- unbalance response
+
+
+def unbalance_response(lin: LinearSystem, machine: Machine, speed: float | None = None):
+    """Complex amplitudes [m or rad] (n,) of the steady 1x response to the machine's unbalances
+    at ``speed`` (default the linearisation speed; the matrices are those of ``lin``):
+    q = Re(u e^{i omega t}) for the force u_d omega^2 e^{i a} (1, -i) on each unbalanced node."""
+    w = lin.speed if speed is None else float(speed)
+    lay = layout(machine)
+    f = np.zeros(lay.n_dof, complex)
+    for node, u, a in _unbalanced(machine):
+        f[lay.translation(node)] += float(u) * w**2 * np.exp(1j * float(a)) * np.array([1.0, -1.0j])
+    dyn = lin.stiffness - w**2 * lin.mass + 1j * w * (lin.damping + w * lin.gyroscopic)
+    return np.linalg.solve(dyn, f)
+
+
+# ----------------------------------------------------------------------------- simulation
+
+
+class MachineRun(NamedTuple):
+    """A fixed-step run: ``time`` [s] (n_samples,), ``states`` (n_samples, 2n) of (q, v)."""
+
+    time: np.ndarray
+    states: np.ndarray
+    coordinates: tuple[str, ...]
+
+
+@functools.partial(jax.jit, static_argnames=("n_samples", "steps_per_sample", "skip_samples"))
+def _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip_samples):
+    model = build_model(machine, speed)
+    _, samples = integrate.integrate(
+        vector_field, y0, 0, dt, n_samples, steps_per_sample, model, skip_samples=skip_samples
+    )
+    return samples
+
+
+@jax.jit
+def equilibrium_state(machine: Machine, speed):
+    """(q, 0) at the static equilibrium of ``machine`` at ``speed`` [rad/s]."""
+    q, _ = static_equilibrium(build_model(machine, speed))
+    return jnp.concatenate([q, jnp.zeros_like(q)])
+
+
+def simulate(
+    machine: Machine,
+    speed: float,
+    *,
+    dt: float = 1e-5,
+    transient_steps: int = 0,
+    n_samples: int = 1000,
+    steps_per_sample: int = 10,
+    initial_state: Any = "equilibrium",
+) -> MachineRun:
+    """RK4 at step ``dt`` [s] from the static equilibrium (or a given state (q, v)), the first
+    ``transient_steps`` (a multiple of ``steps_per_sample``) discarded, then ``n_samples``
+    samples every ``steps_per_sample`` steps. The shaft angle is omega t."""
+    if transient_steps % steps_per_sample:
+        raise ParameterError(
+            f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
+            f"{steps_per_sample}"
+        )
+    if isinstance(initial_state, str):
+        y0 = equilibrium_state(machine, speed)
+    else:
+        y0 = jnp.asarray(initial_state, dtype=float)
+    skip = transient_steps // steps_per_sample
+    states = _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip)
+    time = (skip + 1 + np.arange(n_samples)) * steps_per_sample * dt
+    return MachineRun(time, np.asarray(states), coordinate_names(machine))
+
+
+# ----------------------------------------------------------------------------- the paper's machine
+
+
+PAPER_NODES = ("disk", "station_a", "station_b", "journal")
+
+
+def paper_machine(params: SystemParams) -> Machine:
+    """Eq. 18 as an assembly: point nodes disk, station A, station B (and the damper journal),
+    shaft springs k between the disk and each station, the dampers c (disk) and c_o (stations)
+    to ground, the ball bearings at A and B (B's defects, A's), the damper and its retainer
+    spring under the bearing ``params.damper.location`` names. Gravity along -y."""
+    r, b, s = params.rotor, params.bearing, params.damper
+    loc = s.location
+    if s.inertia:
+        raise ParameterError("damper.inertia = True: the machine assembly has no film added mass yet")
+    disk, sta_a, sta_b, journal = 0, 1, 2, 3
+    nodes = PAPER_NODES if loc != "none" else PAPER_NODES[:3]
+    masses = [
+        PointMass(r.disk_mass, r.disk_mass * r.unbalance_eccentricity, 0.0, disk),
+        PointMass(r.station_mass_a, 0.0, 0.0, sta_a),
+        PointMass(r.station_mass_b, 0.0, 0.0, sta_b),
+    ]
+    springs = [
+        Spring(0.0, r.disk_damping, disk, GROUND),
+        Spring(r.shaft_stiffness, 0.0, disk, sta_a),
+        Spring(r.shaft_stiffness, 0.0, disk, sta_b),
+        Spring(0.0, r.station_damping, sta_a, GROUND),
+        Spring(0.0, r.station_damping, sta_b, GROUND),
+    ]
+    defects = all_defects(params)
+    own = lambda name: tuple(d for d in defects if d.bearing == name)
+    housing_a = journal if loc == "A" else GROUND
+    housing_b = journal if loc == "B" else GROUND
+    supports: list = [
+        BallBearing(b, own("A"), sta_a, housing_a),
+        BallBearing(b, own("B"), sta_b, housing_b),
+    ]
+    if loc != "none":
+        masses.append(PointMass(s.journal_mass, 0.0, 0.0, journal))
+        supports.append(SqueezeFilmDamper(s, journal))
+    return Machine(
+        masses=tuple(masses),
+        springs=tuple(springs),
+        supports=tuple(supports),
+        gravity_x=0.0,
+        gravity_y=-r.gravity,
+        shaft_nodes=0,
+        point_nodes=nodes,
+        name=f"paper (SFD {loc})",
+    )
+
+
+__all__ = [
+    "BALL_POSITIONS",
+    "LinearMatrices",
+    "LinearSystem",
+    "Machine",
+    "MachineCampbell",
+    "MachineModes",
+    "MachineModel",
+    "MachineRun",
+    "build_model",
+    "campbell",
+    "coordinate_names",
+    "equilibrium_state",
+    "generalized_forces",
+    "gravity_load",
+    "healthy",
+    "layout",
+    "linear_matrices",
+    "linearize",
+    "machine_modes",
+    "modes",
+    "modes_table",
+    "node_names",
+    "node_positions",
+    "nonlinear_supports",
+    "paper_machine",
+    "simulate",
+    "static_equilibrium",
+    "unbalance_force",
+    "unbalance_response",
+    "vector_field",
+]
