@@ -485,3 +485,123 @@ def plot_order_map(omap, *, ax=None, order_lines=None, max_order=20, title=None,
     if title:
         ax.set_title(title, fontsize=9)
     return ax
+
+
+# ----------------------------------------------------------------------------- machines
+
+
+def plot_machine(machine, *, ax=None, title=None):
+    """A machine drawn as ROSS draws a rotor: the shaft profile (outer diameter against z [mm]),
+    the disks, the bearings (triangles to ground, squares on a journal), the dampers (hatched),
+    the node numbers; point nodes (lumped masses) in a row beneath, named."""
+    from matplotlib.patches import Polygon, Rectangle
+
+    from . import components as comp
+    from . import machine as mc
+
+    ax = _axes(ax)
+    z = mc.node_positions(machine) * 1e3
+    top = 1.0
+    for e in machine.elements:
+        do, di = float(e.outer_diameter) * 1e3, float(e.inner_diameter) * 1e3
+        z0, length = z[e.node], float(e.length) * 1e3
+        ax.add_patch(Rectangle((z0, -do / 2), length, do, fc="0.75", ec="0.3", lw=0.8))
+        if di > 0:
+            ax.add_patch(Rectangle((z0, -di / 2), length, di, fc="white", ec="0.5", lw=0.5))
+        top = max(top, do / 2)
+    for d in machine.disks:
+        r = np.sqrt(max(float(d.polar_inertia), 0.0) * 2.0 / max(float(d.mass), 1e-12)) * 1e3
+        w = max(0.02 * (z[-1] if len(z) else 1.0), 2.0)
+        ax.add_patch(Rectangle((z[d.node] - w / 2, -r), w, 2 * r, fc="C0", ec="C0", alpha=0.7))
+        ax.annotate(f"disk {float(d.mass):.3g} kg", (z[d.node], r), xytext=(0, 3),
+                    textcoords="offset points", ha="center", fontsize=7)
+        top = max(top, r)
+    names = mc.node_names(machine)
+    shaft = lambda n: 0 <= n < machine.shaft_nodes
+    journals = {s.journal for s in machine.supports if isinstance(s, comp.SqueezeFilmDamper)}
+    for s in machine.supports:
+        node = s.node if not isinstance(s, comp.SqueezeFilmDamper) else None
+        if node is None or not shaft(node):
+            continue
+        r = float(next((e.outer_diameter for e in machine.elements
+                        if e.node in (node, node - 1)), 0.02)) * 1e3 / 2
+        h = 0.25 * top
+        kind = "ball bearing" if isinstance(s, comp.BallBearing) else "linear bearing"
+        color = "C3" if isinstance(s, comp.BallBearing) and s.defects else "C2"
+        for sign in (1, -1):
+            tri = [(z[node], sign * r), (z[node] - h / 2, sign * (r + h)), (z[node] + h / 2, sign * (r + h))]
+            ax.add_patch(Polygon(tri, fc=color, ec="k", lw=0.6))
+        label = kind
+        if isinstance(s, comp.BallBearing):
+            label += f" ({s.bearing.n_balls} x {float(s.bearing.ball_diameter) * 1e3:.3g} mm)"
+            if s.defects:
+                label += "\n" + ", ".join(f"{d.kind} defect {float(d.width) * 1e3:g} mm" for d in s.defects)
+            if s.housing in journals:
+                label += f"\non damper ({names[s.housing]})"
+                ax.add_patch(Rectangle((z[node] - h / 2, -(r + 1.6 * h)), h, 0.5 * h,
+                                       fc="none", ec="C1", hatch="////", lw=0.8))
+        ax.annotate(label, (z[node], -(r + h)), xytext=(0, -4), textcoords="offset points",
+                    ha="center", va="top", fontsize=7, color=color)
+        top = max(top, r + 2 * h)
+    for i, zi in enumerate(z):
+        ax.annotate(str(i), (zi, 0), ha="center", va="center", fontsize=7,
+                    bbox={"boxstyle": "circle,pad=0.15", "fc": "white", "ec": "0.4", "lw": 0.5})
+    if machine.point_nodes:
+        span = z[-1] if len(z) else 1.0
+        xs = np.linspace(0, span if span > 0 else 1.0, len(machine.point_nodes) + 2)[1:-1]
+        y = -1.9 * top
+        for x, name in zip(xs, machine.point_nodes, strict=True):
+            mass = sum(float(p.mass) for p in machine.masses if names[p.node] == name)
+            ax.plot([x], [y], "o", ms=10, mfc="C4", mec="k")
+            ax.annotate(f"{name}\n{mass:.3g} kg", (x, y), xytext=(0, -8), textcoords="offset points",
+                        ha="center", va="top", fontsize=7)
+        ax.annotate("point nodes (x, y)", (0.01, 0.02), xycoords="axes fraction", fontsize=7, color="C4")
+        top = max(top, 2.6 * top)
+    left = -0.05 * (z[-1] if len(z) and z[-1] > 0 else 1.0)
+    right = (z[-1] if len(z) and z[-1] > 0 else 1.0) * 1.05
+    ax.set_xlim(left, right)
+    ax.set_ylim(-1.15 * top, 1.15 * top)
+    ax.set_xlabel("axial position z [mm]")
+    ax.set_ylabel("radius [mm]")
+    ax.set_title(title or machine.name, fontsize=9)
+    ax.grid(alpha=0.2)
+    return ax
+
+
+SPEED_UNITS = {"rad/s": 1.0, "rpm": 60.0 / (2 * np.pi)}
+
+
+def plot_machine_campbell(campbell, *, ax=None, title=None, units="rad/s"):
+    """Campbell diagram of a machine (:func:`jaxrotor.machine.campbell`): each mode's damped
+    frequency against speed, in one unit family: rad/s against rad/s, or rpm against cycles per
+    minute. Forward whirl solid (C0), backward dashed (C3), planar and torsional grey; the 1x
+    line bold and the critical speeds circled."""
+    if units not in SPEED_UNITS:
+        raise ValueError(f"units = {units!r}; allowed: {', '.join(SPEED_UNITS)}")
+    ax = _axes(ax)
+    to_unit = SPEED_UNITS[units]
+    hz_to = 2 * np.pi * to_unit  # Hz -> rad/s or cpm
+    w = np.asarray(campbell.speeds) * to_unit
+    f = np.asarray(campbell.frequency_hz) * hz_to
+    styles = {"forward": ("C0", "-"), "backward": ("C3", "--")}
+    seen = set()
+    for j in range(f.shape[1]):
+        for i in range(len(w) - 1):
+            kind = campbell.whirl[i][j]
+            color, ls = styles.get(kind, ("0.55", ":"))
+            label = kind if kind not in seen else None
+            seen.add(kind)
+            ax.plot(w[i : i + 2], f[i : i + 2, j], color=color, ls=ls, lw=1.6, label=label)
+    ax.plot(w, w, color="k", lw=1.4, label="1x")
+    for s in campbell.critical_speeds:
+        ax.plot([s * to_unit], [s * to_unit], "o", ms=8, mfc="none", mec="k", mew=1.4)
+    ax.set_xlim(w[0], w[-1])
+    ax.set_ylim(0, 1.1 * float(np.max(f)))
+    unit_f = "rad/s" if units == "rad/s" else "cpm (cycles/min)"
+    ax.set_xlabel(f"shaft speed [{units}]")
+    ax.set_ylabel(f"damped natural frequency [{unit_f}]")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax

@@ -1,7 +1,7 @@
 """The ``jaxrotor`` command: a thin layer over the API, one module per subcommand.
 
-    jaxrotor simulate | sweep | design | reproduce | modes | campbell | runup | jump | identify |
-    uncertainty
+    jaxrotor simulate | sweep | design | reproduce | modes | campbell | machine | runup | jump |
+    identify | uncertainty
     [flags]
     (jaxrotor SUBCOMMAND --help)
 
@@ -29,6 +29,7 @@ from . import (
     design,
     identify,
     jump,
+    machine,
     modes,
     reproduce,
     runup,
@@ -45,6 +46,7 @@ SUBCOMMANDS = (
     design,
     modes,
     campbell,
+    machine,
     runup,
     jump,
     identify,

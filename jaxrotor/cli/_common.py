@@ -93,6 +93,25 @@ def counting(least: int = 1):
     return parse
 
 
+def add_machine_flag(parser) -> None:
+    """``--machine FILE``: a machine file (TOML, docs/machine.md) instead of the paper's machine."""
+    parser.add_argument(
+        "--machine",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="a machine file (TOML, SI units; docs/machine.md) instead of the paper's machine; "
+        "the layout flags (--sfd, --contact-law, ...) then do not apply",
+    )
+
+
+def load_machine(args):
+    """The machine of ``--machine`` (:func:`jaxrotor.machine_file.load`)."""
+    from .. import machine_file
+
+    return machine_file.load(args.machine)
+
+
 def add_film_flag(parser) -> None:
     """``--film pi|full`` (:data:`jaxrotor.params.FILM_MODELS`), ``--fluid-inertia`` and
     ``--end-seal``: the damper's model, shared by every subcommand that builds a damper."""

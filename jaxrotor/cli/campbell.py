@@ -7,7 +7,14 @@ import itertools
 import math
 from pathlib import Path
 
-from ._common import OutputFolder, UsageError, eprint, number_list
+from ._common import (
+    OutputFolder,
+    UsageError,
+    add_machine_flag,
+    eprint,
+    load_machine,
+    number_list,
+)
 from .modes import add_layout_flags, layout_parameters
 
 HELP = "Campbell diagram with the fault lines, critical speeds and the Bode plot"
@@ -30,10 +37,19 @@ def add_parser(sub, common) -> None:
         "or a comma-separated list [rad/s], at least 2, increasing",
     )
     add_layout_flags(p)
+    add_machine_flag(p)
+    p.add_argument(
+        "--units",
+        choices=["rad/s", "rpm"],
+        default="rad/s",
+        help="with --machine: the Campbell diagram's unit family, rad/s against rad/s or rpm "
+        "against cycles per minute (--speeds stay in rad/s)",
+    )
     p.add_argument(
         "--channel",
-        default="disk_y",
-        help="coordinate of the Bode plot (disk_x, disk_y, station_a_x, ..., journal_y)",
+        default=None,
+        help="coordinate of the Bode plot (disk_x, disk_y, station_a_x, ..., journal_y; with "
+        "--machine e.g. node8_y; default disk_y, or the first unbalanced node's y)",
     )
     p.add_argument(
         "--nonlinear",
@@ -99,6 +115,9 @@ def run(args: argparse.Namespace) -> int:
     from ._common import print_sweep_progress
 
     speeds = _speeds(args)
+    if args.machine is not None:
+        return run_machine(args, speeds)
+    args.channel = args.channel or "disk_y"
     params = layout_parameters(args, speeds[0])
     names = jaxrotor.rotor.coordinate_names(params)
     if args.channel not in names:
@@ -149,6 +168,73 @@ def run(args: argparse.Namespace) -> int:
             "parameters": jaxrotor.describe(params),
             "note": "modes of the healthy machine linearised at each speed (docs/model.md §6); "
             "critical speeds: where 1x meets a damped mode frequency",
+        },
+        indent=2,
+    )
+    crit = ", ".join(f"{w:.4g}" for w in camp.critical_speeds) or "none in range"
+    print(
+        f"jaxrotor: critical speeds {crit} rad/s; wrote campbell.png, campbell.json, bode.png in "
+        f"{args.out}"
+    )
+    return 0
+
+
+def run_machine(args: argparse.Namespace, speeds: list[float]) -> int:
+    """``campbell --machine FILE``: the machine's modes over the speeds with their whirl
+    (forward and backward split by the gyroscopic coupling), the critical speeds (1x meeting a
+    forward or planar mode) and the linear unbalance response of ``--channel``."""
+    import numpy as np
+
+    from .. import machine as mc
+    from .. import plots
+    from ..files import save_figure, write_json
+
+    machine = load_machine(args)
+    names = mc.coordinate_names(machine)
+    lay = mc.layout(machine)
+    if args.channel is None:
+        unbalanced = [d.node for d in (*machine.disks, *machine.masses) if float(d.unbalance) > 0]
+        node = unbalanced[0] if unbalanced else 0
+        args.channel = names[int(lay.translation(node)[1])]
+    if args.channel not in names:
+        raise UsageError(f"--channel = {args.channel!r}; allowed: {', '.join(names)}")
+    args.out_folder = OutputFolder(args.out)
+    args.status.text = "the linear analysis was not finished"
+    eprint(f"jaxrotor campbell: {machine.name}: modes at {len(speeds)} speeds ...")
+    camp = mc.campbell(machine, speeds)
+    i = names.index(args.channel)
+    response = [mc.unbalance_response(mc.linearize(machine, w), machine)[i] for w in speeds]
+    fig, ax = plots.new_figure(figsize=(9, 6))
+    plots.plot_machine_campbell(
+        camp, ax=ax, units=args.units, title=f"Campbell diagram - {machine.name}"
+    )
+    fig.tight_layout()
+    save_figure(fig, args.out / "campbell.png")
+    bode = {
+        "speeds_rad_s": speeds,
+        "amplitude_m": np.abs(response).tolist(),
+        "phase_deg": np.degrees(np.angle(response)).tolist(),
+    }
+    fig, axes = plots.new_figure(2, 1, figsize=(8, 6))
+    plots.plot_bode(bode, None, axes=axes, title=f"unbalance response of {args.channel}")
+    fig.tight_layout()
+    save_figure(fig, args.out / "bode.png")
+    write_json(
+        args.out / "campbell.json",
+        {
+            "command": "jaxrotor " + " ".join(args.argv),
+            "machine": machine.name,
+            "file": str(args.machine),
+            "speeds_rad_s": speeds,
+            "critical_speeds_rad_s": camp.critical_speeds,
+            "modes_hz": camp.frequency_hz.tolist(),
+            "damping_ratios": camp.damping_ratio.tolist(),
+            "log_decrements": camp.log_decrement.tolist(),
+            "whirl": [list(w) for w in camp.whirl],
+            "bode": {"channel": args.channel, "linear": bode},
+            "note": "damped natural frequencies of the machine linearised at each speed, in "
+            "frequency order; whirl of the translations ('forward' = with the spin); critical "
+            "speeds where 1x meets a mode that does not whirl backward",
         },
         indent=2,
     )

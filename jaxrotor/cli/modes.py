@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 
-from ._common import add_film_flag, damper_model_kwargs, eprint, non_negative
+from ._common import (
+    add_film_flag,
+    add_machine_flag,
+    damper_model_kwargs,
+    eprint,
+    load_machine,
+    non_negative,
+)
 
 HELP = "natural frequencies, damping ratios, whirl and mode shapes at one speed"
 
@@ -44,6 +51,7 @@ def add_parser(sub, common) -> None:
     )
     p.add_argument("--speed", type=non_negative("rad/s"), default=100.0, help="shaft speed [rad/s]")
     add_layout_flags(p)
+    add_machine_flag(p)
     p.add_argument("--json", action="store_true", help="print one JSON object (key 'modes')")
     p.set_defaults(run=run)
 
@@ -59,9 +67,40 @@ def layout_parameters(args, speed: float):
     return params
 
 
+def run_machine(args: argparse.Namespace) -> int:
+    """``modes --machine FILE``: the machine's modes at --speed, with log decrement, whirl and
+    the undamped natural frequency beside the damped one."""
+    from .. import machine as mc
+    from ..files import json_ready
+
+    machine = load_machine(args)
+    lin, found = mc.machine_modes(machine, args.speed)
+    table = {"machine": machine.name, "file": str(args.machine), **mc.modes_table(lin, found)}
+    if args.json:
+        print(json.dumps(json_ready(table), indent=2))
+        return 0
+    print(
+        f"jaxrotor modes: {machine.name}, {args.speed:g} rad/s ({table['speed_rpm']:.5g} rpm)"
+    )
+    print(
+        f"{'mode':>4} {'damped [Hz]':>12} {'[rad/s]':>10} {'undamped [rad/s]':>17} "
+        f"{'zeta':>8} {'log dec':>8} {'whirl':>9}  dominant"
+    )
+    for i, row in enumerate(table["modes"], 1):
+        print(
+            f"{i:4d} {row['frequency_hz']:12.3f} {row['frequency_rad_s']:10.2f} "
+            f"{row['undamped_frequency_rad_s']:17.2f} {row['damping_ratio']:8.4f} "
+            f"{row['log_decrement']:8.4f} {row['whirl']:>9}  {row['dominant']}"
+        )
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     from .. import modal
     from ..files import json_ready
+
+    if args.machine is not None:
+        return run_machine(args)
 
     params = layout_parameters(args, args.speed)
     lin, found = modal.system_modes(params, args.speed)

@@ -16,11 +16,13 @@ from ._common import (
     UsageError,
     add_defect_flag,
     add_film_flag,
+    add_machine_flag,
     apply_defects,
     counting,
     damper_model_kwargs,
     describe_defects,
     eprint,
+    load_machine,
     non_negative,
     positive,
 )
@@ -123,6 +125,7 @@ def add_parser(sub, common) -> None:
         "(doubles the run time)",
     )
     sim.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_machine_flag(sim)
     sim.set_defaults(run=run)
 
 
@@ -192,6 +195,118 @@ def frequencies_table(bearing, speed: float) -> dict:
     return {**analysis.fault_frequencies(bearing, speed), "names": analysis.FREQUENCY_NAMES}
 
 
+def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
+    """summary.json's ``peaks`` of a machine run: the labelled largest lines of the y of each
+    unbalanced disk or mass and of each node that carries a defective ball bearing, named from
+    that bearing's geometry and defect kinds (:func:`jaxrotor.analysis.line_peaks`)."""
+    from .. import analysis
+    from .. import components as comp
+    from .. import machine as mc
+
+    names = mc.coordinate_names(machine)
+    lay = mc.layout(machine)
+    y_of = lambda node: names[int(lay.translation(node)[1])]
+    balls = [s for s in machine.supports if isinstance(s, comp.BallBearing)]
+    faulty = [s for s in balls if s.defects]
+    if not balls:
+        return {"note": "no ball bearing: no fault lines to name"}
+    reference = (faulty or balls)[0]
+    kinds = tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
+    wanted = [y_of(d.node) for d in (*machine.disks, *machine.masses) if float(d.unbalance) > 0]
+    wanted += [y_of(s.node) for s in faulty]
+    out = {}
+    for channel in dict.fromkeys(wanted):
+        out[channel] = [
+            {
+                "frequency_hz": pk.frequency,
+                "amplitude_m": pk.amplitude,
+                "label": pk.label,
+                "measured": "at the line frequency" if pk.exact else "bin maximum",
+            }
+            for pk in analysis.line_peaks(
+                channels[channel], time, sample_rate, reference.bearing, speed, kinds=kinds
+            )
+        ]
+    out["note"] = (
+        "as jaxrotor simulate's peaks, named from the defective bearing's geometry "
+        f"(node {reference.node})"
+    )
+    return out
+
+
+def run_machine(args: argparse.Namespace) -> int:
+    """``simulate --machine FILE``: the machine's nonlinear response at --speed (RK4, the
+    protocol flags as for the paper's machine), written as result.npz and summary.json."""
+    import numpy as np
+
+    import jaxrotor
+    from jaxrotor import machine as mc
+
+    from ..files import save_npz, write_json
+
+    machine = load_machine(args)
+    protocol = jaxrotor.make_protocol(
+        args.speed,
+        dt=args.dt,
+        transient_periods=args.transient_periods,
+        transient_seconds=args.transient_seconds,
+        record_seconds=args.record,
+        sample_rate=args.sample_rate,
+        initial_state=args.initial_state,
+    )
+    out = args.out or Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
+    args.out_folder = OutputFolder(out)
+    steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
+    if not args.quiet:
+        eprint(
+            f"jaxrotor: {machine.name} ({args.machine}), {args.speed:g} rad/s, {steps:.3g} RK4 "
+            f"steps of {protocol.dt:g} s (one compiled run: no progress lines)"
+        )
+    start = time.perf_counter()
+    n = mc.layout(machine).n_dof
+    run = mc.simulate(
+        machine,
+        args.speed,
+        dt=protocol.dt,
+        transient_steps=protocol.transient_steps,
+        n_samples=protocol.n_samples,
+        steps_per_sample=protocol.steps_per_sample,
+        initial_state=np.zeros(2 * n) if args.initial_state == "rest" else "equilibrium",
+    )
+    wall = time.perf_counter() - start
+    if not np.all(np.isfinite(run.states)):
+        eprint("jaxrotor simulate: the run diverged (non-finite state); nothing written")
+        return 1
+    channels = {name: run.states[:, i] for i, name in enumerate(run.coordinates)}
+    channels.update({f"{name}_v": run.states[:, n + i] for i, name in enumerate(run.coordinates)})
+    record_time = run.time - protocol.transient_seconds
+    summary = {
+        "command": "jaxrotor " + " ".join(args.argv),
+        "created": _dt.datetime.now().isoformat(timespec="seconds"),
+        "machine": {"name": machine.name, "file": str(args.machine)},
+        "speed": {"value": args.speed, "unit": "rad/s", "hz": args.speed / (2 * np.pi)},
+        "parameters": jaxrotor.describe(machine),
+        "protocol": protocol.as_dict(),
+        "channels": {
+            name: {
+                "unit": "rad" if "theta" in name else "m",
+                "rms": float(np.sqrt(np.mean(x**2))),
+                "mean": float(np.mean(x)),
+                "peak_to_peak": float(np.ptp(x)),
+            }
+            for name, x in channels.items()
+            if not name.endswith("_v")
+        },
+        "peaks": machine_peak_table(machine, channels, run.time, protocol.sample_rate, args.speed),
+        "run": {"wall_seconds": wall, "rk4_steps": steps, "jaxrotor": jaxrotor.__version__},
+    }
+    arrays = {"time": record_time, **channels}
+    save_npz(out / "result.npz", **arrays, summary_json=json.dumps(summary))
+    write_json(out / "summary.json", summary, indent=2)
+    print(f"jaxrotor: wrote result.npz, summary.json in {out} ({wall:.1f} s)")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     import jax
     import numpy as np
@@ -199,6 +314,9 @@ def run(args: argparse.Namespace) -> int:
     import jaxrotor
 
     from ..files import save_npz, write_json
+
+    if args.machine is not None:
+        return run_machine(args)
 
     params = jaxrotor.paper_parameters(
         sfd_location=args.sfd,
