@@ -129,11 +129,17 @@ def linear_matrices(machine: Machine, speed=0.0) -> LinearMatrices:
     lay = layout(machine)
     n = lay.n_dof
     mats = [jnp.zeros((n, n)) for _ in range(4)]
+    groups: dict = {}  # elements of one static configuration, assembled as one vmapped block
     for e in machine.elements:
-        dofs = np.concatenate([lay.dofs(e.node), lay.dofs(e.node + 1)])
-        m, g, k = e.matrices()
-        for i, block in ((0, m), (2, g), (3, k)):
-            mats[i] = mats[i].at[np.ix_(dofs, dofs)].add(block)
+        groups.setdefault((e.shear, e.rotary_inertia, e.gyroscopic), []).append(e)
+    for group in groups.values():
+        same = [dataclasses.replace(e, node=0) for e in group]  # the node is static: drop it
+        stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x, float) for x in xs]), *same)
+        blocks = jax.vmap(lambda e: e.matrices())(stacked)  # (E, 8, 8) each
+        dofs = np.stack([np.concatenate([lay.dofs(e.node), lay.dofs(e.node + 1)]) for e in group])
+        rows, cols = dofs[:, :, None], dofs[:, None, :]
+        for i, block in ((0, blocks[0]), (2, blocks[1]), (3, blocks[2])):
+            mats[i] = mats[i].at[rows, cols].add(block)
     for part in _linear_components(machine):
         for dofs, m, c, g, k in part.linear(lay, speed):
             for i, block in enumerate((m, c, g, k)):
@@ -261,8 +267,9 @@ def _guide_stiffness(machine: Machine):
 
 
 @functools.partial(jax.jit, static_argnames=("iterations",), inline=True)
-def static_equilibrium(model: MachineModel, iterations: int = 80):
-    """Positions q [m] where the static forces balance (no unbalance, v = 0, shaft angle 0),
+def static_equilibrium(model: MachineModel, angle=0.0, iterations: int = 80):
+    """Positions q [m] where the static forces balance (no unbalance, v = 0, the balls where
+    they are at shaft angle ``angle`` [rad]),
     by Newton's method with a line search; the iteration matrix holds a soft spring across each
     ball bearing (:func:`_guide_stiffness`) so that the first steps find the contact. Returns
     ``(q, residual_norm [N])``."""
@@ -271,7 +278,8 @@ def static_equilibrium(model: MachineModel, iterations: int = 80):
     guide = _guide_stiffness(model.machine)
 
     def residual(q):
-        return generalized_forces(model, 0.0, q, zeros_v, unbalance=False, static=True)
+        forces = support_forces(model, q, zeros_v, angle, static=True)
+        return model.static_load - model.stiffness @ q + forces
 
     def step(_, carry):
         q, norm = carry
@@ -323,26 +331,30 @@ def _has_nonlinear(machine: Machine) -> bool:
 @jax.jit
 def _linearize_nonlinear(machine: Machine, speed, angles):
     model = build_model(machine, speed)
-    q0, _ = static_equilibrium(model)
-    zeros_v = jnp.zeros_like(q0)
     lay = layout(machine)
 
-    def k_at(angle):
-        def f(q):
-            return support_forces(model, q, zeros_v, angle, static=True)
+    def at(angle):  # the equilibrium, the supports' tangent stiffness and the films' damping
+        q, _ = static_equilibrium(model, angle)
 
-        return -jax.jacfwd(f)(q0)
+        def f(x):
+            return support_forces(model, x, jnp.zeros_like(x), angle, static=True)
 
-    k = jax.vmap(k_at)(angles)
-    c = jnp.zeros((lay.n_dof, lay.n_dof))
+        c = jnp.zeros((lay.n_dof, lay.n_dof))
+        for s in machine.supports:
+            if isinstance(s, SqueezeFilmDamper):
+                dofs = lay.translation(s.journal)
+                film = modal_module.film_damping(s.damper, q[dofs[0]], q[dofs[1]])
+                c = c.at[np.ix_(dofs, dofs)].add(film)
+        return q, -jax.jacfwd(f)(q), c
+
+    qs, k, c = jax.vmap(at)(angles)
+    q0 = jnp.mean(qs, axis=0)
     m = jnp.zeros((lay.n_dof, lay.n_dof))
     for s in machine.supports:
         if isinstance(s, SqueezeFilmDamper):
             dofs = lay.translation(s.journal)
-            x, y = q0[dofs[0]], q0[dofs[1]]
-            c = c.at[np.ix_(dofs, dofs)].add(modal_module.film_damping(s.damper, x, y))
-            m = m.at[np.ix_(dofs, dofs)].add(modal_module.film_mass(s.damper, x, y))
-    return q0, jnp.mean(k, axis=0), c, m
+            m = m.at[np.ix_(dofs, dofs)].add(modal_module.film_mass(s.damper, q0[dofs[0]], q0[dofs[1]]))
+    return q0, jnp.mean(k, axis=0), jnp.mean(c, axis=0), m
 
 
 def linearize(machine: Machine, speed: float, *, ball_positions: int = BALL_POSITIONS) -> LinearSystem:
@@ -587,6 +599,32 @@ def equilibrium_state(machine: Machine, speed):
     return jnp.concatenate([q, jnp.zeros_like(q)])
 
 
+RK4_LIMIT = 2.5  # |lambda| dt allowed: RK4 is stable to 2.83 on the imaginary axis, 2.79 real
+
+
+def check_step(machine: Machine, speed: float, dt: float) -> float:
+    """Refuse a step ``dt`` [s] that RK4 cannot take on this machine: the fastest eigenvalue of
+    the machine linearised at ``speed`` (shaft high modes, bearing contact stiffness, the damper's
+    linear limit) must have |lambda| dt <= :data:`RK4_LIMIT`. Returns |lambda|_max [1/s]."""
+    lin = linearize(machine, speed)
+    n = lin.mass.shape[0]
+    inv = np.linalg.inv(lin.mass)
+    a = np.block(
+        [
+            [np.zeros((n, n)), np.eye(n)],
+            [-inv @ lin.stiffness, -inv @ (lin.damping + lin.speed * lin.gyroscopic)],
+        ]
+    )
+    fastest = float(np.max(np.abs(np.linalg.eigvals(a))))
+    if fastest * dt > RK4_LIMIT:
+        raise ParameterError(
+            f"dt = {dt:g} s is beyond RK4's stability for this machine: its fastest mode has "
+            f"|lambda| = {fastest:.4g} 1/s; allowed: dt <= {RK4_LIMIT / fastest:.3g} s, or "
+            "fewer, longer shaft elements (their high modes set the limit)"
+        )
+    return fastest
+
+
 def simulate(
     machine: Machine,
     speed: float,
@@ -599,12 +637,14 @@ def simulate(
 ) -> MachineRun:
     """RK4 at step ``dt`` [s] from the static equilibrium (or a given state (q, v)), the first
     ``transient_steps`` (a multiple of ``steps_per_sample``) discarded, then ``n_samples``
-    samples every ``steps_per_sample`` steps. The shaft angle is omega t."""
+    samples every ``steps_per_sample`` steps. The shaft angle is omega t. A step beyond RK4's
+    stability for the machine is refused (:func:`check_step`)."""
     if transient_steps % steps_per_sample:
         raise ParameterError(
             f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
             f"{steps_per_sample}"
         )
+    check_step(machine, speed, dt)
     if isinstance(initial_state, str):
         y0 = equilibrium_state(machine, speed)
     else:
@@ -678,6 +718,7 @@ __all__ = [
     "MachineRun",
     "build_model",
     "campbell",
+    "check_step",
     "coordinate_names",
     "equilibrium_state",
     "generalized_forces",

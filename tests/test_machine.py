@@ -1,0 +1,318 @@
+"""The machine assembly (jaxrotor.shaft, components, machine, machine_file) against independent
+references: beam closed forms, a gyroscopic disk's whirl, a published example, and the paper's
+Eq. 18 model it must reproduce."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import jaxrotor
+from jaxrotor import catalogue, rotor
+from jaxrotor import machine as mc
+from jaxrotor.components import GROUND, Disk, LinearBearing, PointMass, Spring
+from jaxrotor.machine_file import MachineFileError, from_dict, load
+from jaxrotor.shaft import ShaftElement
+
+ROOT = Path(__file__).parent.parent
+EXAMPLES = ROOT / "examples" / "machines"
+E, G_SHEAR, RHO = 211e9, 81.2e9, 7810.0  # steel of Friswell et al. 2010, Example 5.9.1
+STIFF = 1e13  # N/m: a pinned support
+
+
+def uniform_shaft(n, length=1.0, d=0.05, rho=RHO, **kw) -> tuple:
+    return tuple(ShaftElement(length / n, d, 0.0, E, G_SHEAR, rho, i, **kw) for i in range(n))
+
+
+def lateral_rad_s(machine, speed=0.0, count=6):
+    _, found = mc.machine_modes(machine, speed)
+    return 2 * np.pi * found.modes.frequency_hz[:count], found
+
+
+def distinct(values, tol=1e-6):
+    out = []
+    for v in values:
+        if not out or abs(v - out[-1]) > tol * v:
+            out.append(v)
+    return np.array(out)
+
+
+# ----------------------------------------------------------------------------- beams
+
+
+def test_element_mass_is_the_shafts_and_rigid_motion_costs_no_strain():
+    e = ShaftElement(0.3, 0.06, 0.02, E, G_SHEAR, RHO, 0)
+    m, g, k = (np.asarray(a) for a in e.matrices())
+    area = math.pi * (0.06**2 - 0.02**2) / 4
+    x_translation = np.array([1, 0, 0, 0, 1, 0, 0, 0], float)
+    assert x_translation @ m @ x_translation == pytest.approx(RHO * area * 0.3, rel=1e-12)
+    # a rigid rotation about y: x = theta_y z with theta_y the slope, z = 0 and L
+    rigid = np.array([0, 0, 0, 1, 0.3, 0, 0, 1], float)
+    np.testing.assert_allclose(k @ rigid, 0.0, atol=1e-6 * np.abs(k).max())
+    np.testing.assert_allclose(g, -g.T, atol=0)  # gyroscopic: skew
+    np.testing.assert_allclose(m, m.T, atol=0)
+    np.testing.assert_allclose(k, k.T, atol=1e-9 * np.abs(k).max())
+
+
+def pinned_pinned(n_elem, **kw):
+    els = uniform_shaft(n_elem, **kw)
+    sup = (LinearBearing(STIFF, STIFF, node=0), LinearBearing(STIFF, STIFF, node=n_elem))
+    return mc.Machine(elements=els, supports=sup, shaft_nodes=n_elem + 1)
+
+
+def test_pinned_pinned_euler_bernoulli_closed_form():
+    """w_n = (n pi / L)^2 sqrt(E I / rho A) without shear and rotary inertia (Euler-Bernoulli)."""
+    m = pinned_pinned(24, shear=False, rotary_inertia=False, gyroscopic=False)
+    got = distinct(lateral_rad_s(m, count=8)[0])[:3]
+    d, L = 0.05, 1.0
+    area, inertia = math.pi * d**2 / 4, math.pi * d**4 / 64
+    want = [(k * math.pi / L) ** 2 * math.sqrt(E * inertia / (RHO * area)) for k in (1, 2, 3)]
+    np.testing.assert_allclose(got, want, rtol=2e-5)
+
+
+def test_pinned_pinned_timoshenko_exact_frequency_equation():
+    """The exact Timoshenko frequencies of a simply supported beam (Timoshenko 1921): for
+    k = n pi / L, E I k^4 - rho A w^2 - (rho I + rho E I / (kappa G)) k^2 w^2
+    + rho^2 I w^4 / (kappa G) = 0, lower root; a thick shaft, where shear matters."""
+    d, L = 0.2, 1.0  # L/d = 5
+    m = pinned_pinned(80, d=d, length=L, gyroscopic=False)
+    got = distinct(lateral_rad_s(m, count=8)[0])[:3]
+    area, inertia = math.pi * d**2 / 4, math.pi * d**4 / 64
+    nu = E / (2 * G_SHEAR) - 1
+    kappa = 6 * (1 + nu) / (7 + 6 * nu)
+    want, euler = [], []
+    for n in (1, 2, 3):
+        k = n * math.pi / L
+        a = RHO**2 * inertia / (kappa * G_SHEAR)
+        b = -(RHO * area + (RHO * inertia + RHO * E * inertia / (kappa * G_SHEAR)) * k**2)
+        c = E * inertia * k**4
+        want.append(math.sqrt((-b - math.sqrt(b * b - 4 * a * c)) / (2 * a)))
+        euler.append(k**2 * math.sqrt(E * inertia / (RHO * area)))
+    np.testing.assert_allclose(got, want, rtol=1e-4)  # converges as h^2 (20, 40, 80 elements)
+    assert got[2] < 0.8 * euler[2]  # the correction is large here: the test can tell
+
+
+def test_free_free_euler_bernoulli_closed_form():
+    """Free-free: beta_n L = 4.730041, 7.853205, 10.995608 (cos bL cosh bL = 1), the rigid-body
+    modes left out."""
+    els = uniform_shaft(30, shear=False, rotary_inertia=False, gyroscopic=False)
+    m = mc.Machine(elements=els, shaft_nodes=31)
+    w = lateral_rad_s(m, count=12)[0]
+    got = distinct(w[w > 1.0])[:3]  # the rigid-body modes are zeros to rounding
+    roots = [brentq(lambda x: math.cos(x) * math.cosh(x) - 1, a, b) for a, b in ((4, 5), (7, 8), (10.5, 11.5))]
+    d = 0.05
+    area, inertia = math.pi * d**2 / 4, math.pi * d**4 / 64
+    want = [r**2 * math.sqrt(E * inertia / (RHO * area)) for r in roots]
+    np.testing.assert_allclose(got, want, rtol=2e-5)
+
+
+def test_gyroscopic_disk_on_a_massless_shaft_splits_forward_and_backward():
+    """A disk at mid-span of a (nearly) massless simply supported shaft: translation and tilt
+    decouple; the tilt stiffness is 12 E I / L, and the whirl frequencies solve
+    I_d w^2 -+ I_p Omega w - k_t = 0: forward w = (I_p Omega + sqrt((I_p Omega)^2 + 4 I_d k_t))
+    / (2 I_d), backward with -I_p Omega; the translation sqrt(48 E I / (m L^3))."""
+    L, d = 0.8, 0.04
+    els = uniform_shaft(2, length=L, d=d, rho=RHO * 1e-9)
+    mass, i_d, i_p = 20.0, 0.15, 0.28
+    disk = Disk(mass, i_d, i_p, 0.0, 0.0, 1)
+    sup = (LinearBearing(STIFF, STIFF, node=0), LinearBearing(STIFF, STIFF, node=2))
+    m = mc.Machine(elements=els, disks=(disk,), supports=sup, shaft_nodes=3)
+    inertia = math.pi * d**4 / 64
+    k_t, k_x = 12 * E * inertia / L, 48 * E * inertia / L**3
+    omega = 600.0
+    w, found = lateral_rad_s(m, omega, count=4)
+    fwd = (i_p * omega + math.sqrt((i_p * omega) ** 2 + 4 * i_d * k_t)) / (2 * i_d)
+    bwd = (-i_p * omega + math.sqrt((i_p * omega) ** 2 + 4 * i_d * k_t)) / (2 * i_d)
+    translation = math.sqrt(k_x / mass)
+    # the shear of the short elements softens the reference slightly: within 0.5 %
+    want = sorted([translation, translation, fwd, bwd])
+    np.testing.assert_allclose(w, want, rtol=5e-3)
+    tilt = {round(float(x), 6): wh for x, wh in zip(w, found.whirl[:4], strict=True)}
+    assert tilt[round(float(w[np.argmin(abs(w - fwd))]), 6)] == "forward"
+    assert tilt[round(float(w[np.argmin(abs(w - bwd))]), 6)] == "backward"
+
+
+# ----------------------------------------------------------------------------- published example
+
+FRISWELL = {  # Friswell et al. 2010, Example 5.9.1 [rad/s]
+    0.0: [86.66, 86.66, 274.31, 274.31, 650.41, 716.78],
+    4000 * 2 * math.pi / 60: [85.39, 87.80, 251.78, 294.71, 600.18, 650.41],
+}
+
+
+@pytest.mark.parametrize("speed", sorted(FRISWELL))
+def test_friswell_example_5_9_1(speed):
+    m = load(EXAMPLES / "friswell_5_9_1.toml")
+    lin, found = mc.machine_modes(m, speed)
+    rows = mc.modes_table(lin, found)["modes"][:6]
+    got = [r["frequency_rad_s"] for r in rows]
+    np.testing.assert_allclose(got, FRISWELL[speed], rtol=1e-3)
+    undamped = [r["undamped_frequency_rad_s"] for r in rows]
+    np.testing.assert_allclose(undamped, got, rtol=1e-9)  # an undamped machine
+    if speed > 0:
+        assert [r["whirl"] for r in rows[:4]] == ["backward", "forward", "backward", "forward"]
+
+
+def test_modes_command_reads_the_example(capsys):
+    import json
+
+    from jaxrotor.cli import main
+
+    code = main(["modes", "--machine", str(EXAMPLES / "friswell_5_9_1.toml"), "--speed", "0", "--json"])
+    assert code == 0
+    rows = json.loads(capsys.readouterr().out)["modes"][:6]
+    np.testing.assert_allclose([r["frequency_rad_s"] for r in rows], FRISWELL[0.0], rtol=1e-3)
+    assert all("undamped_frequency_hz" in r and "log_decrement" in r for r in rows)
+
+
+# ----------------------------------------------------------------------------- the paper's machine
+
+
+@pytest.mark.parametrize("location", ["none", "A", "B"])
+def test_paper_machine_is_eq_18(location):
+    """The assembly of point masses, springs, ball bearings and the damper gives Eq. 18's
+    right-hand side and static equilibrium (rotor.py, written separately) to rounding."""
+    p = jaxrotor.paper_parameters(sfd_location=location)
+    m = mc.paper_machine(p)
+    assert mc.coordinate_names(m) == rotor.coordinate_names(p)
+
+    @jax.jit
+    def both(y, t):
+        a = rotor.vector_field(t, y, rotor.build_model(p, 100.0))
+        b = mc.vector_field(t, y, mc.build_model(m, 100.0))
+        q0 = rotor.static_equilibrium(rotor.build_model(p, 100.0))[0]
+        q1 = mc.static_equilibrium(mc.build_model(m, 100.0))[0]
+        return a, b, q0, q1
+
+    rng = np.random.default_rng(1)
+    n = len(mc.coordinate_names(m))
+    q = -1e-5 + 2e-6 * rng.standard_normal(n)
+    y = jnp.concatenate([q, 1e-3 * rng.standard_normal(n)])
+    a, b, q0, q1 = both(y, 0.0123)
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * float(jnp.max(jnp.abs(a))))
+    np.testing.assert_allclose(q1, q0, rtol=0, atol=1e-12 * float(jnp.max(jnp.abs(q0))))
+
+
+def test_paper_machine_modes_equal_the_lumped_model():
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    _, want = jaxrotor.modal.system_modes(p, 150.0)
+    _, got = mc.machine_modes(mc.paper_machine(p), 150.0)
+    np.testing.assert_allclose(got.modes.frequency_hz, want.frequency_hz, rtol=1e-9)
+    np.testing.assert_allclose(got.modes.damping_ratio, want.damping_ratio, rtol=1e-7)
+
+
+def test_paper_machine_reproduces_the_golden_trajectories():
+    """tests/data/golden.npz (the paper path's stored runs) from the machine path, rtol 1e-10
+    of each array's largest magnitude, as tests/test_golden.py."""
+    with np.load(ROOT / "tests" / "data" / "golden.npz") as data:
+        stored = {k: data[k] for k in data.files}
+    for name, location, law in (("B_ehl", "B", "ehl"), ("none_hertz", "none", "hertz")):
+        p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
+        run = mc.simulate(mc.paper_machine(p), 100.0, transient_steps=500, n_samples=200)
+        n = len(run.coordinates)
+        for key, got in ((f"{name}/positions", run.states[:, :n]), (f"{name}/final_state", run.states[-1])):
+            want = stored[key]
+            scale = float(np.max(np.abs(want)))
+            np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * scale, err_msg=key)
+
+
+def test_simulate_command_on_the_paper_file_gives_the_same_peaks(tmp_path):
+    import json
+
+    from jaxrotor.cli import main
+
+    flags = ["--transient-seconds", "0.01", "--record", "0.13", "--quiet", "--no-compile-cache"]
+    assert main(["simulate", *flags, "--no-plot", "--out", str(tmp_path / "a")]) == 0
+    machine = ["--machine", str(EXAMPLES / "paper.toml")]
+    assert main(["simulate", *flags, *machine, "--out", str(tmp_path / "b")]) == 0
+    a = json.loads((tmp_path / "a" / "summary.json").read_text())["peaks"]
+    b = json.loads((tmp_path / "b" / "summary.json").read_text())["peaks"]
+    for channel in ("disk_y", "station_b_y"):
+        assert [x["label"] for x in a[channel]] == [x["label"] for x in b[channel]]
+        for x, y in zip(a[channel], b[channel], strict=True):
+            assert y["amplitude_m"] == pytest.approx(x["amplitude_m"], rel=1e-9)
+            assert y["frequency_hz"] == pytest.approx(x["frequency_hz"], rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- gradients
+
+
+def test_gradient_reaches_a_shaft_diameter():
+    """d(first natural frequency)/d(diameter) through the assembly, against central finite
+    differences (the modes themselves are numpy: the gradient of the lowest eigenvalue of
+    M^-1 K by jax.grad of a symmetric generalised eigenproblem)."""
+    base = load(EXAMPLES / "friswell_5_9_1.toml")
+
+    def lowest(d):
+        els = tuple(type(e)(e.length, d, e.inner_diameter, e.youngs_modulus, e.shear_modulus,
+                            e.density, e.node) for e in base.elements)
+        mats = mc.linear_matrices(mc.Machine(**{**base.__dict__, "elements": els}))
+        chol = jnp.linalg.cholesky(mats.mass)
+        inv = jnp.linalg.inv(chol)
+        return jnp.linalg.eigvalsh(inv @ mats.stiffness @ inv.T)[0]
+
+    d0, h = 0.05, 1e-6
+    grad = jax.jit(jax.grad(lowest))(d0)
+    value = jax.jit(lowest)
+    fd = (value(d0 + h) - value(d0 - h)) / (2 * h)
+    assert float(grad) == pytest.approx(float(fd), rel=1e-6)
+
+
+# ----------------------------------------------------------------------------- files and catalogue
+
+
+def test_machine_file_errors_name_the_key_value_and_range():
+    good = {"point": [{"name": "m", "mass": 1.0}], "spring": [{"nodes": ["m", "ground"], "stiffness": 1e6}]}
+    from_dict(good)
+    cases = [
+        ({**good, "spring": [{"nodes": ["m", "ground"], "stiffnes": 1e6}]}, "unknown key 'stiffnes'"),
+        ({**good, "point": [{"name": "m", "mass": -1.0}]}, "mass = -1.0 [kg]; allowed: > 0"),
+        ({**good, "spring": [{"nodes": ["x", "ground"]}]}, "node 'x'; allowed"),
+        ({"bearing": [{"type": "magnetic", "node": 0}]}, "type = 'magnetic'; allowed: 'linear', 'ball'"),
+        ({"shaft": [{"length": 0.1, "outer_diameter": 0.05, "material": "steel"}]}, "material = 'steel'"),
+        ({"colour": "red"}, "unknown key 'colour'"),
+    ]
+    for doc, words in cases:
+        with pytest.raises(MachineFileError, match=words.replace("(", r"\(").replace("[", r"\[")):
+            from_dict(doc, "m.toml")
+
+
+def test_catalogue_bearings_give_their_known_fault_frequencies():
+    """CWRU's 6205 and 6203: BPFI 5.4152 and 4.9469 x shaft (the bearing data's table)."""
+    for name, bpfi in (("6205", 5.4152), ("6203", 4.9469)):
+        g = catalogue.entry(name)
+        ratio = g["n_balls"] / 2 * (1 + g["ball_diameter"] / g["pitch_diameter"])
+        assert ratio == pytest.approx(bpfi, rel=2e-4), name
+    for name in catalogue.designations():
+        e = catalogue.entry(name)
+        assert e["bore"] + e["ball_diameter"] < e["pitch_diameter"] < e["outside_diameter"] - e["ball_diameter"]
+    # ISO 5753-1, bore over 24 incl. 30 mm: CN 5-20 um
+    assert catalogue.diametral_clearance(0.025, "CN") == pytest.approx((5e-6, 20e-6), rel=1e-12)
+    with pytest.raises(jaxrotor.ParameterError, match="catalogue = '6299'"):
+        catalogue.entry("6299")
+
+
+def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
+    m = load(EXAMPLES / "overhung.toml")
+    _, found = mc.machine_modes(m, 300.0)
+    first = found.whirl[:2]
+    assert set(first) == {"forward", "backward"}  # the overhung disk's gyroscopic split
+    run = mc.simulate(m, 300.0, transient_steps=10_000, n_samples=2000, steps_per_sample=10)
+    assert np.all(np.isfinite(run.states))
+    names = run.coordinates
+    y = run.states[:, names.index("node4_y")]
+    bearing = next(s.bearing for s in m.supports if getattr(s, "defects", ()))
+    f_i = jaxrotor.analysis.fault_frequencies(bearing, 300.0)["f_i"]
+    paper_f_i = jaxrotor.analysis.fault_frequencies(jaxrotor.paper_parameters().bearing, 300.0)["f_i"]
+    assert abs(f_i - paper_f_i) > 5.0  # another bearing: the test can tell them apart
+    t = run.time
+    w = np.hanning(len(t))
+    amp = lambda f: abs(np.sum(w * (y - y.mean()) * np.exp(-2j * np.pi * f * t))) / np.sum(w)
+    print(amp(f_i), amp(paper_f_i))
+    assert amp(f_i) > 5 * amp(paper_f_i)
