@@ -303,16 +303,24 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
     _, found = mc.machine_modes(m, 300.0)
     first = found.whirl[:2]
     assert set(first) == {"forward", "backward"}  # the overhung disk's gyroscopic split
-    run = mc.simulate(m, 300.0, transient_steps=10_000, n_samples=2000, steps_per_sample=10)
-    assert np.all(np.isfinite(run.states))
-    names = run.coordinates
-    y = run.states[:, names.index("node4_y")]
+    runs = [
+        mc.simulate(x, 300.0, transient_steps=10_000, n_samples=10_000, steps_per_sample=10)
+        for x in (m, mc.healthy(m))  # the same compiled run: a width is a leaf
+    ]
+    assert all(np.all(np.isfinite(r.states)) for r in runs)
     bearing = next(s.bearing for s in m.supports if getattr(s, "defects", ()))
     f_i = jaxrotor.analysis.fault_frequencies(bearing, 300.0)["f_i"]
     paper_f_i = jaxrotor.analysis.fault_frequencies(jaxrotor.paper_parameters().bearing, 300.0)["f_i"]
-    assert abs(f_i - paper_f_i) > 5.0  # another bearing: the test can tell them apart
-    t = run.time
+    assert abs(f_i - paper_f_i) > 5.0  # the 6206's BPFI is not the paper bearing's
+    t = runs[0].time
     w = np.hanning(len(t))
-    amp = lambda f: abs(np.sum(w * (y - y.mean()) * np.exp(-2j * np.pi * f * t))) / np.sum(w)
-    print(amp(f_i), amp(paper_f_i))
-    assert amp(f_i) > 5 * amp(paper_f_i)
+
+    def amp(run, f):  # Hann-weighted projection of the faulty bearing's node at f [Hz]
+        y = run.states[:, run.coordinates.index("node4_y")]
+        return abs(np.sum(w * (y - y.mean()) * np.exp(-2j * np.pi * f * t))) / np.sum(w)
+
+    # the healthy machine has a line there too: f_i = N f - N f_cage is also a combination of
+    # the unbalance and the varying compliance; the defect raises it (4.1x, measured), where a
+    # defect placed on another bearing or turning at another rate would leave it as it is
+    faulty, healthy = (amp(r, f_i) for r in runs)
+    assert faulty > 2 * healthy, (faulty, healthy)
