@@ -132,7 +132,9 @@ def diametral_clearance(bore: float, group: str) -> tuple[float, float]:
         if low < mm <= high + 1e-9:
             lo, hi = groups[CLEARANCE_GROUPS.index(group)]
             return lo * 1e-6, hi * 1e-6
-    raise ParameterError(f"bore = {bore!r} m; allowed: over 6 mm and up to 65 mm (the table held here)")
+    raise ParameterError(
+        f"bore = {bore!r} m; allowed: over 6 mm and up to 65 mm (the table held here)"
+    )
 
 
 def radial_gap(bore: float, group: str) -> float:

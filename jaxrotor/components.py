@@ -20,7 +20,7 @@ support stiffness, a disk inertia or a damper clearance alike; the node indices 
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -107,7 +107,9 @@ class PointMass:
 
     mass: float = _leaf("kg", "lumped mass", "machine")
     unbalance: float = _leaf("kg m", "unbalance m e", "machine", default=0.0)
-    unbalance_angle: float = _leaf("rad", "unbalance angle at shaft angle 0", "machine", default=0.0)
+    unbalance_angle: float = _leaf(
+        "rad", "unbalance angle at shaft angle 0", "machine", default=0.0
+    )
     node: int = _static("node", "machine", default=0)
 
     def linear(self, layout: Layout, speed):
@@ -154,17 +156,20 @@ class LinearBearing:
     f = -K d - C d', d the shaft's displacement relative to the housing, with cross terms.
 
     Each coefficient is a scalar or an array over ``speeds`` [rad/s] (tabulated, interpolated
-    linearly in speed, held at the ends): a fluid-film bearing's coefficients, say."""
+    linearly in speed, held at the ends): a fluid-film bearing's coefficients, say (the fields
+    are typed float; an array of one value per speed is accepted)."""
 
-    kxx: Any = _leaf("N/m", "direct stiffness x", "machine")
-    kyy: Any = _leaf("N/m", "direct stiffness y", "machine")
-    kxy: Any = _leaf("N/m", "cross stiffness: force x per displacement y", "machine", default=0.0)
-    kyx: Any = _leaf("N/m", "cross stiffness: force y per displacement x", "machine", default=0.0)
-    cxx: Any = _leaf("N s/m", "direct damping x", "machine", default=0.0)
-    cyy: Any = _leaf("N s/m", "direct damping y", "machine", default=0.0)
-    cxy: Any = _leaf("N s/m", "cross damping", "machine", default=0.0)
-    cyx: Any = _leaf("N s/m", "cross damping", "machine", default=0.0)
-    speeds: Any = _leaf("rad/s", "the speeds of a tabulated bearing (empty: constant)", "machine", default=())
+    kxx: float = _leaf("N/m", "direct stiffness x", "machine")
+    kyy: float = _leaf("N/m", "direct stiffness y", "machine")
+    kxy: float = _leaf("N/m", "cross stiffness: force x per displacement y", "machine", default=0.0)
+    kyx: float = _leaf("N/m", "cross stiffness: force y per displacement x", "machine", default=0.0)
+    cxx: float = _leaf("N s/m", "direct damping x", "machine", default=0.0)
+    cyy: float = _leaf("N s/m", "direct damping y", "machine", default=0.0)
+    cxy: float = _leaf("N s/m", "cross damping", "machine", default=0.0)
+    cyx: float = _leaf("N s/m", "cross damping", "machine", default=0.0)
+    speeds: float = _leaf(
+        "rad/s", "the speeds of a tabulated bearing (empty: constant)", "machine", default=()
+    )
     node: int = _static("shaft node", "machine", default=0)
     housing: int = _static("housing node, or GROUND (-1)", "machine", default=GROUND)
 

@@ -36,7 +36,6 @@ from . import modal as modal_module
 from .components import (
     GROUND,
     BallBearing,
-    Disk,
     Layout,
     LinearBearing,
     PointMass,
@@ -65,7 +64,9 @@ class Machine:
         "m/s^2", "gravitational acceleration along y (-9.81: y up)", "machine", default=-9.81
     )
     shaft_nodes: int = _static("number of shaft nodes (4 coordinates each)", "machine", default=0)
-    point_nodes: tuple = _static("names of the point nodes (2 coordinates each)", "machine", default=())
+    point_nodes: tuple = _static(
+        "names of the point nodes (2 coordinates each)", "machine", default=()
+    )
     name: str = _static("the machine's name", "machine", default="machine")
     torsion: bool = _static(
         "also compute the torsional modes of the shaft and disks (linear, decoupled from "
@@ -106,7 +107,9 @@ def node_positions(machine: Machine) -> np.ndarray:
 
 def _linear_components(machine: Machine):
     parts = [*machine.disks, *machine.masses, *machine.springs]
-    return parts + [s for s in machine.supports if isinstance(s, (LinearBearing, SqueezeFilmDamper))]
+    return parts + [
+        s for s in machine.supports if isinstance(s, (LinearBearing, SqueezeFilmDamper))
+    ]
 
 
 def nonlinear_supports(machine: Machine) -> tuple:
@@ -123,7 +126,7 @@ class LinearMatrices(NamedTuple):
     stiffness: jax.Array
 
 
-def linear_matrices(machine: Machine, speed=0.0) -> LinearMatrices:
+def linear_matrices(machine: Machine, speed: Any = 0.0) -> LinearMatrices:
     """Assemble the linear part of Eq. (1) at ``speed`` [rad/s] (tabulated bearings): one loop
     over the shaft elements and one over the other linear components."""
     lay = layout(machine)
@@ -353,11 +356,15 @@ def _linearize_nonlinear(machine: Machine, speed, angles):
     for s in machine.supports:
         if isinstance(s, SqueezeFilmDamper):
             dofs = lay.translation(s.journal)
-            m = m.at[np.ix_(dofs, dofs)].add(modal_module.film_mass(s.damper, q0[dofs[0]], q0[dofs[1]]))
+            m = m.at[np.ix_(dofs, dofs)].add(
+                modal_module.film_mass(s.damper, q0[dofs[0]], q0[dofs[1]])
+            )
     return q0, jnp.mean(k, axis=0), jnp.mean(c, axis=0), m
 
 
-def linearize(machine: Machine, speed: float, *, ball_positions: int = BALL_POSITIONS) -> LinearSystem:
+def linearize(
+    machine: Machine, speed: float, *, ball_positions: int = BALL_POSITIONS
+) -> LinearSystem:
     """The healthy machine linearised about its static equilibrium at ``speed`` [rad/s].
 
     Linear parts as assembled; each ball bearing's tangent stiffness -df/dq at the static
@@ -534,7 +541,9 @@ class MachineCampbell(NamedTuple):
     critical_speeds: list[float]
 
 
-def campbell(machine: Machine, speeds: Sequence[float] | np.ndarray, count: int = 8) -> MachineCampbell:
+def campbell(
+    machine: Machine, speeds: Sequence[float] | np.ndarray, count: int = 8
+) -> MachineCampbell:
     """The first ``count`` modes at each speed [rad/s], and the critical speeds where 1x meets a
     forward mode (linear interpolation on the grid)."""
     grid = np.asarray(speeds, dtype=float)
@@ -669,7 +678,9 @@ def paper_machine(params: SystemParams) -> Machine:
     r, b, s = params.rotor, params.bearing, params.damper
     loc = s.location
     if s.inertia:
-        raise ParameterError("damper.inertia = True: the machine assembly has no film added mass yet")
+        raise ParameterError(
+            "damper.inertia = True: the machine assembly has no film added mass yet"
+        )
     disk, sta_a, sta_b, journal = 0, 1, 2, 3
     nodes = PAPER_NODES if loc != "none" else PAPER_NODES[:3]
     masses = [
@@ -713,8 +724,8 @@ __all__ = [
     "LinearSystem",
     "Machine",
     "MachineCampbell",
-    "MachineModes",
     "MachineModel",
+    "MachineModes",
     "MachineRun",
     "build_model",
     "campbell",

@@ -62,6 +62,7 @@ An error names the table, the key, the value and what is allowed (:class:`Machin
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import tomllib
 from pathlib import Path
@@ -182,11 +183,31 @@ _TEXT = {
     "point": {"name"},
     "spring": {"nodes"},
     "linear": {"type", "node", "housing", "speeds"},
-    "ball": {"type", "node", "housing", "catalogue", "clearance_group", "defect", "contact_law", "ehl_table"},
+    "ball": {
+        "type",
+        "node",
+        "housing",
+        "catalogue",
+        "clearance_group",
+        "defect",
+        "contact_law",
+        "ehl_table",
+    },
     "defect": {"kind", "profile"},
     "damper": {"journal", "film"},
 }
-_TOP = {"name", "gravity", "torsion", "materials", "shaft", "disk", "point", "spring", "bearing", "damper"}
+_TOP = {
+    "name",
+    "gravity",
+    "torsion",
+    "materials",
+    "shaft",
+    "disk",
+    "point",
+    "spring",
+    "bearing",
+    "damper",
+}
 
 
 class _Reader:
@@ -204,7 +225,9 @@ class _Reader:
             if key not in allowed:
                 self.fail(where, f"unknown key {key!r}; allowed: {', '.join(sorted(allowed))}")
 
-    def number(self, where, table: dict, kind: str, key: str, default: Any = None, *, allow_list=False):
+    def number(
+        self, where, table: dict, kind: str, key: str, default: Any = None, *, allow_list=False
+    ) -> Any:
         if key not in table:
             if default is None:
                 unit = _NUM[kind][key][0]
@@ -220,7 +243,7 @@ class _Reader:
                 self.fail(where, f"{key} = {value!r} [{unit}]; allowed: {allowed}")
         return [float(v) for v in value] if isinstance(value, list) else float(value)
 
-    def choice(self, where, table, kind, key, default):
+    def choice(self, where, table, kind, key, default) -> Any:
         value = table.get(key, default)
         allowed = _CHOICES[(kind, key)]
         if value not in allowed:
@@ -252,7 +275,7 @@ def load(path: str | Path) -> Machine:
 
 
 def from_dict(doc: dict, source: str = "<machine>") -> Machine:
-    """A :class:`~jaxrotor.machine.Machine` from a parsed machine file (see the module docstring)."""
+    """A :class:`~jaxrotor.machine.Machine` from a parsed machine file (the module docstring)."""
     rd = _Reader(source)
     for key in doc:
         if key not in _TOP:
@@ -281,7 +304,8 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
     def material(where, table):
         m = table.get("material")
         if m not in mats:
-            rd.fail(where, f"material = {m!r}; allowed: {', '.join(map(repr, mats)) or 'none defined (add [materials.NAME])'}")
+            known = ", ".join(map(repr, mats)) or "none defined (add [materials.NAME])"
+            rd.fail(where, f"material = {m!r}; allowed: {known}")
         return mats[m]
 
     elements = []
@@ -300,7 +324,12 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
         for _ in range(count):
             elements.append(
                 ShaftElement(
-                    length, do, di, mat["youngs_modulus"], mat["shear_modulus"], mat["density"],
+                    length,
+                    do,
+                    di,
+                    mat["youngs_modulus"],
+                    mat["shear_modulus"],
+                    mat["density"],
                     node=len(elements),
                 )
             )
@@ -445,16 +474,22 @@ def _linear_bearing(rd: _Reader, where, table, at, housing) -> LinearBearing:
             isinstance(speeds, list)
             and len(speeds) >= 2
             and all(isinstance(s, (int, float)) and s >= 0 for s in speeds)
-            and all(b > a for a, b in zip(speeds, speeds[1:], strict=False))
+            and all(b > a for a, b in itertools.pairwise(speeds))
         ):
-            rd.fail(where, f"speeds = {speeds!r} [rad/s]; allowed: >= 2 increasing speeds >= 0 (a table)")
+            rd.fail(
+                where,
+                f"speeds = {speeds!r} [rad/s]; allowed: >= 2 increasing speeds >= 0 (a table)",
+            )
         for k, v in lists.items():
             if len(v) != len(speeds):
                 rd.fail(where, f"{k} has {len(v)} values; allowed: one per speed ({len(speeds)})")
     import numpy as np
 
-    arr = {k: (np.asarray(v) if isinstance(v, list) else v) for k, v in coefficients.items()}
-    return LinearBearing(**arr, speeds=np.asarray(speeds, dtype=float), node=at, housing=housing)
+    arr: dict[str, Any] = {
+        k: (np.asarray(v) if isinstance(v, list) else v) for k, v in coefficients.items()
+    }
+    arr["speeds"] = np.asarray(speeds, dtype=float)
+    return LinearBearing(**arr, node=at, housing=housing)
 
 
 def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
@@ -477,7 +512,9 @@ def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
     for key in ("n_balls",):
         if key in values:
             values[key] = int(values[key])
-    if values.get("pitch_diameter", base.pitch_diameter) <= values.get("ball_diameter", base.ball_diameter):
+    if values.get("pitch_diameter", base.pitch_diameter) <= values.get(
+        "ball_diameter", base.ball_diameter
+    ):
         rd.fail(where, "pitch_diameter must exceed ball_diameter")
     law = rd.choice(where, table, "ball", "contact_law", "ehl")
     ehl = rd.choice(where, table, "ball", "ehl_table", "fine")

@@ -500,7 +500,7 @@ def plot_machine(machine, *, ax=None, title=None):
     from . import machine as mc
 
     ax = _axes(ax)
-    z = mc.node_positions(machine) * 1e3
+    z = [float(x) for x in mc.node_positions(machine) * 1e3]  # [mm]
     top = 1.0
     for e in machine.elements:
         do, di = float(e.outer_diameter) * 1e3, float(e.inner_diameter) * 1e3
@@ -513,8 +513,14 @@ def plot_machine(machine, *, ax=None, title=None):
         r = np.sqrt(max(float(d.polar_inertia), 0.0) * 2.0 / max(float(d.mass), 1e-12)) * 1e3
         w = max(0.02 * (z[-1] if len(z) else 1.0), 2.0)
         ax.add_patch(Rectangle((z[d.node] - w / 2, -r), w, 2 * r, fc="C0", ec="C0", alpha=0.7))
-        ax.annotate(f"disk {float(d.mass):.3g} kg", (z[d.node], r), xytext=(0, 3),
-                    textcoords="offset points", ha="center", fontsize=7)
+        ax.annotate(
+            f"disk {float(d.mass):.3g} kg",
+            (z[d.node], r),
+            xytext=(0, 3),
+            textcoords="offset points",
+            ha="center",
+            fontsize=7,
+        )
         top = max(top, r)
     names = mc.node_names(machine)
     shaft = lambda n: 0 <= n < machine.shaft_nodes
@@ -523,29 +529,65 @@ def plot_machine(machine, *, ax=None, title=None):
         node = s.node if not isinstance(s, comp.SqueezeFilmDamper) else None
         if node is None or not shaft(node):
             continue
-        r = float(next((e.outer_diameter for e in machine.elements
-                        if e.node in (node, node - 1)), 0.02)) * 1e3 / 2
+        r = (
+            float(
+                next(
+                    (e.outer_diameter for e in machine.elements if e.node in (node, node - 1)), 0.02
+                )
+            )
+            * 1e3
+            / 2
+        )
         h = 0.25 * top
         kind = "ball bearing" if isinstance(s, comp.BallBearing) else "linear bearing"
         color = "C3" if isinstance(s, comp.BallBearing) and s.defects else "C2"
         for sign in (1, -1):
-            tri = [(z[node], sign * r), (z[node] - h / 2, sign * (r + h)), (z[node] + h / 2, sign * (r + h))]
+            tri = [
+                (z[node], sign * r),
+                (z[node] - h / 2, sign * (r + h)),
+                (z[node] + h / 2, sign * (r + h)),
+            ]
             ax.add_patch(Polygon(tri, fc=color, ec="k", lw=0.6))
         label = kind
         if isinstance(s, comp.BallBearing):
             label += f" ({s.bearing.n_balls} x {float(s.bearing.ball_diameter) * 1e3:.3g} mm)"
             if s.defects:
-                label += "\n" + ", ".join(f"{d.kind} defect {float(d.width) * 1e3:g} mm" for d in s.defects)
+                label += "\n" + ", ".join(
+                    f"{d.kind} defect {float(d.width) * 1e3:g} mm" for d in s.defects
+                )
             if s.housing in journals:
                 label += f"\non damper ({names[s.housing]})"
-                ax.add_patch(Rectangle((z[node] - h / 2, -(r + 1.6 * h)), h, 0.5 * h,
-                                       fc="none", ec="C1", hatch="////", lw=0.8))
-        ax.annotate(label, (z[node], -(r + h)), xytext=(0, -4), textcoords="offset points",
-                    ha="center", va="top", fontsize=7, color=color)
+                ax.add_patch(
+                    Rectangle(
+                        (z[node] - h / 2, -(r + 1.6 * h)),
+                        h,
+                        0.5 * h,
+                        fc="none",
+                        ec="C1",
+                        hatch="////",
+                        lw=0.8,
+                    )
+                )
+        ax.annotate(
+            label,
+            (z[node], -(r + h)),
+            xytext=(0, -4),
+            textcoords="offset points",
+            ha="center",
+            va="top",
+            fontsize=7,
+            color=color,
+        )
         top = max(top, r + 2 * h)
     for i, zi in enumerate(z):
-        ax.annotate(str(i), (zi, 0), ha="center", va="center", fontsize=7,
-                    bbox={"boxstyle": "circle,pad=0.15", "fc": "white", "ec": "0.4", "lw": 0.5})
+        ax.annotate(
+            str(i),
+            (zi, 0),
+            ha="center",
+            va="center",
+            fontsize=7,
+            bbox={"boxstyle": "circle,pad=0.15", "fc": "white", "ec": "0.4", "lw": 0.5},
+        )
     if machine.point_nodes:
         span = z[-1] if len(z) else 1.0
         xs = np.linspace(0, span if span > 0 else 1.0, len(machine.point_nodes) + 2)[1:-1]
@@ -553,9 +595,18 @@ def plot_machine(machine, *, ax=None, title=None):
         for x, name in zip(xs, machine.point_nodes, strict=True):
             mass = sum(float(p.mass) for p in machine.masses if names[p.node] == name)
             ax.plot([x], [y], "o", ms=10, mfc="C4", mec="k")
-            ax.annotate(f"{name}\n{mass:.3g} kg", (x, y), xytext=(0, -8), textcoords="offset points",
-                        ha="center", va="top", fontsize=7)
-        ax.annotate("point nodes (x, y)", (0.01, 0.02), xycoords="axes fraction", fontsize=7, color="C4")
+            ax.annotate(
+                f"{name}\n{mass:.3g} kg",
+                (x, y),
+                xytext=(0, -8),
+                textcoords="offset points",
+                ha="center",
+                va="top",
+                fontsize=7,
+            )
+        ax.annotate(
+            "point nodes (x, y)", (0.01, 0.02), xycoords="axes fraction", fontsize=7, color="C4"
+        )
         top = max(top, 2.6 * top)
     left = -0.05 * (z[-1] if len(z) and z[-1] > 0 else 1.0)
     right = (z[-1] if len(z) and z[-1] > 0 else 1.0) * 1.05

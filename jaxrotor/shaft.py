@@ -55,7 +55,12 @@ def shear_coefficient(outer_diameter, inner_diameter, poisson_ratio):
     6 (1 + nu)/(7 + 6 nu) for a solid shaft (0.886 for nu = 0.3)."""
     m2 = (inner_diameter / outer_diameter) ** 2
     a = (1.0 + m2) ** 2
-    return 6.0 * (1.0 + poisson_ratio) * a / ((7.0 + 6.0 * poisson_ratio) * a + (20.0 + 12.0 * poisson_ratio) * m2)
+    return (
+        6.0
+        * (1.0 + poisson_ratio)
+        * a
+        / ((7.0 + 6.0 * poisson_ratio) * a + (20.0 + 12.0 * poisson_ratio) * m2)
+    )
 
 
 # ----------------------------------------------------------------------------- the planar element
@@ -137,9 +142,13 @@ class ShaftElement:
     shear_modulus: float = _leaf("Pa", "shear modulus G", "machine")
     density: float = _leaf("kg/m^3", "density rho", "machine")
     node: int = _static("left node index", "machine")
-    shear: bool = _static("shear deformation (Timoshenko); False = Euler–Bernoulli", "machine", default=True)
+    shear: bool = _static(
+        "shear deformation (Timoshenko); False = Euler–Bernoulli", "machine", default=True
+    )
     rotary_inertia: bool = _static("rotary inertia of the sections", "machine", default=True)
-    gyroscopic: bool = _static("gyroscopic coupling of the spinning sections", "machine", default=True)
+    gyroscopic: bool = _static(
+        "gyroscopic coupling of the spinning sections", "machine", default=True
+    )
 
     def mass(self):
         """Mass [kg] of the element."""

@@ -14,9 +14,9 @@ import pytest
 from scipy.optimize import brentq
 
 import jaxrotor
-from jaxrotor import catalogue, rotor
+from jaxrotor import catalogue, modal, rotor
 from jaxrotor import machine as mc
-from jaxrotor.components import GROUND, Disk, LinearBearing, PointMass, Spring
+from jaxrotor.components import Disk, LinearBearing
 from jaxrotor.machine_file import MachineFileError, from_dict, load
 from jaxrotor.shaft import ShaftElement
 
@@ -105,7 +105,8 @@ def test_free_free_euler_bernoulli_closed_form():
     m = mc.Machine(elements=els, shaft_nodes=31)
     w = lateral_rad_s(m, count=12)[0]
     got = distinct(w[w > 1.0])[:3]  # the rigid-body modes are zeros to rounding
-    roots = [brentq(lambda x: math.cos(x) * math.cosh(x) - 1, a, b) for a, b in ((4, 5), (7, 8), (10.5, 11.5))]
+    bracket = ((4, 5), (7, 8), (10.5, 11.5))
+    roots: list = [brentq(lambda x: math.cos(x) * math.cosh(x) - 1, a, b) for a, b in bracket]
     d = 0.05
     area, inertia = math.pi * d**2 / 4, math.pi * d**4 / 64
     want = [r**2 * math.sqrt(E * inertia / (RHO * area)) for r in roots]
@@ -164,7 +165,9 @@ def test_modes_command_reads_the_example(capsys):
 
     from jaxrotor.cli import main
 
-    code = main(["modes", "--machine", str(EXAMPLES / "friswell_5_9_1.toml"), "--speed", "0", "--json"])
+    code = main(
+        ["modes", "--machine", str(EXAMPLES / "friswell_5_9_1.toml"), "--speed", "0", "--json"]
+    )
     assert code == 0
     rows = json.loads(capsys.readouterr().out)["modes"][:6]
     np.testing.assert_allclose([r["frequency_rad_s"] for r in rows], FRISWELL[0.0], rtol=1e-3)
@@ -201,7 +204,7 @@ def test_paper_machine_is_eq_18(location):
 
 def test_paper_machine_modes_equal_the_lumped_model():
     p = jaxrotor.paper_parameters(sfd_location="B")
-    _, want = jaxrotor.modal.system_modes(p, 150.0)
+    _, want = modal.system_modes(p, 150.0)
     _, got = mc.machine_modes(mc.paper_machine(p), 150.0)
     np.testing.assert_allclose(got.modes.frequency_hz, want.frequency_hz, rtol=1e-9)
     np.testing.assert_allclose(got.modes.damping_ratio, want.damping_ratio, rtol=1e-7)
@@ -216,7 +219,10 @@ def test_paper_machine_reproduces_the_golden_trajectories():
         p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
         run = mc.simulate(mc.paper_machine(p), 100.0, transient_steps=500, n_samples=200)
         n = len(run.coordinates)
-        for key, got in ((f"{name}/positions", run.states[:, :n]), (f"{name}/final_state", run.states[-1])):
+        for key, got in (
+            (f"{name}/positions", run.states[:, :n]),
+            (f"{name}/final_state", run.states[-1]),
+        ):
             want = stored[key]
             scale = float(np.max(np.abs(want)))
             np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * scale, err_msg=key)
@@ -250,8 +256,12 @@ def test_gradient_reaches_a_shaft_diameter():
     base = load(EXAMPLES / "friswell_5_9_1.toml")
 
     def lowest(d):
-        els = tuple(type(e)(e.length, d, e.inner_diameter, e.youngs_modulus, e.shear_modulus,
-                            e.density, e.node) for e in base.elements)
+        els = tuple(
+            type(e)(
+                e.length, d, e.inner_diameter, e.youngs_modulus, e.shear_modulus, e.density, e.node
+            )
+            for e in base.elements
+        )
         mats = mc.linear_matrices(mc.Machine(**{**base.__dict__, "elements": els}))
         chol = jnp.linalg.cholesky(mats.mass)
         inv = jnp.linalg.inv(chol)
@@ -268,14 +278,26 @@ def test_gradient_reaches_a_shaft_diameter():
 
 
 def test_machine_file_errors_name_the_key_value_and_range():
-    good = {"point": [{"name": "m", "mass": 1.0}], "spring": [{"nodes": ["m", "ground"], "stiffness": 1e6}]}
+    good = {
+        "point": [{"name": "m", "mass": 1.0}],
+        "spring": [{"nodes": ["m", "ground"], "stiffness": 1e6}],
+    }
     from_dict(good)
     cases = [
-        ({**good, "spring": [{"nodes": ["m", "ground"], "stiffnes": 1e6}]}, "unknown key 'stiffnes'"),
+        (
+            {**good, "spring": [{"nodes": ["m", "ground"], "stiffnes": 1e6}]},
+            "unknown key 'stiffnes'",
+        ),
         ({**good, "point": [{"name": "m", "mass": -1.0}]}, "mass = -1.0 [kg]; allowed: > 0"),
         ({**good, "spring": [{"nodes": ["x", "ground"]}]}, "node 'x'; allowed"),
-        ({"bearing": [{"type": "magnetic", "node": 0}]}, "type = 'magnetic'; allowed: 'linear', 'ball'"),
-        ({"shaft": [{"length": 0.1, "outer_diameter": 0.05, "material": "steel"}]}, "material = 'steel'"),
+        (
+            {"bearing": [{"type": "magnetic", "node": 0}]},
+            "type = 'magnetic'; allowed: 'linear', 'ball'",
+        ),
+        (
+            {"shaft": [{"length": 0.1, "outer_diameter": 0.05, "material": "steel"}]},
+            "material = 'steel'",
+        ),
         ({"colour": "red"}, "unknown key 'colour'"),
     ]
     for doc, words in cases:
@@ -291,7 +313,11 @@ def test_catalogue_bearings_give_their_known_fault_frequencies():
         assert ratio == pytest.approx(bpfi, rel=2e-4), name
     for name in catalogue.designations():
         e = catalogue.entry(name)
-        assert e["bore"] + e["ball_diameter"] < e["pitch_diameter"] < e["outside_diameter"] - e["ball_diameter"]
+        assert (
+            e["bore"] + e["ball_diameter"]
+            < e["pitch_diameter"]
+            < e["outside_diameter"] - e["ball_diameter"]
+        )
     # ISO 5753-1, bore over 24 incl. 30 mm: CN 5-20 um
     assert catalogue.diametral_clearance(0.025, "CN") == pytest.approx((5e-6, 20e-6), rel=1e-12)
     with pytest.raises(jaxrotor.ParameterError, match="catalogue = '6299'"):
@@ -310,7 +336,9 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
     assert all(np.all(np.isfinite(r.states)) for r in runs)
     bearing = next(s.bearing for s in m.supports if getattr(s, "defects", ()))
     f_i = jaxrotor.analysis.fault_frequencies(bearing, 300.0)["f_i"]
-    paper_f_i = jaxrotor.analysis.fault_frequencies(jaxrotor.paper_parameters().bearing, 300.0)["f_i"]
+    paper_f_i = jaxrotor.analysis.fault_frequencies(jaxrotor.paper_parameters().bearing, 300.0)[
+        "f_i"
+    ]
     assert abs(f_i - paper_f_i) > 5.0  # the 6206's BPFI is not the paper bearing's
     t = runs[0].time
     w = np.hanning(len(t))

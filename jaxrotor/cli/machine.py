@@ -60,8 +60,8 @@ def describe(machine) -> list[str]:
         for e in machine.elements:
             lines.append(
                 f"    element {e.node}-{e.node + 1}: z {z[e.node]:.4g}..{z[e.node + 1]:.4g} m, "
-                f"d_o {float(e.outer_diameter) * 1e3:.4g} mm, d_i {float(e.inner_diameter) * 1e3:.4g}"
-                f" mm, {float(e.mass()):.4g} kg"
+                f"d_o {float(e.outer_diameter) * 1e3:.4g} mm, "
+                f"d_i {float(e.inner_diameter) * 1e3:.4g} mm, {float(e.mass()):.4g} kg"
             )
     for d in machine.disks:
         lines.append(

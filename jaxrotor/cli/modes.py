@@ -79,9 +79,7 @@ def run_machine(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(json_ready(table), indent=2))
         return 0
-    print(
-        f"jaxrotor modes: {machine.name}, {args.speed:g} rad/s ({table['speed_rpm']:.5g} rpm)"
-    )
+    print(f"jaxrotor modes: {machine.name}, {args.speed:g} rad/s ({table['speed_rpm']:.5g} rpm)")
     print(
         f"{'mode':>4} {'damped [Hz]':>12} {'[rad/s]':>10} {'undamped [rad/s]':>17} "
         f"{'zeta':>8} {'log dec':>8} {'whirl':>9}  dominant"
