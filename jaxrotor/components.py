@@ -192,19 +192,21 @@ class LinearBearing:
 # ----------------------------------------------------------------------------- nonlinear supports
 
 
-def _scatter(layout: Layout, pairs) -> jax.Array:
-    """An n-vector with each (dofs, force) of ``pairs`` added at its indices."""
-    out = jnp.zeros(layout.n_dof)
-    for dofs, f in pairs:
-        if len(dofs):
-            out = out.at[dofs].add(f)
-    return out
+def place(layout: Layout, node: int, f) -> jax.Array:
+    """An n-vector with the 2-vector ``f`` at node ``node``'s translations (zeros for
+    :data:`GROUND`): a pad, which XLA fuses (a scatter in the time loop costs ~1 us each)."""
+    if node == GROUND:
+        return jnp.zeros(layout.n_dof, dtype=f.dtype)
+    o = layout.offsets[node]
+    return jnp.pad(f, (o, layout.n_dof - o - 2))
 
 
-def _translation(layout: Layout, q, node):
+def translation_of(layout: Layout, q, node):
+    """(x, y) of node ``node`` in q [m] (zeros for :data:`GROUND`): a static slice."""
     if node == GROUND:
         return jnp.zeros(2, dtype=q.dtype)
-    return q[layout.translation(node)]
+    o = layout.offsets[node]
+    return q[o : o + 2]
 
 
 @_pytree
@@ -233,7 +235,7 @@ class BallBearing:
 
     def relative(self, layout: Layout, q):
         """Inner race minus outer race [m], (2,) (Eq. 12)."""
-        return _translation(layout, q, self.node) - _translation(layout, q, self.housing)
+        return translation_of(layout, q, self.node) - translation_of(layout, q, self.housing)
 
     def ball_loads(self, layout: Layout, q, shaft_angle, law, geometry):
         """Per-ball loads Q_j [N] (N,) and the ball directions at shaft angle phi [rad]."""
@@ -246,9 +248,7 @@ class BallBearing:
         law, geometry = cache
         loads, cos_j, sin_j = self.ball_loads(layout, q, shaft_angle, law, geometry)
         f = jnp.stack([-jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)])
-        return _scatter(
-            layout, [(layout.translation(self.node), f), (layout.translation(self.housing), -f)]
-        )
+        return place(layout, self.node, f) - place(layout, self.housing, f)
 
     def static_force(self, layout: Layout, q, shaft_angle, cache):
         """:meth:`force` at rest (the same: a ball bearing has no velocity term)."""
@@ -282,16 +282,16 @@ class SqueezeFilmDamper:
     def force(self, layout: Layout, q, v, shaft_angle, cache):
         """The film force and the spring preload on the journal [N] (the retainer spring itself
         is in :meth:`linear`)."""
-        dofs = layout.translation(self.journal)
-        (x, y), (vx, vy) = q[dofs], v[dofs]
+        x, y = translation_of(layout, q, self.journal)
+        vx, vy = translation_of(layout, v, self.journal)
         fx, fy = sfd_model.squeeze_film_force(self.damper, x, y, vx, vy)
-        return _scatter(layout, [(dofs, jnp.stack([fx, fy + self.damper.spring_preload]))])
+        return place(layout, self.journal, jnp.stack([fx, fy + self.damper.spring_preload]))
 
     def static_force(self, layout: Layout, q, shaft_angle, cache):
         """The preload alone [N] (the film force vanishes at rest; leaving it out keeps a trial
         position beyond the clearance finite)."""
-        dofs = layout.translation(self.journal)
-        return _scatter(layout, [(dofs, jnp.stack([0.0, self.damper.spring_preload]))])
+        preload = jnp.stack([jnp.zeros_like(self.damper.spring_preload), self.damper.spring_preload])
+        return place(layout, self.journal, jnp.asarray(preload, dtype=q.dtype))
 
 
 LINEAR_KINDS = (Disk, PointMass, Spring, LinearBearing)

@@ -57,6 +57,56 @@ def _penalty(g, limit, width=0.02, weight=10.0):
     return weight * jax.nn.softplus((g - limit) / width) ** 2 * width**2 / 0.01**2
 
 
+def minimise(terms, u0, wrt, steps, optimizer, eccentricity_limit, progress):
+    """The loop shared by every design: ``terms(u) -> (J, eps_max, sag, v)`` of the sigmoid-log
+    coordinates u; the loss J/J_0 + penalties, one jitted forward-mode step reused for every
+    iteration. Returns ``(J_0, history)``, one record per iteration."""
+    j0 = float(jax.jit(lambda u: terms(u)[0])(u0))
+
+    def loss(u):
+        value, eps_max, sag, v = terms(u)
+        total = (
+            value / j0 + _penalty(eps_max, eccentricity_limit) + _penalty(sag, eccentricity_limit)
+        )
+        return total, (value, eps_max, sag, v)
+
+    def loss_twice(x):  # (loss, (loss, terms)): one evaluation, the second without tangents
+        out = loss(x)
+        return out[0], out
+
+    def step(u, state):
+        grad, (total, aux) = jax.jacfwd(loss_twice, has_aux=True)(u)
+        updates, state = optimizer.update(grad, state, u)
+        return optax.apply_updates(u, updates), state, total, aux, grad
+
+    step = jax.jit(step)
+    state = optimizer.init(u0)
+    u, history, start = u0, [], time.perf_counter()
+    for k in range(steps):
+        u_new, state, total, (value, eps_max, sag, v), grad = step(u, state)
+        rec = {
+            "iteration": k,
+            "loss": float(total),
+            "objective": float(value),
+            "relative_objective": float(value) / j0,
+            "max_eccentricity": float(eps_max),
+            "static_sag": float(sag),
+            "gradient_norm": float(jnp.linalg.norm(grad)),
+            "params": {p: float(x) for p, x in zip(wrt, np.asarray(v), strict=True)},
+            "elapsed_s": time.perf_counter() - start,
+        }
+        history.append(rec)
+        if progress is not None:
+            progress(rec)
+        u = u_new
+    return j0, history
+
+
+def smooth_max(x, width=0.01):
+    """A smooth maximum of ``x`` (log-sum-exp at ``width``), within ``width`` ln n of max."""
+    return width * jax.scipy.special.logsumexp(x / width) - width * jnp.log(x.shape[0])
+
+
 @dataclasses.dataclass
 class DesignResult:
     params: SystemParams  # the final design
@@ -105,50 +155,13 @@ def design(
         q = with_values(v)
         value, _, details = evaluate(objective, q, return_details=True)
         eps = jnp.concatenate([res.channels["journal_eccentricity_ratio"] for res, _ in details])
-        eps_max = 0.01 * jax.scipy.special.logsumexp(eps / 0.01) - 0.01 * jnp.log(eps.shape[0])
+        eps_max = smooth_max(eps)
         q_static, _ = rotor.static_equilibrium(rotor.build_model(q, objective.speeds[0]))
         sag = rotor.journal_eccentricity_ratio(q, q_static)
         return value, eps_max, sag, v
 
     u0 = to_unconstrained(np.array([float(get(params, p)) for p in wrt]), b)
-    j0 = float(jax.jit(lambda u: terms(u)[0])(u0))
-
-    def loss(u):
-        value, eps_max, sag, v = terms(u)
-        total = (
-            value / j0 + _penalty(eps_max, eccentricity_limit) + _penalty(sag, eccentricity_limit)
-        )
-        return total, (value, eps_max, sag, v)
-
-    def loss_twice(x):  # (loss, (loss, terms)): one evaluation, the second without tangents
-        out = loss(x)
-        return out[0], out
-
-    def step(u, state):
-        grad, (total, aux) = jax.jacfwd(loss_twice, has_aux=True)(u)
-        updates, state = optimizer.update(grad, state, u)
-        return optax.apply_updates(u, updates), state, total, aux, grad
-
-    step = jax.jit(step)
-    state = optimizer.init(u0)
-    u, history, start = u0, [], time.perf_counter()
-    for k in range(steps):
-        u_new, state, total, (value, eps_max, sag, v), grad = step(u, state)
-        rec = {
-            "iteration": k,
-            "loss": float(total),
-            "objective": float(value),
-            "relative_objective": float(value) / j0,
-            "max_eccentricity": float(eps_max),
-            "static_sag": float(sag),
-            "gradient_norm": float(jnp.linalg.norm(grad)),
-            "params": {p: float(x) for p, x in zip(wrt, np.asarray(v), strict=True)},
-            "elapsed_s": time.perf_counter() - start,
-        }
-        history.append(rec)
-        if progress is not None:
-            progress(rec)
-        u = u_new
+    j0, history = minimise(terms, u0, wrt, steps, optimizer, eccentricity_limit, progress)
     best = min(history, key=lambda r: r["loss"])
     final = with_values(jnp.asarray([best["params"][p] for p in wrt]))
     final = jax.tree_util.tree_map(lambda x: float(x) if isinstance(x, jax.Array) else x, final)

@@ -41,6 +41,7 @@ from .components import (
     PointMass,
     Spring,
     SqueezeFilmDamper,
+    place,
 )
 from .params import ParameterError, SystemParams, _leaf, _pytree, _static, all_defects
 from .shaft import NODE_DOF_NAMES
@@ -185,7 +186,7 @@ def unbalance_force(machine: Machine, shaft_angle, speed) -> jax.Array:
     f = jnp.zeros(lay.n_dof)
     for node, u, a in _unbalanced(machine):
         c, s = jnp.cos(shaft_angle + a), jnp.sin(shaft_angle + a)
-        f = f.at[lay.translation(node)].add(u * speed**2 * jnp.stack([c, s]))
+        f = f + place(lay, node, u * speed**2 * jnp.stack([c, s]))
     return f
 
 
@@ -601,30 +602,47 @@ def _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip_samples):
     return samples
 
 
-@jax.jit
-def equilibrium_state(machine: Machine, speed):
-    """(q, 0) at the static equilibrium of ``machine`` at ``speed`` [rad/s]."""
-    q, _ = static_equilibrium(build_model(machine, speed))
-    return jnp.concatenate([q, jnp.zeros_like(q)])
-
-
 RK4_LIMIT = 2.5  # |lambda| dt allowed: RK4 is stable to 2.83 on the imaginary axis, 2.79 real
+
+
+@jax.jit
+def _start(machine: Machine, speed):
+    """The static equilibrium q0 [m] of a run (balls at shaft angle 0) and the state matrix of
+    the motion linearised there (supports' tangent stiffness, films' damping at rest): one
+    compiled program for the start and the step check."""
+    model = build_model(machine, speed)
+    q0, _ = static_equilibrium(model)
+    lay = layout(machine)
+
+    def f(x):
+        return support_forces(model, x, jnp.zeros_like(x), 0.0, static=True)
+
+    k = model.stiffness - jax.jacfwd(f)(q0)
+    c = model.damping
+    for s in machine.supports:
+        if isinstance(s, SqueezeFilmDamper):
+            dofs = lay.translation(s.journal)
+            film = modal_module.film_damping(s.damper, q0[dofs[0]], q0[dofs[1]])
+            c = c.at[np.ix_(dofs, dofs)].add(film)
+    n = lay.n_dof
+    a = jnp.block(
+        [
+            [jnp.zeros((n, n)), jnp.eye(n)],
+            [-model.inverse_mass @ k, -model.inverse_mass @ c],
+        ]
+    )
+    return q0, a
 
 
 def check_step(machine: Machine, speed: float, dt: float) -> float:
     """Refuse a step ``dt`` [s] that RK4 cannot take on this machine: the fastest eigenvalue of
-    the machine linearised at ``speed`` (shaft high modes, bearing contact stiffness, the damper's
-    linear limit) must have |lambda| dt <= :data:`RK4_LIMIT`. Returns |lambda|_max [1/s]."""
-    lin = linearize(machine, speed)
-    n = lin.mass.shape[0]
-    inv = np.linalg.inv(lin.mass)
-    a = np.block(
-        [
-            [np.zeros((n, n)), np.eye(n)],
-            [-inv @ lin.stiffness, -inv @ (lin.damping + lin.speed * lin.gyroscopic)],
-        ]
-    )
-    fastest = float(np.max(np.abs(np.linalg.eigvals(a))))
+    the motion linearised about the static equilibrium at ``speed`` (shaft high modes, bearing
+    contact stiffness, the damper's film) must have |lambda| dt <= :data:`RK4_LIMIT`. Returns
+    |lambda|_max [1/s]."""
+    _, a = _start(machine, speed)
+    fastest = float(np.max(np.abs(np.linalg.eigvals(np.asarray(a)))))
+    if not math.isfinite(fastest):
+        raise ParameterError(f"no static equilibrium found at speed = {speed:g} rad/s")
     if fastest * dt > RK4_LIMIT:
         raise ParameterError(
             f"dt = {dt:g} s is beyond RK4's stability for this machine: its fastest mode has "
@@ -632,6 +650,12 @@ def check_step(machine: Machine, speed: float, dt: float) -> float:
             "fewer, longer shaft elements (their high modes set the limit)"
         )
     return fastest
+
+
+def equilibrium_state(machine: Machine, speed):
+    """(q, 0) at the static equilibrium of ``machine`` at ``speed`` [rad/s]."""
+    q, _ = _start(machine, speed)
+    return jnp.concatenate([q, jnp.zeros_like(q)])
 
 
 def simulate(

@@ -177,29 +177,21 @@ def test_modes_command_reads_the_example(capsys):
 # ----------------------------------------------------------------------------- the paper's machine
 
 
-@pytest.mark.parametrize("location", ["none", "A", "B"])
-def test_paper_machine_is_eq_18(location):
+def test_paper_machine_is_eq_18():
     """The assembly of point masses, springs, ball bearings and the damper gives Eq. 18's
-    right-hand side and static equilibrium (rotor.py, written separately) to rounding."""
-    p = jaxrotor.paper_parameters(sfd_location=location)
-    m = mc.paper_machine(p)
-    assert mc.coordinate_names(m) == rotor.coordinate_names(p)
-
-    @jax.jit
-    def both(y, t):
-        a = rotor.vector_field(t, y, rotor.build_model(p, 100.0))
-        b = mc.vector_field(t, y, mc.build_model(m, 100.0))
-        q0 = rotor.static_equilibrium(rotor.build_model(p, 100.0))[0]
-        q1 = mc.static_equilibrium(mc.build_model(m, 100.0))[0]
-        return a, b, q0, q1
-
+    right-hand side (rotor.py, written separately) to rounding, for the three damper layouts at
+    random states (the static equilibrium: the golden test below starts from it)."""
     rng = np.random.default_rng(1)
-    n = len(mc.coordinate_names(m))
-    q = -1e-5 + 2e-6 * rng.standard_normal(n)
-    y = jnp.concatenate([q, 1e-3 * rng.standard_normal(n)])
-    a, b, q0, q1 = both(y, 0.0123)
-    np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * float(jnp.max(jnp.abs(a))))
-    np.testing.assert_allclose(q1, q0, rtol=0, atol=1e-12 * float(jnp.max(jnp.abs(q0))))
+    for location in ("none", "A", "B"):
+        p = jaxrotor.paper_parameters(sfd_location=location)
+        m = mc.paper_machine(p)
+        assert mc.coordinate_names(m) == rotor.coordinate_names(p)
+        n = len(mc.coordinate_names(m))
+        q = -1e-5 + 2e-6 * rng.standard_normal(n)
+        y = jnp.concatenate([q, 1e-3 * rng.standard_normal(n)])
+        a = jax.jit(rotor.vector_field)(0.0123, y, rotor.build_model(p, 100.0))
+        b = jax.jit(mc.vector_field)(0.0123, y, mc.build_model(m, 100.0))
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * float(jnp.max(jnp.abs(a))))
 
 
 def test_paper_machine_modes_equal_the_lumped_model():
@@ -233,7 +225,7 @@ def test_simulate_command_on_the_paper_file_gives_the_same_peaks(tmp_path):
 
     from jaxrotor.cli import main
 
-    flags = ["--transient-seconds", "0.01", "--record", "0.13", "--quiet", "--no-compile-cache"]
+    flags = ["--transient-seconds", "0.01", "--record", "0.13", "--quiet"]
     assert main(["simulate", *flags, "--no-plot", "--out", str(tmp_path / "a")]) == 0
     machine = ["--machine", str(EXAMPLES / "paper.toml")]
     assert main(["simulate", *flags, *machine, "--out", str(tmp_path / "b")]) == 0
@@ -352,3 +344,33 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
     # defect placed on another bearing or turning at another rate would leave it as it is
     faulty, healthy = (amp(r, f_i) for r in runs)
     assert faulty > 2 * healthy, (faulty, healthy)
+
+
+# ----------------------------------------------------------------------------- design on a machine
+
+
+def test_machine_design_gradient_matches_central_differences():
+    """d J / d c_s of jaxrotor.machine_design's objective (the RMS of the defect's lines from
+    the machine's own run, forward mode through the equilibrium and the RK4 loop), against
+    central finite differences of concrete runs, on the paper's machine with the damper on B."""
+    from jaxrotor import machine_design as md
+
+    m = mc.paper_machine(jaxrotor.paper_parameters(sfd_location="B"))
+    path = md.damper_paths(m, ("radial_clearance",))[0]
+    bearing = md.faulty_bearing(m).bearing
+    freqs = [jaxrotor.analysis.line_frequency(s, bearing, 100.0) for s in md.DEFAULT_LINES]
+
+    def objective(c):
+        amps, _, _ = md.line_amplitudes(
+            jaxrotor.replace(m, path, c), 100.0, freqs, dt=1e-5, skip=100, n_samples=400, every=10
+        )
+        return jnp.sqrt(jnp.mean(amps**2))
+
+    c0 = 8e-5
+    grad = float(jax.jit(jax.jacfwd(objective))(c0))
+    value = jax.jit(objective)
+    fd = [float((value(c0 + h) - value(c0 - h)) / (2 * h)) for h in (4e-8, 2e-8)]
+    # the central difference converges as h^2 onto the forward-mode value
+    assert abs(fd[1] - grad) < 0.3 * abs(fd[0] - grad) + 1e-9 * abs(grad)
+    assert fd[1] == pytest.approx(grad, rel=3e-6)
+    assert abs(float(grad)) > 0  # the clearance matters to these lines

@@ -9,9 +9,11 @@ from ._common import (
     OutputFolder,
     UsageError,
     add_film_flag,
+    add_machine_flag,
     counting,
     damper_model_kwargs,
     eprint,
+    load_machine,
     non_negative,
     positive,
 )
@@ -102,6 +104,14 @@ def add_parser(sub, common) -> None:
         help="transient periods of the verification runs (the paper's 500)",
     )
     des.add_argument("--out", type=Path, default=Path("results") / "design", help="output folder")
+    add_machine_flag(des)
+    des.add_argument(
+        "--record",
+        type=positive("s"),
+        default=0.2,
+        help="with --machine: the recorded time of each design run [s] (after a 0.1 s "
+        "transient from the static equilibrium)",
+    )
     des.set_defaults(run=run)
 
 
@@ -212,9 +222,79 @@ def _print_iteration(rec) -> None:
     )
 
 
+def run_machine(args: argparse.Namespace) -> int:
+    """``design --machine FILE``: the machine's damper (its first [[damper]]) tuned at the first
+    of --speeds to lower the RMS of the faulty bearing's lines (--objective, default
+    jaxrotor.machine_design.DEFAULT_LINES) in that bearing node's y; writes design.json."""
+    import optax
+
+    from .. import machine_design as md
+    from ..files import write_json
+
+    machine = load_machine(args)
+    wrt, bounds, speeds, lines, _ = _parse(args)
+    names = [path.split(".")[-1] for path in wrt]
+    paths = md.damper_paths(machine, names)
+    machine_bounds = {p: bounds[w] for p, w in zip(paths, wrt, strict=True) if w in bounds}
+    labels = tuple(lines) if lines else md.DEFAULT_LINES
+    args.out_folder = OutputFolder(args.out)
+    args.status.text = "the design did not finish; nothing written yet"
+    eprint(
+        f"jaxrotor design: {machine.name}: lines {', '.join(labels)} of the faulty bearing's "
+        f"node at {speeds[0]:g} rad/s, {args.steps} steps"
+    )
+
+    def report(rec):
+        eprint(
+            f"  iteration {rec['iteration'] + 1}: J = {rec['objective']:.4g} m "
+            f"({rec['relative_objective']:.3f} of the start), eps_max "
+            f"{rec['max_eccentricity']:.3f}"
+        )
+
+    result = md.design(
+        machine,
+        speeds[0],
+        lines=labels,
+        wrt=paths,
+        bounds=machine_bounds,
+        steps=args.steps,
+        record_seconds=args.record,
+        eccentricity_limit=args.eccentricity_limit,
+        optimizer=optax.adam(args.learning_rate),
+        progress=report,
+    )
+    best = min(result.history, key=lambda r: r["loss"])
+    write_json(
+        args.out / "design.json",
+        {
+            "command": "jaxrotor " + " ".join(args.argv),
+            "machine": machine.name,
+            "file": str(args.machine),
+            "speed_rad_s": speeds[0],
+            "lines": list(labels),
+            "initial_objective_m": result.initial_objective,
+            "final_objective_m": result.final_objective,
+            "design": best["params"],
+            "history": result.history,
+            "note": "objective: RMS amplitude of the lines in the y of the faulty bearing's node "
+            "(each at its exact frequency, Hann projection), 0.1 s transient then --record; "
+            "variables in SI units (m, N/m, Pa s)",
+        },
+        indent=2,
+    )
+    print(
+        f"jaxrotor: J {result.initial_objective:.4g} -> {result.final_objective:.4g} m; wrote "
+        f"design.json in {args.out}"
+    )
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     import numpy as np
     import optax
+
+    if args.machine is not None:
+        return run_machine(args)
 
     import jaxrotor
 

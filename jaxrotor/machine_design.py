@@ -1,0 +1,143 @@
+"""Damper design by gradients on any machine (:mod:`jaxrotor.machine`): the loop of
+:mod:`jaxrotor.design_loop` (optax in sigmoid-log coordinates within bounds, smooth penalties on
+the journal's eccentricity over the record and at rest, forward-mode gradients), with the
+objective measured on the machine's own run.
+
+The objective J [m] is the root-mean-square amplitude of the defect's lines in the y of the node
+that carries the faulty ball bearing, each line at its exact frequency
+(:func:`jaxrotor.analysis.line_amplitude`), from a short run: RK4 from the static equilibrium,
+a transient, then a record. The design variables are paths into the machine, e.g.
+``"supports.2.damper.radial_clearance"`` (:func:`damper_paths` lists a damper's).
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from . import analysis, integrate
+from . import machine as mc
+from .components import BallBearing, SqueezeFilmDamper
+from .design_loop import DEFAULT_BOUNDS, DesignResult, minimise, smooth_max, to_physical
+from .design_loop import to_unconstrained
+from .params import ParameterError, get, replace
+
+DEFAULT_VARIABLES = ("radial_clearance", "retainer_stiffness", "viscosity")
+DEFAULT_LINES = ("f_i-f", "f_i", "f_i+f", "2f_i-f", "2f_i", "2f_i+f")
+
+
+def damper_index(machine: mc.Machine) -> int:
+    """Index in ``machine.supports`` of its (first) squeeze-film damper."""
+    for i, s in enumerate(machine.supports):
+        if isinstance(s, SqueezeFilmDamper):
+            return i
+    raise ParameterError("the machine has no [[damper]]: there is nothing to design")
+
+
+def damper_paths(machine: mc.Machine, names=DEFAULT_VARIABLES) -> tuple[str, ...]:
+    """The paths of the damper's ``names`` (e.g. ``supports.2.damper.viscosity``)."""
+    i = damper_index(machine)
+    return tuple(f"supports.{i}.damper.{n}" for n in names)
+
+
+def faulty_bearing(machine: mc.Machine) -> BallBearing:
+    """The first ball bearing with a defect (its node's y is measured, its lines named)."""
+    for s in machine.supports:
+        if isinstance(s, BallBearing) and s.defects:
+            return s
+    raise ParameterError("the machine has no ball bearing with a [[bearing.defect]]")
+
+
+def line_amplitudes(machine: mc.Machine, speed, frequencies, *, dt, skip, n_samples, every):
+    """Amplitudes [m] of the faulty bearing's node y at ``frequencies`` [Hz], and the damper
+    journal's eccentricity ratio over the record (traceable: ``machine`` may hold tracers)."""
+    model = mc.build_model(machine, speed)
+    q0, _ = mc.static_equilibrium(model)
+    y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
+    _, states = integrate.integrate(
+        mc.vector_field, y0, 0, dt, n_samples, every, model, skip_samples=skip
+    )
+    lay = mc.layout(machine)
+    y = states[:, int(lay.translation(faulty_bearing(machine).node)[1])]
+    t = (skip + 1 + jnp.arange(n_samples)) * every * dt
+    amps = jnp.stack([analysis.line_amplitude(y, t, f) for f in frequencies])
+    d = machine.supports[damper_index(machine)]
+    jx, jy = lay.translation(d.journal)
+    eps = jnp.sqrt(states[:, jx] ** 2 + states[:, jy] ** 2) / d.damper.radial_clearance
+    static_eps = jnp.sqrt(q0[jx] ** 2 + q0[jy] ** 2) / d.damper.radial_clearance
+    return amps, eps, static_eps
+
+
+def design(
+    machine: mc.Machine,
+    speed: float,
+    *,
+    lines=DEFAULT_LINES,
+    wrt=None,
+    bounds: dict | None = None,
+    steps: int = 10,
+    transient_seconds: float = 0.1,
+    record_seconds: float = 0.2,
+    dt: float = 1e-5,
+    sample_rate: float = 10_000.0,
+    eccentricity_limit: float = 0.8,
+    optimizer=None,
+    progress=None,
+) -> DesignResult:
+    """Lower the RMS amplitude of the defect's ``lines`` (labels of the n f_i + m f grammar,
+    :func:`jaxrotor.analysis.line_frequency`, from the faulty bearing's geometry) at ``speed``
+    [rad/s] over the damper variables ``wrt`` (default: the damper's clearance, retainer
+    stiffness and viscosity) within ``bounds`` ({name or path: (lo, hi)}, default
+    :data:`jaxrotor.design_loop.DEFAULT_BOUNDS`). Returns a
+    :class:`~jaxrotor.design_loop.DesignResult` whose ``params`` is the designed machine."""
+    mc.check_step(machine, speed, dt)
+    every = round(1.0 / (sample_rate * dt))
+    if abs(every * dt * sample_rate - 1.0) > 1e-9:
+        raise ParameterError(f"sample_rate = {sample_rate:g} Hz; allowed: 1/(dt n), n an integer")
+    skip, n_samples = round(transient_seconds / (every * dt)), round(record_seconds / (every * dt))
+    if n_samples < 8:
+        raise ParameterError(f"record_seconds = {record_seconds:g} s; allowed: >= 8 samples")
+    wrt = tuple(wrt) if wrt is not None else damper_paths(machine)
+    names = {p: p.split(".")[-1] for p in wrt}
+    bounds = bounds or {}
+    b = []
+    for p in wrt:
+        box = bounds.get(p, bounds.get(names[p], DEFAULT_BOUNDS.get(f"damper.{names[p]}")))
+        if box is None:
+            raise ParameterError(f"bounds: none for {p!r}; give (lo, hi) in its SI unit")
+        b.append(box)
+    b = np.array(b, float)
+    if np.any(b[:, 0] <= 0) or np.any(b[:, 1] <= b[:, 0]):
+        raise ParameterError(f"bounds must be 0 < lo < hi for every variable: {dict(zip(wrt, b.tolist(), strict=True))}")
+    bearing = faulty_bearing(machine).bearing
+    freqs = [analysis.line_frequency(label, bearing, speed) for label in lines]
+    bj = jnp.asarray(b)
+
+    def with_values(v):
+        m = machine
+        for i, path in enumerate(wrt):
+            m = replace(m, path, v[i])
+        return m
+
+    def terms(u):
+        v = to_physical(u, bj)
+        amps, eps, sag = line_amplitudes(
+            with_values(v), speed, freqs, dt=dt, skip=skip, n_samples=n_samples, every=every
+        )
+        return jnp.sqrt(jnp.mean(amps**2)), smooth_max(eps), sag, v
+
+    u0 = to_unconstrained(np.array([float(get(machine, p)) for p in wrt]), b)
+    j0, history = minimise(
+        terms, u0, wrt, steps, optimizer or optax.adam(0.2), eccentricity_limit, progress
+    )
+    best = min(history, key=lambda r: r["loss"])
+    final = with_values(jnp.asarray([best["params"][p] for p in wrt]))
+    final = jax.tree_util.tree_map(
+        lambda x: float(x) if isinstance(x, jax.Array) and x.ndim == 0 else x, final
+    )
+    return DesignResult(final, history, j0, best["objective"], wrt)
+
+
+__all__ = ["DEFAULT_LINES", "damper_index", "damper_paths", "design", "faulty_bearing", "line_amplitudes"]
