@@ -61,7 +61,9 @@ def main():
     for location in ("none", "B"):
         p = jaxrotor.paper_parameters(sfd_location=location)
         rows[f"paper machine, SFD {location}: paper path (rotor)"] = paper_row(location)
-        rows[f"paper machine, SFD {location}: machine path"] = machine_row(mc.paper_machine(p), 100.0)
+        rows[f"paper machine, SFD {location}: machine path"] = machine_row(
+            mc.paper_machine(p), 100.0
+        )
     for name, speed in (("friswell_5_9_1", 100.0), ("overhung", 300.0)):
         m = machine_file.load(ROOT / "examples" / "machines" / f"{name}.toml")
         rows[f"{name} ({mc.layout(m).n_dof} DOF): machine path"] = machine_row(m, speed)

@@ -290,7 +290,9 @@ class SqueezeFilmDamper:
     def static_force(self, layout: Layout, q, shaft_angle, cache):
         """The preload alone [N] (the film force vanishes at rest; leaving it out keeps a trial
         position beyond the clearance finite)."""
-        preload = jnp.stack([jnp.zeros_like(self.damper.spring_preload), self.damper.spring_preload])
+        preload = jnp.stack(
+            [jnp.zeros_like(self.damper.spring_preload), self.damper.spring_preload]
+        )
         return place(layout, self.journal, jnp.asarray(preload, dtype=q.dtype))
 
 

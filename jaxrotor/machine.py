@@ -75,6 +75,12 @@ class Machine:
         "machine",
         default=False,
     )
+    kept_modes: int = _static(
+        "Craig-Bampton reduction: the fixed-interface modes kept per bending plane "
+        "(:func:`reduce`); -1 = the full model",
+        "machine",
+        default=-1,
+    )
 
 
 def layout(machine: Machine) -> Layout:
@@ -190,6 +196,91 @@ def unbalance_force(machine: Machine, shaft_angle, speed) -> jax.Array:
     return f
 
 
+# ----------------------------------------------------------------------------- reduction
+
+
+def boundary_dofs(machine: Machine) -> np.ndarray:
+    """The coordinates a reduction keeps physical: the translations of every node a support
+    touches (bearings' inner and outer race, damper journals), of every node that
+    carries an unbalance (a force: its static response is then exact) and of every point
+    node."""
+    lay = layout(machine)
+    nodes = set(range(machine.shaft_nodes, machine.shaft_nodes + len(machine.point_nodes)))
+    nodes.update(node for node, _, _ in _unbalanced(machine))
+    for s in machine.supports:
+        nodes.update(n for n in _support_nodes(s) if n != GROUND)
+    return np.sort(np.concatenate([lay.translation(n) for n in sorted(nodes)] or [[]])).astype(int)
+
+
+def _support_nodes(s) -> tuple[int, ...]:
+    if isinstance(s, SqueezeFilmDamper):
+        return (s.journal,)
+    return (s.node, s.housing)
+
+
+def _plane_interior(machine: Machine, boundary: np.ndarray):
+    """The interior coordinates of the x-z plane (x, theta_y of the shaft nodes) not in
+    ``boundary``, and their partners in the y-z plane (y, theta_x) with the sign that maps the
+    x-z plane's (w, dw/dz) onto them (+1 for y, -1 for theta_x)."""
+    xz, yz, sign = [], [], []
+    bset = set(boundary.tolist())
+    for k in range(machine.shaft_nodes):
+        for a, b, sg in ((4 * k, 4 * k + 1, 1.0), (4 * k + 3, 4 * k + 2, -1.0)):
+            if a not in bset:
+                xz.append(a)
+                yz.append(b)
+                sign.append(sg)
+    return np.array(xz, int), np.array(yz, int), np.array(sign)
+
+
+def reduction_basis(machine: Machine, mats: LinearMatrices) -> jax.Array:
+    """The Craig-Bampton basis T (n, r), q = T q_r (Craig and Bampton 1968):
+
+    - the boundary coordinates (:func:`boundary_dofs`) stay physical, each with its static
+      constraint mode -K_ii^-1 K_ib (the interior's static response to a unit boundary motion);
+    - ``machine.kept_modes`` fixed-interface modes of each bending plane: the lowest modes of
+      the x-z plane's interior (K and M restricted to x, theta_y with the boundary held), the
+      same shapes used in the y-z plane. One plane's modes are distinct where the two planes'
+      together are degenerate in pairs, so the basis stays differentiable (``jax.jacfwd``).
+
+    Exact for the static response; the retained modes set the accuracy of the dynamics below
+    the cutoff (tests/test_machine.py: modes and unbalance response within 1e-3)."""
+    n = layout(machine).n_dof
+    b = boundary_dofs(machine)
+    i = np.setdiff1d(np.arange(n), b)
+    k, m = mats.stiffness, mats.mass
+    constraint = -jnp.linalg.solve(k[np.ix_(i, i)], k[np.ix_(i, b)])  # (ni, nb)
+    xz, yz, sign = _plane_interior(machine, b)
+    kp, mp = k[np.ix_(xz, xz)], m[np.ix_(xz, xz)]
+    chol = jnp.linalg.cholesky(mp)
+    inv = jax.scipy.linalg.solve_triangular(chol, jnp.eye(len(xz)), lower=True)
+    _, vec = jnp.linalg.eigh(inv @ kp @ inv.T)
+    shapes = (inv.T @ vec)[:, : machine.kept_modes]  # (nxz, kept), M-orthonormal
+    t = jnp.zeros((n, len(b) + 2 * machine.kept_modes))
+    t = t.at[b, np.arange(len(b))].set(1.0)
+    t = t.at[np.ix_(i, np.arange(len(b)))].set(constraint)
+    cols_x = len(b) + np.arange(machine.kept_modes)
+    cols_y = cols_x + machine.kept_modes
+    t = t.at[np.ix_(xz, cols_x)].set(shapes)
+    return t.at[np.ix_(yz, cols_y)].set(sign[:, None] * shapes)
+
+
+def reduce(machine: Machine, cutoff_hz: float) -> Machine:
+    """``machine`` with a Craig-Bampton reduction that keeps, per bending plane, the
+    fixed-interface modes below ``cutoff_hz`` [Hz] (at least one)."""
+    if not (math.isfinite(cutoff_hz) and cutoff_hz > 0):
+        raise ParameterError(f"cutoff_hz = {cutoff_hz!r}; allowed: a frequency > 0 Hz")
+    full = dataclasses.replace(machine, kept_modes=-1)
+    mats = [np.asarray(a) for a in jax.jit(linear_matrices)(full)]
+    b = boundary_dofs(full)
+    xz, _, _ = _plane_interior(full, b)
+    if not len(xz):
+        return full
+    w2 = np.linalg.eigvals(np.linalg.solve(mats[0][np.ix_(xz, xz)], mats[3][np.ix_(xz, xz)]))
+    hz = np.sqrt(np.maximum(np.sort(w2.real), 0.0)) / (2 * np.pi)
+    return dataclasses.replace(machine, kept_modes=max(int(np.sum(hz < cutoff_hz)), 1))
+
+
 # ----------------------------------------------------------------------------- equations of motion
 
 
@@ -198,26 +289,50 @@ class MachineModel(NamedTuple):
 
     machine: Machine
     speed: jax.Array  # [rad/s]
-    inverse_mass: jax.Array  # M^-1 (n, n)
-    damping: jax.Array  # C + omega G (n, n)
-    stiffness: jax.Array  # K (n, n)
-    static_load: jax.Array  # gravity [N] (n,)
+    inverse_mass: jax.Array  # M^-1 (r, r), r = n or the reduced size
+    damping: jax.Array  # C + omega G (r, r)
+    stiffness: jax.Array  # K (r, r)
+    static_load: jax.Array  # gravity [N] (r,)
     caches: tuple  # per nonlinear support: its per-run constants (contact law, defects)
+    basis: Any = None  # q = T q_r (n, r) with a reduction (:func:`reduction_basis`), else None
+
+
+def _expand(model: MachineModel, x):
+    """Physical coordinates (n,) of model coordinates x."""
+    return x if model.basis is None else model.basis @ x
+
+
+def _project(model: MachineModel, f):
+    """Generalised forces in model coordinates of physical forces f (n,): T^T f."""
+    return f if model.basis is None else model.basis.T @ f
+
+
+def reduced_matrices(machine: Machine, speed: Any = 0.0):
+    """(M, C, G, K, T) in the model's coordinates: the assembled matrices, projected on the
+    Craig-Bampton basis T when ``machine.kept_modes`` >= 0 (T = None otherwise)."""
+    mats = linear_matrices(machine, speed)
+    if machine.kept_modes < 0:
+        return (*mats, None)
+    t = reduction_basis(machine, mats)
+    m, c, g, k = (t.T @ a @ t for a in mats)
+    return m, c, g, k, t
 
 
 @functools.partial(jax.jit, inline=True)
 def build_model(machine: Machine, speed) -> MachineModel:
     """The per-run constants of ``machine`` at shaft speed ``speed`` [rad/s]."""
     speed = jnp.asarray(speed, dtype=float)
-    mats = linear_matrices(machine, speed)
+    m, c, g, k, t = reduced_matrices(machine, speed)
+    load = gravity_load(machine, linear_matrices(machine, speed).mass)
     return MachineModel(
         machine=machine,
         speed=speed,
-        inverse_mass=jnp.linalg.inv(mats.mass),
-        damping=mats.damping + speed * mats.gyroscopic,
-        stiffness=mats.stiffness,
-        static_load=gravity_load(machine, mats.mass),
+        inverse_mass=jnp.linalg.inv(m),
+        damping=c + speed * g,
+        stiffness=k,
+        static_load=load if t is None else t.T @ load,
         caches=tuple(s.prepare(speed) for s in nonlinear_supports(machine)),
+        basis=t,
     )
 
 
@@ -235,14 +350,16 @@ def support_forces(model: MachineModel, q, v, shaft_angle, *, static=False) -> j
 
 
 def generalized_forces(model: MachineModel, t, q, v, *, unbalance=True, static=False):
-    """The right-hand side of M q'' = f [N] (Eq. 1) at time t [s] (shaft angle omega t);
-    ``static``: the supports' forces at rest (:func:`support_forces`)."""
+    """The right-hand side of M q'' = f [N] (Eq. 1) at time t [s] (shaft angle omega t), in the
+    model's coordinates (reduced ones with a reduction: the nonlinear and unbalance forces act
+    on the physical coordinates T q and are projected by T^T); ``static``: the supports' forces
+    at rest (:func:`support_forces`)."""
     angle = model.speed * t
     f = model.static_load - model.stiffness @ q - model.damping @ v
-    f = f + support_forces(model, q, v, angle, static=static)
+    physical = support_forces(model, _expand(model, q), _expand(model, v), angle, static=static)
     if unbalance:
-        f = f + unbalance_force(model.machine, angle, model.speed)
-    return f
+        physical = physical + unbalance_force(model.machine, angle, model.speed)
+    return f + _project(model, physical)
 
 
 def vector_field(t, state, model: MachineModel, u=None):
@@ -277,12 +394,14 @@ def static_equilibrium(model: MachineModel, angle=0.0, iterations: int = 80):
     by Newton's method with a line search; the iteration matrix holds a soft spring across each
     ball bearing (:func:`_guide_stiffness`) so that the first steps find the contact. Returns
     ``(q, residual_norm [N])``."""
-    n = layout(model.machine).n_dof
-    zeros_v = jnp.zeros(n)
+    n = model.stiffness.shape[0]
     guide = _guide_stiffness(model.machine)
+    if model.basis is not None:
+        guide = model.basis.T @ guide @ model.basis
 
     def residual(q):
-        forces = support_forces(model, q, zeros_v, angle, static=True)
+        x = _expand(model, q)
+        forces = _project(model, support_forces(model, x, jnp.zeros_like(x), angle, static=True))
         return model.static_load - model.stiffness @ q + forces
 
     def step(_, carry):
@@ -323,6 +442,18 @@ class LinearSystem(NamedTuple):
     q0: np.ndarray
     speed: float
     coordinates: tuple[str, ...]
+    basis: np.ndarray | None = None  # q = T q_r with a reduction; the matrices are T^T A T
+
+
+def model_coordinate_names(machine: Machine) -> tuple[str, ...]:
+    """The names of the model's coordinates: the physical ones, or with a reduction the
+    boundary coordinates then ``mode1_xz``, ..., ``mode1_yz``, ..."""
+    if machine.kept_modes < 0:
+        return coordinate_names(machine)
+    names = coordinate_names(machine)
+    kept = machine.kept_modes
+    planes = [f"mode{j + 1}_xz" for j in range(kept)] + [f"mode{j + 1}_yz" for j in range(kept)]
+    return tuple(names[i] for i in boundary_dofs(machine)) + tuple(planes)
 
 
 BALL_POSITIONS = modal_module.BALL_POSITIONS
@@ -335,32 +466,32 @@ def _has_nonlinear(machine: Machine) -> bool:
 @jax.jit
 def _linearize_nonlinear(machine: Machine, speed, angles):
     model = build_model(machine, speed)
-    lay = layout(machine)
 
     def at(angle):  # the equilibrium, the supports' tangent stiffness and the films' damping
         q, _ = static_equilibrium(model, angle)
 
         def f(x):
-            return support_forces(model, x, jnp.zeros_like(x), angle, static=True)
+            y = _expand(model, x)
+            return _project(model, support_forces(model, y, jnp.zeros_like(y), angle, static=True))
 
-        c = jnp.zeros((lay.n_dof, lay.n_dof))
-        for s in machine.supports:
-            if isinstance(s, SqueezeFilmDamper):
-                dofs = lay.translation(s.journal)
-                film = modal_module.film_damping(s.damper, q[dofs[0]], q[dofs[1]])
-                c = c.at[np.ix_(dofs, dofs)].add(film)
-        return q, -jax.jacfwd(f)(q), c
+        return q, -jax.jacfwd(f)(q), _films(model, _expand(model, q), "damping")
 
     qs, k, c = jax.vmap(at)(angles)
     q0 = jnp.mean(qs, axis=0)
-    m = jnp.zeros((lay.n_dof, lay.n_dof))
-    for s in machine.supports:
+    return q0, jnp.mean(k, axis=0), jnp.mean(c, axis=0), _films(model, _expand(model, q0), "mass")
+
+
+def _films(model: MachineModel, q, kind: str):
+    """The dampers' linearised film damping [N s/m] or added mass [kg] at physical positions q,
+    in the model's coordinates (:func:`jaxrotor.modal.film_damping`, ``film_mass``)."""
+    lay = layout(model.machine)
+    out = jnp.zeros((lay.n_dof, lay.n_dof))
+    law = modal_module.film_damping if kind == "damping" else modal_module.film_mass
+    for s in model.machine.supports:
         if isinstance(s, SqueezeFilmDamper):
             dofs = lay.translation(s.journal)
-            m = m.at[np.ix_(dofs, dofs)].add(
-                modal_module.film_mass(s.damper, q0[dofs[0]], q0[dofs[1]])
-            )
-    return q0, jnp.mean(k, axis=0), jnp.mean(c, axis=0), m
+            out = out.at[np.ix_(dofs, dofs)].add(law(s.damper, q[dofs[0]], q[dofs[1]]))
+    return out if model.basis is None else model.basis.T @ out @ model.basis
 
 
 def linearize(
@@ -376,8 +507,9 @@ def linearize(
     speed = float(speed)
     if not (math.isfinite(speed) and speed >= 0):
         raise ParameterError(f"speed = {speed!r} rad/s; allowed: a finite speed >= 0 rad/s")
-    mats = [np.asarray(a) for a in jax.jit(linear_matrices)(machine, speed)]
-    m, c, g, k = mats
+    m, c, g, k, t = _reduced_jit(machine, speed)
+    m, c, g, k = (np.asarray(a) for a in (m, c, g, k))
+    t = None if t is None else np.asarray(t)
     n = m.shape[0]
     q0 = np.zeros(n)
     machine = healthy(machine)
@@ -402,7 +534,10 @@ def linearize(
                 f"no static equilibrium found at speed = {speed:g} rad/s (non-finite stiffness)"
             )
         q0, k, c, m = q0_, k + kn, c + cn, m + mn
-    return LinearSystem(m, c, g, k, q0, speed, coordinate_names(machine))
+    return LinearSystem(m, c, g, k, q0, speed, model_coordinate_names(machine), t)
+
+
+_reduced_jit = jax.jit(reduced_matrices)
 
 
 def healthy(machine: Machine) -> Machine:
@@ -468,7 +603,8 @@ def modes(lin: LinearSystem, machine: Machine) -> MachineModes:
     undamped = modal_module.modes(lin.mass, lin.speed * lin.gyroscopic, lin.stiffness)
     und = undamped.frequency_hz
     matched = [und[np.argmin(np.abs(und - f))] if len(und) else np.nan for f in found.frequency_hz]
-    whirl = list(_translation_whirl(machine, found.shapes))
+    physical = found.shapes if lin.basis is None else lin.basis @ found.shapes
+    whirl = list(_translation_whirl(machine, physical))
     tors = _torsional_hz(machine)
     if len(tors):
         n = lin.mass.shape[0]
@@ -579,7 +715,9 @@ def unbalance_response(lin: LinearSystem, machine: Machine, speed: float | None 
     for node, u, a in _unbalanced(machine):
         f[lay.translation(node)] += float(u) * w**2 * np.exp(1j * float(a)) * np.array([1.0, -1.0j])
     dyn = lin.stiffness - w**2 * lin.mass + 1j * w * (lin.damping + w * lin.gyroscopic)
-    return np.linalg.solve(dyn, f)
+    if lin.basis is None:
+        return np.linalg.solve(dyn, f)
+    return lin.basis @ np.linalg.solve(dyn, lin.basis.T @ f)
 
 
 # ----------------------------------------------------------------------------- simulation
@@ -595,11 +733,28 @@ class MachineRun(NamedTuple):
 
 @functools.partial(jax.jit, static_argnames=("n_samples", "steps_per_sample", "skip_samples"))
 def _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip_samples):
+    """The samples of a run from the physical state y0 (q, v), returned physical."""
     model = build_model(machine, speed)
+    y0 = jnp.concatenate(
+        [_restrict(model, y0[: len(y0) // 2]), _restrict(model, y0[len(y0) // 2 :])]
+    )
     _, samples = integrate.integrate(
         vector_field, y0, 0, dt, n_samples, steps_per_sample, model, skip_samples=skip_samples
     )
-    return samples
+    if model.basis is None:
+        return samples
+    r = model.basis.shape[1]
+    return jnp.concatenate([samples[:, :r] @ model.basis.T, samples[:, r:] @ model.basis.T], axis=1)
+
+
+def _restrict(model: MachineModel, x):
+    """Model coordinates of physical x: x itself, or with a reduction the mass-weighted
+    least-squares fit (T^T M T)^-1 T^T M x (exact for x in the basis' span)."""
+    if model.basis is None:
+        return x
+    m = linear_matrices(model.machine, model.speed).mass
+    t = model.basis
+    return jnp.linalg.solve(t.T @ m @ t, t.T @ (m @ x))
 
 
 RK4_LIMIT = 2.5  # |lambda| dt allowed: RK4 is stable to 2.83 on the imaginary axis, 2.79 real
@@ -607,31 +762,27 @@ RK4_LIMIT = 2.5  # |lambda| dt allowed: RK4 is stable to 2.83 on the imaginary a
 
 @jax.jit
 def _start(machine: Machine, speed):
-    """The static equilibrium q0 [m] of a run (balls at shaft angle 0) and the state matrix of
-    the motion linearised there (supports' tangent stiffness, films' damping at rest): one
-    compiled program for the start and the step check."""
+    """The static equilibrium q0 of a run in the model's coordinates (balls at shaft angle 0),
+    the same in physical coordinates, and the state matrix of the motion linearised there
+    (supports' tangent stiffness, films' damping at rest; the retained modes with a reduction):
+    one compiled program for the start and the step check."""
     model = build_model(machine, speed)
     q0, _ = static_equilibrium(model)
-    lay = layout(machine)
 
     def f(x):
-        return support_forces(model, x, jnp.zeros_like(x), 0.0, static=True)
+        y = _expand(model, x)
+        return _project(model, support_forces(model, y, jnp.zeros_like(y), 0.0, static=True))
 
     k = model.stiffness - jax.jacfwd(f)(q0)
-    c = model.damping
-    for s in machine.supports:
-        if isinstance(s, SqueezeFilmDamper):
-            dofs = lay.translation(s.journal)
-            film = modal_module.film_damping(s.damper, q0[dofs[0]], q0[dofs[1]])
-            c = c.at[np.ix_(dofs, dofs)].add(film)
-    n = lay.n_dof
+    c = model.damping + _films(model, _expand(model, q0), "damping")
+    r = q0.shape[0]
     a = jnp.block(
         [
-            [jnp.zeros((n, n)), jnp.eye(n)],
+            [jnp.zeros((r, r)), jnp.eye(r)],
             [-model.inverse_mass @ k, -model.inverse_mass @ c],
         ]
     )
-    return q0, a
+    return q0, a, _expand(model, q0)
 
 
 def check_step(machine: Machine, speed: float, dt: float) -> float:
@@ -639,7 +790,7 @@ def check_step(machine: Machine, speed: float, dt: float) -> float:
     the motion linearised about the static equilibrium at ``speed`` (shaft high modes, bearing
     contact stiffness, the damper's film) must have |lambda| dt <= :data:`RK4_LIMIT`. Returns
     |lambda|_max [1/s]."""
-    _, a = _start(machine, speed)
+    _, a, _ = _start(machine, speed)
     fastest = float(np.max(np.abs(np.linalg.eigvals(np.asarray(a)))))
     if not math.isfinite(fastest):
         raise ParameterError(f"no static equilibrium found at speed = {speed:g} rad/s")
@@ -654,7 +805,7 @@ def check_step(machine: Machine, speed: float, dt: float) -> float:
 
 def equilibrium_state(machine: Machine, speed):
     """(q, 0) at the static equilibrium of ``machine`` at ``speed`` [rad/s]."""
-    q, _ = _start(machine, speed)
+    _, _, q = _start(machine, speed)
     return jnp.concatenate([q, jnp.zeros_like(q)])
 
 

@@ -20,8 +20,14 @@ import optax
 from . import analysis, integrate
 from . import machine as mc
 from .components import BallBearing, SqueezeFilmDamper
-from .design_loop import DEFAULT_BOUNDS, DesignResult, minimise, smooth_max, to_physical
-from .design_loop import to_unconstrained
+from .design_loop import (
+    DEFAULT_BOUNDS,
+    DesignResult,
+    minimise,
+    smooth_max,
+    to_physical,
+    to_unconstrained,
+)
 from .params import ParameterError, get, replace
 
 DEFAULT_VARIABLES = ("radial_clearance", "retainer_stiffness", "viscosity")
@@ -59,6 +65,9 @@ def line_amplitudes(machine: mc.Machine, speed, frequencies, *, dt, skip, n_samp
     _, states = integrate.integrate(
         mc.vector_field, y0, 0, dt, n_samples, every, model, skip_samples=skip
     )
+    r = q0.shape[0]
+    if model.basis is not None:  # the physical positions of a reduced machine
+        states, q0 = states[:, :r] @ model.basis.T, model.basis @ q0
     lay = mc.layout(machine)
     y = states[:, int(lay.translation(faulty_bearing(machine).node)[1])]
     t = (skip + 1 + jnp.arange(n_samples)) * every * dt
@@ -110,7 +119,8 @@ def design(
         b.append(box)
     b = np.array(b, float)
     if np.any(b[:, 0] <= 0) or np.any(b[:, 1] <= b[:, 0]):
-        raise ParameterError(f"bounds must be 0 < lo < hi for every variable: {dict(zip(wrt, b.tolist(), strict=True))}")
+        given = dict(zip(wrt, b.tolist(), strict=True))
+        raise ParameterError(f"bounds must be 0 < lo < hi for every variable: {given}")
     bearing = faulty_bearing(machine).bearing
     freqs = [analysis.line_frequency(label, bearing, speed) for label in lines]
     bj = jnp.asarray(b)
@@ -140,4 +150,11 @@ def design(
     return DesignResult(final, history, j0, best["objective"], wrt)
 
 
-__all__ = ["DEFAULT_LINES", "damper_index", "damper_paths", "design", "faulty_bearing", "line_amplitudes"]
+__all__ = [
+    "DEFAULT_LINES",
+    "damper_index",
+    "damper_paths",
+    "design",
+    "faulty_bearing",
+    "line_amplitudes",
+]

@@ -4,6 +4,7 @@
     name = "overhung disk"                 # free text
     gravity = [0.0, -9.81]                 # m/s^2, (x, y)
     torsion = false                        # also the torsional modes (modes, campbell)
+    reduce_below_hz = 1500.0               # Craig-Bampton: keep the fixed-interface modes below
 
     [materials.steel]                      # any name
     youngs_modulus = 211e9                 # Pa
@@ -78,7 +79,7 @@ from .components import (
     Spring,
     SqueezeFilmDamper,
 )
-from .machine import Machine
+from .machine import Machine, reduce
 from .params import ParameterError, paper_parameters
 from .shaft import ShaftElement, disk_inertia_from_geometry
 
@@ -448,7 +449,7 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
             SqueezeFilmDamper(dataclasses.replace(base, **values, film=film, location="B"), journal)
         )
 
-    return Machine(
+    machine = Machine(
         elements=tuple(elements),
         disks=tuple(disks),
         masses=tuple(masses),
@@ -461,6 +462,14 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
         name=name,
         torsion=torsion,
     )
+    cutoff = doc.get("reduce_below_hz")
+    if cutoff is None:
+        return machine
+    if not (isinstance(cutoff, (int, float)) and not isinstance(cutoff, bool) and cutoff > 0):
+        rd.fail("top level", f"reduce_below_hz = {cutoff!r} [Hz]; allowed: a frequency > 0")
+    if not machine.elements:
+        rd.fail("top level", "reduce_below_hz needs [[shaft]] elements to reduce")
+    return reduce(machine, float(cutoff))
 
 
 def _linear_bearing(rd: _Reader, where, table, at, housing) -> LinearBearing:

@@ -557,9 +557,9 @@ def plot_machine(machine, *, ax=None, title=None):
                 )
             if s.housing in journals:
                 label += f"\non damper ({names[s.housing]})"
-                ax.add_patch(
+                ax.add_patch(  # the damper: hatched, above the bearing (the label is below)
                     Rectangle(
-                        (z[node] - h / 2, -(r + 1.6 * h)),
+                        (z[node] - h / 2, r + 1.05 * h),
                         h,
                         0.5 * h,
                         fc="none",

@@ -318,9 +318,14 @@ def test_catalogue_bearings_give_their_known_fault_frequencies():
 
 def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
     m = load(EXAMPLES / "overhung.toml")
-    _, found = mc.machine_modes(m, 300.0)
-    first = found.whirl[:2]
-    assert set(first) == {"forward", "backward"}  # the overhung disk's gyroscopic split
+    # the gyroscopic split, from the state matrix the step check compiles anyway (the balls at
+    # shaft angle 0): the two lowest modes whirl in opposite senses
+    _, a, _ = mc._start(m, 300.0)
+    lam, vec = np.linalg.eig(np.asarray(a))
+    lam = np.asarray(lam, complex)
+    up = np.argsort(np.where(np.imag(lam) > 1e-6, np.imag(lam), np.inf))[:2]
+    n = mc.layout(m).n_dof
+    assert set(mc._translation_whirl(m, vec[:n, up])) == {"forward", "backward"}
     runs = [
         mc.simulate(x, 300.0, transient_steps=10_000, n_samples=10_000, steps_per_sample=10)
         for x in (m, mc.healthy(m))  # the same compiled run: a width is a leaf
@@ -374,3 +379,63 @@ def test_machine_design_gradient_matches_central_differences():
     assert abs(fd[1] - grad) < 0.3 * abs(fd[0] - grad) + 1e-9 * abs(grad)
     assert fd[1] == pytest.approx(grad, rel=3e-6)
     assert abs(float(grad)) > 0  # the clearance matters to these lines
+
+
+# ----------------------------------------------------------------------------- reduction
+
+
+def fine_friswell(elements=24, bearing_damping=2000.0):
+    """Friswell 5.9.1 in 24 elements, with the unbalance on the first disk and damped bearings."""
+    import dataclasses
+
+    base = load(EXAMPLES / "friswell_5_9_1.toml")
+    per = elements // 6
+    e0 = base.elements[0]
+    els = tuple(dataclasses.replace(e0, length=1.5 / elements, node=i) for i in range(elements))
+    disks = tuple(
+        dataclasses.replace(d, node=d.node * per, unbalance=1e-4 if d.node == 2 else 0.0)
+        for d in base.disks
+    )
+    sups = tuple(
+        dataclasses.replace(s, node=s.node * per, cxx=bearing_damping, cyy=bearing_damping)
+        for s in base.supports
+    )
+    return dataclasses.replace(
+        base, elements=els, disks=disks, supports=sups, shaft_nodes=elements + 1, torsion=False
+    )
+
+
+def test_craig_bampton_reduction_keeps_the_modes_and_the_unbalance_response():
+    """Fixed-interface modes below 1500 Hz (5 per plane) and the 8 physical boundary coordinates
+    (bearings and disks): 18 coordinates for 100. The first 8 modes (to 173 Hz) at 0 and 4000 rpm
+    and the unbalance response to 300 rad/s equal the full model's within 1e-3 (measured: 6.6e-4
+    and 5.6e-4; the error grows towards the cutoff: 1.6e-3 at 450 rad/s, 9e-3 at 900)."""
+    full = fine_friswell()
+    red = mc.reduce(full, 1500.0)
+    assert red.kept_modes == 5
+    for speed in (0.0, 4000 * 2 * math.pi / 60):
+        lf, ff = mc.machine_modes(full, speed)
+        lr, fr = mc.machine_modes(red, speed)
+        assert lr.mass.shape == (18, 18) and lf.mass.shape == (100, 100)
+        np.testing.assert_allclose(fr.modes.frequency_hz[:8], ff.modes.frequency_hz[:8], rtol=1e-3)
+        if speed > 0:
+            assert fr.whirl[:4] == ff.whirl[:4]
+    for speed in (50.0, 150.0, 300.0):
+        uf = mc.unbalance_response(mc.linearize(full, speed), full)
+        ur = mc.unbalance_response(mc.linearize(red, speed), red)
+        assert np.max(np.abs(ur - uf)) < 1e-3 * np.max(np.abs(uf)), speed
+    # complete, the basis is a change of coordinates: exact
+    b = mc.boundary_dofs(full)
+    whole = mc.reduce(full, 1e9)
+    assert whole.kept_modes == len(mc._plane_interior(full, b)[0])
+    uw = mc.unbalance_response(mc.linearize(whole, 450.0), whole)
+    uf = mc.unbalance_response(mc.linearize(full, 450.0), full)
+    np.testing.assert_allclose(uw, uf, rtol=0, atol=1e-10 * np.max(np.abs(uf)))
+
+
+def test_the_step_check_refuses_a_fine_mesh_and_accepts_its_reduction():
+    full = fine_friswell()
+    with pytest.raises(jaxrotor.ParameterError, match=r"dt = 1e-05 s is beyond RK4's stability"):
+        mc.check_step(full, 100.0, 1e-5)
+    fastest = mc.check_step(mc.reduce(full, 1500.0), 100.0, 1e-5)
+    assert fastest * 1e-5 < mc.RK4_LIMIT
