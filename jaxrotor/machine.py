@@ -697,7 +697,7 @@ def campbell(
     for j in range(count):
         for s, _ in modal_module.crossings(grid, one_x, freq[:, j]):
             i = min(int(np.searchsorted(grid, s)), len(grid) - 1)
-            if whirl[i][j] != "backward":
+            if whirl[i][j] not in ("backward", "torsional"):  # 1x drives neither
                 critical.append(s)
     return MachineCampbell(grid, freq, zeta, logd, whirl, sorted(critical))
 

@@ -439,3 +439,49 @@ def test_the_step_check_refuses_a_fine_mesh_and_accepts_its_reduction():
         mc.check_step(full, 100.0, 1e-5)
     fastest = mc.check_step(mc.reduce(full, 1500.0), 100.0, 1e-5)
     assert fastest * 1e-5 < mc.RK4_LIMIT
+
+
+# ----------------------------------------------------------------------------- API 684
+
+
+def test_amplification_factor_and_margins_of_a_damped_oscillator():
+    """A one-mass unbalance response r^2 / sqrt((1 - r^2)^2 + (2 zeta r)^2), zeta = 0.05: the
+    half-power AF from the exact half-power speeds (brentq on the closed form) is ~1/(2 zeta);
+    criticals() on a 400-point grid finds it within 0.5 %. API 617's margin for AF = 10: 15.0 %
+    below the operating range, 25.0 % above."""
+    from jaxrotor import api684
+
+    zeta, wn = 0.05, 300.0
+    amp = lambda w: (w / wn) ** 2 / math.sqrt((1 - (w / wn) ** 2) ** 2 + (2 * zeta * w / wn) ** 2)
+    peak_w = wn / math.sqrt(1 - 2 * zeta**2)
+    level = amp(peak_w) / math.sqrt(2)
+    lo = brentq(lambda w: amp(w) - level, 0.5 * wn, peak_w)
+    hi = brentq(lambda w: amp(w) - level, peak_w, 1.5 * wn)
+    want = peak_w / (hi - lo)  # pyright: ignore[reportOperatorIssue]
+    grid = np.linspace(100.0, 600.0, 400)
+    (c,) = api684.criticals(grid, [amp(w) for w in grid], operating=(400.0, 500.0))
+    assert c.speed == pytest.approx(peak_w, rel=1e-3)
+    assert c.amplification_factor == pytest.approx(want, rel=5e-3)
+    assert want == pytest.approx(1 / (2 * zeta), rel=0.02)
+    assert c.separation_margin == pytest.approx(100 * (400 - peak_w) / 400, rel=1e-3)
+    assert api684.required_margin(10.0, below=True) == pytest.approx(15.0, rel=1e-3)
+    assert api684.required_margin(10.0, below=False) == pytest.approx(25.0, rel=1e-3)
+    assert api684.required_margin(2.0, below=True) == 0.0
+
+
+def test_critical_speed_map_of_a_jeffcott_rotor():
+    """A disk at mid-span of a (nearly) massless shaft on two supports of stiffness k: the
+    critical speed sqrt(k_e / m) with 1/k_e = L^3/(48 E I) + 1/(2k) (the disk does not tilt
+    at mid-span, so no gyroscopic effect on this mode)."""
+    from jaxrotor import api684
+
+    L, d, mass = 0.8, 0.04, 20.0
+    els = uniform_shaft(2, length=L, d=d, rho=RHO * 1e-9)
+    disk = Disk(mass, 0.15, 0.28, 0.0, 0.0, 1)
+    sup = (LinearBearing(1e6, 1e6, node=0), LinearBearing(1e6, 1e6, node=2))
+    m = mc.Machine(elements=els, disks=(disk,), supports=sup, shaft_nodes=3)
+    ks = [1e5, 1e6, 1e7, 1e8]
+    got = api684.critical_speed_map(m, ks, count=1)[:, 0]
+    shaft = 48 * E * (math.pi * d**4 / 64) / L**3
+    want = [math.sqrt(1 / (1 / shaft + 1 / (2 * k)) / mass) for k in ks]
+    np.testing.assert_allclose(got, want, rtol=5e-3)  # the short elements' shear: ~0.3 %

@@ -46,6 +46,21 @@ def add_parser(sub, common) -> None:
         "against cycles per minute (--speeds stay in rad/s)",
     )
     p.add_argument(
+        "--operating",
+        default=None,
+        metavar="MIN:MAX",
+        help="with --machine: the operating speed range [rad/s]; campbell.json and the output "
+        "then give each critical speed's API 684 amplification factor and its separation margin "
+        "beside API 617's required one",
+    )
+    p.add_argument(
+        "--map",
+        default=None,
+        metavar="LO:HI:COUNT",
+        help="with --machine (linear bearings only): the undamped critical speed map over COUNT "
+        "support stiffnesses from LO to HI [N/m], log-spaced: critical_speed_map.png",
+    )
+    p.add_argument(
         "--channel",
         default=None,
         help="coordinate of the Bode plot (disk_x, disk_y, station_a_x, ..., journal_y; with "
@@ -185,13 +200,34 @@ def run_machine(args: argparse.Namespace, speeds: list[float]) -> int:
     forward or planar mode) and the linear unbalance response of ``--channel``."""
     import numpy as np
 
+    from .. import api684, plots
     from .. import machine as mc
-    from .. import plots
     from ..files import save_figure, write_json
 
     machine = load_machine(args)
     names = mc.coordinate_names(machine)
     lay = mc.layout(machine)
+    operating = None
+    if args.operating is not None:
+        try:
+            lo, hi = (float(v) for v in args.operating.split(":"))
+        except ValueError:
+            raise UsageError(
+                f"--operating = {args.operating!r}; allowed: MIN:MAX [rad/s]"
+            ) from None
+        if not 0 <= lo <= hi:
+            raise UsageError(f"--operating = {args.operating!r}; allowed: 0 <= MIN <= MAX [rad/s]")
+        operating = (lo, hi)
+    stiffnesses = None
+    if args.map is not None:
+        try:
+            a, b, count = args.map.split(":")
+            lo_k, hi_k, count = float(a), float(b), int(count)
+        except ValueError:
+            raise UsageError(f"--map = {args.map!r}; allowed: LO:HI:COUNT [N/m]") from None
+        if not (0 < lo_k < hi_k and count >= 2):
+            raise UsageError(f"--map = {args.map!r}; allowed: 0 < LO < HI [N/m], COUNT >= 2")
+        stiffnesses = np.geomspace(lo_k, hi_k, count)
     if args.channel is None:
         unbalanced = [d.node for d in (*machine.disks, *machine.masses) if float(d.unbalance) > 0]
         node = unbalanced[0] if unbalanced else 0
@@ -215,10 +251,45 @@ def run_machine(args: argparse.Namespace, speeds: list[float]) -> int:
         "amplitude_m": np.abs(response).tolist(),
         "phase_deg": np.degrees(np.angle(response)).tolist(),
     }
-    fig, axes = plots.new_figure(2, 1, figsize=(8, 6))
-    plots.plot_bode(bode, None, axes=axes, title=f"unbalance response of {args.channel}")
-    fig.tight_layout()
-    save_figure(fig, args.out / "bode.png")
+    written = ["campbell.png", "campbell.json"]
+    if max(bode["amplitude_m"]) > 0:
+        fig, axes = plots.new_figure(2, 1, figsize=(8, 6))
+        plots.plot_bode(bode, None, axes=axes, title=f"unbalance response of {args.channel}")
+        fig.tight_layout()
+        save_figure(fig, args.out / "bode.png")
+        written.append("bode.png")
+    else:
+        eprint("jaxrotor campbell: the machine has no unbalance: no bode.png, no AF")
+    responding = len(speeds) >= 3 and max(bode["amplitude_m"]) > 0
+    peaks = api684.criticals(speeds, bode["amplitude_m"], operating) if responding else []
+    for c in peaks:
+        af = "-" if c.amplification_factor is None else f"{c.amplification_factor:.3g}"
+        line = f"jaxrotor campbell: response peak at {c.speed:.4g} rad/s, AF {af}"
+        if c.separation_margin is not None:
+            req = "-" if c.required_margin is None else f"{c.required_margin:.3g} %"
+            verdict = {True: "meets", False: "FAILS", None: "no AF"}[c.meets]
+            line += f", separation margin {c.separation_margin:.3g} % (API 617: {req}, {verdict})"
+        eprint(line)
+    speed_map = None
+    if stiffnesses is not None:
+        crit_map = api684.critical_speed_map(machine, stiffnesses)
+        speed_map = {
+            "stiffness_n_per_m": stiffnesses.tolist(),
+            "critical_speeds_rad_s": crit_map.tolist(),
+        }
+        fig, ax = plots.new_figure(figsize=(7, 5))
+        for j in range(crit_map.shape[1]):
+            ax.loglog(stiffnesses, crit_map[:, j], "o-", label=f"critical {j + 1}")
+        if operating is not None:
+            ax.axhspan(*operating, color="0.85", label="operating range")
+        ax.set_xlabel("support stiffness [N/m]")
+        ax.set_ylabel("undamped critical speed [rad/s]")
+        ax.set_title(f"undamped critical speed map - {machine.name}", fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3, which="both")
+        fig.tight_layout()
+        save_figure(fig, args.out / "critical_speed_map.png")
+        written.append("critical_speed_map.png")
     write_json(
         args.out / "campbell.json",
         {
@@ -232,6 +303,14 @@ def run_machine(args: argparse.Namespace, speeds: list[float]) -> int:
             "log_decrements": camp.log_decrement.tolist(),
             "whirl": [list(w) for w in camp.whirl],
             "bode": {"channel": args.channel, "linear": bode},
+            "api684": {
+                "operating_rad_s": operating,
+                "criticals": [c._asdict() for c in peaks],
+                "note": "response peaks of the linear unbalance response on the --speeds grid; "
+                "AF by the half-power method; separation margins in % of the nearer end of the "
+                "operating range, required per API 617 (none when AF < 2.5)",
+            },
+            "critical_speed_map": speed_map,
             "note": "damped natural frequencies of the machine linearised at each speed, in "
             "frequency order; whirl of the translations ('forward' = with the spin); critical "
             "speeds where 1x meets a mode that does not whirl backward",
@@ -239,8 +318,5 @@ def run_machine(args: argparse.Namespace, speeds: list[float]) -> int:
         indent=2,
     )
     crit = ", ".join(f"{w:.4g}" for w in camp.critical_speeds) or "none in range"
-    print(
-        f"jaxrotor: critical speeds {crit} rad/s; wrote campbell.png, campbell.json, bode.png in "
-        f"{args.out}"
-    )
+    print(f"jaxrotor: critical speeds {crit} rad/s; wrote {', '.join(written)} in {args.out}")
     return 0
