@@ -54,8 +54,8 @@ def required_margin(af: float, below: bool) -> float:
 
 
 def criticals(
-    speeds: Sequence[float],
-    amplitude: Sequence[float],
+    speeds: Sequence[float] | np.ndarray,
+    amplitude: Sequence[float] | np.ndarray,
     operating: tuple[float, float] | None = None,
 ) -> list[Critical]:
     """Every local maximum of ``amplitude`` over ``speeds`` (increasing), each with its
@@ -103,7 +103,9 @@ def criticals(
     return out
 
 
-def critical_speed_map(machine, stiffnesses: Sequence[float], count: int = 4, iterations: int = 30):
+def critical_speed_map(
+    machine, stiffnesses: Sequence[float] | np.ndarray, count: int = 4, iterations: int = 30
+):
     """Undamped critical speeds [rad/s] against the support stiffness [N/m]: every linear
     bearing's direct stiffness set to each value (cross terms, damping off), and for each of the
     first ``count`` forward or planar modes the speed at which 1x meets it, found by the
