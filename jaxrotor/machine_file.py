@@ -46,7 +46,8 @@
     type = "ball"
     node = 6
     housing = "ground"                     # or a point node (a damper journal)
-    catalogue = "6205"                     # or n_balls, ball_diameter, pitch_diameter (m)
+    bearing = "6205"                       # a catalogue designation (or catalogue = "6205"), or
+                                           # n_balls, ball_diameter, pitch_diameter (m)
     clearance_group = "CN"                 # ISO 5753-1: C2, CN, C3, C4 (or radial_clearance, m)
     [[bearing.defect]]
     kind = "inner"                         # inner | outer | ball
@@ -504,8 +505,11 @@ def _linear_bearing(rd: _Reader, where, table, at, housing) -> LinearBearing:
 def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
     base = paper_parameters().bearing
     values: dict[str, Any] = {}
-    if "catalogue" in table:
-        values.update(catalogue.geometry(table["catalogue"], where=f"{rd.path}: {where}"))
+    if "catalogue" in table and "bearing" in table:
+        rd.fail(where, "both catalogue and bearing; allowed: one of them (the same key)")
+    designation = table.get("catalogue", table.get("bearing"))
+    if designation is not None:
+        values.update(catalogue.geometry(designation, where=f"{rd.path}: {where}"))
     for key in _NUM["ball"]:
         if key in table:
             values[key] = rd.number(where, table, "ball", key)
@@ -515,7 +519,7 @@ def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
         group = rd.choice(where, table, "ball", "clearance_group", "CN")
         bore = values.get("bore")
         if bore is None:
-            rd.fail(where, "clearance_group needs a catalogue bearing (its bore)")
+            rd.fail(where, "clearance_group needs a catalogue bearing (its bore): bearing = '6205'")
         values["radial_clearance"] = catalogue.radial_gap(bore, group)
     values.pop("bore", None)
     for key in ("n_balls",):
