@@ -190,6 +190,7 @@ _TEXT = {
         "node",
         "housing",
         "catalogue",
+        "bearing",
         "clearance_group",
         "defect",
         "contact_law",

@@ -485,3 +485,17 @@ def test_critical_speed_map_of_a_jeffcott_rotor():
     shaft = 48 * E * (math.pi * d**4 / 64) / L**3
     want = [math.sqrt(1 / (1 / shaft + 1 / (2 * k)) / mass) for k in ks]
     np.testing.assert_allclose(got, want, rtol=5e-3)  # the short elements' shear: ~0.3 %
+
+
+def test_a_catalogue_bearing_by_either_key():
+    doc = {
+        "shaft": [{"length": 0.1, "outer_diameter": 0.03, "material": "s", "elements": 2}],
+        "materials": {"s": {"youngs_modulus": 2e11, "shear_modulus": 8e10, "density": 7800.0}},
+        "bearing": [{"type": "ball", "node": 0, "bearing": "6205", "clearance_group": "C3"}],
+    }
+    b = from_dict(doc).supports[0].bearing
+    assert b.n_balls == 9 and b.ball_diameter == pytest.approx(0.3126 * 25.4e-3)
+    assert b.radial_clearance == pytest.approx(0.25 * (13e-6 + 28e-6))  # C3, 24-30 mm bore
+    doc["bearing"][0]["catalogue"] = "6205"
+    with pytest.raises(MachineFileError, match="both catalogue and bearing"):
+        from_dict(doc)
