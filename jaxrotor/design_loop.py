@@ -102,6 +102,20 @@ def minimise(terms, u0, wrt, steps, optimizer, eccentricity_limit, progress):
     return j0, history
 
 
+def with_values(tree, wrt, values):
+    """``tree`` with the leaf at each dotted path of ``wrt`` set to the matching ``values``."""
+    for i, path in enumerate(wrt):
+        tree = replace(tree, path, values[i])
+    return tree
+
+
+def as_floats(tree):
+    """``tree`` with its scalar arrays as Python floats (a design result, ready to save)."""
+    return jax.tree_util.tree_map(
+        lambda x: float(x) if isinstance(x, jax.Array) and x.ndim == 0 else x, tree
+    )
+
+
 def smooth_max(x, width=0.01):
     """A smooth maximum of ``x`` (log-sum-exp at ``width``), within ``width`` ln n of max."""
     return width * jax.scipy.special.logsumexp(x / width) - width * jnp.log(x.shape[0])
@@ -144,15 +158,9 @@ def design(
     bj = jnp.asarray(b)
     optimizer = optimizer or optax.adam(0.2)
 
-    def with_values(v):
-        q = params
-        for i, path in enumerate(wrt):
-            q = replace(q, path, v[i])
-        return q
-
     def terms(u):
         v = to_physical(u, bj)
-        q = with_values(v)
+        q = with_values(params, wrt, v)
         value, _, details = evaluate(objective, q, return_details=True)
         eps = jnp.concatenate([res.channels["journal_eccentricity_ratio"] for res, _ in details])
         eps_max = smooth_max(eps)
@@ -163,6 +171,5 @@ def design(
     u0 = to_unconstrained(np.array([float(get(params, p)) for p in wrt]), b)
     j0, history = minimise(terms, u0, wrt, steps, optimizer, eccentricity_limit, progress)
     best = min(history, key=lambda r: r["loss"])
-    final = with_values(jnp.asarray([best["params"][p] for p in wrt]))
-    final = jax.tree_util.tree_map(lambda x: float(x) if isinstance(x, jax.Array) else x, final)
+    final = as_floats(with_values(params, wrt, jnp.asarray([best["params"][p] for p in wrt])))
     return DesignResult(final, history, j0, best["objective"], tuple(wrt))

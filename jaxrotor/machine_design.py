@@ -12,7 +12,6 @@ a transient, then a record. The design variables are paths into the machine, e.g
 
 from __future__ import annotations
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
@@ -23,12 +22,14 @@ from .components import BallBearing, SqueezeFilmDamper
 from .design_loop import (
     DEFAULT_BOUNDS,
     DesignResult,
+    as_floats,
     minimise,
     smooth_max,
     to_physical,
     to_unconstrained,
+    with_values,
 )
-from .params import ParameterError, get, replace
+from .params import ParameterError, get
 
 DEFAULT_VARIABLES = ("radial_clearance", "retainer_stiffness", "viscosity")
 DEFAULT_LINES = ("f_i-f", "f_i", "f_i+f", "2f_i-f", "2f_i", "2f_i+f")
@@ -125,16 +126,16 @@ def design(
     freqs = [analysis.line_frequency(label, bearing, speed) for label in lines]
     bj = jnp.asarray(b)
 
-    def with_values(v):
-        m = machine
-        for i, path in enumerate(wrt):
-            m = replace(m, path, v[i])
-        return m
-
     def terms(u):
         v = to_physical(u, bj)
         amps, eps, sag = line_amplitudes(
-            with_values(v), speed, freqs, dt=dt, skip=skip, n_samples=n_samples, every=every
+            with_values(machine, wrt, v),
+            speed,
+            freqs,
+            dt=dt,
+            skip=skip,
+            n_samples=n_samples,
+            every=every,
         )
         return jnp.sqrt(jnp.mean(amps**2)), smooth_max(eps), sag, v
 
@@ -143,10 +144,7 @@ def design(
         terms, u0, wrt, steps, optimizer or optax.adam(0.2), eccentricity_limit, progress
     )
     best = min(history, key=lambda r: r["loss"])
-    final = with_values(jnp.asarray([best["params"][p] for p in wrt]))
-    final = jax.tree_util.tree_map(
-        lambda x: float(x) if isinstance(x, jax.Array) and x.ndim == 0 else x, final
-    )
+    final = as_floats(with_values(machine, wrt, jnp.asarray([best["params"][p] for p in wrt])))
     return DesignResult(final, history, j0, best["objective"], wrt)
 
 

@@ -154,6 +154,19 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
         )
 
 
+def peak_rows(peaks) -> list[dict]:
+    """summary.json's rows of :func:`jaxrotor.analysis.line_peaks`' peaks."""
+    return [
+        {
+            "frequency_hz": pk.frequency,
+            "amplitude_m": pk.amplitude,
+            "label": pk.label,
+            "measured": "at the line frequency" if pk.exact else "bin maximum",
+        }
+        for pk in peaks
+    ]
+
+
 def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float, defects) -> dict:
     """The labelled largest spectral lines of the disk and of each station with a defect
     (summary.json's ``peaks``): each labelled line measured at its exact frequency
@@ -167,17 +180,9 @@ def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float, 
     for channel in PEAK_CHANNELS:
         if channel not in channels or (channel.startswith("station") and channel not in stations):
             continue
-        out[channel] = [
-            {
-                "frequency_hz": pk.frequency,
-                "amplitude_m": pk.amplitude,
-                "label": pk.label,
-                "measured": "at the line frequency" if pk.exact else "bin maximum",
-            }
-            for pk in analysis.line_peaks(
-                channels[channel], time, sample_rate, bearing, speed, kinds=kinds
-            )
-        ]
+        out[channel] = peak_rows(
+            analysis.line_peaks(channels[channel], time, sample_rate, bearing, speed, kinds=kinds)
+        )
     out["note"] = (
         "peaks of the Hann-windowed amplitude spectrum, named n f_i +- m f, k Nf_cage +- m f, "
         "b f_b +- c f_cage (the families of the run's defect kinds) when a line "
@@ -216,17 +221,11 @@ def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed:
     wanted += [y_of(s.node) for s in faulty]
     out = {}
     for channel in dict.fromkeys(wanted):
-        out[channel] = [
-            {
-                "frequency_hz": pk.frequency,
-                "amplitude_m": pk.amplitude,
-                "label": pk.label,
-                "measured": "at the line frequency" if pk.exact else "bin maximum",
-            }
-            for pk in analysis.line_peaks(
+        out[channel] = peak_rows(
+            analysis.line_peaks(
                 channels[channel], time, sample_rate, reference.bearing, speed, kinds=kinds
             )
-        ]
+        )
     out["note"] = (
         "as jaxrotor simulate's peaks, named from the defective bearing's geometry "
         f"(node {reference.node})"
