@@ -200,6 +200,26 @@ def frequencies_table(bearing, speed: float) -> dict:
     return {**analysis.fault_frequencies(bearing, speed), "names": analysis.FREQUENCY_NAMES}
 
 
+def protocol_from_args(args):
+    """The run's :class:`jaxrotor.Protocol` from the protocol flags."""
+    import jaxrotor
+
+    return jaxrotor.make_protocol(
+        args.speed,
+        dt=args.dt,
+        transient_periods=args.transient_periods,
+        transient_seconds=args.transient_seconds,
+        record_seconds=args.record,
+        sample_rate=args.sample_rate,
+        initial_state=args.initial_state,
+    )
+
+
+def default_out() -> Path:
+    """./results/simulate-<date-time>."""
+    return Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
+
+
 def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
     """summary.json's ``peaks`` of a machine run: the labelled largest lines of the y of each
     unbalanced disk or mass and of each node that carries a defective ball bearing, named from
@@ -244,16 +264,8 @@ def run_machine(args: argparse.Namespace) -> int:
     from ..files import save_npz, write_json
 
     machine = load_machine(args)
-    protocol = jaxrotor.make_protocol(
-        args.speed,
-        dt=args.dt,
-        transient_periods=args.transient_periods,
-        transient_seconds=args.transient_seconds,
-        record_seconds=args.record,
-        sample_rate=args.sample_rate,
-        initial_state=args.initial_state,
-    )
-    out = args.out or Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
+    protocol = protocol_from_args(args)
+    out = args.out or default_out()
     args.out_folder = OutputFolder(out)
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
     if not args.quiet:
@@ -328,18 +340,10 @@ def run(args: argparse.Namespace) -> int:
     )
     params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
     jaxrotor.validate(params)
-    protocol = jaxrotor.make_protocol(
-        args.speed,
-        dt=args.dt,
-        transient_periods=args.transient_periods,
-        transient_seconds=args.transient_seconds,
-        record_seconds=args.record,
-        sample_rate=args.sample_rate,
-        initial_state=args.initial_state,
-    )
+    protocol = protocol_from_args(args)
     jaxrotor.check_resolution(params, args.speed, protocol.dt)
     check_spectra(params, args.speed, protocol, args.record)
-    out = args.out or Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
+    out = args.out or default_out()
     args.out_folder = OutputFolder(out)
     if args.centre_damper:
         params = jaxrotor.centre_damper(params, args.speed)
