@@ -592,28 +592,83 @@ def plot_machine(machine, *, ax=None, title=None):
         span = z[-1] if len(z) else 1.0
         xs = np.linspace(0, span if span > 0 else 1.0, len(machine.point_nodes) + 2)[1:-1]
         y = -1.9 * top
+        where = {machine.shaft_nodes + i: (float(x), y) for i, x in enumerate(xs)}
+        where.update({i: (zi, 0.0) for i, zi in enumerate(z)})
+        ground = y - 0.5 * top
+        for sp in machine.springs:  # springs and dashpots between nodes, or down to ground
+            a = where.get(sp.node)
+            b = where.get(sp.other, (a[0] + 0.04 * (span or 1.0), ground) if a else None)
+            if a is None or b is None:
+                continue
+            kind = []
+            if float(sp.stiffness) > 0:
+                kind.append(f"k {float(sp.stiffness):.3g} N/m")
+            if float(sp.damping) > 0:
+                kind.append(f"c {float(sp.damping):.3g} N s/m")
+            gap = abs(b[0] - a[0]) / max(float(xs[1] - xs[0]) if len(xs) > 1 else 1.0, 1e-12)
+            rad = -0.25 if gap > 1.5 else 0.0  # a spring past a node: an arc above the row
+            ax.annotate(
+                "",
+                xy=b,
+                xytext=a,
+                arrowprops={
+                    "arrowstyle": "-",
+                    "color": "0.45",
+                    "lw": 1.0,
+                    "connectionstyle": f"arc3,rad={rad}",
+                },
+            )
+            mid_x, mid_y = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2
+            if rad:  # at the arc's top (arc3 bends by rad times the chord, in display units)
+                mid_y = mid_y + 0.43 * (gap / 2.0)
+            ax.annotate(
+                ", ".join(kind), (mid_x, mid_y), fontsize=6, color="0.35", ha="center", va="bottom"
+            )
+        for sup in machine.supports:  # bearings on point nodes: a red/green bar to the housing
+            if isinstance(sup, comp.SqueezeFilmDamper) or sup.node not in where:
+                continue
+            a = where[sup.node]
+            b = where.get(sup.housing, (a[0] - 0.04 * (span or 1.0), ground))
+            faulty = isinstance(sup, comp.BallBearing) and bool(sup.defects)
+            ax.plot([a[0], b[0]], [a[1], b[1]], color="C3" if faulty else "C2", lw=3, alpha=0.7)
+            label = "ball bearing" if isinstance(sup, comp.BallBearing) else "linear bearing"
+            if faulty:
+                label += "\n" + ", ".join(f"{d.kind} defect" for d in sup.defects)
+            ax.annotate(label, b, fontsize=6, color="C3" if faulty else "C2", ha="center", va="top")
         for x, name in zip(xs, machine.point_nodes, strict=True):
             mass = sum(float(p.mass) for p in machine.masses if names[p.node] == name)
-            ax.plot([x], [y], "o", ms=10, mfc="C4", mec="k")
+            ax.plot([x], [y], "o", ms=10, mfc="C4", mec="k", zorder=3)
             ax.annotate(
                 f"{name}\n{mass:.3g} kg",
                 (x, y),
-                xytext=(0, -8),
+                xytext=(0, 8),
                 textcoords="offset points",
                 ha="center",
-                va="top",
+                va="bottom",
                 fontsize=7,
             )
         ax.annotate(
-            "point nodes (x, y)", (0.01, 0.02), xycoords="axes fraction", fontsize=7, color="C4"
+            "point nodes (x, y); bars: bearings to their housing; lines: springs and dashpots",
+            (0.01, 0.02),
+            xycoords="axes fraction",
+            fontsize=7,
+            color="C4",
         )
-        top = max(top, 2.6 * top)
+        top = max(top, 2.8 * top)
+        if not machine.elements:  # a lumped machine: the axes carry no lengths
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_xlim(-0.05, 1.05)
+            ax.set_ylim(ground - 0.6, y + 0.9)
+            ax.set_title(title or machine.name, fontsize=9)
+            return ax
     left = -0.05 * (z[-1] if len(z) and z[-1] > 0 else 1.0)
     right = (z[-1] if len(z) and z[-1] > 0 else 1.0) * 1.05
     ax.set_xlim(left, right)
     ax.set_ylim(-1.15 * top, 1.15 * top)
-    ax.set_xlabel("axial position z [mm]")
-    ax.set_ylabel("radius [mm]")
+    if machine.elements:
+        ax.set_xlabel("axial position z [mm]")
+        ax.set_ylabel("radius [mm]")
     ax.set_title(title or machine.name, fontsize=9)
     ax.grid(alpha=0.2)
     return ax
