@@ -499,3 +499,22 @@ def test_a_catalogue_bearing_by_either_key():
     doc["bearing"][0]["catalogue"] = "6205"
     with pytest.raises(MachineFileError, match="both catalogue and bearing"):
         from_dict(doc)
+
+
+def test_machine_command_prints_the_machine_and_draws_it(tmp_path, capsys):
+    """`jaxrotor machine FILE`: the total mass printed is the shaft's rho pi d^2 L / 4 plus the
+    two hollow disks' rho pi (D^2 - d^2) w / 4 (Friswell 5.9.1: 107.1 kg); machine.png is
+    written, for a shaft machine and for the lumped paper machine."""
+    import re
+
+    from jaxrotor.cli import main
+
+    assert main(["machine", str(EXAMPLES / "friswell_5_9_1.toml"), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    shaft = RHO * math.pi * 0.05**2 / 4 * 1.5
+    disks = sum(RHO * math.pi * (D**2 - 0.05**2) / 4 * 0.07 for D in (0.28, 0.35))
+    total = float(re.search(r"total mass ([0-9.]+) kg", out).group(1))  # pyright: ignore[reportOptionalMemberAccess]
+    assert total == pytest.approx(shaft + disks, rel=1e-3)
+    assert "degrees of freedom: 28" in out and (tmp_path / "machine.png").stat().st_size > 10_000
+    assert main(["machine", str(EXAMPLES / "paper.toml"), "--out", str(tmp_path / "p")]) == 0
+    assert (tmp_path / "p" / "machine.png").exists()
