@@ -63,9 +63,7 @@ def _pair_dofs(layout: Layout, a: int, b: int) -> np.ndarray:
 def _two_point(block2, a: int, b: int):
     """The 4x4 (or 2x2 with ground) matrix of a 2x2 ``block2`` joining translations a and b:
     [[B, -B], [-B, B]]."""
-    if b == GROUND:
-        return block2
-    if a == GROUND:
+    if GROUND in (a, b):
         return block2
     return jnp.block([[block2, -block2], [-block2, block2]])
 

@@ -33,6 +33,7 @@ import numpy as np
 
 from . import integrate
 from . import modal as modal_module
+from .bearing import cage_speed_ratio
 from .components import (
     GROUND,
     BallBearing,
@@ -523,8 +524,6 @@ def linearize(
         pitches = []
         for s in nonlinear_supports(machine):
             if isinstance(s, BallBearing):
-                from .bearing import cage_speed_ratio
-
                 pitches.append(2 * np.pi / s.bearing.n_balls / float(cage_speed_ratio(s.bearing)))
         pitch = pitches[0] if pitches else 1.0
         angles = jnp.asarray(pitch * np.arange(ball_positions) / ball_positions)
@@ -791,6 +790,11 @@ def check_step(machine: Machine, speed: float, dt: float) -> float:
     contact stiffness, the damper's film) must have |lambda| dt <= :data:`RK4_LIMIT`. Returns
     |lambda|_max [1/s]."""
     _, a, _ = _start(machine, speed)
+    return _checked(a, speed, dt)
+
+
+def _checked(a, speed: float, dt: float) -> float:
+    """:func:`check_step` on the state matrix ``a`` of :func:`_start`."""
     fastest = float(np.max(np.abs(np.linalg.eigvals(np.asarray(a)))))
     if not math.isfinite(fastest):
         raise ParameterError(f"no static equilibrium found at speed = {speed:g} rad/s")
@@ -828,9 +832,10 @@ def simulate(
             f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
             f"{steps_per_sample}"
         )
-    check_step(machine, speed, dt)
+    _, a, q0 = _start(machine, speed)  # one equilibrium solve for the check and the start
+    _checked(a, speed, dt)
     if isinstance(initial_state, str):
-        y0 = equilibrium_state(machine, speed)
+        y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
     else:
         y0 = jnp.asarray(initial_state, dtype=float)
     skip = transient_steps // steps_per_sample
