@@ -711,3 +711,173 @@ def plot_machine_campbell(campbell, *, ax=None, title=None, units="rad/s"):
     if title:
         ax.set_title(title, fontsize=9)
     return ax
+
+
+# ----------------------------------------------------------------------------- diagnosis
+
+FAMILY_COLOURS = {"BPFO": "C0", "BPFI": "C3", "BSF": "C2", "FTF": "C4"}
+FAULT_WORDS = {"BPFO": "outer race", "BPFI": "inner race", "BSF": "ball (2 BSF)", "FTF": "cage"}
+
+
+def plot_kurtogram(kurtogram, *, ax=None, title=None):
+    """The fast kurtogram: each band's kurtosis over frequency [Hz] (x) and the tree's level (y),
+    the chosen band outlined."""
+    ax = _axes(ax)
+    image = kurtogram.image()
+    nyquist = 0.5 * kurtogram.sample_rate
+    n = len(kurtogram.levels)
+    mesh = ax.imshow(
+        image,
+        aspect="auto",
+        origin="upper",
+        extent=(0.0, nyquist, n - 0.5, -0.5),
+        cmap="viridis",
+        interpolation="nearest",
+    )
+    ax.set_yticks(range(n), [f"{lv:g}" for lv in kurtogram.levels])
+    lo, hi = kurtogram.band_hz
+    row = kurtogram.levels.index(kurtogram.level)
+    from matplotlib.patches import Rectangle
+
+    ax.add_patch(Rectangle((lo, row - 0.5), hi - lo, 1.0, fill=False, ec="w", lw=1.5))
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("level (log2 of bands)")
+    ax.figure.colorbar(mesh, ax=ax, label="kurtosis [-]", pad=0.01)
+    ax.set_title(
+        title
+        or f"fast kurtogram: band {lo:.0f}-{hi:.0f} Hz (level {kurtogram.level:g}, kurtosis "
+        f"{kurtogram.max_kurtosis:.3g})",
+        fontsize=9,
+    )
+    return ax
+
+
+def plot_diagnosed_envelope(diagnosis, *, ax=None, unit=None, f_max=None, title=None):
+    """The squared-envelope spectrum with each family's harmonics (triangles) and sidebands
+    (dots) marked where they were found, and the nominal harmonics as faint ticks."""
+    ax = _axes(ax)
+    freqs, amps = diagnosis.envelope_freqs, diagnosis.envelope
+    top = max(m.spec.fundamental_hz * (m.spec.harmonics + 0.5) for m in diagnosis.families)
+    f_max = f_max or min(top, freqs[-1])
+    sel = (freqs > 0) & (freqs <= f_max)
+    ax.plot(freqs[sel], amps[sel], color="0.35", lw=0.7)
+    peak = float(np.max(amps[sel])) if np.any(sel) else 1.0
+    for m in diagnosis.families:
+        colour = FAMILY_COLOURS[m.spec.name]
+        alpha = 1.0 if m.detected else 0.4  # a family without its fundamental: faint
+        for k in range(1, m.spec.harmonics + 1):
+            ax.axvline(k * m.spec.fundamental_hz, color=colour, lw=0.5, alpha=0.25, ls=":")
+        if m.harmonics:
+            ax.plot(
+                [h.frequency_hz for h in m.harmonics],
+                [h.amplitude * 1.08 for h in m.harmonics],
+                "v",
+                color=colour,
+                alpha=alpha,
+                ms=6,
+                label=f"{m.spec.name} ({FAULT_WORDS[m.spec.name]}): {len(m.harmonics)} of "
+                f"{m.spec.harmonics}, score {m.score:.0f} dB"
+                + ("" if m.detected else " (not detected)"),
+            )
+        if m.sidebands:
+            ax.plot(
+                [s.frequency_hz for s in m.sidebands],
+                [s.amplitude * 1.08 for s in m.sidebands],
+                "o",
+                color=colour,
+                alpha=alpha,
+                ms=3.5,
+                mfc="none",
+                label=f"{m.spec.name} ±{m.spec.sideband} sidebands: {len(m.sidebands)}",
+            )
+    ax.set_xlim(0, f_max)
+    ax.set_ylim(0, 1.25 * peak)
+    ax.set_xlabel("frequency [Hz]")
+    squared = f"[{unit}²]" if unit else "[signal unit²]"
+    ax.set_ylabel(f"squared envelope {squared}")
+    lo, hi = diagnosis.band_hz
+    ax.set_title(
+        title
+        or f"squared-envelope spectrum, band {lo:.0f}-{hi:.0f} Hz: verdict {diagnosis.verdict!r}",
+        fontsize=9,
+    )
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_raw_spectrum(diagnosis, *, ax=None, unit=None, title=None):
+    """The record's amplitude spectrum on a log scale, the demodulation band shaded."""
+    ax = _axes(ax)
+    freqs, amps = diagnosis.freqs, diagnosis.spectrum
+    sel = freqs > 0
+    ax.semilogy(freqs[sel], np.maximum(amps[sel], 1e-300), color="0.3", lw=0.5)
+    ax.axvspan(*diagnosis.band_hz, color="C1", alpha=0.2, label="demodulation band")
+    ax.set_xlim(0, freqs[-1])
+    positive = amps[sel][amps[sel] > 0]
+    if positive.size:
+        ax.set_ylim(np.percentile(positive, 1), 2 * positive.max())
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"amplitude [{unit or 'signal unit'}]")
+    ax.set_title(title or "raw spectrum (Hann)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3, which="both")
+    return ax
+
+
+def plot_diagnosis(diagnosis, *, unit=None, title=None):
+    """The figure of ``diagnosis.png``: the kurtogram, the envelope spectrum with the families
+    marked, the raw spectrum."""
+    fig, axes = new_figure(3, 1, figsize=(10, 11))
+    if diagnosis.kurtogram is not None:
+        plot_kurtogram(diagnosis.kurtogram, ax=axes[0])
+    else:
+        axes[0].text(0.5, 0.5, "band given (no kurtogram)", ha="center", va="center")
+        axes[0].set_axis_off()
+    plot_diagnosed_envelope(diagnosis, ax=axes[1], unit=unit)
+    plot_raw_spectrum(diagnosis, ax=axes[2], unit=unit)
+    if title:
+        fig.suptitle(f"{title}: verdict {diagnosis.verdict!r}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def plot_model_beside(measured, simulated: dict, distance: dict | None = None):
+    """The measured envelope spectrum beside each simulated defect's, each normalised to its
+    largest line (the model's and the record's units and sensors differ), with the fault
+    families marked; ``distance`` {kind: dB} is the structure distance in each title."""
+    kinds = list(simulated)
+    fig, axes = new_figure(len(kinds) + 1, 1, figsize=(10, 2.6 * (len(kinds) + 1)), squeeze=False)
+    panels = [("measured", measured)] + [(k, simulated[k]) for k in kinds]
+    f_max = max(m.spec.fundamental_hz * (m.spec.harmonics + 0.5) for m in measured.families)
+    for ax, (name, d) in zip(axes[:, 0], panels, strict=True):
+        freqs, amps = d.envelope_freqs, d.envelope
+        sel = (freqs > 0) & (freqs <= f_max)
+        scale = float(np.max(amps[sel])) if np.any(sel) else 1.0
+        ax.plot(freqs[sel], amps[sel] / scale, color="0.3", lw=0.7)
+        for m in d.families:
+            colour = FAMILY_COLOURS[m.spec.name]
+            if m.harmonics:
+                ax.plot(
+                    [h.frequency_hz for h in m.harmonics],
+                    [h.amplitude / scale * 1.05 for h in m.harmonics],
+                    "v",
+                    color=colour,
+                    alpha=1.0 if m.detected else 0.35,
+                    ms=5,
+                    label=m.spec.name + ("" if m.detected else " (not detected)"),
+                )
+        label = "measured" if name == "measured" else f"model, {name} defect"
+        if distance and name in distance:
+            label += f": structure distance {distance[name]:.1f} dB"
+        ax.set_title(f"{label} (verdict {d.verdict!r})", fontsize=9)
+        ax.set_xlim(0, f_max)
+        ax.set_ylim(0, 1.2)
+        ax.set_ylabel("SES / max [-]")
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="upper right", ncol=4)
+    axes[-1, 0].set_xlabel("frequency [Hz]")
+    fig.tight_layout()
+    return fig

@@ -1,7 +1,7 @@
 """The ``jaxrotor`` command: a thin layer over the API, one module per subcommand.
 
     jaxrotor simulate | sweep | design | reproduce | modes | campbell | machine | runup | jump |
-    identify | uncertainty
+    identify | uncertainty | diagnose
     [flags]
     (jaxrotor SUBCOMMAND --help)
 
@@ -27,6 +27,7 @@ import warnings
 from . import (
     campbell,
     design,
+    diagnose,
     identify,
     jump,
     machine,
@@ -51,6 +52,7 @@ SUBCOMMANDS = (
     jump,
     identify,
     uncertainty,
+    diagnose,
 )
 
 

@@ -1,0 +1,285 @@
+"""jaxrotor.diagnosis against signals whose answer is known, closed forms, and the MFPT records.
+
+The synthetic records are built here from their definition (impacts at a fault rate ringing a
+resonance in noise, :func:`jaxrotor.diagnosis.synthetic_record`); the MFPT tests read
+``../shared/data/mfpt`` and skip when it is absent (CC BY-NC-SA data, never copied here).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jaxrotor import diagnosis as dg
+
+MFPT = Path(__file__).resolve().parents[2] / "shared" / "data" / "mfpt"
+MFPT_ORDERS = "BPFO=3.245,BPFI=4.755,BSF=2.5564,FTF=0.5935"
+# the NICE bearing of the MFPT set (its README): 8 balls of 0.235 in on a 1.245 in pitch, 0 deg
+NICE = (8, 0.235 * 0.0254, 1.245 * 0.0254)
+FAULT = dg.fault_frequencies(25.0, *NICE)
+
+
+# ----------------------------------------------------------------------------- fault frequencies
+
+
+def test_fault_frequencies_match_the_published_values_of_the_mfpt_bearing():
+    # published with the data set: BPFO 81.125, BPFI 118.875, BSF 63.91 Hz at 25 Hz
+    assert FAULT.bpfo == pytest.approx(81.125, rel=2e-4)
+    assert FAULT.bpfi == pytest.approx(118.875, rel=2e-4)
+    assert FAULT.bsf == pytest.approx(63.91, rel=1e-3)
+    # the identities of rolling kinematics: BPFO + BPFI = N f_r, BPFO = N FTF
+    assert FAULT.bpfo + FAULT.bpfi == pytest.approx(8 * 25.0, rel=1e-14)
+    assert FAULT.bpfo == pytest.approx(8 * FAULT.ftf, rel=1e-14)
+
+
+def test_fault_frequencies_agree_with_the_bearing_model():
+    from jaxrotor import paper_parameters
+    from jaxrotor.bearing import characteristic_frequencies
+
+    b = paper_parameters().bearing
+    speed = 2 * math.pi * 30.0
+    model = characteristic_frequencies(b, speed)
+    ff = dg.fault_frequencies(30.0, b.n_balls, b.ball_diameter, b.pitch_diameter)
+    assert float(model.cage) == pytest.approx(ff.ftf, rel=1e-12)
+    assert float(model.ball_pass_inner) == pytest.approx(ff.bpfi, rel=1e-12)
+    assert float(model.ball_spin) == pytest.approx(ff.bsf, rel=1e-12)
+    assert float(model.ball_pass_outer) == pytest.approx(ff.bpfo, rel=1e-12)
+
+
+def test_contact_angle_lowers_the_geometric_ratio():
+    a = dg.fault_frequencies(25.0, *NICE, contact_angle=math.radians(40))
+    r = NICE[1] * math.cos(math.radians(40)) / NICE[2]
+    assert a.bpfi == pytest.approx(4 * 25 * (1 + r), rel=1e-14)
+
+
+def test_orders_roundtrip_and_errors():
+    ff = dg.fault_frequencies_from_orders(25.0, FAULT.orders())
+    assert ff == pytest.approx(FAULT)
+    with pytest.raises(ValueError, match="missing FTF"):
+        dg.fault_frequencies_from_orders(25.0, {"BPFO": 3, "BPFI": 5, "BSF": 2.5})
+    with pytest.raises(ValueError, match="BPFI = -1"):
+        dg.fault_frequencies_from_orders(25.0, {"BPFO": 3, "BPFI": -1, "BSF": 2.5, "FTF": 0.4})
+
+
+def test_geometry_from_orders_inverts_the_kinematics():
+    from jaxrotor.diagnosis_model import geometry_from_orders
+
+    g = geometry_from_orders(FAULT.orders(), NICE[2])
+    assert g.n_balls == 8
+    assert g.ball_diameter == pytest.approx(NICE[1], rel=1e-12)
+    with pytest.raises(ValueError, match="whole number of balls"):
+        geometry_from_orders({"BPFO": 3.3, "BPFI": 4.2, "BSF": 2.0, "FTF": 0.4}, 0.03)
+
+
+# ----------------------------------------------------------------------------- shaft speed
+
+
+def test_shaft_speed_from_a_tacho_pulse_train():
+    fs, f = 10_000.0, 24.713
+    t = np.arange(int(3 * fs)) / fs
+    tacho = 5.0 * ((t * f * 2) % 1.0 < 0.1)  # two pulses a revolution, 0/5 V
+    assert dg.shaft_speed_from_tacho(tacho, fs, pulses_per_rev=2) == pytest.approx(f, rel=2e-5)
+    with pytest.raises(ValueError, match="constant"):
+        dg.shaft_speed_from_tacho(np.ones(100), fs)
+
+
+def test_shaft_speed_refined_from_its_harmonics():
+    fs, f = 20_000.0, 24.81
+    rng = np.random.default_rng(1)
+    t = np.arange(int(4 * fs)) / fs
+    x = sum(np.cos(2 * np.pi * k * f * t + k) / k for k in range(1, 5))
+    x = x + 0.5 * rng.standard_normal(len(t))
+    # 0.25 Hz resolution; the interpolated peak lands within a twentieth of it
+    assert dg.refine_shaft_speed(x, fs, 25.0) == pytest.approx(f, abs=0.0125)
+
+
+# ----------------------------------------------------------------------------- the signal
+
+
+def test_spectral_kurtosis_of_noise_and_of_a_tone():
+    rng = np.random.default_rng(2)
+    fs = 10_000.0
+    f, sk = dg.spectral_kurtosis(rng.standard_normal(200_000), fs, 128)
+    inner = (f > 200) & (f < 4800)
+    assert abs(np.mean(sk[inner])) < 0.02  # Gaussian: 0
+    t = np.arange(200_000) / fs
+    f, sk = dg.spectral_kurtosis(np.cos(2 * np.pi * 1250.0 * t), fs, 128)
+    assert sk[np.argmin(abs(f - 1250.0))] == pytest.approx(-1.0, abs=1e-6)  # a tone: -1
+
+
+def test_kurtosis_of_a_band_envelope_closed_forms():
+    rng = np.random.default_rng(3)
+    c = rng.standard_normal(400_000) + 1j * rng.standard_normal(400_000)
+    assert dg._kurtosis(c) == pytest.approx(0.0, abs=0.02)  # circular Gaussian
+    assert dg._kurtosis(np.exp(1j * np.linspace(0, 50, 1000))) == pytest.approx(-1.0)
+    # one impulse in M samples: E|c|^4 / (E|c|^2)^2 = M
+    spike = np.zeros(500, complex)
+    spike[7] = 3.0
+    assert dg._kurtosis(spike) == pytest.approx(500 - 2.0)
+
+
+def test_kurtogram_tree_and_bands():
+    assert dg.band_counts(3) == [1, 2, 3, 4, 6, 8]
+    rng = np.random.default_rng(4)
+    k = dg.fast_kurtogram(rng.standard_normal(2**14), 1000.0, max_level=4)
+    assert k.levels == (0.0, 1.0, 1.6, 2.0, 2.6, 3.0, 3.6, 4.0)
+    assert [len(v) for v in k.kurtosis] == [1, 2, 3, 4, 6, 8, 12, 16]
+    assert k.image().shape == (8, 48)
+    narrow = dg.fast_kurtogram(rng.standard_normal(2**14), 1000.0, min_bandwidth_hz=100.0)
+    assert min(500.0 / len(v) for v in narrow.kurtosis) >= 100.0
+
+
+def test_squared_envelope_of_an_am_tone_closed_form():
+    # x = (1 + m cos w_m t) cos w_c t: squared envelope
+    # 1 + m^2/2 + 2 m cos w_m t + m^2/2 cos 2 w_m t
+    fs, fc, fm, m = 10_000.0, 2_000.0, 40.0, 0.5
+    t = np.arange(int(2 * fs)) / fs
+    x = (1 + m * np.cos(2 * np.pi * fm * t)) * np.cos(2 * np.pi * fc * t)
+    f, ses = dg.squared_envelope_spectrum(x, fs, (1_500.0, 2_500.0))
+    at = lambda freq: ses[np.argmin(abs(f - freq))]
+    assert at(fm) == pytest.approx(2 * m, rel=1e-3)
+    assert at(2 * fm) == pytest.approx(m * m / 2, rel=1e-3)
+
+
+def test_cepstral_prewhitening_flattens_the_spectrum_and_keeps_the_phase():
+    rng = np.random.default_rng(5)
+    x = np.convolve(rng.standard_normal(4096), [1.0, 0.9, 0.5], mode="same")
+    x = x + 3 * np.cos(2 * np.pi * 0.1 * np.arange(4096))
+    w = dg.cepstral_prewhitening(x)
+    X, W = np.fft.rfft(x - x.mean())[1:-1], np.fft.rfft(w)[1:-1]
+    assert np.allclose(abs(W), 1.0, atol=1e-9)
+    assert np.allclose(np.angle(W / X), 0.0, atol=1e-9)
+
+
+# ----------------------------------------------------------------------------- diagnosis
+
+
+@pytest.mark.parametrize(
+    ("kind", "verdict", "family"),
+    [("inner", "inner", "BPFI"), ("outer", "outer", "BPFO"), ("ball", "ball", "BSF")],
+)
+def test_synthetic_fault_at_minus_10_db(kind, verdict, family):
+    """Impacts at a fault rate 1 % below nominal, ringing 3 kHz, at -10 dB SNR in noise."""
+    for seed in (0, 1):
+        x = dg.synthetic_record(kind, FAULT, snr_db=-10.0, slip=-0.01, seed=seed)
+        d = dg.diagnose(x, 20_000.0, FAULT)
+        lo, hi = d.band_hz
+        assert lo <= 3_000.0 <= hi, d.band_hz  # the kurtogram finds the resonance
+        assert d.verdict == verdict, d.evidence
+        match = d.family(family)
+        assert match.slip == pytest.approx(-0.01, abs=1.5e-3)
+        assert len(match.harmonics) >= 4
+    if kind == "inner":
+        assert len(match.sidebands) >= 4  # the +-f_r sidebands of the load-zone modulation
+
+
+def test_healthy_signal_gets_none():
+    for seed in range(4):
+        x = dg.synthetic_record("none", FAULT, snr_db=-10.0, seed=seed)
+        d = dg.diagnose(x, 20_000.0, FAULT)
+        assert d.verdict == "none", d.evidence
+
+
+def test_a_given_band_and_the_json_report():
+    x = dg.synthetic_record("outer", FAULT, seed=3)
+    d = dg.diagnose(x, 20_000.0, FAULT, band=(2_000.0, 4_000.0))
+    assert d.kurtogram is None and d.verdict == "outer"
+    report = json.loads(json.dumps(dg.as_json(d)))
+    assert report["band_hz"] == [2000.0, 4000.0]
+    assert set(report["families"]) == {"BPFO", "BPFI", "BSF", "FTF"}
+    bsf = report["families"]["BSF"]
+    assert bsf["nominal_hz"] == pytest.approx(FAULT.bsf)
+    assert bsf["line_spacing_hz"] == pytest.approx(2 * FAULT.bsf)
+    bpfo = report["families"]["BPFO"]
+    for key in ("nominal_hz", "measured_hz", "slip", "harmonics", "sidebands", "score"):
+        assert key in bpfo
+    assert bpfo["harmonics"][0]["order"] == 1
+
+
+def test_diagnose_refuses_a_rate_that_cannot_hold_the_families():
+    with pytest.raises(ValueError, match="sample rate"):
+        dg.diagnose(np.zeros(4096), 500.0, FAULT)
+
+
+# ----------------------------------------------------------------------------- the command
+
+
+def _write_mat(path: Path, x, fs):
+    from scipy.io import savemat
+
+    savemat(path, {"bearing": {"gs": x, "sr": fs, "rate": 25}})
+
+
+def test_diagnose_command_on_a_matlab_struct(tmp_path, capsys):
+    from jaxrotor.cli import main
+
+    x = dg.synthetic_record("inner", FAULT, seed=6)
+    _write_mat(tmp_path / "rec.mat", x, 20_000.0)
+    geometry = f"8,{NICE[1]},{NICE[2]},0"
+    argv = ["diagnose", str(tmp_path / "rec.mat"), "--channel", "bearing.gs"]
+    argv += ["--sample-rate", "bearing.sr", "--shaft-hz", "25", "--geometry", geometry]
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 0
+    report = json.loads((tmp_path / "out" / "diagnosis.json").read_text())
+    assert report["verdict"] == "inner"
+    assert report["record"]["sample_rate_hz"] == 20_000.0
+    assert (tmp_path / "out" / "diagnosis.png").stat().st_size > 10_000
+    assert "verdict 'inner'" in capsys.readouterr().out
+    # a missing field: exit 2, one line naming the file, the field and what is there
+    bad = ["diagnose", str(tmp_path / "rec.mat"), "--channel", "bearing.acc", "--shaft-hz", "25"]
+    assert main([*bad, "--orders", MFPT_ORDERS, "--out", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err
+    assert "bearing.acc" in err and "bearing.gs" in err and "rec.mat" in err
+
+
+def test_diagnose_command_needs_the_bearing_once(tmp_path, capsys):
+    from jaxrotor.cli import main
+
+    np.save(tmp_path / "x.npy", dg.synthetic_record("outer", FAULT))
+    argv = ["diagnose", str(tmp_path / "x.npy"), "--sample-rate", "20000", "--shaft-hz", "25"]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    assert "one of --geometry, --orders, --bearing" in capsys.readouterr().err
+    assert main([*argv, "--orders", "BPFO=3", "--out", str(tmp_path / "o")]) == 2
+    assert "missing" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------- MFPT records
+
+needs_mfpt = pytest.mark.skipif(not MFPT.is_dir(), reason="../shared/data/mfpt is absent")
+
+
+def _mfpt(name: str, tmp_path: Path) -> dict:
+    from jaxrotor.cli import main
+
+    argv = ["diagnose", str(MFPT / name), "--channel", "bearing.gs", "--sample-rate"]
+    argv += ["bearing.sr", "--shaft-hz", "25", "--orders", MFPT_ORDERS, "--out", str(tmp_path)]
+    assert main(argv) == 0
+    return json.loads((tmp_path / "diagnosis.json").read_text())
+
+
+@needs_mfpt
+def test_mfpt_inner_race_fault(tmp_path):
+    from jaxrotor.records import read_record
+
+    report = _mfpt("InnerRaceFault_vload_1.mat", tmp_path)
+    assert report["verdict"] == "inner"
+    bpfi = report["families"]["BPFI"]
+    # the envelope spectrum's own peak within the slip window, found here independently
+    rec = read_record(
+        MFPT / "InnerRaceFault_vload_1.mat", channel="bearing.gs", sample_rate="bearing.sr"
+    )
+    f, ses = dg.squared_envelope_spectrum(rec.signal, rec.sample_rate, tuple(report["band_hz"]))
+    window = (f > 118.875 * 0.98) & (f < 118.875 * 1.02)
+    peak = f[window][np.argmax(ses[window])]
+    assert abs(bpfi["measured_hz"] - peak) < 0.5
+    assert -0.02 < bpfi["slip"] < 0  # measured below nominal (the data's README: about 1 %)
+
+
+@needs_mfpt
+def test_mfpt_outer_race_fault(tmp_path):
+    report = _mfpt("OuterRaceFault_vload_1.mat", tmp_path)
+    assert report["verdict"] == "outer"
+    assert len(report["families"]["BPFO"]["harmonics"]) >= 4
