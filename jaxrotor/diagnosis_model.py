@@ -89,33 +89,40 @@ def simulated_acceleration(
 ):
     """``(signal, sample_rate)``: the vertical acceleration [m/s^2] of station B, whose bearing
     carries the defect, simulated at ``shaft_hz`` (RK4, dt 1e-5 s) after ``transient_periods``
-    shaft periods."""
-    import jax
-    import jax.numpy as jnp
-
-    from . import rotor
+    shaft periods (:func:`station_acceleration`)."""
     from .simulate import simulate
 
-    speed = 2 * math.pi * shaft_hz
     res = simulate(
         params,
-        speed,
+        2 * math.pi * shaft_hz,
         transient_periods=transient_periods,
         record_seconds=record_seconds,
         sample_rate=sample_rate,
         progress=progress,
     )
+    return station_acceleration(res), res.sample_rate
+
+
+def station_acceleration(result, coordinate: str = "station_b_y") -> np.ndarray:
+    """The acceleration [m/s^2] of one coordinate of a :class:`jaxrotor.SimulationResult` at each
+    sample, from the equations of motion at the recorded state (M^-1 f(t, q, v))."""
+    import jax
+    import jax.numpy as jnp
+
+    from . import rotor
+
+    params = result.params
     names = rotor.coordinate_names(params)
-    q = jnp.stack([jnp.asarray(res.channels[n]) for n in names], axis=1)
+    q = jnp.stack([jnp.asarray(result.channels[n]) for n in names], axis=1)
     v = jnp.stack(
-        [jnp.asarray(res.channels[n.replace("_x", "_vx").replace("_y", "_vy")]) for n in names],
+        [jnp.asarray(result.channels[n.replace("_x", "_vx").replace("_y", "_vy")]) for n in names],
         axis=1,
     )
-    model = rotor.build_model(params, speed, res.start_angle)
+    model = rotor.build_model(params, result.speed, result.start_angle)
     acc = jax.jit(jax.vmap(lambda t, qq, vv: rotor.accelerations(model, t, qq, vv)))(
-        jnp.asarray(res.absolute_time), q, v
+        jnp.asarray(result.absolute_time), q, v
     )
-    return np.asarray(acc[:, names.index("station_b_y")]), res.sample_rate
+    return np.asarray(acc[:, names.index(coordinate)])
 
 
 def signature(d: dg.Diagnosis) -> np.ndarray:

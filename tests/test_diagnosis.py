@@ -283,3 +283,44 @@ def test_mfpt_outer_race_fault(tmp_path):
     report = _mfpt("OuterRaceFault_vload_1.mat", tmp_path)
     assert report["verdict"] == "outer"
     assert len(report["families"]["BPFO"]["harmonics"]) >= 4
+
+
+# ----------------------------------------------------------------------------- the model beside
+
+
+def test_simulated_acceleration_is_newtons_law_at_station_b():
+    """m_B a_y = F_bearing,y + k (y_disk - y_B) - c_o v_B - m_B g (Eq. 18's station B row),
+    written out here from the recorded channels."""
+    import jaxrotor
+    from jaxrotor import diagnosis_model as dm
+
+    p = dm.model_parameters(dm.BearingGeometry(*NICE), "outer")
+    assert p.bearing.n_balls == 8 and p.bearing.ball_diameter == NICE[1]
+    res = jaxrotor.simulate(
+        p, 2 * math.pi * 25.0, transient_periods=20, record_seconds=0.05, sample_rate=50_000.0
+    )
+    a = dm.station_acceleration(res)
+    r, c = p.rotor, res.channels
+    force = (
+        c["bearing_b_fy"]
+        + r.shaft_stiffness * (c["disk_y"] - c["station_b_y"])
+        - r.station_damping * c["station_b_vy"]
+        - r.station_mass_b * r.gravity
+    )
+    assert np.max(abs(force / r.station_mass_b - a)) < 1e-12 * np.max(abs(a))
+
+
+def test_model_beside_a_synthetic_outer_race_record(tmp_path):
+    from jaxrotor.cli import main
+
+    np.save(tmp_path / "x.npy", dg.synthetic_record("outer", FAULT, seed=7))
+    argv = ["diagnose", str(tmp_path / "x.npy"), "--sample-rate", "20000", "--shaft-hz", "25"]
+    argv += ["--geometry", f"8,{NICE[1]},{NICE[2]},0", "--simulate", "inner,outer"]
+    argv += ["--sim-transient", "20", "--sim-record", "0.5", "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    report = json.loads((tmp_path / "o" / "diagnosis.json").read_text())
+    model = report["model"]
+    assert model["closest"] == "outer", model["structure_distance_db"]
+    assert model["simulated"]["outer"]["verdict"] == "outer"
+    assert model["simulated"]["inner"]["verdict"] == "inner"
+    assert (tmp_path / "o" / "model_beside.png").is_file()
