@@ -324,3 +324,24 @@ def test_model_beside_a_synthetic_outer_race_record(tmp_path):
     assert model["simulated"]["outer"]["verdict"] == "outer"
     assert model["simulated"]["inner"]["verdict"] == "inner"
     assert (tmp_path / "o" / "model_beside.png").is_file()
+
+
+def test_diagnose_command_with_a_tacho_and_a_catalogue_bearing(tmp_path):
+    from jaxrotor import catalogue
+    from jaxrotor.cli import main
+
+    g = catalogue.geometry("6205")
+    shaft = 29.3
+    ff = dg.fault_frequencies(shaft, g["n_balls"], g["ball_diameter"], g["pitch_diameter"])
+    x = dg.synthetic_record("outer", ff, seed=8)
+    t = np.arange(len(x)) / 20_000.0
+    tacho = np.where((t * shaft) % 1.0 < 0.05, 5.0, 0.0)  # one pulse a revolution
+    np.savez(tmp_path / "r.npz", acc=x, tacho=tacho, fs=np.array(20_000.0))
+    argv = ["diagnose", str(tmp_path / "r.npz"), "--channel", "acc", "--sample-rate", "fs"]
+    argv += ["--tacho", "tacho", "--bearing", "6205", "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    report = json.loads((tmp_path / "o" / "diagnosis.json").read_text())
+    assert report["shaft_hz"] == pytest.approx(shaft, rel=1e-4)
+    assert report["shaft_source"] == "tacho channel tacho"
+    assert report["verdict"] == "outer"
+    assert report["families"]["BPFO"]["nominal_hz"] == pytest.approx(ff.bpfo, rel=1e-4)
