@@ -9,47 +9,126 @@ Importing jaxrotor changes no global state: no JAX option, no environment variab
 ``jaxrotor`` command, the tests and the notebooks do), see :mod:`jaxrotor.runtime`.
 """
 
-from . import (  # plots imports matplotlib lazily
-    analysis,
-    bearing,
-    damper,
-    integrate,
-    plots,
-    rotor,
-    runtime,
-)
-from .bearing import characteristic_frequencies, contact_law
-from .damper import squeeze_film_force
-from .design_loop import design
-from .params import (
-    BearingParams,
-    DamperParams,
-    DefectParams,
-    ParameterError,
-    RotorParams,
-    SystemParams,
-    all_defects,
-    describe,
-    get,
-    healthy,
-    leaf_paths,
-    paper_parameters,
-    replace,
-    validate,
-)
-from .rotor import SystemModel, build_model, centre_damper, linear_matrices, static_equilibrium
-from .sensitivity import FaultLineObjective, make_objective, sensitivities
-from .simulate import (
-    CHANNEL_UNITS,
-    PlausibilityWarning,
-    Protocol,
-    SimulationDiverged,
-    SimulationResult,
-    check_resolution,
-    make_protocol,
-    simulate,
-)
-from .sweeps import sweep
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING
+
+# Names are imported on first use (PEP 562), so that `import jaxrotor` and the command's --help,
+# --version and argument errors do not import JAX (3 s): {name: the module that defines it}.
+_EXPORTS = {
+    "characteristic_frequencies": "bearing",
+    "contact_law": "bearing",
+    "squeeze_film_force": "damper",
+    "design": "design_loop",
+    **dict.fromkeys(
+        (
+            "BearingParams",
+            "DamperParams",
+            "DefectParams",
+            "ParameterError",
+            "RotorParams",
+            "SystemParams",
+            "all_defects",
+            "describe",
+            "get",
+            "healthy",
+            "leaf_paths",
+            "paper_parameters",
+            "replace",
+            "validate",
+        ),
+        "params",
+    ),
+    **dict.fromkeys(
+        ("SystemModel", "build_model", "centre_damper", "linear_matrices", "static_equilibrium"),
+        "rotor",
+    ),
+    **dict.fromkeys(("FaultLineObjective", "make_objective", "sensitivities"), "sensitivity"),
+    **dict.fromkeys(
+        (
+            "CHANNEL_UNITS",
+            "PlausibilityWarning",
+            "Protocol",
+            "SimulationDiverged",
+            "SimulationResult",
+            "check_resolution",
+            "make_protocol",
+            "simulate",
+        ),
+        "simulate",
+    ),
+    "sweep": "sweeps",
+}
+
+
+class _Package(types.ModuleType):
+    """The package's module type: a submodule named like an export (``simulate``) leaves the
+    export its name, as an eager ``from .simulate import simulate`` would."""
+
+    def __setattr__(self, name: str, value) -> None:
+        if name in _EXPORTS and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    else:  # a submodule: jaxrotor.machine, jaxrotor.study, ...
+        try:
+            value = importlib.import_module(f".{name}", __name__)
+        except ModuleNotFoundError as err:
+            if err.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module 'jaxrotor' has no attribute {name!r}") from None
+    globals()[name] = value
+    return value
+
+
+if TYPE_CHECKING:  # what the names are, for type checkers and editors
+    from . import analysis, bearing, damper, integrate, plots, rotor, runtime
+    from .bearing import characteristic_frequencies, contact_law
+    from .damper import squeeze_film_force
+    from .design_loop import design
+    from .params import (
+        BearingParams,
+        DamperParams,
+        DefectParams,
+        ParameterError,
+        RotorParams,
+        SystemParams,
+        all_defects,
+        describe,
+        get,
+        healthy,
+        leaf_paths,
+        paper_parameters,
+        replace,
+        validate,
+    )
+    from .rotor import (
+        SystemModel,
+        build_model,
+        centre_damper,
+        linear_matrices,
+        static_equilibrium,
+    )
+    from .sensitivity import FaultLineObjective, make_objective, sensitivities
+    from .simulate import (
+        CHANNEL_UNITS,
+        PlausibilityWarning,
+        Protocol,
+        SimulationDiverged,
+        SimulationResult,
+        check_resolution,
+        make_protocol,
+        simulate,
+    )
+    from .sweeps import sweep
 
 __version__ = "0.1.0"
 

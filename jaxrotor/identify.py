@@ -92,12 +92,11 @@ def parse_targets(items) -> list[Target]:
                 f"{where}.channel = {item['channel']!r}; allowed: {tuple(CHANNEL_UNITS)}"
             )
         numbers = {}
-        for key, least in (("speed", 0.0), ("amplitude", -1.0), ("sigma", 0.0)):
+        for key in ("speed", "amplitude", "sigma"):  # a line amplitude is a magnitude: > 0
             value = item[key]
             ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not ok or not math.isfinite(value) or value <= least:
-                bound = ">= 0" if key == "amplitude" else "> 0"
-                raise ParameterError(f"{where}.{key} = {value!r}; allowed: a finite number {bound}")
+            if not ok or not math.isfinite(value) or value <= 0:
+                raise ParameterError(f"{where}.{key} = {value!r}; allowed: a finite number > 0")
             numbers[key] = float(value)
         out.append(Target(item["line"], item["channel"], **numbers))
     return out

@@ -325,17 +325,58 @@ def _child(node: Any, name: str) -> Any:
     return node[int(name)] if isinstance(node, tuple) else getattr(node, name)
 
 
+def _has_child(node: Any, name: str) -> bool:
+    if isinstance(node, tuple):
+        return name.isdigit() and int(name) < len(node)
+    return dataclasses.is_dataclass(node) and name in {f.name for f in dataclasses.fields(node)}
+
+
+def _all_paths(params: Any, prefix: str = "") -> list[str]:
+    """Every field's dotted path (leaves and static choices, nested ones included)."""
+    out = []
+    for path, _, value in _members(params, prefix):
+        out += _all_paths(value, path + ".") if dataclasses.is_dataclass(value) else [path]
+    return out
+
+
+def _check_path(params: Any, path: str) -> None:
+    """A :class:`ParameterError` naming ``path`` and the valid paths nearest it, if it names no
+    field of ``params``."""
+    node, walked = params, []
+    for name in path.split("."):
+        if not _has_child(node, name):
+            import difflib
+
+            known = _all_paths(params) if dataclasses.is_dataclass(params) else []
+            near = difflib.get_close_matches(path, known, n=5, cutoff=0.5)
+            inside = ".".join(walked)
+            near = near or [k for k in known if k.startswith(inside)][:8]
+            raise ParameterError(
+                f"{path!r}: no such parameter ({name!r} is not a field of "
+                f"{inside or type(params).__name__}); near it: {', '.join(near) or '-'}"
+            )
+        node, walked = _child(node, name), [*walked, name]
+
+
 def get(params: Any, path: str) -> Any:
-    """Value at a dotted path, e.g. ``get(p, "damper.viscosity")``, ``"extra_defects.0.width"``."""
+    """Value at a dotted path, e.g. ``get(p, "damper.viscosity")``, ``"extra_defects.0.width"``;
+    a :class:`ParameterError` naming the path and its nearest valid ones if it names no field."""
+    _check_path(params, path)
     for name in path.split("."):
         params = _child(params, name)
     return params
 
 
 def replace(params: Any, path: str, value: Any) -> Any:
-    """A copy of ``params`` with the field at dotted ``path`` set to ``value``."""
+    """A copy of ``params`` with the field at dotted ``path`` set to ``value`` (a mistyped path:
+    as :func:`get`)."""
+    _check_path(params, path)
+    return _replace(params, path, value)
+
+
+def _replace(params: Any, path: str, value: Any) -> Any:
     head, _, rest = path.partition(".")
-    new = value if not rest else replace(_child(params, head), rest, value)
+    new = value if not rest else _replace(_child(params, head), rest, value)
     if isinstance(params, tuple):
         i = int(head)
         return (*params[:i], new, *params[i + 1 :])

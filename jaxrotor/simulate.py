@@ -119,7 +119,7 @@ def make_protocol(
     """
     if not (np.isfinite(dt) and dt > 0):
         raise ParameterError(f"dt = {dt!r}; allowed: a finite time step > 0 s")
-    if not (np.isfinite(sample_rate) and 0 < sample_rate <= 1.0 / dt):
+    if not (np.isfinite(sample_rate) and 0 < sample_rate <= (1.0 + 1e-12) / dt):
         raise ParameterError(
             f"sample_rate = {sample_rate!r} Hz; allowed: 0 < rate <= 1/dt = {1 / dt:g} Hz"
         )
@@ -144,6 +144,11 @@ def make_protocol(
     if not (np.isfinite(transient_seconds) and transient_seconds >= 0):
         raise ParameterError(
             f"transient_seconds = {transient_seconds!r}; allowed: a finite duration >= 0 s"
+        )
+    if not isinstance(initial_state, str):
+        raise ParameterError(
+            "make_protocol: initial_state is 'equilibrium', 'rest' or 'given' here; pass a state "
+            "array to simulate(initial_state=...), which then uses it"
         )
     if initial_state not in ("equilibrium", "rest", "given"):
         raise ParameterError(
@@ -377,7 +382,7 @@ def simulate(
     transient_seconds=None,
     record_seconds=1.0,
     sample_rate=10_000.0,
-    initial_state: Any = "equilibrium",
+    initial_state: Any = None,
     chunk_seconds=0.2,
     progress=None,
     protocol: Protocol | None = None,
@@ -391,9 +396,11 @@ def simulate(
       dt: RK4 step [s] (paper: 1e-5).
       transient_periods / transient_seconds: discarded transient (default 500 periods, paper).
       record_seconds: recorded duration [s]; sample_rate: output rate [Hz], 1/(dt n).
-      initial_state: ``"equilibrium"`` (at rest at the static equilibrium), ``"rest"``
-        (at rest at the bearing centres) or a state array (q, v) such as a previous
-        ``result.final_state``.
+      initial_state: ``"equilibrium"`` (at rest at the static equilibrium; the default),
+        ``"rest"`` (at rest at the bearing centres) or a state array (q, v) such as a previous
+        ``result.final_state``. With ``protocol``: None (the default) takes the protocol's; a
+        state array is used (the protocol's start is then "given"); a name that differs from
+        the protocol's is refused.
       chunk_seconds: simulated time per chunk on the concrete path (memory and progress).
       progress: None (silent, the default) or a callable receiving a
         :class:`SimulationProgress` before the run and after every chunk (the ``jaxrotor``
@@ -416,8 +423,18 @@ def simulate(
     (True, True)
     """
     given_state = None
-    if not isinstance(initial_state, str):
+    if initial_state is not None and not isinstance(initial_state, str):
         given_state, initial_state = jnp.asarray(initial_state, dtype=float), "given"
+    if protocol is not None and initial_state is not None:
+        if initial_state == "given" and given_state is not None:
+            protocol = dataclasses.replace(protocol, initial_state="given")
+        elif initial_state != protocol.initial_state:
+            raise ParameterError(
+                f"initial_state = {initial_state!r} but protocol.initial_state = "
+                f"{protocol.initial_state!r}; allowed: one of them (or a state array, which "
+                "the run then starts from)"
+            )
+    initial_state = "equilibrium" if initial_state is None else initial_state
     if protocol is None:
         if is_traced(speed):
             raise ParameterError(

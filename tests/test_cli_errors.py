@@ -168,7 +168,7 @@ def test_out_that_is_a_file_or_cannot_be_written(tmp_path):
     for out, named in (
         (a_file, "is a file"),
         (a_file / "below", "is a file"),
-        ("/proc/jaxrotor-test/out", "cannot create it"),
+        ("/proc/jaxrotor-test/out", "cannot create it: /proc does not allow a new folder"),
     ):
         proc = _cli(["simulate", "--out", str(out)])
         assert proc.returncode == 2 and named in proc.stderr and "--out" in proc.stderr
@@ -188,6 +188,31 @@ def test_version_and_help_with_defaults():
     ):
         assert default in help_text, default
     assert "START:STOP:COUNT" in _cli(["sweep", "--help"]).stdout
+
+
+def test_a_record_too_large_for_memory_is_refused_before_any_step(tmp_path, capsys):
+    out = tmp_path / "big"
+    assert cli.main(["simulate", "--record", "1e4", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "1e+08 samples" in err and "GB of memory" in err and "--sample-rate" in err, err
+    assert not out.exists()
+
+
+def test_help_version_and_argument_errors_import_neither_jax_nor_numpy():
+    """They answer before the 3 s import of JAX (the wall time: benchmarks/startup.py)."""
+    probe = (
+        "import sys, contextlib, io\n"
+        "from jaxrotor.cli import main\n"
+        "codes = []\n"
+        "for argv in (['--version'], ['simulate', '--help'], ['simulate', '--speed', 'abc'],\n"
+        "             ['diagnose', '--help'], ['sweep', '--speeds', 'x']):\n"
+        "    with contextlib.redirect_stdout(io.StringIO()), "
+        "contextlib.redirect_stderr(io.StringIO()):\n"
+        "        codes.append(main(argv))\n"
+        "print(codes, sorted(m for m in ('jax', 'numpy', 'matplotlib') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[0, 0, 2, 0, 2] []", out.stdout + out.stderr
 
 
 @pytest.mark.parametrize(

@@ -147,6 +147,8 @@ def test_targets_format_errors_name_the_entry():
         ({**good, "line": "3g"}, "targets[0].line"),
         ({**good, "channel": "shaft"}, "targets[0].channel"),
         ({**good, "sigma": 0}, "targets[0].sigma"),
+        ({**good, "amplitude": -1e-7}, "targets[0].amplitude = -1e-07; allowed: a finite"),
+        ({**good, "amplitude": 0.0}, "targets[0].amplitude"),
         ({k: v for k, v in good.items() if k != "speed"}, "missing ['speed']"),
     ):
         with pytest.raises(

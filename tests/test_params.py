@@ -111,3 +111,18 @@ def test_infinite_defect_depth_is_allowed_and_traced_values_skip_checks():
     jax.jit(lambda v: jaxrotor.validate(jaxrotor.replace(p, "rotor.disk_mass", v)).rotor.disk_mass)(
         -1.0
     )
+
+
+def test_a_mistyped_path_names_itself_and_the_paths_near_it():
+    p = jaxrotor.paper_parameters()
+    with pytest.raises(
+        jaxrotor.ParameterError,
+        match=r"'damper\.clearance': no such parameter.*"
+        r"near it: damper\.radial_clearance",
+    ):
+        jaxrotor.replace(p, "damper.clearance", 1e-4)
+    with pytest.raises(jaxrotor.ParameterError, match=r"'dampr\.viscosity'.*damper\.viscosity"):
+        jaxrotor.get(p, "dampr.viscosity")
+    with pytest.raises(jaxrotor.ParameterError, match="'0' is not a field of extra_defects"):
+        jaxrotor.get(p, "extra_defects.0.width")
+    assert jaxrotor.replace(p, "damper.viscosity", 0.03).damper.viscosity == 0.03

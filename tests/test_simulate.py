@@ -195,3 +195,25 @@ def test_silent_by_default_and_progress_goes_to_the_callback(capsys):
     assert [e.phase for e in events[1:]] == ["transient"] * 3 + ["record"] * 3  # 0.004 s chunks
     with pytest.raises(jaxrotor.ParameterError, match="progress"):
         jaxrotor.simulate(p, 100.0, progress=True, **kw)
+
+
+def test_initial_state_with_a_protocol_is_honoured_or_refused():
+    """A state array beside a protocol is the start (zeros = the "rest" start, run here by
+    name); a start name that differs from the protocol's is refused; make_protocol refuses an
+    array and says where it goes."""
+    p = jaxrotor.paper_parameters(contact_law="hertz")
+    proto = jaxrotor.make_protocol(100.0, transient_seconds=0.002, record_seconds=0.004)
+    rest = jaxrotor.make_protocol(
+        100.0, transient_seconds=0.002, record_seconds=0.004, initial_state="rest"
+    )
+    n = 2 * jaxrotor.rotor.n_dof(p)
+    given = jaxrotor.simulate(p, 100.0, protocol=proto, initial_state=np.zeros(n))
+    by_name = jaxrotor.simulate(p, 100.0, protocol=rest)
+    assert given.protocol.initial_state == "given"
+    np.testing.assert_array_equal(given.channels["disk_y"], by_name.channels["disk_y"])
+    equilibrium = jaxrotor.simulate(p, 100.0, protocol=proto)
+    assert not np.allclose(equilibrium.channels["disk_y"], by_name.channels["disk_y"])
+    with pytest.raises(jaxrotor.ParameterError, match=r"protocol\.initial_state = 'equilibrium'"):
+        jaxrotor.simulate(p, 100.0, protocol=proto, initial_state="rest")
+    with pytest.raises(jaxrotor.ParameterError, match="pass a state array to simulate"):
+        jaxrotor.make_protocol(100.0, initial_state=np.zeros(n))  # pyright: ignore[reportArgumentType]

@@ -108,10 +108,13 @@ def main(argv=None) -> int:
 
 
 def _run(args, name: str) -> int:
-    from .. import runtime
-    from ..params import ParameterError
-    from ..simulate import PlausibilityWarning, SimulationDiverged
-
+    try:  # JAX is imported here, after the arguments are checked (3 s): Ctrl-C here is one line
+        from .. import runtime
+        from ..params import ParameterError
+        from ..simulate import PlausibilityWarning, SimulationDiverged
+    except KeyboardInterrupt:
+        eprint(f"{name}: interrupted (Ctrl-C) while starting up; nothing written")
+        return 130
     try:
         try:
             runtime.setup(

@@ -11,8 +11,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 
 def eprint(*parts) -> None:
     print(*parts, file=sys.stderr, flush=True)
@@ -271,6 +269,8 @@ def number_list(text: str, flag: str) -> list[float]:
             count = int(n)
             if count < 1:
                 raise ValueError
+            import numpy as np  # here, so that --help and --version need no numpy
+
             values = [float(v) for v in np.linspace(float(a), float(b), count)]
         else:
             values = [float(v) for v in text.split(",") if v.strip()]
@@ -303,7 +303,11 @@ class OutputFolder:
         try:
             self.path.mkdir(parents=True, exist_ok=True)
         except OSError as err:
-            raise UsageError(f"{flag} = {path}: cannot create it ({err.strerror})") from None
+            # the nearest folder that exists is the one that refused: say so, not "no such file"
+            raise UsageError(
+                f"{flag} = {path}: cannot create it: {p} does not allow a new folder "
+                f"({err.strerror}); allowed: a folder you can write"
+            ) from None
         self.created = missing  # deepest first
         try:
             fd, probe = tempfile.mkstemp(dir=self.path, prefix=".jaxrotor-write-test-")
@@ -392,3 +396,48 @@ def print_sweep_progress(event) -> None:
         per_batch = event.elapsed_s / event.batch
         line += f", ~{per_batch * (event.n_batches - event.batch):.0f} s left"
     eprint(line)
+
+
+# measured step time of the paper's machine here, rounded up (BENCHMARKS.md: 3.3-4.0 us), for the
+# estimate a long run prints before it starts
+ESTIMATE_SECONDS_PER_STEP = 4e-6
+
+
+def available_memory_bytes() -> int | None:
+    """MemAvailable of /proc/meminfo [bytes], or the free physical pages; None if unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_request(protocol, n_outputs: int, seconds_per_step: float = ESTIMATE_SECONDS_PER_STEP):
+    """Before a run: refuse one whose recorded output cannot fit in the available memory (naming
+    the numbers and the flags that shrink it), and say the time of one over about 10 minutes.
+
+    ``n_outputs``: values kept per sample (channels and state). The estimate counts each sample
+    twice (the chunks, then the joined record) in float64."""
+    steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
+    need = 2 * 8 * n_outputs * protocol.n_samples
+    have = available_memory_bytes()
+    if have is not None and need > have:
+        raise UsageError(
+            f"--record = {protocol.record_seconds:g} s at --sample-rate "
+            f"{protocol.sample_rate:g} Hz keeps {protocol.n_samples:.3g} samples of {n_outputs} "
+            f"values: about {need / 1e9:.3g} GB of memory, and {have / 1e9:.3g} GB is available "
+            f"({steps:.3g} RK4 steps); allowed: a shorter --record or a lower --sample-rate"
+        )
+    seconds = steps * seconds_per_step
+    if seconds > 600:
+        eprint(
+            f"jaxrotor: note: {steps:.3g} RK4 steps, about {seconds / 60:.0f} min at "
+            f"~{seconds_per_step * 1e6:.0f} us a step here, and {need / 1e9:.3g} GB of output"
+        )
+    return steps

@@ -18,6 +18,7 @@ from ._common import (
     add_film_flag,
     add_machine_flag,
     apply_defects,
+    check_request,
     counting,
     damper_model_kwargs,
     describe_defects,
@@ -265,6 +266,7 @@ def run_machine(args: argparse.Namespace) -> int:
 
     machine = load_machine(args)
     protocol = protocol_from_args(args)
+    check_request(protocol, 4 * len(mc.coordinate_names(machine)))
     out = args.out or default_out()
     args.out_folder = OutputFolder(out)
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
@@ -343,6 +345,7 @@ def run(args: argparse.Namespace) -> int:
     protocol = protocol_from_args(args)
     jaxrotor.check_resolution(params, args.speed, protocol.dt)
     check_spectra(params, args.speed, protocol, args.record)
+    check_request(protocol, 4 * len(jaxrotor.rotor.coordinate_names(params)) + 8)
     out = args.out or default_out()
     args.out_folder = OutputFolder(out)
     if args.centre_damper:
