@@ -251,6 +251,18 @@ def sweep(
     return out
 
 
+def wait_ready(tree, poll_seconds: float = 0.05):
+    """``tree`` once every array in it is computed, polled every ``poll_seconds`` from Python.
+
+    Not ``jax.block_until_ready``: that waits inside XLA, where Python's signal handlers cannot
+    run, so Ctrl-C or SIGTERM took effect only when the batch had finished (minutes), and then
+    threw it away. Here the interrupt is raised within ``poll_seconds``."""
+    leaves = [x for x in jax.tree_util.tree_leaves(tree) if hasattr(x, "is_ready")]
+    while not all(x.is_ready() for x in leaves):
+        time.sleep(poll_seconds)
+    return tree
+
+
 def _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding) -> list:
     """Run ``chunk`` (at most ``batch_size`` cases, padded by repeating the last one, so that one
     compilation serves every batch); returns ``[(case, channels, diagnostics, error)]``."""
@@ -260,7 +272,7 @@ def _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding) -
     w, v = jnp.asarray(w), jnp.asarray(v)
     if sharding is not None:
         w, v = jax.device_put(w, sharding), jax.device_put(v, sharding)
-    channels, diag = jax.block_until_ready(_batched(params, w, v, names, proto, lanes, mesh))
+    channels, diag = wait_ready(_batched(params, w, v, names, proto, lanes, mesh))
     channels = {k: np.asarray(x) for k, x in channels.items()}
     diag = {k: np.asarray(x) for k, x in diag.items()}
     entries = []

@@ -125,7 +125,7 @@ def _case_files(out):
 
 def _kill_after(cmd, out, at_least, delay, sig=signal.SIGKILL):
     """Start ``cmd``, wait until ``at_least`` cases are written, then ``delay`` s more, and send
-    ``sig``; returns the process's stderr."""
+    ``sig``; returns the exit status, stderr and the seconds from the signal to the exit."""
     proc = subprocess.Popen(
         cmd,
         stdout=subprocess.PIPE,
@@ -142,8 +142,9 @@ def _kill_after(cmd, out, at_least, delay, sig=signal.SIGKILL):
         time.sleep(0.01)
     time.sleep(delay)
     proc.send_signal(sig)
+    sent = time.time()
     _, err = proc.communicate(timeout=120)
-    return proc.returncode, err
+    return proc.returncode, err, time.time() - sent
 
 
 def test_sweep_resumes_after_kills_at_random_points(tmp_path):
@@ -155,7 +156,7 @@ def test_sweep_resumes_after_kills_at_random_points(tmp_path):
     logs = []
     for _ in range(3):
         done_before = len(list((out / "cases").glob("*.json"))) if out.exists() else 0
-        _, err = _kill_after(run_sweep(out), out, done_before + 1, rng.uniform(0.0, 0.3))
+        _, err, _ = _kill_after(run_sweep(out), out, done_before + 1, rng.uniform(0.0, 0.3))
         logs.append(err)
         # the run planned only the unfinished cases ("batch b/n (done/total cases") ...)
         planned = {int(m) for m in re.findall(r"batch \d+/\d+ \(\d+/(\d+) cases", err)}
@@ -194,14 +195,24 @@ def test_sweep_resumes_after_kills_at_random_points(tmp_path):
     "sig, code, word",
     [(signal.SIGINT, 130, "interrupted (Ctrl-C)"), (signal.SIGTERM, 143, "terminated (SIGTERM)")],
 )
-def test_sweep_interrupted_says_what_finished_and_resumes(tmp_path, sig, code, word):
+def test_sweep_interrupted_mid_batch_ends_at_once_and_keeps_what_finished(
+    tmp_path, sig, code, word
+):
+    """Each case runs ~1e6 RK4 steps (3-6 s here); the signal comes 0.3 s into the second. The
+    process ends without waiting for that batch (it used to wait in block_until_ready, then
+    throw it away), keeps the first case, and says which cases finished."""
     out = tmp_path / "sweep"
-    rc, err = _kill_after(run_sweep(out, speeds="80:120:5"), out, 1, 0.0, sig)
+    cmd = run_sweep(out, "--transient-seconds", "10", speeds="80:120:3")
+    start = time.time()
+    rc, err, after = _kill_after(cmd, out, 1, 0.3, sig)
     assert rc == code, err
+    assert after < 2.0, f"{after:.1f} s from the signal to the exit ({time.time() - start:.0f} s)"
     lines = [line for line in err.splitlines() if word in line]
     assert len(lines) == 1 and "Traceback" not in err
-    assert "cases finished" in lines[0] and "rerun the same command to resume" in lines[0]
-    assert str(out / "cases") in lines[0]
+    assert "1 of 3 cases finished (SFD none: 80 rad/s)" in lines[0], lines[0]
+    assert "rerun the same command to resume" in lines[0] and str(out / "cases") in lines[0]
+    assert "compiling, then running the first batch" in err
+    assert len(list((out / "cases").glob("*.json"))) == 1
 
 
 SHARD = r"""

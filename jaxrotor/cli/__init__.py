@@ -85,6 +85,19 @@ def parser() -> ArgumentParser:
     return p
 
 
+def console() -> None:
+    """The ``jaxrotor`` executable: :func:`main`, then the exit. After Ctrl-C or SIGTERM the
+    process ends at once (``os._exit``, once the last line is out): a batch still running in
+    XLA's threads would otherwise hold the interpreter's shutdown for seconds. Every file is
+    written atomically before that, so nothing is lost that had finished."""
+    code = main()
+    if code in (130, 143):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 def _on_sigterm(signum, frame):
     raise Terminated()
 

@@ -195,7 +195,11 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
     def finished() -> int:
         return len(list(cases_dir.glob("*.json")))
 
-    args.status.text = f"{finished()} of {total} cases finished, in {cases_dir}"
+    def status() -> str:
+        which = _finished_speeds(cases_dir)
+        return f"{finished()} of {total} cases finished{which}, in {cases_dir}"
+
+    args.status.text = status()
     for loc in layouts:
         params = jaxrotor.paper_parameters(sfd_location=loc)
         done = {p.stem[len(loc) + 1 :] for p in cases_dir.glob(f"{loc}_*.json")}
@@ -237,8 +241,16 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
                     )
                     save_npz(stem(loc, case, ".npz"), time=times, **channels)
                 write_json(stem(loc, case, ".json"), meta)  # last: it marks the case done
-            args.status.text = f"{finished()} of {total} cases finished, in {cases_dir}"
+            args.status.text = status()
 
+        left = len(speeds) * len(widths) - len(done)
+        batches = -(-left // args.batch_size)
+        steps = proto.transient_steps + proto.n_samples * proto.steps_per_sample
+        eprint(
+            f"jaxrotor sweep: SFD {loc}: {left} case(s) in {batches} batch(es) of up to "
+            f"{args.batch_size}, {steps:.3g} RK4 steps each; compiling, then running the first "
+            "batch (a line after each batch; Ctrl-C keeps the finished ones)"
+        )
         run_sweep(
             params,
             speeds,
@@ -252,6 +264,22 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
     failed = write_waterfalls(args, speeds, widths, layouts, proto, stem, Case)
     print(f"jaxrotor: {total} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}")
     return 0
+
+
+def _finished_speeds(cases_dir: Path) -> str:
+    """' (SFD none: 80, 90 rad/s; ...)': which cases are on disk, from their file names."""
+    by_layout: dict[str, list[str]] = {}
+    for f in sorted(cases_dir.glob("*.json")):
+        loc, _, key = f.stem.partition("_")
+        speed = key.split("_")[0].removeprefix("speed-")
+        by_layout.setdefault(loc, []).append(speed)
+    if not by_layout:
+        return ""
+    parts = [
+        f"SFD {loc}: {', '.join(v[:8])}{', ...' if len(v) > 8 else ''} rad/s"
+        for loc, v in ((loc, list(dict.fromkeys(v))) for loc, v in by_layout.items())
+    ]
+    return f" ({'; '.join(parts)})"
 
 
 def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> int:
