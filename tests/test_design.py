@@ -63,3 +63,25 @@ def test_log_space_mapping_round_trip():
     np.testing.assert_allclose(
         np.asarray(D.to_physical(D.to_unconstrained(p, b), b)), p, rtol=1e-12
     )
+
+
+def test_the_command_keeps_each_iteration_as_it_goes(tmp_path):
+    """An interrupted ``design`` keeps the iterations it has done: each one is written to the
+    history file as it finishes ("finished": false), and the interruption line says so."""
+    import argparse
+    import json
+
+    from jaxrotor.cli import design as cli_design
+    from jaxrotor.cli._common import Status
+
+    args = argparse.Namespace(steps=5, status=Status())
+    seen = []
+    path = tmp_path / "history.json"
+    progress = cli_design.recording(args, path, seen.append, {"wrt": ["damper.viscosity"]})
+    for k in range(2):
+        progress({"iteration": k, "objective": 1.0 / (k + 1)})
+        kept = json.loads(path.read_text())
+        assert kept["finished"] is False and len(kept["history"]) == k + 1
+        assert kept["wrt"] == ["damper.viscosity"]
+    assert [r["iteration"] for r in seen] == [0, 1]
+    assert args.status.text.startswith("2 of 5 iterations done, kept in ")

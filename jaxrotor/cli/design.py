@@ -222,6 +222,25 @@ def _print_iteration(rec) -> None:
     )
 
 
+def recording(args, path: Path, report, header: dict):
+    """A progress callback that calls ``report(rec)``, then writes the iterations so far to
+    ``path`` (``"finished": false``), so that an interrupted design keeps them, and keeps the
+    interruption line up to date."""
+    from ..files import write_json
+
+    history: list[dict] = []
+
+    def progress(rec) -> None:
+        report(rec)
+        history.append(rec)
+        write_json(path, {**header, "finished": False, "history": history}, indent=2)
+        args.status.text = (
+            f'{len(history)} of {args.steps} iterations done, kept in {path} ("finished": false)'
+        )
+
+    return progress
+
+
 def run_machine(args: argparse.Namespace) -> int:
     """``design --machine FILE``: the machine's damper (its first [[damper]]) tuned at the first
     of --speeds to lower the RMS of the faulty bearing's lines (--objective, default
@@ -238,7 +257,7 @@ def run_machine(args: argparse.Namespace) -> int:
     machine_bounds = {p: bounds[w] for p, w in zip(paths, wrt, strict=True) if w in bounds}
     labels = tuple(lines) if lines else md.DEFAULT_LINES
     args.out_folder = OutputFolder(args.out)
-    args.status.text = "the design did not finish; nothing written yet"
+    args.status.text = "the design had not finished its first iteration"
     eprint(
         f"jaxrotor design: {machine.name}: lines {', '.join(labels)} of the faulty bearing's "
         f"node at {speeds[0]:g} rad/s, {args.steps} steps"
@@ -251,6 +270,13 @@ def run_machine(args: argparse.Namespace) -> int:
             f"{rec['max_eccentricity']:.3f}"
         )
 
+    header = {
+        "command": "jaxrotor " + " ".join(args.argv),
+        "machine": machine.name,
+        "file": str(args.machine),
+        "speed_rad_s": speeds[0],
+        "lines": list(labels),
+    }
     result = md.design(
         machine,
         speeds[0],
@@ -261,17 +287,14 @@ def run_machine(args: argparse.Namespace) -> int:
         record_seconds=args.record,
         eccentricity_limit=args.eccentricity_limit,
         optimizer=optax.adam(args.learning_rate),
-        progress=report,
+        progress=recording(args, args.out / "design.json", report, header),
     )
     best = min(result.history, key=lambda r: r["loss"])
     write_json(
         args.out / "design.json",
         {
-            "command": "jaxrotor " + " ".join(args.argv),
-            "machine": machine.name,
-            "file": str(args.machine),
-            "speed_rad_s": speeds[0],
-            "lines": list(labels),
+            **header,
+            "finished": True,
             "initial_objective_m": result.initial_objective,
             "final_objective_m": result.final_objective,
             "design": best["params"],
@@ -306,7 +329,7 @@ def run(args: argparse.Namespace) -> int:
     wrt, bounds, speeds, lines, params = _parse(args)
     args.out_folder = OutputFolder(args.out)
     out = args.out
-    args.status.text = "the design did not finish; nothing written yet"
+    args.status.text = "the design had not finished its first iteration"
     objective = sens.make_objective(
         params,
         lines,
@@ -319,6 +342,7 @@ def run(args: argparse.Namespace) -> int:
     eprint(
         f"jaxrotor design: objective lines {objective.lines} of {args.channel} at {speeds} rad/s"
     )
+    units = {p: dsg.UNITS.get(p, "") for p in wrt}
     result = dsg.design(
         objective,
         params,
@@ -327,14 +351,16 @@ def run(args: argparse.Namespace) -> int:
         steps=args.steps,
         optimizer=optax.adam(args.learning_rate),
         eccentricity_limit=args.eccentricity_limit,
-        progress=_print_iteration,
+        progress=recording(
+            args, out / "history.json", _print_iteration, {"wrt": list(wrt), "units": units}
+        ),
     )
-    units = {p: dsg.UNITS.get(p, "") for p in result.wrt}
     write_json(
         out / "history.json",
         {
             "wrt": list(result.wrt),
             "units": units,
+            "finished": True,
             "initial_objective": result.initial_objective,
             "final_objective": result.final_objective,
             "history": result.history,
