@@ -1,4 +1,5 @@
-"""Every notebook in notebooks/ runs top to bottom (nbclient, a fresh kernel, no outputs kept).
+"""Every notebook in notebooks/ runs top to bottom (nbclient, a fresh kernel); the executed copy
+is kept in build/notebooks/ for the documentation, the source stays without outputs.
 
 Each notebook runs in its own Python process (nbclient there, the kernel under it), apart from
 the test processes, which have run Dask clusters and other event loops by then: twice in fifteen
@@ -21,6 +22,9 @@ nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
 NOTEBOOKS = sorted((Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
+# where each executed notebook is kept (ignored by git): the documentation renders it with its
+# outputs (mkdocs_hooks.py)
+EXECUTED = Path(__file__).parent.parent / "build" / "notebooks"
 NOTEBOOK_SECONDS = 240  # the slowest notebook takes about 40 s here, 45 s beside other tests
 SLOW_SECONDS = 90
 
@@ -39,6 +43,8 @@ with tempfile.TemporaryDirectory(prefix="jaxrotor-kernel-") as sockets:
         nb, km=km, timeout=200, resources={"metadata": {"path": sys.argv[2]}}
     )
     client.execute()
+Path(sys.argv[3]).parent.mkdir(parents=True, exist_ok=True)
+nbformat.write(nb, sys.argv[3])  # the executed copy, with its outputs, for the documentation
 def seconds(cell):
     t = cell.get("metadata", {}).get("execution", {})
     a, b = t.get("iopub.execute_input"), t.get("shell.execute_reply")
@@ -67,7 +73,7 @@ def test_there_are_notebooks():
 
 def _execute(path: Path):
     return subprocess.run(
-        [sys.executable, "-c", RUNNER, str(path), str(path.parent)],
+        [sys.executable, "-c", RUNNER, str(path), str(path.parent), str(EXECUTED / path.name)],
         capture_output=True,
         text=True,
         timeout=NOTEBOOK_SECONDS,
