@@ -190,6 +190,23 @@ def test_version_and_help_with_defaults():
     assert "START:STOP:COUNT" in _cli(["sweep", "--help"]).stdout
 
 
+def test_every_help_says_each_default_once_and_no_literal_percent():
+    for module in cli.SUBCOMMANDS:
+        name = module.__name__.rpartition(".")[2]
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out), pytest.raises(SystemExit):
+            cli.parser().parse_args([name, "--help"])
+        text = " ".join(out.getvalue().split())  # argparse wraps lines
+        assert "(default: None)" not in text and "%%" not in text, name
+        for option in text.split(" --")[1:]:
+            assert option.count("(default:") <= 1, (name, option)
+
+
+def test_every_line_of_a_command_starts_with_its_name(capsys):
+    assert cli.main(["simulate", "--speed", "abc"]) == 2
+    assert capsys.readouterr().err.startswith("jaxrotor simulate: error:")
+
+
 def test_a_record_too_large_for_memory_is_refused_before_any_step(tmp_path, capsys):
     out = tmp_path / "big"
     assert cli.main(["simulate", "--record", "1e4", "--out", str(out)]) == 2

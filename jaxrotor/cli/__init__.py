@@ -25,6 +25,7 @@ import sys
 import warnings
 
 from . import (
+    _common,
     campbell,
     design,
     diagnose,
@@ -104,15 +105,18 @@ def _on_sigterm(signum, frame):
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    known = {m.__name__.rpartition(".")[2] for m in SUBCOMMANDS}
+    said = next((a for a in argv if not a.startswith("-")), None)
     try:
         args = parser().parse_args(join_negative_values(argv))
     except UsageError as err:
-        eprint(f"jaxrotor: error: {err}")
+        eprint(f"jaxrotor{' ' + said if said in known else ''}: error: {err}")
         return 2
     except SystemExit as done:  # --help, --version
         return int(done.code or 0)
     args.argv, args.status, args.out_folder = argv, Status(), None
     name = f"jaxrotor {args.command}"
+    _common.PREFIX = name
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return _run(args, name)

@@ -11,6 +11,10 @@ import tempfile
 import time
 from pathlib import Path
 
+# "jaxrotor COMMAND", set by jaxrotor.cli.main once the command is known: every line a command
+# prints starts with it
+PREFIX = "jaxrotor"
+
 
 def eprint(*parts) -> None:
     print(*parts, file=sys.stderr, flush=True)
@@ -25,12 +29,23 @@ class Terminated(BaseException):
     """SIGTERM, raised where the process is so that cleanup runs (exit status 143)."""
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Each default shown once: not when it is None or False, nor when the help already says
+    what the default is."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.default in (None, False, argparse.SUPPRESS) or "default" in text.lower():
+            return text
+        return super()._get_help_string(action)
+
+
 class ArgumentParser(argparse.ArgumentParser):
     """argparse with every default shown in ``--help`` and errors raised as :class:`UsageError`
     (the command prints them on one line instead of argparse's usage block)."""
 
     def __init__(self, *args, **kwargs):
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("formatter_class", HelpFormatter)
         super().__init__(*args, **kwargs)
 
     def error(self, message):  # pyright: ignore[reportIncompatibleMethodOverride]
@@ -358,7 +373,7 @@ class ProgressPrinter:
             return
         if event.phase == "setup":
             eprint(
-                "jaxrotor: building and compiling the model (kept in the compilation cache for "
+                f"{PREFIX}: building and compiling the model (kept in the compilation cache for "
                 "the next run) ..."
             )
             return
@@ -371,7 +386,7 @@ class ProgressPrinter:
             return
         self.last = now
         line = (
-            f"jaxrotor: {event.phase:9s} {100 * frac:5.1f}%  {event.steps_done:.2e}/"
+            f"{PREFIX}: {event.phase:9s} {100 * frac:5.1f}%  {event.steps_done:.2e}/"
             f"{event.steps_total:.2e} steps, {event.elapsed_s:6.1f} s elapsed"
         )
         t0, s0 = self.mark or (now, 0)
@@ -437,7 +452,7 @@ def check_request(protocol, n_outputs: int, seconds_per_step: float = ESTIMATE_S
     seconds = steps * seconds_per_step
     if seconds > 600:
         eprint(
-            f"jaxrotor: note: {steps:.3g} RK4 steps, about {seconds / 60:.0f} min at "
+            f"{PREFIX}: note: {steps:.3g} RK4 steps, about {seconds / 60:.0f} min at "
             f"~{seconds_per_step * 1e6:.0f} us a step here, and {need / 1e9:.3g} GB of output"
         )
     return steps

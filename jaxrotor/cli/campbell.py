@@ -188,7 +188,8 @@ def run(args: argparse.Namespace) -> int:
     )
     crit = ", ".join(f"{w:.4g}" for w in camp.critical_speeds) or "none in range"
     print(
-        f"jaxrotor: critical speeds {crit} rad/s; wrote campbell.png, campbell.json, bode.png in "
+        f"jaxrotor campbell: critical speeds {crit} rad/s; wrote campbell.png, campbell.json, "
+        "bode.png in "
         f"{args.out}"
     )
     return 0
@@ -318,5 +319,7 @@ def run_machine(args: argparse.Namespace, speeds: list[float]) -> int:
         indent=2,
     )
     crit = ", ".join(f"{w:.4g}" for w in camp.critical_speeds) or "none in range"
-    print(f"jaxrotor: critical speeds {crit} rad/s; wrote {', '.join(written)} in {args.out}")
+    print(
+        f"jaxrotor campbell: critical speeds {crit} rad/s; wrote {', '.join(written)} in {args.out}"
+    )
     return 0

@@ -306,7 +306,8 @@ def run_machine(args: argparse.Namespace) -> int:
         indent=2,
     )
     print(
-        f"jaxrotor: J {result.initial_objective:.4g} -> {result.final_objective:.4g} m; wrote "
+        f"jaxrotor design: J {result.initial_objective:.4g} -> {result.final_objective:.4g} m; "
+        "wrote "
         f"design.json in {args.out}"
     )
     return 0
@@ -464,5 +465,8 @@ def run(args: argparse.Namespace) -> int:
             f"jaxrotor design: {w} rad/s, full protocol: J {row['before']['objective']:.4e} -> "
             f"{row['after']['objective']:.4e} m"
         )
-    print(f"jaxrotor: wrote {out / 'design.json'}, history.json, convergence.png, before_after.png")
+    print(
+        f"jaxrotor design: wrote {out / 'design.json'}, history.json, convergence.png, "
+        "before_after.png"
+    )
     return 0

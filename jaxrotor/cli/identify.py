@@ -162,5 +162,5 @@ def run(args: argparse.Namespace) -> int:
     print(f"chi2 = {best.cost:.4g} ({dof} degrees of freedom), N = {best.n_balls}")
     for words in best.unidentifiable:
         print(f"not identifiable: {words}")
-    print(f"jaxrotor: wrote identify.json in {out}")
+    print(f"jaxrotor identify: wrote identify.json in {out}")
     return 0

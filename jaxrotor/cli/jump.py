@@ -166,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
         indent=2,
     )
     print(
-        f"jaxrotor: CCO band {main_band}, time band {band} rad/s; wrote jump.json, jump.png "
+        f"jaxrotor jump: CCO band {main_band}, time band {band} rad/s; wrote jump.json, jump.png "
         f"in {args.out}"
     )
     return 0

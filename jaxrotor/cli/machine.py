@@ -133,5 +133,5 @@ def run(args: argparse.Namespace) -> int:
     plots.plot_machine(machine, ax=ax)
     fig.tight_layout()
     save_figure(fig, args.out / "machine.png")
-    print(f"jaxrotor: wrote machine.png in {args.out}")
+    print(f"jaxrotor machine: wrote machine.png in {args.out}")
     return 0

@@ -70,5 +70,5 @@ def run(args: argparse.Namespace) -> int:
 
             client = stack.enter_context(distributed.connect(args.scheduler, workers=args.workers))
         report = reproduce(args.out, quick=args.quick, progress=eprint, client=client)
-    print(f"jaxrotor: wrote the figures and {report}")
+    print(f"jaxrotor reproduce: wrote the figures and {report}")
     return 0

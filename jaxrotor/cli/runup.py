@@ -92,7 +92,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         kind = "run-up" if stop > start else "coast-down"
         eprint(
-            f"jaxrotor: {kind} {start:g} -> {stop:g} rad/s in {args.seconds:g} s, SFD {args.sfd}"
+            f"jaxrotor runup: {kind} {start:g} -> {stop:g} rad/s in {args.seconds:g} s, "
+            f"SFD {args.sfd}"
         )
     result = R.runup(params, profile, progress=ProgressPrinter(args.status, quiet=args.quiet))
     args.status.text = "the run finished; writing its files"
@@ -149,5 +150,7 @@ def run(args: argparse.Namespace) -> int:
         summary_json=json.dumps(summary),
     )
     write_json(args.out / "runup.json", summary, indent=2)
-    print(f"jaxrotor: wrote order_map.png, synchronous.png, runup.npz, runup.json in {args.out}")
+    print(
+        f"jaxrotor runup: wrote order_map.png, synchronous.png, runup.npz, runup.json in {args.out}"
+    )
     return 0

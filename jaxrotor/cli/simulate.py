@@ -272,7 +272,8 @@ def run_machine(args: argparse.Namespace) -> int:
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
     if not args.quiet:
         eprint(
-            f"jaxrotor: {machine.name} ({args.machine}), {args.speed:g} rad/s, {steps:.3g} RK4 "
+            f"jaxrotor simulate: {machine.name} ({args.machine}), {args.speed:g} rad/s, "
+            f"{steps:.3g} RK4 "
             f"steps of {protocol.dt:g} s (one compiled run: no progress lines)"
         )
     start = time.perf_counter()
@@ -316,7 +317,7 @@ def run_machine(args: argparse.Namespace) -> int:
     arrays = {"time": record_time, **channels}
     save_npz(out / "result.npz", **arrays, summary_json=json.dumps(summary))
     write_json(out / "summary.json", summary, indent=2)
-    print(f"jaxrotor: wrote result.npz, summary.json in {out} ({wall:.1f} s)")
+    print(f"jaxrotor simulate: wrote result.npz, summary.json in {out} ({wall:.1f} s)")
     return 0
 
 
@@ -353,7 +354,8 @@ def run(args: argparse.Namespace) -> int:
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
     if not args.quiet:
         eprint(
-            f"jaxrotor: {args.speed:g} rad/s, defect {describe_defects(params)}, SFD {args.sfd}, "
+            f"jaxrotor simulate: {args.speed:g} rad/s, defect {describe_defects(params)}, "
+            f"SFD {args.sfd}, "
             f"{steps:.3g} RK4 steps of {protocol.dt:g} s"
         )
     start = time.perf_counter()
@@ -412,7 +414,7 @@ def run(args: argparse.Namespace) -> int:
         plot_run(result, params, args.speed, out, healthy)
         written += ["spectrum.png", "time_frequency.png", "orbit.png"]
     print(
-        f"jaxrotor: wrote {', '.join(written)} in {out} ({wall:.1f} s, "
+        f"jaxrotor simulate: wrote {', '.join(written)} in {out} ({wall:.1f} s, "
         f"{1e6 * wall / max(steps, 1):.1f} us/step)"
     )
     return 0

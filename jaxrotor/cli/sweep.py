@@ -262,7 +262,9 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
             progress=print_sweep_progress,
         )
     failed = write_waterfalls(args, speeds, widths, layouts, proto, stem, Case)
-    print(f"jaxrotor: {total} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}")
+    print(
+        f"jaxrotor sweep: {total} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}"
+    )
     return 0
 
 

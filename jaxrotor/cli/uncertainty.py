@@ -34,7 +34,7 @@ def add_parser(sub, common) -> None:
         parents=[common],
         description="Latin-hypercube samples of the --vary ranges (log-uniform for positive "
         "ranges), simulated in vmapped batches over the CPU cores; writes uncertainty.json (per "
-        "line the 5/50/95 %% quantiles, the cost per sample beside one run alone) and "
+        "line the 5/50/95 % quantiles, the cost per sample beside one run alone) and "
         "uncertainty.png.",
     )
     p.add_argument("--samples", type=counting(2), default=256, help="number of samples")
@@ -149,5 +149,5 @@ def run(args: argparse.Namespace) -> int:
         f"{c['seconds_one_run_alone']:.3g} s for one run alone: "
         f"{c['ratio_per_sample_to_one_run']:.2f}x"
     )
-    print(f"jaxrotor: wrote uncertainty.json, uncertainty.png in {out}")
+    print(f"jaxrotor uncertainty: wrote uncertainty.json, uncertainty.png in {out}")
     return 0
