@@ -1,8 +1,11 @@
 """jaxrotor: differentiable rotor / ball-bearing / squeeze-film-damper simulation in JAX.
 
 The system of Zhang et al., "Dynamic Analysis of a Rotor-Bearing-SFD System with the Bearing Inner
-Race Defect": a Jeffcott rotor on two ball bearings, an inner-race defect on bearing B, and an
-optional short-bearing pi-film squeeze-film damper under bearing A or B. SI units throughout.
+Race Defect": a Jeffcott rotor on two ball bearings, a localized defect (the paper's on the inner
+race of bearing B; outer-race and ball defects on either bearing too), and an optional
+short-bearing squeeze-film damper under bearing A or B. Beyond it: machines assembled from
+components (:mod:`jaxrotor.machine`) and the diagnosis of recorded vibration
+(:mod:`jaxrotor.diagnosis`). SI units throughout.
 
 Importing jaxrotor changes no global state: no JAX option, no environment variable. Call
 :func:`jaxrotor.runtime.setup` first (float64 and one XLA:CPU kernel per time-stepping loop; the

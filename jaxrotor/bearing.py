@@ -560,19 +560,3 @@ def bearing_force(
     """
     loads, cos_j, sin_j = ball_loads(b, defects, law, kin, station, dx, dy)
     return -jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)
-
-
-def bearing_pair_forces(
-    b: BearingParams,
-    defects,
-    law: ContactLaw,
-    kin: BearingKinematics,
-    rel_a,
-    rel_b,
-):
-    """Forces [N], shape (2,) each, on the inner races of bearings A and B.
-
-    The same as two :func:`bearing_force` calls (both bearings share geometry, contact law and
-    cage angle), with one contact solve over all 2N balls: half the per-call work of the solver.
-    """
-    return pair_forces(b, law, ball_geometry(b, defects, kin), rel_a, rel_b)

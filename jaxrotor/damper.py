@@ -254,14 +254,3 @@ def convective_force(sfd: DamperParams, x, y, vx, vy):
     g = w * vn * vn / (h * h)
     scale = -2.0 * _inertia_scale(sfd)
     return scale * jnp.sum(g * cos_t), scale * jnp.sum(g * sin_t)
-
-
-def film_force_by_quadrature(sfd: DamperParams, x, y, vx, vy):
-    """The viscous film force (F_x, F_y) [N] by quadrature of -mu R l^3 ∫ (v.n) n / h^3 dtheta
-    over the pressurised arc: an independent evaluation of :func:`squeeze_film_force` (open
-    ends) through the fixed-frame film that the inertia terms use."""
-    cos_t, sin_t, w = _arc(sfd, vx, vy)
-    h = sfd.radial_clearance - x * cos_t - y * sin_t
-    vn = vx * cos_t + vy * sin_t
-    g = -sfd.viscosity * sfd.radius * sfd.length**3 * w * vn / h**3
-    return jnp.sum(g * cos_t), jnp.sum(g * sin_t)

@@ -319,32 +319,6 @@ def plot_orbit(x, y, *, ax=None, section=None, title=None, scale=1e6):
     return ax
 
 
-def plot_envelope_spectrum(freqs, amps, fault_hz=None, *, ax=None, f_max=None, title=None):
-    """Envelope spectrum [m] with the multiples of f_i marked."""
-    ax = _axes(ax)
-    freqs, amps = np.asarray(freqs), np.asarray(amps)
-    sel = freqs <= (f_max or freqs[-1])
-    ax.plot(freqs[sel], amps[sel], lw=0.8)
-    if fault_hz:
-        for k in range(1, 6):
-            if k * fault_hz <= freqs[sel][-1]:
-                ax.axvline(k * fault_hz, color="C3", lw=0.6, ls="--")
-                ax.text(
-                    k * fault_hz,
-                    ax.get_ylim()[1] * 0.95,
-                    f"{k}f_i" if k > 1 else "f_i",
-                    fontsize=7,
-                    color="C3",
-                    ha="center",
-                )
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("envelope amplitude [m]")
-    if title:
-        ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3)
-    return ax
-
-
 def plot_convergence(history: list[dict], wrt, *, ax=None):
     """Design convergence: J/J0 and each parameter relative to its start, per iteration
     (``history``: the records of :func:`jaxrotor.design`)."""

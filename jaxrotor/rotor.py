@@ -4,7 +4,8 @@ Generalised coordinates, all translations [m] in the bearing plane (x horizontal
 
     q = (x_r, y_r, x_A, y_A, x_B, y_B[, x_s, y_s])
 
-disk, bearing station A (healthy), station B (inner-race defect) and, with a damper, the damper
+disk, bearing stations A and B (the paper's inner-race defect is on B; defects of any kind may be
+on either) and, with a damper, the damper
 journal that carries the outer race of the damper-mounted bearing. The state is (q, dq/dt).
 
 Layouts (``params.damper.location``):

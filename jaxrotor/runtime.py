@@ -1,9 +1,9 @@
 """Process-wide JAX set-up, made by the caller, never at import.
 
-Importing jaxrotor changes no global state. Three switches set the process up for this model;
+Importing jaxrotor changes no global state. Four switches set the process up for this model;
 each is a plain function, called once before the first JAX computation (the ``jaxrotor``
 command, the test suite's ``conftest.py``, the notebooks' first cell and the benchmarks call
-:func:`setup`, which makes all three):
+:func:`setup`, which makes them all; ``use_cpu_cores`` only when asked):
 
 - :func:`enable_x64`: float64, which the contact law and long phases need;
 - :func:`use_cpu_cores`: one XLA:CPU host device per core (a single XLA:CPU device runs this

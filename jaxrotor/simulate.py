@@ -260,11 +260,6 @@ def resolved_line(params: SystemParams, speed) -> tuple[str, float]:
     return best
 
 
-def resolved_line_frequency(params: SystemParams, speed) -> float:
-    """[Hz] of :func:`resolved_line` (3 f_i for the paper's defect)."""
-    return resolved_line(params, speed)[1]
-
-
 def check_resolution(params: SystemParams, speed, dt) -> None:
     """Raise :class:`~jaxrotor.ParameterError` unless an RK4 step of ``dt`` [s] resolves the
     lines up to :func:`resolved_line` (3 f_i for an inner-race defect) at ``speed`` [rad/s]: at

@@ -5,7 +5,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from _helpers import brentq, with_
+from _helpers import bearing_pair_forces, brentq, with_
 from scipy import special
 
 import jaxrotor
@@ -180,7 +180,7 @@ def test_pair_forces_equal_two_single_bearing_forces():
     @jax.jit  # one program per shaft angle's forces, not one per operation
     def forces(angle, ra, rb):
         kin = brg.kinematics(B, geom, angle)
-        fa, fb = brg.bearing_pair_forces(B, geom, law, kin, ra, rb)
+        fa, fb = bearing_pair_forces(B, geom, law, kin, ra, rb)
         healthy = brg.kinematics(B, (), angle)
         single_a = jnp.stack(brg.bearing_force(B, (), law, healthy, "A", *ra))
         return fa, fb, single_a, jnp.stack(brg.bearing_force(B, geom, law, kin, "B", *rb))

@@ -8,6 +8,7 @@ import math
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from _helpers import film_force_by_quadrature
 
 import jaxrotor
 from jaxrotor import damper as sfd_model
@@ -29,7 +30,7 @@ def test_fixed_frame_quadrature_is_the_closed_form_film(film):
     sfd = dataclasses.replace(SFD, film=film)
     for x, y, vx, vy in states():
         want = np.array(sfd_model.squeeze_film_force(sfd, x, y, vx, vy))
-        got = np.array(sfd_model.film_force_by_quadrature(sfd, x, y, vx, vy))
+        got = np.array(film_force_by_quadrature(sfd, x, y, vx, vy))
         np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-12 * np.abs(want).max())
 
 

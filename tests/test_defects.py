@@ -10,7 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from _helpers import brentq
+from _helpers import bearing_pair_forces, brentq
 
 import jaxrotor
 from jaxrotor import analysis, cli
@@ -161,7 +161,7 @@ def test_several_defects_add_and_stay_on_their_own_bearing():
     rel_a, rel_b = jnp.array([2e-6, -1.5e-5]), jnp.array([-1e-6, -1.7e-5])
     for t in np.linspace(0, 0.05, 41):
         kin = brg.kinematics(B, geoms, omega * t)
-        fa, fb = brg.bearing_pair_forces(B, geoms, law, kin, rel_a, rel_b)
+        fa, fb = bearing_pair_forces(B, geoms, law, kin, rel_a, rel_b)
         # A sees only its outer-race defect; B the sum of its two
         only_a = brg.kinematics(B, geoms[1:2], omega * t)
         np.testing.assert_allclose(

@@ -141,7 +141,8 @@ def run(args: argparse.Namespace) -> int:
     }
     if not args.quiet:
         eprint(
-            f"jaxrotor identify: {len(targets)} targets, free {', '.join(free)}, SFD {args.sfd}, "
+            f"jaxrotor identify: {len(targets)} target{'s' if len(targets) != 1 else ''}, free "
+            f"{', '.join(free)}, SFD {args.sfd}, "
             f"N = {', '.join(map(str, balls))}"
         )
     best, fits = ident.identify_discrete(params, targets, free, balls, **kwargs)
@@ -156,8 +157,10 @@ def run(args: argparse.Namespace) -> int:
         "parameters": jaxrotor.describe(best.params),
     }
     write_json(out / "identify.json", report, indent=2)
+    described = jaxrotor.describe(best.params)
     for path in best.free:
-        print(f"{path} = {best.values[path]:.6g} +- {best.stderr[path]:.2g}")
+        unit = described[path]["unit"]
+        print(f"{path} = {best.values[path]:.6g} ± {best.stderr[path]:.2g} {unit}")
     dof = best.degrees_of_freedom
     print(f"chi2 = {best.cost:.4g} ({dof} degrees of freedom), N = {best.n_balls}")
     for words in best.unidentifiable:

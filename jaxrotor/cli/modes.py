@@ -23,7 +23,7 @@ def add_layout_flags(parser) -> None:
         "--sfd",
         choices=["none", "A", "B"],
         default="none",
-        help="squeeze-film damper under bearing A (healthy), B (faulty) or none",
+        help="squeeze-film damper under bearing A, B (the one with the paper's defect) or none",
     )
     parser.add_argument(
         "--contact-law",

@@ -53,7 +53,7 @@ def add_parser(sub, common) -> None:
         "--sfd",
         choices=["none", "A", "B"],
         default="none",
-        help="squeeze-film damper under bearing A (healthy), B (faulty) or none",
+        help="squeeze-film damper under bearing A, B (the one with the paper's defect) or none",
     )
     group = sim.add_mutually_exclusive_group()
     group.add_argument(
