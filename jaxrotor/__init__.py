@@ -43,6 +43,7 @@ _EXPORTS = {
         ),
         "params",
     ),
+    "SimulationDiverged": "errors",
     **dict.fromkeys(
         ("SystemModel", "build_model", "centre_damper", "linear_matrices", "static_equilibrium"),
         "rotor",
@@ -53,7 +54,6 @@ _EXPORTS = {
             "CHANNEL_UNITS",
             "PlausibilityWarning",
             "Protocol",
-            "SimulationDiverged",
             "SimulationResult",
             "check_resolution",
             "make_protocol",
@@ -62,6 +62,9 @@ _EXPORTS = {
         "simulate",
     ),
     "sweep": "sweeps",
+    **dict.fromkeys(
+        ("JaxrotorError", "CallError", "InvalidStart", "MissingExtra", "RecordError"), "errors"
+    ),
 }
 
 
@@ -97,6 +100,14 @@ if TYPE_CHECKING:  # what the names are, for type checkers and editors
     from .bearing import characteristic_frequencies, contact_law
     from .damper import squeeze_film_force
     from .design_loop import design
+    from .errors import (
+        CallError,
+        InvalidStart,
+        JaxrotorError,
+        MissingExtra,
+        RecordError,
+        SimulationDiverged,
+    )
     from .params import (
         BearingParams,
         DamperParams,
@@ -125,7 +136,6 @@ if TYPE_CHECKING:  # what the names are, for type checkers and editors
         CHANNEL_UNITS,
         PlausibilityWarning,
         Protocol,
-        SimulationDiverged,
         SimulationResult,
         check_resolution,
         make_protocol,
@@ -138,12 +148,17 @@ __version__ = "0.1.0"
 __all__ = [
     "CHANNEL_UNITS",
     "BearingParams",
+    "CallError",
     "DamperParams",
     "DefectParams",
     "FaultLineObjective",
+    "InvalidStart",
+    "JaxrotorError",
+    "MissingExtra",
     "ParameterError",
     "PlausibilityWarning",
     "Protocol",
+    "RecordError",
     "RotorParams",
     "SimulationDiverged",
     "SimulationResult",

@@ -24,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .bearing import characteristic_frequencies
+from .errors import ParameterError
 from .params import BearingParams, is_traced
 
 # ----------------------------------------------------------------------------- spectra
@@ -201,7 +202,7 @@ def parse_line(label: str) -> Line:
         coeffs[_SYMBOLS[match.group(3)]] += sign * int(match.group(2) or 1)
         pos = match.end()
     if not text or pos != len(text) or not any(coeffs):
-        raise ValueError(
+        raise ParameterError(
             f"spectral line {label!r} is not a line label; allowed: sums of integer multiples "
             "of f_i, f, Nf_cage, f_b and f_cage, e.g. '2f_i+f', 'f_i-2f', '3f', '2Nf_cage+f' or "
             "'2f_b-f_cage'"
@@ -398,7 +399,7 @@ def stft(x, sample_rate: float, window_seconds: float, overlap: float = 0.75) ->
     x = np.asarray(x, float)
     n = round(window_seconds * sample_rate)
     if n < 4 or n > len(x):
-        raise ValueError(
+        raise ParameterError(
             f"window_seconds = {window_seconds} s gives {n} samples; allowed 4..{len(x)}"
         )
     hop = max(round(n * (1 - overlap)), 1)

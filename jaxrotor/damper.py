@@ -30,6 +30,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .errors import JournalAtClearance
 from .params import DamperParams
 
 
@@ -138,10 +139,6 @@ def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
         cx, cy = convective_force(sfd, x, y, vx, vy)
         fx, fy = fx + cx, fy + cy
     return fx, fy
-
-
-class JournalAtClearance(ValueError):
-    """The damper journal reached (or passed) the clearance circle, eps >= 1."""
 
 
 def checked_squeeze_film_force(sfd: DamperParams, x, y, vx, vy):

@@ -23,6 +23,7 @@ import numpy as np
 import optax
 
 from . import rotor
+from .errors import CallError, ParameterError
 from .params import SystemParams, get, replace
 from .sensitivity import FaultLineObjective, evaluate
 
@@ -148,13 +149,13 @@ def design(
     record (the dict appended to ``history``: objective, loss, parameters [SI], gradient norm).
     """
     if progress is not None and not callable(progress):
-        raise ValueError(f"progress = {progress!r}; allowed: None or a callable")
+        raise CallError(f"progress = {progress!r}; allowed: None or a callable")
     if params.damper.location == "none":
-        raise ValueError("design needs a damper: params.damper.location must be 'A' or 'B'")
+        raise ParameterError("design needs a damper: params.damper.location must be 'A' or 'B'")
     bounds = {**DEFAULT_BOUNDS, **(bounds or {})}
     b = np.array([bounds[p] for p in wrt], float)
     if np.any(b[:, 0] <= 0) or np.any(b[:, 1] <= b[:, 0]):
-        raise ValueError(f"bounds must be 0 < lo < hi for every parameter: {bounds}")
+        raise ParameterError(f"bounds must be 0 < lo < hi for every parameter: {bounds}")
     bj = jnp.asarray(b)
     optimizer = optimizer or optax.adam(0.2)
 

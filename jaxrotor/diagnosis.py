@@ -27,6 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import analysis
+from .errors import ParameterError
 
 FAULT_OF_FAMILY = {"BPFO": "outer", "BPFI": "inner", "BSF": "ball", "FTF": "cage"}
 VERDICTS = ("inner", "outer", "ball", "cage", "none")
@@ -74,16 +75,16 @@ def fault_frequencies(
         ("pitch_diameter", pitch_diameter),
     ):
         if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} = {value!r}; allowed: a finite value > 0")
+            raise ParameterError(f"{name} = {value!r}; allowed: a finite value > 0")
     if not (int(n_balls) == n_balls and n_balls >= 3):
-        raise ValueError(f"n_balls = {n_balls!r}; allowed: an integer >= 3")
+        raise ParameterError(f"n_balls = {n_balls!r}; allowed: an integer >= 3")
     if not ball_diameter < pitch_diameter:
-        raise ValueError(
+        raise ParameterError(
             f"ball_diameter = {ball_diameter!r} >= pitch_diameter = {pitch_diameter!r}; allowed: "
             "a ball smaller than the pitch diameter"
         )
     if not (math.isfinite(contact_angle) and 0 <= contact_angle < math.pi / 2):
-        raise ValueError(f"contact_angle = {contact_angle!r} rad; allowed: 0 <= alpha < pi/2")
+        raise ParameterError(f"contact_angle = {contact_angle!r} rad; allowed: 0 <= alpha < pi/2")
     r = ball_diameter * math.cos(contact_angle) / pitch_diameter
     ftf = 0.5 * shaft_hz * (1 - r)
     return FaultFrequencies(
@@ -102,15 +103,15 @@ def fault_frequencies_from_orders(shaft_hz: float, orders: dict[str, float]) -> 
     missing = [k for k in ("BPFO", "BPFI", "BSF", "FTF") if k not in given]
     unknown = [k for k in given if k not in FAULT_OF_FAMILY]
     if missing or unknown:
-        raise ValueError(
+        raise ParameterError(
             f"orders: missing {', '.join(missing) or '-'}, unknown {', '.join(unknown) or '-'}; "
             "allowed: BPFO, BPFI, BSF and FTF, each once"
         )
     for k, v in given.items():
         if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"orders: {k} = {v!r}; allowed: a finite order > 0")
+            raise ParameterError(f"orders: {k} = {v!r}; allowed: a finite order > 0")
     if not (math.isfinite(shaft_hz) and shaft_hz > 0):
-        raise ValueError(f"shaft_hz = {shaft_hz!r}; allowed: a finite frequency > 0 Hz")
+        raise ParameterError(f"shaft_hz = {shaft_hz!r}; allowed: a finite frequency > 0 Hz")
     return FaultFrequencies(
         shaft_hz, *(shaft_hz * given[k] for k in ("BPFO", "BPFI", "BSF", "FTF"))
     )
@@ -125,11 +126,11 @@ def shaft_speed_from_tacho(tacho, sample_rate: float, pulses_per_rev: int = 1) -
     x = np.asarray(tacho, dtype=float)
     lo, hi = np.percentile(x, [5, 95])
     if not hi > lo:
-        raise ValueError("tacho channel is constant: no pulses")
+        raise ParameterError("tacho channel is constant: no pulses")
     level = 0.5 * (lo + hi)
     i = np.flatnonzero((x[:-1] < level) & (x[1:] >= level))
     if len(i) < 3:
-        raise ValueError(f"tacho channel has {len(i)} pulses; allowed: >= 3")
+        raise ParameterError(f"tacho channel has {len(i)} pulses; allowed: >= 3")
     t = (i + (level - x[i]) / (x[i + 1] - x[i])) / sample_rate
     return (len(t) - 1) / (t[-1] - t[0]) / pulses_per_rev
 
@@ -188,7 +189,7 @@ def spectral_kurtosis(x, sample_rate: float, nperseg: int = 256):
     large where transients dominate. Returns ``(freqs, sk)``."""
     x = np.asarray(x, dtype=float)
     if not 8 <= nperseg <= len(x) // 4:
-        raise ValueError(f"nperseg = {nperseg}; allowed: 8..{len(x) // 4} for this record")
+        raise ParameterError(f"nperseg = {nperseg}; allowed: 8..{len(x) // 4} for this record")
     hop = nperseg // 4
     starts = np.arange(0, len(x) - nperseg + 1, hop)
     frames = np.stack([x[s : s + nperseg] for s in starts]) * np.hanning(nperseg)
@@ -284,7 +285,7 @@ def squared_envelope_spectrum(x, sample_rate: float, band: tuple[float, float]):
     n = len(x)
     lo, hi = band
     if not 0 <= lo < hi:
-        raise ValueError(f"band = {band!r} Hz; allowed: 0 <= lo < hi")
+        raise ParameterError(f"band = {band!r} Hz; allowed: 0 <= lo < hi")
     f = np.fft.fftfreq(n, 1.0 / sample_rate)
     keep = (f >= lo) & (f <= hi) & (f > 0)
     analytic = np.fft.ifft(np.where(keep, 2.0 * np.fft.fft(x - x.mean()), 0.0))
@@ -525,13 +526,13 @@ def diagnose(
     first (to the kurtogram and the envelope; the raw spectrum stays the signal's)."""
     x = np.asarray(x, dtype=float)
     if not (math.isfinite(sample_rate) and sample_rate > 0):
-        raise ValueError(f"sample_rate = {sample_rate!r} Hz; allowed: a finite rate > 0")
+        raise ParameterError(f"sample_rate = {sample_rate!r} Hz; allowed: a finite rate > 0")
     if not 0 < slip < 0.2:
-        raise ValueError(f"slip = {slip!r}; allowed: 0 < slip < 0.2 (relative)")
+        raise ParameterError(f"slip = {slip!r}; allowed: 0 < slip < 0.2 (relative)")
     specs = families(fault, harmonics)
     top = max(s.fundamental_hz for s in specs)
     if top * 2 >= 0.5 * sample_rate:
-        raise ValueError(
+        raise ParameterError(
             f"sample rate {sample_rate:g} Hz cannot hold the fault families (up to "
             f"{top:.4g} Hz and its harmonics); allowed: a rate > {4 * top:.4g} Hz"
         )
@@ -630,7 +631,7 @@ def synthetic_record(
     shaft harmonics' power for 'none')."""
     kinds = ("inner", "outer", "ball", "none")
     if kind not in kinds:
-        raise ValueError(f"kind = {kind!r}; allowed: {', '.join(kinds)}")
+        raise ParameterError(f"kind = {kind!r}; allowed: {', '.join(kinds)}")
     rng = np.random.default_rng(seed)
     n = round(seconds * sample_rate)
     t = np.arange(n) / sample_rate

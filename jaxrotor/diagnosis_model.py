@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import diagnosis as dg
+from .errors import ParameterError
 
 KINDS = ("inner", "outer", "ball")
 FLOOR_DB = -40.0  # a line more than 40 dB under the strongest counts as absent
@@ -47,7 +48,7 @@ def geometry_from_orders(orders: dict[str, float], pitch_diameter: float) -> Bea
     total = o["BPFO"] + o["BPFI"]
     n = round(total)
     if abs(total - n) > 0.05 or n < 3:
-        raise ValueError(
+        raise ParameterError(
             f"orders BPFO + BPFI = {total:.4g}, not a whole number of balls: these orders are "
             "not of a radial ball bearing; give the geometry instead"
         )
@@ -63,7 +64,7 @@ def model_parameters(geometry: BearingGeometry, kind: str, defect_width: float =
     from .params import paper_parameters
 
     if kind not in KINDS:
-        raise ValueError(f"kind = {kind!r}; allowed: {', '.join(KINDS)}")
+        raise ParameterError(f"kind = {kind!r}; allowed: {', '.join(KINDS)}")
     p = paper_parameters(
         sfd_location="none",
         defect_kind=kind,

@@ -25,6 +25,7 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from .errors import MissingExtra
 from .params import ParameterError, SystemParams
 from .sweeps import SweepProgress, plan
 
@@ -35,7 +36,7 @@ def _require():
     try:
         import distributed
     except ImportError:  # pragma: no cover - the extra is in the test install
-        raise ParameterError(
+        raise MissingExtra(
             "a Dask scheduler needs the optional extra: pip install 'jaxrotor[distributed]'"
         ) from None
     return distributed

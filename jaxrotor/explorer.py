@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import analysis, plots
+from .errors import MissingExtra, ParameterError
 from .params import paper_parameters, replace
 from .simulate import SimulationResult, simulate
 
@@ -59,7 +60,7 @@ class Explorer:
     def params(self, width: float, layout: str, clearance: float):
         """The paper's parameters with this defect width [m], damper layout and clearance [m]."""
         if layout not in LAYOUTS:
-            raise ValueError(f"layout = {layout!r}; allowed: {LAYOUTS}")
+            raise ParameterError(f"layout = {layout!r}; allowed: {LAYOUTS}")
         p = paper_parameters(sfd_location=layout)
         p = replace(p, "defect.width", float(width))
         return replace(p, "damper.radial_clearance", float(clearance))
@@ -115,7 +116,7 @@ class Explorer:
         try:
             import ipywidgets as w
         except ImportError as err:  # pragma: no cover - depends on the environment
-            raise ImportError(
+            raise MissingExtra(
                 'the explorer\'s sliders need ipywidgets: pip install -e ".[explore]"'
             ) from err
         from IPython.display import Image, display

@@ -34,6 +34,8 @@ import jax
 import numpy as np
 from jax.core import Tracer
 
+from .errors import ParameterError
+
 CONTACT_LAWS = ("hertz", "ehl")
 T = TypeVar("T")
 
@@ -427,10 +429,6 @@ def describe(params: Any, prefix: str = "") -> dict[str, dict]:
 
 
 # ----------------------------------------------------------------------------- validation
-
-
-class ParameterError(ValueError):
-    """A physical parameter outside its allowed range; the message names it and the range."""
 
 
 _POSITIVE = [

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import analysis
+from .errors import ParameterError
 
 
 def new_figure(
@@ -657,7 +658,7 @@ def plot_machine_campbell(campbell, *, ax=None, title=None, units="rad/s"):
     minute. Forward whirl solid (C0), backward dashed (C3), planar and torsional grey; the 1x
     line bold and the critical speeds circled."""
     if units not in SPEED_UNITS:
-        raise ValueError(f"units = {units!r}; allowed: {', '.join(SPEED_UNITS)}")
+        raise ParameterError(f"units = {units!r}; allowed: {', '.join(SPEED_UNITS)}")
     ax = _axes(ax)
     to_unit = SPEED_UNITS[units]
     hz_to = 2 * np.pi * to_unit  # Hz -> rad/s or cpm

@@ -28,11 +28,9 @@ from typing import Any
 
 import numpy as np
 
+from .errors import MissingExtra, RecordError
+
 SUFFIXES = (".wav", ".csv", ".txt", ".dat", ".npy", ".npz", ".mat")
-
-
-class RecordError(ValueError):
-    """A record that cannot be read as asked: names the file, the field and what is there."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -301,7 +299,7 @@ def _scipy_io(path: Path, what: str):
         import scipy.io
         import scipy.io.wavfile  # the submodule used for float WAV
     except ImportError:
-        raise RecordError(
+        raise MissingExtra(
             f"{path}: reading {what} needs SciPy (pip install 'jaxrotor[data]')"
         ) from None
     return scipy.io

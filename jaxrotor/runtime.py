@@ -44,6 +44,8 @@ from pathlib import Path
 
 import jax
 
+from .errors import ParameterError
+
 LOOP_OPTION = "xla_cpu_small_while_loop_byte_threshold"
 LOOP_THRESHOLD_BYTES = 1_000_000_000
 LOOP_FLAG = f"--xla_backend_extra_options={LOOP_OPTION}={LOOP_THRESHOLD_BYTES}"
@@ -79,7 +81,7 @@ def use_cpu_cores(n: int | None = None) -> int | None:
     are then used). ``n`` must be a positive integer.
     """
     if n is not None and (not isinstance(n, int) or isinstance(n, bool) or n < 1):
-        raise ValueError(f"use_cpu_cores: n = {n!r}; allowed: a positive integer or None")
+        raise ParameterError(f"use_cpu_cores: n = {n!r}; allowed: a positive integer or None")
     if "xla_force_host_platform_device_count" in os.environ.get("XLA_FLAGS", ""):
         return None
     count = int(n or os.cpu_count() or 1)

@@ -27,6 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import rotor
+from .errors import CallError
 from .params import ParameterError, SystemParams, validate
 from .simulate import (
     SimulationProgress,
@@ -123,7 +124,7 @@ def runup(
     profile = profile.check(params.bearing.contact_law)
     check_resolution(params, float(np.max(profile.speeds)), dt)
     if progress is not None and not callable(progress):
-        raise ParameterError(f"progress = {progress!r}; allowed: None or a callable")
+        raise CallError(f"progress = {progress!r}; allowed: None or a callable")
     if not (math.isfinite(chunk_seconds) and chunk_seconds > 0):
         raise ParameterError(f"chunk_seconds = {chunk_seconds!r}; allowed: > 0 s")
     proto = make_protocol(

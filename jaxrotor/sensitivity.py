@@ -24,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .analysis import amplitude_spectrum, label_peaks, line_amplitude, line_frequency, parse_line
+from .errors import ParameterError
 from .params import SystemParams, get, replace
 from .simulate import Protocol, make_protocol, simulate
 
@@ -49,13 +50,13 @@ class FaultLineObjective:
         for label in self.lines:
             parse_line(label)
         if self.quantity not in ("displacement", "acceleration"):
-            raise ValueError(
+            raise ParameterError(
                 f"quantity = {self.quantity!r}; allowed: 'displacement', 'acceleration'"
             )
         if self.combine not in ("mean", "max"):
-            raise ValueError(f"combine = {self.combine!r}; allowed: 'mean', 'max'")
+            raise ParameterError(f"combine = {self.combine!r}; allowed: 'mean', 'max'")
         if self.protocols and len(self.protocols) != len(self.speeds):
-            raise ValueError("one protocol per speed")
+            raise ParameterError("one protocol per speed")
 
 
 def short_protocols(speeds: Sequence[float], bearing, *, transient_seconds=0.1, min_record=0.25):

@@ -30,6 +30,7 @@ import numpy as np
 from . import damper as sfd_model
 from . import rotor, runtime
 from .bearing import STATIC_CONTACT_PRESSURE, characteristic_frequencies, static_load_capacity
+from .errors import CallError, InvalidStart, SimulationDiverged
 from .integrate import integrate
 from .params import ParameterError, SystemParams, defect_kinds, is_traced, validate
 
@@ -48,14 +49,6 @@ CHANNEL_UNITS = {
     "damper_fy": "N",
     "journal_eccentricity_ratio": "-",
 }
-
-
-class SimulationDiverged(RuntimeError):
-    """The integration left the model's domain; ``time`` [s], ``state`` and ``cause`` say how."""
-
-    def __init__(self, message, time, state, cause):
-        super().__init__(message)
-        self.time, self.state, self.cause = time, state, cause
 
 
 @dataclasses.dataclass(frozen=True)
@@ -135,7 +128,7 @@ def make_protocol(
             f"record_seconds = {record_seconds!r}; allowed: a finite duration > 0 s"
         )
     if transient_periods is not None and transient_seconds is not None:
-        raise ParameterError("give transient_periods or transient_seconds, not both")
+        raise CallError("give transient_periods or transient_seconds, not both")
     if transient_seconds is None:
         periods = 500 if transient_periods is None else transient_periods
         if not (np.isfinite(periods) and periods >= 0):
@@ -146,7 +139,7 @@ def make_protocol(
             f"transient_seconds = {transient_seconds!r}; allowed: a finite duration >= 0 s"
         )
     if not isinstance(initial_state, str):
-        raise ParameterError(
+        raise CallError(
             "make_protocol: initial_state is 'equilibrium', 'rest' or 'given' here; pass a state "
             "array to simulate(initial_state=...), which then uses it"
         )
@@ -424,7 +417,7 @@ def simulate(
         if initial_state == "given" and given_state is not None:
             protocol = dataclasses.replace(protocol, initial_state="given")
         elif initial_state != protocol.initial_state:
-            raise ParameterError(
+            raise CallError(
                 f"initial_state = {initial_state!r} but protocol.initial_state = "
                 f"{protocol.initial_state!r}; allowed: one of them (or a state array, which "
                 "the run then starts from)"
@@ -432,7 +425,7 @@ def simulate(
     initial_state = "equilibrium" if initial_state is None else initial_state
     if protocol is None:
         if is_traced(speed):
-            raise ParameterError(
+            raise CallError(
                 "speed is traced (jit/vmap/jacfwd): pass "
                 "protocol=jaxrotor.make_protocol(speed, ...) "
                 "with a concrete speed, since the step counts must be static"
@@ -547,7 +540,7 @@ class SimulationProgress(NamedTuple):
 
 def _check_progress(progress) -> None:
     if progress is not None and not callable(progress):
-        raise ParameterError(
+        raise CallError(
             f"progress = {progress!r}; allowed: None or a callable that takes a SimulationProgress"
         )
 
@@ -646,30 +639,24 @@ def _check_initial(params, y, mode):
             else float("inf")
         )
         if not eps < 1.0 and mode == "given":
-            raise SimulationDiverged(
+            raise InvalidStart(
                 f"the given initial state puts the damper journal at eps = {eps:.3f} >= 1, at or "
                 f"beyond the clearance c_s = {c:.3e} m",
-                0.0,
                 y,
-                "journal at the damper clearance",
             )
         if not eps < 1.0:
-            raise SimulationDiverged(
+            raise InvalidStart(
                 f"no static equilibrium inside the damper clearance: the journal would sag to "
                 f"eps >= 1 (radial clearance c_s = {c:.3e} m, retainer stiffness k_a = "
                 f"{float(params.damper.retainer_stiffness):.3e} N/m). Increase "
                 "damper.radial_clearance "
                 f"or damper.retainer_stiffness, or centre the spring (jaxrotor.centre_damper)",
-                0.0,
                 y,
-                "journal at the damper clearance at equilibrium",
             )
     if not np.all(np.isfinite(y)):
-        raise SimulationDiverged(
+        raise InvalidStart(
             "the static equilibrium solve did not converge (non-finite state)",
-            0.0,
             y,
-            "static equilibrium failed",
         )
 
 

@@ -32,6 +32,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import runtime
+from .errors import CallError
 from .params import ParameterError, SystemParams, replace, validate
 from .simulate import Protocol, _run_platform, make_protocol, simulate
 
@@ -165,7 +166,7 @@ def plan(
     what :func:`sweep` and :func:`jaxrotor.distributed.cluster_sweep` share."""
     leaves = dict(leaves or {})
     if progress is not None and not callable(progress):
-        raise ParameterError(f"progress = {progress!r}; allowed: None or a callable")
+        raise CallError(f"progress = {progress!r}; allowed: None or a callable")
     validate(params)
     for name in leaves:
         for v in leaves[name]:
@@ -222,7 +223,7 @@ def sweep(
     if lanes == "auto":
         lanes = default_lanes(devices)
     if lanes is not None and (not isinstance(lanes, int) or lanes < 1):
-        raise ValueError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
+        raise ParameterError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
     mesh = _mesh(devices) if len(devices) > 1 else None
     sharding = _batch_sharding(mesh) if mesh is not None else None
     out, start, failed = {}, time.perf_counter(), 0
@@ -322,7 +323,7 @@ def run_batch(
     size = int(math.ceil(size / len(devices)) * len(devices))
     chosen = default_lanes(devices) if lanes == "auto" else lanes
     if chosen is not None and (not isinstance(chosen, int) or chosen < 1):
-        raise ValueError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
+        raise ParameterError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
     mesh = _mesh(devices) if len(devices) > 1 else None
     sharding = _batch_sharding(mesh) if mesh is not None else None
     return _run_batch(params, cases, names, protocol, size, chosen, mesh, sharding)

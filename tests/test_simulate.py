@@ -123,11 +123,11 @@ def test_protocol_validation():
         jaxrotor.simulate(p, -5.0)
     with pytest.raises(jaxrotor.ParameterError, match="sample_rate"):
         jaxrotor.simulate(p, 100.0, sample_rate=30_000.0)
-    with pytest.raises(jaxrotor.ParameterError, match="not both"):
+    with pytest.raises(jaxrotor.errors.CallError, match="not both"):
         jaxrotor.simulate(p, 100.0, transient_periods=5, transient_seconds=0.1)
     with pytest.raises(jaxrotor.ParameterError, match="record_seconds"):
         jaxrotor.simulate(p, 100.0, record_seconds=0.0)
-    with pytest.raises(jaxrotor.ParameterError, match="protocol"):
+    with pytest.raises(jaxrotor.errors.CallError, match="protocol"):
         jax.vmap(lambda w: jaxrotor.simulate(p, w).channels["disk_x"])(jnp.array([1.0, 2.0]))
     proto = jaxrotor.make_protocol(100.0, transient_periods=500)
     assert proto.transient_steps == int(np.ceil(500 * 2 * np.pi / 100.0 / 1e-5 / 10)) * 10
@@ -172,12 +172,13 @@ def test_journal_at_the_clearance_is_reported():
     p = jaxrotor.paper_parameters(sfd_location="B")
     state = np.zeros(16)
     state[7] = -1.05 * p.damper.radial_clearance
-    with pytest.raises(jaxrotor.SimulationDiverged, match=r"eps = 1.050 >= 1"):
+    # refused before any step: the start is not a state of the model
+    with pytest.raises(jaxrotor.errors.InvalidStart, match=r"eps = 1.050 >= 1"):
         jaxrotor.simulate(p, 100.0, transient_seconds=0.0, record_seconds=0.01, initial_state=state)
     # and a clearance smaller than the static sag of the journal on its retainer (~9 um)
     tight = jaxrotor.replace(p, "damper.radial_clearance", 5e-6)
     with pytest.raises(
-        jaxrotor.SimulationDiverged, match="no static equilibrium inside the damper"
+        jaxrotor.errors.InvalidStart, match="no static equilibrium inside the damper"
     ):
         jaxrotor.simulate(tight, 100.0, transient_seconds=0.0, record_seconds=0.01)
 
@@ -193,7 +194,7 @@ def test_silent_by_default_and_progress_goes_to_the_callback(capsys):
     done = [e.steps_done for e in events]
     assert done == sorted(done) and done[-1] == events[-1].steps_total == 2000
     assert [e.phase for e in events[1:]] == ["transient"] * 3 + ["record"] * 3  # 0.004 s chunks
-    with pytest.raises(jaxrotor.ParameterError, match="progress"):
+    with pytest.raises(jaxrotor.errors.CallError, match="progress"):
         jaxrotor.simulate(p, 100.0, progress=True, **kw)
 
 
@@ -213,7 +214,7 @@ def test_initial_state_with_a_protocol_is_honoured_or_refused():
     np.testing.assert_array_equal(given.channels["disk_y"], by_name.channels["disk_y"])
     equilibrium = jaxrotor.simulate(p, 100.0, protocol=proto)
     assert not np.allclose(equilibrium.channels["disk_y"], by_name.channels["disk_y"])
-    with pytest.raises(jaxrotor.ParameterError, match=r"protocol\.initial_state = 'equilibrium'"):
+    with pytest.raises(jaxrotor.errors.CallError, match=r"protocol\.initial_state = 'equilibrium'"):
         jaxrotor.simulate(p, 100.0, protocol=proto, initial_state="rest")
-    with pytest.raises(jaxrotor.ParameterError, match="pass a state array to simulate"):
+    with pytest.raises(jaxrotor.errors.CallError, match="pass a state array to simulate"):
         jaxrotor.make_protocol(100.0, initial_state=np.zeros(n))  # pyright: ignore[reportArgumentType]

@@ -127,8 +127,14 @@ def main(argv=None) -> int:
 def _run(args, name: str) -> int:
     try:  # JAX is imported here, after the arguments are checked (3 s): Ctrl-C here is one line
         from .. import runtime
-        from ..params import ParameterError
-        from ..simulate import PlausibilityWarning, SimulationDiverged
+        from ..errors import (
+            InvalidStart,
+            MissingExtra,
+            ParameterError,
+            RecordError,
+            SimulationDiverged,
+        )
+        from ..simulate import PlausibilityWarning
     except KeyboardInterrupt:
         eprint(f"{name}: interrupted (Ctrl-C) while starting up; nothing written")
         return 130
@@ -144,7 +150,7 @@ def _run(args, name: str) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PlausibilityWarning)  # the commands print them
             return args.run(args)
-    except (UsageError, ParameterError) as err:
+    except (UsageError, ParameterError, RecordError, InvalidStart, MissingExtra) as err:
         _left(args)
         eprint(f"{name}: error: {err}")
         return 2
