@@ -34,9 +34,17 @@ import jax
 import numpy as np
 from jax.core import Tracer
 
+from .choices import (
+    BEARINGS,
+    CONTACT_LAWS,
+    DEFECT_KINDS,
+    DEFECT_PROFILES,
+    EHL_TABLE_NAMES,
+    FILM_MODELS,
+    SFD_LOCATIONS,
+)
 from .errors import ParameterError
 
-CONTACT_LAWS = ("hertz", "ehl")
 T = TypeVar("T")
 
 
@@ -53,15 +61,11 @@ class EhlTable(NamedTuple):
 # per kernel (a CPU). 'coarse' (16 KB): within ~1e-7, then one Halley step (cubic convergence)
 # reaches rounding; it stays in cache when vmap interleaves many trajectories, each with its own
 # table (wide batches on a GPU). Both within 1e-12 of the exact law (tests/test_contact.py).
-EHL_TABLES = {
+EHL_TABLES: dict[str, EhlTable] = {
     "coarse": EhlTable(nodes=1024, halley_steps=1),
     "fine": EhlTable(nodes=16384, halley_steps=0),
 }
-DEFECT_PROFILES = ("rectangular", "smooth")
-DEFECT_KINDS = ("inner", "outer", "ball")
-BEARINGS = ("A", "B")
-FILM_MODELS = ("pi", "full")
-SFD_LOCATIONS = ("none", "A", "B")
+assert tuple(EHL_TABLES) == EHL_TABLE_NAMES  # the command's choices (jaxrotor.choices)
 
 
 def _leaf(unit: str, doc: str, source: str = "paper", **kw):

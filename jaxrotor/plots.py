@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import analysis
+from . import analysis, choices
 from .errors import ParameterError
 
 
@@ -649,7 +649,7 @@ def plot_machine(machine, *, ax=None, title=None):
     return ax
 
 
-SPEED_UNITS = {"rad/s": 1.0, "rpm": 60.0 / (2 * np.pi)}
+SPEED_UNITS = dict(zip(choices.SPEED_UNITS, (1.0, 60.0 / (2 * np.pi)), strict=True))
 
 
 def plot_machine_campbell(campbell, *, ax=None, title=None, units="rad/s"):

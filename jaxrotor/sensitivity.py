@@ -24,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .analysis import amplitude_spectrum, label_peaks, line_amplitude, line_frequency, parse_line
+from .choices import OBJECTIVE_QUANTITIES, SPEED_COMBINATIONS
 from .errors import ParameterError
 from .params import SystemParams, get, replace
 from .simulate import Protocol, make_protocol, simulate
@@ -49,12 +50,10 @@ class FaultLineObjective:
     def __post_init__(self):
         for label in self.lines:
             parse_line(label)
-        if self.quantity not in ("displacement", "acceleration"):
-            raise ParameterError(
-                f"quantity = {self.quantity!r}; allowed: 'displacement', 'acceleration'"
-            )
-        if self.combine not in ("mean", "max"):
-            raise ParameterError(f"combine = {self.combine!r}; allowed: 'mean', 'max'")
+        if self.quantity not in OBJECTIVE_QUANTITIES:
+            raise ParameterError(f"quantity = {self.quantity!r}; allowed: {OBJECTIVE_QUANTITIES}")
+        if self.combine not in SPEED_COMBINATIONS:
+            raise ParameterError(f"combine = {self.combine!r}; allowed: {SPEED_COMBINATIONS}")
         if self.protocols and len(self.protocols) != len(self.speeds):
             raise ParameterError("one protocol per speed")
 

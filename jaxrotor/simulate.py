@@ -30,6 +30,7 @@ import numpy as np
 from . import damper as sfd_model
 from . import rotor, runtime
 from .bearing import STATIC_CONTACT_PRESSURE, characteristic_frequencies, static_load_capacity
+from .choices import INITIAL_STATES
 from .errors import CallError, InvalidStart, SimulationDiverged
 from .integrate import integrate
 from .params import ParameterError, SystemParams, defect_kinds, is_traced, validate
@@ -143,7 +144,7 @@ def make_protocol(
             "make_protocol: initial_state is 'equilibrium', 'rest' or 'given' here; pass a state "
             "array to simulate(initial_state=...), which then uses it"
         )
-    if initial_state not in ("equilibrium", "rest", "given"):
+    if initial_state not in (*INITIAL_STATES, "given"):
         raise ParameterError(
             f"initial_state = {initial_state!r}; allowed: 'equilibrium', 'rest' or a state array"
         )

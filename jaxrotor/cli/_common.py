@@ -11,6 +11,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..choices import FILM_MODELS
+
 # "jaxrotor COMMAND", set by jaxrotor.cli.main once the command is known: every line a command
 # prints starts with it
 PREFIX = "jaxrotor"
@@ -130,7 +132,7 @@ def add_film_flag(parser) -> None:
     ``--end-seal``: the damper's model, shared by every subcommand that builds a damper."""
     parser.add_argument(
         "--film",
-        choices=["pi", "full"],
+        choices=FILM_MODELS,
         default="pi",
         help="damper film: the pi-film (cavitated half film, the paper's) or the full 2 pi film",
     )

@@ -7,6 +7,7 @@ import itertools
 import math
 from pathlib import Path
 
+from ..choices import SPEED_UNITS
 from ._common import (
     OutputFolder,
     UsageError,
@@ -40,7 +41,7 @@ def add_parser(sub, common) -> None:
     add_machine_flag(p)
     p.add_argument(
         "--units",
-        choices=["rad/s", "rpm"],
+        choices=SPEED_UNITS,
         default="rad/s",
         help="with --machine: the Campbell diagram's unit family, rad/s against rad/s or rpm "
         "against cycles per minute (--speeds stay in rad/s)",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..choices import DAMPER_LOCATIONS, DEFECT_PROFILES, OBJECTIVE_QUANTITIES, SPEED_COMBINATIONS
 from ._common import (
     OutputFolder,
     UsageError,
@@ -50,14 +51,14 @@ def add_parser(sub, common) -> None:
     )
     des.add_argument(
         "--quantity",
-        choices=["displacement", "acceleration"],
+        choices=OBJECTIVE_QUANTITIES,
         default="displacement",
         help="lines in displacement [m] or acceleration [m/s^2]",
     )
     des.add_argument("--speeds", default="100", help="comma-separated speeds [rad/s]")
     des.add_argument(
         "--combine",
-        choices=["mean", "max"],
+        choices=SPEED_COMBINATIONS,
         default="mean",
         help="combine speeds by mean or smooth max",
     )
@@ -76,7 +77,7 @@ def add_parser(sub, common) -> None:
     des.add_argument(
         "--learning-rate", type=positive(), default=0.2, help="adam step in log-sigmoid coordinates"
     )
-    des.add_argument("--sfd", choices=["A", "B"], default="B", help="damper location")
+    des.add_argument("--sfd", choices=DAMPER_LOCATIONS, default="B", help="damper location")
     des.add_argument(
         "--eccentricity-limit",
         type=positive(),
@@ -85,7 +86,7 @@ def add_parser(sub, common) -> None:
     )
     des.add_argument(
         "--defect-profile",
-        choices=["rectangular", "smooth"],
+        choices=DEFECT_PROFILES,
         default="rectangular",
         help="defect window: the paper's rectangular one, or smooth",
     )

@@ -6,6 +6,7 @@ import argparse
 import datetime as _dt
 from pathlib import Path
 
+from ..choices import DEFECT_PROFILES, SFD_LOCATIONS
 from ._common import (
     OutputFolder,
     UsageError,
@@ -55,7 +56,7 @@ def add_parser(sub, common) -> None:
     )
     p.add_argument(
         "--sfd",
-        choices=["none", "A", "B"],
+        choices=SFD_LOCATIONS,
         default="none",
         help="squeeze-film damper under bearing A, B or none",
     )
@@ -69,7 +70,7 @@ def add_parser(sub, common) -> None:
     )
     p.add_argument(
         "--defect-profile",
-        choices=["rectangular", "smooth"],
+        choices=DEFECT_PROFILES,
         default="rectangular",
         help="rectangular window (paper, Eq. 17) or smooth",
     )

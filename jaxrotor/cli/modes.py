@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from ..choices import CONTACT_LAWS, SFD_LOCATIONS
 from ._common import (
     add_film_flag,
     add_machine_flag,
@@ -21,13 +22,13 @@ def add_layout_flags(parser) -> None:
     """``--sfd`` and ``--contact-law``, shared with ``campbell``."""
     parser.add_argument(
         "--sfd",
-        choices=["none", "A", "B"],
+        choices=SFD_LOCATIONS,
         default="none",
         help="squeeze-film damper under bearing A, B (the one with the paper's defect) or none",
     )
     parser.add_argument(
         "--contact-law",
-        choices=["ehl", "hertz"],
+        choices=CONTACT_LAWS,
         default="ehl",
         help="ball contact: Hertz with EHL films in series (paper) or dry Hertz (speed 0 too)",
     )

@@ -10,6 +10,7 @@ import platform
 import time
 from pathlib import Path
 
+from ..choices import CONTACT_LAWS, DEFECT_PROFILES, EHL_TABLE_NAMES, INITIAL_STATES, SFD_LOCATIONS
 from ._common import (
     OutputFolder,
     ProgressPrinter,
@@ -51,7 +52,7 @@ def add_parser(sub, common) -> None:
     )
     sim.add_argument(
         "--sfd",
-        choices=["none", "A", "B"],
+        choices=SFD_LOCATIONS,
         default="none",
         help="squeeze-film damper under bearing A, B (the one with the paper's defect) or none",
     )
@@ -76,20 +77,20 @@ def add_parser(sub, common) -> None:
     sim.add_argument("--dt", type=positive("s"), default=1.0e-5, help="RK4 time step [s]")
     sim.add_argument(
         "--ehl-table",
-        choices=["coarse", "fine"],
+        choices=EHL_TABLE_NAMES,
         default="fine",
         help="EHL load table: fine (16 384 nodes, fastest on a CPU) or coarse "
         "(1 024 nodes + a Halley step); equal to 1e-12",
     )
     sim.add_argument(
         "--contact-law",
-        choices=["ehl", "hertz"],
+        choices=CONTACT_LAWS,
         default="ehl",
         help="ball contact: Hertz with EHL films in series (paper) or dry Hertz",
     )
     sim.add_argument(
         "--defect-profile",
-        choices=["rectangular", "smooth"],
+        choices=DEFECT_PROFILES,
         default="rectangular",
         help="rectangular window (paper, Eq. 17) or smooth geometric entry/exit",
     )
@@ -103,7 +104,7 @@ def add_parser(sub, common) -> None:
     )
     sim.add_argument(
         "--initial-state",
-        choices=["equilibrium", "rest"],
+        choices=INITIAL_STATES,
         default="equilibrium",
         help="start at rest at the static equilibrium or at the bearing centres",
     )

@@ -6,6 +6,7 @@ import argparse
 import datetime as _dt
 from pathlib import Path
 
+from ..choices import SFD_LOCATIONS
 from ._common import (
     OutputFolder,
     UsageError,
@@ -46,9 +47,7 @@ def add_parser(sub, common) -> None:
         "--lines", default="f,f_i,2f_i,2f_i+f,2f_i+2f", help="comma-separated line labels"
     )
     p.add_argument("--channel", default="disk_y", help="measured channel")
-    p.add_argument(
-        "--sfd", choices=["none", "A", "B"], default="none", help="damper under A, B or none"
-    )
+    p.add_argument("--sfd", choices=SFD_LOCATIONS, default="none", help="damper under A, B or none")
     p.add_argument(
         "--defect-width", type=non_negative("m"), default=1.0e-3, help="defect width L [m]"
     )
