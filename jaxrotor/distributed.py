@@ -25,6 +25,7 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from .choices import PROTOCOL
 from .errors import MissingExtra
 from .params import ParameterError, SystemParams
 from .sweeps import SweepProgress, plan
@@ -121,9 +122,9 @@ def cluster_sweep(
     protocol=None,
     transient_periods=None,
     transient_seconds=None,
-    record_seconds=0.5,
-    sample_rate=10_000.0,
-    dt=1e-5,
+    record_seconds=PROTOCOL.record_seconds,
+    sample_rate=PROTOCOL.sample_rate,
+    dt=PROTOCOL.dt,
     progress: Callable[[SweepProgress], None] | None = None,
     on_batch: Callable | None = None,
     skip: set | None = None,

@@ -30,7 +30,7 @@ import numpy as np
 from . import damper as sfd_model
 from . import rotor, runtime
 from .bearing import STATIC_CONTACT_PRESSURE, characteristic_frequencies, static_load_capacity
-from .choices import INITIAL_STATES
+from .choices import INITIAL_STATES, PROTOCOL
 from .errors import CallError, InvalidStart, SimulationDiverged
 from .integrate import integrate
 from .params import ParameterError, SystemParams, defect_kinds, is_traced, validate
@@ -98,12 +98,12 @@ class Protocol:
 def make_protocol(
     speed,
     *,
-    dt=1e-5,
+    dt=PROTOCOL.dt,
     transient_periods=None,
     transient_seconds=None,
-    record_seconds=1.0,
-    sample_rate=10_000.0,
-    initial_state="equilibrium",
+    record_seconds=PROTOCOL.record_seconds,
+    sample_rate=PROTOCOL.sample_rate,
+    initial_state=PROTOCOL.initial_state,
 ):
     """Validate the protocol and turn it into whole step counts.
 
@@ -131,7 +131,7 @@ def make_protocol(
     if transient_periods is not None and transient_seconds is not None:
         raise CallError("give transient_periods or transient_seconds, not both")
     if transient_seconds is None:
-        periods = 500 if transient_periods is None else transient_periods
+        periods = PROTOCOL.transient_periods if transient_periods is None else transient_periods
         if not (np.isfinite(periods) and periods >= 0):
             raise ParameterError(f"transient_periods = {periods!r}; allowed: a finite number >= 0")
         transient_seconds = periods * 2.0 * np.pi / float(speed)
@@ -366,11 +366,11 @@ def simulate(
     params: SystemParams,
     speed,
     *,
-    dt=1e-5,
+    dt=PROTOCOL.dt,
     transient_periods=None,
     transient_seconds=None,
-    record_seconds=1.0,
-    sample_rate=10_000.0,
+    record_seconds=PROTOCOL.record_seconds,
+    sample_rate=PROTOCOL.sample_rate,
     initial_state: Any = None,
     chunk_seconds=0.2,
     progress=None,

@@ -32,6 +32,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import runtime
+from .choices import PROTOCOL
 from .errors import CallError
 from .params import ParameterError, SystemParams, replace, validate
 from .simulate import Protocol, _run_platform, make_protocol, simulate
@@ -68,12 +69,12 @@ def sweep_protocol(
     *,
     transient_periods=None,
     transient_seconds=None,
-    record_seconds=0.5,
-    sample_rate=10_000.0,
-    dt=1e-5,
+    record_seconds=PROTOCOL.record_seconds,
+    sample_rate=PROTOCOL.sample_rate,
+    dt=PROTOCOL.dt,
 ) -> Protocol:
     if transient_seconds is None:
-        periods = 500 if transient_periods is None else transient_periods
+        periods = PROTOCOL.transient_periods if transient_periods is None else transient_periods
         transient_seconds = periods * 2 * math.pi / min(float(s) for s in speeds)
     return make_protocol(
         min(float(s) for s in speeds),
@@ -186,9 +187,9 @@ def sweep(
     protocol: Protocol | None = None,
     transient_periods=None,
     transient_seconds=None,
-    record_seconds=0.5,
-    sample_rate=10_000.0,
-    dt=1e-5,
+    record_seconds=PROTOCOL.record_seconds,
+    sample_rate=PROTOCOL.sample_rate,
+    dt=PROTOCOL.dt,
     progress: Callable[[SweepProgress], None] | None = None,
     on_batch: Callable | None = None,
     skip: set | None = None,

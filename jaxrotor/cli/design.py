@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..choices import DAMPER_LOCATIONS, DEFECT_PROFILES, OBJECTIVE_QUANTITIES, SPEED_COMBINATIONS
+from ..choices import (
+    DAMPER_LOCATIONS,
+    DEFECT_PROFILES,
+    OBJECTIVE_QUANTITIES,
+    PROTOCOL,
+    SPEED_COMBINATIONS,
+)
 from ._common import (
     OutputFolder,
     UsageError,
@@ -101,8 +107,8 @@ def add_parser(sub, common) -> None:
     des.add_argument(
         "--verify-periods",
         type=non_negative("shaft periods"),
-        default=500,
-        help="transient periods of the verification runs (the paper's 500)",
+        default=PROTOCOL.transient_periods,
+        help="transient periods of the verification runs (the paper's)",
     )
     des.add_argument("--out", type=Path, default=Path("results") / "design", help="output folder")
     add_machine_flag(des)

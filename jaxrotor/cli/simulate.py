@@ -10,7 +10,14 @@ import platform
 import time
 from pathlib import Path
 
-from ..choices import CONTACT_LAWS, DEFECT_PROFILES, EHL_TABLE_NAMES, INITIAL_STATES, SFD_LOCATIONS
+from ..choices import (
+    CONTACT_LAWS,
+    DEFECT_PROFILES,
+    EHL_TABLE_NAMES,
+    INITIAL_STATES,
+    PROTOCOL,
+    SFD_LOCATIONS,
+)
 from ._common import (
     OutputFolder,
     ProgressPrinter,
@@ -67,14 +74,16 @@ def add_parser(sub, common) -> None:
     group.add_argument(
         "--transient-seconds", type=non_negative("s"), default=None, help="discarded transient [s]"
     )
-    sim.add_argument("--record", type=positive("s"), default=1.0, help="recorded time [s]")
+    sim.add_argument(
+        "--record", type=positive("s"), default=PROTOCOL.record_seconds, help="recorded time [s]"
+    )
     sim.add_argument(
         "--sample-rate",
         type=positive("Hz"),
-        default=10_000.0,
+        default=PROTOCOL.sample_rate,
         help="output sample rate [Hz]; must be 1/(dt n) for an integer n",
     )
-    sim.add_argument("--dt", type=positive("s"), default=1.0e-5, help="RK4 time step [s]")
+    sim.add_argument("--dt", type=positive("s"), default=PROTOCOL.dt, help="RK4 time step [s]")
     sim.add_argument(
         "--ehl-table",
         choices=EHL_TABLE_NAMES,

@@ -7,6 +7,7 @@ import contextlib
 import json
 from pathlib import Path
 
+from ..choices import PROTOCOL
 from ._common import (
     OutputFolder,
     UsageError,
@@ -59,9 +60,14 @@ def add_parser(sub, common) -> None:
     grp.add_argument(
         "--transient-seconds", type=non_negative("s"), default=None, help="transient [s]"
     )
-    swp.add_argument("--record", type=positive("s"), default=0.5, help="recorded time [s]")
     swp.add_argument(
-        "--sample-rate", type=positive("Hz"), default=10_000.0, help="output sample rate [Hz]"
+        "--record", type=positive("s"), default=PROTOCOL.record_seconds, help="recorded time [s]"
+    )
+    swp.add_argument(
+        "--sample-rate",
+        type=positive("Hz"),
+        default=PROTOCOL.sample_rate,
+        help="output sample rate [Hz]",
     )
     swp.add_argument("--batch-size", type=counting(1), default=8, help="cases per compiled batch")
     swp.add_argument(
