@@ -87,7 +87,7 @@ class Explorer:
         fr = analysis.fault_frequencies(res.params.bearing, speed)
         self.spectrum_ax.clear()
         self.orbit_ax.clear()
-        damper = f", c_s = {clearance * 1e6:.0f} um" if layout != "none" else ""
+        damper = f", c_s = {clearance * 1e6:.0f} µm" if layout != "none" else ""
         plots.plot_spectrum(
             freqs,
             amps,

@@ -297,7 +297,7 @@ def bearing_orders(bearing, harmonics: int = 3) -> dict:
 
 
 def plot_orbit(x, y, *, ax=None, section=None, title=None, scale=1e6):
-    """Orbit y vs x in um, with optional Poincaré points ``section = (xs, ys)`` [m]."""
+    """Orbit y vs x in µm, with optional Poincaré points ``section = (xs, ys)`` [m]."""
     ax = _axes(ax)
     ax.plot(np.asarray(x) * scale, np.asarray(y) * scale, lw=0.5)
     if section is not None:
@@ -310,7 +310,7 @@ def plot_orbit(x, y, *, ax=None, section=None, title=None, scale=1e6):
             label="once per revolution",
         )
         ax.legend(fontsize=8)
-    unit = "um" if scale == 1e6 else "m"
+    unit = "µm" if scale == 1e6 else "m"
     ax.set_xlabel(f"x [{unit}]")
     ax.set_ylabel(f"y [{unit}]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -410,7 +410,7 @@ def plot_bode(
     unit_scale=1e6,
     nonlinear_label="nonlinear simulation, 1x",
 ):
-    """Unbalance response: amplitude [um] (log) and phase [deg] against speed [rad/s]: the linear
+    """Unbalance response: amplitude [µm] (log) and phase [deg] against speed [rad/s]: the linear
     model (line) and, if given, the 1x component of nonlinear simulations (markers).
     ``linear``/``nonlinear``: dicts with ``speeds_rad_s``, ``amplitude_m``, ``phase_deg``."""
     if axes is None:
@@ -434,7 +434,7 @@ def plot_bode(
             label=nonlinear_label,
         )
         ph_ax.plot(wn, _unwrapped_deg(nonlinear["phase_deg"]), "o", ms=4, color="C3")
-    amp_ax.set_ylabel("1x amplitude [um]")
+    amp_ax.set_ylabel("1x amplitude [µm]")
     ph_ax.set_ylabel("phase against the unbalance [deg]")
     ph_ax.set_xlabel("shaft speed [rad/s]")
     for a in axes:
@@ -446,14 +446,14 @@ def plot_bode(
 
 
 def plot_order_map(omap, *, ax=None, order_lines=None, max_order=20, title=None, unit_scale=1e6):
-    """Order map: amplitude [um] (log colour) over shaft order [-] and speed [rad/s], with
+    """Order map: amplitude [µm] (log colour) over shaft order [-] and speed [rad/s], with
     vertical lines at the orders of ``order_lines`` {label: order} (a bearing's fault orders are
     constant: every frequency scales with the speed)."""
     ax = _axes(ax)
     sel = omap.orders <= max_order
     amp = np.asarray(omap.amplitude)[:, sel] * unit_scale
     _log_order_map(
-        ax, omap.orders[sel], omap.speeds, amp, "amplitude [um]", 5, order_lines, max_order
+        ax, omap.orders[sel], omap.speeds, amp, "amplitude [µm]", 5, order_lines, max_order
     )
     ax.set_xlabel("order (multiple of the shaft frequency) [-]")
     ax.set_ylabel("shaft speed [rad/s]")

@@ -450,7 +450,7 @@ def simulate(
     _check_progress(progress)
     if not jax.config.read("jax_enable_x64"):
         warnings.warn(
-            "jaxrotor.simulate in float32: the contact law (um deflections of 1e10 N/m^1.5 "
+            "jaxrotor.simulate in float32: the contact law (µm deflections of 1e10 N/m^1.5 "
             "contacts) and the phases of long runs need float64; call "
             "jaxrotor.runtime.enable_x64() first",
             stacklevel=2,

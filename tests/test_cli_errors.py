@@ -202,6 +202,18 @@ def test_every_help_says_each_default_once_and_no_literal_percent():
             assert option.count("(default:") <= 1, (name, option)
 
 
+def test_speeds_in_rpm():
+    import math
+
+    from jaxrotor.cli._common import number_list
+
+    args = cli.parser().parse_args(["simulate", "--speed", "12000rpm"])
+    assert args.speed == pytest.approx(12000 * 2 * math.pi / 60, rel=1e-15)
+    assert cli.parser().parse_args(["modes", "--speed", "100 rad/s"]).speed == 100.0
+    assert number_list("600:1200:2rpm", "--speeds") == pytest.approx([20 * math.pi, 40 * math.pi])
+    assert number_list("100:50:3", "--speeds") == [100.0, 75.0, 50.0]  # in the order given
+
+
 def test_every_line_of_a_command_starts_with_its_name(capsys):
     assert cli.main(["simulate", "--speed", "abc"]) == 2
     assert capsys.readouterr().err.startswith("jaxrotor simulate: error:")

@@ -56,9 +56,21 @@ class ArgumentParser(argparse.ArgumentParser):
         raise UsageError(f"{message} (see {self.prog} --help)")
 
 
-def _number(text: str, allowed: str, ok) -> float:
+RPM = 2 * math.pi / 60  # rad/s per rpm
+
+
+def speed_in_rad_s(text: str) -> float:
+    """A speed as given: a number [rad/s], or with the unit written after it, ``12000rpm`` or
+    ``1256.6rad/s`` (spaces allowed). Raises ValueError if it is not one."""
+    t = text.strip().lower().replace(" ", "")
+    if t.endswith("rpm"):
+        return float(t[:-3]) * RPM
+    return float(t.removesuffix("rad/s"))
+
+
+def _number(text: str, allowed: str, ok, speed: bool = False) -> float:
     try:
-        value = float(text)
+        value = speed_in_rad_s(text) if speed else float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number; allowed: {allowed}") from None
     if not (math.isfinite(value) and ok(value)):
@@ -67,22 +79,29 @@ def _number(text: str, allowed: str, ok) -> float:
 
 
 def positive(unit: str = ""):
-    """A flag type: a finite number > 0 (in ``unit``)."""
-    allowed = f"a finite number > 0{' ' + unit if unit else ''}"
+    """A flag type: a finite number > 0 (in ``unit``; a speed in rad/s may be given in rpm,
+    ``12000rpm``)."""
+    speed = unit == "rad/s"
+    allowed = f"a finite number > 0{' ' + unit if unit else ''}" + (
+        " (or NUMBERrpm)" if speed else ""
+    )
 
     def parse(text: str) -> float:
-        return _number(text, allowed, lambda v: v > 0)
+        return _number(text, allowed, lambda v: v > 0, speed)
 
     parse.__name__ = "number"
     return parse
 
 
 def non_negative(unit: str = ""):
-    """A flag type: a finite number >= 0 (in ``unit``)."""
-    allowed = f"a finite number >= 0{' ' + unit if unit else ''}"
+    """A flag type: a finite number >= 0 (in ``unit``; a speed may be given in rpm)."""
+    speed = unit == "rad/s"
+    allowed = f"a finite number >= 0{' ' + unit if unit else ''}" + (
+        " (or NUMBERrpm)" if speed else ""
+    )
 
     def parse(text: str) -> float:
-        return _number(text, allowed, lambda v: v >= 0)
+        return _number(text, allowed, lambda v: v >= 0, speed)
 
     parse.__name__ = "number"
     return parse
@@ -278,8 +297,13 @@ def _looks_negative(text: str) -> bool:
 
 
 def number_list(text: str, flag: str) -> list[float]:
-    """'START:STOP:COUNT' (COUNT evenly spaced values, both ends included) or 'a,b,c'."""
+    """'START:STOP:COUNT' (COUNT evenly spaced values, both ends included) or 'a,b,c'. For a
+    speed flag (``--speeds``...) a trailing ``rpm`` converts every value from rpm to rad/s
+    (``1000:6000:11rpm``, ``1000rpm,2000rpm``)."""
     text = text.strip()
+    scale = 1.0
+    if "speed" in flag and text.lower().replace(" ", "").endswith("rpm"):
+        text, scale = text.replace(" ", "")[:-3].replace("rpm", "").replace("RPM", ""), RPM
     try:
         if text.count(":") == 2:
             a, b, n = text.split(":")
@@ -300,7 +324,7 @@ def number_list(text: str, flag: str) -> list[float]:
         raise UsageError(f"{flag} = {text!r}: no values")
     if not all(math.isfinite(v) for v in values):
         raise UsageError(f"{flag} = {text!r}: allowed: finite numbers")
-    return values
+    return [v * scale for v in values]
 
 
 class OutputFolder:

@@ -22,6 +22,7 @@ from ._common import (
     eprint,
     load_machine,
     non_negative,
+    number_list,
     positive,
 )
 
@@ -152,13 +153,7 @@ def _parse(args):
                 "0 < lo < hi (SI units)"
             )
         bounds[path] = (lo, hi)
-    try:
-        speeds = tuple(float(s) for s in args.speeds.split(","))
-    except ValueError:
-        raise UsageError(
-            f"--speeds = {args.speeds!r}: not a list of numbers; allowed: "
-            "comma-separated speeds > 0 rad/s"
-        ) from None
+    speeds = tuple(number_list(args.speeds, "--speeds"))
     if not speeds or any(not 0 < w < float("inf") for w in speeds):
         raise UsageError(f"--speeds = {args.speeds!r}; allowed: comma-separated speeds > 0 rad/s")
     if not args.eccentricity_limit < 1:

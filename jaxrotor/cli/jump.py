@@ -37,7 +37,7 @@ def add_parser(sub, common) -> None:
         "--unbalance-ratio",
         type=non_negative("(u / c_s)"),
         default=0.4,
-        help="unbalance eccentricity u as a fraction of the damper clearance c_s = 80 um",
+        help="unbalance eccentricity u as a fraction of the damper clearance c_s = 80 µm",
     )
     p.add_argument("--gravity", type=non_negative("m/s^2"), default=0.0, help="gravity [m/s^2]")
     add_film_flag(p)

@@ -90,14 +90,14 @@ def describe(machine) -> list[str]:
             lines.append(
                 f"  ball bearing {names[s.node]}-{where(s.housing)}: {b.n_balls} balls of "
                 f"{float(b.ball_diameter) * 1e3:.4g} mm on {float(b.pitch_diameter) * 1e3:.4g} mm, "
-                f"gap {float(b.radial_clearance) * 1e6:.3g} um, {b.contact_law}"
+                f"gap {float(b.radial_clearance) * 1e6:.3g} µm, {b.contact_law}"
                 + (f"; defects: {faults}" if faults else "")
             )
         elif isinstance(s, comp.SqueezeFilmDamper):
             d = s.damper
             lines.append(
                 f"  squeeze-film damper at {names[s.journal]}: {d.film} film, c_s "
-                f"{float(d.radial_clearance) * 1e6:.4g} um, L {float(d.length) * 1e3:.4g} mm, "
+                f"{float(d.radial_clearance) * 1e6:.4g} µm, L {float(d.length) * 1e3:.4g} mm, "
                 f"R {float(d.radius) * 1e3:.4g} mm, mu {float(d.viscosity):g} Pa s, k_a "
                 f"{float(d.retainer_stiffness):.4g} N/m"
             )

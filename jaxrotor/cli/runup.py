@@ -7,7 +7,7 @@ import json
 import math
 from pathlib import Path
 
-from ._common import OutputFolder, ProgressPrinter, UsageError, eprint, non_negative, positive
+from ._common import RPM, OutputFolder, ProgressPrinter, UsageError, eprint, non_negative, positive
 from .modes import add_layout_flags, layout_parameters
 
 HELP = "run-up or coast-down at a linear speed ramp: order map and 1x amplitude/phase"
@@ -47,7 +47,9 @@ def add_parser(sub, common) -> None:
 
 def _speeds(text: str) -> tuple[float, float]:
     try:
-        a, b = (float(v) for v in text.split(":"))
+        rpm = text.strip().lower().endswith("rpm")
+        scale = RPM if rpm else 1.0
+        a, b = (float(v) * scale for v in text.strip().lower().removesuffix("rpm").split(":"))
     except ValueError:
         raise UsageError(
             f"--speeds = {text!r}: allowed: START:STOP in rad/s, e.g. 50:1600 (a coast-down: "

@@ -308,7 +308,12 @@ def run_machine(args: argparse.Namespace) -> int:
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
         "machine": {"name": machine.name, "file": str(args.machine)},
-        "speed": {"value": args.speed, "unit": "rad/s", "hz": args.speed / (2 * np.pi)},
+        "speed": {
+            "value": args.speed,
+            "unit": "rad/s",
+            "hz": args.speed / (2 * np.pi),
+            "rpm": args.speed * 30 / np.pi,
+        },
         "parameters": jaxrotor.describe(machine),
         "protocol": protocol.as_dict(),
         "channels": {
@@ -382,7 +387,12 @@ def run(args: argparse.Namespace) -> int:
     summary = {
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
-        "speed": {"value": args.speed, "unit": "rad/s", "hz": args.speed / (2 * np.pi)},
+        "speed": {
+            "value": args.speed,
+            "unit": "rad/s",
+            "hz": args.speed / (2 * np.pi),
+            "rpm": args.speed * 30 / np.pi,
+        },
         "parameters": jaxrotor.describe(params),
         "protocol": protocol.as_dict(),
         "characteristic_frequencies_hz": frequencies_table(params.bearing, args.speed),

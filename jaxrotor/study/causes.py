@@ -64,7 +64,7 @@ def line_text(location: str, speed: float, label: str) -> str:
         return (
             f"f = {f:.2f} Hz: the linear unbalance response is "
             f"{linear_fundamental(location, speed):.3g} m (it scales with the assumed unbalance "
-            "e = 20 um)"
+            "e = 20 µm)"
         )
     return (
         f"{label} = {f:.2f} Hz, {nearest_mode_text(location, speed, f)}, |H_B->disk_y| = "
@@ -122,7 +122,7 @@ def cause(claim: Claim) -> str:
         need = e * ctx["target_m"] / linear_fundamental(location, speed)
         parts.append(
             f"the 1x is linear in the unbalance: the paper's {ctx['target_m']:g} m needs "
-            f"e = {need * 1e6:.3g} um in the linear model (20 um assumed)"
+            f"e = {need * 1e6:.3g} µm in the linear model (20 µm assumed)"
         )
     return ". ".join(parts) if parts else "no context recorded"
 
@@ -211,10 +211,10 @@ class Variant(NamedTuple):
 VARIANTS = [
     Variant("N = 7 balls", "bearing.n_balls", 7),
     Variant("N = 9 balls", "bearing.n_balls", 9),
-    Variant("bearing clearance 2.5 um", "bearing.radial_clearance", 2.5e-6),
-    Variant("bearing clearance 10 um", "bearing.radial_clearance", 10.0e-6),
-    Variant("unbalance 10 um", "rotor.unbalance_eccentricity", 10.0e-6),
-    Variant("unbalance 40 um", "rotor.unbalance_eccentricity", 40.0e-6),
+    Variant("bearing clearance 2.5 µm", "bearing.radial_clearance", 2.5e-6),
+    Variant("bearing clearance 10 µm", "bearing.radial_clearance", 10.0e-6),
+    Variant("unbalance 10 µm", "rotor.unbalance_eccentricity", 10.0e-6),
+    Variant("unbalance 40 µm", "rotor.unbalance_eccentricity", 40.0e-6),
     Variant("journal mass 0.25 kg", "damper.journal_mass", 0.25),
     Variant("journal mass 1 kg", "damper.journal_mass", 1.0),
     Variant("groove curvature 0.51", "bearing.inner_groove_curvature", 0.51),

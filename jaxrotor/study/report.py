@@ -16,7 +16,7 @@ PROTOCOLS = {
 
 CAUSES = [
     "Values the paper does not give are assumed, not fitted: the number of balls (8), the bearing "
-    "clearance (5 um), the unbalance (20 um), the damper journal mass (0.5 kg), the groove "
+    "clearance (5 µm), the unbalance (20 µm), the damper journal mass (0.5 kg), the groove "
     "curvatures (0.52) and the measured channel (the disk's vertical displacement). None was "
     "tuned to the paper's numbers; the sensitivity section shows what each would change.",
     "The paper's rectangular defect window is used; its load jumps make fixed-step RK4 "
