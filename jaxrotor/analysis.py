@@ -138,6 +138,12 @@ class Line(NamedTuple):
         return line_label(*self)
 
     @property
+    def field_label(self) -> str:
+        """The same line in the condition-monitoring names: BPFI, BPFO, BSF, FTF, and shaft
+        orders as k×: '2f_i+f' -> '2·BPFI+1×', '3Nf_cage' -> '3·BPFO', 'f' -> '1×'."""
+        return field_label(*self)
+
+    @property
     def order(self) -> int:
         """|n| + |m| + |k| + |b| + |c|: the simplest line of several close ones wins a label."""
         return sum(abs(x) for x in self)
@@ -182,6 +188,34 @@ def line_label(n: int, m: int = 0, k: int = 0, b: int = 0, c: int = 0) -> str:
         s = _term(n, "f_i") + _term(m, "f") + _term(k, "Nf_cage") + _term(b, "f_b")
         s += _term(c, "f_cage")
     return s[1:] if s.startswith("+") else (s or "0")
+
+
+def _field_term(k: int, name: str, shaft: bool = False) -> str:
+    if k == 0:
+        return ""
+    sign = "-" if k < 0 else "+"
+    return f"{sign}{abs(k)}×" if shaft else f"{sign}{'' if abs(k) == 1 else f'{abs(k)}·'}{name}"
+
+
+def field_label(n: int, m: int = 0, k: int = 0, b: int = 0, c: int = 0) -> str:
+    """:func:`line_label`'s line in the field's names (BPFI = f_i, BPFO = N f_cage, BSF = f_b,
+    FTF = f_cage, k× = k f), in the same order of terms.
+
+    >>> field_label(2, 1), field_label(0, 0, 3), field_label(0, 1), field_label(0, 0, 0, 2, -1)
+    ('2·BPFI+1×', '3·BPFO', '1×', '2·BSF-FTF')
+    """
+    if n == 0 and (k != 0 or b != 0):
+        s = _field_term(k, "BPFO") + _field_term(b, "BSF") + _field_term(c, "FTF")
+        s += _field_term(m, "", shaft=True)
+    else:
+        s = _field_term(n, "BPFI") + _field_term(m, "", shaft=True) + _field_term(k, "BPFO")
+        s += _field_term(b, "BSF") + _field_term(c, "FTF")
+    return s[1:] if s.startswith("+") else (s or "0")
+
+
+def both_labels(label: str) -> str:
+    """'2f_i+f (2·BPFI+1×)': the paper's grammar and the field's names, for a person to read."""
+    return f"{label} ({parse_line(label).field_label})"
 
 
 def parse_line(label: str) -> Line:

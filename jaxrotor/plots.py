@@ -78,7 +78,10 @@ def _place_labels(ax, peaks, f_max, log):
             ha="center",
             fontsize=6,
         )
-        rows.append(f"{k:>2} {p.label:<10} {p.frequency:8.2f} Hz {p.amplitude:.3g} m")
+        rows.append(
+            f"{k:>2} {p.label:<10} {analysis.parse_line(p.label).field_label:<11} "
+            f"{p.frequency:8.2f} Hz {p.amplitude:.3g} m"
+        )
     if rows:
         ax.text(
             1.01,
@@ -130,16 +133,17 @@ def plot_spectrum(
         if f <= top:
             side = "+" in label or "-" in label
             ax.axvline(f, color="C3", lw=0.5, ls=":" if side else "--", alpha=0.5 if side else 0.8)
-            if not side:
+            if not side:  # vertical, inside the top: neighbouring cursors do not run together
                 ax.text(
                     f,
-                    1.0,
-                    label,
+                    0.985,
+                    f" {analysis.both_labels(label)}",
                     transform=ax.get_xaxis_transform(),
-                    fontsize=7,
+                    fontsize=6.5,
                     color="C3",
-                    ha="center",
-                    va="bottom",
+                    ha="right",
+                    va="top",
+                    rotation=90,
                 )
     for p in peaks or []:
         if f_max and p.frequency > f_max:
@@ -159,7 +163,7 @@ def plot_spectrum(
     if reference is not None:
         ax.legend(fontsize=7, loc="upper right")
     if title:
-        ax.set_title(title, fontsize=9, pad=14 if cursors else None)
+        ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     return ax
 

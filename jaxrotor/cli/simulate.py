@@ -485,18 +485,27 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
         x, result.sample_rate, window_seconds=min(0.1, 0.5 * result.protocol.record_seconds)
     )
     short_window = 0.005  # [s] shorter than a ball pass, so the impacts show
-    head = x[: max(int(0.1 * result.sample_rate), 4 * int(short_window * result.sample_rate))]
+    revolution = 2 * np.pi / speed  # [s]: three of them, so that a load-zone pattern shows
+    span = min(max(0.1, 3 * revolution), result.protocol.record_seconds)
+    head = x[: max(int(span * result.sample_rate), 4 * int(short_window * result.sample_rate))]
     short = analysis.stft(head, result.sample_rate, window_seconds=short_window, overlap=0.9)
-    fig, axes = plots.new_figure(1, 2, figsize=(13, 4.5))
+    fig, axes = plots.new_figure(1, 2, figsize=(13, 4.8))
+    f_top = min(2000.0, 0.5 * result.sample_rate)
     plots.plot_time_frequency(
-        long, ax=axes[0], f_max=20 * fr["f"], shaft_hz=fr["f"], title=f"disk_y - {tag}", log=True
+        long, ax=axes[0], f_max=20 * fr["f"], title=f"the lines: disk_y, {tag}", log=True
+    )
+    loaded = (
+        f"; an inner-race defect meets the load zone once a revolution ({1e3 * revolution:.1f} ms)"
+        if "inner" in kinds
+        else ""
     )
     plots.plot_time_frequency(
         short,
         ax=axes[1],
-        f_max=min(2000.0, 0.5 * result.sample_rate),
-        title=f"disk_y, {short_window * 1e3:g} ms window: the defect impacts (ball pass "
-        f"{1e3 / base:.1f} ms)",
+        f_max=f_top,
+        log=True,
+        title=f"the impacts: the first {1e3 * span:.0f} ms; a ball passes the defect every "
+        f"{1e3 / base:.1f} ms{loaded}",
     )
     fig.tight_layout()
     save_figure(fig, out / "time_frequency.png")
