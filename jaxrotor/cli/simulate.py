@@ -495,7 +495,7 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
         long, ax=axes[0], f_max=20 * fr["f"], title=f"the lines: disk_y, {tag}", log=True
     )
     loaded = (
-        f"; an inner-race defect meets the load zone once a revolution ({1e3 * revolution:.1f} ms)"
+        f";\nthe inner-race defect meets the load zone once a revolution ({1e3 * revolution:.1f} ms)"
         if "inner" in kinds
         else ""
     )
@@ -504,7 +504,7 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
         ax=axes[1],
         f_max=f_top,
         log=True,
-        title=f"the impacts: the first {1e3 * span:.0f} ms; a ball passes the defect every "
+        title=f"the impacts (the first {1e3 * span:.0f} ms): a ball passes the defect every "
         f"{1e3 / base:.1f} ms{loaded}",
     )
     fig.tight_layout()
