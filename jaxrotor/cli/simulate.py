@@ -495,7 +495,8 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
         long, ax=axes[0], f_max=20 * fr["f"], title=f"the lines: disk_y, {tag}", log=True
     )
     loaded = (
-        f";\nthe inner-race defect meets the load zone once a revolution ({1e3 * revolution:.1f} ms)"
+        f";\nthe inner-race defect meets the load zone once a revolution "
+        f"({1e3 * revolution:.1f} ms)"
         if "inner" in kinds
         else ""
     )
