@@ -177,24 +177,55 @@ def plot_waterfall(
     orders=False,
     f_max=None,
     title=None,
+    log=True,
+    decades=4,
+    order_lines=None,
 ):
     """3-D waterfall: one spectrum per speed or width (like the paper's Figs. 7, 10, 11).
 
-    ``orders=True`` plots frequency in multiples of the shaft frequency f."""
+    ``orders=True`` plots frequency in multiples of the shaft frequency f. ``log`` (the
+    default): the amplitude axis is log10 of the amplitude [m] over ``decades`` below the
+    largest, so that the fault lines beside 1x show; the spectra are coloured by the parameter
+    (light for the largest). ``order_lines`` {label: order}: dashed guides on the floor (with
+    ``orders``), e.g. :func:`bearing_orders`."""
+    import matplotlib
+    from matplotlib.colors import Normalize
+
     ax = _axes(ax, projection="3d")
+    top = float(np.max(wf.amplitude)) if np.size(wf.amplitude) else 1.0
+    floor = np.log10(top) - decades if log else 0.0
+    norm = Normalize(float(np.min(wf.parameter)), float(np.max(wf.parameter)) or 1.0)
+    cmap = matplotlib.colormaps["viridis"]
+    x_top = 0.0
     for k, par in enumerate(wf.parameter):
         x = wf.freqs / wf.shaft_hz[k] if orders else wf.freqs
         sel = x <= (f_max if f_max else x[-1])
-        ax.plot(
-            x[sel],
-            np.full(sel.sum(), par * parameter_scale),
-            wf.amplitude[k][sel],
-            lw=0.7,
-            color=f"C{k % 10}",
-        )
+        z = wf.amplitude[k][sel]
+        z = np.maximum(np.log10(np.maximum(z, 1e-300)), floor) if log else z
+        ax.plot(x[sel], np.full(sel.sum(), par * parameter_scale), z, lw=0.7, color=cmap(norm(par)))
+        x_top = max(x_top, float(x[sel][-1]) if sel.any() else 0.0)
+    lo, hi = float(np.min(wf.parameter)) * parameter_scale, float(np.max(wf.parameter))
+    hi *= parameter_scale
+    for i, (label, order) in enumerate((order_lines or {}).items() if orders else ()):
+        if order <= x_top:
+            ax.plot(
+                [order, order],
+                [lo, hi],
+                [floor, floor],
+                ls="--",
+                lw=0.8,
+                color=f"C{i % 10}",
+                label=f"{label} (order {order:.3g})",
+            )
     ax.set_xlabel("frequency / f [-]" if orders else "frequency [Hz]")
     ax.set_ylabel(parameter_label)
-    ax.set_zlabel("amplitude [m]")  # pyright: ignore[reportAttributeAccessIssue]  (a 3-D Axes)
+    zlabel = "log10 amplitude [m]" if log else "amplitude [m]"
+    ax.set_zlabel(zlabel)  # pyright: ignore[reportAttributeAccessIssue]  (a 3-D Axes)
+    if log:
+        ax.set_zlim(floor, np.log10(top) + 0.2)  # pyright: ignore[reportAttributeAccessIssue]
+    ax.set_box_aspect((2.2, 1.3, 0.9), zoom=1.15)  # pyright: ignore[reportCallIssue]
+    if order_lines and orders:
+        ax.legend(fontsize=7, loc="upper left")
     if title:
         ax.set_title(title, fontsize=9)
     return ax
@@ -295,8 +326,13 @@ def plot_waterfall_map(
 def bearing_orders(bearing, harmonics: int = 3) -> dict:
     """{label: order}: 1x, N f_cage / f and n f_i / f (constant at every speed)."""
     fr = analysis.fault_frequencies(bearing, 1.0)
-    out = {"1x": 1.0, "Nf_cage": fr["Nf_cage"] / fr["f"]}
-    out.update({analysis.line_label(n): n * fr["f_i"] / fr["f"] for n in range(1, harmonics + 1)})
+    out = {"1x": 1.0, "Nf_cage (BPFO)": fr["Nf_cage"] / fr["f"]}
+    out.update(
+        {
+            analysis.both_labels(analysis.line_label(n)): n * fr["f_i"] / fr["f"]
+            for n in range(1, harmonics + 1)
+        }
+    )
     return out
 
 

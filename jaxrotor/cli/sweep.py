@@ -327,14 +327,16 @@ def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> i
                 freqs=wf.freqs,
                 amplitude=wf.amplitude,
             )
-            fig, ax = plots.new_figure(figsize=(9, 6), projection="3d")
+            fig, ax = plots.new_figure(figsize=(10, 6.5), projection="3d")
             plots.plot_waterfall(
                 wf,
                 ax=ax,
                 orders=True,
                 f_max=30,
-                title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm",
+                order_lines=plots.bearing_orders(paper_parameters().bearing),
+                title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm (log amplitude)",
             )
+            fig.subplots_adjust(left=0.0, right=0.95, bottom=0.02, top=0.95)
             save_figure(fig, args.out / f"waterfall_{tag}.png", dpi=100)
             fig, ax = plots.new_figure(figsize=(10, 5.5))
             plots.plot_waterfall_map(
