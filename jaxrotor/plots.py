@@ -379,23 +379,52 @@ def plot_convergence(history: list[dict], wrt, *, ax=None):
     return ax
 
 
-def plot_campbell(campbell, *, ax=None, title=None, label_lines=True):
-    """Campbell diagram: damped mode frequencies [Hz] against speed [rad/s], the excitation
-    lines (1x bold, N f_cage dashed, fault lines n f_i +- m f thin), and where each excitation
-    crosses a mode (large circles: 1x, the critical speeds; small crosses: the other lines)."""
+# units: (speed axis scale from rad/s, its label, frequency axis scale from Hz, its label)
+CAMPBELL_UNITS = {
+    "hz": (1 / (2 * np.pi), "shaft speed [Hz]", 1.0, "frequency [Hz]"),
+    "rad/s": (1.0, "shaft speed [rad/s]", 2 * np.pi, "frequency [rad/s]"),
+    "rpm": (60 / (2 * np.pi), "shaft speed [rpm]", 60.0, "frequency [cpm]"),
+}
+
+
+def _spaced(points, min_gap):
+    """The (x, y, label) points whose y keep ``min_gap`` from the last kept (sorted by y)."""
+    kept = []
+    for x, y, label in sorted(points, key=lambda p: p[1]):
+        if not kept or y - kept[-1][1] >= min_gap:
+            kept.append((x, y, label))
+    return kept
+
+
+def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz", f_max=None):
+    """Campbell diagram: damped mode frequencies against speed in one unit family (``units``:
+    'hz', both axes in Hz; 'rad/s'; or 'rpm' against cpm), the excitation lines (1x bold,
+    N f_cage dashed, fault lines n f_i +- m f thin, each labelled once where it leaves the plot,
+    labels that would overlap left out), the critical speeds (1x meeting a mode: circled, with
+    their value) and the other crossings (small crosses, above the lowest tenth of the speed
+    range, where they would crowd). ``f_max`` [Hz]: the top of the plot (default: 1.15 x the
+    highest mode); the legend lists the modes in range."""
+    if units not in CAMPBELL_UNITS:
+        raise ParameterError(f"units = {units!r}; allowed: {', '.join(CAMPBELL_UNITS)}")
+    xs, xlabel, ys, ylabel = CAMPBELL_UNITS[units]
     ax = _axes(ax)
     w = np.asarray(campbell.speeds)
+    x = w * xs
+    top_hz = f_max or 1.15 * float(np.max(campbell.frequency_hz))
     for j in range(campbell.frequency_hz.shape[1]):
+        hz = np.asarray(campbell.frequency_hz[:, j])
+        shown = np.min(hz) <= top_hz
         dominant = campbell.dominant[len(w) // 2][j]
         ax.plot(
-            w,
-            campbell.frequency_hz[:, j],
+            x,
+            hz * ys,
             lw=2.0,
             color=f"C{j % 10}",
-            label=f"mode {j + 1} ({dominant})",
+            label=f"mode {j + 1} ({dominant})" if shown else None,
         )
-    top = 1.15 * float(np.max(campbell.frequency_hz))
+    labels = []
     for label, hz in campbell.excitations.items():
+        hz = np.asarray(hz)
         style = (
             {"color": "k", "lw": 1.6}
             if label == "f"
@@ -403,28 +432,47 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True):
             if "Nf_cage" in label
             else {"color": "0.6", "lw": 0.6}
         )
-        ax.plot(w, hz, **style)
-        if label_lines:
-            inside = np.nonzero(np.asarray(hz) <= top)[0]
-            if len(inside):
-                i = inside[-1]
-                ax.annotate(
-                    label,
-                    (w[i], hz[i]),
-                    fontsize=6,
-                    color=style["color"],
-                    xytext=(2, 0),
-                    textcoords="offset points",
-                )
+        ax.plot(x, hz * ys, **style)
+        inside = np.nonzero(hz <= top_hz)[0]
+        if label_lines and len(inside):
+            i = inside[-1]
+            text = "1×" if label == "f" else analysis.both_labels(label)
+            labels.append((x[i], hz[i] * ys, (text, style["color"])))
+    for lx, ly, (text, colour) in _spaced(labels, 0.035 * top_hz * ys):
+        ax.annotate(
+            text,
+            (lx, ly),
+            fontsize=6,
+            color=colour,
+            xytext=(2, 0),
+            textcoords="offset points",
+            va="center",
+        )
+    low = w[0] + 0.1 * (w[-1] - w[0])
     for c in campbell.crossings:
+        if c.frequency_hz > top_hz:
+            continue
+        cx, cy = c.speed * xs, c.frequency_hz * ys
         if c.line == "f":
-            ax.plot([c.speed], [c.frequency_hz], "o", ms=8, mfc="none", mec="C3", mew=1.5)
-        else:
-            ax.plot([c.speed], [c.frequency_hz], "x", ms=4, color="C3")
-    ax.set_ylim(0, top)
-    ax.set_xlim(w[0], w[-1])
-    ax.set_xlabel("shaft speed [rad/s]")
-    ax.set_ylabel("frequency [Hz]")
+            ax.plot([cx], [cy], "o", ms=8, mfc="none", mec="C3", mew=1.5)
+            ax.annotate(
+                f"{cx:.4g}",
+                (cx, cy),
+                fontsize=7,
+                color="C3",
+                xytext=(5, -10),
+                textcoords="offset points",
+            )
+        elif c.speed >= low:
+            ax.plot([cx], [cy], "x", ms=3.5, color="C3", alpha=0.7)
+    ax.set_ylim(0, top_hz * ys)
+    ax.set_xlim(x[0], x[-1])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.plot(
+        [], [], "o", ms=8, mfc="none", mec="C3", mew=1.5, label="critical speed (1× meets a mode)"
+    )
+    ax.plot([], [], "x", ms=3.5, color="C3", label="a fault line meets a mode")
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
     if title:
@@ -451,7 +499,10 @@ def plot_bode(
     nonlinear_label="nonlinear simulation, 1x",
 ):
     """Unbalance response: amplitude [µm] (log) and phase [deg] against speed [rad/s]: the linear
-    model (line) and, if given, the 1x component of nonlinear simulations (markers).
+    model (line) and, if given, the 1x component of nonlinear simulations (markers). The phase
+    is that of the complex response against the unbalance force (the angle of u in
+    x = Re(u e^{i omega t}), as ROSS reports it): negative when the response lags, through
+    -90 degrees at an undamped resonance, unwrapped; its axis spans at least 30 degrees.
     ``linear``/``nonlinear``: dicts with ``speeds_rad_s``, ``amplitude_m``, ``phase_deg``."""
     if axes is None:
         import matplotlib.pyplot as plt
@@ -475,11 +526,23 @@ def plot_bode(
         )
         ph_ax.plot(wn, _unwrapped_deg(nonlinear["phase_deg"]), "o", ms=4, color="C3")
     amp_ax.set_ylabel("1x amplitude [µm]")
-    ph_ax.set_ylabel("phase against the unbalance [deg]")
+    ph_ax.set_ylabel("phase [deg]")
     ph_ax.set_xlabel("shaft speed [rad/s]")
+    ph_ax.text(
+        0.01,
+        0.03,
+        "phase of the response against the unbalance force (negative: the response lags)",
+        transform=ph_ax.transAxes,
+        fontsize=7,
+        color="0.3",
+    )
+    lo, hi = ph_ax.get_ylim()
+    if hi - lo < 30.0:  # a narrow phase axis magnifies noise: at least 30 degrees
+        mid = 0.5 * (lo + hi)
+        ph_ax.set_ylim(mid - 15.0, mid + 15.0)
     for a in axes:
         a.grid(alpha=0.3, which="both")
-    amp_ax.legend(fontsize=8)
+    amp_ax.legend(fontsize=8, loc="best")
     if title:
         amp_ax.set_title(title, fontsize=9)
     return axes

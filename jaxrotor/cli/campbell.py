@@ -43,8 +43,8 @@ def add_parser(sub, common) -> None:
         "--units",
         choices=SPEED_UNITS,
         default="rad/s",
-        help="with --machine: the Campbell diagram's unit family, rad/s against rad/s or rpm "
-        "against cycles per minute (--speeds stay in rad/s)",
+        help="the Campbell diagram's unit family: rad/s against rad/s, or rpm against cycles "
+        "per minute (--speeds are in rad/s, or in rpm written NUMBERrpm)",
     )
     p.add_argument(
         "--operating",
@@ -157,7 +157,9 @@ def run(args: argparse.Namespace) -> int:
         nonlinear = nonlinear_synchronous(params, speeds, args.channel, print_sweep_progress)
     tag = f"SFD {args.sfd}, {args.contact_law} contact"
     fig, ax = plots.new_figure(figsize=(9, 6))
-    plots.plot_campbell(camp, ax=ax, title=f"Campbell diagram - healthy machine, {tag}")
+    plots.plot_campbell(
+        camp, ax=ax, title=f"Campbell diagram - healthy machine, {tag}", units=args.units
+    )
     fig.tight_layout()
     save_figure(fig, args.out / "campbell.png")
     fig, axes = plots.new_figure(2, 1, figsize=(8, 6))

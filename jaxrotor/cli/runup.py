@@ -99,10 +99,12 @@ def run(args: argparse.Namespace) -> int:
         )
     result = R.runup(params, profile, progress=ProgressPrinter(args.status, quiet=args.quiet))
     args.status.text = "the run finished; writing its files"
-    omap = R.order_map(result, args.channel, revolutions=args.revolutions)
+    # windows every 1/8 of their length: the 1x is read at many speeds, not a handful
+    omap = R.order_map(result, args.channel, revolutions=args.revolutions, hop=0.125)
     sync = R.synchronous(omap)
-    picks = np.linspace(0, len(omap.speeds) - 1, min(len(omap.speeds), 40)).round().astype(int)
-    linear = modal.bode(params, [float(omap.speeds[i]) for i in picks], args.channel)
+    # the linear model on its own fine grid over the whole run, not only at the windows
+    dense = np.linspace(float(np.min(omap.speeds)), float(np.max(omap.speeds)), 120)
+    linear = modal.bode(params, [float(w) for w in dense], args.channel)
     tag = f"SFD {args.sfd}, L = {args.defect_width * 1e3:g} mm, {start:g} -> {stop:g} rad/s"
     fr = jaxrotor.analysis.fault_frequencies(params.bearing, 1.0)
     order_lines = {"1x": 1.0, "Nf_cage": fr["Nf_cage"] / fr["f"]}

@@ -160,8 +160,7 @@ def campbell_figure(speeds: Any = None):
     out = {}
     for ax, location in zip(axes, ("none", "A", "B"), strict=True):
         camp = modal.campbell(paper_parameters(sfd_location=location), speeds)
-        plots.plot_campbell(camp, ax=ax, title=f"Campbell diagram, SFD {location}")
-        ax.set_ylim(0, 500)
+        plots.plot_campbell(camp, ax=ax, title=f"Campbell diagram, SFD {location}", f_max=500.0)
         out[location] = camp
     fig.tight_layout()
     return fig, out
