@@ -377,7 +377,7 @@ def run(args: argparse.Namespace) -> int:
 
     # independent verification: concrete runs with the full protocol, before and after
     verify = {}
-    fig, axes = plots.new_figure(len(speeds), 1, figsize=(12, 3.8 * len(speeds)), squeeze=False)
+    fig, axes = plots.new_figure(len(speeds), 1, figsize=(10, 4.6 * len(speeds)), squeeze=False)
     colours = {"before": "0.55", "after": "C0"}
     for k, w in enumerate(speeds):
         record, _ = analysis.bin_aligned_record(w, params.bearing, 1.0)
@@ -395,33 +395,42 @@ def run(args: argparse.Namespace) -> int:
                 "max_eccentricity_ratio": float(res.diagnostics["max_eccentricity_ratio"]),
             }
             f, a = analysis.amplitude_spectrum(res.channels[args.channel], res.sample_rate)
+            f, a = np.asarray(f), np.asarray(a)
             ax = axes[k, 0]
-            ax.semilogy(np.asarray(f), np.asarray(a), lw=0.8, label=tag, color=colours[tag])
+            if tag == "before":  # a shaded area beneath: the after line never hides it
+                floor = float(np.max(a)) * 1e-5
+                ax.fill_between(f, np.maximum(a, floor), floor, color="0.85", lw=0)
+                ax.semilogy(f, a, lw=0.6, label=tag, color=colours[tag])
+                ax.set_ylim(floor, 3 * float(np.max(a)))
+            else:
+                ax.semilogy(f, a, lw=0.8, label=tag, color=colours[tag])
             for lab, amp in row[tag]["line_amplitudes"].items():
                 freq = float(analysis.line_frequency(lab, params.bearing, w))
                 ax.plot([freq], [amp], "o", mfc="none", color=colours[tag], ms=6)
         ax = axes[k, 0]
         freqs = [float(analysis.line_frequency(lab, params.bearing, w)) for lab in objective.lines]
-        for n, (lab, freq) in enumerate(zip(objective.lines, freqs, strict=True)):
-            ax.axvline(freq, color="C3", lw=0.6, ls="--")  # the objective's lines, staggered
-            ax.text(
+        for lab, freq in zip(objective.lines, freqs, strict=True):
+            ax.axvline(freq, color="C3", lw=0.6, ls="--")  # the objective's lines, labelled
+            ax.text(  # vertically inside the top, so that close lines do not overlap
                 freq,
-                1.0 + 0.06 * (n % 2),
-                lab,
+                0.985,
+                f" {analysis.both_labels(lab)}",
                 transform=ax.get_xaxis_transform(),
-                fontsize=7,
+                fontsize=6.5,
                 color="C3",
-                ha="center",
-                va="bottom",
+                ha="right",
+                va="top",
+                rotation=90,
             )
         ax.set_xlim(0, min(14 * fr["f_i"], 2.5 * max(freqs)))
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"{args.channel} amplitude [m]")
+        paper = " (the paper's)" if args.verify_periods == PROTOCOL.transient_periods else ""
         ax.set_title(
-            f"{w:g} rad/s: before / after design (full protocol); circles: the objective's lines "
+            f"{w:g} rad/s, before and after the design: re-simulated after "
+            f"{args.verify_periods:g} transient periods{paper};\ncircles: the objective's lines "
             "at their exact frequencies",
             fontsize=9,
-            pad=22,
         )
         ax.legend(fontsize=8, loc="lower left")
         table = ["line        before [m]  after [m]   ratio"]
