@@ -265,9 +265,48 @@ def system_modes(params: SystemParams, speed: float, **kw) -> tuple[LinearSystem
     return lin, modes(lin.mass, lin.damping, lin.stiffness, lin.coordinates)
 
 
+def leading_coordinates(mass, shape, names, share: float = 0.9) -> str:
+    """The coordinates that lead a mode: the dominant one, or, where others carry at least
+    ``share`` of its kinetic energy, all of them with their relative phase ('station_a_x =
+    station_b_x, anti-phase'), so that a tie is not read as one coordinate."""
+    energy = np.diag(np.asarray(mass, dtype=float)) * np.abs(shape) ** 2
+    top = int(np.argmax(energy))
+    near = [i for i in np.argsort(-energy) if energy[i] >= share * energy[top]]
+    if len(near) == 1:
+        return names[top]
+    words = " = ".join(names[i] for i in near)
+    if len(near) == 2:
+        phase = abs(np.degrees(np.angle(shape[near[1]] / shape[near[0]])))
+        words += ", anti-phase" if phase > 135 else ", in phase" if phase < 45 else ""
+    return words
+
+
+def log_decrement(damping_ratio):
+    """Logarithmic decrement delta = 2 pi zeta / sqrt(1 - zeta^2) of an underdamped mode."""
+    z = np.asarray(damping_ratio, dtype=float)
+    return 2 * np.pi * z / np.sqrt(np.maximum(1 - z * z, 1e-300))
+
+
+MODE_DEFINITIONS = {
+    "frequency_hz": "damped natural frequency Im(lambda) / 2 pi [Hz]: what a ring-down shows",
+    "natural_frequency_hz": "|lambda| / 2 pi [Hz]: the undamped frequency of the mode's own "
+    "oscillator (damping kept in the mode shape)",
+    "undamped_frequencies_hz": "eigenfrequencies of M q'' + K q = 0 (C = 0) [Hz]: they differ "
+    "from natural_frequency_hz where damping couples the coordinates",
+    "damping_ratio": "-Re(lambda) / |lambda| [-]",
+    "log_decrement": "2 pi zeta / sqrt(1 - zeta^2) [-]",
+    "whirl": "'forward' with the shaft, 'backward' against it, 'planar' without a direction: "
+    "the paper's machine has translations only and no gyroscopics, so its modes are planar or "
+    "nearly so; machines with tilts (--machine) split forward from backward",
+    "dominant": "the coordinate with the largest kinetic energy; 'leading' names every "
+    "coordinate within 90 % of it and their relative phase",
+}
+
+
 def modes_table(lin: LinearSystem, found: Modes) -> dict:
     """JSON-ready: ``{"speed_rad_s", "modes": [...], "overdamped", "undamped_hz", ...}``, the modes
-    sorted by frequency, each with ``frequency_hz``, ``damping_ratio``, ``whirl``, ``dominant``."""
+    sorted by frequency, each with ``frequency_hz``, ``damping_ratio``, ``log_decrement``,
+    ``whirl``, ``dominant`` and ``leading`` (:data:`MODE_DEFINITIONS` says what each is)."""
     rows = []
     for j in range(len(found.frequency_hz)):
         shape = found.shapes[:, j]
@@ -276,8 +315,10 @@ def modes_table(lin: LinearSystem, found: Modes) -> dict:
                 "frequency_hz": float(found.frequency_hz[j]),
                 "natural_frequency_hz": float(found.natural_frequency_hz[j]),
                 "damping_ratio": float(found.damping_ratio[j]),
+                "log_decrement": float(log_decrement(found.damping_ratio[j])),
                 "whirl": found.whirl[j],
                 "dominant": found.dominant[j],
+                "leading": leading_coordinates(lin.mass, shape, lin.coordinates),
                 "shape": {
                     name: {"magnitude": float(abs(u)), "phase_deg": float(np.degrees(np.angle(u)))}
                     for name, u in zip(lin.coordinates, shape, strict=True)
@@ -294,7 +335,8 @@ def modes_table(lin: LinearSystem, found: Modes) -> dict:
         "static_positions_m": dict(zip(lin.coordinates, map(float, lin.q0), strict=True)),
         "note": "healthy machine linearised about its static equilibrium (docs/model.md §6): "
         "bearing tangent stiffness averaged over the ball positions, the pi-film's damping "
-        "averaged over velocity directions; whirl 'forward' = with the shaft",
+        "averaged over velocity directions",
+        "definitions": MODE_DEFINITIONS,
     }
 
 
@@ -457,7 +499,9 @@ __all__ = [
     "excitation_lines",
     "film_damping",
     "healthy",
+    "leading_coordinates",
     "linearize",
+    "log_decrement",
     "modes",
     "modes_table",
     "receptance",

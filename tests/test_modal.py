@@ -222,3 +222,19 @@ def test_campbell_command_writes_its_files(tmp_path, capsys):
         out / "bode.png"
     ).stat().st_size > 10_000
     capsys.readouterr()
+
+
+def test_leading_coordinates_name_a_tie_and_its_phase():
+    names = ("a_x", "b_x", "c_x")
+    m = np.eye(3)
+    assert modal.leading_coordinates(m, np.array([1.0, 0.1, 0.0]), names) == "a_x"
+    assert (
+        modal.leading_coordinates(m, np.array([1.0, -1.0, 0.0]), names) == "a_x = b_x, anti-phase"
+    )
+    assert modal.leading_coordinates(m, np.array([1.0, 0.99, 0.0]), names) == "a_x = b_x, in phase"
+    # kinetic energy, not displacement: a heavier mass leads at a smaller amplitude
+    assert (
+        modal.leading_coordinates(np.diag([1.0, 4.0, 1.0]), np.array([1.0, 0.7, 0]), names) == "b_x"
+    )
+    z = 0.1
+    assert modal.log_decrement(z) == pytest.approx(2 * np.pi * z / np.sqrt(1 - z * z), rel=1e-15)

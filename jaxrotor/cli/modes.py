@@ -115,11 +115,14 @@ def run(args: argparse.Namespace) -> int:
         f"jaxrotor modes: {args.speed:g} rad/s ({args.speed / 6.283185307179586:.4g} Hz shaft), "
         f"SFD {args.sfd}, {args.contact_law} contact"
     )
-    print(f"{'mode':>4} {'frequency [Hz]':>15} {'damping ratio':>14} {'whirl':>9}  dominant")
+    print(
+        f"{'mode':>4} {'damped [Hz]':>12} {'zeta':>8} {'log dec':>8} {'whirl':>9}  leading "
+        "coordinate(s)"
+    )
     for i, row in enumerate(table["modes"], 1):
         print(
-            f"{i:4d} {row['frequency_hz']:15.2f} {row['damping_ratio']:14.4f} "
-            f"{row['whirl']:>9}  {row['dominant']}"
+            f"{i:4d} {row['frequency_hz']:12.2f} {row['damping_ratio']:8.4f} "
+            f"{row['log_decrement']:8.4f} {row['whirl']:>9}  {row['leading']}"
         )
     if table["overdamped_eigenvalues_per_s"]:
         eprint(f"overdamped eigenvalues [1/s]: {table['overdamped_eigenvalues_per_s']}")
