@@ -21,7 +21,7 @@ Example:
 >>> jaxrotor.validate(jaxrotor.replace(p, "damper.viscosity", -1.0))
 Traceback (most recent call last):
 ...
-jaxrotor.params.ParameterError: damper.viscosity = -1.0 is out of range; allowed: > 0 (finite)
+jaxrotor.errors.ParameterError: damper.viscosity = -1.0 is out of range; allowed: > 0 (finite)
 """
 
 from __future__ import annotations
