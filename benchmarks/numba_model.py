@@ -380,6 +380,6 @@ def rhs_numpy(t, y, c):
     f[2:4] = -co * v[2:4] - k * (y[2:4] - y[0:2]) + fa
     f[4:6] = -co * v[4:6] - k * (y[4:6] - y[0:2]) + fb
     if loc:
-        sx, sy = _sfd.py_func(y[6], y[7], v[6], v[7], c)
+        sx, sy = _sfd.py_func(y[6], y[7], v[6], v[7], c)  # pyright: ignore[reportFunctionMemberAccess]  (numba)
         f[6:8] = -c[26] * y[6:8] + np.array([sx, sy]) - (fa if loc == 1 else fb)
     return np.concatenate([v, (f + load[:n]) * inv_m[:n]])
