@@ -166,12 +166,16 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
 
 
 def peak_rows(peaks) -> list[dict]:
-    """summary.json's rows of :func:`jaxrotor.analysis.line_peaks`' peaks."""
+    """summary.json's rows of :func:`jaxrotor.analysis.line_peaks`' peaks: the paper's label
+    (2f_i+f) and the field's (2·BPFI+1×)."""
+    from ..analysis import parse_line
+
     return [
         {
             "frequency_hz": pk.frequency,
             "amplitude_m": pk.amplitude,
             "label": pk.label,
+            "field_label": None if pk.label is None else parse_line(pk.label).field_label,
             "measured": "at the line frequency" if pk.exact else "bin maximum",
         }
         for pk in peaks
