@@ -88,7 +88,12 @@ def test_simulate_writes_plots_by_default_and_honest_fields(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     peaks = summary["peaks"]["disk_y"]
     assert len(peaks) >= 5
-    assert all(set(p) == {"frequency_hz", "amplitude_m", "label", "measured"} for p in peaks)
+    keys = {"frequency_hz", "amplitude_m", "label", "field_label", "measured"}
+    assert all(set(p) == keys for p in peaks)
+    # the field's names beside the paper's, from the same line (checked on one written out here)
+    assert all(
+        p["field_label"] == analysis.parse_line(p["label"]).field_label for p in peaks if p["label"]
+    )
     assert any(p["label"] and "f_i" in p["label"] for p in peaks)
     # one vocabulary: the line grammar's symbols name the characteristic frequencies
     freqs = summary["characteristic_frequencies_hz"]
