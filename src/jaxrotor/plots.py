@@ -501,7 +501,7 @@ def plot_bode(
     """Unbalance response: amplitude [µm] (log) and phase [deg] against speed [rad/s]: the linear
     model (line) and, if given, the 1x component of nonlinear simulations (markers). The phase
     is that of the complex response against the unbalance force (the angle of u in
-    x = Re(u e^{i omega t}), as ROSS reports it): negative when the response lags, through
+    x = Re(u e^{i omega t}), numpy's ``np.angle``): negative when the response lags, through
     -90 degrees at an undamped resonance, unwrapped; its axis spans at least 30 degrees.
     ``linear``/``nonlinear``: dicts with ``speeds_rad_s``, ``amplitude_m``, ``phase_deg``."""
     if axes is None:
