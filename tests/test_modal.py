@@ -238,3 +238,14 @@ def test_leading_coordinates_name_a_tie_and_its_phase():
     )
     z = 0.1
     assert modal.log_decrement(z) == pytest.approx(2 * np.pi * z / np.sqrt(1 - z * z), rel=1e-15)
+
+
+def test_bode_phase_is_ross_lag_of_a_damped_oscillator():
+    """u = F / (k - m w^2 + i c w): the lag behind the force is atan2(c w, k - m w^2), 0 to 180
+    degrees through +90 at resonance (ROSS draws it so: positive, 0-360)."""
+    from jaxrotor import plots
+
+    w = np.linspace(0.1, 3.0, 60)
+    u = 1.0 / (1.0 - w**2 + 1j * 0.2 * w)
+    lag = plots.phase_lag_deg(np.degrees(np.angle(u)))
+    np.testing.assert_allclose(lag, np.degrees(np.arctan2(0.2 * w, 1.0 - w**2)), atol=1e-12)

@@ -489,6 +489,16 @@ def _unwrapped_deg(phase_deg):
     return out
 
 
+def phase_lag_deg(phase_deg, reference=None):
+    """ROSS's phase convention: the lag [deg] of the response behind the force, positive, the
+    first value in [0, 360) and continuous after it (``reference``: a lag curve whose first
+    value sets the turn, so that two curves share it)."""
+    lag = -_unwrapped_deg(phase_deg)
+    ok = np.isfinite(lag)
+    base = reference if reference is not None else (lag[ok][0] if ok.any() else 0.0)
+    return lag - 360.0 * np.floor(base / 360.0)
+
+
 def plot_bode(
     linear: dict,
     nonlinear: dict | None = None,
@@ -500,9 +510,10 @@ def plot_bode(
 ):
     """Unbalance response: amplitude [µm] (log) and phase [deg] against speed [rad/s]: the linear
     model (line) and, if given, the 1x component of nonlinear simulations (markers). The phase
-    is that of the complex response against the unbalance force (the angle of u in
-    x = Re(u e^{i omega t}), numpy's ``np.angle``): negative when the response lags, through
-    -90 degrees at an undamped resonance, unwrapped; its axis spans at least 30 degrees.
+    is drawn as ROSS draws it: the lag of the response behind the unbalance force (minus the
+    angle of u in x = Re(u e^{i omega t})), positive, starting in [0, 360) and continuous, through
+    +90 degrees at an undamped resonance (:func:`phase_lag_deg`); its axis spans at least 30
+    degrees.
     ``linear``/``nonlinear``: dicts with ``speeds_rad_s``, ``amplitude_m``, ``phase_deg``."""
     if axes is None:
         import matplotlib.pyplot as plt
@@ -513,7 +524,8 @@ def plot_bode(
     amp_ax.semilogy(
         w, np.asarray(linear["amplitude_m"]) * unit_scale, "-", color="C0", label="linear model"
     )
-    ph_ax.plot(w, _unwrapped_deg(linear["phase_deg"]), "-", color="C0")
+    lag = phase_lag_deg(linear["phase_deg"])
+    ph_ax.plot(w, lag, "-", color="C0")
     if nonlinear is not None:
         wn = np.asarray(nonlinear["speeds_rad_s"])
         amp_ax.semilogy(
@@ -524,14 +536,18 @@ def plot_bode(
             color="C3",
             label=nonlinear_label,
         )
-        ph_ax.plot(wn, _unwrapped_deg(nonlinear["phase_deg"]), "o", ms=4, color="C3")
+        first = lag[np.isfinite(lag)][0] if np.isfinite(lag).any() else None
+        lag_n = phase_lag_deg(nonlinear["phase_deg"], reference=first)
+        if first is not None and np.isfinite(lag_n).any():  # the same turn as the linear curve
+            lag_n -= 360.0 * np.round((lag_n[np.isfinite(lag_n)][0] - first) / 360.0)
+        ph_ax.plot(wn, lag_n, "o", ms=4, color="C3")
     amp_ax.set_ylabel("1x amplitude [µm]")
-    ph_ax.set_ylabel("phase [deg]")
+    ph_ax.set_ylabel("phase lag [deg]")
     ph_ax.set_xlabel("shaft speed [rad/s]")
     ph_ax.text(
         0.01,
         0.03,
-        "phase of the response against the unbalance force (negative: the response lags)",
+        "lag of the response behind the unbalance force (ROSS's convention: positive, 0-360)",
         transform=ph_ax.transAxes,
         fontsize=7,
         color="0.3",
