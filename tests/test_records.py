@@ -52,6 +52,17 @@ def test_csv_one_column_and_time_value(tmp_path):
         read_record(tmp_path / "bad.csv")
 
 
+def test_whitespace_columns_and_ragged_rows(tmp_path):
+    t = np.arange(len(X)) / FS
+    rows = ["# time value", *(f"{a:.17g}  {b:.17g}" for a, b in zip(t, X, strict=True))]
+    (tmp_path / "ws.txt").write_text("\n".join(rows))
+    rec = read_record(tmp_path / "ws.txt", sample_rate=FS, channel="1")
+    assert np.array_equal(rec.signal, X)
+    (tmp_path / "ragged.csv").write_text("1,2\n3\n" * 40)
+    with pytest.raises(RecordError, match=r"rows of different lengths \(\[1, 2\] values\)"):
+        read_record(tmp_path / "ragged.csv", sample_rate=FS)
+
+
 def test_npy_and_npz_with_a_rate_field(tmp_path):
     np.save(tmp_path / "x.npy", X)
     assert np.array_equal(read_record(tmp_path / "x.npy", sample_rate=FS).signal, X)

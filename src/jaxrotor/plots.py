@@ -95,6 +95,22 @@ def _place_labels(ax, peaks, f_max, log):
         )
 
 
+def label_line(ax, frequency: float, label: str, color="C3") -> None:
+    """The line ``label`` (the paper's name and the field's) written vertically inside the top of
+    the axes at ``frequency`` [Hz]: neighbouring lines' labels do not run together."""
+    ax.text(
+        frequency,
+        0.985,
+        f" {analysis.both_labels(label)}",
+        transform=ax.get_xaxis_transform(),
+        fontsize=6.5,
+        color=color,
+        ha="right",
+        va="top",
+        rotation=90,
+    )
+
+
 def plot_spectrum(
     freqs,
     amps,
@@ -133,18 +149,8 @@ def plot_spectrum(
         if f <= top:
             side = "+" in label or "-" in label
             ax.axvline(f, color="C3", lw=0.5, ls=":" if side else "--", alpha=0.5 if side else 0.8)
-            if not side:  # vertical, inside the top: neighbouring cursors do not run together
-                ax.text(
-                    f,
-                    0.985,
-                    f" {analysis.both_labels(label)}",
-                    transform=ax.get_xaxis_transform(),
-                    fontsize=6.5,
-                    color="C3",
-                    ha="right",
-                    va="top",
-                    rotation=90,
-                )
+            if not side:
+                label_line(ax, f, label)
     for p in peaks or []:
         if f_max and p.frequency > f_max:
             continue
@@ -204,8 +210,7 @@ def plot_waterfall(
         z = np.maximum(np.log10(np.maximum(z, 1e-300)), floor) if log else z
         ax.plot(x[sel], np.full(sel.sum(), par * parameter_scale), z, lw=0.7, color=cmap(norm(par)))
         x_top = max(x_top, float(x[sel][-1]) if sel.any() else 0.0)
-    lo, hi = float(np.min(wf.parameter)) * parameter_scale, float(np.max(wf.parameter))
-    hi *= parameter_scale
+    lo, hi = (float(v) * parameter_scale for v in (np.min(wf.parameter), np.max(wf.parameter)))
     for i, (label, order) in enumerate((order_lines or {}).items() if orders else ()):
         if order <= x_top:
             ax.plot(
@@ -846,6 +851,24 @@ def plot_kurtogram(kurtogram, *, ax=None, title=None):
     return ax
 
 
+def _mark_lines(ax, match, lines, label, *, scale=1.0, marker="v", ms: float = 6.0):
+    """Markers just above the found ``lines`` (harmonics or sidebands) of a family ``match``, in
+    its colour; faint, and said so, when the family is not detected."""
+    if not lines:
+        return
+    ax.plot(
+        [ln.frequency_hz for ln in lines],
+        [ln.amplitude / scale * 1.08 for ln in lines],
+        marker,
+        color=FAMILY_COLOURS[match.spec.name],
+        alpha=1.0 if match.detected else 0.4,
+        ms=ms,
+        mfc="none" if marker == "o" else None,
+        ls="none",
+        label=label + ("" if match.detected else " (not detected)"),
+    )
+
+
 def plot_diagnosed_envelope(diagnosis, *, ax=None, unit=None, f_max=None, title=None):
     """The squared-envelope spectrum with each family's harmonics (triangles) and sidebands
     (dots) marked where they were found, and the nominal harmonics as faint ticks."""
@@ -858,32 +881,23 @@ def plot_diagnosed_envelope(diagnosis, *, ax=None, unit=None, f_max=None, title=
     peak = float(np.max(amps[sel])) if np.any(sel) else 1.0
     for m in diagnosis.families:
         colour = FAMILY_COLOURS[m.spec.name]
-        alpha = 1.0 if m.detected else 0.4  # a family without its fundamental: faint
         for k in range(1, m.spec.harmonics + 1):
             ax.axvline(k * m.spec.fundamental_hz, color=colour, lw=0.5, alpha=0.25, ls=":")
-        if m.harmonics:
-            ax.plot(
-                [h.frequency_hz for h in m.harmonics],
-                [h.amplitude * 1.08 for h in m.harmonics],
-                "v",
-                color=colour,
-                alpha=alpha,
-                ms=6,
-                label=f"{m.spec.name} ({FAULT_WORDS[m.spec.name]}): {len(m.harmonics)} of "
-                f"{m.spec.harmonics}, score {m.score:.0f} dB"
-                + ("" if m.detected else " (not detected)"),
-            )
-        if m.sidebands:
-            ax.plot(
-                [s.frequency_hz for s in m.sidebands],
-                [s.amplitude * 1.08 for s in m.sidebands],
-                "o",
-                color=colour,
-                alpha=alpha,
-                ms=3.5,
-                mfc="none",
-                label=f"{m.spec.name} ±{m.spec.sideband} sidebands: {len(m.sidebands)}",
-            )
+        _mark_lines(
+            ax,
+            m,
+            m.harmonics,
+            f"{m.spec.name} ({FAULT_WORDS[m.spec.name]}): {len(m.harmonics)} of "
+            f"{m.spec.harmonics}, score {m.score:.0f} dB",
+        )
+        _mark_lines(
+            ax,
+            m,
+            m.sidebands,
+            f"{m.spec.name} ±{m.spec.sideband} sidebands: {len(m.sidebands)}",
+            marker="o",
+            ms=3.5,
+        )
     ax.set_xlim(0, f_max)
     ax.set_ylim(0, 1.25 * peak)
     ax.set_xlabel("frequency [Hz]")
@@ -951,17 +965,7 @@ def plot_model_beside(measured, simulated: dict, distance: dict | None = None):
         scale = float(np.max(amps[sel])) if np.any(sel) else 1.0
         ax.plot(freqs[sel], amps[sel] / scale, color="0.3", lw=0.7)
         for m in d.families:
-            colour = FAMILY_COLOURS[m.spec.name]
-            if m.harmonics:
-                ax.plot(
-                    [h.frequency_hz for h in m.harmonics],
-                    [h.amplitude / scale * 1.05 for h in m.harmonics],
-                    "v",
-                    color=colour,
-                    alpha=1.0 if m.detected else 0.35,
-                    ms=5,
-                    label=m.spec.name + ("" if m.detected else " (not detected)"),
-                )
+            _mark_lines(ax, m, m.harmonics, m.spec.name, scale=scale, ms=5)
         label = "measured" if name == "measured" else f"model, {name} defect"
         if distance and name in distance:
             label += f": structure distance {distance[name]:.1f} dB"

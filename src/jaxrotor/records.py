@@ -157,23 +157,22 @@ def _pcm(frames: bytes, width: int, n_ch: int, path: Path) -> np.ndarray:
 
 
 def _read_text(path: Path, channel, sample_rate):
-    text = path.read_text(errors="replace").splitlines()
-    rows = [r for r in csv.reader(_uncommented(text), skipinitialspace=True) if r]
-    if len(rows) == 1 and len(rows[0]) == 1:
-        rows = [r.split() for r in text if r.strip()]
-    if not rows:
+    lines = _uncommented(path.read_text(errors="replace").splitlines())
+    if not lines:
         raise RecordError(f"{path}: no rows")
-    if len(rows[0]) == 1 and len(rows) > 1 and " " in text[0].strip():
-        rows = [r.split() for r in _uncommented(text)]  # whitespace-separated columns
-    header = None if _numeric(rows[0]) else [h.strip() for h in rows[0]]
+    if any("," in line for line in lines):  # comma-separated, else whitespace-separated
+        rows = [[v.strip() for v in r] for r in csv.reader(lines) if r]
+    else:
+        rows = [line.split() for line in lines]
+    header = None if _numeric(rows[0]) else rows[0]
     body = rows[1:] if header else rows
-    try:
-        data = np.array([[float(v) for v in r] for r in body], dtype=float)
-    except ValueError:
-        bad = next(r for r in body if not _numeric(r))
-        raise RecordError(f"{path}: a row that is not numbers: {','.join(bad)!r}") from None
-    if data.ndim != 2:
-        raise RecordError(f"{path}: rows of different lengths")
+    lengths = {len(r) for r in body}
+    if len(lengths) != 1:
+        raise RecordError(f"{path}: rows of different lengths ({sorted(lengths)} values)")
+    bad = next((r for r in body if not _numeric(r)), None)
+    if bad is not None:
+        raise RecordError(f"{path}: a row that is not numbers: {','.join(bad)!r}")
+    data = np.array([[float(v) for v in r] for r in body], dtype=float)
     n_cols = data.shape[1]
     if n_cols == 1:
         return data[:, 0], None, None, header[0] if header else "0"

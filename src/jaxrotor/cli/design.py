@@ -411,17 +411,7 @@ def run(args: argparse.Namespace) -> int:
         freqs = [float(analysis.line_frequency(lab, params.bearing, w)) for lab in objective.lines]
         for lab, freq in zip(objective.lines, freqs, strict=True):
             ax.axvline(freq, color="C3", lw=0.6, ls="--")  # the objective's lines, labelled
-            ax.text(  # vertically inside the top, so that close lines do not overlap
-                freq,
-                0.985,
-                f" {analysis.both_labels(lab)}",
-                transform=ax.get_xaxis_transform(),
-                fontsize=6.5,
-                color="C3",
-                ha="right",
-                va="top",
-                rotation=90,
-            )
+            plots.label_line(ax, freq, lab)
         ax.set_xlim(0, min(14 * fr["f_i"], 2.5 * max(freqs)))
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"{args.channel} amplitude [m]")

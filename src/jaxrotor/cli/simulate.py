@@ -19,6 +19,7 @@ from ..choices import (
     SFD_LOCATIONS,
 )
 from ._common import (
+    RPM,
     OutputFolder,
     ProgressPrinter,
     UsageError,
@@ -163,6 +164,11 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
             f"--sample-rate = {protocol.sample_rate:g} Hz at {speed:g} rad/s puts {label} "
             f"({line:.4g} Hz) above the Nyquist frequency; allowed: > {2 * line:.4g} Hz"
         )
+
+
+def speed_entry(speed: float) -> dict:
+    """summary.json's speed: rad/s, and the same in Hz and rpm."""
+    return {"value": speed, "unit": "rad/s", "hz": speed / (2 * math.pi), "rpm": speed / RPM}
 
 
 def peak_rows(peaks) -> list[dict]:
@@ -312,12 +318,7 @@ def run_machine(args: argparse.Namespace) -> int:
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
         "machine": {"name": machine.name, "file": str(args.machine)},
-        "speed": {
-            "value": args.speed,
-            "unit": "rad/s",
-            "hz": args.speed / (2 * np.pi),
-            "rpm": args.speed * 30 / np.pi,
-        },
+        "speed": speed_entry(args.speed),
         "parameters": jaxrotor.describe(machine),
         "protocol": protocol.as_dict(),
         "channels": {
@@ -391,12 +392,7 @@ def run(args: argparse.Namespace) -> int:
     summary = {
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
-        "speed": {
-            "value": args.speed,
-            "unit": "rad/s",
-            "hz": args.speed / (2 * np.pi),
-            "rpm": args.speed * 30 / np.pi,
-        },
+        "speed": speed_entry(args.speed),
         "parameters": jaxrotor.describe(params),
         "protocol": protocol.as_dict(),
         "characteristic_frequencies_hz": frequencies_table(params.bearing, args.speed),
