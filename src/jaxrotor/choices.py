@@ -16,6 +16,7 @@ INITIAL_STATES = ("equilibrium", "rest")  # a run's start by name (or a state ar
 OBJECTIVE_QUANTITIES = ("displacement", "acceleration")  # of a fault-line objective
 SPEED_COMBINATIONS = ("mean", "max")  # of an objective over several speeds
 SPEED_UNITS = ("rad/s", "rpm")  # of a Campbell diagram's axes
+TRANSIENT_RULES = ("settled", "paper")  # a run's transient (jaxrotor.settling)
 
 
 class ProtocolDefaults:
@@ -23,7 +24,8 @@ class ProtocolDefaults:
     functions and the command's flags read them here."""
 
     dt = 1e-5  # RK4 step [s]
-    transient_periods = 500  # shaft periods discarded before the record
+    transient_periods = 500  # shaft periods discarded before the record (the paper's)
+    transient = "settled"  # the commands' transient rule (jaxrotor.settling); "paper": 500 periods
     record_seconds = 1.0  # recorded time [s]
     sample_rate = 10_000.0  # output rate [Hz]
     initial_state = "equilibrium"  # at rest at the static equilibrium

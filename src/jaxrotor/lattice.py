@@ -1,0 +1,470 @@
+"""Line amplitudes by least squares on the lattice of a defect's lines, with their uncertainty.
+
+A rotor on a bearing with a defect responds on a torus: once the transient has died, every line
+of its spectrum is an integer combination of a few base frequencies, the shaft's f and the cage's
+f_cage (so f_i = N (f - f_cage) and N f_cage too), and the ball spin f_b for a ball defect. These
+lines form a lattice, and some of its points fall closer together than a record of T seconds
+resolves (1/T): at 150 rad/s, 2f_i - 2f lies 0.65 Hz from 2 Nf_cage + f. A projection on one
+frequency (:func:`jaxrotor.analysis.line_amplitude`) then reads the sum of both with whatever phase
+the record caught. Here all the lines are fitted at once at their exact frequencies.
+
+The method (docs/model.md §14):
+
+1. The record x(t_n), n = 0..N-1, is Hann-windowed and Fourier transformed: X_k.
+2. A line a cos(2 pi f t + phi) = Re(z e^{i 2 pi f t}), z = a e^{i phi}, contributes
+   z/2 e^{i 2 pi f t_0} W(fT - k) + conj(z)/2 e^{-i 2 pi f t_0} W(-fT - k) to X_k, with W the
+   window's exact transform (three Dirichlet kernels). A constant contributes to bins 0 and 1.
+3. The complex amplitudes minimise sum |X_k - model_k|^2 over the band. This is the Hann^2-weighted
+   least-squares fit in time (Parseval), solved in overlapping frequency segments: a line 12 bins
+   away from a segment's bins leaks less than 2e-4 of itself into them.
+4. The uncertainty of each amplitude comes from the residual spectrum near the line (the noise
+   level a white noise would need to leave that residual, corrected for the degrees of freedom
+   the fit took) and the fit's conditioning, through the exact covariance of windowed white noise
+   between bins. It is a one-sigma standard error; it assumes the residual near the line behaves
+   as a locally white noise (docs/model.md §14 says where that fails).
+
+Which lines: the families of the defect kinds (:func:`family_lines`), up to orders chosen by the
+data (:func:`fit_lattice`: the Bayesian information criterion over the shaft-sideband order M and
+the compliance order K).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Sequence
+
+import numpy as np
+
+from .analysis import Line, characteristic_frequencies
+from .errors import CallError, ParameterError
+
+GUARD_BINS = 12  # a segment's bins reach this far past its lines; lines this far past them count
+SEGMENT_BINS = 96  # the width of the band whose lines one solve estimates
+NOISE_BINS = 8  # the residual's bins within this distance of a line give its noise level
+# E|X_k|^2 of windowed white noise per sigma^2 N: the cosine coefficients of Hann^2
+_HANN2 = {0: 0.375, 1: -0.25, 2: 0.0625}
+# the share of independent values among the windowed bins (c_0^2 / sum c_j^2): BIC's sample size
+_INDEPENDENT = 0.375**2 / (0.375**2 + 2 * 0.25**2 + 2 * 0.0625**2)
+
+
+class LineEstimate(NamedTuple):
+    """One fitted line: x contains amplitude cos(2 pi frequency t + phase)."""
+
+    label: str  # the line's name, e.g. '2f_i+f' (analysis.line_label)
+    line: Line | None  # its integer coefficients (None for a bare frequency)
+    frequency: float  # [Hz]
+    amplitude: float  # [unit of the record]
+    phase: float  # [rad], at t = 0 of the record's time
+    uncertainty: float  # one-sigma error of the amplitude, both parts below [unit of the record]
+    nearest_hz: float  # distance to the nearest other fitted line [Hz]
+    nearest: str  # that line's label
+    resolved: bool  # nearest_hz >= 1/T: the record resolves it from its neighbours
+    statistical: float = 0.0  # the part from the residual and the conditioning
+    truncation: float = 0.0  # the part from the orders: the change when both rise by one
+
+    @property
+    def relative_uncertainty(self) -> float:
+        return self.uncertainty / self.amplitude if self.amplitude > 0 else math.inf
+
+
+class LineFit(NamedTuple):
+    """The fitted lines (by decreasing amplitude) and what the fit says about itself."""
+
+    lines: tuple[LineEstimate, ...]
+    resolution_hz: float  # 1/T
+    band_hz: tuple[float, float]
+    residual_rms: float  # of the windowed residual over the band, as a share of the record's
+    orders: dict  # the family orders fitted (sidebands M, compliance K), where chosen
+
+    def get(self, label: str) -> LineEstimate:
+        for e in self.lines:
+            if e.label == label:
+                return e
+        raise ParameterError(
+            f"line {label!r} was not fitted; fitted: {', '.join(e.label for e in self.lines[:12])}"
+        )
+
+    def unresolved(self) -> list[tuple[str, str, float]]:
+        """(line, its nearest, separation [Hz]) for each line closer than 1/T to another."""
+        return [(e.label, e.nearest, e.nearest_hz) for e in self.lines if not e.resolved]
+
+
+# ----------------------------------------------------------------------------- the window
+
+
+def _dirichlet(nu, n: int):
+    """sum_{j=0}^{n-1} exp(i 2 pi nu j / n) for real ``nu`` (bins)."""
+    nu = np.asarray(nu, float)
+    s = np.sin(np.pi * nu / n)
+    small = np.abs(s) < 1e-300
+    ratio = np.where(small, float(n), np.sin(np.pi * nu) / np.where(small, 1.0, s))
+    return np.exp(1j * np.pi * nu * (n - 1) / n) * ratio
+
+
+def hann_kernel(nu, n: int):
+    """sum_j w_j exp(i 2 pi nu j / n) for the periodic Hann window w of length ``n``
+    (:func:`jaxrotor.analysis.hann`): the transform of w e^{i 2 pi f t} at the bin fT - nu."""
+    return 0.5 * _dirichlet(nu, n) - 0.25 * (_dirichlet(nu + 1.0, n) + _dirichlet(nu - 1.0, n))
+
+
+def _kernel_grid(f_bins, bins, n: int):
+    """``hann_kernel(f_bins[None, :] - bins[:, None], n)`` for consecutive ``bins``, by outer
+    products: with nu = r + nu0 (r the nearest integer), the kernel is
+    e^{i pi nu0} sin(pi nu0) [cot(a)/2 - (cot(a + pi/n) + cot(a - pi/n))/4], a = pi nu / n.
+    The three cotangents are one column of cot(pi (nu0 + j)/n) over the bins and their two
+    neighbours, so each is accurate where its argument is small."""
+    bins = np.asarray(bins, float)
+    r = np.round(f_bins)
+    nu0 = f_bins - r
+    on_bin = nu0 == 0.0
+    wide = np.concatenate([[bins[0] - 1.0], bins, [bins[-1] + 1.0]])
+    j = r[None, :] - wide[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cot = 1.0 / np.tan(np.pi * (np.where(on_bin, 0.5, nu0)[None, :] + j) / n)
+    scale = np.exp(1j * np.pi * nu0) * np.sin(np.pi * nu0)
+    out = scale[None, :] * (0.5 * cot[1:-1] - 0.25 * (cot[:-2] + cot[2:]))
+    if on_bin.any():  # a line on a bin: n/2 there, -n/4 beside, 0 elsewhere
+        jj = j[1:-1, on_bin]
+        out[:, on_bin] = np.where(jj == 0, 0.5 * n, np.where(np.abs(jj) == 1, -0.25 * n, 0.0))
+    return out
+
+
+def _columns(freqs, bins, n: int, duration: float, t0: float, dc: bool):
+    """The real design matrix: rows (Re X_k, Im X_k) of ``bins``, columns (Re z, Im z) per line
+    (and the constant)."""
+    f = np.asarray(freqs, float)
+    turn = np.exp(2j * np.pi * f * t0)[None, :]
+    p = turn * _kernel_grid(f * duration, bins, n)
+    q = np.conj(turn) * _kernel_grid(-f * duration, bins, n)
+    a = np.empty((len(bins), 2 * f.size + dc), complex)
+    a[:, 0 : 2 * f.size : 2] = 0.5 * (p + q)
+    a[:, 1 : 2 * f.size : 2] = 0.5j * (p - q)
+    if dc:
+        a[:, -1] = _kernel_grid(np.zeros(1), bins, n)[:, 0]
+    return np.concatenate([a.real, a.imag], axis=0)
+
+
+def _noise_covariance(bins, n: int):
+    """Covariance of the rows (Re X_k, Im X_k) for unit white noise: N/2 (c_{k-l} +- c_{k+l})."""
+
+    def c(j):
+        j = np.mod(j + n // 2, n) - n // 2  # indices modulo n, centred
+        out = np.zeros(j.shape)
+        for d, v in _HANN2.items():
+            out[np.abs(j) == d] = v
+        return out
+
+    k, l = np.meshgrid(bins, bins, indexing="ij")
+    diff, total = c(k - l), c(k + l)
+    z = np.zeros_like(diff)
+    return 0.5 * n * np.block([[diff + total, z], [z, diff - total]])
+
+
+# ----------------------------------------------------------------------------- the fit
+
+
+def _segments(freqs: np.ndarray, duration: float, k_max: int):
+    """(lines estimated, lines included, bins used, the segment's own bins) per segment of
+    SEGMENT_BINS bins: its lines are estimated with every line within GUARD_BINS of the bins."""
+    fb = freqs * duration  # in bins
+    for lo in range(0, k_max + 1, SEGMENT_BINS):
+        hi = min(lo + SEGMENT_BINS, k_max + 1)
+        own = np.nonzero((fb >= lo) & (fb < hi))[0]
+        b0, b1 = max(lo - GUARD_BINS, 0), hi + GUARD_BINS
+        near = np.nonzero((fb >= b0 - GUARD_BINS) & (fb < b1 + GUARD_BINS))[0]
+        yield own, near, np.arange(b0, b1), (lo, hi)
+
+
+def _record(x, time):
+    x, t = np.asarray(x, float), np.asarray(time, float)
+    if x.ndim != 1 or t.shape != x.shape or x.size < 16:
+        raise ParameterError(
+            f"record of shape {x.shape} with times of shape {t.shape}; allowed: one channel of "
+            "at least 16 samples and its times"
+        )
+    if not np.all(np.isfinite(x)):
+        raise ParameterError("record holds non-finite values; allowed: finite samples")
+    dt = np.diff(t)
+    if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean():
+        raise ParameterError("record times are not uniformly spaced; allowed: uniform sampling")
+    return x, t, float(dt.mean())
+
+
+class _Solution(NamedTuple):
+    z: np.ndarray  # complex amplitudes
+    covariance: np.ndarray  # (lines, 2, 2): of (Re z, Im z) per unit noise variance
+    noise: np.ndarray  # the noise variance near each line
+    rss: float  # the band's windowed residual energy
+    energy: float  # the band's windowed energy
+    rows: int  # real values in the band
+
+
+def _solve(x, t, step, freqs, f_max, uncertainty=True) -> _Solution:
+    """Segment-wise fit of the lines at ``freqs`` [Hz] (all <= f_max) and a constant."""
+    n = x.size
+    duration = n * step
+    spectrum = np.fft.rfft(x * (0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)))
+    k_max = min(int(math.ceil(f_max * duration)), n // 2)
+    z = np.zeros(len(freqs), complex)
+    cov = np.zeros((len(freqs), 2, 2))
+    noise = np.zeros(len(freqs))
+    rss = energy = 0.0
+    rows = 0
+    for own, near, bins, (lo, hi) in _segments(freqs, duration, k_max):
+        bins = bins[bins <= n // 2]
+        a = _columns(freqs[near], bins, n, duration, t[0], dc=bool(bins[0] <= 1))
+        y = np.concatenate([spectrum[bins].real, spectrum[bins].imag])
+        q, r = np.linalg.qr(a)
+        theta = np.linalg.solve(r, q.T @ y)
+        resid = y - a @ theta
+        mine = np.tile((bins >= lo) & (bins < hi), 2)  # the band's energy, each bin once
+        rss += float(resid[mine] @ resid[mine])
+        energy += float(y[mine] @ y[mine])
+        rows += int(mine.sum())
+        at = {j: i for i, j in enumerate(near)}
+        for j in own:
+            z[j] = theta[2 * at[j]] + 1j * theta[2 * at[j] + 1]
+        if not uncertainty or not own.size:
+            continue
+        c1 = _noise_covariance(bins, n)
+        rinv_qt = np.linalg.solve(r, q.T)
+        sandwich = rinv_qt @ c1 @ rinv_qt.T
+        qtc = q.T @ c1
+        # E r_i^2 per unit noise: diag((I - H) C (I - H)), H = Q Q^T
+        expected = (
+            np.diag(c1)
+            - 2.0 * np.einsum("ip,pi->i", q, qtc)
+            + np.sum((q @ (qtc @ q)) * q, axis=1)
+        )
+        row_bins = np.tile(bins, 2)
+        for j in own:
+            i = 2 * at[j]
+            cov[j] = sandwich[i : i + 2, i : i + 2]
+            sel = np.abs(row_bins - freqs[j] * duration) <= NOISE_BINS
+            noise[j] = float(resid[sel] @ resid[sel]) / max(float(expected[sel].sum()), 1e-300)
+    return _Solution(z, cov, noise, rss, energy, rows)
+
+
+def _amplitude_errors(z, cov, noise):
+    """One-sigma errors of |z| (the delta method; for a line below its noise, the noise's)."""
+    a = np.abs(z)
+    g = np.stack([z.real, z.imag], axis=1) / np.where(a > 0, a, 1.0)[:, None]
+    along = np.einsum("li,lij,lj->l", g, cov, g)
+    mean = 0.5 * np.trace(cov, axis1=1, axis2=2)
+    return np.sqrt(noise * np.where(a > 0, along, mean))
+
+
+def _neighbours(freqs: np.ndarray):
+    """Index of, and distance [Hz] to, each frequency's nearest other one."""
+    if freqs.size < 2:
+        return np.zeros(freqs.size, int), np.full(freqs.size, math.inf)
+    order = np.argsort(freqs)
+    f = freqs[order]
+    gaps = np.diff(f)
+    left = np.r_[math.inf, gaps]
+    right = np.r_[gaps, math.inf]
+    pick = np.where(left <= right, np.arange(f.size) - 1, np.arange(f.size) + 1)
+    idx = np.empty(f.size, int)
+    dist = np.empty(f.size)
+    idx[order] = order[pick]
+    dist[order] = np.minimum(left, right)
+    return idx, dist
+
+
+def fit_lines(
+    x,
+    time,
+    frequencies: Sequence[float],
+    labels: Sequence[str] | None = None,
+    *,
+    f_max: float | None = None,
+    lines: Sequence[Line] | None = None,
+) -> LineFit:
+    """Least-squares amplitudes, phases and one-sigma uncertainties of the lines at
+    ``frequencies`` [Hz] in the record ``x`` (any unit) sampled at ``time`` [s] (uniform).
+
+    The lines are fitted jointly, with a constant, in the Hann-windowed spectrum up to
+    ``f_max`` [Hz] (default: the highest line plus 12 bins, within Nyquist); frequencies above
+    ``f_max`` or not above 0 are refused. Lines closer than 1/T are still fitted (their
+    uncertainty says how well) and flagged ``resolved=False``."""
+    x, t, step = _record(x, time)
+    freqs = np.asarray(frequencies, float)
+    nyquist = 0.5 / step
+    duration = x.size * step
+    if f_max is None:
+        f_max = min(float(freqs.max(initial=0.0)) + GUARD_BINS / duration, nyquist)
+    labels = [f"{f:.6g} Hz" for f in freqs] if labels is None else list(labels)
+    if len(labels) != freqs.size:
+        raise CallError(f"{len(labels)} labels for {freqs.size} frequencies")
+    bad = [lab for lab, f in zip(labels, freqs) if not (0.0 < f <= min(f_max, nyquist))]
+    if bad:
+        raise ParameterError(
+            f"line frequencies of {', '.join(bad[:5])}; allowed: 0 < f <= {min(f_max, nyquist):g} "
+            "Hz (f_max and the record's Nyquist frequency)"
+        )
+    sol = _solve(x, t, step, freqs, f_max)
+    amp = np.abs(sol.z)
+    err = _amplitude_errors(sol.z, sol.covariance, sol.noise)
+    near, dist = _neighbours(freqs)
+    got = [
+        LineEstimate(
+            labels[j],
+            None if lines is None else lines[j],
+            float(freqs[j]),
+            float(amp[j]),
+            float(np.angle(sol.z[j])),
+            float(err[j]),
+            float(dist[j]),
+            labels[near[j]] if freqs.size > 1 else "",
+            bool(dist[j] * duration >= 1.0),
+            float(err[j]),
+        )
+        for j in range(freqs.size)
+    ]
+    got.sort(key=lambda e: -e.amplitude)
+    share = math.sqrt(sol.rss / sol.energy) if sol.energy > 0 else 0.0
+    return LineFit(tuple(got), 1.0 / duration, (0.0, float(f_max)), share, {})
+
+
+# ----------------------------------------------------------------------------- the lattice
+
+
+def _key(line: Line, n_balls: int) -> tuple[int, int, int]:
+    """The line's coordinates on the base (f, f_cage, f_b): equal keys, equal frequencies."""
+    return (line.n * n_balls + line.m, n_balls * (line.k - line.n) + line.c, line.b)
+
+
+def family_lines(
+    bearing,
+    speed: float,
+    kinds: Sequence[str],
+    f_max: float,
+    sidebands: int,
+    compliance: int,
+) -> list[tuple[float, Line]]:
+    """(frequency [Hz], line) of the defect ``kinds``' families in (0, f_max], each lattice point
+    once (named by its simplest combination), at shaft speed ``speed`` [rad/s]:
+
+    - always the varying compliance and the shaft: k Nf_cage + m f, |k| <= ``compliance``,
+      |m| <= ``sidebands``;
+    - 'inner': n f_i + k Nf_cage + m f, every n in the band (k < 0: the defect's lines less the
+      compliance's, as 5f_i - 14f = 3f_i - 2Nf_cage + 2f);
+    - 'outer': k Nf_cage + m f, every k in the band;
+    - 'ball': b f_b + c f_cage + k Nf_cage + m f, every b in the band, |c| <= ``sidebands``,
+      |m| <= 1;
+    - no kind (a healthy bearing): as 'outer'.
+    """
+    from .choices import DEFECT_KINDS
+
+    unknown = [k for k in kinds if k not in DEFECT_KINDS]
+    if unknown:
+        raise ParameterError(f"defect kinds {unknown}; allowed: {DEFECT_KINDS}")
+    if not kinds:  # a healthy bearing: the varying compliance over the band, as 'outer'
+        kinds = ("outer",)
+    c = characteristic_frequencies(bearing, speed)
+    base = [float(v) for v in (c.ball_pass_inner, c.shaft, c.ball_pass_outer, c.ball_spin, c.cage)]
+    reach = f_max + sidebands * base[1] + compliance * base[2]
+    ms = range(-sidebands, sidebands + 1)
+    ks = range(-compliance, compliance + 1)
+    grid = [Line(m=m, k=k) for k in ks for m in ms]
+    if "inner" in kinds:
+        ns = range(1, int(reach / base[0]) + 2)
+        grid += [Line(n, m, k) for n in ns for k in ks for m in ms]
+    if "outer" in kinds:
+        grid += [Line(m=m, k=k) for k in range(int(reach / base[2]) + 2) for m in ms]
+    if "ball" in kinds:
+        bs = range(1, int(reach / base[3]) + 2)
+        grid += [
+            Line(m=m, k=k, b=b, c=cc)
+            for b in bs
+            for k in ks
+            for cc in ms
+            for m in range(-min(sidebands, 1), min(sidebands, 1) + 1)
+        ]
+    best: dict = {}
+    for line in grid:
+        f = sum(coef * fb for coef, fb in zip(line, base))
+        if f < 0:
+            line, f = Line(*(-v for v in line)), -f
+        if not (1e-9 * base[1] < f <= f_max):
+            continue
+        key = _key(line, int(bearing.n_balls))
+        if key not in best or line.order < best[key][1].order:
+            best[key] = (f, line)
+    return sorted(best.values(), key=lambda fl: fl[0])
+
+
+def _bic(sol: _Solution, n_lines: int) -> float:
+    n_eff = sol.rows * _INDEPENDENT
+    return n_eff * math.log(max(sol.rss, 1e-300) / n_eff) + (2 * n_lines + 1) * math.log(n_eff)
+
+
+def fit_lattice(
+    x,
+    time,
+    bearing,
+    speed: float,
+    kinds: Sequence[str] = ("inner",),
+    *,
+    f_max: float | None = None,
+    sidebands: int | None = None,
+    compliance: int | None = None,
+    max_sidebands: int = 6,
+    max_compliance: int = 4,
+) -> LineFit:
+    """Fit the lattice of the defect ``kinds``' lines (:func:`family_lines`) to the record ``x``
+    at ``time`` [s], at shaft speed ``speed`` [rad/s] with the bearing's geometry.
+
+    The orders not given, the sideband order M (``sidebands``) and the compliance order K
+    (``compliance``), are chosen by the Bayesian information criterion of the windowed
+    residual, from (1, 0) up by single steps while it falls (at most ``max_sidebands`` and
+    ``max_compliance``). ``f_max`` [Hz]: the band (default 0.4 x the sample rate).
+
+    Each line's uncertainty combines its statistical error (:func:`fit_lines`) with a truncation
+    error: how much its amplitude moves when both orders rise by one. That second part stands for
+    the lattice lines left out, which a record cannot tell from a fitted line within 1/T.
+    Returns :class:`LineFit` with ``orders = {"sidebands": M, "compliance": K}``."""
+    x, t, step = _record(x, time)
+    if f_max is None:
+        f_max = 0.4 / step
+    f_max = min(float(f_max), 0.5 / step)
+
+    def lines_at(m, k):
+        return family_lines(bearing, speed, kinds, f_max, m, k)
+
+    def score(m, k):
+        got = lines_at(m, k)
+        return _bic(_solve(x, t, step, np.array([f for f, _ in got]), f_max, False), len(got))
+
+    m = 1 if sidebands is None else sidebands
+    k = 0 if compliance is None else compliance
+    best = score(m, k)
+    moved = True
+    while moved:
+        moved = False
+        steps = ([(1, 0)] if sidebands is None else []) + ([(0, 1)] if compliance is None else [])
+        for dm, dk in steps:
+            if m + dm > max_sidebands or k + dk > max_compliance:
+                continue
+            trial = score(m + dm, k + dk)
+            if trial < best:
+                best, m, k, moved = trial, m + dm, k + dk, True
+    got = lines_at(m, k)
+    fit = fit_lines(
+        x,
+        t,
+        [f for f, _ in got],
+        [line.label for _, line in got],
+        f_max=f_max,
+        lines=[line for _, line in got],
+    )
+    n_balls = int(bearing.n_balls)
+    more = lines_at(m + 1, k + 1)
+    z_more = _solve(x, t, step, np.array([f for f, _ in more]), f_max, False).z
+    wider = {_key(line, n_balls): abs(zz) for (_, line), zz in zip(more, z_more)}
+    lines = []
+    for e in fit.lines:
+        assert e.line is not None
+        change = abs(wider[_key(e.line, n_balls)] - e.amplitude)
+        lines.append(e._replace(uncertainty=math.hypot(e.statistical, change), truncation=change))
+    return fit._replace(lines=tuple(lines), orders={"sidebands": m, "compliance": k})

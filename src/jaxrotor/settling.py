@@ -1,0 +1,106 @@
+"""How long a run's transient lasts: settled (the default of the commands) or the paper's.
+
+The paper discards 500 shaft periods (63 s of simulated time at 50 rad/s). The response has
+settled long before: what is left of the start decays at least as fast as the slowest mode of
+the linearised system, e^{-sigma t}. The settled transient is the time in which that mode falls
+by ``SETTLING_TOLERANCE``:
+
+    T = ln(1 / tolerance) / sigma_min,   capped at the paper's 500 periods,
+
+with sigma_min = min over the eigenvalues lambda of -Re(lambda) [1/s], at the run's speed
+(:func:`jaxrotor.modal.linearize` of the healthy system about its static equilibrium, or
+:func:`jaxrotor.machine.linearize`). docs/model.md §15 says what this assumes: the nonlinear
+response decays no slower than the linearised one. BENCHMARKS.md compares the line amplitudes
+after both transients, case by case, for the study's 24 cases (``benchmarks/settled.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .choices import PROTOCOL, TRANSIENT_RULES
+from .errors import ParameterError
+
+SETTLING_TOLERANCE = 1e-6  # what is left of the slowest mode when the record starts
+
+
+class Transient(NamedTuple):
+    """A run's transient and why it is that long."""
+
+    seconds: float  # [s]
+    periods: float  # the same in shaft periods
+    rule: str  # "settled", "paper" or "given"
+    decay_rate: float | None = None  # sigma_min [1/s] (settled)
+    capped: bool = False  # True: the paper's 500 periods were shorter than the settled time
+
+    def as_dict(self) -> dict:
+        return {
+            "rule": self.rule,
+            "seconds": self.seconds,
+            "periods": self.periods,
+            "slowest_decay_rate_1_per_s": self.decay_rate,
+            "tolerance": SETTLING_TOLERANCE if self.rule == "settled" else None,
+            "capped_at_paper": self.capped,
+        }
+
+
+def slowest_decay_rate(system, speed: float) -> float:
+    """sigma_min = min -Re(lambda) [1/s] of the linearised ``system`` (SystemParams or a
+    :class:`jaxrotor.machine.Machine`) at ``speed`` [rad/s]."""
+    from . import modal
+
+    if hasattr(system, "supports"):  # a Machine
+        from . import machine
+
+        lin = machine.linearize(system, speed)
+        found = machine.modes(lin, system)
+        rates = -np.real(np.asarray(found.eigenvalues))
+        rates = np.concatenate([rates, -np.asarray(found.overdamped, float).ravel()])
+    else:
+        lin, found = modal.system_modes(system, speed)
+        rates = np.concatenate(
+            [-np.real(np.asarray(found.eigenvalues)), -np.asarray(found.overdamped, float)]
+        )
+    rates = rates[np.isfinite(rates)]
+    if rates.size == 0 or rates.min() <= 0:
+        raise ParameterError(
+            f"the linearised system at speed = {speed:g} rad/s has a mode that does not decay "
+            f"(slowest decay rate {rates.min() if rates.size else float('nan'):.3g} 1/s): it has "
+            "no settled transient; allowed: --transient paper or a transient in seconds"
+        )
+    return float(rates.min())
+
+
+def paper_transient(speed: float) -> Transient:
+    """The paper's 500 shaft periods at ``speed`` [rad/s]."""
+    periods = PROTOCOL.transient_periods
+    return Transient(periods * 2 * math.pi / float(speed), float(periods), "paper")
+
+
+def settled_transient(system, speed: float, tolerance: float = SETTLING_TOLERANCE) -> Transient:
+    """ln(1/tolerance)/sigma_min at ``speed`` [rad/s], capped at the paper's 500 periods."""
+    sigma = slowest_decay_rate(system, speed)
+    seconds = math.log(1.0 / tolerance) / sigma
+    cap = paper_transient(speed)
+    period = 2 * math.pi / float(speed)
+    if seconds >= cap.seconds:
+        return Transient(cap.seconds, cap.periods, "settled", sigma, True)
+    return Transient(seconds, seconds / period, "settled", sigma)
+
+
+def transient(system, speed: float, rule: str = "settled") -> Transient:
+    """The transient of ``rule`` ('settled' or 'paper') at ``speed`` [rad/s]."""
+    if rule not in TRANSIENT_RULES:
+        raise ParameterError(f"transient = {rule!r}; allowed: {TRANSIENT_RULES}")
+    return paper_transient(speed) if rule == "paper" else settled_transient(system, speed)
+
+
+def given_transient(speed: float, periods=None, seconds=None) -> Transient:
+    """A transient asked for in periods or seconds at ``speed`` [rad/s]."""
+    period = 2 * math.pi / float(speed)
+    if seconds is None:
+        seconds = float(periods) * period
+    return Transient(float(seconds), float(seconds) / period, "given")
