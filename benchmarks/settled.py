@@ -4,8 +4,9 @@
 
 Each of the study's 24 cases (``jaxrotor.study.study_cases``) runs twice from the static
 equilibrium, once after the settled transient (``jaxrotor.settling``) and once after 500 shaft
-periods, each with the study's record (whole periods, at least 1 s; ``--record`` sets the
-shortest). The lines of the disk's and the defective station's vertical displacement are fitted
+periods, each with the record that resolves the defect's lattice
+(``jaxrotor.lattice.resolving_record``, 90 shaft periods here), or with the study's 1 s record
+and ``--record 1``. The lines of the disk's and the defective station's vertical displacement are fitted
 on the defect's lattice (``jaxrotor.lattice.fit_lattice``, the orders chosen on the paper run and
 used for both). For every line above a tenth of the largest, the difference of the two amplitudes
 is divided by the two uncertainties combined (z); a case agrees when every |z| <= 2.
@@ -50,10 +51,13 @@ def compare(first: lattice.LineFit, second: lattice.LineFit, share: float = 0.1)
     }
 
 
-def run_case(case, record_min: float) -> dict:
+def run_case(case, record_min: float | None) -> dict:
     params = jaxrotor.paper_parameters(sfd_location=case.location, defect_width=case.width)
     speed = float(case.speed)
-    record, _ = analysis.bin_aligned_record(speed, params.bearing, record_min)
+    if record_min is None:
+        record = lattice.resolving_record(params.bearing, speed)
+    else:
+        record, _ = analysis.bin_aligned_record(speed, params.bearing, record_min)
     settled = settling.settled_transient(params, speed)
     kinds = ("inner",) if case.width > 0 else ()
     runs, seconds = {}, {}
@@ -83,7 +87,9 @@ def run_case(case, record_min: float) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--record", type=float, default=1.0, help="shortest record [s]")
+    parser.add_argument(
+        "--record", type=float, default=None, help="record [s] (default: the resolving one)"
+    )
     parser.add_argument("--cases", type=int, default=None, help="only the first N cases")
     args = parser.parse_args()
     jaxrotor.runtime.setup(cpu_devices=2)
@@ -93,7 +99,9 @@ def main() -> None:
     t0 = time.perf_counter()
     rows = parallel_map(lambda c: run_case(c, args.record), cases, jax.local_devices())
     print(f"{len(rows)} cases in {time.perf_counter() - t0:.0f} s")
-    print("case | settled s | paper s | channel: lines, max |z| (line), worst rel. diff, max rel. u")
+    print(
+        "case | settled s | paper s | channel: lines, max |z| (line), worst rel. diff, max rel. u"
+    )
     for r in rows:
         loc, speed, width = r["case"]
         cells = [
@@ -107,8 +115,11 @@ def main() -> None:
             f"{r['paper_transient_s']:.1f} | " + " | ".join(cells)
         )
     agree = sum(all(r[ch]["max_z"] <= 2 for ch in CHANNELS) for r in rows)
-    print(f"{agree} of {len(rows)} cases agree within 2 sigma on every line above 1/10 of the largest")
-    Path(__file__).with_name("settled.json").write_text(json.dumps(rows, indent=1))
+    print(
+        f"{agree} of {len(rows)} cases agree within 2 sigma on every line above 1/10 of the largest"
+    )
+    name = "settled.json" if args.record is None else f"settled-record-{args.record:g}.json"
+    Path(__file__).with_name(name).write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""`jaxrotor reproduce --quick`: every figure of the paper's study, a report row per statement
+"""`jaxrotor.study.reproduce(quick=True)`: every figure of the paper's study, a report row per statement
 with its test, selected rows recomputed independently, the case plan derived from the figures."""
 
 import json
@@ -62,7 +62,7 @@ PAPER_QUOTES = [
 @pytest.fixture(scope="module")
 def quick_study(tmp_path_factory):
     out = tmp_path_factory.mktemp("study")
-    assert cli.main(["reproduce", "--quick", "--out", str(out)]) == 0
+    study.reproduce(out, quick=True)
     rows = json.loads((out / "report.json").read_text())
     return out, rows
 
@@ -115,34 +115,43 @@ def test_reproduce_quick_writes_every_figure_and_the_report(quick_study, capsys)
         "16",
         "concl. 3",
     }
-    held = sum(r["holds"] for r in rows)
-    assert f"{held} of {len(rows)} statements hold." in report
+    held = sum(r["holds"] and r["decided"] for r in rows)
+    assert f"{held} of {len(rows)} statements hold, " in report
+    assert all(r["verdict"] in ("holds", "fails", "undecided") for r in rows)
+    # an amplitude row states its uncertainty
+    assert all(" +- " in r["simulated"] for r in rows if r["test"].startswith("amplitude within"))
 
 
-def _quick_run(location, speed):
-    """The study's quick case, simulated here on its own (0.2 s transient, a bin-aligned record)."""
-    record, _ = analysis.bin_aligned_record(speed, jaxrotor.paper_parameters().bearing, 0.25)
+def _long_run(location, speed):
+    """The study's case simulated here on its own, with the settled transient and a 4 s record
+    (25 bins of 1/T between the 1x line and its nearest lattice neighbour at 100 rad/s)."""
     p = jaxrotor.paper_parameters(sfd_location=location)
-    return jaxrotor.simulate(p, speed, transient_seconds=0.2, record_seconds=record)
+    transient = jaxrotor.settling.settled_transient(p, speed).seconds
+    return jaxrotor.simulate(p, speed, transient_seconds=transient, record_seconds=4.0)
 
 
 def _fundamental(res, speed):
-    """1x amplitude [m] by projection at the exact shaft frequency (not the study's bin read)."""
+    """1x amplitude [m] by projection at the exact shaft frequency (not the study's fit)."""
     t = np.asarray(res.absolute_time)
     return float(line_amplitude(np.asarray(res.channels["disk_y"]), t, speed / (2 * np.pi)))
 
 
 def test_selected_rows_match_an_independent_computation(quick_study):
+    """The study's 1x amplitudes (lattice fits of 0.25 s records) against a projection on a 16x
+    longer record, within 3 of the stated standard errors (and 1e-3 for the projection)."""
     _, rows = quick_study
-    f_none = _fundamental(_quick_run("none", 100.0), 100.0)
-    f_a = _fundamental(_quick_run("A", 100.0), 100.0)
+    f_none = _fundamental(_long_run("none", 100.0), 100.0)
+    f_a = _fundamental(_long_run("A", 100.0), 100.0)
     row = _row(rows, "8", "fundamental at 100 rad/s")
-    np.testing.assert_allclose(_numbers(row["simulated"])[0], f_none, rtol=5e-4)  # 4 digits
-    assert row["holds"] == (abs(f_none / 2.2e-7 - 1) <= 0.3)
+    value, error = _numbers(row["simulated"])[:2]
+    assert abs(value - f_none) <= 3 * error + 1e-3 * f_none, (value, error, f_none)
+    assert row["holds"] == (abs(value / 2.2e-7 - 1) <= 0.3)
     assert "2.2 × 10^-7 m" in row["paper"]
     row = _row(rows, "12", "SFD on A: fundamental unchanged")
-    np.testing.assert_allclose(_numbers(row["simulated"])[:2], [f_a, f_none], rtol=5e-4)
-    assert row["holds"] == (abs(f_a / f_none - 1) <= 0.1)
+    a_value, a_error, none_value, none_error = _numbers(row["simulated"])[:4]
+    assert abs(a_value - f_a) <= 3 * a_error + 1e-3 * f_a
+    assert abs(none_value - f_none) <= 3 * none_error + 1e-3 * f_none
+    assert row["holds"] == (abs(a_value / none_value - 1) <= 0.1)
     # a healthy bearing excites its varying-compliance frequency N f_cage and harmonics
     row = _row(rows, "5", "healthy bearing shows the VC frequency and its harmonics")
     assert row["holds"] and "Nf_cage" in row["simulated"]

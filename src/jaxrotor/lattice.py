@@ -31,7 +31,8 @@ the compliance order K).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Sequence
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -83,6 +84,14 @@ class LineFit(NamedTuple):
         raise ParameterError(
             f"line {label!r} was not fitted; fitted: {', '.join(e.label for e in self.lines[:12])}"
         )
+
+    def estimate(self, line: Line, n_balls: int) -> LineEstimate | None:
+        """The fitted line at the lattice point of ``line`` (any of its names), or None."""
+        key = line_key(line, n_balls)
+        for e in self.lines:
+            if e.line is not None and line_key(e.line, n_balls) == key:
+                return e
+        return None
 
     def unresolved(self) -> list[tuple[str, str, float]]:
         """(line, its nearest, separation [Hz]) for each line closer than 1/T to another."""
@@ -154,8 +163,8 @@ def _noise_covariance(bins, n: int):
             out[np.abs(j) == d] = v
         return out
 
-    k, l = np.meshgrid(bins, bins, indexing="ij")
-    diff, total = c(k - l), c(k + l)
+    rows, cols = np.meshgrid(bins, bins, indexing="ij")
+    diff, total = c(rows - cols), c(rows + cols)
     z = np.zeros_like(diff)
     return 0.5 * n * np.block([[diff + total, z], [z, diff - total]])
 
@@ -190,6 +199,19 @@ def _record(x, time):
     return x, t, float(dt.mean())
 
 
+def _solve_normal(gram, rhs, a, y):
+    """The least-squares coefficients from the normal equations (Cholesky), or by SVD where
+    the lines are too close for them (lines within about 1e-4 of a bin)."""
+    try:
+        low = np.linalg.cholesky(gram)
+        theta = np.linalg.solve(low.T, np.linalg.solve(low, rhs))
+        if np.all(np.isfinite(theta)):
+            return theta
+    except np.linalg.LinAlgError:
+        pass
+    return np.linalg.lstsq(a, y, rcond=None)[0]
+
+
 class _Solution(NamedTuple):
     z: np.ndarray  # complex amplitudes
     covariance: np.ndarray  # (lines, 2, 2): of (Re z, Im z) per unit noise variance
@@ -204,7 +226,7 @@ def _solve(x, t, step, freqs, f_max, uncertainty=True) -> _Solution:
     n = x.size
     duration = n * step
     spectrum = np.fft.rfft(x * (0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)))
-    k_max = min(int(math.ceil(f_max * duration)), n // 2)
+    k_max = min(math.ceil(f_max * duration), n // 2)
     z = np.zeros(len(freqs), complex)
     cov = np.zeros((len(freqs), 2, 2))
     noise = np.zeros(len(freqs))
@@ -214,31 +236,27 @@ def _solve(x, t, step, freqs, f_max, uncertainty=True) -> _Solution:
         bins = bins[bins <= n // 2]
         a = _columns(freqs[near], bins, n, duration, t[0], dc=bool(bins[0] <= 1))
         y = np.concatenate([spectrum[bins].real, spectrum[bins].imag])
-        q, r = np.linalg.qr(a)
-        theta = np.linalg.solve(r, q.T @ y)
+        gram = a.T @ a
+        theta = _solve_normal(gram, a.T @ y, a, y)
         resid = y - a @ theta
         mine = np.tile((bins >= lo) & (bins < hi), 2)  # the band's energy, each bin once
         rss += float(resid[mine] @ resid[mine])
         energy += float(y[mine] @ y[mine])
         rows += int(mine.sum())
-        at = {j: i for i, j in enumerate(near)}
+        at = {j: 2 * i for i, j in enumerate(near)}
         for j in own:
-            z[j] = theta[2 * at[j]] + 1j * theta[2 * at[j] + 1]
+            z[j] = theta[at[j]] + 1j * theta[at[j] + 1]
         if not uncertainty or not own.size:
             continue
         c1 = _noise_covariance(bins, n)
-        rinv_qt = np.linalg.solve(r, q.T)
-        sandwich = rinv_qt @ c1 @ rinv_qt.T
-        qtc = q.T @ c1
-        # E r_i^2 per unit noise: diag((I - H) C (I - H)), H = Q Q^T
-        expected = (
-            np.diag(c1)
-            - 2.0 * np.einsum("ip,pi->i", q, qtc)
-            + np.sum((q @ (qtc @ q)) * q, axis=1)
-        )
+        b = a @ np.linalg.pinv(gram, hermitian=True)  # rows x p: theta = b^T y
+        ca = c1 @ a
+        sandwich = b.T @ c1 @ b
+        # E r_i^2 per unit noise: diag((I - H) C (I - H)), H = A G^-1 A^T = b A^T
+        expected = np.diag(c1) - 2.0 * np.sum(b * ca, axis=1) + np.sum((b @ (a.T @ ca)) * b, axis=1)
         row_bins = np.tile(bins, 2)
         for j in own:
-            i = 2 * at[j]
+            i = at[j]
             cov[j] = sandwich[i : i + 2, i : i + 2]
             sel = np.abs(row_bins - freqs[j] * duration) <= NOISE_BINS
             noise[j] = float(resid[sel] @ resid[sel]) / max(float(expected[sel].sum()), 1e-300)
@@ -284,23 +302,24 @@ def fit_lines(
     ``frequencies`` [Hz] in the record ``x`` (any unit) sampled at ``time`` [s] (uniform).
 
     The lines are fitted jointly, with a constant, in the Hann-windowed spectrum up to
-    ``f_max`` [Hz] (default: the highest line plus 12 bins, within Nyquist); frequencies above
-    ``f_max`` or not above 0 are refused. Lines closer than 1/T are still fitted (their
-    uncertainty says how well) and flagged ``resolved=False``."""
+    ``f_max`` [Hz] (default: the highest line, within Nyquist); lines above ``f_max`` are
+    fitted where they leak into the band, and not reported. Frequencies not in (0, Nyquist] are
+    refused. Lines closer than 1/T are still fitted (their uncertainty says how well) and
+    flagged ``resolved=False``."""
     x, t, step = _record(x, time)
     freqs = np.asarray(frequencies, float)
     nyquist = 0.5 / step
     duration = x.size * step
     if f_max is None:
-        f_max = min(float(freqs.max(initial=0.0)) + GUARD_BINS / duration, nyquist)
+        f_max = min(float(freqs.max(initial=0.0)), nyquist)
     labels = [f"{f:.6g} Hz" for f in freqs] if labels is None else list(labels)
     if len(labels) != freqs.size:
         raise CallError(f"{len(labels)} labels for {freqs.size} frequencies")
-    bad = [lab for lab, f in zip(labels, freqs) if not (0.0 < f <= min(f_max, nyquist))]
+    bad = [lab for lab, f in zip(labels, freqs, strict=True) if not (0.0 < f <= nyquist)]
     if bad:
         raise ParameterError(
-            f"line frequencies of {', '.join(bad[:5])}; allowed: 0 < f <= {min(f_max, nyquist):g} "
-            "Hz (f_max and the record's Nyquist frequency)"
+            f"line frequencies of {', '.join(bad[:5])}; allowed: 0 < f <= {nyquist:g} Hz (the "
+            "record's Nyquist frequency)"
         )
     sol = _solve(x, t, step, freqs, f_max)
     amp = np.abs(sol.z)
@@ -320,6 +339,7 @@ def fit_lines(
             float(err[j]),
         )
         for j in range(freqs.size)
+        if freqs[j] <= f_max
     ]
     got.sort(key=lambda e: -e.amplitude)
     share = math.sqrt(sol.rss / sol.energy) if sol.energy > 0 else 0.0
@@ -329,8 +349,10 @@ def fit_lines(
 # ----------------------------------------------------------------------------- the lattice
 
 
-def _key(line: Line, n_balls: int) -> tuple[int, int, int]:
-    """The line's coordinates on the base (f, f_cage, f_b): equal keys, equal frequencies."""
+def line_key(line: Line, n_balls: int) -> tuple[int, int, int]:
+    """The line's coordinates on the base (f, f_cage, f_b): equal keys, equal frequencies (of a
+    positive-frequency line)."""
+    n_balls = int(n_balls)
     return (line.n * n_balls + line.m, n_balls * (line.k - line.n) + line.c, line.b)
 
 
@@ -341,6 +363,7 @@ def family_lines(
     f_max: float,
     sidebands: int,
     compliance: int,
+    extra: Sequence[Line] = (),
 ) -> list[tuple[float, Line]]:
     """(frequency [Hz], line) of the defect ``kinds``' families in (0, f_max], each lattice point
     once (named by its simplest combination), at shaft speed ``speed`` [rad/s]:
@@ -352,7 +375,8 @@ def family_lines(
     - 'outer': k Nf_cage + m f, every k in the band;
     - 'ball': b f_b + c f_cage + k Nf_cage + m f, every b in the band, |c| <= ``sidebands``,
       |m| <= 1;
-    - no kind (a healthy bearing): as 'outer'.
+    - no kind (a healthy bearing): as 'outer';
+    - and the ``extra`` lines.
     """
     from .choices import DEFECT_KINDS
 
@@ -381,14 +405,15 @@ def family_lines(
             for cc in ms
             for m in range(-min(sidebands, 1), min(sidebands, 1) + 1)
         ]
+    grid += list(extra)
     best: dict = {}
     for line in grid:
-        f = sum(coef * fb for coef, fb in zip(line, base))
+        f = sum(coef * fb for coef, fb in zip(line, base, strict=True))
         if f < 0:
             line, f = Line(*(-v for v in line)), -f
         if not (1e-9 * base[1] < f <= f_max):
             continue
-        key = _key(line, int(bearing.n_balls))
+        key = line_key(line, int(bearing.n_balls))
         if key not in best or line.order < best[key][1].order:
             best[key] = (f, line)
     return sorted(best.values(), key=lambda fl: fl[0])
@@ -411,14 +436,16 @@ def fit_lattice(
     compliance: int | None = None,
     max_sidebands: int = 6,
     max_compliance: int = 4,
+    extra: Sequence[Line] = (),
 ) -> LineFit:
     """Fit the lattice of the defect ``kinds``' lines (:func:`family_lines`) to the record ``x``
     at ``time`` [s], at shaft speed ``speed`` [rad/s] with the bearing's geometry.
 
     The orders not given, the sideband order M (``sidebands``) and the compliance order K
     (``compliance``), are chosen by the Bayesian information criterion of the windowed
-    residual, from (1, 0) up by single steps while it falls (at most ``max_sidebands`` and
-    ``max_compliance``). ``f_max`` [Hz]: the band (default 0.4 x the sample rate).
+    residual: from (1, 0) to the best of the orders one or two steps up, while it falls (at most
+    ``max_sidebands`` and ``max_compliance``). ``f_max`` [Hz]: the band (default 0.4 x the sample rate). ``extra``:
+    lines fitted whatever the orders (those in the band).
 
     Each line's uncertainty combines its statistical error (:func:`fit_lines`) with a truncation
     error: how much its amplitude moves when both orders rise by one. That second part stands for
@@ -429,8 +456,11 @@ def fit_lattice(
         f_max = 0.4 / step
     f_max = min(float(f_max), 0.5 / step)
 
+    duration = x.size * step
+    reach = min(f_max + 2 * GUARD_BINS / duration, 0.5 / step)  # lines past the band leak in
+
     def lines_at(m, k):
-        return family_lines(bearing, speed, kinds, f_max, m, k)
+        return family_lines(bearing, speed, kinds, reach, m, k, extra)
 
     def score(m, k):
         got = lines_at(m, k)
@@ -438,17 +468,21 @@ def fit_lattice(
 
     m = 1 if sidebands is None else sidebands
     k = 0 if compliance is None else compliance
-    best = score(m, k)
-    moved = True
-    while moved:
-        moved = False
-        steps = ([(1, 0)] if sidebands is None else []) + ([(0, 1)] if compliance is None else [])
-        for dm, dk in steps:
-            if m + dm > max_sidebands or k + dk > max_compliance:
-                continue
-            trial = score(m + dm, k + dk)
-            if trial < best:
-                best, m, k, moved = trial, m + dm, k + dk, True
+    scores = {(m, k): score(m, k)}
+    moves = [(dm, dk) for dm, dk in ((1, 0), (2, 0), (0, 1), (0, 2), (1, 1))]
+    moves = [(dm * (sidebands is None), dk * (compliance is None)) for dm, dk in moves]
+    while True:  # to the best of the neighbours one or two orders up, while the BIC falls
+        trials = {
+            (m + dm, k + dk)
+            for dm, dk in moves
+            if (dm or dk) and m + dm <= max_sidebands and k + dk <= max_compliance
+        }
+        for key in trials - scores.keys():
+            scores[key] = score(*key)
+        best = min(trials, key=scores.__getitem__, default=None)
+        if best is None or scores[best] >= scores[(m, k)]:
+            break
+        m, k = best
     got = lines_at(m, k)
     fit = fit_lines(
         x,
@@ -461,10 +495,54 @@ def fit_lattice(
     n_balls = int(bearing.n_balls)
     more = lines_at(m + 1, k + 1)
     z_more = _solve(x, t, step, np.array([f for f, _ in more]), f_max, False).z
-    wider = {_key(line, n_balls): abs(zz) for (_, line), zz in zip(more, z_more)}
+    wider = {line_key(line, n_balls): abs(zz) for (_, line), zz in zip(more, z_more, strict=True)}
     lines = []
     for e in fit.lines:
         assert e.line is not None
-        change = abs(wider[_key(e.line, n_balls)] - e.amplitude)
+        change = abs(wider[line_key(e.line, n_balls)] - e.amplitude)
         lines.append(e._replace(uncertainty=math.hypot(e.statistical, change), truncation=change))
     return fit._replace(lines=tuple(lines), orders={"sidebands": m, "compliance": k})
+
+
+# ----------------------------------------------------------------------------- the record
+
+RESOLVING_BINS = 2.5  # the closest low-order lattice pair, in bins of the resolving record
+
+
+def closest_pair_hz(bearing, speed: float, kinds: Sequence[str] = ("inner",)) -> float:
+    """The smallest nonzero distance [Hz] between two lines of low order of the defect's lattice
+    at ``speed`` [rad/s]: min |dn f_i + dk Nf_cage + dm f (+ db f_b + dc f_cage)| over
+    |dn|, |dk|, |db|, |dc| <= 4 and |dm| <= 6, lattice points that differ. It scales with the
+    speed: for the paper's bearing 4f_i - 19f = -0.0277 f (0.66 Hz at 150 rad/s)."""
+    c = characteristic_frequencies(bearing, speed)
+    base = np.array([float(v) for v in (c.ball_pass_inner, c.shaft, c.ball_pass_outer)])
+    grid = np.stack(
+        np.meshgrid(np.arange(-4, 5), np.arange(-6, 7), np.arange(-4, 5), indexing="ij"), -1
+    ).reshape(-1, 3)
+    freqs = grid @ base
+    n_balls = int(bearing.n_balls)
+    keys = np.stack([grid[:, 0] * n_balls + grid[:, 1], n_balls * (grid[:, 2] - grid[:, 0])], -1)
+    distinct = np.any(keys != 0, axis=1)
+    best = float(np.min(np.abs(freqs[distinct])))
+    if "ball" in kinds:
+        spin = float(c.ball_spin) * np.arange(-4, 5)[:, None] + float(c.cage) * np.arange(-4, 5)
+        near = np.abs(spin.ravel()[:, None] + freqs[None, :]).ravel()
+        best = min(best, float(np.min(near[near > 1e-9 * base[1]])))
+    return best
+
+
+def resolving_record(
+    bearing,
+    speed: float,
+    kinds: Sequence[str] = ("inner",),
+    least: float = 1.0,
+    most_periods: float = 500.0,
+) -> float:
+    """The record [s] that resolves the lattice: RESOLVING_BINS / :func:`closest_pair_hz`, at
+    most ``most_periods`` shaft periods and at least ``least`` s. For the paper's bearing it is
+    90 shaft periods (6 s at 100 rad/s): a 1 s record leaves 4f_i - 19f within half a bin of
+    its neighbours below 200 rad/s, and their amplitudes then depend on the fitted orders by
+    1-3 % (docs/model.md §14)."""
+    period = 2 * math.pi / float(speed)
+    seconds = RESOLVING_BINS / closest_pair_hz(bearing, speed, kinds)
+    return float(max(min(seconds, most_periods * period), least))

@@ -146,6 +146,49 @@ def load_machine(args):
     return machine_file.load(args.machine)
 
 
+def add_transient_flags(parser, slowest: bool = False) -> None:
+    """--transient settled|paper, or a transient in periods or seconds (one of the three)."""
+    from ..choices import PROTOCOL, TRANSIENT_RULES
+
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument(
+        "--transient",
+        choices=TRANSIENT_RULES,
+        default=PROTOCOL.transient,
+        help="discarded transient: settled (until the slowest mode of the linearised system has "
+        "decayed by 1e-6, at most 500 periods; the default) or paper (500 shaft periods)",
+    )
+    group.add_argument(
+        "--transient-periods",
+        type=non_negative("shaft periods"),
+        default=None,
+        help="discarded transient in shaft periods" + (" of the slowest speed" if slowest else ""),
+    )
+    group.add_argument(
+        "--transient-seconds", type=non_negative("s"), default=None, help="discarded transient [s]"
+    )
+
+
+def transient_from_args(args, system, speeds):
+    """The :class:`jaxrotor.settling.Transient` the flags ask for, for ``system`` (parameters
+    or a machine) at ``speeds`` [rad/s]: a settled one is the longest of the speeds', a paper
+    one the slowest speed's 500 periods."""
+    from .. import settling
+
+    speeds = [float(s) for s in speeds]
+    slowest = min(speeds)
+    if args.transient_periods is not None or args.transient_seconds is not None:
+        return settling.given_transient(slowest, args.transient_periods, args.transient_seconds)
+    if args.transient == "paper":
+        return settling.paper_transient(slowest)
+    found = [settling.settled_transient(system, s) for s in dict.fromkeys(speeds)]
+    longest = max(found, key=lambda t: t.seconds)
+    cap = settling.paper_transient(slowest)
+    if longest.seconds >= cap.seconds:
+        return longest._replace(seconds=cap.seconds, periods=cap.periods, capped=True)
+    return longest._replace(periods=longest.seconds * slowest / (2 * 3.141592653589793))
+
+
 def add_film_flag(parser) -> None:
     """``--film pi|full`` (:data:`jaxrotor.params.FILM_MODELS`), ``--fluid-inertia`` and
     ``--end-seal``: the damper's model, shared by every subcommand that builds a damper."""

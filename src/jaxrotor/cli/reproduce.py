@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..choices import PROTOCOL, TRANSIENT_RULES
 from ._common import OutputFolder, UsageError, counting, eprint
 
 HELP = "reproduce the paper's study (Figs. 5-19) and write report.md"
@@ -15,9 +16,11 @@ def add_parser(sub, common) -> None:
         "reproduce",
         help=HELP,
         parents=[common],
-        description="Run every case of the paper's Sec. 3 with its protocol (dt = 1e-5 s, 500 "
-        "transient periods), write the figures and report.md comparing each of the "
-        "paper's numbers with the simulation. --quick shortens the protocol (CI).",
+        description="Run every case of the paper's Sec. 3 (dt = 1e-5 s from the static "
+        "equilibrium; the settled transient and a record that resolves the defect's lattice of "
+        "lines, or --transient paper: 500 periods and 1 s), write the figures and report.md "
+        "comparing each of the paper's numbers with the simulation, each verdict with the "
+        "uncertainty of the line amplitudes it reads.",
     )
     rep.add_argument(
         "--out",
@@ -26,9 +29,11 @@ def add_parser(sub, common) -> None:
         help="output folder",
     )
     rep.add_argument(
-        "--quick",
-        action="store_true",
-        help="0.2 s transient from equilibrium, short records, 5 speeds",
+        "--transient",
+        choices=TRANSIENT_RULES,
+        default=PROTOCOL.transient,
+        help="settled (the default: the slowest linear mode decayed by 1e-6, records of 90 shaft "
+        "periods that resolve the lattice) or paper (500 periods, records of 1 s)",
     )
     rep.add_argument(
         "--cpu-devices",
@@ -69,6 +74,6 @@ def run(args: argparse.Namespace) -> int:
             from .. import distributed
 
             client = stack.enter_context(distributed.connect(args.scheduler, workers=args.workers))
-        report = reproduce(args.out, quick=args.quick, progress=eprint, client=client)
+        report = reproduce(args.out, progress=eprint, client=client, transient=args.transient)
     print(f"jaxrotor reproduce: wrote the figures and {report}")
     return 0

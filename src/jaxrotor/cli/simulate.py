@@ -26,6 +26,7 @@ from ._common import (
     add_defect_flag,
     add_film_flag,
     add_machine_flag,
+    add_transient_flags,
     apply_defects,
     check_request,
     counting,
@@ -35,6 +36,7 @@ from ._common import (
     load_machine,
     non_negative,
     positive,
+    transient_from_args,
 )
 
 HELP = "simulate one operating point and save the response"
@@ -48,7 +50,7 @@ def add_parser(sub, common) -> None:
         parents=[common],
         description="Simulate one speed with the paper's parameters (changed by the flags) and "
         "write result.npz, summary.json and the plots. With no flags: the paper's default case "
-        "(100 rad/s, 1 mm defect, no damper, 500 transient periods).",
+        "(100 rad/s, 1 mm defect, no damper), after the settled transient.",
     )
     sim.add_argument("--speed", type=positive("rad/s"), default=100.0, help="shaft speed [rad/s]")
     sim.add_argument(
@@ -64,17 +66,7 @@ def add_parser(sub, common) -> None:
         default="none",
         help="squeeze-film damper under bearing A, B (the one with the paper's defect) or none",
     )
-    group = sim.add_mutually_exclusive_group()
-    group.add_argument(
-        "--transient-periods",
-        type=non_negative("shaft periods"),
-        default=None,
-        help="discarded transient in shaft periods (500, the paper's, unless "
-        "--transient-seconds is given)",
-    )
-    group.add_argument(
-        "--transient-seconds", type=non_negative("s"), default=None, help="discarded transient [s]"
-    )
+    add_transient_flags(sim)
     sim.add_argument(
         "--record", type=positive("s"), default=PROTOCOL.record_seconds, help="recorded time [s]"
     )
@@ -180,6 +172,7 @@ def peak_rows(peaks) -> list[dict]:
         {
             "frequency_hz": pk.frequency,
             "amplitude_m": pk.amplitude,
+            "uncertainty": pk.uncertainty,  # one-sigma, m (null: a bin maximum)
             "label": pk.label,
             "field_label": None if pk.label is None else parse_line(pk.label).field_label,
             "measured": "at the line frequency" if pk.exact else "bin maximum",
@@ -208,8 +201,10 @@ def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float, 
         "peaks of the Hann-windowed amplitude spectrum, named n f_i +- m f, k Nf_cage +- m f, "
         "b f_b +- c f_cage (the families of the run's defect kinds) when a line "
         "lies within 1.5 bins (bin = 1/record); a named line's frequency and amplitude are then "
-        "those of the line itself (Hann-weighted projection at its exact frequency, whether or "
-        "not it falls on a bin); label null = off the grid (bin maximum)"
+        "those of the line itself, from the least-squares fit of the defect's whole lattice of "
+        "lines at their exact frequencies (jaxrotor.lattice), with its one-sigma uncertainty "
+        "[m] (residual, conditioning and the lattice orders); label null = off the grid (bin "
+        "maximum, no uncertainty)"
     )
     return out
 
@@ -221,15 +216,16 @@ def frequencies_table(bearing, speed: float) -> dict:
     return {**analysis.fault_frequencies(bearing, speed), "names": analysis.FREQUENCY_NAMES}
 
 
-def protocol_from_args(args):
-    """The run's :class:`jaxrotor.Protocol` from the protocol flags."""
+def protocol_from_args(args, system):
+    """The run's :class:`jaxrotor.Protocol` from the protocol flags, for ``system`` (parameters
+    or a machine); ``args.transient_used`` keeps the transient and why (summary.json)."""
     import jaxrotor
 
+    args.transient_used = transient_from_args(args, system, [args.speed])
     return jaxrotor.make_protocol(
         args.speed,
         dt=args.dt,
-        transient_periods=args.transient_periods,
-        transient_seconds=args.transient_seconds,
+        transient_seconds=args.transient_used.seconds,
         record_seconds=args.record,
         sample_rate=args.sample_rate,
         initial_state=args.initial_state,
@@ -285,7 +281,7 @@ def run_machine(args: argparse.Namespace) -> int:
     from ..files import save_npz, write_json
 
     machine = load_machine(args)
-    protocol = protocol_from_args(args)
+    protocol = protocol_from_args(args, machine)
     check_request(protocol, 4 * len(mc.coordinate_names(machine)))
     out = args.out or default_out()
     args.out_folder = OutputFolder(out)
@@ -320,7 +316,7 @@ def run_machine(args: argparse.Namespace) -> int:
         "machine": {"name": machine.name, "file": str(args.machine)},
         "speed": speed_entry(args.speed),
         "parameters": jaxrotor.describe(machine),
-        "protocol": protocol.as_dict(),
+        "protocol": protocol.as_dict() | {"transient": args.transient_used.as_dict()},
         "channels": {
             name: {
                 "unit": "rad" if "theta" in name else "m",
@@ -363,14 +359,14 @@ def run(args: argparse.Namespace) -> int:
     )
     params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
     jaxrotor.validate(params)
-    protocol = protocol_from_args(args)
+    if args.centre_damper:
+        params = jaxrotor.centre_damper(params, args.speed)
+    protocol = protocol_from_args(args, params)
     jaxrotor.check_resolution(params, args.speed, protocol.dt)
     check_spectra(params, args.speed, protocol, args.record)
     check_request(protocol, 4 * len(jaxrotor.rotor.coordinate_names(params)) + 8)
     out = args.out or default_out()
     args.out_folder = OutputFolder(out)
-    if args.centre_damper:
-        params = jaxrotor.centre_damper(params, args.speed)
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
     if not args.quiet:
         eprint(
@@ -394,7 +390,7 @@ def run(args: argparse.Namespace) -> int:
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
         "speed": speed_entry(args.speed),
         "parameters": jaxrotor.describe(params),
-        "protocol": protocol.as_dict(),
+        "protocol": protocol.as_dict() | {"transient": args.transient_used.as_dict()},
         "characteristic_frequencies_hz": frequencies_table(params.bearing, args.speed),
         "diagnostics": result.diagnostics,
         "warnings": list(result.warnings),

@@ -11,12 +11,13 @@ from ..choices import PROTOCOL
 from ._common import (
     OutputFolder,
     UsageError,
+    add_transient_flags,
     counting,
     eprint,
-    non_negative,
     number_list,
     positive,
     print_sweep_progress,
+    transient_from_args,
 )
 
 HELP = "sweep speeds, defect widths and damper layouts over the CPU cores (resumable)"
@@ -50,16 +51,7 @@ def add_parser(sub, common) -> None:
         help="on a CPU, shard each batch over N XLA host devices (default: one per "
         "core; ignored when XLA_FLAGS sets the device count)",
     )
-    grp = swp.add_mutually_exclusive_group()
-    grp.add_argument(
-        "--transient-periods",
-        type=non_negative("shaft periods"),
-        default=None,
-        help="transient in periods of the slowest speed (500 unless --transient-seconds is given)",
-    )
-    grp.add_argument(
-        "--transient-seconds", type=non_negative("s"), default=None, help="transient [s]"
-    )
+    add_transient_flags(swp, slowest=True)
     swp.add_argument(
         "--record", type=positive("s"), default=PROTOCOL.record_seconds, help="recorded time [s]"
     )
@@ -110,10 +102,14 @@ def _parse(args):
         )
     if any(not w > 0 for w in speeds):
         raise UsageError(f"--speeds = {args.speeds!r}: allowed: speeds > 0 rad/s")
+    found = [
+        transient_from_args(args, jaxrotor.paper_parameters(sfd_location=loc), speeds)
+        for loc in layouts
+    ]
+    args.transient_used = max(found, key=lambda t: t.seconds)  # one protocol for every case
     proto = sweep_protocol(
         speeds,
-        transient_periods=args.transient_periods,
-        transient_seconds=args.transient_seconds,
+        transient_seconds=args.transient_used.seconds,
         record_seconds=args.record,
         sample_rate=args.sample_rate,
     )
@@ -179,7 +175,7 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
         "speeds_rad_s": speeds,
         "defect_widths_m": widths,
         "sfd": layouts,
-        "protocol": proto.as_dict(),
+        "protocol": proto.as_dict() | {"transient": args.transient_used.as_dict()},
     }
     spec_path = args.out / "sweep.json"
     if spec_path.exists() and json.loads(spec_path.read_text()) != json.loads(json.dumps(spec)):
@@ -231,7 +227,7 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
                     "status": "failed" if error else "ok",
                     "error": error,
                     "diagnostics": diag,
-                    "protocol": protocol.as_dict(),
+                    "protocol": protocol.as_dict() | {"transient": args.transient_used.as_dict()},
                     "characteristic_frequencies_hz": frequencies_table(params.bearing, case.speed),
                     "parameters": jaxrotor.describe(case_params),
                 }

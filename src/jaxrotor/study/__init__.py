@@ -66,8 +66,13 @@ def reproduce(
     progress: Callable[[str], None] | None = None,
     devices=None,
     client=None,
+    transient: str = "settled",
 ) -> Path:
     """Run the study, write the figures and ``report.md`` into ``out``; returns the report path.
+
+    ``transient``: 'settled' (the settled transient and records that resolve the defect's lattice,
+    :class:`Runner`) or 'paper' (500 periods and 1 s records). ``quick``: a structural run for the
+    tests (fewer speeds, 0.25 s records); its verdicts are not the study's.
 
     The cases run concurrently, one per device of ``devices`` (default: all local devices; the
     ``jaxrotor reproduce`` command gives the CPU one device per core), longest first.
@@ -78,7 +83,7 @@ def reproduce(
     log = progress or (lambda s: None)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runner = Runner(quick, log, devices, client)
+    runner = Runner(quick, log, devices, client, transient)
     cases, tasks = study_cases(quick), study_tasks(quick, log)
     log(
         f"jaxrotor reproduce: {len(cases)} cases + {len(tasks)} other runs on "

@@ -38,6 +38,12 @@ class Claim(NamedTuple):
     # what a cause is computed from (jaxrotor.study.causes): "cases" [(location, speed)],
     # "lines" [labels], "frequencies_hz" [Hz]
     context: dict = {}  # noqa: RUF012  (a NamedTuple default, never mutated)
+    # False: the verdict flips within SIGMAS standard errors of the line amplitudes it reads
+    decided: bool = True
+
+    @property
+    def verdict(self) -> str:
+        return "undecided" if not self.decided else ("holds" if self.holds else "fails")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -73,28 +79,72 @@ def waterfall_speeds(quick: bool) -> list[float]:
 
 
 TOLERANCE = 0.30  # an amplitude or ratio "holds" within +-30 % of the paper's value
+SIGMAS = 2.0  # a verdict that flips within this many standard errors is undecided
+
+
+class Measured(NamedTuple):
+    """A line amplitude [m] and its one-sigma uncertainty [m] (jaxrotor.lattice)."""
+
+    value: float
+    error: float
+
+
+def measured(run: Run, label: str) -> Measured:
+    """A line's amplitude and uncertainty from the case's lattice fit (every label the figures
+    read is fitted: runner.STUDY_LINES)."""
+    e = run.fit.estimate(A.parse_line(label), BEARING.n_balls)
+    if e is None:
+        raise KeyError(f"line {label!r} is not in the case's lattice fit (add it to STUDY_LINES)")
+    return Measured(e.amplitude, e.uncertainty)
 
 
 def amplitude(run: Run, label: str, speed: float) -> float:
-    """Amplitude [m] of a line, measured at its exact frequency (Hann-weighted projection)."""
-    res = run.result
-    f = float(A.line_frequency(label, BEARING, speed))
-    return float(A.line_amplitude(np.asarray(res.channels[CHANNEL]), res.absolute_time, f))
+    """Amplitude [m] of a line at its exact frequency, from the case's lattice fit."""
+    return measured(run, label).value
 
 
 def fault_lines(run: Run, speed: float, count: int = 30) -> list[A.Peak]:
     """The labelled fault lines (f_i in the label) among the ``count`` largest peaks, each
-    measured at its exact frequency, largest first."""
-    res = run.result
-    x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
-    peaks = A.line_peaks(x, t, res.sample_rate, BEARING, speed, count=count)
-    return [p for p in peaks if p.label and "f_i" in p.label]
+    measured at its exact frequency (with its uncertainty), largest first."""
+    return [p for p in run.peaks[:count] if p.label and "f_i" in p.label]
 
 
 def top_fault_line(run: Run, speed: float) -> tuple[str | None, float]:
     """(label, amplitude [m]) of the largest labelled fault line (f_i in its label)."""
     lines = fault_lines(run, speed)
     return (lines[0].label, lines[0].amplitude) if lines else (None, 0.0)
+
+
+def apart(a: Measured, b: Measured) -> bool:
+    """a and b differ by more than SIGMAS combined standard errors (a > b or a < b decided)."""
+    return abs(a.value - b.value) > SIGMAS * float(np.hypot(a.error, b.error))
+
+
+def largest_decided(run: Run, speed: float, label: str | None) -> bool:
+    """Whether '``label`` is the largest fault line' is decided: it is apart from the runner-up
+    (it is the largest), or the largest is apart from it (it is not)."""
+    lines = fault_lines(run, speed)
+    if len(lines) < 2:
+        return True
+    top = Measured(lines[0].amplitude, lines[0].uncertainty or 0.0)
+    if label == lines[0].label:
+        return apart(top, Measured(lines[1].amplitude, lines[1].uncertainty or 0.0))
+    if label is None:
+        return True
+    return apart(top, measured(run, label))
+
+
+def ratio(a: Measured, b: Measured) -> Measured:
+    r = a.value / b.value
+    return Measured(r, abs(r) * float(np.hypot(a.error / a.value, b.error / b.value)))
+
+
+def within_decided(value: Measured, target: float, tolerance: float = TOLERANCE) -> bool:
+    """'within tolerance of target' is the same at value -+ SIGMAS errors."""
+    lo, hi = value.value - SIGMAS * value.error, value.value + SIGMAS * value.error
+    return within(lo, target, tolerance) == within(hi, target, tolerance) == within(
+        value.value, target, tolerance
+    )
 
 
 def within(value: float, target: float, tolerance: float = TOLERANCE) -> bool:
@@ -131,9 +181,7 @@ def _quote(key: str) -> str:
 def _spectrum(run: Run, speed: float, title: str, healthy: Run | None = None):
     fig, ax = plots.new_figure(figsize=(10, 4.8))
     fr = A.fault_frequencies(BEARING, speed)
-    res = run.result
-    x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
-    peaks = A.line_peaks(x, t, res.sample_rate, BEARING, speed, count=10, f_max=14 * fr["f_i"])
+    peaks = [p for p in run.peaks if p.frequency <= 14 * fr["f_i"]][:10]
     plots.plot_spectrum(
         run.freqs,
         run.amps,
@@ -163,32 +211,42 @@ def _context(cases, lines=(), frequencies=()) -> dict:
     }
 
 
-def _label_claim(figure, claim, key, run_label, amp, location, speed) -> Claim:
+def _pm(m: Measured) -> str:
+    return f"{m.value:.4g} +- {m.error:.2g} m"
+
+
+def _label_claim(figure, claim, key, run, location, speed) -> Claim:
     """'the largest fault line is <paper's label>'."""
     paper_label = PAPER[key].value if isinstance(PAPER[key].value, str) else PAPER[key].value[0]
+    run_label, _ = top_fault_line(run, speed)
+    top = measured(run, run_label) if run_label else Measured(0.0, 0.0)
     return Claim(
         figure,
         claim,
         _quote(key),
-        f"{run_label}, {amp:.4g} m",
+        f"{run_label}, {_pm(top)}",
         run_label == paper_label,
         "the same label is the largest fault line",
         _context([(location, speed)], [paper_label, run_label]),
+        largest_decided(run, speed, paper_label),
     )
 
 
-def _amplitude_claim(figure, claim, key, value, location, speed, label=None) -> Claim:
-    """'<amplitude> within +-30 % of the paper's value'."""
+def _amplitude_claim(figure, claim, key, run, location, speed, label=None) -> Claim:
+    """'<amplitude of label (default: the largest fault line)> within +-30 % of the paper's'."""
     target = PAPER[key].value
     target = target[1] if isinstance(target, tuple) else target
+    label = label or top_fault_line(run, speed)[0]
+    value = measured(run, label) if label else Measured(0.0, 0.0)
     return Claim(
         figure,
         claim,
         _quote(key),
-        f"{value:.4g} m",
-        within(value, target),
+        _pm(value),
+        within(value.value, target),
         f"amplitude within {pct()} of the paper's {target:g} m",
         {**_context([(location, speed)], [label] if label else []), "target_m": target},
+        within_decided(value, target),
     )
 
 
@@ -201,11 +259,7 @@ def fig05(runner: Runner):
     fig = _spectrum(
         run, 100.0, "Fig. 5 - healthy bearing, 100 rad/s: varying compliance N f_cage and harmonics"
     )
-    res = run.result
-    peaks = A.line_peaks(
-        np.asarray(res.channels[CHANNEL]), res.absolute_time, res.sample_rate, BEARING, 100.0
-    )
-    vc = [p for p in peaks[:10] if p.label and "Nf_cage" in p.label]
+    vc = [p for p in run.peaks[:10] if p.label and "Nf_cage" in p.label]
     return fig, [
         Claim(
             "5",
@@ -342,25 +396,28 @@ def fig07(runner: Runner):
     speeds = waterfall_speeds(runner.quick)
     runs = [runner.run("none", w) for w in speeds]
     fig = _waterfall(runs, speeds, speeds, "Fig. 7 - waterfall over speed, L = 1 mm")
-    (lab50, a50), (lab250, a250) = top_fault_line(runs[0], 50.0), top_fault_line(runs[-1], 250.0)
+    (lab50, _), (lab250, _) = top_fault_line(runs[0], 50.0), top_fault_line(runs[-1], 250.0)
+    m50, m250 = measured(runs[0], str(lab50)), measured(runs[-1], str(lab250))
     o50, o250 = label_order(lab50, 50.0), label_order(lab250, 250.0)
     both = _context([("none", 50.0), ("none", 250.0)], [lab50, lab250, "4f_i+f", "f_i"])
+    labels_decided = largest_decided(runs[0], 50.0, lab50) and largest_decided(
+        runs[-1], 250.0, lab250
+    )
     return fig, [
-        _label_claim("7", "50 rad/s: largest line 4f_i+f", "fig7.top_50", lab50, a50, "none", 50.0),
+        _label_claim("7", "50 rad/s: largest line 4f_i+f", "fig7.top_50", runs[0], "none", 50.0),
         _amplitude_claim(
-            "7", "50 rad/s: the largest line's amplitude", "fig7.top_50", a50, "none", 50.0, lab50
+            "7", "50 rad/s: the largest line's amplitude", "fig7.top_50", runs[0], "none", 50.0
         ),
         _label_claim(
-            "7", "250 rad/s: largest line f_i", "fig7.top_250", lab250, a250, "none", 250.0
+            "7", "250 rad/s: largest line f_i", "fig7.top_250", runs[-1], "none", 250.0
         ),
         _amplitude_claim(
             "7",
             "250 rad/s: the largest line's amplitude",
             "fig7.top_250",
-            a250,
+            runs[-1],
             "none",
             250.0,
-            lab250,
         ),
         Claim(
             "7",
@@ -370,15 +427,17 @@ def fig07(runner: Runner):
             o250 < o50,
             "order of the largest line at 250 rad/s < at 50 rad/s",
             both,
+            labels_decided,
         ),
         Claim(
             "7",
             "with speed the largest line grows",
             _quote("fig7.amplitude_up"),
-            f"{a50:.4g} -> {a250:.4g} m",
-            a250 > a50,
+            f"{_pm(m50)} -> {_pm(m250)}",
+            m250.value > m50.value,
             "largest line at 250 rad/s > at 50 rad/s",
             both,
+            apart(m250, m50),
         ),
     ]
 
@@ -392,39 +451,41 @@ def fig08(runner: Runner):
     fig = _spectrum(
         run, 100.0, "Fig. 8 - L = 1 mm, 100 rad/s, no SFD", healthy=runner.run("none", 100.0, 0.0)
     )
-    top, a_top = top_fault_line(run, 100.0)
-    fund = amplitude(run, "f", 100.0)
-    ratio = a_top / fund
+    top, _ = top_fault_line(run, 100.0)
+    m_top, fund = measured(run, str(top)), measured(run, "f")
+    top_ratio = ratio(m_top, fund)
     claims = [
-        _label_claim("8", "100 rad/s: largest line 2f_i+f", "fig8.top", top, a_top, "none", 100.0),
+        _label_claim("8", "100 rad/s: largest line 2f_i+f", "fig8.top", run, "none", 100.0),
         _amplitude_claim(
-            "8", "100 rad/s: the largest line's amplitude", "fig8.top", a_top, "none", 100.0, top
+            "8", "100 rad/s: the largest line's amplitude", "fig8.top", run, "none", 100.0
         ),
         _amplitude_claim(
-            "8", "fundamental at 100 rad/s", "fig8.fundamental", fund, "none", 100.0, "f"
+            "8", "fundamental at 100 rad/s", "fig8.fundamental", run, "none", 100.0, "f"
         ),
         Claim(
             "8",
             "largest fault line ~4x the fundamental",
             _quote("fig8.top_to_fundamental"),
-            f"{ratio:.3g}x",
-            within(ratio, 4.0),
+            f"{top_ratio.value:.3g} +- {top_ratio.error:.2g}x",
+            within(top_ratio.value, 4.0),
             f"ratio within {pct()} of 4",
             _context([("none", 100.0)], [top, "f"]),
+            within_decided(top_ratio, 4.0),
         ),
     ]
     for i, lab in enumerate(PAPER["fig8.above_fundamental"].value):
-        a = amplitude(run, lab, 100.0)
+        a = measured(run, lab)
         factor = 2.0 if i < 2 else 1.0  # "much higher" (2f_i, 2f_i+2f); "also greater"
         claims.append(
             Claim(
                 "8",
                 f"{lab} above the fundamental",
                 _quote("fig8.above_fundamental"),
-                f"{a:.4g} m",
-                a > factor * fund,
-                f"A({lab}) > {factor:g} A(f) = {factor * fund:.4g} m",
+                _pm(a),
+                a.value > factor * fund.value,
+                f"A({lab}) > {factor:g} A(f) = {factor * fund.value:.4g} m",
                 _context([("none", 100.0)], [lab, "f"]),
+                apart(a, Measured(factor * fund.value, factor * fund.error)),
             )
         )
     return fig, claims
@@ -434,25 +495,28 @@ def fig08(runner: Runner):
 def fig09(runner: Runner):
     run = runner.run("none", 150.0)
     fig = _spectrum(run, 150.0, "Fig. 9 - L = 1 mm, 150 rad/s, no SFD")
-    top, a_top = top_fault_line(run, 150.0)
-    three = [p.label for p in fault_lines(run, 150.0)[:3]]
+    lines = fault_lines(run, 150.0)
+    three = [p.label for p in lines[:3]]
     claims = [
-        _label_claim("9", "150 rad/s: largest line 2f_i-2f", "fig9.top", top, a_top, "none", 150.0),
+        _label_claim("9", "150 rad/s: largest line 2f_i-2f", "fig9.top", run, "none", 150.0),
         _amplitude_claim(
-            "9", "150 rad/s: the largest line's amplitude", "fig9.top", a_top, "none", 150.0, top
+            "9", "150 rad/s: the largest line's amplitude", "fig9.top", run, "none", 150.0
         ),
     ]
     for lab in ("f_i+2f", "2f_i-f"):
-        a = amplitude(run, lab, 150.0)
+        a = measured(run, lab)
+        # decided when the line is apart from the third largest (or, being third, the fourth)
+        edge = lines[3] if lab in three and len(lines) > 3 else lines[min(2, len(lines) - 1)]
         claims.append(
             Claim(
                 "9",
                 f"{lab} among the dominant lines",
                 _quote("fig9.dominant"),
-                f"{a:.4g} m; the 3 largest: {', '.join(map(str, three))}",
+                f"{_pm(a)}; the 3 largest: {', '.join(map(str, three))}",
                 lab in three,
                 f"{lab} is one of the 3 largest fault lines",
                 _context([("none", 150.0)], [lab, *three]),
+                edge.label == lab or apart(a, Measured(edge.amplitude, edge.uncertainty or 0.0)),
             )
         )
     return fig, claims
@@ -472,7 +536,8 @@ def _width_figure(runner: Runner, number: str, speed: float, label: str, end: in
     )
     tops = [top_fault_line(r, speed)[0] for r in runs]
     same = sum(t == label for t in tops)
-    amps = [amplitude(r, label, speed) for r in runs]
+    amps = [measured(r, label) for r in runs]
+    tops_decided = all(largest_decided(r, speed, label) for r in runs)
     key = f"fig{number}"
     lo, hi = PAPER[f"{key}.growth"].value
     ctx = _context([("none", speed)], [label, *dict.fromkeys(t for t in tops if t)])
@@ -485,24 +550,27 @@ def _width_figure(runner: Runner, number: str, speed: float, label: str, end: in
             same == 5,
             "the same label is the largest fault line at each of the 5 widths",
             ctx,
+            tops_decided,
         ),
         Claim(
             number,
             f"{label} grows with width (0.5 -> {WIDTHS[end] * 1e3:g} mm)",
             _quote(f"{key}.growth"),
-            f"{amps[0]:.4g} -> {amps[end]:.4g} m",
-            amps[end] > amps[0],
+            f"{_pm(amps[0])} -> {_pm(amps[end])}",
+            amps[end].value > amps[0].value,
             f"A({label}) at {WIDTHS[end] * 1e3:g} mm > at 0.5 mm",
             ctx,
+            apart(amps[end], amps[0]),
         ),
         Claim(
             number,
             f"{label} amplitudes at 0.5 and {WIDTHS[end] * 1e3:g} mm",
             _quote(f"{key}.growth"),
-            f"{amps[0]:.4g} and {amps[end]:.4g} m",
-            within(amps[0], lo) and within(amps[end], hi),
+            f"{_pm(amps[0])} and {_pm(amps[end])}",
+            within(amps[0].value, lo) and within(amps[end].value, hi),
             f"both within {pct()} of the paper's {lo:g} and {hi:g} m",
             ctx,
+            within_decided(amps[0], lo) and within_decided(amps[end], hi),
         ),
     ]
 
@@ -526,16 +594,19 @@ def fig11(runner: Runner):
 
 def _line_falls(number, side, speed, label, run, reference):
     """'<line> falls from a to b with the damper': it falls, by the paper's ratio +-30 %."""
-    a, a0 = amplitude(run, label, speed), amplitude(reference, label, speed)
+    a, a0 = measured(run, label), measured(reference, label)
     before, after = PAPER[f"fig{number}.{label}"].value
+    r = ratio(a, a0)
     return Claim(
         number,
         f"SFD on {side}, {speed:g} rad/s: {label} falls by the paper's ratio",
         _quote(f"fig{number}.{label}"),
-        f"{a0:.4g} -> {a:.4g} m (ratio {a / a0:.3g}; paper {after / before:.3g})",
-        a < a0 and within(a / a0, after / before),
+        f"{_pm(a0)} -> {_pm(a)} (ratio {r.value:.3g} +- {r.error:.2g}; paper "
+        f"{after / before:.3g})",
+        a.value < a0.value and within(r.value, after / before),
         f"A({label}) with the damper < without, and the ratio within {pct()} of the paper's",
         _context([(side, speed), ("none", speed)], [label]),
+        apart(a, a0) and within_decided(r, after / before),
     )
 
 
@@ -547,22 +618,20 @@ def _pair(location, speed):
 def fig12(runner: Runner):
     run, ref = runner.run("A", 100.0), runner.run("none", 100.0)
     fig = _spectrum(run, 100.0, "Fig. 12 - SFD on healthy bearing A, 100 rad/s")
-    f_a, f_0 = amplitude(run, "f", 100.0), amplitude(ref, "f", 100.0)
-    top, a_top = top_fault_line(run, 100.0)
+    f_a, f_0 = measured(run, "f"), measured(ref, "f")
     return fig, [
         *(_line_falls("12", "A", 100.0, lab, run, ref) for lab in ("2f_i+f", "2f_i", "2f_i+2f")),
         Claim(
             "12",
             "SFD on A: fundamental unchanged",
             _quote("fig12.fundamental"),
-            f"{f_a:.4g} m (none: {f_0:.4g})",
-            within(f_a, f_0, 0.1),
+            f"{_pm(f_a)} (none: {_pm(f_0)})",
+            within(f_a.value, f_0.value, 0.1),
             "A(f) within +-10 % of the no-damper value",
             _context([("A", 100.0), ("none", 100.0)], ["f"]),
+            within_decided(ratio(f_a, f_0), 1.0, 0.1),
         ),
-        _label_claim(
-            "12", "SFD on A: largest line still 2f_i+f", "fig12.top", top, a_top, "A", 100.0
-        ),
+        _label_claim("12", "SFD on A: largest line still 2f_i+f", "fig12.top", run, "A", 100.0),
     ]
 
 
@@ -577,23 +646,22 @@ def fig13(runner: Runner):
 def fig14(runner: Runner):
     run, ref = runner.run("B", 100.0), runner.run("none", 100.0)
     fig = _spectrum(run, 100.0, "Fig. 14 - SFD on faulty bearing B, 100 rad/s")
-    f_b, f_0 = amplitude(run, "f", 100.0), amplitude(ref, "f", 100.0)
-    top, a_top = top_fault_line(run, 100.0)
+    f_b, f_0 = measured(run, "f"), measured(ref, "f")
     before, after = PAPER["fig14.fundamental"].value
+    r = ratio(f_b, f_0)
     return fig, [
         *(_line_falls("14", "B", 100.0, lab, run, ref) for lab in ("2f_i+f", "2f_i", "2f_i+2f")),
         Claim(
             "14",
             "SFD on B: fundamental falls by the paper's ratio",
             _quote("fig14.fundamental"),
-            f"{f_0:.4g} -> {f_b:.4g} m (ratio {f_b / f_0:.3g}; paper {after / before:.3g})",
-            f_b < f_0 and within(f_b / f_0, after / before),
+            f"{_pm(f_0)} -> {_pm(f_b)} (ratio {r.value:.3g}; paper {after / before:.3g})",
+            f_b.value < f_0.value and within(r.value, after / before),
             f"A(f) with the damper < without, and the ratio within {pct()} of the paper's",
             _context([("B", 100.0), ("none", 100.0)], ["f"]),
+            apart(f_b, f_0) and within_decided(r, after / before),
         ),
-        _label_claim(
-            "14", "SFD on B: dominant line shifts to 2f_i", "fig14.top", top, a_top, "B", 100.0
-        ),
+        _label_claim("14", "SFD on B: dominant line shifts to 2f_i", "fig14.top", run, "B", 100.0),
     ]
 
 
@@ -601,18 +669,19 @@ def fig14(runner: Runner):
 def fig15(runner: Runner):
     run, ref = runner.run("B", 150.0), runner.run("none", 150.0)
     fig = _spectrum(run, 150.0, "Fig. 15 - SFD on faulty bearing B, 150 rad/s")
-    top, a_top = top_fault_line(run, 150.0)
-    fund = amplitude(run, "f", 150.0)
+    top, _ = top_fault_line(run, 150.0)
+    m_top, fund = measured(run, str(top)), measured(run, "f")
     return fig, [
         *(_line_falls("15", "B", 150.0, lab, run, ref) for lab in ("f_i+f", "f_i")),
         Claim(
             "15",
             "SFD on B, 150 rad/s: fault lines below the fundamental",
             _quote("fig15.below_fundamental"),
-            f"{top} {a_top:.4g} vs f {fund:.4g} m",
-            a_top < fund,
+            f"{top} {_pm(m_top)} vs f {_pm(fund)}",
+            m_top.value < fund.value,
             "largest fault line < A(f)",
             _context([("B", 150.0)], [top, "f"]),
+            apart(m_top, fund),
         ),
     ]
 

@@ -6,13 +6,20 @@ from pathlib import Path
 from typing import NamedTuple
 
 from ..files import write_json, write_text
-from .figures import Claim
+from .figures import SIGMAS, Claim
 from .runner import CHANNEL, SENSITIVITY_PROTOCOL, Runner
 
 PROTOCOLS = {
-    True: "QUICK (transient 0.2 s from the static equilibrium, records >= 0.25 s)",
-    False: "paper (dt = 1e-5 s, 500 transient periods, records >= 1 s)",
+    "quick": "QUICK, structure only (the settled transient, records >= 0.25 s)",
+    "settled": "dt = 1e-5 s from the static equilibrium; the settled transient (the slowest "
+    "linear mode decayed by 1e-6: 0.09-0.2 s here); records of 90 shaft periods, which resolve "
+    "the defect's lattice of lines",
+    "paper": "the paper's: dt = 1e-5 s, 500 transient periods, records >= 1 s",
 }
+
+
+def _protocol(quick: bool, runner: Runner) -> str:
+    return PROTOCOLS["quick" if quick else runner.transient]
 
 CAUSES = [
     "Values the paper does not give are assumed, not fitted: the number of balls (8), the bearing "
@@ -36,6 +43,11 @@ class Sections(NamedTuple):
     seconds: float  # wall time of these sections [s]
 
 
+def _verdict(c: Claim) -> str:
+    said = "yes" if c.holds else "no"
+    return said if c.decided else f"undecided ({said} at the estimate)"
+
+
 def _cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -47,22 +59,33 @@ def report_markdown(
     lines = [
         "# jaxrotor: the paper's Section 3, reproduced",
         "",
-        f"Protocol: {PROTOCOLS[quick]}; signal `{CHANNEL}` (disk, vertical), Hann-windowed "
-        "amplitude spectra; default parameters of `jaxrotor.paper_parameters()` (values the paper "
-        "does not give are assumed, see README). The paper's words are quoted as printed.",
+        f"Protocol: {_protocol(quick, runner)}; signal `{CHANNEL}` (disk, vertical); each line's "
+        "amplitude and one-sigma uncertainty from the least-squares fit of the defect's lattice "
+        "of lines (`jaxrotor.lattice`); default parameters of `jaxrotor.paper_parameters()` "
+        "(values the paper does not give are assumed, see README). The paper's words are quoted "
+        "as printed. A verdict that flips within "
+        f"{SIGMAS:g} standard errors of the amplitudes it reads is **undecided**.",
         "",
         "| # | Fig. | claim | paper | simulated | test | holds |",
         "|---|---|---|---|---|---|---|",
     ]
     lines += [
         f"| {i} | {c.figure} | {_cell(c.claim)} | {_cell(c.paper)} | {_cell(c.simulated)} | "
-        f"{_cell(c.test)} | {'yes' if c.holds else 'no'} |"
+        f"{_cell(c.test)} | {_verdict(c)} |"
         for i, c in enumerate(claims, 1)
     ]
-    held = sum(c.holds for c in claims)
+    held = sum(c.holds and c.decided for c in claims)
+    undecided = [i for i, c in enumerate(claims, 1) if not c.decided]
     lines += [
         "",
-        f"{held} of {len(claims)} statements hold.",
+        f"{held} of {len(claims)} statements hold, {len(claims) - held - len(undecided)} do not"
+        + (
+            f", and {len(undecided)} are undecided within the uncertainty (rows "
+            f"{', '.join(map(str, undecided))}): the estimate says "
+            f"{sum(claims[i - 1].holds for i in undecided)} of them hold."
+            if undecided
+            else "; none is undecided within the uncertainty."
+        ),
         "",
         "## Why each row that does not hold does not (computed)",
         "",
@@ -129,6 +152,8 @@ def write_report(
                 "simulated": c.simulated,
                 "test": c.test,
                 "holds": bool(c.holds),
+                "decided": bool(c.decided),
+                "verdict": c.verdict,
                 "cause": causes.get(i),
             }
             for i, c in enumerate(claims, 1)

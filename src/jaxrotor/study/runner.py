@@ -27,11 +27,14 @@ class Case(NamedTuple):
 
 
 class Run(NamedTuple):
-    """A finished case: the result and the amplitude spectrum of :data:`CHANNEL` [Hz, m]."""
+    """A finished case: the result, the amplitude spectrum of :data:`CHANNEL` [Hz, m], its 30
+    largest labelled peaks and the lattice fit that measured them (with the study's lines)."""
 
     result: SimulationResult
     freqs: np.ndarray
     amps: np.ndarray
+    peaks: list = []  # noqa: RUF012  (analysis.Peak, largest first; a NamedTuple default)
+    fit: Any = None  # jaxrotor.lattice.LineFit
 
 
 class Task(NamedTuple):
@@ -44,31 +47,56 @@ class Task(NamedTuple):
 
 # the sensitivity section's runs, (transient, shortest record) [s], by ``quick``
 SENSITIVITY_PROTOCOL = {False: (0.2, 0.5), True: (0.1, 0.25)}
+# lines the figures read by name, fitted in every case whatever the orders the data chose
+STUDY_LINES = (
+    "f", "f_i", "2f_i", "3f_i", "4f_i", "f_i+f", "f_i+2f", "2f_i+f", "2f_i-f", "2f_i+2f",
+    "2f_i-2f", "3f_i+f", "4f_i+f", "Nf_cage", "2Nf_cage", "3Nf_cage",
+)  # fmt: skip
 
 
-def case_protocol(quick: bool, speed: float) -> dict:
-    """The study's protocol of a case at ``speed`` [rad/s] (see :class:`Runner`)."""
-    record, _ = analysis.bin_aligned_record(
-        speed, paper_parameters().bearing, 0.25 if quick else 1.0
-    )
-    if quick:
-        return {"transient_seconds": 0.2, "record_seconds": record}
-    return {"transient_periods": 500, "record_seconds": record}
+def case_transient(case: Case, rule: str = "settled") -> float:
+    """The transient [s] of a case: settled (jaxrotor.settling) or the paper's 500 periods."""
+    from .. import settling
 
-
-def simulate_case(case: Case, quick: bool) -> Run:
-    """Run one case of the study (here or as a task on a Dask worker)."""
     params = paper_parameters(sfd_location=case.location, defect_width=case.width)
-    res = simulate(params, case.speed, **case_protocol(quick, case.speed))
-    freqs, amps = analysis.amplitude_spectrum(res.channels[CHANNEL], res.sample_rate)
-    return Run(res, np.asarray(freqs), np.asarray(amps))
+    return settling.transient(params, float(case.speed), rule).seconds
 
 
-def _cluster_case(case: Case, quick: bool) -> Run:
+def case_protocol(quick: bool, case: Case, rule: str = "settled") -> dict:
+    """The study's protocol of a case (see :class:`Runner`)."""
+    from ..lattice import resolving_record
+
+    bearing = paper_parameters().bearing
+    least = 0.25 if quick else 1.0
+    if rule == "settled" and not quick:
+        least = resolving_record(bearing, case.speed)
+    record, _ = analysis.bin_aligned_record(case.speed, bearing, least)
+    return {"transient_seconds": case_transient(case, rule), "record_seconds": record}
+
+
+def simulate_case(case: Case, quick: bool, rule: str = "settled") -> Run:
+    """Run one case of the study (here or as a task on a Dask worker), and measure its lines."""
+    params = paper_parameters(sfd_location=case.location, defect_width=case.width)
+    res = simulate(params, case.speed, **case_protocol(quick, case, rule))
+    x = np.asarray(res.channels[CHANNEL])
+    freqs, amps = analysis.amplitude_spectrum(x, res.sample_rate)
+    peaks, fit = analysis.fitted_peaks(
+        x,
+        np.asarray(res.absolute_time),
+        res.sample_rate,
+        params.bearing,
+        case.speed,
+        count=30,
+        extra=STUDY_LINES,
+    )
+    return Run(res, np.asarray(freqs), np.asarray(amps), peaks, fit)
+
+
+def _cluster_case(case: Case, quick: bool, rule: str = "settled") -> Run:
     from ..distributed import worker_setup
 
     worker_setup()
-    return simulate_case(case, quick)
+    return simulate_case(case, quick, rule)
 
 
 def parallel_map(fn, items, devices):
@@ -97,30 +125,39 @@ class Runner:
     """Runs and caches the study's cases; :meth:`prefetch` runs a plan of them concurrently, one
     per device (``jaxrotor reproduce`` gives the CPU one device per core), longest first.
 
-    ``quick``: a 0.2 s transient from the static equilibrium and records of at least 0.25 s
-    (structure, not physics); otherwise the paper's protocol, 500 transient periods and records of
-    at least 1 s. Records are whole shaft periods with f_i within 0.05 bin of a bin.
+    Each case starts from the static equilibrium; its transient is ``transient`` ('settled',
+    :mod:`jaxrotor.settling`, or 'paper': 500 shaft periods); its record resolves the defect's
+    lattice with the settled transient (:func:`jaxrotor.lattice.resolving_record`, 90 shaft
+    periods) and is 1 s with the paper's (``quick``: 0.25 s, structure, not physics), in whole
+    shaft periods with f_i within 0.05 bin of a bin.
     """
 
-    def __init__(self, quick: bool, log: Callable[[str], None], devices=None, client=None):
+    def __init__(
+        self,
+        quick: bool,
+        log: Callable[[str], None],
+        devices=None,
+        client=None,
+        transient: str = "settled",
+    ):
         self.quick, self.log, self.start = quick, log, time.perf_counter()
+        self.transient = transient
         self.client = client  # a Dask client: the cases run as tasks on its workers
         self.runs: dict[Case, Run] = {}
         self.tasks: dict[str, Any] = {}
         self.devices = list(devices) if devices is not None else jax.local_devices()
         self.outside_plan: list[Case] = []  # cases a figure read that the plan did not list
 
-    def protocol(self, speed: float) -> dict:
-        return case_protocol(self.quick, speed)
+    def protocol(self, case: Case) -> dict:
+        return case_protocol(self.quick, case, self.transient)
 
-    def rk4_steps(self, speed: float) -> float:
-        proto = self.protocol(speed)
-        transient = proto.get("transient_seconds") or proto["transient_periods"] * 2 * np.pi / speed
-        return (transient + proto["record_seconds"]) / 1e-5
+    def rk4_steps(self, case: Case) -> float:
+        proto = self.protocol(case)
+        return (proto["transient_seconds"] + proto["record_seconds"]) / 1e-5
 
     def _simulate(self, case: Case) -> Run:
         t0 = time.perf_counter()
-        run = simulate_case(case, self.quick)
+        run = simulate_case(case, self.quick, self.transient)
         self._logged(case, f"{time.perf_counter() - t0:.1f} s")
         return run
 
@@ -142,7 +179,7 @@ class Runner:
         if self.client is not None and todo:
             self._prefetch_on_cluster(todo, tasks)
             return
-        jobs = [(self.rk4_steps(c.speed), c, lambda c=c: self._simulate(c)) for c in todo]
+        jobs = [(self.rk4_steps(c), c, lambda c=c: self._simulate(c)) for c in todo]
         jobs += [(t.rk4_steps, t.name, t.run) for t in tasks if t.name not in self.tasks]
         jobs.sort(key=lambda job: -job[0])
         results = parallel_map(lambda job: job[2](), jobs, self.devices)
@@ -156,9 +193,9 @@ class Runner:
         """The cases as Dask tasks (longest first), the other computations here meanwhile."""
         import distributed
 
-        order = sorted(todo, key=lambda c: -self.rk4_steps(c.speed))
+        order = sorted(todo, key=lambda c: -self.rk4_steps(c))
         futures = {
-            self.client.submit(_cluster_case, c, self.quick, pure=False, retries=3): c  # pyright: ignore[reportOptionalMemberAccess]
+            self.client.submit(_cluster_case, c, self.quick, self.transient, pure=False, retries=3): c  # pyright: ignore[reportOptionalMemberAccess]
             for c in order
         }
         for t in tasks:
