@@ -27,6 +27,7 @@ from jaxrotor.study import study_cases
 from jaxrotor.study.runner import parallel_map
 
 CHANNELS = ("disk_y", "station_b_y")
+F_MAX = 1500.0  # the band of the fits [Hz]: the lines above a tenth of the largest lie below
 
 
 def compare(first: lattice.LineFit, second: lattice.LineFit, share: float = 0.1) -> dict:
@@ -79,7 +80,7 @@ def run_case(case, record_min: float | None) -> dict:
         for rule, r in runs.items():
             orders = fits["paper"].orders if fits else {}
             fits[rule] = lattice.fit_lattice(
-                r.channels[ch], r.time, params.bearing, speed, kinds, **orders
+                r.channels[ch], r.time, params.bearing, speed, kinds, f_max=F_MAX, **orders
             )
         out[ch] = compare(fits["paper"], fits["settled"]) | {"orders": fits["paper"].orders}
     return out

@@ -67,7 +67,7 @@ def test_end_seal_force_against_quadrature_of_its_pressure(film):
 
 def test_added_mass_against_closed_forms():
     sfd = dataclasses.replace(SFD, film="full", inertia=True)
-    k = sfd_model.INERTIA_PROFILE_FACTOR * sfd.density * sfd.radius * sfd.length**3 / 12
+    k = sfd_model.TEMPORAL_INERTIA * sfd.density * sfd.radius * sfd.length**3 / 12
     m0 = np.asarray(sfd_model.added_mass(sfd, 0.0, 0.0, 0.0, 0.0))
     np.testing.assert_allclose(m0, k * np.pi / C * np.eye(2), rtol=1e-13, atol=1e-15)
     # off centre along x: ∫ cos^2 / (1 - e cos) = 2 pi (1/sqrt(1 - e^2) - 1) / e^2 (Gradshteyn)
@@ -86,13 +86,16 @@ def test_added_mass_against_closed_forms():
 
 def test_convective_force_at_the_centre():
     """pi-film at the centre: ∫ over the squeezed half of (v.n)^2 n = (4/3) |v| v, so
-    F = -(2/9) kappa rho R l^3 |v| v / c^2; the full film's cancels by symmetry."""
+    F = -(102/35)(4/3)/12 rho R l^3 |v| v / c^2 = -(34/105) rho R l^3 |v| v / c^2 (0.695 N at
+    0.02 m/s for the paper's damper; the -12/5 of the averaged momentum balance gave 0.572 N);
+    the full film's cancels by symmetry."""
     sfd = dataclasses.replace(SFD, inertia=True)
     v = np.array([0.03, -0.04])
     f = np.array(sfd_model.convective_force(sfd, 0.0, 0.0, *v))
-    kappa = sfd_model.INERTIA_PROFILE_FACTOR
-    want = -2 / 9 * kappa * sfd.density * sfd.radius * sfd.length**3 * np.linalg.norm(v) * v / C**2
+    want = -34 / 105 * sfd.density * sfd.radius * sfd.length**3 * np.linalg.norm(v) * v / C**2
     np.testing.assert_allclose(f, want, rtol=1e-12)
+    at_2cm = np.linalg.norm(sfd_model.convective_force(sfd, 0.0, 0.0, 0.02, 0.0))
+    assert abs(at_2cm - 0.695) < 0.001
     full = np.array(sfd_model.convective_force(dataclasses.replace(sfd, film="full"), 0, 0, *v))
     assert np.abs(full).max() < 1e-12 * np.abs(want).max()
     # quadratic in the velocity everywhere
@@ -128,3 +131,55 @@ def test_a_run_with_fluid_inertia_and_seals():
     np.testing.assert_allclose(
         (p.damper.journal_mass * np.eye(2) + m) @ acc[6:8], f[6:8], rtol=1e-10
     )
+
+
+def _perturbation_by_finite_differences(flow: float, cells: int = 400) -> tuple[float, float]:
+    """The first-order squeeze-film problem solved numerically, independently of the Green's
+    function in first_order_inertia: mu u1'' = h^2 (p1_x + rho I(s)) on [0, 1] with
+    u1(0) = u1(1) = 0 and no net flow, by second-order finite differences, for phi_t = 1,
+    phi = 0 and for phi_t = 0, phi = 1 (rho = mu = h = x = 1). Returns (a, b) of
+    p1_x = a (h_tt/h - phi^2) + (a - b) phi^2."""
+    s = np.linspace(0.0, 1.0, cells + 1)
+    d = s[1] - s[0]
+    g, dg = s * (1 - s), 1 - 2 * s
+    inner = cells - 1
+    lap = (np.diag(-2 * np.ones(inner)) + np.diag(np.ones(inner - 1), 1)
+           + np.diag(np.ones(inner - 1), -1)) / d**2  # fmt: skip
+    weights = np.full(inner, d)  # the trapezoid rule's weights (u1 = 0 at both walls)
+
+    def gradient(i_term):
+        # unknowns (u1 at the inner nodes, p1_x): lap u1 - p1_x = I, sum(w u1) = 0
+        a = np.zeros((inner + 1, inner + 1))
+        a[:inner, :inner], a[:inner, inner], a[inner, :inner] = lap, -1.0, weights
+        return np.linalg.solve(a, np.r_[i_term[1:-1], 0.0])[-1]
+
+    unsteady = -flow * g
+    steady = flow * s * dg + flow**2 * g**2 - flow * dg * (3 * s**2 - 2 * s**3)
+    a = gradient(unsteady)
+    return a, a - gradient(steady)
+
+
+def test_the_first_order_inertia_derivation():
+    """The coefficients of the pressure gradient's first-order inertia term: the closed forms
+    (planar 6/5 and 102/35, the damper's; axisymmetric 3/5 and 15/14), the same problem solved
+    by finite differences, and the parallel-disk squeeze film's published first-order force
+    -3 pi rho R^4 h_tt/(20 h) + 15 pi rho R^4 h_t^2/(56 h^2)."""
+    planar = sfd_model.first_order_inertia("planar")
+    np.testing.assert_allclose(planar, (6 / 5, 102 / 35), rtol=1e-13)
+    assert (sfd_model.TEMPORAL_INERTIA, sfd_model.CONVECTIVE_INERTIA) == pytest.approx(planar)
+    disk = sfd_model.first_order_inertia("axisymmetric")
+    np.testing.assert_allclose(disk, (3 / 5, 15 / 14), rtol=1e-13)
+    np.testing.assert_allclose(_perturbation_by_finite_differences(6.0), planar, rtol=1e-4)
+    np.testing.assert_allclose(_perturbation_by_finite_differences(3.0), disk, rtol=1e-4)
+    # the disk: p_r = rho r (a h_tt/h - b h_t^2/h^2), p(R) = 0, F = ∫ p 2 pi r dr
+    rho, radius, h, h_t, h_tt = 860.0, 0.05, 1e-4, -2e-3, 3.0
+    r = np.linspace(0.0, radius, 20_001)
+    grad = rho * r * (disk[0] * h_tt / h - disk[1] * h_t**2 / h**2)
+    p = -(np.trapezoid(grad, r) - np.concatenate([[0.0], np.cumsum(0.5 * (grad[1:] + grad[:-1])
+          * np.diff(r))]))  # fmt: skip
+    force = np.trapezoid(p * 2 * np.pi * r, r)
+    published = (-3 * np.pi * rho * radius**4 * h_tt / (20 * h)
+                 + 15 * np.pi * rho * radius**4 * h_t**2 / (56 * h**2))  # fmt: skip
+    np.testing.assert_allclose(force, published, rtol=1e-6)
+    with pytest.raises(ValueError, match="allowed"):
+        sfd_model.first_order_inertia("conical")

@@ -16,10 +16,10 @@ positive semi-definite (Cauchy–Schwarz), so the film never does positive work 
 
 Beyond the paper (docs/model.md §12): end seals (``end_seal``, a pressure p_end = -(l/2) dh/dt /
 C_e at each end, C_e the seal's flow conductance, as a ratio to the film's centre pressure) add a
-linear damping (3/2) sigma_e C_0 exactly; fluid inertia (``inertia``) adds the temporal term, an
-added mass M(q) = (kappa rho R l^3 / 12) ∫ n n^T / h dtheta over the pressurised arc, and the
-axial convective term, -(kappa rho R l^3 / 6) ∫ (v.n)^2 / h^2 n dtheta, with kappa = 12/10 the
-parabolic-profile factor; the squeeze Reynolds number is rho omega c^2 / mu.
+linear damping (3/2) sigma_e C_0 exactly; fluid inertia (``inertia``) adds, to first order in the
+squeeze Reynolds number rho omega c^2 / mu (:func:`first_order_inertia`), the temporal term, an
+added mass M(q) = (a rho R l^3 / 12) ∫ n n^T / h dtheta over the pressurised arc, and the axial
+convective term, -(b rho R l^3 / 12) ∫ (v.n)^2 / h^2 n dtheta, with a = 6/5 and b = 102/35.
 """
 
 from __future__ import annotations
@@ -181,12 +181,44 @@ def squeeze_step_ratio(sfd: DamperParams, eps, dt):
 # ----------------------------------------------------------------------------- beyond the paper
 # End seals and fluid inertia (docs/model.md §12). In the fixed frame the film is
 # h = c - x cos(theta) - y sin(theta), dh/dt = -(v . n), n = (cos theta, sin theta); the axial flow
-# of the short damper is q = -z dh/dt (continuity), and the averaged axial momentum balance
-# -dp/dz = 12 mu q / h^3 + (kappa rho / h)(dq/dt + d(q^2/h)/dz) gives, with p = p_end at z = +-l/2,
-# F = R (l^3/12) ∫ [12 mu h_t / h^3 + kappa rho (h_tt / h - 2 h_t^2 / h^2)] n dtheta + seal term,
+# of the short damper is q = -z dh/dt (continuity). To first order in the squeeze Reynolds number
+# the axial pressure gradient gains rho z (a h_tt / h - b h_t^2 / h^2), a = 6/5, b = 102/35
+# (:func:`first_order_inertia`), so that with p = p_end at z = +-l/2
+# F = R (l^3/12) ∫ [12 mu h_t / h^3 + rho (a h_tt / h - b h_t^2 / h^2)] n dtheta + seal term,
 # over the arc where the film is squeezed (v . n > 0; the whole film for the full-film model).
 
-INERTIA_PROFILE_FACTOR = 1.2  # kappa: the parabolic profile's momentum flux over the mean flow's
+TEMPORAL_INERTIA = 6.0 / 5.0  # a: the added mass's coefficient (first_order_inertia("planar"))
+CONVECTIVE_INERTIA = 102.0 / 35.0  # b: the convective term's (first_order_inertia("planar"))
+
+
+def first_order_inertia(geometry: str = "planar", nodes: int = 16) -> tuple[float, float]:
+    """The first-order inertia coefficients (a, b) of a squeeze film, by the perturbation of the
+    creeping flow in the squeeze Reynolds number (docs/model.md §12):
+
+    - the zeroth-order flow across the film (s = y/h in [0, 1], phi = h_t/h) is
+      u0 = -F x phi s(1 - s) and v0 = h_t (3 s^2 - 2 s^3), with F = 6 for a planar squeeze
+      (flow q = -x h_t) and F = 3 for an axisymmetric one (q = -r h_t / 2);
+    - the first-order correction u1 solves mu u1_yy = p1_x + rho (u0_t + u0 u0_x + v0 u0_y) with
+      no slip and no net flow, which gives p1_x = -6 rho ∫ I(s) s (1 - s) ds, I the inertia term;
+    - so p1_x = rho x (a h_tt/h - b h_t^2/h^2): (6/5, 102/35) planar, (3/5, 15/14) axisymmetric
+      (the parallel disks' first-order force -3 pi rho R^4 h_tt/(20 h) + 15 pi rho R^4 h_t^2 /
+      (56 h^2)).
+
+    Evaluated by Gauss-Legendre quadrature in s (exact for these polynomials)."""
+    if geometry not in ("planar", "axisymmetric"):
+        raise ValueError(f"geometry = {geometry!r}; allowed: 'planar' or 'axisymmetric'")
+    f = 6.0 if geometry == "planar" else 3.0
+    u, w = np.polynomial.legendre.leggauss(nodes)
+    s, w = 0.5 * (u + 1.0), 0.5 * w
+    g, dg = s * (1 - s), 1 - 2 * s
+    # I / x = -F phi_t g + phi^2 [F s g' + F^2 g^2 - F g' (3 s^2 - 2 s^3)]; phi_t = h_tt/h - phi^2
+    unsteady = -f * g  # the coefficient of phi_t
+    steady = f * s * dg + f * f * g * g - f * dg * (3 * s**2 - 2 * s**3)  # of phi^2
+    a = float(-6.0 * np.sum(w * unsteady * g))
+    b_phi2 = float(-6.0 * np.sum(w * steady * g))
+    return a, a - b_phi2  # p1_x / (rho x) = a (h_tt/h - phi^2) + b_phi2 phi^2
+
+
 FILM_NODES = 24  # Gauss-Legendre nodes over the pressurised arc
 
 
@@ -225,13 +257,13 @@ def _arc(sfd: DamperParams, vx, vy):
 
 
 def _inertia_scale(sfd: DamperParams):
-    return INERTIA_PROFILE_FACTOR * sfd.density * sfd.radius * sfd.length**3 / 12.0
+    return sfd.density * sfd.radius * sfd.length**3 / 12.0
 
 
 def added_mass(sfd: DamperParams, x, y, vx, vy):
-    """The film's added mass [kg], a 2x2 matrix: M = (kappa rho R l^3 / 12) ∫ n n^T / h dtheta
-    over the pressurised arc (temporal inertia: the force -M a). At the centre kappa pi rho R l^3
-    / (12 c) for the full film, half that for the pi-film."""
+    """The film's added mass [kg], a 2x2 matrix: M = (a rho R l^3 / 12) ∫ n n^T / h dtheta over
+    the pressurised arc, a = 6/5 (temporal inertia: the force -M a). At the centre
+    a pi rho R l^3 / (12 c) for the full film, half that for the pi-film."""
     cos_t, sin_t, w = _arc(sfd, vx, vy)
     h = sfd.radial_clearance - x * cos_t - y * sin_t
     g = w / h
@@ -239,15 +271,15 @@ def added_mass(sfd: DamperParams, x, y, vx, vy):
         [[jnp.sum(g * cos_t * cos_t), jnp.sum(g * cos_t * sin_t)], [0.0, jnp.sum(g * sin_t**2)]]
     )
     m = m.at[1, 0].set(m[0, 1])
-    return _inertia_scale(sfd) * m
+    return TEMPORAL_INERTIA * _inertia_scale(sfd) * m
 
 
 def convective_force(sfd: DamperParams, x, y, vx, vy):
     """(F_x, F_y) [N] of the axial convective inertia of the film:
-    -(kappa rho R l^3 / 6) ∫ (v.n)^2 / h^2 n dtheta over the pressurised arc."""
+    -(b rho R l^3 / 12) ∫ (v.n)^2 / h^2 n dtheta over the pressurised arc, b = 102/35."""
     cos_t, sin_t, w = _arc(sfd, vx, vy)
     h = sfd.radial_clearance - x * cos_t - y * sin_t
     vn = vx * cos_t + vy * sin_t
     g = w * vn * vn / (h * h)
-    scale = -2.0 * _inertia_scale(sfd)
+    scale = -CONVECTIVE_INERTIA * _inertia_scale(sfd)
     return scale * jnp.sum(g * cos_t), scale * jnp.sum(g * sin_t)

@@ -142,8 +142,10 @@ def ratio(a: Measured, b: Measured) -> Measured:
 def within_decided(value: Measured, target: float, tolerance: float = TOLERANCE) -> bool:
     """'within tolerance of target' is the same at value -+ SIGMAS errors."""
     lo, hi = value.value - SIGMAS * value.error, value.value + SIGMAS * value.error
-    return within(lo, target, tolerance) == within(hi, target, tolerance) == within(
-        value.value, target, tolerance
+    return (
+        within(lo, target, tolerance)
+        == within(hi, target, tolerance)
+        == within(value.value, target, tolerance)
     )
 
 
@@ -408,9 +410,7 @@ def fig07(runner: Runner):
         _amplitude_claim(
             "7", "50 rad/s: the largest line's amplitude", "fig7.top_50", runs[0], "none", 50.0
         ),
-        _label_claim(
-            "7", "250 rad/s: largest line f_i", "fig7.top_250", runs[-1], "none", 250.0
-        ),
+        _label_claim("7", "250 rad/s: largest line f_i", "fig7.top_250", runs[-1], "none", 250.0),
         _amplitude_claim(
             "7",
             "250 rad/s: the largest line's amplitude",
@@ -601,8 +601,7 @@ def _line_falls(number, side, speed, label, run, reference):
         number,
         f"SFD on {side}, {speed:g} rad/s: {label} falls by the paper's ratio",
         _quote(f"fig{number}.{label}"),
-        f"{_pm(a0)} -> {_pm(a)} (ratio {r.value:.3g} +- {r.error:.2g}; paper "
-        f"{after / before:.3g})",
+        f"{_pm(a0)} -> {_pm(a)} (ratio {r.value:.3g} +- {r.error:.2g}; paper {after / before:.3g})",
         a.value < a0.value and within(r.value, after / before),
         f"A({label}) with the damper < without, and the ratio within {pct()} of the paper's",
         _context([(side, speed), ("none", speed)], [label]),

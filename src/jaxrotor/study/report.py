@@ -21,6 +21,7 @@ PROTOCOLS = {
 def _protocol(quick: bool, runner: Runner) -> str:
     return PROTOCOLS["quick" if quick else runner.transient]
 
+
 CAUSES = [
     "Values the paper does not give are assumed, not fitted: the number of balls (8), the bearing "
     "clearance (5 µm), the unbalance (20 µm), the damper journal mass (0.5 kg), the groove "

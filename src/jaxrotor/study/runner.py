@@ -195,7 +195,9 @@ class Runner:
 
         order = sorted(todo, key=lambda c: -self.rk4_steps(c))
         futures = {
-            self.client.submit(_cluster_case, c, self.quick, self.transient, pure=False, retries=3): c  # pyright: ignore[reportOptionalMemberAccess]
+            self.client.submit(
+                _cluster_case, c, self.quick, self.transient, pure=False, retries=3
+            ): c  # pyright: ignore[reportOptionalMemberAccess]
             for c in order
         }
         for t in tasks:
