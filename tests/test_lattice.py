@@ -98,14 +98,15 @@ def test_a_synthetic_lattice_is_recovered_with_orders_from_the_data():
     rng = np.random.default_rng(3)
     amps = rng.uniform(0.2, 1.0, len(truth))
     phases = rng.uniform(-np.pi, np.pi, len(truth))
-    x = sum(a * np.cos(2 * np.pi * f * t + p) for a, p, (f, _) in zip(amps, phases, truth))
+    waves = zip(amps, phases, truth, strict=True)
+    x = sum(a * np.cos(2 * np.pi * f * t + p) for a, p, (f, _) in waves)
     x = x + 0.01 * rng.standard_normal(t.size)
     fit = lattice.fit_lattice(x, t, BEARING, speed, f_max=1_500.0)
     assert fit.orders["sidebands"] >= 2 and fit.orders["compliance"] >= 1
     z = [
         abs(fit.estimate(line, BEARING.n_balls).amplitude - a)
         / fit.estimate(line, BEARING.n_balls).uncertainty
-        for a, (_, line) in zip(amps, truth)
+        for a, (_, line) in zip(amps, truth, strict=True)
     ]
     assert np.quantile(z, 0.95) < 3.0 and max(z) < 5.0
 
@@ -128,12 +129,13 @@ def test_summary_peaks_carry_their_uncertainty():
     amps = [1.0, 0.9, 0.4, 0.2]
     x = sum(
         a * np.cos(2 * np.pi * float(analysis.line_frequency(lab, BEARING, speed)) * t)
-        for a, lab in zip(amps, lines)
+        for a, lab in zip(amps, lines, strict=True)
     )
     x = x + 1e-3 * np.random.default_rng(1).standard_normal(t.size)
     peaks = analysis.line_peaks(x, t, fs, BEARING, speed, count=6)
     named = {p.label: p for p in peaks if p.label}
-    for lab, a in zip(lines[:3], amps[:3]):  # 2Nf_cage+f is 0.66 bin away: no peak of its own
+    # 2Nf_cage+f is 0.66 bin from 2f_i-2f: no peak of its own
+    for lab, a in zip(lines[:3], amps[:3], strict=True):
         assert named[lab].uncertainty is not None and named[lab].uncertainty < 0.01 * a
         assert abs(named[lab].amplitude - a) <= 4 * named[lab].uncertainty + 1e-9
     assert math.isclose(named["2f_i-2f"].amplitude, 0.4, rel_tol=1e-2)

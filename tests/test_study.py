@@ -1,5 +1,6 @@
-"""`jaxrotor.study.reproduce(quick=True)`: every figure of the paper's study, a report row per statement
-with its test, selected rows recomputed independently, the case plan derived from the figures."""
+"""`jaxrotor.study.reproduce(quick=True)`: every figure of the paper's study, a report row per
+statement with its test, selected rows recomputed independently, the case plan derived from the
+figures."""
 
 import json
 import os
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import analysis, cli, study
+from jaxrotor import analysis, study
 from jaxrotor.sensitivity import line_amplitude
 
 FIGURES = [

@@ -444,8 +444,8 @@ def fit_lattice(
     The orders not given, the sideband order M (``sidebands``) and the compliance order K
     (``compliance``), are chosen by the Bayesian information criterion of the windowed
     residual: from (1, 0) to the best of the orders one or two steps up, while it falls (at most
-    ``max_sidebands`` and ``max_compliance``). ``f_max`` [Hz]: the band (default 0.4 x the sample rate). ``extra``:
-    lines fitted whatever the orders (those in the band).
+    ``max_sidebands`` and ``max_compliance``). ``f_max`` [Hz]: the band (default 0.4 x the
+    sample rate). ``extra``: lines fitted whatever the orders (those in the band).
 
     Each line's uncertainty combines its statistical error (:func:`fit_lines`) with a truncation
     error: how much its amplitude moves when both orders rise by one. That second part stands for

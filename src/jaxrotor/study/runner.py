@@ -194,10 +194,9 @@ class Runner:
         import distributed
 
         order = sorted(todo, key=lambda c: -self.rk4_steps(c))
+        client: Any = self.client
         futures = {
-            self.client.submit(
-                _cluster_case, c, self.quick, self.transient, pure=False, retries=3
-            ): c  # pyright: ignore[reportOptionalMemberAccess]
+            client.submit(_cluster_case, c, self.quick, self.transient, pure=False, retries=3): c
             for c in order
         }
         for t in tasks:
