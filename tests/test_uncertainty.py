@@ -41,9 +41,15 @@ def test_each_batched_sample_is_its_own_run_and_quantiles_are_numpys():
             want = analysis.line_amplitude(x, t, analysis.line_frequency(line, q.bearing, 100.0))
             assert abs(res.amplitudes[line][i] / want - 1) < 1e-9
     q = res.quantiles()["f"]
-    np.testing.assert_allclose(
-        [q["q05"], q["q50"], q["q95"]], np.quantile(res.amplitudes["f"], [0.05, 0.5, 0.95])
-    )
+    # Hazen's quantiles: the sorted samples at the plotting positions (k - 1/2)/n, interpolated
+    ordered = np.sort(res.amplitudes["f"])
+    positions = (np.arange(1, ordered.size + 1) - 0.5) / ordered.size
+    hazen = np.interp([0.05, 0.5, 0.95], positions, ordered)
+    np.testing.assert_allclose([q["q05"], q["q50"], q["q95"]], hazen, rtol=1e-12)
+    assert q["samples"] == 4 and q["failed"] == 0
+    for name in ("q05", "q50", "q95"):
+        low, high = q[f"{name}_interval"]
+        assert ordered[0] <= low <= high <= ordered[-1]
     # the 1x line grows with the unbalance: the sample of largest e has the largest 1x
     e = res.samples["rotor.unbalance_eccentricity"]
     assert np.argmax(res.amplitudes["f"]) == np.argmax(e)

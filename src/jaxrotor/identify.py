@@ -219,7 +219,7 @@ class Fit:
 
     free: tuple[str, ...]
     values: dict  # {path: fitted value}
-    stderr: dict  # {path: standard error}
+    stderr: dict  # {path: standard error}, sigma as given
     initial: dict  # {path: start}
     bounds: dict  # {path: (low, high)}
     at_bound: list  # paths that ended on a bound (their stderr is not meaningful)
@@ -232,6 +232,16 @@ class Fit:
     iterations: int  # of the Levenberg-Marquardt loop; 1 when the start is a minimum already
     n_balls: int
     params: SystemParams  # the fitted parameters
+    warnings: list = dataclasses.field(default_factory=list)  # what the fit cannot resolve
+
+    @property
+    def stderr_scaled(self) -> dict:
+        """{path: standard error x sqrt(chi^2 / nu)}: the errors if the targets' sigma were
+        scaled so that the fit's chi^2 per degree of freedom is 1 (nu = targets - free > 0;
+        NaN otherwise)."""
+        nu = self.degrees_of_freedom
+        factor = math.sqrt(self.cost / nu) if nu > 0 else math.nan
+        return {p: e * factor for p, e in self.stderr.items()}
 
     def as_dict(self) -> dict:
         """The JSON of ``identify.json`` (without the full parameter set)."""
@@ -241,6 +251,7 @@ class Fit:
                 p: {
                     "value": self.values[p],
                     "stderr": self.stderr[p] if math.isfinite(self.stderr[p]) else None,
+                    "stderr_scaled": _finite_or_none(self.stderr_scaled[p]),
                     "unit": units[p]["unit"],
                     "initial": self.initial[p],
                     "bounds": list(self.bounds[p]),
@@ -256,7 +267,33 @@ class Fit:
             "unidentifiable": self.unidentifiable,
             "residuals": self.residuals,
             "iterations": self.iterations,
+            "warnings": self.warnings,
         }
+
+
+def _finite_or_none(x: float):
+    return float(x) if math.isfinite(x) else None
+
+
+# the defect lines of the fit's short runs (0.3 s transient, 0.5 s records) sit about 0.7 % from
+# those of the paper's protocol (docs/model.md §10): a sigma below it asks more than they hold
+SHORT_RUN_SHIFT = 0.007
+
+
+def sigma_warnings(targets, transient_seconds: float, min_record: float) -> list[str]:
+    """A warning for each target whose relative sigma is below :data:`SHORT_RUN_SHIFT`."""
+    out = []
+    for t in targets:
+        share = t.sigma / t.amplitude
+        if share < SHORT_RUN_SHIFT:
+            out.append(
+                f"target {t.line} at {t.speed:g} rad/s ({t.channel}): sigma = {100 * share:.2g} % "
+                f"of the amplitude, below the ~{100 * SHORT_RUN_SHIFT:g} % by which the fit's "
+                f"short runs ({transient_seconds:g} s transient, {min_record:g} s records) move "
+                "the defect lines; the fit may chase that shift: use longer runs "
+                "(--transient-seconds, --record) or a sigma of at least 1 %"
+            )
+    return out
 
 
 def _bounds_for(params, free, bounds) -> np.ndarray:
@@ -398,6 +435,7 @@ def identify(
         iterations=it,
         n_balls=int(params.bearing.n_balls),
         params=fitted,
+        warnings=sigma_warnings(targets, transient_seconds, min_record),
     )
 
 

@@ -4,9 +4,10 @@ Samples of the uncertain leaves (uniform in log space for ranges of positive val
 prior for a scale such as a clearance or a viscosity; uniform otherwise) are simulated in vmapped
 batches by the sweep's batch runner (:func:`jaxrotor.sweeps.run_batch`), and each sample's
 chosen lines are measured at their exact frequencies (:func:`jaxrotor.analysis.line_amplitude`).
-The result: per line, the 5/50/95 % quantiles and every sample's amplitude, beside the cost per
-sample and the cost of one simulation run alone with the same protocol, measured in the same
-call.
+The result: per line, the 5/50/95 % quantiles (Hazen's; each with the interval that resampling
+gives it, and the count of failed samples beside them) and every sample's amplitude, beside the
+cost per sample and the cost of one simulation run alone with the same protocol, measured in the
+same call.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ from .simulate import Protocol, make_protocol, simulate
 from .sweeps import Case, run_batch, sample_times
 
 QUANTILES = (0.05, 0.5, 0.95)
+QUANTILE_METHOD = "hazen"  # numpy's: the (k - 1/2)/n plotting positions, unbiased for few samples
+BOOTSTRAP = 400  # resamples behind each quantile's interval
 
 
 def sample_leaves(vary: dict, n: int, seed: int = 0) -> dict[str, np.ndarray]:
@@ -55,18 +58,29 @@ class Uncertainty:
     seconds_single_run: float  # one simulate() alone, same protocol, compiled
     protocol: Protocol
 
-    def quantiles(self) -> dict:
-        """``{line: {"q05", "q50", "q95", "mean"}}`` [m] over the samples that finished."""
+    def quantiles(self, seed: int = 0) -> dict:
+        """``{line: {"q05", "q50", "q95", "mean", "samples", "failed", "q05_interval", ...}}``
+        [m] over the samples that finished: Hazen quantiles (:data:`QUANTILE_METHOD`), the count
+        of samples they rest on and of those that failed, and for each quantile the 5-95 %
+        interval of its value over :data:`BOOTSTRAP` resamplings of the finished samples (how
+        much another draw of as many samples would move it)."""
         out = {}
+        rng = np.random.default_rng(seed)
         for line, a in self.amplitudes.items():
             ok = a[np.isfinite(a)]
-            q = np.quantile(ok, QUANTILES) if ok.size else [math.nan] * 3
-            out[line] = {
-                "q05": float(q[0]),
-                "q50": float(q[1]),
-                "q95": float(q[2]),
-                "mean": float(ok.mean()) if ok.size else math.nan,
-            }
+            row: dict = {"samples": int(ok.size), "failed": int(a.size - ok.size)}
+            if ok.size:
+                q = np.quantile(ok, QUANTILES, method=QUANTILE_METHOD)
+                draws = rng.choice(ok, size=(BOOTSTRAP, ok.size), replace=True)
+                spread = np.quantile(draws, QUANTILES, axis=1, method=QUANTILE_METHOD)
+                bands = np.quantile(spread, (0.05, 0.95), axis=1).T
+            else:
+                q, bands = [math.nan] * 3, [[math.nan, math.nan]] * 3
+            for name, value, band in zip(("q05", "q50", "q95"), q, bands, strict=True):
+                row[name] = float(value)
+                row[f"{name}_interval"] = [float(band[0]), float(band[1])]
+            row["mean"] = float(ok.mean()) if ok.size else math.nan
+            out[line] = row
         return out
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import math
 from pathlib import Path
 
 from ..choices import DEFECT_PROFILES, SFD_LOCATIONS
@@ -55,6 +56,12 @@ def add_parser(sub, common) -> None:
         "jaxrotor.identify.PLAUSIBLE_BOUNDS, else a factor 10 about the start)",
     )
     p.add_argument(
+        "--start",
+        default="",
+        help="PATH=VALUE,... the free leaves' starting values in their SI units (default: the "
+        "paper's parameters), e.g. rotor.unbalance_eccentricity=3e-5",
+    )
+    p.add_argument(
         "--sfd",
         choices=SFD_LOCATIONS,
         default="none",
@@ -97,6 +104,28 @@ def parse_bounds(text: str) -> dict:
     return parse_ranges(text, "--bounds", "damper.radial_clearance=4e-5:2.5e-4")
 
 
+def apply_start(params, text: str, free):
+    """``params`` with the --start values (each a free leaf's, > 0: the fit is in log space)."""
+    import jaxrotor
+
+    for item in (s for s in text.split(",") if s.strip()):
+        path, sep, value = item.partition("=")
+        path = path.strip()
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not sep or not math.isfinite(number) or number <= 0:
+            raise UsageError(
+                f"--start = {item!r}; allowed: PATH=VALUE with a finite value > 0 (the fit is in "
+                "log space), e.g. rotor.unbalance_eccentricity=3e-5"
+            )
+        if path not in free:
+            raise UsageError(f"--start: {path!r} is not a --free leaf; allowed: {', '.join(free)}")
+        params = jaxrotor.replace(params, path, number)
+    return params
+
+
 def parse_balls(text: str) -> list[int]:
     try:
         values = [int(x) for x in text.split(",") if x]
@@ -131,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
         n_balls=balls[0],
     )
     params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
+    params = apply_start(params, args.start, free)
     out = args.out or Path("results") / _dt.datetime.now().strftime("identify-%Y%m%d-%H%M%S")
     args.out_folder = OutputFolder(out)
     kwargs = {
@@ -159,11 +189,17 @@ def run(args: argparse.Namespace) -> int:
     }
     write_json(out / "identify.json", report, indent=2)
     described = jaxrotor.describe(best.params)
+    scaled = best.stderr_scaled
     for path in best.free:
         unit = described[path]["unit"]
-        print(f"{path} = {best.values[path]:.6g} ± {best.stderr[path]:.2g} {unit}")
+        rescaled = ""
+        if math.isfinite(scaled[path]):
+            rescaled = f" (± {scaled[path]:.2g} with chi2/nu = 1)"
+        print(f"{path} = {best.values[path]:.6g} ± {best.stderr[path]:.2g} {unit}{rescaled}")
     dof = best.degrees_of_freedom
     print(f"chi2 = {best.cost:.4g} ({dof} degrees of freedom), N = {best.n_balls}")
+    for words in best.warnings:
+        eprint(f"jaxrotor identify: warning: {words}")
     for words in best.unidentifiable:
         print(f"not identifiable: {words}")
     print(f"jaxrotor identify: wrote identify.json in {out}")

@@ -141,7 +141,11 @@ def run(args: argparse.Namespace) -> int:
     fig.tight_layout()
     save_figure(fig, out / "uncertainty.png")
     for line, q in quantiles.items():
-        print(f"{line:>10}: 5 % {q['q05']:.3g} m, median {q['q50']:.3g} m, 95 % {q['q95']:.3g} m")
+        print(
+            f"{line:>10}: 5 % {q['q05']:.3g} m, median {q['q50']:.3g} m, 95 % {q['q95']:.3g} m "
+            f"(Hazen, {q['samples']} samples, {q['failed']} failed; the median's resampling "
+            f"interval {q['q50_interval'][0]:.3g}-{q['q50_interval'][1]:.3g} m)"
+        )
     c = report["cost"]
     print(
         f"cost per sample {c['seconds_per_sample_compiled']:.3g} s (compiled) against "
