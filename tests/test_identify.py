@@ -186,4 +186,21 @@ def test_identify_command_writes_the_fit(tmp_path, targets):
     fitted = report["fitted"]["rotor.unbalance_eccentricity"]
     assert abs(fitted["value"] / 30e-6 - 1) < 3 * fitted["stderr"] / 30e-6
     assert set(report) >= {"singular_values", "residuals", "unidentifiable", "targets", "chi2"}
+    # the errors rescaled so that chi2 / nu = 1, beside the plain ones
+    nu = report["degrees_of_freedom"]
+    factor = math.sqrt(report["chi2"] / nu)
+    assert fitted["stderr_scaled"] == pytest.approx(fitted["stderr"] * factor, rel=1e-12)
+    assert report["warnings"] == []
     assert cli.main(["identify", "--targets", str(tmp_path / "none.json")]) == 2
+    # a start is a free leaf's and > 0 (the fit is in log space): refused before any run
+    bad = ["rotor.unbalance_eccentricity=-1", "damper.viscosity=0.03", "rotor.gravity"]
+    for start in bad:
+        assert cli.main([*argv, "--start", start]) == 2
+
+
+def test_a_sigma_below_the_short_runs_shift_is_warned(targets):
+    tight = [t._replace(sigma=0.002 * t.amplitude) for t in targets[:2]]
+    loose = [t._replace(sigma=0.05 * t.amplitude) for t in targets[:2]]
+    warned = ident.sigma_warnings(tight + loose, 0.3, 0.5)
+    assert len(warned) == 2 and all("0.2 %" in w and "longer runs" in w for w in warned)
+    assert ident.sigma_warnings(loose, 0.3, 0.5) == []

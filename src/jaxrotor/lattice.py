@@ -62,6 +62,7 @@ class LineEstimate(NamedTuple):
     resolved: bool  # nearest_hz >= 1/T: the record resolves it from its neighbours
     statistical: float = 0.0  # the part from the residual and the conditioning
     truncation: float = 0.0  # the part from the orders: the change when both rise by one
+    placement: float = 0.0  # the part from where the record lies: half the two halves' difference
 
     @property
     def relative_uncertainty(self) -> float:
@@ -447,9 +448,12 @@ def fit_lattice(
     ``max_sidebands`` and ``max_compliance``). ``f_max`` [Hz]: the band (default 0.4 x the
     sample rate). ``extra``: lines fitted whatever the orders (those in the band).
 
-    Each line's uncertainty combines its statistical error (:func:`fit_lines`) with a truncation
-    error: how much its amplitude moves when both orders rise by one. That second part stands for
-    the lattice lines left out, which a record cannot tell from a fitted line within 1/T.
+    Each line's uncertainty combines three parts in quadrature: its statistical error
+    (:func:`fit_lines`); a truncation error, how much its amplitude moves when both orders rise
+    by one; and a placement error, half the difference of the amplitudes fitted on the record's
+    two halves. The last two stand for the lattice lines left out, which a record cannot tell
+    from a fitted line within 1/T: the nearer ones move with the orders, the farther ones (high
+    orders, closer than any record resolves) beat slowly and move with the record's place.
     Returns :class:`LineFit` with ``orders = {"sidebands": M, "compliance": K}``."""
     x, t, step = _record(x, time)
     if f_max is None:
@@ -493,14 +497,26 @@ def fit_lattice(
         lines=[line for _, line in got],
     )
     n_balls = int(bearing.n_balls)
+    freqs = np.array([f for f, _ in got])
     more = lines_at(m + 1, k + 1)
     z_more = _solve(x, t, step, np.array([f for f, _ in more]), f_max, False).z
     wider = {line_key(line, n_balls): abs(zz) for (_, line), zz in zip(more, z_more, strict=True)}
+    half = x.size // 2
+    halves = [
+        np.abs(_solve(x[sl], t[sl], step, freqs, f_max, False).z)
+        for sl in (slice(0, half), slice(half, 2 * half))
+    ]
+    placed = {
+        line_key(line, n_balls): 0.5 * abs(a - b)
+        for (_, line), a, b in zip(got, *halves, strict=True)
+    }
     lines = []
     for e in fit.lines:
         assert e.line is not None
-        change = abs(wider[line_key(e.line, n_balls)] - e.amplitude)
-        lines.append(e._replace(uncertainty=math.hypot(e.statistical, change), truncation=change))
+        key = line_key(e.line, n_balls)
+        change, drift = abs(wider[key] - e.amplitude), placed[key]
+        total = math.sqrt(e.statistical**2 + change**2 + drift**2)
+        lines.append(e._replace(uncertainty=total, truncation=change, placement=drift))
     return fit._replace(lines=tuple(lines), orders={"sidebands": m, "compliance": k})
 
 
