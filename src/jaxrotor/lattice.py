@@ -151,7 +151,7 @@ def _columns(freqs, bins, n: int, duration: float, t0: float, dc: bool):
     a[:, 1 : 2 * f.size : 2] = 0.5j * (p - q)
     if dc:
         a[:, -1] = _kernel_grid(np.zeros(1), bins, n)[:, 0]
-    return np.concatenate([a.real, a.imag], axis=0)
+    return np.concatenate([np.real(a), np.imag(a)], axis=0)
 
 
 def _noise_covariance(bins, n: int):

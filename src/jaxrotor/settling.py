@@ -56,9 +56,10 @@ def slowest_decay_rate(system, speed: float) -> float:
         from . import machine
 
         lin = machine.linearize(system, speed)
-        found = machine.modes(lin, system)
-        rates = -np.real(np.asarray(found.eigenvalues))
-        rates = np.concatenate([rates, -np.asarray(found.overdamped, float).ravel()])
+        found = machine.modes(lin, system).modes
+        rates = np.concatenate(
+            [-np.real(np.asarray(found.eigenvalues)), -np.asarray(found.overdamped, float).ravel()]
+        )
     else:
         lin, found = modal.system_modes(system, speed)
         rates = np.concatenate(
@@ -102,5 +103,7 @@ def given_transient(speed: float, periods=None, seconds=None) -> Transient:
     """A transient asked for in periods or seconds at ``speed`` [rad/s]."""
     period = 2 * math.pi / float(speed)
     if seconds is None:
+        if periods is None:
+            raise ParameterError("a given transient needs periods or seconds")
         seconds = float(periods) * period
     return Transient(float(seconds), float(seconds) / period, "given")

@@ -169,6 +169,31 @@ def add_transient_flags(parser, slowest: bool = False) -> None:
     )
 
 
+def add_record_flag(parser) -> None:
+    """--record SECONDS (default: the record that resolves the defect's lattice of lines after a
+    settled transient, the paper's 1 s after --transient paper or a given transient)."""
+    parser.add_argument(
+        "--record",
+        type=positive("s"),
+        default=None,
+        help="recorded time [s] (default: with the settled transient, the record that resolves "
+        "the defect's lattice of lines, 90 shaft periods for the paper's bearing, at least 1 s; "
+        "otherwise the paper's 1 s)",
+    )
+
+
+def record_from_args(args, bearing, speeds, kinds=("inner",)) -> float:
+    """The record [s] the flags ask for at ``speeds`` [rad/s] (the slowest's, for a sweep)."""
+    from ..choices import PROTOCOL
+    from ..lattice import resolving_record
+
+    if args.record is not None:
+        return float(args.record)
+    if args.transient_used.rule != "settled":
+        return PROTOCOL.record_seconds
+    return resolving_record(bearing, min(float(s) for s in speeds), kinds or ("inner",))
+
+
 def transient_from_args(args, system, speeds):
     """The :class:`jaxrotor.settling.Transient` the flags ask for, for ``system`` (parameters
     or a machine) at ``speeds`` [rad/s]: a settled one is the longest of the speeds', a paper

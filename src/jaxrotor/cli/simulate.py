@@ -26,6 +26,7 @@ from ._common import (
     add_defect_flag,
     add_film_flag,
     add_machine_flag,
+    add_record_flag,
     add_transient_flags,
     apply_defects,
     check_request,
@@ -36,6 +37,7 @@ from ._common import (
     load_machine,
     non_negative,
     positive,
+    record_from_args,
     transient_from_args,
 )
 
@@ -67,9 +69,7 @@ def add_parser(sub, common) -> None:
         help="squeeze-film damper under bearing A, B (the one with the paper's defect) or none",
     )
     add_transient_flags(sim)
-    sim.add_argument(
-        "--record", type=positive("s"), default=PROTOCOL.record_seconds, help="recorded time [s]"
-    )
+    add_record_flag(sim)
     sim.add_argument(
         "--sample-rate",
         type=positive("Hz"),
@@ -216,17 +216,19 @@ def frequencies_table(bearing, speed: float) -> dict:
     return {**analysis.fault_frequencies(bearing, speed), "names": analysis.FREQUENCY_NAMES}
 
 
-def protocol_from_args(args, system):
+def protocol_from_args(args, system, bearing, kinds=("inner",)):
     """The run's :class:`jaxrotor.Protocol` from the protocol flags, for ``system`` (parameters
-    or a machine); ``args.transient_used`` keeps the transient and why (summary.json)."""
+    or a machine) whose defective ``bearing`` has defects of ``kinds``; ``args.transient_used``
+    keeps the transient and why (summary.json)."""
     import jaxrotor
 
     args.transient_used = transient_from_args(args, system, [args.speed])
+    args.record_used = record_from_args(args, bearing, [args.speed], kinds)
     return jaxrotor.make_protocol(
         args.speed,
         dt=args.dt,
         transient_seconds=args.transient_used.seconds,
-        record_seconds=args.record,
+        record_seconds=args.record_used,
         sample_rate=args.sample_rate,
         initial_state=args.initial_state,
     )
@@ -235,6 +237,19 @@ def protocol_from_args(args, system):
 def default_out() -> Path:
     """./results/simulate-<date-time>."""
     return Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
+
+
+def reference_bearing(machine):
+    """(the ball bearing whose lines name the peaks, its defect kinds): the first defective one,
+    else the first; (None, ()) without a ball bearing."""
+    from .. import components as comp
+
+    balls = [s for s in machine.supports if isinstance(s, comp.BallBearing)]
+    faulty = [s for s in balls if s.defects]
+    if not balls:
+        return None, ()
+    reference = (faulty or balls)[0]
+    return reference, tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
 
 
 def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
@@ -248,12 +263,10 @@ def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed:
     names = mc.coordinate_names(machine)
     lay = mc.layout(machine)
     y_of = lambda node: names[int(lay.translation(node)[1])]
-    balls = [s for s in machine.supports if isinstance(s, comp.BallBearing)]
-    faulty = [s for s in balls if s.defects]
-    if not balls:
+    reference, kinds = reference_bearing(machine)
+    if reference is None:
         return {"note": "no ball bearing: no fault lines to name"}
-    reference = (faulty or balls)[0]
-    kinds = tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
+    faulty = [s for s in machine.supports if isinstance(s, comp.BallBearing) and s.defects]
     wanted = [y_of(d.node) for d in (*machine.disks, *machine.masses) if float(d.unbalance) > 0]
     wanted += [y_of(s.node) for s in faulty]
     out = {}
@@ -281,7 +294,11 @@ def run_machine(args: argparse.Namespace) -> int:
     from ..files import save_npz, write_json
 
     machine = load_machine(args)
-    protocol = protocol_from_args(args, machine)
+    reference, kinds = reference_bearing(machine)
+    bearing = None if reference is None else reference.bearing
+    if bearing is None and args.record is None:
+        args.record = PROTOCOL.record_seconds  # no ball bearing: no lattice to resolve
+    protocol = protocol_from_args(args, machine, bearing, kinds)
     check_request(protocol, 4 * len(mc.coordinate_names(machine)))
     out = args.out or default_out()
     args.out_folder = OutputFolder(out)
@@ -361,9 +378,11 @@ def run(args: argparse.Namespace) -> int:
     jaxrotor.validate(params)
     if args.centre_damper:
         params = jaxrotor.centre_damper(params, args.speed)
-    protocol = protocol_from_args(args, params)
+    from ..params import defect_kinds
+
+    protocol = protocol_from_args(args, params, params.bearing, defect_kinds(params))
     jaxrotor.check_resolution(params, args.speed, protocol.dt)
-    check_spectra(params, args.speed, protocol, args.record)
+    check_spectra(params, args.speed, protocol, args.record_used)
     check_request(protocol, 4 * len(jaxrotor.rotor.coordinate_names(params)) + 8)
     out = args.out or default_out()
     args.out_folder = OutputFolder(out)

@@ -11,12 +11,14 @@ from ..choices import PROTOCOL
 from ._common import (
     OutputFolder,
     UsageError,
+    add_record_flag,
     add_transient_flags,
     counting,
     eprint,
     number_list,
     positive,
     print_sweep_progress,
+    record_from_args,
     transient_from_args,
 )
 
@@ -52,9 +54,7 @@ def add_parser(sub, common) -> None:
         "core; ignored when XLA_FLAGS sets the device count)",
     )
     add_transient_flags(swp, slowest=True)
-    swp.add_argument(
-        "--record", type=positive("s"), default=PROTOCOL.record_seconds, help="recorded time [s]"
-    )
+    add_record_flag(swp)
     swp.add_argument(
         "--sample-rate",
         type=positive("Hz"),
@@ -107,10 +107,11 @@ def _parse(args):
         for loc in layouts
     ]
     args.transient_used = max(found, key=lambda t: t.seconds)  # one protocol for every case
+    args.record_used = record_from_args(args, jaxrotor.paper_parameters().bearing, speeds)
     proto = sweep_protocol(
         speeds,
         transient_seconds=args.transient_used.seconds,
-        record_seconds=args.record,
+        record_seconds=args.record_used,
         sample_rate=args.sample_rate,
     )
     for loc in layouts:
@@ -126,7 +127,7 @@ def _parse(args):
             jaxrotor.validate(jaxrotor.replace(params, "defect.width", w))
     params = jaxrotor.paper_parameters()
     jaxrotor.check_resolution(params, max(speeds), proto.dt)
-    check_spectra(params, min(speeds), proto, args.record)  # the record, at the slowest speed
+    check_spectra(params, min(speeds), proto, args.record_used)  # the record, at the slowest
     check_spectra(params, max(speeds), proto)  # the sample rate, at the fastest
     return speeds, widths, layouts, proto
 
