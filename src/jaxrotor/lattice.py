@@ -8,7 +8,7 @@ resolves (1/T): at 150 rad/s, 2f_i - 2f lies 0.65 Hz from 2 Nf_cage + f. A proje
 frequency (:func:`jaxrotor.analysis.line_amplitude`) then reads the sum of both with whatever phase
 the record caught. Here all the lines are fitted at once at their exact frequencies.
 
-The method (docs/model.md §14):
+The method (docs/model.md §13):
 
 1. The record x(t_n), n = 0..N-1, is Hann-windowed and Fourier transformed: X_k.
 2. A line a cos(2 pi f t + phi) = Re(z e^{i 2 pi f t}), z = a e^{i phi}, contributes
@@ -21,7 +21,7 @@ The method (docs/model.md §14):
    level a white noise would need to leave that residual, corrected for the degrees of freedom
    the fit took) and the fit's conditioning, through the exact covariance of windowed white noise
    between bins. It is a one-sigma standard error; it assumes the residual near the line behaves
-   as a locally white noise (docs/model.md §14 says where that fails).
+   as a locally white noise (docs/model.md §13 says where that fails).
 
 Which lines: the families of the defect kinds (:func:`family_lines`), up to orders chosen by the
 data (:func:`fit_lattice`: the Bayesian information criterion over the shaft-sideband order M and
@@ -558,7 +558,7 @@ def resolving_record(
     most ``most_periods`` shaft periods and at least ``least`` s. For the paper's bearing it is
     90 shaft periods (6 s at 100 rad/s): a 1 s record leaves 4f_i - 19f within half a bin of
     its neighbours below 200 rad/s, and their amplitudes then depend on the fitted orders by
-    1-3 % (docs/model.md §14)."""
+    1-3 % (docs/model.md §13)."""
     period = 2 * math.pi / float(speed)
     seconds = RESOLVING_BINS / closest_pair_hz(bearing, speed, kinds)
     return float(max(min(seconds, most_periods * period), least))

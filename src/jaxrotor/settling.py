@@ -9,7 +9,7 @@ by ``SETTLING_TOLERANCE``:
 
 with sigma_min = min over the eigenvalues lambda of -Re(lambda) [1/s], at the run's speed
 (:func:`jaxrotor.modal.linearize` of the healthy system about its static equilibrium, or
-:func:`jaxrotor.machine.linearize`). docs/model.md §15 says what this assumes: the nonlinear
+:func:`jaxrotor.machine.linearize`). docs/model.md §14 says what this assumes: the nonlinear
 response decays no slower than the linearised one. BENCHMARKS.md compares the line amplitudes
 after both transients, case by case, for the study's 24 cases (``benchmarks/settled.py``).
 """
