@@ -34,7 +34,7 @@ CHANNELS = ("station_b_y", "disk_y")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=str(__doc__).splitlines()[0])
     parser.add_argument("--record", type=float, default=None, help="record [s]")
     args = parser.parse_args()
     jaxrotor.runtime.setup()

@@ -88,7 +88,7 @@ def run_case(case, record_min: float | None) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=str(__doc__).splitlines()[0])
     parser.add_argument(
         "--record", type=float, default=None, help="record [s] (default: the resolving one)"
     )

@@ -103,11 +103,9 @@ def test_a_synthetic_lattice_is_recovered_with_orders_from_the_data():
     x = x + 0.01 * rng.standard_normal(t.size)
     fit = lattice.fit_lattice(x, t, BEARING, speed, f_max=1_500.0)
     assert fit.orders["sidebands"] >= 2 and fit.orders["compliance"] >= 1
-    z = [
-        abs(fit.estimate(line, BEARING.n_balls).amplitude - a)
-        / fit.estimate(line, BEARING.n_balls).uncertainty
-        for a, (_, line) in zip(amps, truth, strict=True)
-    ]
+    found = [fit.estimate(line, BEARING.n_balls) for _, line in truth]
+    assert all(e is not None for e in found)
+    z = [abs(e.amplitude - a) / e.uncertainty for a, e in zip(amps, found, strict=True) if e]
     assert np.quantile(z, 0.95) < 3.0 and max(z) < 5.0
 
 
@@ -136,8 +134,9 @@ def test_summary_peaks_carry_their_uncertainty():
     named = {p.label: p for p in peaks if p.label}
     # 2Nf_cage+f is 0.66 bin from 2f_i-2f: no peak of its own
     for lab, a in zip(lines[:3], amps[:3], strict=True):
-        assert named[lab].uncertainty is not None and named[lab].uncertainty < 0.01 * a
-        assert abs(named[lab].amplitude - a) <= 4 * named[lab].uncertainty + 1e-9
+        u = named[lab].uncertainty
+        assert u is not None and u < 0.01 * a
+        assert abs(named[lab].amplitude - a) <= 4 * u + 1e-9
     assert math.isclose(named["2f_i-2f"].amplitude, 0.4, rel_tol=1e-2)
     projected = analysis.line_amplitude(x, t, named["2f_i-2f"].frequency)
     assert abs(projected - 0.4) > 0.04  # the projection reads its neighbour too (0.35 here)

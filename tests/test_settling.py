@@ -39,7 +39,8 @@ def test_the_settled_transient_and_its_cap():
     light = jaxrotor.replace(params, "rotor.disk_damping", 1.0)  # 1/1500 of the paper's
     light = jaxrotor.replace(light, "rotor.station_damping", 1.0)
     capped = settling.settled_transient(light, 150.0)  # ln(1e6)/sigma > 500 periods
-    assert capped.capped and capped.seconds == paper.seconds and capped.decay_rate < 1.0
+    assert capped.capped and capped.seconds == paper.seconds
+    assert capped.decay_rate is not None and capped.decay_rate < 1.0
     assert settling.transient(params, 150.0, "paper") == paper
     with pytest.raises(jaxrotor.ParameterError, match="allowed"):
         settling.transient(params, 150.0, "long")
