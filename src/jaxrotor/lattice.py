@@ -200,17 +200,22 @@ def _record(x, time):
     return x, t, float(dt.mean())
 
 
+RCOND = 1e-7  # singular values of a segment's design matrix below this share are left out
+
+
 def _solve_normal(gram, rhs, a, y):
-    """The least-squares coefficients from the normal equations (Cholesky), or by SVD where
-    the lines are too close for them (lines within about 1e-4 of a bin)."""
+    """The least-squares coefficients from the normal equations (Cholesky) where they are well
+    conditioned, else the minimum-norm solution without the directions the record cannot tell
+    apart (singular values below RCOND of the largest: lines far closer than 1/T; their
+    uncertainty, from the pseudo-inverse, then says they are undetermined)."""
     try:
         low = np.linalg.cholesky(gram)
-        theta = np.linalg.solve(low.T, np.linalg.solve(low, rhs))
-        if np.all(np.isfinite(theta)):
-            return theta
+        d = np.diag(low)
+        if d.min() > RCOND * d.max():
+            return np.linalg.solve(low.T, np.linalg.solve(low, rhs))
     except np.linalg.LinAlgError:
         pass
-    return np.linalg.lstsq(a, y, rcond=None)[0]
+    return np.linalg.lstsq(a, y, rcond=RCOND)[0]
 
 
 class _Solution(NamedTuple):
@@ -260,7 +265,10 @@ def _solve(x, t, step, freqs, f_max, uncertainty=True) -> _Solution:
             i = at[j]
             cov[j] = sandwich[i : i + 2, i : i + 2]
             sel = np.abs(row_bins - freqs[j] * duration) <= NOISE_BINS
-            noise[j] = float(resid[sel] @ resid[sel]) / max(float(expected[sel].sum()), 1e-300)
+            # the residual's expected energy per unit noise: at least 1e-3 of the data's (a
+            # segment fitted nearly to saturation leaves almost none)
+            room = max(float(expected[sel].sum()), 1e-3 * float(np.diag(c1)[sel].sum()))
+            noise[j] = float(resid[sel] @ resid[sel]) / room
     return _Solution(z, cov, noise, rss, energy, rows)
 
 
@@ -421,8 +429,13 @@ def family_lines(
 
 
 def _bic(sol: _Solution, n_lines: int) -> float:
+    """The Bayesian information criterion; infinite where the lines' unknowns exceed half the
+    band's independent values (a fit that saturates the record says nothing)."""
     n_eff = sol.rows * _INDEPENDENT
-    return n_eff * math.log(max(sol.rss, 1e-300) / n_eff) + (2 * n_lines + 1) * math.log(n_eff)
+    unknowns = 2 * n_lines + 1
+    if unknowns > 0.5 * n_eff:
+        return math.inf
+    return n_eff * math.log(max(sol.rss, 1e-300) / n_eff) + unknowns * math.log(n_eff)
 
 
 def fit_lattice(

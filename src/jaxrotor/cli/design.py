@@ -315,6 +315,35 @@ def run_machine(args: argparse.Namespace) -> int:
     return 0
 
 
+def lattice_estimates(res, channel: str, params, speed: float, lines) -> dict:
+    """{line: {"amplitude_m", "uncertainty_m"}} of the objective's lines in ``channel``'s
+    displacement, from the lattice fit (jaxrotor.lattice; the objective's own amplitudes are
+    projections, of its quantity)."""
+    import numpy as np
+
+    from .. import analysis, lattice
+    from ..params import defect_kinds
+
+    parsed = [analysis.parse_line(lab) for lab in lines]
+    freqs = [float(line.frequency(params.bearing, speed)) for line in parsed]
+    band = min(max(freqs) + 12.0 / res.protocol.record_seconds, 0.45 * res.sample_rate)
+    fit = lattice.fit_lattice(
+        np.asarray(res.channels[channel]),
+        np.asarray(res.absolute_time),
+        params.bearing,
+        speed,
+        defect_kinds(params),
+        f_max=band,
+        extra=parsed,
+    )
+    out = {}
+    for lab, line in zip(lines, parsed, strict=True):
+        e = fit.estimate(line, params.bearing.n_balls)
+        if e is not None:
+            out[lab] = {"amplitude_m": e.amplitude, "uncertainty_m": e.uncertainty}
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     import numpy as np
     import optax
@@ -391,6 +420,7 @@ def run(args: argparse.Namespace) -> int:
             amps = np.asarray(sens.line_amplitudes(res, objective, w))
             row[tag] = {
                 "line_amplitudes": dict(zip(objective.lines, map(float, amps), strict=True)),
+                "line_estimates": lattice_estimates(res, args.channel, params, w, objective.lines),
                 "objective": float(np.sqrt(np.sum(amps**2))),
                 "max_eccentricity_ratio": float(res.diagnostics["max_eccentricity_ratio"]),
             }
