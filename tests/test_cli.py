@@ -88,8 +88,9 @@ def test_simulate_writes_plots_by_default_and_honest_fields(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     peaks = summary["peaks"]["disk_y"]
     assert len(peaks) >= 5
-    keys = {"frequency_hz", "amplitude_m", "label", "field_label", "measured"}
+    keys = {"frequency_hz", "amplitude_m", "uncertainty", "label", "field_label", "measured"}
     assert all(set(p) == keys for p in peaks)
+    assert all((p["uncertainty"] is None) == (p["label"] is None) for p in peaks)
     # the field's names beside the paper's, from the same line (checked on one written out here)
     assert all(
         p["field_label"] == analysis.parse_line(p["label"]).field_label for p in peaks if p["label"]
@@ -110,8 +111,9 @@ def test_simulate_writes_plots_by_default_and_honest_fields(tmp_path, capsys):
 
 
 def test_default_simulate_peaks_are_the_lines_exact_amplitudes(tmp_path):
-    """The default run's summary peaks against an independent projection of result.npz: the
-    discrete Fourier sum at each line's exact frequency (numpy, Hann-weighted), within 2 %."""
+    """The default run's summary peaks (lattice fits) against an independent projection of
+    result.npz: the discrete Fourier sum at each line's exact frequency (numpy, Hann-weighted),
+    within 2 % (the default record resolves the lattice: the projection's leakage is small)."""
     out = tmp_path / "default"
     assert cli.main(["simulate", "--no-plot", "--quiet", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())

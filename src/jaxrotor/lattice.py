@@ -208,6 +208,8 @@ def _solve_normal(gram, rhs, a, y):
     conditioned, else the minimum-norm solution without the directions the record cannot tell
     apart (singular values below RCOND of the largest: lines far closer than 1/T; their
     uncertainty, from the pseudo-inverse, then says they are undetermined)."""
+    if gram.shape[0] == 0:  # a segment with nothing to fit
+        return np.zeros(0)
     try:
         low = np.linalg.cholesky(gram)
         d = np.diag(low)

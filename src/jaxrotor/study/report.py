@@ -129,8 +129,12 @@ def report_markdown(
         f"Cases run concurrently on {len(runner.devices)} device(s); run outside that plan: "
         f"{len(runner.outside_plan)}. Wall time {runner.elapsed:.0f} s.",
         "",
-        "Runs: "
-        + ", ".join(f"{c.location}/{c.speed:g} rad/s/L={c.width * 1e3:g} mm" for c in runner.runs),
+        "Runs (transient and record [s]): "
+        + ", ".join(
+            f"{c.location}/{c.speed:g} rad/s/L={c.width * 1e3:g} mm "
+            f"({r.result.protocol.transient_seconds:.3g}, {r.result.protocol.record_seconds:.3g})"
+            for c, r in runner.runs.items()
+        ),
         "",
     ]
     return "\n".join(lines)
