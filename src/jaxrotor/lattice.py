@@ -430,6 +430,47 @@ def family_lines(
     return sorted(best.values(), key=lambda fl: fl[0])
 
 
+class _OrderSearch:
+    """The BIC of any subset of a largest line set, from each segment's Gram matrix of that set
+    built once (the order search's fits are nested: the lines of (M, K) are among those of any
+    higher orders). A segment's residual energy is y.y - theta.(A^T y) over all its bins (the
+    guards too: the same for every subset, so the criterion ranks them alike)."""
+
+    def __init__(self, x, t, step, freqs, f_max):
+        n = x.size
+        self.duration = n * step
+        spectrum = np.fft.rfft(x * (0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)))
+        k_max = min(math.ceil(f_max * self.duration), n // 2)
+        self.segments = []
+        self.rows = 0  # the band's real values, each bin once
+        for _own, near, bins, (lo, hi) in _segments(freqs, self.duration, k_max):
+            bins = bins[bins <= n // 2]
+            dc = bool(bins[0] <= 1)
+            a = _columns(freqs[near], bins, n, self.duration, t[0], dc=dc)
+            y = np.concatenate([spectrum[bins].real, spectrum[bins].imag])
+            self.segments.append((near, dc, a.T @ a, a.T @ y, float(y @ y), y.size))
+            self.rows += 2 * int(np.sum((bins >= lo) & (bins < hi)))
+
+    def bic(self, chosen: np.ndarray) -> float:
+        keep = np.zeros(max((s[0].max(initial=-1) for s in self.segments), default=-1) + 1, bool)
+        keep[chosen] = True
+        rss = used = 0.0
+        for near, dc, gram, rhs, yy, size in self.segments:
+            cols = np.flatnonzero(np.repeat(keep[near], 2))
+            if dc:
+                cols = np.append(cols, gram.shape[0] - 1)
+            g, r = gram[np.ix_(cols, cols)], rhs[cols]
+            theta = np.linalg.lstsq(g, r, rcond=RCOND**2)[0] if cols.size else np.zeros(0)
+            rss += max(yy - float(theta @ r), 0.0)
+            used += size
+        n_eff = self.rows * _INDEPENDENT
+        unknowns = 2 * int(chosen.size) + 1
+        if unknowns > 0.5 * n_eff:
+            return math.inf
+        scale = used / self.rows  # the guards' share: counted in rss, not in the band
+        return n_eff * math.log(max(rss / scale, 1e-300) / n_eff) + unknowns * math.log(n_eff)
+
+
 def _bic(sol: _Solution, n_lines: int) -> float:
     """The Bayesian information criterion; infinite where the lines' unknowns exceed half the
     band's independent values (a fit that saturates the record says nothing)."""
@@ -481,13 +522,24 @@ def fit_lattice(
     def lines_at(m, k):
         return family_lines(bearing, speed, kinds, reach, m, k, extra)
 
-    def score(m, k):
-        got = lines_at(m, k)
-        return _bic(_solve(x, t, step, np.array([f for f, _ in got]), f_max, False), len(got))
-
     m = 1 if sidebands is None else sidebands
     k = 0 if compliance is None else compliance
-    scores = {(m, k): score(m, k)}
+    n_balls = int(bearing.n_balls)
+    largest = lines_at(
+        max_sidebands if sidebands is None else sidebands,
+        max_compliance if compliance is None else compliance,
+    )
+    at = {line_key(line, n_balls): i for i, (_, line) in enumerate(largest)}
+    search = None
+    if sidebands is None or compliance is None:
+        search = _OrderSearch(x, t, step, np.array([f for f, _ in largest]), f_max)
+
+    def score(mm, kk):
+        assert search is not None
+        chosen = [at[line_key(line, n_balls)] for _, line in lines_at(mm, kk)]
+        return search.bic(np.array(chosen, int))
+
+    scores = {(m, k): score(m, k)} if search is not None else {(m, k): 0.0}
     moves = [(dm, dk) for dm, dk in ((1, 0), (2, 0), (0, 1), (0, 2), (1, 1))]
     moves = [(dm * (sidebands is None), dk * (compliance is None)) for dm, dk in moves]
     while True:  # to the best of the neighbours one or two orders up, while the BIC falls
@@ -511,7 +563,6 @@ def fit_lattice(
         f_max=f_max,
         lines=[line for _, line in got],
     )
-    n_balls = int(bearing.n_balls)
     freqs = np.array([f for f, _ in got])
     more = lines_at(m + 1, k + 1)
     z_more = _solve(x, t, step, np.array([f for f, _ in more]), f_max, False).z
