@@ -69,9 +69,12 @@ def save_npz(path: Path | str, **arrays: Any) -> Path:
 
 
 def save_figure(figure: Any, path: Path | str, dpi: int = 110) -> Path:
-    """Save a matplotlib figure (PNG by the suffix of ``path``) atomically."""
+    """Save a matplotlib figure (PNG by the suffix of ``path``) atomically, cropped to what it
+    draws (a table beside the axes is not cut at the figure's edge)."""
     fmt = Path(path).suffix.lstrip(".") or "png"
-    return write_atomic(path, lambda f: figure.savefig(f, dpi=dpi, format=fmt))
+    return write_atomic(
+        path, lambda f: figure.savefig(f, dpi=dpi, format=fmt, bbox_inches="tight", pad_inches=0.1)
+    )
 
 
 def remove_stray_temporaries(folder: Path | str) -> list[Path]:

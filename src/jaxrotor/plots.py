@@ -65,7 +65,8 @@ def fault_base_frequency(bearing, speed, kinds=("inner",)) -> float:
 
 def _place_labels(ax, peaks, f_max, log):
     """Number the labelled peaks (1 = largest) at their markers and list them beside the axes:
-    number, label, frequency [Hz], amplitude [m]. Numbers do not collide where labels would."""
+    number, label, frequency [Hz], amplitude [m] and its one-sigma uncertainty where it has one
+    (as a share of the amplitude). Numbers do not collide where labels would."""
     shown = [p for p in peaks if p.label and not (f_max and p.frequency > f_max)]
     shown.sort(key=lambda pk: -pk.amplitude)
     rows = []
@@ -78,15 +79,17 @@ def _place_labels(ax, peaks, f_max, log):
             ha="center",
             fontsize=6,
         )
+        error = getattr(p, "uncertainty", None)
+        share = f" ±{100 * error / p.amplitude:.2g}%" if error and p.amplitude > 0 else ""
         rows.append(
             f"{k:>2} {p.label:<10} {analysis.parse_line(p.label).field_label:<11} "
-            f"{p.frequency:8.2f} Hz {p.amplitude:.3g} m"
+            f"{p.frequency:7.2f} {p.amplitude:.3g}{share}"
         )
     if rows:
         ax.text(
             1.01,
             1.0,
-            "\n".join(["peaks (at the line frequency)", *rows]),
+            "\n".join(["peaks at the line frequency: Hz, m, ±1σ", *rows]),
             transform=ax.transAxes,
             va="top",
             ha="left",
