@@ -181,5 +181,5 @@ def test_the_first_order_inertia_derivation():
     published = (-3 * np.pi * rho * radius**4 * h_tt / (20 * h)
                  + 15 * np.pi * rho * radius**4 * h_t**2 / (56 * h**2))  # fmt: skip
     np.testing.assert_allclose(force, published, rtol=1e-6)
-    with pytest.raises(ValueError, match="allowed"):
+    with pytest.raises(jaxrotor.ParameterError, match="allowed"):
         sfd_model.first_order_inertia("conical")

@@ -397,8 +397,7 @@ def fitted_peaks(
     named = {pk.label: parse_line(pk.label) for pk in found if pk.label is not None}
     wanted = {**named, **{label: parse_line(label) for label in extra}}
     at = {label: float(line.frequency(bearing, speed)) for label, line in wanted.items()}
-    # the band: the labelled lines, 12 bins more (0.45 x the sample rate at most)
-    band = min(max(at.values(), default=0.0) + 12.0 / (time.size / sample_rate), 0.45 * sample_rate)
+    band = lattice.band_for(at.values(), time.size / sample_rate, sample_rate)
     inside = [wanted[label] for label, f in at.items() if 0 < f <= band]
     fit = lattice.fit_lattice(x, time, bearing, speed, kinds, f_max=band, extra=inside)
     by_key = {lattice.line_key(e.line, bearing.n_balls): e for e in fit.lines if e.line is not None}

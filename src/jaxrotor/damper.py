@@ -30,7 +30,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .errors import JournalAtClearance
+from .errors import JournalAtClearance, ParameterError
 from .params import DamperParams
 
 
@@ -206,7 +206,7 @@ def first_order_inertia(geometry: str = "planar", nodes: int = 16) -> tuple[floa
 
     Evaluated by Gauss-Legendre quadrature in s (exact for these polynomials)."""
     if geometry not in ("planar", "axisymmetric"):
-        raise ValueError(f"geometry = {geometry!r}; allowed: 'planar' or 'axisymmetric'")
+        raise ParameterError(f"geometry = {geometry!r}; allowed: 'planar' or 'axisymmetric'")
     f = 6.0 if geometry == "planar" else 3.0
     u, w = np.polynomial.legendre.leggauss(nodes)
     s, w = 0.5 * (u + 1.0), 0.5 * w

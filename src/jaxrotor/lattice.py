@@ -102,24 +102,11 @@ class LineFit(NamedTuple):
 # ----------------------------------------------------------------------------- the window
 
 
-def _dirichlet(nu, n: int):
-    """sum_{j=0}^{n-1} exp(i 2 pi nu j / n) for real ``nu`` (bins)."""
-    nu = np.asarray(nu, float)
-    s = np.sin(np.pi * nu / n)
-    small = np.abs(s) < 1e-300
-    ratio = np.where(small, float(n), np.sin(np.pi * nu) / np.where(small, 1.0, s))
-    return np.exp(1j * np.pi * nu * (n - 1) / n) * ratio
-
-
-def hann_kernel(nu, n: int):
-    """sum_j w_j exp(i 2 pi nu j / n) for the periodic Hann window w of length ``n``
-    (:func:`jaxrotor.analysis.hann`): the transform of w e^{i 2 pi f t} at the bin fT - nu."""
-    return 0.5 * _dirichlet(nu, n) - 0.25 * (_dirichlet(nu + 1.0, n) + _dirichlet(nu - 1.0, n))
-
-
 def _kernel_grid(f_bins, bins, n: int):
-    """``hann_kernel(f_bins[None, :] - bins[:, None], n)`` for consecutive ``bins``, by outer
-    products: with nu = r + nu0 (r the nearest integer), the kernel is
+    """sum_j w_j exp(i 2 pi nu j / n) at nu = f_bins[None, :] - bins[:, None] for the periodic
+    Hann window w of length ``n`` (:func:`jaxrotor.analysis.hann`): the transform of
+    w e^{i 2 pi f t} at each bin, f_bins = f T. For consecutive ``bins``, by outer products:
+    with nu = r + nu0 (r the nearest integer), the kernel is
     e^{i pi nu0} sin(pi nu0) [cot(a)/2 - (cot(a + pi/n) + cot(a - pi/n))/4], a = pi nu / n.
     The three cotangents are one column of cot(pi (nu0 + j)/n) over the bins and their two
     neighbours, so each is accurate where its argument is small."""
@@ -367,6 +354,12 @@ def line_key(line: Line, n_balls: int) -> tuple[int, int, int]:
     return (line.n * n_balls + line.m, n_balls * (line.k - line.n) + line.c, line.b)
 
 
+def band_for(freqs, duration: float, sample_rate: float) -> float:
+    """A fit's band [Hz] for lines at ``freqs`` [Hz]: GUARD_BINS past the highest, at most 0.45
+    x the sample rate, for a record of ``duration`` [s]."""
+    return min(max(freqs, default=0.0) + GUARD_BINS / duration, 0.45 * sample_rate)
+
+
 def family_lines(
     bearing,
     speed: float,
@@ -438,6 +431,7 @@ class _OrderSearch:
 
     def __init__(self, x, t, step, freqs, f_max):
         n = x.size
+        self.n_lines = len(freqs)
         self.duration = n * step
         spectrum = np.fft.rfft(x * (0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)))
         k_max = min(math.ceil(f_max * self.duration), n // 2)
@@ -452,7 +446,10 @@ class _OrderSearch:
             self.rows += 2 * int(np.sum((bins >= lo) & (bins < hi)))
 
     def bic(self, chosen: np.ndarray) -> float:
-        keep = np.zeros(max((s[0].max(initial=-1) for s in self.segments), default=-1) + 1, bool)
+        """The criterion of the lines ``chosen`` (indices into the largest set); infinite where
+        their unknowns exceed half the band's independent values (a fit that saturates the
+        record says nothing)."""
+        keep = np.zeros(self.n_lines, bool)
         keep[chosen] = True
         rss = used = 0.0
         for near, dc, gram, rhs, yy, size in self.segments:
@@ -469,16 +466,6 @@ class _OrderSearch:
             return math.inf
         scale = used / self.rows  # the guards' share: counted in rss, not in the band
         return n_eff * math.log(max(rss / scale, 1e-300) / n_eff) + unknowns * math.log(n_eff)
-
-
-def _bic(sol: _Solution, n_lines: int) -> float:
-    """The Bayesian information criterion; infinite where the lines' unknowns exceed half the
-    band's independent values (a fit that saturates the record says nothing)."""
-    n_eff = sol.rows * _INDEPENDENT
-    unknowns = 2 * n_lines + 1
-    if unknowns > 0.5 * n_eff:
-        return math.inf
-    return n_eff * math.log(max(sol.rss, 1e-300) / n_eff) + unknowns * math.log(n_eff)
 
 
 def fit_lattice(

@@ -92,6 +92,20 @@ def settled_transient(system, speed: float, tolerance: float = SETTLING_TOLERANC
     return Transient(seconds, seconds / period, "settled", sigma)
 
 
+def settled_over(system, speeds) -> Transient:
+    """The longest settled transient of ``speeds`` [rad/s] (one protocol for them all), capped
+    at 500 periods of the slowest; ``periods`` in the slowest speed's periods."""
+    speeds = [float(s) for s in speeds]
+    slowest = min(speeds)
+    longest = max(
+        (settled_transient(system, s) for s in dict.fromkeys(speeds)), key=lambda t: t.seconds
+    )
+    cap = paper_transient(slowest)
+    if longest.seconds >= cap.seconds:
+        return longest._replace(seconds=cap.seconds, periods=cap.periods, capped=True)
+    return longest._replace(periods=longest.seconds * slowest / (2 * math.pi))
+
+
 def transient(system, speed: float, rule: str = "settled") -> Transient:
     """The transient of ``rule`` ('settled' or 'paper') at ``speed`` [rad/s]."""
     if rule not in TRANSIENT_RULES:

@@ -206,12 +206,7 @@ def transient_from_args(args, system, speeds):
         return settling.given_transient(slowest, args.transient_periods, args.transient_seconds)
     if args.transient == "paper":
         return settling.paper_transient(slowest)
-    found = [settling.settled_transient(system, s) for s in dict.fromkeys(speeds)]
-    longest = max(found, key=lambda t: t.seconds)
-    cap = settling.paper_transient(slowest)
-    if longest.seconds >= cap.seconds:
-        return longest._replace(seconds=cap.seconds, periods=cap.periods, capped=True)
-    return longest._replace(periods=longest.seconds * slowest / (2 * 3.141592653589793))
+    return settling.settled_over(system, speeds)
 
 
 def add_film_flag(parser) -> None:

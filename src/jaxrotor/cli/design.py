@@ -326,7 +326,7 @@ def lattice_estimates(res, channel: str, params, speed: float, lines) -> dict:
 
     parsed = [analysis.parse_line(lab) for lab in lines]
     freqs = [float(line.frequency(params.bearing, speed)) for line in parsed]
-    band = min(max(freqs) + 12.0 / res.protocol.record_seconds, 0.45 * res.sample_rate)
+    band = lattice.band_for(freqs, res.protocol.record_seconds, res.sample_rate)
     fit = lattice.fit_lattice(
         np.asarray(res.channels[channel]),
         np.asarray(res.absolute_time),

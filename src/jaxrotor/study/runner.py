@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import queue
 import time
 from collections.abc import Callable, Iterable
@@ -54,6 +55,7 @@ STUDY_LINES = (
 )  # fmt: skip
 
 
+@functools.cache
 def case_transient(case: Case, rule: str = "settled") -> float:
     """The transient [s] of a case: settled (jaxrotor.settling) or the paper's 500 periods."""
     from .. import settling
