@@ -382,45 +382,81 @@ def family_lines(
     - no kind (a healthy bearing): as 'outer';
     - and the ``extra`` lines.
     """
+    lattice = _lattice(bearing, speed, _checked(kinds), f_max, sidebands, compliance, extra)
+    return _named(lattice)
+
+
+def _checked(kinds: Sequence[str]) -> tuple[str, ...]:
+    """The defect kinds whose families to list ('outer' for none: a healthy bearing's varying
+    compliance over the band); an unknown kind is an error."""
     from .choices import DEFECT_KINDS
 
     unknown = [k for k in kinds if k not in DEFECT_KINDS]
     if unknown:
         raise ParameterError(f"defect kinds {unknown}; allowed: {DEFECT_KINDS}")
-    if not kinds:  # a healthy bearing: the varying compliance over the band, as 'outer'
-        kinds = ("outer",)
+    return tuple(kinds) or ("outer",)
+
+
+def _named(lattice) -> list[tuple[float, Line]]:
+    freqs, rows, _ = lattice
+    return [(fv, Line(*row)) for fv, row in zip(freqs.tolist(), rows.tolist(), strict=True)]
+
+
+def _lattice(bearing, speed, kinds, f_max, sidebands, compliance, extra=()):
+    """:func:`family_lines` as arrays: frequencies [Hz], rows (n, m, k, b, c) and each row's
+    :func:`line_key` as one integer (:func:`_codes`)."""
     c = characteristic_frequencies(bearing, speed)
     base = [float(v) for v in (c.ball_pass_inner, c.shaft, c.ball_pass_outer, c.ball_spin, c.cage)]
     reach = f_max + sidebands * base[1] + compliance * base[2]
     ms = range(-sidebands, sidebands + 1)
     ks = range(-compliance, compliance + 1)
-    grid = [Line(m=m, k=k) for k in ks for m in ms]
+    parts = [_grid(k=ks, m=ms)]
     if "inner" in kinds:
-        ns = range(1, int(reach / base[0]) + 2)
-        grid += [Line(n, m, k) for n in ns for k in ks for m in ms]
+        parts.append(_grid(n=range(1, int(reach / base[0]) + 2), k=ks, m=ms))
     if "outer" in kinds:
-        grid += [Line(m=m, k=k) for k in range(int(reach / base[2]) + 2) for m in ms]
+        parts.append(_grid(k=range(int(reach / base[2]) + 2), m=ms))
     if "ball" in kinds:
-        bs = range(1, int(reach / base[3]) + 2)
-        grid += [
-            Line(m=m, k=k, b=b, c=cc)
-            for b in bs
-            for k in ks
-            for cc in ms
-            for m in range(-min(sidebands, 1), min(sidebands, 1) + 1)
-        ]
-    grid += list(extra)
-    best: dict = {}
-    for line in grid:
-        f = sum(coef * fb for coef, fb in zip(line, base, strict=True))
-        if f < 0:
-            line, f = Line(*(-v for v in line)), -f
-        if not (1e-9 * base[1] < f <= f_max):
-            continue
-        key = line_key(line, int(bearing.n_balls))
-        if key not in best or line.order < best[key][1].order:
-            best[key] = (f, line)
-    return sorted(best.values(), key=lambda fl: fl[0])
+        one = range(-min(sidebands, 1), min(sidebands, 1) + 1)
+        parts.append(_grid(b=range(1, int(reach / base[3]) + 2), k=ks, c=ms, m=one))
+    parts.append(np.array(list(extra), dtype=np.int64).reshape(-1, 5))
+    grid = np.concatenate(parts)
+    f = np.zeros(len(grid))
+    for j, fb in enumerate(base):  # the same sum, term by term, as Line.frequency
+        f = f + grid[:, j] * fb
+    grid = np.where((f < 0)[:, None], -grid, grid)
+    f = np.abs(f)
+    inside = np.flatnonzero((1e-9 * base[1] < f) & (f <= f_max))
+    grid, f = grid[inside], f[inside]
+    n_balls = int(bearing.n_balls)
+    keys = np.stack(  # line_key of each row
+        [grid[:, 0] * n_balls + grid[:, 1], n_balls * (grid[:, 2] - grid[:, 0]) + grid[:, 4],
+         grid[:, 3]], axis=1
+    )  # fmt: skip
+    order = np.abs(grid).sum(axis=1)
+    rows = np.arange(len(grid))
+    ranked = np.lexsort((rows, order, keys[:, 2], keys[:, 1], keys[:, 0]))
+    _, first = np.unique(keys[ranked], axis=0, return_index=True)
+    simplest = ranked[first]  # per lattice point: its lowest order, the first listed of ties
+    _, seen = np.unique(keys, axis=0, return_index=True)  # where each first appears (same keys)
+    simplest = simplest[np.lexsort((seen, f[simplest]))]  # by frequency, then as listed
+    return f[simplest], grid[simplest], _codes(keys[simplest])
+
+
+def _codes(keys: np.ndarray) -> np.ndarray:
+    """Line keys (rows of three integers, each within +-2**20) as one int64 each."""
+    shifted = keys.astype(np.int64) + (1 << 20)
+    return (shifted[:, 0] << 42) | (shifted[:, 1] << 21) | shifted[:, 2]
+
+
+def _grid(**ranges: range) -> np.ndarray:
+    """Rows (n, m, k, b, c) of every combination of the ``ranges`` (by name; absent: 0), the
+    first named slowest: the order in which :func:`family_lines` lists (and, among lines of
+    equal order, names) the lattice points."""
+    axes = np.meshgrid(*ranges.values(), indexing="ij")
+    grid = np.zeros((axes[0].size, 5), dtype=np.int64)
+    for name, axis in zip(ranges, axes, strict=True):
+        grid[:, "nmkbc".index(name)] = axis.ravel()
+    return grid
 
 
 class _OrderSearch:
@@ -506,25 +542,35 @@ def fit_lattice(
     duration = x.size * step
     reach = min(f_max + 2 * GUARD_BINS / duration, 0.5 / step)  # lines past the band leak in
 
-    def lines_at(m, k):
-        return family_lines(bearing, speed, kinds, reach, m, k, extra)
+    kinds = _checked(kinds)
+    lattices: dict = {}
+
+    def lattice_at(mm, kk):  # (frequencies, rows, key codes) of the orders (mm, kk)
+        if (mm, kk) not in lattices:
+            lattices[mm, kk] = _lattice(bearing, speed, kinds, reach, mm, kk, extra)
+        return lattices[mm, kk]
+
+    def lines_at(mm, kk):
+        return _named(lattice_at(mm, kk))
 
     m = 1 if sidebands is None else sidebands
     k = 0 if compliance is None else compliance
     n_balls = int(bearing.n_balls)
-    largest = lines_at(
+    largest_f, _, largest_codes = lattice_at(
         max_sidebands if sidebands is None else sidebands,
         max_compliance if compliance is None else compliance,
     )
-    at = {line_key(line, n_balls): i for i, (_, line) in enumerate(largest)}
+    by_code = np.argsort(largest_codes)
     search = None
     if sidebands is None or compliance is None:
-        search = _OrderSearch(x, t, step, np.array([f for f, _ in largest]), f_max)
+        search = _OrderSearch(x, t, step, largest_f, f_max)
 
-    def score(mm, kk):
+    def score(mm, kk):  # the BIC of the orders (mm, kk), whose lines are among the largest set's
         assert search is not None
-        chosen = [at[line_key(line, n_balls)] for _, line in lines_at(mm, kk)]
-        return search.bic(np.array(chosen, int))
+        codes = lattice_at(mm, kk)[2]
+        chosen = by_code[np.searchsorted(largest_codes[by_code], codes)]
+        assert np.array_equal(largest_codes[chosen], codes)
+        return search.bic(chosen)
 
     scores = {(m, k): score(m, k)} if search is not None else {(m, k): 0.0}
     moves = [(dm, dk) for dm, dk in ((1, 0), (2, 0), (0, 1), (0, 2), (1, 1))]

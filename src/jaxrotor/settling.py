@@ -55,16 +55,18 @@ def slowest_decay_rate(system, speed: float) -> float:
     if hasattr(system, "supports"):  # a Machine
         from . import machine
 
-        lin = machine.linearize(system, speed)
-        found = machine.modes(lin, system).modes
-        rates = np.concatenate(
-            [-np.real(np.asarray(found.eigenvalues)), -np.asarray(found.overdamped, float).ravel()]
-        )
+        found = machine.modes(machine.linearize(system, speed), system).modes
     else:
-        lin, found = modal.system_modes(system, speed)
-        rates = np.concatenate(
-            [-np.real(np.asarray(found.eigenvalues)), -np.asarray(found.overdamped, float)]
-        )
+        _, found = modal.system_modes(system, speed)
+    return decay_rate_of(found, speed)
+
+
+def decay_rate_of(found, speed: float) -> float:
+    """sigma_min [1/s] of computed modes (``modal.Modes``; ``speed`` [rad/s] for the message):
+    the least of -Re(lambda) and of the overdamped rates."""
+    rates = np.concatenate(
+        [-np.real(np.asarray(found.eigenvalues)), -np.asarray(found.overdamped, float).ravel()]
+    )
     rates = rates[np.isfinite(rates)]
     if rates.size == 0 or rates.min() <= 0:
         raise ParameterError(
@@ -83,7 +85,11 @@ def paper_transient(speed: float) -> Transient:
 
 def settled_transient(system, speed: float, tolerance: float = SETTLING_TOLERANCE) -> Transient:
     """ln(1/tolerance)/sigma_min at ``speed`` [rad/s], capped at the paper's 500 periods."""
-    sigma = slowest_decay_rate(system, speed)
+    return settled_after(slowest_decay_rate(system, speed), speed, tolerance)
+
+
+def settled_after(sigma: float, speed: float, tolerance: float = SETTLING_TOLERANCE) -> Transient:
+    """The settled transient of a slowest decay rate ``sigma`` [1/s] at ``speed`` [rad/s]."""
     seconds = math.log(1.0 / tolerance) / sigma
     cap = paper_transient(speed)
     period = 2 * math.pi / float(speed)

@@ -74,8 +74,9 @@ def reproduce(
     :class:`Runner`) or 'paper' (500 periods and 1 s records). ``quick``: a structural run for the
     tests (fewer speeds, 0.25 s records); its verdicts are not the study's.
 
-    The cases run concurrently, one per device of ``devices`` (default: all local devices; the
-    ``jaxrotor reproduce`` command gives the CPU one device per core), longest first.
+    The cases and the other runs go on threads, one per device of ``devices`` (default: all
+    local devices; the ``jaxrotor reproduce`` command gives the CPU one device per core),
+    longest first; then the figures are drawn.
     ``progress`` (None: silent) receives one line of text per finished run and stage. With a
     Dask ``client`` (:func:`jaxrotor.distributed.connect`) the cases run as tasks on its
     workers instead.
@@ -85,36 +86,46 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     runner = Runner(quick, log, devices, client, transient)
     cases, tasks = study_cases(quick), study_tasks(quick, log)
+    probes = causes_module.sensitivity_tasks(quick)
     log(
-        f"jaxrotor reproduce: {len(cases)} cases + {len(tasks)} other runs on "
-        f"{len(runner.devices)} device(s)"
+        f"jaxrotor reproduce: {len(cases)} cases + {len(tasks)} other runs + {len(probes)} "
+        f"sensitivity runs on {len(runner.devices)} device(s)"
     )
-    runner.prefetch(cases, tasks)
-    log(f"[{runner.elapsed:7.1f} s] every run done; drawing the figures")
-    claims: list[Claim] = []
-    for fig in FIGURES:
-        figure, rows = fig.draw(runner)
-        if figure is not None:
-            save_figure(figure, out / f"{fig.name}.png", dpi=fig.dpi)
-        claims += rows
-    paper_seconds = runner.elapsed
-    log(f"[{runner.elapsed:7.1f} s] the paper's cases and figures done; computed sections ...")
-    start = time.perf_counter()
-    causes = {i: causes_module.cause(c) for i, c in enumerate(claims, 1) if not c.holds}
-    figure, _ = causes_module.campbell_figure()
-    save_figure(figure, out / "campbell.png", dpi=90)
-    fundamentals = {loc: _fundamental(runner, loc) for loc in ("none", "A", "B")}
-    table, _, _ = causes_module.sensitivity(runner.devices, log, quick)
-    sections = Sections(
-        causes_module.modal_table_markdown(),
-        causes_module.mirror_markdown(fundamentals),
-        table,
-        time.perf_counter() - start,
-    )
+    try:
+        # every run first, longest first, the sensitivity's short ones last; then the figures.
+        # Drawing while runs went on was slower on two cores (90 and 81 s against 74 s,
+        # measured): the figures, the lattice fits and the tracing all need the GIL
+        runner.prefetch(cases, [*tasks, *probes])
+        log(f"[{runner.elapsed:7.1f} s] every run done; drawing the figures")
+        claims: list[Claim] = []
+        for fig in FIGURES:
+            figure, rows = fig.draw(runner)
+            if figure is not None:
+                save_figure(figure, out / f"{fig.name}.png", dpi=fig.dpi)
+            claims += rows
+        paper_seconds = runner.elapsed
+        log(f"[{runner.elapsed:7.1f} s] the paper's cases and figures done; computed sections ...")
+        start = time.perf_counter()
+        causes = {i: causes_module.cause(c) for i, c in enumerate(claims, 1) if not c.holds}
+        figure, _ = causes_module.campbell_figure()
+        save_figure(figure, out / "campbell.png", dpi=90)
+        fundamentals = {loc: _fundamental(runner, loc) for loc in ("none", "A", "B")}
+        jobs = causes_module.sensitivity_jobs(quick)
+        table, _ = causes_module.sensitivity_table(jobs, [runner.task(t.name) for t in probes])
+        sections = Sections(
+            causes_module.modal_table_markdown(),
+            causes_module.mirror_markdown(fundamentals),
+            table,
+            time.perf_counter() - start,
+        )
+    except BaseException:
+        runner.close(cancel=True)
+        raise
+    runner.close()
     report = write_report(out, claims, quick, runner, sections, causes)
     log(
         f"[{runner.elapsed:7.1f} s] paper's cases and figures {paper_seconds:.0f} s, computed "
-        f"sections {sections.seconds:.0f} s"
+        f"sections after them {sections.seconds:.0f} s"
     )
     log(f"[{runner.elapsed:7.1f} s] wrote {report}")
     return report

@@ -22,16 +22,15 @@ from .. import modal
 from ..params import paper_parameters, replace
 from ..simulate import simulate
 from .figures import BEARING, Claim
-from .runner import CHANNEL, SENSITIVITY_PROTOCOL, parallel_map
+from .runner import CHANNEL, SENSITIVITY_PROTOCOL, Task, layout_system, parallel_map
 
 STUDY_SPEEDS = (50.0, 100.0, 150.0, 200.0, 250.0)  # [rad/s] the speeds the paper's figures use
 SOURCE = "station_b_y"  # the defect's force enters at bearing B's station, mostly vertically
 
 
-@functools.cache
 def system(location: str, speed: float) -> tuple[modal.LinearSystem, modal.Modes]:
     """The study's machine (default parameters, ``location`` damper) linearised at ``speed``."""
-    return modal.system_modes(paper_parameters(sfd_location=location), speed)
+    return layout_system(location, speed)
 
 
 def receptance_from_b(location: str, speed: float, frequency_hz: float) -> float:
@@ -263,13 +262,10 @@ def _measure(job):
 SENSITIVITY_CASES = (("none", 100.0), ("none", 150.0), ("B", 100.0))
 
 
-def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dict, float]:
-    """Run every variant at the sensitivity cases (a 0.2 s transient, 0.5 s records; ``quick``:
-    0.1 s and 0.25 s, as the quick study's cases); returns (Markdown table, raw numbers, wall
-    time [s])."""
-    start = time.perf_counter()
+def sensitivity_jobs(quick: bool = False) -> list[tuple]:
+    """The sensitivity section's short runs: (variant or None, layout, speed [rad/s], quick)."""
     variants: list[Variant | None] = [None, *VARIANTS]
-    jobs = [
+    return [
         (v, loc, w, quick)
         for v in variants
         for loc, w in SENSITIVITY_CASES
@@ -277,10 +273,35 @@ def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dic
         # quick study leaves N alone (two compilations for a structure check)
         if not (v is not None and v.path == "bearing.n_balls" and (loc != "none" or quick))
     ]
+
+
+def sensitivity_tasks(quick: bool = False) -> list[Task]:
+    """:func:`sensitivity_jobs` as tasks for :meth:`Runner.start`, named ``sensitivity-<i>``."""
+    transient, at_least = SENSITIVITY_PROTOCOL[quick]
+    steps = (transient + at_least) / 1e-5
+    return [
+        Task(f"sensitivity-{i}", steps, functools.partial(_measure, job))
+        for i, job in enumerate(sensitivity_jobs(quick))
+    ]
+
+
+def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dict, float]:
+    """Run every variant at the sensitivity cases (a 0.2 s transient, 0.5 s records; ``quick``:
+    0.1 s and 0.25 s, as the quick study's cases); returns (Markdown table, raw numbers, wall
+    time [s])."""
+    start = time.perf_counter()
+    jobs = sensitivity_jobs(quick)
     log(f"        sensitivity: {len(jobs)} short runs")
     import jax
 
     results = parallel_map(_measure, jobs, list(devices or jax.local_devices()))
+    table, raw = sensitivity_table(jobs, results)
+    return table, raw, time.perf_counter() - start
+
+
+def sensitivity_table(jobs: list[tuple], results: list[dict]) -> tuple[str, dict]:
+    """The section's Markdown table and its raw numbers from the runs of ``jobs``."""
+    variants: list[Variant | None] = [None, *VARIANTS]
     table = {
         (j[0].name if j[0] else "default", j[1], j[2]): r
         for j, r in zip(jobs, results, strict=True)
@@ -319,7 +340,7 @@ def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dic
         + (", ".join(flips) if flips else "none")
         + ".",
     ]
-    return "\n".join(rows), table, time.perf_counter() - start
+    return "\n".join(rows), table
 
 
 __all__ = [
@@ -331,5 +352,8 @@ __all__ = [
     "modal_table_markdown",
     "receptance_from_b",
     "sensitivity",
+    "sensitivity_jobs",
+    "sensitivity_table",
+    "sensitivity_tasks",
     "system",
 ]

@@ -319,8 +319,8 @@ def _fig6_tasks(quick: bool, log) -> list[Task]:
 
 @register("fig06_multiple_solutions", lambda quick: [], tasks=_fig6_tasks)
 def fig06(runner: Runner):
-    cco, up, down, band = runner.tasks["fig6-rig"]
-    counts = runner.tasks["fig6-attractors"]
+    cco, up, down, band = runner.task("fig6-rig")
+    counts = runner.task("fig6-attractors")
     fig, ax = plots.new_figure()
     for w, sols in zip(cco.speeds, cco.solutions, strict=True):
         ax.plot([w] * len(sols), sols, ".", color="0.6", ms=3)

@@ -6,7 +6,7 @@ import functools
 import queue
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any, NamedTuple
 
 import jax
@@ -56,12 +56,25 @@ STUDY_LINES = (
 
 
 @functools.cache
+def layout_system(location: str, speed: float):
+    """(LinearSystem, Modes) of the study's machine (default parameters, ``location`` damper)
+    linearised at ``speed`` [rad/s]: the healthy system, so one per layout and speed."""
+    from .. import modal
+
+    return modal.system_modes(paper_parameters(sfd_location=location), float(speed))
+
+
+@functools.cache
 def case_transient(case: Case, rule: str = "settled") -> float:
-    """The transient [s] of a case: settled (jaxrotor.settling) or the paper's 500 periods."""
+    """The transient [s] of a case: settled (jaxrotor.settling, from the healthy layout's modes,
+    which the defect width does not change) or the paper's 500 periods."""
     from .. import settling
 
-    params = paper_parameters(sfd_location=case.location, defect_width=case.width)
-    return settling.transient(params, float(case.speed), rule).seconds
+    speed = float(case.speed)
+    if rule != "settled":
+        return settling.transient(paper_parameters(), speed, rule).seconds
+    _, found = layout_system(case.location, speed)
+    return settling.settled_after(settling.decay_rate_of(found, speed), speed).seconds
 
 
 def case_protocol(quick: bool, case: Case, rule: str = "settled") -> dict:
@@ -101,37 +114,62 @@ def _cluster_case(case: Case, quick: bool, rule: str = "settled") -> Run:
     return simulate_case(case, quick, rule)
 
 
+class DevicePool:
+    """Threads that run calls each under ``jax.default_device`` of a free device, as many at once
+    as there are devices (XLA releases the GIL while it computes, so Python work in the caller's
+    thread, such as drawing a figure, goes on meanwhile)."""
+
+    def __init__(self, devices):
+        self.devices = list(devices)
+        self._free: queue.SimpleQueue = queue.SimpleQueue()
+        for d in self.devices:
+            self._free.put(d)
+        self._pool = ThreadPoolExecutor(max_workers=max(len(self.devices), 1))
+
+    def _on_free_device(self, fn):
+        device = self._free.get()
+        try:
+            with jax.default_device(device):
+                return fn()
+        finally:
+            self._free.put(device)
+
+    def submit(self, fn: Callable[[], Any]) -> Future:
+        return self._pool.submit(self._on_free_device, fn)
+
+    def shutdown(self, cancel: bool = False) -> None:
+        """Stop the threads after the running calls (``cancel``: drop those not yet begun)."""
+        self._pool.shutdown(wait=True, cancel_futures=cancel)
+
+
 def parallel_map(fn, items, devices):
     """[fn(item) for item in items], each call run under ``jax.default_device`` of a free device,
     as many at once as there are devices (XLA releases the GIL while it computes)."""
     items = list(items)
     if len(devices) <= 1 or len(items) <= 1:
         return [fn(item) for item in items]
-    free = queue.SimpleQueue()
-    for d in devices:
-        free.put(d)
-
-    def on_free_device(item):
-        device = free.get()
-        try:
-            with jax.default_device(device):
-                return fn(item)
-        finally:
-            free.put(device)
-
-    with ThreadPoolExecutor(max_workers=len(devices)) as pool:
-        return list(pool.map(on_free_device, items))
+    pool = DevicePool(devices)
+    try:
+        futures = [pool.submit(functools.partial(fn, item)) for item in items]
+        return [f.result() for f in futures]
+    finally:
+        pool.shutdown()
 
 
 class Runner:
-    """Runs and caches the study's cases; :meth:`prefetch` runs a plan of them concurrently, one
-    per device (``jaxrotor reproduce`` gives the CPU one device per core), longest first.
+    """Runs and caches the study's cases; :meth:`start` begins a plan of them and of other tasks
+    on threads, one per device (``jaxrotor reproduce`` gives the CPU one device per core), in
+    the order given, and returns at once; :meth:`run` and :meth:`task` wait for what they read.
+    :meth:`prefetch` starts a plan and waits for all of it.
 
     Each case starts from the static equilibrium; its transient is ``transient`` ('settled',
     :mod:`jaxrotor.settling`, or 'paper': 500 shaft periods); its record resolves the defect's
     lattice with the settled transient (:func:`jaxrotor.lattice.resolving_record`, 90 shaft
     periods) and is 1 s with the paper's (``quick``: 0.25 s, structure, not physics), in whole
-    shaft periods with f_i within 0.05 bin of a bin.
+    shaft periods with f_i within 0.05 bin of a bin. Each case runs alone on its device:
+    batching same-speed cases with ``vmap`` lowered the cost per trajectory on an idle core (3.5
+    against 4.4 us per step for 3) but made the whole study slower with both cores busy (4 min
+    49 s against 4 min 18 s, measured).
     """
 
     def __init__(
@@ -142,12 +180,14 @@ class Runner:
         client=None,
         transient: str = "settled",
     ):
-        self.quick, self.log, self.start = quick, log, time.perf_counter()
+        self.quick, self.log, self.start_time = quick, log, time.perf_counter()
         self.transient = transient
         self.client = client  # a Dask client: the cases run as tasks on its workers
         self.runs: dict[Case, Run] = {}
         self.tasks: dict[str, Any] = {}
+        self._pending: dict[Any, Future] = {}  # started, not yet read: Case or task name
         self.devices = list(devices) if devices is not None else jax.local_devices()
+        self._pool: DevicePool | None = None
         self.outside_plan: list[Case] = []  # cases a figure read that the plan did not list
 
     def protocol(self, case: Case) -> dict:
@@ -165,31 +205,70 @@ class Runner:
 
     def _logged(self, case: Case, note: str) -> None:
         self.log(
-            f"[{time.perf_counter() - self.start:7.1f} s] SFD {case.location:4s} "
+            f"[{self.elapsed:7.1f} s] SFD {case.location:4s} "
             f"{case.speed:6.1f} rad/s  L = {case.width * 1e3:.2f} mm  ({note})"
         )
 
+    def start(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
+        """Begin the ``cases`` not yet cached or started, then the ``tasks``, in that order, on
+        the devices' threads; returns at once (with a Dask client: runs the cases there and
+        returns when they are done)."""
+        self.start_plan([*(Case(*c) for c in cases), *tasks])
+
+    def start_plan(self, plan: Iterable[Case | Task]) -> None:
+        """:meth:`start` with cases and tasks in one order (e.g. the order a report reads them)."""
+        plan = list(plan)
+        todo = [
+            c
+            for c in dict.fromkeys(item for item in plan if isinstance(item, Case))
+            if c not in self.runs and c not in self._pending
+        ]
+        if self.client is not None and todo:
+            self._prefetch_on_cluster(todo, [t for t in plan if isinstance(t, Task)])
+            return
+        if self._pool is None:
+            self._pool = DevicePool(self.devices)
+        for item in plan:
+            if isinstance(item, Case):
+                if item in todo and item not in self._pending:
+                    self._pending[item] = self._pool.submit(functools.partial(self._simulate, item))
+            elif item.name not in self.tasks and item.name not in self._pending:
+                self._pending[item.name] = self._pool.submit(item.run)
+
     def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
         """Run the ``cases`` not yet cached and the ``tasks``, spread over the devices, longest
-        first.
+        first, and wait for them."""
+        cases = sorted(dict.fromkeys(Case(*c) for c in cases), key=lambda c: -self.rk4_steps(c))
+        tasks = sorted(tasks, key=lambda t: -t.rk4_steps)
+        self.start(cases, tasks)
+        self.wait()
 
-        Each case runs alone on its device: batching same-speed cases with ``vmap`` lowered the
-        cost per trajectory on an idle core (3.5 against 4.4 us per step for 3) but made the
-        whole study slower with both cores busy (4 min 49 s against 4 min 18 s, measured).
-        """
-        todo = [c for c in dict.fromkeys(Case(*c) for c in cases) if c not in self.runs]
-        if self.client is not None and todo:
-            self._prefetch_on_cluster(todo, tasks)
-            return
-        jobs = [(self.rk4_steps(c), c, lambda c=c: self._simulate(c)) for c in todo]
-        jobs += [(t.rk4_steps, t.name, t.run) for t in tasks if t.name not in self.tasks]
-        jobs.sort(key=lambda job: -job[0])
-        results = parallel_map(lambda job: job[2](), jobs, self.devices)
-        for (_, key, _), value in zip(jobs, results, strict=True):
-            if isinstance(key, Case):
-                self.runs[key] = value
-            else:
-                self.tasks[key] = value
+    def wait(self) -> None:
+        """Wait for everything started."""
+        for key in list(self._pending):
+            self._collect(key)
+
+    def _collect(self, key):
+        value = self._pending.pop(key).result()
+        if isinstance(key, Case):
+            self.runs[key] = value
+        else:
+            self.tasks[key] = value
+        return value
+
+    def task(self, name: str):
+        """The result of the task ``name`` (waiting for it if it runs)."""
+        return self._collect(name) if name in self._pending else self.tasks[name]
+
+    def close(self, cancel: bool = False) -> None:
+        """Stop the threads: after everything started, or (``cancel``, on an error or an
+        interrupt) after the calls already running."""
+        if self._pool is not None:
+            self._pool.shutdown(cancel)
+            self._pool = None
+        if cancel:
+            self._pending.clear()
+        self.wait()
 
     def _prefetch_on_cluster(self, todo: list[Case], tasks: Iterable[Task]) -> None:
         """The cases as Dask tasks (longest first), the other computations here meanwhile."""
@@ -210,8 +289,11 @@ class Runner:
             self._logged(case, "on the cluster")
 
     def run(self, location: str = "none", speed: float = 100.0, width: float = 1e-3) -> Run:
-        """The cached run of a case (simulated now, and counted outside the plan, if missing)."""
+        """The run of a case: cached, waited for if started, or simulated now (and counted
+        outside the plan)."""
         case = Case(location, float(speed), float(width))
+        if case in self._pending:
+            return self._collect(case)
         if case not in self.runs:
             self.outside_plan.append(case)
             self.runs[case] = self._simulate(case)
@@ -219,4 +301,4 @@ class Runner:
 
     @property
     def elapsed(self) -> float:
-        return time.perf_counter() - self.start
+        return time.perf_counter() - self.start_time
