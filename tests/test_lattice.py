@@ -90,6 +90,51 @@ def test_family_lines_name_each_lattice_point_once():
         lattice.family_lines(BEARING, speed, ("cage",), 400.0, 1, 1)
 
 
+def _family_lines_by_loops(bearing, speed, kinds, f_max, sidebands, compliance, extra=()):
+    """family_lines written as the plain loops over every combination (an independent
+    reference for the vectorised listing): each lattice point once, named by its lowest order,
+    the first listed of equal orders, sorted by frequency."""
+    from jaxrotor.analysis import Line
+
+    c = analysis.characteristic_frequencies(bearing, speed)
+    base = [float(v) for v in (c.ball_pass_inner, c.shaft, c.ball_pass_outer, c.ball_spin, c.cage)]
+    reach = f_max + sidebands * base[1] + compliance * base[2]
+    ms, ks = range(-sidebands, sidebands + 1), range(-compliance, compliance + 1)
+    grid = [Line(m=m, k=k) for k in ks for m in ms]
+    if "inner" in kinds:
+        grid += [Line(n, m, k) for n in range(1, int(reach / base[0]) + 2) for k in ks for m in ms]
+    if "outer" in kinds or not kinds:
+        grid += [Line(m=m, k=k) for k in range(int(reach / base[2]) + 2) for m in ms]
+    if "ball" in kinds:
+        one = range(-min(sidebands, 1), min(sidebands, 1) + 1)
+        grid += [
+            Line(m=m, k=k, b=b, c=cc)
+            for b in range(1, int(reach / base[3]) + 2)
+            for k in ks
+            for cc in ms
+            for m in one
+        ]
+    best: dict = {}
+    for line in [*grid, *extra]:
+        f = sum(coef * fb for coef, fb in zip(line, base, strict=True))
+        if f < 0:
+            line, f = Line(*(-v for v in line)), -f
+        if not (1e-9 * base[1] < f <= f_max):
+            continue
+        key = lattice.line_key(line, bearing.n_balls)
+        if key not in best or line.order < best[key][1].order:
+            best[key] = (f, line)
+    return sorted(best.values(), key=lambda fl: fl[0])
+
+
+@pytest.mark.parametrize("kinds", [("inner",), ("outer",), ("ball",), (), ("inner", "ball")])
+def test_family_lines_equal_the_plain_loops(kinds):
+    extra = [analysis.Line(2, -2), analysis.Line(0, 3, 1), analysis.Line(1, 1, 0, 1, 0)]
+    for speed, (m, k) in [(50.0, (0, 0)), (150.0, (2, 1)), (333.0, (6, 4))]:
+        want = _family_lines_by_loops(BEARING, speed, kinds, 3000.0, m, k, extra)
+        assert lattice.family_lines(BEARING, speed, kinds, 3000.0, m, k, extra) == want
+
+
 def test_a_synthetic_lattice_is_recovered_with_orders_from_the_data():
     """Lines n f_i + k Nf_cage + m f (|m| <= 2, |k| <= 1) with random amplitudes, 1 % noise."""
     speed, fs = 150.0, 5_000.0
