@@ -294,3 +294,48 @@ def test_cli_defect_flags(tmp_path, capsys):
     code = cli.main([*argv[:1], "--defect", "ball,ball=12", "--out", str(tmp_path / "y")])
     err = capsys.readouterr().err
     assert code == 2 and "defect.ball" in err
+
+
+# ----------------------------------------------------------------------------- the components
+
+
+def test_each_kind_is_a_registered_component_and_an_unknown_one_is_an_error():
+    from jaxrotor import choices, defects, lattice, params
+
+    assert tuple(defects.KINDS) == choices.DEFECT_KINDS
+    for name in ("cage", "Inner", None):
+        with pytest.raises(jaxrotor.ParameterError, match="allowed"):
+            defects.kind(name)  # pyright: ignore[reportArgumentType]
+    bad = dataclasses.replace(P, defect=dataclasses.replace(P.defect, kind="cage"))
+    with pytest.raises(jaxrotor.ParameterError, match="kind"):
+        params.validate(bad)
+    with pytest.raises(jaxrotor.ParameterError, match="allowed"):
+        lattice.family_lines(B, 100.0, ("cage",), 500.0, 1, 1)
+    with pytest.raises(jaxrotor.ParameterError, match="allowed"):
+        analysis.candidate_lines(B, 100.0, 500.0, kinds=("cage",))
+
+
+def test_each_kinds_strike_line_and_turn_rate_are_the_textbook_ones():
+    """BPFI = N f/2 (1 + g), BPFO = N f/2 (1 - g), BSF = d_m/(2 D) (1 - g^2) f, g = D/d_m
+    (radial contact), written out here; a ball's pit strikes twice per spin."""
+    from jaxrotor import defects
+
+    speed = 137.0
+    f = speed / (2 * math.pi)
+    g = B.ball_diameter / B.pitch_diameter
+    bsf = B.pitch_diameter / (2 * B.ball_diameter) * (1 - g * g) * f
+    want = {"inner": B.n_balls * f / 2 * (1 + g), "outer": B.n_balls * f / 2 * (1 - g)}
+    want["ball"] = 2 * bsf
+    for name, kind in defects.KINDS.items():
+        line = analysis.Line(*kind.strike_line)
+        assert float(line.frequency(B, speed)) == pytest.approx(want[name], rel=1e-12)
+    turn = {name: float(k.turn_ratio(B)) for name, k in defects.KINDS.items()}
+    assert turn == pytest.approx({"inner": 1.0, "outer": 0.0, "ball": bsf / f}, rel=1e-12)
+    assert defects.kind("outer").default_initial_angle == pytest.approx(-math.pi / 2)
+
+
+def test_a_kinds_window_radius_is_the_surface_it_lies_on():
+    from jaxrotor import defects
+
+    radius = {name: float(k.window_radius(B)) for name, k in defects.KINDS.items()}
+    assert radius == pytest.approx({"inner": R_IN, "outer": R_OUT, "ball": RB}, rel=1e-12)

@@ -267,14 +267,12 @@ def candidate_lines(
     - 'outer': k N f_cage + m f (BPFO, its harmonics, the unbalance's sidebands, |m| <= 2);
     - 'ball': b f_b + c f_cage (BSF and its harmonics, the cage's sidebands, |c| <= 2).
     """
+    from . import defects
+
     grid = [Line(m=m) for m in range(1, max_m + 1)]
-    if "inner" in kinds:
-        grid += [Line(n, m) for n in range(1, max_n + 1) for m in range(-max_m, max_m + 1)]
     grid += [Line(k=k) for k in range(1, vc_harmonics + 1)]
-    if "outer" in kinds:
-        grid += [Line(m=m, k=k) for k in range(1, max_n + 1) for m in range(-2, 3)]
-    if "ball" in kinds:
-        grid += [Line(b=b, c=c) for b in range(1, 2 * max_n + 1) for c in range(-2, 3)]
+    for kind in dict.fromkeys(kinds):  # each kind's own grid (jaxrotor.defects)
+        grid += [Line(*row) for row in defects.kind(kind).label_candidates(max_n, max_m)]
     lines = []
     for line in grid:
         freq = float(line.frequency(bearing, speed))

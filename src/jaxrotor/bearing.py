@@ -27,6 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import ArrayLike
 
+from . import defects as defect_kinds
 from .contact import FILM_LOAD_EXPONENT, ContactLaw, ball_load, make_contact_law
 from .params import BearingParams, DefectParams
 
@@ -270,25 +271,16 @@ def spin_ratio(b: BearingParams):
     return 0.5 * b.pitch_diameter / b.ball_diameter * (1.0 - gamma**2)
 
 
-def _cap_drop(rb, half_chord):
-    """r - sqrt(r^2 - e^2) [m]: how far a circle of radius r sinks between two edges e apart
-    from its centre line (the sagitta)."""
-    return rb - jnp.sqrt(rb**2 - half_chord**2)
-
-
 def _window_radius(b: BearingParams, kind: str):
-    """The radius [m] on which a defect's chord is measured: the inner raceway, the outer
-    raceway or the ball."""
-    if kind == "inner":
-        return inner_raceway_radius(b)
-    if kind == "outer":
-        return outer_raceway_radius(b)
-    return 0.5 * b.ball_diameter
+    """The radius [m] on which a defect's chord is measured (the kind's: the inner raceway, the
+    outer raceway or the ball)."""
+    return defect_kinds.kind(kind).window_radius(b)
 
 
 def defect_drop(b: BearingParams, kind: str, half_chord, contact: str = "inner"):
     """Extra radial freedom [m] of a ball over a defect whose edges are ``half_chord`` [m] from
-    its centre line (L/2 for the paper's rectangular window), uncapped (docs/model.md §9).
+    its centre line (L/2 for the paper's rectangular window), uncapped (docs/model.md §9): the
+    kind's (:mod:`jaxrotor.defects`).
 
     - inner race (the paper's Eq. 13 as corrected): the ball sinks between the edges,
       r_b - sqrt(r_b^2 - e^2); the raceway's own curvature is left out, as in the paper;
@@ -299,13 +291,7 @@ def defect_drop(b: BearingParams, kind: str, half_chord, contact: str = "inner")
       race's expression on the concave one.
     All are L^2/(8 R_x) to first order, R_x the contact's rolling radius, except the paper's.
     """
-    rb = 0.5 * b.ball_diameter
-    drop = _cap_drop(rb, half_chord)
-    if kind == "outer" or (kind == "ball" and contact == "outer"):
-        drop = drop - _cap_drop(outer_raceway_radius(b), half_chord)
-    elif kind == "ball":
-        drop = drop + _cap_drop(inner_raceway_radius(b), half_chord)
-    return drop
+    return defect_kinds.kind(kind).drop(b, half_chord, contact)
 
 
 def defect_max_depth(b: BearingParams, d: DefectParams):
@@ -355,7 +341,7 @@ class DefectGeometry:
 
 def defect_geometry(b: BearingParams, d: DefectParams) -> DefectGeometry:
     """The per-run constants of defect ``d`` on bearing ``b``."""
-    turn = {"inner": 1.0, "outer": 0.0}.get(d.kind)
+    kind = defect_kinds.kind(d.kind)
     hw = 0.5 * d.width
     return DefectGeometry(
         half_width=hw,
@@ -363,7 +349,7 @@ def defect_geometry(b: BearingParams, d: DefectParams) -> DefectGeometry:
         depth_cap=d.depth,
         initial_cos=jnp.cos(d.initial_angle),
         initial_sin=jnp.sin(d.initial_angle),
-        turn_ratio=spin_ratio(b) if turn is None else jnp.asarray(turn),
+        turn_ratio=kind.turn_ratio(b),
         drop_inner=jnp.minimum(defect_drop(b, d.kind, hw, "inner"), d.depth),
         drop_outer=jnp.minimum(defect_drop(b, d.kind, hw, "outer"), d.depth),
         profile=d.profile,
@@ -390,18 +376,19 @@ def defect_depth_under_balls(b: BearingParams, geom: DefectGeometry, cos_rel, si
     ``smooth``: the contact follows the defect's edges: the drop of :func:`defect_drop` for the
     nearer edge at L/2 - |s|, continuous, the full drop at the centre.
     """
+    both = defect_kinds.kind(geom.kind).meets_both_races  # a ball's pit; else a race defect
     chord = geom.window_radius * jnp.abs(sin_rel)
     inside = chord < geom.half_width
     facing_out = cos_rel > 0.0
-    if geom.kind != "ball":
+    if not both:
         inside = inside & facing_out
     if geom.profile == "rectangular":
         drop_in, drop_out = geom.drop_inner, geom.drop_outer
     else:
         edge = jnp.where(inside, geom.half_width - chord, 0.0)
         drop_in = _smooth_drop(b, geom, edge, "inner")
-        drop_out = drop_in if geom.kind != "ball" else _smooth_drop(b, geom, edge, "outer")
-    drop = drop_in if geom.kind != "ball" else jnp.where(facing_out, drop_out, drop_in)
+        drop_out = _smooth_drop(b, geom, edge, "outer") if both else drop_in
+    drop = jnp.where(facing_out, drop_out, drop_in) if both else drop_in
     return jnp.where(inside, drop, 0.0)
 
 
@@ -436,23 +423,18 @@ def turning_angles(b: BearingParams, defects, shaft_angle):
     angle phi, the cage angle theta_0 + (omega_c/omega) phi (Eq. 16), and the turned angle
     (BSF/f) phi of each of the k ball defects (in the order of ``defects``)."""
     cage = b.initial_cage_angle + cage_speed_ratio(b) * shaft_angle
-    turned = [g.turn_ratio * shaft_angle for g in defects if g.kind == "ball"]
+    turned = [g.turn_ratio * shaft_angle for g in defects if defect_kinds.kind(g.kind).own_angle]
     return jnp.stack([jnp.asarray(a, dtype=float) for a in (shaft_angle, cage, *turned)])
 
 
 def kinematics_from_trig(b: BearingParams, defects, cos, sin) -> BearingKinematics:
     """:func:`kinematics` from the cos and sin of :func:`turning_angles` (no trig here)."""
-    angles, ball = [], 2
+    angles, own = [], 2  # the kinds with an angle of their own follow the shaft and the cage
     for g in defects:
-        c0, s0 = g.initial_cos, g.initial_sin
-        if g.kind == "inner":  # theta_d0 + phi
-            angles.append((cos[0] * c0 - sin[0] * s0, sin[0] * c0 + cos[0] * s0))
-        elif g.kind == "outer":
-            angles.append((jnp.asarray(c0), jnp.asarray(s0)))
-        else:  # psi_0 + (BSF/f) phi, by angle addition from the pit's start
-            ct, st = cos[ball], sin[ball]
-            angles.append((ct * c0 - st * s0, st * c0 + ct * s0))
-            ball += 1
+        kind = defect_kinds.kind(g.kind)
+        turned = (cos[own], sin[own]) if kind.own_angle else (None, None)
+        angles.append(kind.angle(g.initial_cos, g.initial_sin, cos[0], sin[0], *turned))
+        own += kind.own_angle
     return BearingKinematics(cos[1], sin[1], cos[0], sin[0], tuple(angles))
 
 
@@ -477,14 +459,8 @@ def defect_depths(b: BearingParams, defects, kin: BearingKinematics, station: st
     for g, (cd, sd) in zip(defects, kin.defects, strict=True):
         if g.bearing != station:
             continue
-        if g.kind == "ball":
-            depth = defect_depth_under_balls(b, g, cd, sd)
-            depth = jnp.where(jnp.arange(b.n_balls) == g.ball, depth, 0.0)
-        else:
-            cos_rel = cos_j * cd + sin_j * sd
-            sin_rel = sin_j * cd - cos_j * sd
-            depth = defect_depth_under_balls(b, g, cos_rel, sin_rel)
-        total = total + depth
+        kind = defect_kinds.kind(g.kind)
+        total = total + kind.depths(b, g, cd, sd, cos_j, sin_j, defect_depth_under_balls)
     return total
 
 

@@ -19,9 +19,10 @@ from typing import NamedTuple
 import numpy as np
 
 from . import diagnosis as dg
+from .choices import DEFECT_KINDS
 from .errors import ParameterError
 
-KINDS = ("inner", "outer", "ball")
+KINDS = DEFECT_KINDS  # the model's defect kinds (jaxrotor.defects)
 FLOOR_DB = -40.0  # a line more than 40 dB under the strongest counts as absent
 
 

@@ -36,7 +36,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import defects as defect_kinds
 from .analysis import Line, characteristic_frequencies
+from .defects import line_grid
 from .errors import CallError, ParameterError
 
 GUARD_BINS = 12  # a segment's bins reach this far past its lines; lines this far past them count
@@ -389,11 +391,9 @@ def family_lines(
 def _checked(kinds: Sequence[str]) -> tuple[str, ...]:
     """The defect kinds whose families to list ('outer' for none: a healthy bearing's varying
     compliance over the band); an unknown kind is an error."""
-    from .choices import DEFECT_KINDS
-
-    unknown = [k for k in kinds if k not in DEFECT_KINDS]
+    unknown = [k for k in kinds if k not in defect_kinds.KINDS]
     if unknown:
-        raise ParameterError(f"defect kinds {unknown}; allowed: {DEFECT_KINDS}")
+        raise ParameterError(f"defect kinds {unknown}; allowed: {tuple(defect_kinds.KINDS)}")
     return tuple(kinds) or ("outer",)
 
 
@@ -410,14 +410,12 @@ def _lattice(bearing, speed, kinds, f_max, sidebands, compliance, extra=()):
     reach = f_max + sidebands * base[1] + compliance * base[2]
     ms = range(-sidebands, sidebands + 1)
     ks = range(-compliance, compliance + 1)
-    parts = [_grid(k=ks, m=ms)]
-    if "inner" in kinds:
-        parts.append(_grid(n=range(1, int(reach / base[0]) + 2), k=ks, m=ms))
-    if "outer" in kinds:
-        parts.append(_grid(k=range(int(reach / base[2]) + 2), m=ms))
-    if "ball" in kinds:
-        one = range(-min(sidebands, 1), min(sidebands, 1) + 1)
-        parts.append(_grid(b=range(1, int(reach / base[3]) + 2), k=ks, c=ms, m=one))
+    parts = [line_grid(k=ks, m=ms)]  # the shaft and the varying compliance, for every kind
+    parts += [
+        kind.lattice_rows(reach, base, sidebands, compliance)
+        for name, kind in defect_kinds.KINDS.items()
+        if name in kinds
+    ]
     parts.append(np.array(list(extra), dtype=np.int64).reshape(-1, 5))
     grid = np.concatenate(parts)
     f = np.zeros(len(grid))
@@ -446,17 +444,6 @@ def _codes(keys: np.ndarray) -> np.ndarray:
     """Line keys (rows of three integers, each within +-2**20) as one int64 each."""
     shifted = keys.astype(np.int64) + (1 << 20)
     return (shifted[:, 0] << 42) | (shifted[:, 1] << 21) | shifted[:, 2]
-
-
-def _grid(**ranges: range) -> np.ndarray:
-    """Rows (n, m, k, b, c) of every combination of the ``ranges`` (by name; absent: 0), the
-    first named slowest: the order in which :func:`family_lines` lists (and, among lines of
-    equal order, names) the lattice points."""
-    axes = np.meshgrid(*ranges.values(), indexing="ij")
-    grid = np.zeros((axes[0].size, 5), dtype=np.int64)
-    for name, axis in zip(ranges, axes, strict=True):
-        grid[:, "nmkbc".index(name)] = axis.ravel()
-    return grid
 
 
 class _OrderSearch:
@@ -639,10 +626,9 @@ def closest_pair_hz(bearing, speed: float, kinds: Sequence[str] = ("inner",)) ->
     keys = np.stack([grid[:, 0] * n_balls + grid[:, 1], n_balls * (grid[:, 2] - grid[:, 0])], -1)
     distinct = np.any(keys != 0, axis=1)
     best = float(np.min(np.abs(freqs[distinct])))
-    if "ball" in kinds:
-        spin = float(c.ball_spin) * np.arange(-4, 5)[:, None] + float(c.cage) * np.arange(-4, 5)
-        near = np.abs(spin.ravel()[:, None] + freqs[None, :]).ravel()
-        best = min(best, float(np.min(near[near > 1e-9 * base[1]])))
+    every = [float(v) for v in (c.ball_pass_inner, c.shaft, c.ball_pass_outer, c.ball_spin, c.cage)]
+    for name in _checked(kinds):
+        best = min(best, defect_kinds.kind(name).closest_extra(every, freqs))
     return best
 
 

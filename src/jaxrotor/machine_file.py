@@ -71,6 +71,7 @@ from pathlib import Path
 from typing import Any
 
 from . import catalogue
+from .choices import DEFECT_KINDS
 from .components import (
     GROUND,
     BallBearing,
@@ -173,7 +174,7 @@ _NUM = {
 _CHOICES = {
     ("ball", "contact_law"): ("hertz", "ehl"),
     ("ball", "ehl_table"): ("fine", "coarse"),
-    ("defect", "kind"): ("inner", "outer", "ball"),
+    ("defect", "kind"): DEFECT_KINDS,
     ("defect", "profile"): ("rectangular", "smooth"),
     ("damper", "film"): ("pi", "full"),
     ("bearing", "type"): ("linear", "ball"),

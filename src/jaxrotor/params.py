@@ -236,6 +236,15 @@ def defect_kinds(params: SystemParams) -> tuple[str, ...]:
     return tuple(dict.fromkeys(d.kind for d in all_defects(params)))
 
 
+def _default_initial_angle(kind: str) -> float:
+    """A defect's angle at phi = 0 [rad] when none is given: its kind's (the outer race's at
+    the bottom of the load zone; 0 for an unknown kind, which validation names)."""
+    from . import defects
+
+    known = defects.KINDS.get(kind)
+    return known.default_initial_angle if known is not None else 0.0
+
+
 def paper_parameters(
     *,
     sfd_location: str = "none",
@@ -302,7 +311,7 @@ def paper_parameters(
         defect=DefectParams(
             width=defect_width,
             depth=math.inf,
-            initial_angle=-0.5 * math.pi if defect_kind == "outer" else 0.0,
+            initial_angle=_default_initial_angle(defect_kind),
             profile=defect_profile,
             kind=defect_kind,
             bearing=defect_bearing,

@@ -41,16 +41,13 @@ def fault_cursors(bearing, speed, orders: int = 4, sidebands: int = 2, kinds=("i
     :func:`plot_spectrum`'s ``cursors``: n f_i +- m f (inner race), k Nf_cage +- m f (outer
     race), 2b f_b +- c f_cage (a ball's pit, twice per spin), n, k, b = 1..``orders``,
     m, c = 0..``sidebands``."""
+    from . import defects
+
     out = {}
     for n in range(1, orders + 1):
         for m in range(-sidebands, sidebands + 1):
-            lines = {
-                "inner": analysis.Line(n, m),
-                "outer": analysis.Line(k=n, m=m),
-                "ball": analysis.Line(b=2 * n, c=m),
-            }
             for kind in kinds:
-                line = lines[kind]
+                line = analysis.Line(*defects.kind(kind).cursor(n, m))
                 out[line.label] = float(line.frequency(bearing, speed))
     return out
 
@@ -58,9 +55,11 @@ def fault_cursors(bearing, speed, orders: int = 4, sidebands: int = 2, kinds=("i
 def fault_base_frequency(bearing, speed, kinds=("inner",)) -> float:
     """[Hz] of the lowest fault line of the defect ``kinds`` (f_i, Nf_cage, 2 f_b): the scale of
     a spectrum's axis and band."""
-    fr = analysis.fault_frequencies(bearing, speed)
-    base = {"inner": fr["f_i"], "outer": fr["Nf_cage"], "ball": 2 * fr["f_b"]}
-    return max(base[k] for k in kinds)
+    from . import defects
+
+    return max(
+        float(analysis.Line(*defects.kind(k).strike_line).frequency(bearing, speed)) for k in kinds
+    )
 
 
 def _place_labels(ax, peaks, f_max, log):

@@ -29,7 +29,7 @@ import numpy as np
 
 from . import damper as sfd_model
 from . import rotor, runtime
-from .bearing import STATIC_CONTACT_PRESSURE, characteristic_frequencies, static_load_capacity
+from .bearing import STATIC_CONTACT_PRESSURE, static_load_capacity
 from .choices import INITIAL_STATES, PROTOCOL
 from .errors import CallError, InvalidStart, SimulationDiverged
 from .integrate import integrate
@@ -235,22 +235,20 @@ RESOLVED_LINE_ORDER = 3  # n of n f_i
 MIN_STEPS_PER_PERIOD = 20
 # the journal resting this close to the damper wall (eccentricity ratio) is implausible
 NEAR_WALL_ECCENTRICITY = 0.9
-_DEFECT_LINES = {"inner": ("f_i", 1), "outer": ("Nf_cage", 1), "ball": ("f_b", 2)}
 
 
 def resolved_line(params: SystemParams, speed) -> tuple[str, float]:
     """The highest line :func:`check_resolution` guarantees, (label, frequency [Hz]): 3 f_i for
     the paper's inner-race defect, the largest of 3 f_i, 3 Nf_cage, 6 f_b over the defect kinds."""
-    freqs = characteristic_frequencies(params.bearing, float(speed))
-    by_symbol = {"f_i": freqs.ball_pass_inner, "Nf_cage": freqs.ball_pass_outer}
-    by_symbol["f_b"] = freqs.ball_spin
+    from . import defects
+    from .analysis import Line
+
     best = ("", -1.0)
-    for kind in defect_kinds(params):
-        symbol, strikes = _DEFECT_LINES[kind]
-        order = RESOLVED_LINE_ORDER * strikes
-        f = order * float(by_symbol[symbol])
+    for kind in defect_kinds(params):  # RESOLVED_LINE_ORDER strikes of each kind's defect
+        line = Line(*(RESOLVED_LINE_ORDER * v for v in defects.kind(kind).strike_line))
+        f = float(line.frequency(params.bearing, float(speed)))
         if f > best[1]:
-            best = (f"{order}{symbol}", f)
+            best = (line.label, f)
     return best
 
 

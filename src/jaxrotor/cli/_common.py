@@ -274,7 +274,10 @@ def parse_defect(spec: str, width: float, profile: str):
             f"--defect = {spec!r}: allowed KIND[@BEARING] with KIND one of {DEFECT_KINDS} and "
             f"BEARING one of {BEARINGS}, e.g. 'outer' or 'ball@A,width=5e-4'"
         )
-    values = {"width": width, "depth": math.inf, "angle": -0.5 * math.pi if kind == "outer" else 0}
+    from .. import defects
+
+    values = {"width": width, "depth": math.inf}
+    values["angle"] = defects.kind(kind).default_initial_angle
     values["ball"] = 0
     for pair in pairs:
         key, sep, text = pair.partition("=")
