@@ -199,3 +199,27 @@ def test_film_model_is_validated():
     p = jaxrotor.paper_parameters(sfd_location="B")
     with pytest.raises(jaxrotor.ParameterError, match=r"damper\.film"):
         jaxrotor.validate(jaxrotor.replace(p, "damper.film", "quarter"))
+
+
+@pytest.mark.parametrize("film", ["pi", "full"])
+@pytest.mark.parametrize("eps", [0.2, 0.7])
+def test_each_film_models_orbit_forces_are_its_own_force_on_the_orbit(film, eps):
+    """The closed forms a CCO analysis uses (jump) are the film model's force at that state,
+    with K = mu R l^3 / c^2 (the full film: no radial force)."""
+    sfd = jaxrotor.replace(SFD, "film", film)
+    model = damper.film_model(sfd)
+    whirl, c = 80.0, sfd.radial_clearance
+    fx, fy = damper.squeeze_film_force(sfd, eps * c, 0.0, 0.0, whirl * eps * c)
+    f_r, f_t = model.circular_orbit_forces(damper.force_coefficient(sfd), whirl, eps)
+    np.testing.assert_allclose([fx, fy], [f_r, f_t], rtol=1e-11, atol=1e-300)
+    if film == "full":
+        assert f_r == 0.0
+
+
+def test_the_film_models_are_components_and_an_unknown_one_is_an_error():
+    from jaxrotor import choices
+
+    assert tuple(damper.FILMS) == choices.FILM_MODELS
+    assert {name: f.share for name, f in damper.FILMS.items()} == {"pi": 0.5, "full": 1.0}
+    with pytest.raises(jaxrotor.ParameterError, match=r"damper\.film.*allowed"):
+        damper.film_model(jaxrotor.replace(SFD, "film", "quarter"))

@@ -30,6 +30,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .choices import FILM_MODELS
 from .errors import JournalAtClearance, ParameterError
 from .params import DamperParams
 
@@ -75,11 +76,104 @@ def full_film_integrals(eps) -> SommerfeldIntegrals:
     """The Sommerfeld integrals over the whole film [0, 2 pi] (no cavitation):
     I_1 = pi (1 + 2 eps^2) / (1 - eps^2)^{5/2}, I_2 = 0, I_3 = pi / (1 - eps^2)^{3/2}; linear in
     the velocity, and twice the mean of the pi-film's over the film's position theta_1."""
-    q2 = 1.0 - eps * eps
+    return full_film_integrals_of_square(eps * eps)
+
+
+def full_film_integrals_of_square(e2) -> SommerfeldIntegrals:
+    """:func:`full_film_integrals` from eps^2 (smooth in the position at the centre, where eps
+    itself is not differentiable)."""
+    q2 = 1.0 - e2
     inv_q3 = 1.0 / (q2 * jnp.sqrt(q2))
     return SommerfeldIntegrals(
-        np.pi * (1.0 + 2.0 * eps * eps) * inv_q3 / q2, jnp.zeros_like(eps), np.pi * inv_q3
+        np.pi * (1.0 + 2.0 * e2) * inv_q3 / q2, jnp.zeros_like(e2), np.pi * inv_q3
     )
+
+
+# ----------------------------------------------------------------------------- film models
+
+
+class FilmModel:
+    """Which part of the film carries pressure, as a component: its Sommerfeld integrals, its
+    quadrature arc, its small-velocity share and its forces on a centred circular orbit. The
+    damper's force, its linearisation (:mod:`jaxrotor.modal`) and the jump analysis
+    (:mod:`jaxrotor.jump`) ask the film model; none of them names one."""
+
+    name: str
+    # the film's response to a small velocity, averaged over its directions, over the full
+    # film's: 1 for the full film (linear in v), 1/2 for the pi-film (homogeneous, not linear)
+    share: float
+
+    def integrals(self, eps, sin_t1, cos_t1) -> SommerfeldIntegrals:
+        """I_1, I_2, I_3 at eccentricity ``eps`` and film position theta_1 (its sin, cos)."""
+        raise NotImplementedError
+
+    def arc(self, vx, vy):
+        """Quadrature nodes (cos, sin) and weights over the pressurised arc at velocity (vx, vy)."""
+        raise NotImplementedError
+
+    def circular_orbit_forces(self, big_k, whirl, eps):
+        """(F_r, F_t) [N] on a centred circular orbit of eccentricity ``eps`` whirling forward at
+        ``whirl`` [rad/s], K = ``big_k`` [N s] (numpy: a CCO analysis evaluates it on grids):
+        the integrals at v_r = 0 (theta_1 = pi), F = -K eps w (I_2, I_3)."""
+        raise NotImplementedError
+
+
+class PiFilm(FilmModel):
+    """The paper's: the squeezed half film [theta_1, theta_1 + pi] (Eq. 4)."""
+
+    name, share = "pi", 0.5
+
+    def integrals(self, eps, sin_t1, cos_t1):
+        return sommerfeld_integrals(eps, sin_t1, cos_t1)
+
+    def arc(self, vx, vy):
+        """Gauss-Legendre over the half film centred on the velocity's direction."""
+        u, w = np.polynomial.legendre.leggauss(FILM_NODES)
+        speed2 = vx**2 + vy**2
+        still = speed2 == 0.0
+        inv = jnp.where(still, 0.0, 1.0 / jnp.sqrt(jnp.where(still, 1.0, speed2)))
+        cv, sv = jnp.where(still, 1.0, vx * inv), vy * inv  # direction of v (any, if v = 0)
+        half = 0.5 * np.pi * u
+        ch, sh = jnp.asarray(np.cos(half)), jnp.asarray(np.sin(half))
+        return cv * ch - sv * sh, sv * ch + cv * sh, jnp.asarray(0.5 * np.pi * w)
+
+    def circular_orbit_forces(self, big_k, whirl, eps):
+        """I_2 = 2 eps / q^4, I_3 = pi / (2 q^3) at theta_1 = pi (q^2 = 1 - eps^2)."""
+        q2 = 1.0 - eps**2
+        return -big_k * whirl * 2.0 * eps**2 / q2**2, -big_k * whirl * np.pi * eps / (2.0 * q2**1.5)
+
+
+class FullFilm(FilmModel):
+    """The uncavitated film over [0, 2 pi]: linear in the velocity."""
+
+    name, share = "full", 1.0
+
+    def integrals(self, eps, sin_t1, cos_t1):
+        return full_film_integrals(eps)
+
+    def arc(self, vx, vy):
+        """The trapezoid rule over the whole film (periodic: it converges geometrically)."""
+        theta = 2.0 * np.pi * np.arange(2 * FILM_NODES) / (2 * FILM_NODES)
+        weight = np.full(2 * FILM_NODES, np.pi / FILM_NODES)
+        return jnp.asarray(np.cos(theta)), jnp.asarray(np.sin(theta)), jnp.asarray(weight)
+
+    def circular_orbit_forces(self, big_k, whirl, eps):
+        """I_2 = 0 (no radial force), I_3 = pi / q^3."""
+        q2 = 1.0 - eps**2
+        return 0.0 * eps, -big_k * whirl * np.pi * eps / q2**1.5
+
+
+FILMS: dict[str, FilmModel] = {f.name: f for f in (PiFilm(), FullFilm())}
+if tuple(FILMS) != FILM_MODELS:  # the command line offers what the model has
+    raise ImportError(f"film models {tuple(FILMS)} != jaxrotor.choices.FILM_MODELS")
+
+
+def film_model(sfd: DamperParams) -> FilmModel:
+    """The film model of ``sfd.film`` ('pi' or 'full')."""
+    try:
+        return FILMS[sfd.film]
+    except (KeyError, TypeError):
+        raise ParameterError(f"damper.film = {sfd.film!r}; allowed: {tuple(FILMS)}") from None
 
 
 def force_coefficient(sfd: DamperParams):
@@ -90,8 +184,7 @@ def force_coefficient(sfd: DamperParams):
 def linear_damping(sfd: DamperParams):
     """The damper's e -> 0 limit [N s/m] (linear, isotropic): C_0 = pi mu R l^3 / (2 c^3) for the
     pi-film, 2 C_0 for the full film."""
-    half = 0.5 * np.pi * force_coefficient(sfd) / sfd.radial_clearance
-    return 2.0 * half if sfd.film == "full" else half
+    return film_model(sfd).share * np.pi * force_coefficient(sfd) / sfd.radial_clearance
 
 
 def eccentricity_ratio(sfd: DamperParams, x, y):
@@ -126,10 +219,7 @@ def squeeze_film_force(sfd: DamperParams, x, y, vx, vy):
     sin_t1, cos_t1 = v_r * inv_speed, jnp.where(still, -1.0, -v_t * inv_speed)
     eps = r2 * inv_e / sfd.radial_clearance
     eps = jnp.where(eps < 1.0, eps, jnp.nan)
-    if sfd.film == "full":  # the whole film carries pressure: no theta_1, linear in v
-        ints = full_film_integrals(eps)
-    else:
-        ints = sommerfeld_integrals(eps, sin_t1, cos_t1)
+    ints = film_model(sfd).integrals(eps, sin_t1, cos_t1)  # the full film ignores theta_1
     scale = force_coefficient(sfd) / sfd.radial_clearance
     f_r = -scale * (ints.i1 * v_r + ints.i2 * v_t)
     f_t = -scale * (ints.i2 * v_r + ints.i3 * v_t)
@@ -159,7 +249,7 @@ def radial_squeeze_damping(sfd: DamperParams, eps):
     I_1 over the most loaded half-film (theta_1 = pi/2, pure radial squeeze towards the wall), or
     over the whole film for ``sfd.film == "full"``.
     """
-    ints = full_film_integrals(eps) if sfd.film == "full" else sommerfeld_integrals(eps, 1.0, 0.0)
+    ints = film_model(sfd).integrals(eps, 1.0, 0.0)
     return force_coefficient(sfd) / sfd.radial_clearance * ints.i1
 
 
@@ -239,21 +329,8 @@ def seal_damping(sfd: DamperParams):
 
 
 def _arc(sfd: DamperParams, vx, vy):
-    """Quadrature nodes (cos, sin) and weights over the pressurised arc: Gauss-Legendre over the
-    half film centred on the velocity's direction (pi-film), the trapezoid rule over the whole
-    film (full)."""
-    u, w = np.polynomial.legendre.leggauss(FILM_NODES)
-    if sfd.film == "full":  # periodic: the trapezoid rule converges geometrically
-        theta = 2.0 * np.pi * np.arange(2 * FILM_NODES) / (2 * FILM_NODES)
-        weight = np.full(2 * FILM_NODES, np.pi / FILM_NODES)
-        return jnp.asarray(np.cos(theta)), jnp.asarray(np.sin(theta)), jnp.asarray(weight)
-    speed2 = vx**2 + vy**2
-    still = speed2 == 0.0
-    inv = jnp.where(still, 0.0, 1.0 / jnp.sqrt(jnp.where(still, 1.0, speed2)))
-    cv, sv = jnp.where(still, 1.0, vx * inv), vy * inv  # direction of v (any, if v = 0)
-    half = 0.5 * np.pi * u
-    ch, sh = jnp.asarray(np.cos(half)), jnp.asarray(np.sin(half))
-    return cv * ch - sv * sh, sv * ch + cv * sh, jnp.asarray(0.5 * np.pi * w)
+    """Quadrature nodes (cos, sin) and weights over the pressurised arc of the film model."""
+    return film_model(sfd).arc(vx, vy)
 
 
 def _inertia_scale(sfd: DamperParams):

@@ -77,12 +77,7 @@ def cco_residual(rig: JumpRig, speed, eps):
     pi-film's forces, or the full film's, F_r = 0 and F_t = -K w pi eps / (1 - eps^2)^{3/2})."""
     sfd = rig.damper
     c, big_k, w = sfd.radial_clearance, sfd_model.force_coefficient(sfd), speed
-    q2 = 1.0 - eps**2
-    if sfd.film == "full":  # the whole film: no radial force on a centred circular orbit
-        f_r, f_t = 0.0 * eps, -big_k * w * np.pi * eps / q2**1.5
-    else:
-        f_r = -big_k * w * 2.0 * eps**2 / q2**2
-        f_t = -big_k * w * np.pi * eps / (2.0 * q2**1.5)
+    f_r, f_t = sfd_model.film_model(sfd).circular_orbit_forces(big_k, w, eps)
     return (
         ((rig.stiffness - rig.mass * w**2) * c * eps - f_r) ** 2
         + f_t**2

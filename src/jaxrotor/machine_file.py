@@ -71,7 +71,7 @@ from pathlib import Path
 from typing import Any
 
 from . import catalogue
-from .choices import DEFECT_KINDS
+from .choices import DEFECT_KINDS, FILM_MODELS
 from .components import (
     GROUND,
     BallBearing,
@@ -176,7 +176,7 @@ _CHOICES = {
     ("ball", "ehl_table"): ("fine", "coarse"),
     ("defect", "kind"): DEFECT_KINDS,
     ("defect", "profile"): ("rectangular", "smooth"),
-    ("damper", "film"): ("pi", "full"),
+    ("damper", "film"): FILM_MODELS,
     ("bearing", "type"): ("linear", "ball"),
     ("ball", "clearance_group"): catalogue.CLEARANCE_GROUPS,
 }

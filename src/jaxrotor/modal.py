@@ -72,9 +72,9 @@ def film_damping(sfd, x, y):
     response, half the full film's (module docstring)."""
     e2 = (x**2 + y**2) / sfd.radial_clearance**2
     scale = sfd_model.force_coefficient(sfd) / sfd.radial_clearance
-    share = 1.0 if sfd.film == "full" else 0.5
-    c_rr = scale * share * np.pi * (1.0 + 2.0 * e2) / (1.0 - e2) ** 2.5
-    c_tt = scale * share * np.pi / (1.0 - e2) ** 1.5
+    scale = scale * sfd_model.film_model(sfd).share
+    full = sfd_model.full_film_integrals_of_square(e2)
+    c_rr, c_tt = scale * full.i1, scale * full.i3
     r = jnp.sqrt(x**2 + y**2)
     safe = jnp.where(r > 0, r, 1.0)
     nx, ny = jnp.where(r > 0, x / safe, 1.0), jnp.where(r > 0, y / safe, 0.0)
@@ -90,7 +90,7 @@ def film_mass(sfd, x, y):
     film's, as for the damping); zeros without ``sfd.inertia``."""
     if not sfd.inertia:
         return jnp.zeros((2, 2))
-    share = 1.0 if sfd.film == "full" else 0.5
+    share = sfd_model.film_model(sfd).share
     full = dataclasses.replace(sfd, film="full")
     return share * sfd_model.added_mass(full, x, y, 0.0, 0.0)
 
