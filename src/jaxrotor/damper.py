@@ -76,17 +76,19 @@ def full_film_integrals(eps) -> SommerfeldIntegrals:
     """The Sommerfeld integrals over the whole film [0, 2 pi] (no cavitation):
     I_1 = pi (1 + 2 eps^2) / (1 - eps^2)^{5/2}, I_2 = 0, I_3 = pi / (1 - eps^2)^{3/2}; linear in
     the velocity, and twice the mean of the pi-film's over the film's position theta_1."""
-    return full_film_integrals_of_square(eps * eps)
+    return _full_film(1.0 - eps * eps, 1.0 + 2.0 * eps * eps, eps)
 
 
 def full_film_integrals_of_square(e2) -> SommerfeldIntegrals:
     """:func:`full_film_integrals` from eps^2 (smooth in the position at the centre, where eps
     itself is not differentiable)."""
-    q2 = 1.0 - e2
+    return _full_film(1.0 - e2, 1.0 + 2.0 * e2, e2)
+
+
+def _full_film(q2, lead, like) -> SommerfeldIntegrals:
+    """The full film's closed forms from q^2 = 1 - eps^2 and 1 + 2 eps^2."""
     inv_q3 = 1.0 / (q2 * jnp.sqrt(q2))
-    return SommerfeldIntegrals(
-        np.pi * (1.0 + 2.0 * e2) * inv_q3 / q2, jnp.zeros_like(e2), np.pi * inv_q3
-    )
+    return SommerfeldIntegrals(np.pi * lead * inv_q3 / q2, jnp.zeros_like(like), np.pi * inv_q3)
 
 
 # ----------------------------------------------------------------------------- film models
