@@ -23,9 +23,11 @@ import dataclasses
 import functools
 import itertools
 import math
+import queue
 import time
 from collections.abc import Callable, Sequence
-from typing import NamedTuple
+from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -333,3 +335,48 @@ def run_batch(
 def sample_times(protocol: Protocol):
     """Record times [s since the end of the transient] of every sweep result."""
     return protocol.steps_per_sample * protocol.dt * (1 + np.arange(protocol.n_samples))
+
+
+# ----------------------------------------------------------------------------- one case per device
+
+
+class DevicePool:
+    """Threads that run calls each under ``jax.default_device`` of a free device, as many at once
+    as there are devices (XLA releases the GIL while it computes, so Python work in the caller's
+    thread, such as drawing a figure, goes on meanwhile)."""
+
+    def __init__(self, devices):
+        self.devices = list(devices)
+        self._free: queue.SimpleQueue = queue.SimpleQueue()
+        for d in self.devices:
+            self._free.put(d)
+        self._pool = ThreadPoolExecutor(max_workers=max(len(self.devices), 1))
+
+    def _on_free_device(self, fn):
+        device = self._free.get()
+        try:
+            with jax.default_device(device):
+                return fn()
+        finally:
+            self._free.put(device)
+
+    def submit(self, fn: Callable[[], Any]) -> Future:
+        return self._pool.submit(self._on_free_device, fn)
+
+    def shutdown(self, cancel: bool = False) -> None:
+        """Stop the threads after the running calls (``cancel``: drop those not yet begun)."""
+        self._pool.shutdown(wait=True, cancel_futures=cancel)
+
+
+def parallel_map(fn, items, devices):
+    """[fn(item) for item in items], each call run under ``jax.default_device`` of a free device,
+    as many at once as there are devices (XLA releases the GIL while it computes)."""
+    items = list(items)
+    if len(devices) <= 1 or len(items) <= 1:
+        return [fn(item) for item in items]
+    pool = DevicePool(devices)
+    try:
+        futures = [pool.submit(functools.partial(fn, item)) for item in items]
+        return [f.result() for f in futures]
+    finally:
+        pool.shutdown()

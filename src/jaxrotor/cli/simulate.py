@@ -252,25 +252,32 @@ def reference_bearing(machine):
     return reference, tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
 
 
-def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
-    """summary.json's ``peaks`` of a machine run: the labelled largest lines of the y of each
-    unbalanced disk or mass and of each node that carries a defective ball bearing, named from
-    that bearing's geometry and defect kinds (:func:`jaxrotor.analysis.line_peaks`)."""
-    from .. import analysis
+def machine_peak_channels(machine) -> list[str]:
+    """The channels whose peaks a machine run reports: the y of each unbalanced disk or mass,
+    then of each node that carries a defective ball bearing (each once)."""
     from .. import components as comp
     from .. import machine as mc
 
     names = mc.coordinate_names(machine)
     lay = mc.layout(machine)
     y_of = lambda node: names[int(lay.translation(node)[1])]
-    reference, kinds = reference_bearing(machine)
-    if reference is None:
-        return {"note": "no ball bearing: no fault lines to name"}
     faulty = [s for s in machine.supports if isinstance(s, comp.BallBearing) and s.defects]
     wanted = [y_of(d.node) for d in (*machine.disks, *machine.masses) if float(d.unbalance) > 0]
     wanted += [y_of(s.node) for s in faulty]
+    return list(dict.fromkeys(wanted))
+
+
+def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
+    """summary.json's ``peaks`` of a machine run: the labelled largest lines of the y of each
+    unbalanced disk or mass and of each node that carries a defective ball bearing, named from
+    that bearing's geometry and defect kinds (:func:`jaxrotor.analysis.line_peaks`)."""
+    from .. import analysis
+
+    reference, kinds = reference_bearing(machine)
+    if reference is None:
+        return {"note": "no ball bearing: no fault lines to name"}
     out = {}
-    for channel in dict.fromkeys(wanted):
+    for channel in machine_peak_channels(machine):
         out[channel] = peak_rows(
             analysis.line_peaks(
                 channels[channel], time, sample_rate, reference.bearing, speed, kinds=kinds

@@ -5,12 +5,14 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import time
 from pathlib import Path
 
 from ..choices import PROTOCOL
 from ._common import (
     OutputFolder,
     UsageError,
+    add_machine_flag,
     add_record_flag,
     add_transient_flags,
     counting,
@@ -81,6 +83,7 @@ def add_parser(sub, common) -> None:
         default=None,
         help="with --scheduler local: worker processes, one thread each (default: one per core)",
     )
+    add_machine_flag(swp)
     swp.add_argument("--out", type=Path, required=True, help="output folder")
     swp.set_defaults(run=run, spread_cores=True)
 
@@ -135,6 +138,8 @@ def _parse(args):
 def run(args: argparse.Namespace) -> int:
     from ..sweeps import sweep
 
+    if args.machine is not None:
+        return run_machine(args)
     speeds, widths, layouts, proto = _parse(args)
     if args.workers is not None and args.scheduler != "local":
         raise UsageError(f"--workers = {args.workers}: allowed only with --scheduler local")
@@ -344,4 +349,193 @@ def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> i
             )
             fig.tight_layout()
             save_figure(fig, args.out / f"waterfall_{tag}_map.png", dpi=100)
+    return failed
+
+
+# ----------------------------------------------------------------------------- --machine FILE
+
+
+def _machine_plan(args):
+    """(machine, speeds, protocol, channel, reference bearing) of ``sweep --machine``."""
+    import jaxrotor
+    from jaxrotor import machine as mc
+
+    from ..sweeps import sweep_protocol
+    from ._common import load_machine, record_from_args, transient_from_args
+    from .simulate import machine_peak_channels, reference_bearing
+
+    given = [flag for flag, value, default in (
+        ("--defect-widths", args.defect_widths, "1e-3"), ("--sfd", args.sfd, "none"),
+        ("--scheduler", args.scheduler, None),
+    ) if value != default]  # fmt: skip
+    if given:
+        raise UsageError(
+            f"{', '.join(given)} with --machine: the machine file gives the defects and "
+            "dampers, and its cases run here; allowed: --speeds, the protocol flags, --channel"
+        )
+    machine = load_machine(args)
+    speeds = number_list(args.speeds, "--speeds")
+    if any(not w > 0 for w in speeds):
+        raise UsageError(f"--speeds = {args.speeds!r}: allowed: speeds > 0 rad/s")
+    reference, kinds = reference_bearing(machine)
+    args.transient_used = transient_from_args(args, machine, speeds)
+    if reference is None and args.record is None:
+        args.record = jaxrotor.choices.PROTOCOL.record_seconds  # no lattice to resolve
+    bearing = None if reference is None else reference.bearing
+    args.record_used = record_from_args(args, bearing, speeds, kinds)
+    proto = sweep_protocol(
+        speeds,
+        transient_seconds=args.transient_used.seconds,
+        record_seconds=args.record_used,
+        sample_rate=args.sample_rate,
+    )
+    names = mc.coordinate_names(machine)
+    channel = args.channel
+    if channel == "disk_y" and channel not in names:  # the flag's default: the paper's name
+        channel = (machine_peak_channels(machine) or [names[1]])[0]
+    if channel not in names:
+        raise UsageError(f"--channel = {channel!r}; allowed: {', '.join(names)}")
+    for w in (min(speeds), max(speeds)):
+        mc.check_step(machine, w, proto.dt)
+    return machine, speeds, proto, channel, reference, kinds
+
+
+def run_machine(args: argparse.Namespace) -> int:
+    """``sweep --machine FILE``: the machine's nonlinear response at each speed (the protocol
+    flags as for the paper's machine; one protocol for every speed), each case written as it
+    finishes (``cases/machine_speed-<w>.json`` and ``.npz``), one case per device at a time;
+    rerun to resume. Then the waterfall of ``--channel`` with the reference bearing's orders."""
+    import datetime as _dt
+
+    import numpy as np
+
+    import jaxrotor
+    from jaxrotor import machine as mc
+
+    from ..files import remove_stray_temporaries, save_npz, write_json
+    from ..sweeps import Case, parallel_map, sample_times
+    from .simulate import frequencies_table, machine_peak_table, speed_entry
+
+    machine, speeds, proto, channel, reference, _ = _machine_plan(args)
+    args.out_folder = OutputFolder(args.out)
+    cases_dir = args.out / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    spec = {
+        "machine": {"name": machine.name, "file": str(args.machine)},
+        "parameters": jaxrotor.describe(machine),
+        "speeds_rad_s": speeds,
+        "protocol": proto.as_dict() | {"transient": args.transient_used.as_dict()},
+    }
+    spec_path = args.out / "sweep.json"
+    if spec_path.exists() and json.loads(spec_path.read_text()) != json.loads(json.dumps(spec)):
+        raise UsageError(
+            f"--out = {args.out} holds a different sweep (sweep.json); allowed: the "
+            "same sweep's folder (to resume) or a new one"
+        )
+    write_json(spec_path, spec)
+    remove_stray_temporaries(cases_dir)
+    times = sample_times(proto)
+    n = mc.layout(machine).n_dof
+
+    def stem(speed, suffix):
+        return cases_dir / f"machine_{Case(speed, {}).key}{suffix}"
+
+    todo = [w for w in speeds if not stem(w, ".json").exists()]
+    if len(todo) < len(speeds):
+        eprint(f"jaxrotor sweep: {len(speeds) - len(todo)} finished cases found, skipping them")
+    steps = proto.transient_steps + proto.n_samples * proto.steps_per_sample
+    if todo:
+        eprint(
+            f"jaxrotor sweep: {machine.name} ({args.machine}), {len(todo)} speed(s) of "
+            f"{steps:.3g} RK4 steps, one per device at a time (a line after each)"
+        )
+    args.status.resumable = True
+    args.status.text = f"{len(speeds) - len(todo)} of {len(speeds)} cases finished"
+
+    def one(speed):
+        start = time.perf_counter()
+        run = mc.simulate(
+            machine,
+            speed,
+            dt=proto.dt,
+            transient_steps=proto.transient_steps,
+            n_samples=proto.n_samples,
+            steps_per_sample=proto.steps_per_sample,
+        )
+        ok = bool(np.all(np.isfinite(run.states)))
+        channels = {c: run.states[:, i] for i, c in enumerate(run.coordinates)}
+        channels.update({f"{c}_v": run.states[:, n + i] for i, c in enumerate(run.coordinates)})
+        meta = {
+            "machine": spec["machine"],
+            "speed": speed_entry(speed),
+            "speed_rad_s": speed,
+            "status": "ok" if ok else "failed",
+            "error": None if ok else "non-finite state (diverged): try a smaller dt",
+            "protocol": spec["protocol"],
+            "run": {"wall_seconds": time.perf_counter() - start, "rk4_steps": steps,
+                    "jaxrotor": jaxrotor.__version__},
+            "created": _dt.datetime.now().isoformat(timespec="seconds"),
+        }  # fmt: skip
+        if reference is not None:
+            meta["characteristic_frequencies_hz"] = frequencies_table(reference.bearing, speed)
+        if ok:
+            peaks = machine_peak_table(machine, channels, run.time, proto.sample_rate, speed)
+            meta["peaks"] = peaks
+            save_npz(stem(speed, ".npz"), time=times, **channels)
+        write_json(stem(speed, ".json"), meta)  # last: it marks the case done
+        eprint(
+            f"jaxrotor sweep: {speed:g} rad/s {'done' if ok else 'FAILED (diverged)'} "
+            f"({meta['run']['wall_seconds']:.1f} s)"
+        )
+        return ok
+
+    import jax
+
+    parallel_map(one, todo, jax.local_devices())
+    failed = _machine_waterfall(args, machine, speeds, proto, channel, reference, stem)
+    print(
+        f"jaxrotor sweep: {len(speeds)} cases in {cases_dir} ({failed} failed), waterfall in "
+        f"{args.out}"
+    )
+    return 0
+
+
+def _machine_waterfall(args, machine, speeds, proto, channel, reference, stem) -> int:
+    """``waterfall_machine.png``, its order map and ``.npz`` of ``channel`` over the speeds, with
+    the reference bearing's orders; returns the number of failed cases."""
+    import numpy as np
+
+    from .. import analysis, plots
+    from ..files import save_figure, save_npz
+
+    rows, failed = [], 0
+    for w in speeds:
+        if json.loads(stem(w, ".json").read_text())["status"] != "ok":
+            failed += 1
+            continue
+        with np.load(stem(w, ".npz")) as data:
+            rows.append((w, data[channel]))
+    if len(rows) < 2:
+        return failed
+    wf = analysis.waterfall(
+        [r[0] for r in rows],
+        [r[1] for r in rows],
+        proto.sample_rate,
+        [r[0] for r in rows],
+        f_max=2000.0,
+    )
+    save_npz(args.out / "waterfall_machine.npz", speeds=wf.parameter, freqs=wf.freqs,
+             amplitude=wf.amplitude)  # fmt: skip
+    orders = plots.bearing_orders(reference.bearing) if reference is not None else None
+    title = f"{machine.name}: {channel}"
+    fig, ax = plots.new_figure(figsize=(10, 6.5), projection="3d")
+    plots.plot_waterfall(
+        wf, ax=ax, orders=True, f_max=30, order_lines=orders, title=f"{title} (log amplitude)"
+    )
+    fig.subplots_adjust(left=0.0, right=0.95, bottom=0.02, top=0.95)
+    save_figure(fig, args.out / "waterfall_machine.png", dpi=100)
+    fig, ax = plots.new_figure(figsize=(10, 5.5))
+    plots.plot_waterfall_map(wf, ax=ax, order_lines=orders, title=f"{title} (log colour)")
+    fig.tight_layout()
+    save_figure(fig, args.out / "waterfall_machine_map.png", dpi=100)
     return failed

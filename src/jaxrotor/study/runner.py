@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import functools
-import queue
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from typing import Any, NamedTuple
 
 import jax
@@ -15,6 +14,7 @@ import numpy as np
 from .. import analysis
 from ..params import paper_parameters
 from ..simulate import SimulationResult, simulate
+from ..sweeps import DevicePool, parallel_map  # noqa: F401  (the study's, re-exported)
 
 CHANNEL = "disk_y"  # the paper's "rotor response": the disk's vertical displacement [m]
 
@@ -112,48 +112,6 @@ def _cluster_case(case: Case, quick: bool, rule: str = "settled") -> Run:
 
     worker_setup()
     return simulate_case(case, quick, rule)
-
-
-class DevicePool:
-    """Threads that run calls each under ``jax.default_device`` of a free device, as many at once
-    as there are devices (XLA releases the GIL while it computes, so Python work in the caller's
-    thread, such as drawing a figure, goes on meanwhile)."""
-
-    def __init__(self, devices):
-        self.devices = list(devices)
-        self._free: queue.SimpleQueue = queue.SimpleQueue()
-        for d in self.devices:
-            self._free.put(d)
-        self._pool = ThreadPoolExecutor(max_workers=max(len(self.devices), 1))
-
-    def _on_free_device(self, fn):
-        device = self._free.get()
-        try:
-            with jax.default_device(device):
-                return fn()
-        finally:
-            self._free.put(device)
-
-    def submit(self, fn: Callable[[], Any]) -> Future:
-        return self._pool.submit(self._on_free_device, fn)
-
-    def shutdown(self, cancel: bool = False) -> None:
-        """Stop the threads after the running calls (``cancel``: drop those not yet begun)."""
-        self._pool.shutdown(wait=True, cancel_futures=cancel)
-
-
-def parallel_map(fn, items, devices):
-    """[fn(item) for item in items], each call run under ``jax.default_device`` of a free device,
-    as many at once as there are devices (XLA releases the GIL while it computes)."""
-    items = list(items)
-    if len(devices) <= 1 or len(items) <= 1:
-        return [fn(item) for item in items]
-    pool = DevicePool(devices)
-    try:
-        futures = [pool.submit(functools.partial(fn, item)) for item in items]
-        return [f.result() for f in futures]
-    finally:
-        pool.shutdown()
 
 
 class Runner:
