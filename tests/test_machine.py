@@ -220,6 +220,33 @@ def test_paper_machine_reproduces_the_golden_trajectories():
             np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * scale, err_msg=key)
 
 
+def test_the_films_added_mass_on_a_machine_equals_the_paper_paths(location="B"):
+    """A damper with fluid inertia (the film's added mass M_film(q, v) beside the journal's,
+    and its convective force) through the machine's equations (the Woodbury form of
+    (M + U A U^T)^-1) against the paper path's 2x2 solve on the journal: the same trajectory,
+    rtol 1e-9 (atol 1e-9 of the largest motion); and the added mass changes it."""
+    p = jaxrotor.paper_parameters(sfd_location=location, sfd_inertia=True)
+    p = jaxrotor.replace(p, "damper.density", 4000.0)  # a heavy oil: a visible added mass
+    run = mc.simulate(mc.paper_machine(p), 120.0, transient_steps=300, n_samples=300)
+    want = jaxrotor.simulate(p, 120.0, transient_seconds=3e-3, record_seconds=0.03)
+    dry = mc.simulate(
+        mc.paper_machine(jaxrotor.replace(p, "damper.inertia", False)),
+        120.0,
+        transient_steps=300,
+        n_samples=300,
+    )
+    names = run.coordinates
+    compared = ("disk_y", "station_b_y", "journal_x", "journal_y")
+    scale = max(float(np.max(np.abs(want.channels[name]))) for name in compared)
+    for name in compared:  # atol: of the largest motion (the starts agree to ~1e-15 m)
+        got, ref = run.states[:, names.index(name)], np.asarray(want.channels[name])
+        np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-9 * scale, err_msg=name)
+    j = names.index("journal_y")
+    assert np.max(np.abs(dry.states[:, j] - run.states[:, j])) > 1e-4 * np.max(
+        np.abs(run.states[:, j])
+    )
+
+
 def test_simulate_command_on_the_paper_file_gives_the_same_peaks(tmp_path):
     import json
 
@@ -322,6 +349,10 @@ def test_machine_file_errors_name_the_key_value_and_range():
             "material = 'steel'",
         ),
         ({"colour": "red"}, "unknown key 'colour'"),
+        (
+            {**good, "damper": [{"journal": "m", "inertia": "yes"}]},
+            "inertia = 'yes'; allowed: true or false",
+        ),
     ]
     for doc, words in cases:
         with pytest.raises(MachineFileError, match=words.replace("(", r"\(").replace("[", r"\[")):

@@ -264,8 +264,9 @@ class SqueezeFilmDamper:
     inertia, end seals) between a journal point node and the ground, with its retainer spring
     k_a and the spring's preload (``damper.retainer_stiffness``, ``damper.spring_preload``,
     +y); the journal's mass is a :class:`PointMass` of the machine (``damper.journal_mass`` is
-    not used here). The film's added mass (``damper.inertia``) is not yet in the machine's
-    equations: a machine file refuses it."""
+    not used here). With ``damper.inertia`` the film's added mass M_film(q, v) joins the
+    journal's in the machine's equations (:meth:`added_mass`, :func:`jaxrotor.machine.vector_field`)
+    and its convective inertia the film force."""
 
     damper: DamperParams
     journal: int = _static("the journal's point node", "machine", default=0)
@@ -284,6 +285,15 @@ class SqueezeFilmDamper:
         vx, vy = translation_of(layout, v, self.journal)
         fx, fy = sfd_model.squeeze_film_force(self.damper, x, y, vx, vy)
         return place(layout, self.journal, jnp.stack([fx, fy + self.damper.spring_preload]))
+
+    def added_mass(self, layout: Layout, q, v):
+        """The film's 2x2 added mass [kg] at the journal's position and velocity
+        (:func:`jaxrotor.damper.added_mass`; zeros without ``damper.inertia``)."""
+        if not self.damper.inertia:
+            return jnp.zeros((2, 2))
+        x, y = translation_of(layout, q, self.journal)
+        vx, vy = translation_of(layout, v, self.journal)
+        return sfd_model.added_mass(self.damper, x, y, vx, vy)
 
     def static_force(self, layout: Layout, q, shaft_angle, cache):
         """The preload alone [N] (the film force vanishes at rest; leaving it out keeps a trial

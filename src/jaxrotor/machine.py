@@ -296,6 +296,9 @@ class MachineModel(NamedTuple):
     static_load: jax.Array  # gravity [N] (r,)
     caches: tuple  # per nonlinear support: its per-run constants (contact law, defects)
     basis: Any = None  # q = T q_r (n, r) with a reduction (:func:`reduction_basis`), else None
+    # with films that have fluid inertia: (U, W, S), U (r, 2k) the k journals' translations in
+    # the model's coordinates, W = M^-1 U, S = U^T M^-1 U (:func:`accelerations`)
+    film_inertia: Any = None
 
 
 def _expand(model: MachineModel, x):
@@ -325,16 +328,56 @@ def build_model(machine: Machine, speed) -> MachineModel:
     speed = jnp.asarray(speed, dtype=float)
     m, c, g, k, t = reduced_matrices(machine, speed)
     load = gravity_load(machine, linear_matrices(machine, speed).mass)
+    inverse = jnp.linalg.inv(m)
     return MachineModel(
         machine=machine,
         speed=speed,
-        inverse_mass=jnp.linalg.inv(m),
+        inverse_mass=inverse,
         damping=c + speed * g,
         stiffness=k,
         static_load=load if t is None else t.T @ load,
         caches=tuple(s.prepare(speed) for s in nonlinear_supports(machine)),
         basis=t,
+        film_inertia=_film_inertia_constants(machine, inverse, t),
     )
+
+
+def _inertial_films(machine: Machine) -> tuple:
+    """The squeeze-film dampers whose film has fluid inertia (an added mass)."""
+    return tuple(
+        s for s in machine.supports if isinstance(s, SqueezeFilmDamper) and s.damper.inertia
+    )
+
+
+def _film_inertia_constants(machine: Machine, inverse_mass, basis):
+    """(U, W, S) of :class:`MachineModel` for the inertial films, or None without any."""
+    films = _inertial_films(machine)
+    if not films:
+        return None
+    lay = layout(machine)
+    dofs = np.concatenate([np.asarray(lay.translation(s.journal)) for s in films])
+    u = jnp.eye(lay.n_dof)[:, dofs] if basis is None else basis[dofs, :].T
+    w = inverse_mass @ u
+    return u, w, u.T @ w
+
+
+def accelerations(model: MachineModel, t, q, v):
+    """q'' [model coordinates]: M^-1 f, or with films of fluid inertia (M + U A U^T)^-1 f, A the
+    films' added masses M_film(q, v) (2x2 each, block-diagonal), by the Woodbury identity:
+    a = a0 - W A (I + S A)^-1 U^T a0 with a0 = M^-1 f, W = M^-1 U, S = U^T W (one 2k x 2k solve
+    per stage, k the films)."""
+    a0 = model.inverse_mass @ generalized_forces(model, t, q, v)
+    if model.film_inertia is None:
+        return a0
+    u, w, s = model.film_inertia
+    lay = layout(model.machine)
+    qp, vp = _expand(model, q), _expand(model, v)
+    blocks = [f.added_mass(lay, qp, vp) for f in _inertial_films(model.machine)]
+    k = len(blocks)
+    a = jnp.zeros((2 * k, 2 * k))
+    for i, block in enumerate(blocks):
+        a = a.at[2 * i : 2 * i + 2, 2 * i : 2 * i + 2].set(block)
+    return a0 - w @ (a @ jnp.linalg.solve(jnp.eye(2 * k) + s @ a, u.T @ a0))
 
 
 def support_forces(model: MachineModel, q, v, shaft_angle, *, static=False) -> jax.Array:
@@ -367,7 +410,7 @@ def vector_field(t, state, model: MachineModel, u=None):
     """d(q, v)/dt of Eq. (1)."""
     n = state.shape[0] // 2
     q, v = state[:n], state[n:]
-    return jnp.concatenate([v, model.inverse_mass @ generalized_forces(model, t, q, v)])
+    return jnp.concatenate([v, accelerations(model, t, q, v)])
 
 
 # ----------------------------------------------------------------------------- static equilibrium
@@ -857,10 +900,6 @@ def paper_machine(params: SystemParams) -> Machine:
     spring under the bearing ``params.damper.location`` names. Gravity along -y."""
     r, b, s = params.rotor, params.bearing, params.damper
     loc = s.location
-    if s.inertia:
-        raise ParameterError(
-            "damper.inertia = True: the machine assembly has no film added mass yet"
-        )
     disk, sta_a, sta_b, journal = 0, 1, 2, 3
     nodes = PAPER_NODES if loc != "none" else PAPER_NODES[:3]
     masses = [

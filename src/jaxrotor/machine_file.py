@@ -56,7 +56,8 @@
     [[damper]]
     journal = "journal"                    # a point node
     viscosity = 0.02                       # Pa s  (and radial_clearance, length, radius,
-    retainer_stiffness = 2e6               # N/m    spring_preload, film, end_seal)
+    retainer_stiffness = 2e6               # N/m    spring_preload, film, end_seal, density;
+                                           # inertia = true: the film's fluid inertia)
 
 An error names the table, the key, the value and what is allowed (:class:`MachineFileError`).
 """
@@ -198,7 +199,7 @@ _TEXT = {
         "ehl_table",
     },
     "defect": {"kind", "profile"},
-    "damper": {"journal", "film"},
+    "damper": {"journal", "film", "inertia"},
 }
 _TOP = {
     "name",
@@ -448,9 +449,11 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
         base = paper_parameters(sfd_location="B").damper
         values = {k: rd.number(where, table, "damper", k, getattr(base, k)) for k in _NUM["damper"]}
         film = rd.choice(where, table, "damper", "film", "pi")
-        supports.append(
-            SqueezeFilmDamper(dataclasses.replace(base, **values, film=film, location="B"), journal)
-        )
+        inertia = table.get("inertia", False)
+        if not isinstance(inertia, bool):
+            rd.fail(where, f"inertia = {inertia!r}; allowed: true or false (fluid inertia)")
+        sfd = dataclasses.replace(base, **values, film=film, inertia=inertia, location="B")
+        supports.append(SqueezeFilmDamper(sfd, journal))
 
     machine = Machine(
         elements=tuple(elements),
