@@ -296,6 +296,37 @@ def test_sweep_command_on_a_machine_gives_simulates_peaks_per_speed_and_resumes(
     assert main(refused) == 2
 
 
+def test_uncertainty_on_a_machine_gives_each_samples_paper_path_amplitudes():
+    """``uncertainty.propagate_machine``: each sample of the paper's machine (its unbalance
+    varied, each run from its own equilibrium in a batch) has the 1x and f_i amplitudes of the
+    paper path's ``simulate`` at that unbalance (relative 1e-9); the command refuses the paper's
+    --vary paths beside a machine file, naming the machine's."""
+    from jaxrotor import analysis
+    from jaxrotor import uncertainty as unc
+    from jaxrotor.cli import main
+
+    machine = load(EXAMPLES / "paper.toml")
+    proto = jaxrotor.make_protocol(100.0, transient_seconds=0.01, record_seconds=0.13)
+    bearing = jaxrotor.paper_parameters().bearing
+    vary = {"masses.0.unbalance": (5e-7, 2e-6)}  # [kg m]
+    got = unc.propagate_machine(
+        machine, 100.0, vary, ["f", "f_i"], bearing, channel="disk_y", n_samples=2,
+        batch_size=2, protocol=proto,
+    )  # fmt: skip
+    p = jaxrotor.paper_parameters()
+    for i, unbalance in enumerate(got.samples["masses.0.unbalance"]):
+        e = float(unbalance) / float(p.rotor.disk_mass)
+        res = jaxrotor.simulate(
+            jaxrotor.replace(p, "rotor.unbalance_eccentricity", e), 100.0, protocol=proto
+        )
+        x, t = np.asarray(res.channels["disk_y"]), np.asarray(res.absolute_time)
+        for line in ("f", "f_i"):
+            f = float(analysis.line_frequency(line, bearing, 100.0))
+            want = float(analysis.line_amplitude(x, t, f))
+            assert got.amplitudes[line][i] == pytest.approx(want, rel=1e-9)
+    assert main(["uncertainty", "--machine", str(EXAMPLES / "paper.toml"), "--quiet"]) == 2
+
+
 # ----------------------------------------------------------------------------- gradients
 
 

@@ -887,6 +887,79 @@ def simulate(
     return MachineRun(time, np.asarray(states), coordinate_names(machine))
 
 
+@functools.partial(
+    jax.jit, static_argnames=("paths", "n_samples", "steps_per_sample", "skip_samples")
+)
+def _run_varied(machine, paths, values, speed, dt, n_samples, steps_per_sample, skip_samples):
+    """:func:`_run` of each row of ``values`` (its leaves at ``paths``) from that machine's
+    static equilibrium, one after another (``lax.map``): (rows, n_samples, 2n)."""
+    from .params import replace
+
+    def one(row):
+        m = machine
+        for i, path in enumerate(paths):
+            m = replace(m, path, row[i])
+        _, _, q0 = _start(m, speed)
+        y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
+        return _run(m, speed, y0, dt, n_samples, steps_per_sample, skip_samples)
+
+    return jax.lax.map(one, values)
+
+
+def simulate_varied(
+    machine: Machine,
+    speed: float,
+    leaves: dict,
+    *,
+    dt: float = 1e-5,
+    transient_steps: int = 0,
+    n_samples: int = 1000,
+    steps_per_sample: int = 10,
+    batch_size: int = 16,
+    devices=None,
+    progress=None,
+) -> np.ndarray:
+    """:func:`simulate` of the machine with each set of leaf values ``leaves`` ({path: (k,)
+    values}), each from its own static equilibrium: states (k, n_samples, 2n). The sets go in
+    batches of ``batch_size`` (one compilation: the last batch is padded), one batch per device
+    at a time on the ``devices`` (default: all local ones); ``progress(done, total)`` after each
+    batch. The step is checked at the first set (:func:`check_step`)."""
+    from .params import replace
+    from .sweeps import parallel_map
+
+    if transient_steps % steps_per_sample:
+        raise ParameterError(
+            f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
+            f"{steps_per_sample}"
+        )
+    paths = tuple(leaves)
+    values = np.stack([np.asarray(leaves[p], dtype=float) for p in paths], axis=1)
+    k = values.shape[0]
+    first = machine
+    for i, path in enumerate(paths):
+        first = replace(first, path, float(values[0, i]))
+    check_step(first, speed, dt)
+    size = max(1, min(int(batch_size), k))
+    starts = list(range(0, k, size))
+    done = [0]
+
+    def batch(b0):
+        rows = values[b0 : b0 + size]
+        padded = np.concatenate([rows, np.repeat(rows[-1:], size - len(rows), axis=0)])
+        out = np.asarray(
+            _run_varied(
+                machine, paths, jnp.asarray(padded), speed, dt, n_samples, steps_per_sample,
+                transient_steps // steps_per_sample,
+            )
+        )[: len(rows)]  # fmt: skip
+        done[0] += len(rows)
+        if progress is not None:
+            progress(done[0], k)
+        return out
+
+    return np.concatenate(parallel_map(batch, starts, list(devices or jax.local_devices())))
+
+
 # ----------------------------------------------------------------------------- the paper's machine
 
 

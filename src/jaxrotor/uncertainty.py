@@ -164,6 +164,87 @@ def propagate(
     )
 
 
+def propagate_machine(
+    machine,
+    speed: float,
+    vary: dict,
+    lines: Sequence[str],
+    bearing,
+    *,
+    channel: str,
+    n_samples: int = 256,
+    seed: int = 0,
+    batch_size: int = 16,
+    protocol: Protocol | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
+) -> Uncertainty:
+    """:func:`propagate` on a :class:`jaxrotor.machine.Machine`: the leaves ``vary`` ({path:
+    (low, high)}, paths as :func:`jaxrotor.params.leaf_paths` of the machine gives them, e.g.
+    ``supports.2.damper.radial_clearance``) sampled ``n_samples`` times, each sample run from
+    its own static equilibrium at ``speed`` [rad/s] (:func:`jaxrotor.machine.simulate_varied`),
+    and the ``lines`` of ``channel`` (a coordinate name) measured at the frequencies of
+    ``bearing`` (the BearingParams that names them)."""
+    from . import machine as mc
+
+    for label in lines:
+        parse_line(label)
+    names = mc.coordinate_names(machine)
+    if channel not in names:
+        raise ParameterError(f"channel = {channel!r}; allowed: {', '.join(names)}")
+    paths = leaf_paths(machine)
+    for path, (lo, hi) in vary.items():
+        if path not in paths:
+            raise ParameterError(
+                f"vary: {path!r} is not a float leaf of the machine; allowed: {', '.join(paths)}"
+            )
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ParameterError(f"vary: {path} = {lo:g}:{hi:g}; allowed: low < high, finite")
+    if n_samples < 2:
+        raise ParameterError(f"n_samples = {n_samples}; allowed: >= 2")
+    proto = protocol or make_protocol(speed, transient_seconds=0.3, record_seconds=0.5)
+    samples = sample_leaves(vary, n_samples, seed)
+    run_kw = {
+        "dt": proto.dt,
+        "transient_steps": proto.transient_steps,
+        "n_samples": proto.n_samples,
+        "steps_per_sample": proto.steps_per_sample,
+    }
+    start = time.perf_counter()
+    marks: list = []
+
+    def report(done, total):
+        marks.append((done, time.perf_counter() - start))
+        if progress is not None:
+            progress(done, total, time.perf_counter() - start)
+
+    states = mc.simulate_varied(
+        machine, speed, samples, batch_size=batch_size, progress=report, **run_kw
+    )
+    total = time.perf_counter() - start
+    column = names.index(channel)
+    times = sample_times(proto) + proto.transient_seconds
+    freqs = {label: float(line_frequency(label, bearing, speed)) for label in lines}
+    amps = {label: np.full(n_samples, np.nan) for label in lines}
+    failed = []
+    for i in range(n_samples):
+        if not np.all(np.isfinite(states[i])):
+            failed.append((i, "non-finite state (diverged): try a smaller dt"))
+            continue
+        for label in lines:
+            amps[label][i] = float(line_amplitude(states[i, :, column], times, freqs[label]))
+    first_done, first_time = marks[0] if marks else (n_samples, total)
+    rest = n_samples - first_done
+    warm = (total - first_time) / rest if rest > 0 else total / n_samples
+    mc.simulate(machine, speed, **run_kw)  # compiled: then timed alone
+    t0 = time.perf_counter()
+    mc.simulate(machine, speed, **run_kw)
+    single = time.perf_counter() - t0
+    return Uncertainty(
+        float(speed), channel, dict(vary), samples, amps, failed, total / n_samples, warm,
+        single, proto,
+    )  # fmt: skip
+
+
 def plot(result: Uncertainty, ax=None):
     """Each line's amplitude distribution (log-spaced histogram) with its 5/50/95 % marks."""
     from . import plots
@@ -195,4 +276,4 @@ def plot(result: Uncertainty, ax=None):
     return ax
 
 
-__all__ = ["QUANTILES", "Uncertainty", "plot", "propagate", "sample_leaves"]
+__all__ = ["QUANTILES", "Uncertainty", "plot", "propagate", "propagate_machine", "sample_leaves"]

@@ -12,6 +12,7 @@ from ._common import (
     UsageError,
     add_defect_flag,
     add_film_flag,
+    add_machine_flag,
     apply_defects,
     counting,
     damper_model_kwargs,
@@ -61,7 +62,8 @@ def add_parser(sub, common) -> None:
         "--out", type=Path, default=None, help="output folder (default ./results/uncertainty-*)"
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.set_defaults(run=run)
+    add_machine_flag(p)
+    p.set_defaults(run=run, spread_cores=True)
 
 
 def parse_vary(text: str) -> dict:
@@ -71,6 +73,40 @@ def parse_vary(text: str) -> dict:
     return out
 
 
+def _machine_system(args):
+    """(machine, channel, bearing) of ``uncertainty --machine``; the paper's layout flags are
+    refused beside a machine file, and --vary must name the machine's own leaves."""
+    from .. import machine as mc
+    from ..params import leaf_paths
+    from ._common import load_machine
+    from .simulate import machine_peak_channels, reference_bearing
+
+    given = [flag for flag, value, default in (
+        ("--sfd", args.sfd, "none"), ("--defect-width", args.defect_width, 1.0e-3),
+        ("--defect", args.defect, None), ("--film", getattr(args, "film", "pi"), "pi"),
+    ) if value not in (default, [], ())]  # fmt: skip
+    if given:
+        raise UsageError(
+            f"{', '.join(given)} with --machine: the machine file gives the defects and dampers"
+        )
+    machine = load_machine(args)
+    if args.vary == DEFAULT_VARY:
+        raise UsageError(
+            "--vary with --machine: name the machine's leaves (PATH=LOW:HIGH), among: "
+            + ", ".join(leaf_paths(machine))
+        )
+    reference, _ = reference_bearing(machine)
+    if reference is None:
+        raise UsageError("--machine: the machine has no ball bearing to name the lines by")
+    names = mc.coordinate_names(machine)
+    channel = args.channel
+    if channel == "disk_y" and channel not in names:  # the flag's default: the paper's name
+        channel = (machine_peak_channels(machine) or [names[1]])[0]
+    if channel not in names:
+        raise UsageError(f"--channel = {channel!r}; allowed: {', '.join(names)}")
+    return machine, channel, reference.bearing
+
+
 def run(args: argparse.Namespace) -> int:
     import jaxrotor
 
@@ -78,18 +114,22 @@ def run(args: argparse.Namespace) -> int:
     from ..files import save_figure, write_json
     from ..simulate import CHANNEL_UNITS
 
-    if args.channel not in CHANNEL_UNITS:
+    machine, bearing = None, None
+    if args.machine is not None:
+        machine, args.channel, bearing = _machine_system(args)
+    elif args.channel not in CHANNEL_UNITS:
         raise UsageError(f"--channel = {args.channel!r}; allowed: {tuple(CHANNEL_UNITS)}")
     vary = parse_vary(args.vary)
     lines = [x for x in args.lines.split(",") if x]
-    params = jaxrotor.paper_parameters(
-        sfd_location=args.sfd, defect_width=args.defect_width, **damper_model_kwargs(args)
-    )
-    params = apply_defects(params, args.defect, args.defect_width, "rectangular")
     protocol = jaxrotor.make_protocol(
         args.speed, transient_seconds=args.transient_seconds, record_seconds=args.record
     )
-    jaxrotor.check_resolution(params, args.speed, protocol.dt)
+    params = jaxrotor.paper_parameters(
+        sfd_location=args.sfd, defect_width=args.defect_width, **damper_model_kwargs(args)
+    )
+    if machine is None:
+        params = apply_defects(params, args.defect, args.defect_width, "rectangular")
+        jaxrotor.check_resolution(params, args.speed, protocol.dt)
     out = args.out or Path("results") / _dt.datetime.now().strftime("uncertainty-%Y%m%d-%H%M%S")
     args.out_folder = OutputFolder(out)
 
@@ -98,18 +138,20 @@ def run(args: argparse.Namespace) -> int:
             eprint(f"jaxrotor uncertainty: {done}/{total} samples, {seconds:.1f} s elapsed")
             args.status.text = f"{done} of {total} samples simulated"
 
-    result = unc.propagate(
-        params,
-        args.speed,
-        vary,
-        lines,
-        n_samples=args.samples,
-        channel=args.channel,
-        seed=args.seed,
-        batch_size=args.batch_size,
-        protocol=protocol,
-        progress=progress,
-    )
+    common = {
+        "n_samples": args.samples,
+        "channel": args.channel,
+        "seed": args.seed,
+        "batch_size": args.batch_size,
+        "protocol": protocol,
+        "progress": progress,
+    }
+    if machine is not None and bearing is not None:
+        result = unc.propagate_machine(machine, args.speed, vary, lines, bearing, **common)
+        described = jaxrotor.describe(machine)
+    else:
+        result = unc.propagate(params, args.speed, vary, lines, **common)
+        described = jaxrotor.describe(params)
     quantiles = result.quantiles()
     report = {
         "command": "jaxrotor " + " ".join(args.argv),
@@ -131,8 +173,10 @@ def run(args: argparse.Namespace) -> int:
         "protocol": protocol.as_dict(),
         "samples": {p: v.tolist() for p, v in result.samples.items()},
         "amplitudes_m": {k: v.tolist() for k, v in result.amplitudes.items()},
-        "parameters": jaxrotor.describe(params),
+        "parameters": described,
     }
+    if machine is not None:
+        report["machine"] = {"name": machine.name, "file": str(args.machine)}
     write_json(out / "uncertainty.json", report, indent=2)
     from .. import plots
 
