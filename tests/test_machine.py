@@ -327,6 +327,42 @@ def test_uncertainty_on_a_machine_gives_each_samples_paper_path_amplitudes():
     assert main(["uncertainty", "--machine", str(EXAMPLES / "paper.toml"), "--quiet"]) == 2
 
 
+def test_identify_command_on_a_machine_recovers_a_synthetic_unbalance(tmp_path):
+    """``identify --machine``: targets made by the machine at a known unbalance (2e-4 kg m;
+    the file's is 3e-4) are fitted back within the fit's standard error, by jacfwd through the
+    machine's runs from their equilibria; --free must name the machine's leaves."""
+    import json
+
+    from jaxrotor import identify as ide
+    from jaxrotor.cli import main
+
+    machine = load(EXAMPLES / "paper.toml")
+    truth = 2.0e-4
+    wanted = [
+        ide.Target("f", "disk_y", 100.0, 1.0, 1.0),
+        ide.Target("f_i", "station_b_y", 100.0, 1.0, 1.0),
+    ]
+    predict = ide.predictor(
+        machine, ("masses.0.unbalance",), wanted, transient_seconds=0.05, min_record=0.2
+    )
+    amps = np.asarray(predict(jnp.log(jnp.array([truth]))))
+    targets = [
+        t._replace(amplitude=float(a), sigma=0.01 * float(a))
+        for t, a in zip(wanted, amps, strict=True)
+    ]
+    path = tmp_path / "targets.json"
+    path.write_text(json.dumps(ide.target_dicts(targets)))
+    base = ["identify", "--machine", str(EXAMPLES / "paper.toml"), "--targets", str(path)]
+    flags = ["--transient-seconds", "0.05", "--record", "0.2", "--quiet"]
+    out = tmp_path / "fit"
+    assert main([*base, *flags, "--free", "masses.0.unbalance", "--out", str(out)]) == 0
+    fit = json.loads((out / "identify.json").read_text())
+    assert fit["machine"]["file"].endswith("paper.toml")
+    value = fit["fitted"]["masses.0.unbalance"]
+    assert abs(value["value"] - truth) < value["stderr"]
+    assert main([*base, *flags, "--out", str(tmp_path / "bad")]) == 2  # the paper's --free
+
+
 # ----------------------------------------------------------------------------- gradients
 
 

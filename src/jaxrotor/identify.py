@@ -31,7 +31,7 @@ import json
 import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -40,6 +40,9 @@ import numpy as np
 from .analysis import line_amplitude, line_frequency, parse_line
 from .params import ParameterError, SystemParams, describe, get, leaf_paths, replace, validate
 from .simulate import CHANNEL_UNITS, simulate
+
+if TYPE_CHECKING:
+    from .machine import Machine
 
 UNIDENTIFIABLE_SINGULAR_VALUE = 1.0  # below: the ln-combination is uncertain by > a factor e
 DEFAULT_BOUND_FACTOR = 10.0  # other free leaves without bounds may move by this factor
@@ -70,9 +73,11 @@ class Target(NamedTuple):
 TARGET_KEYS = ("line", "channel", "speed", "amplitude", "sigma")
 
 
-def parse_targets(items) -> list[Target]:
+def parse_targets(items, channels=None) -> list[Target]:
     """Targets from a list of ``{"line", "channel", "speed", "amplitude", "sigma"}`` objects;
-    :class:`~jaxrotor.ParameterError` naming the entry and the key for anything wrong."""
+    :class:`~jaxrotor.ParameterError` naming the entry and the key for anything wrong.
+    ``channels``: the allowed channel names (default: the paper's machine's)."""
+    allowed = tuple(CHANNEL_UNITS) if channels is None else tuple(channels)
     if not isinstance(items, list) or not items:
         raise ParameterError("targets: allowed a non-empty JSON list of objects")
     out = []
@@ -87,10 +92,8 @@ def parse_targets(items) -> list[Target]:
             parse_line(item["line"])
         except ValueError as err:
             raise ParameterError(f"{where}.line: {err}") from None
-        if item["channel"] not in CHANNEL_UNITS:
-            raise ParameterError(
-                f"{where}.channel = {item['channel']!r}; allowed: {tuple(CHANNEL_UNITS)}"
-            )
+        if item["channel"] not in allowed:
+            raise ParameterError(f"{where}.channel = {item['channel']!r}; allowed: {allowed}")
         numbers = {}
         for key in ("speed", "amplitude", "sigma"):  # a line amplitude is a magnitude: > 0
             value = item[key]
@@ -102,13 +105,13 @@ def parse_targets(items) -> list[Target]:
     return out
 
 
-def load_targets(path) -> list[Target]:
+def load_targets(path, channels=None) -> list[Target]:
     """:func:`parse_targets` of a JSON file."""
     try:
         items = json.loads(Path(path).read_text())
     except json.JSONDecodeError as err:
         raise ParameterError(f"targets file {path}: not JSON ({err})") from None
-    return parse_targets(items)
+    return parse_targets(items, channels)
 
 
 def target_dicts(targets: Sequence[Target]) -> list[dict]:
@@ -164,23 +167,44 @@ def _plan(targets, bearing, transient_seconds: float, min_record: float):
     return keys, protocols
 
 
+def bearing_of(system):
+    """The bearing whose geometry names the lines: the paper's machine's, or a machine's
+    reference bearing (:func:`jaxrotor.machine.reference_bearing`)."""
+    if isinstance(system, SystemParams):
+        return system.bearing
+    from . import machine as mc
+
+    reference, _ = mc.reference_bearing(system)
+    if reference is None:
+        raise ParameterError("the machine has no ball bearing to name the target lines by")
+    return reference.bearing
+
+
+def _runs(system, speed, proto):
+    """({channel: record}, time since the start [s]) of one traced run of ``system``."""
+    if isinstance(system, SystemParams):
+        res = simulate(system, speed, protocol=proto)
+        return res.channels, res.time + proto.transient_seconds
+    from . import machine as mc
+
+    return mc.traced_channels(system, speed, proto)
+
+
 def _amplitudes(params, ln_p, free, keys, protocols):
     """The model's amplitude [m] of each (line, channel, speed) of ``keys`` with the leaves
-    ``free`` at exp(ln_p); ``protocols`` one per distinct speed, in sorted order."""
+    ``free`` at exp(ln_p); ``protocols`` one per distinct speed, in sorted order. ``params``:
+    SystemParams or a :class:`jaxrotor.machine.Machine`."""
     q = params
     for i, path in enumerate(free):
         q = replace(q, path, jnp.exp(ln_p[i]))
     speeds = sorted({k[2] for k in keys})
-    by_speed = {}
-    for speed, proto in zip(speeds, protocols, strict=True):
-        res = simulate(q, speed, protocol=proto)
-        by_speed[speed] = (res, res.time + proto.transient_seconds)
+    runs = zip(speeds, protocols, strict=True)
+    by_speed = {speed: _runs(q, speed, proto) for speed, proto in runs}
+    bearing = bearing_of(q)
     out = []
     for line, channel, speed in keys:
-        res, time = by_speed[speed]
-        out.append(
-            line_amplitude(res.channels[channel], time, line_frequency(line, q.bearing, speed))
-        )
+        channels, time = by_speed[speed]
+        out.append(line_amplitude(channels[channel], time, line_frequency(line, bearing, speed)))
     return jnp.stack(out)
 
 
@@ -194,7 +218,7 @@ def predictor(
 ) -> Callable:
     """``amplitudes(ln_p)`` [m]: the model's amplitude of each target's line for the free leaves
     at exp(ln_p), one short run per distinct speed (traceable: jit, jacfwd)."""
-    keys, protocols = _plan(targets, params.bearing, transient_seconds, min_record)
+    keys, protocols = _plan(targets, bearing_of(params), transient_seconds, min_record)
     return lambda ln_p: _amplitudes(params, ln_p, tuple(free), keys, protocols)
 
 
@@ -231,7 +255,7 @@ class Fit:
     residuals: list  # [{target..., "model", "normalized"}]
     iterations: int  # of the Levenberg-Marquardt loop; 1 when the start is a minimum already
     n_balls: int
-    params: SystemParams  # the fitted parameters
+    params: Any  # the fitted parameters (SystemParams, or a Machine)
     warnings: list = dataclasses.field(default_factory=list)  # what the fit cannot resolve
 
     @property
@@ -336,7 +360,7 @@ def _covariance(jac: np.ndarray):
 
 
 def identify(
-    params: SystemParams,
+    params: SystemParams | Machine,
     targets: Sequence[Target],
     free: Sequence[str],
     *,
@@ -348,12 +372,15 @@ def identify(
     progress: Callable[[str], None] | None = None,
 ) -> Fit:
     """Fit the leaves ``free`` (dotted paths) of ``params`` to ``targets`` (module docstring).
+    ``params``: SystemParams, or a :class:`jaxrotor.machine.Machine` (its leaf paths, its
+    coordinate names as channels, its reference bearing's lines; runs from its equilibrium).
 
     ``bounds``: {path: (low, high)} in the leaf's unit (default: :data:`PLAUSIBLE_BOUNDS`, else
     a factor 10 about the start).
     ``progress``: called with a line of text after each iteration.
     """
-    validate(params)
+    if isinstance(params, SystemParams):
+        validate(params)
     targets = list(targets)
     free = tuple(free)
     if not free:
@@ -362,7 +389,7 @@ def identify(
     lo, hi = np.log(box[:, 0]), np.log(box[:, 1])
     start = np.array([float(np.asarray(get(params, p))) for p in free])
     z = np.clip(np.log(start), lo, hi)
-    keys, protocols = _plan(targets, params.bearing, transient_seconds, min_record)
+    keys, protocols = _plan(targets, bearing_of(params), transient_seconds, min_record)
     measured = jnp.asarray([t.amplitude for t in targets])
     sigma = jnp.asarray([t.sigma for t in targets])
 
@@ -433,7 +460,7 @@ def identify(
             for t, m, ri in zip(targets, model, r, strict=True)
         ],
         iterations=it,
-        n_balls=int(params.bearing.n_balls),
+        n_balls=int(bearing_of(params).n_balls),
         params=fitted,
         warnings=sigma_warnings(targets, transient_seconds, min_record),
     )

@@ -960,6 +960,34 @@ def simulate_varied(
     return np.concatenate(parallel_map(batch, starts, list(devices or jax.local_devices())))
 
 
+def reference_bearing(machine: Machine):
+    """(the ball bearing whose lines name a run's peaks, its defect kinds): the first defective
+    one, else the first; (None, ()) without a ball bearing."""
+    balls = [s for s in machine.supports if isinstance(s, BallBearing)]
+    faulty = [s for s in balls if s.defects]
+    if not balls:
+        return None, ()
+    reference = (faulty or balls)[0]
+    return reference, tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
+
+
+def traced_channels(machine: Machine, speed, protocol) -> tuple[dict, jax.Array]:
+    """({coordinate name: (n_samples,) positions}, time since the start [s]) of a run of
+    ``machine`` from its static equilibrium at ``speed`` [rad/s] with ``protocol``'s step,
+    transient and record (traceable: the machine may hold tracers, for jacfwd)."""
+    model = build_model(machine, speed)
+    q0, _ = static_equilibrium(model)
+    y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
+    every, skip = protocol.steps_per_sample, protocol.transient_steps // protocol.steps_per_sample
+    _, states = integrate.integrate(
+        vector_field, y0, 0, protocol.dt, protocol.n_samples, every, model, skip_samples=skip
+    )
+    r = q0.shape[0]
+    q = states[:, :r] if model.basis is None else states[:, :r] @ model.basis.T
+    t = (skip + 1 + jnp.arange(protocol.n_samples)) * every * protocol.dt
+    return {name: q[:, i] for i, name in enumerate(coordinate_names(machine))}, t
+
+
 # ----------------------------------------------------------------------------- the paper's machine
 
 

@@ -13,6 +13,7 @@ from ._common import (
     UsageError,
     add_defect_flag,
     add_film_flag,
+    add_machine_flag,
     apply_defects,
     counting,
     damper_model_kwargs,
@@ -97,6 +98,7 @@ def add_parser(sub, common) -> None:
         "--out", type=Path, default=None, help="output folder (default ./results/identify-<time>)"
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_machine_flag(p)
     p.set_defaults(run=run)
 
 
@@ -126,6 +128,32 @@ def apply_start(params, text: str, free):
     return params
 
 
+def _machine(args):
+    """The machine of ``identify --machine``: the paper's layout flags are refused beside it, and
+    --free must name its own leaves."""
+    from ..params import leaf_paths
+    from ._common import load_machine
+
+    given = [flag for flag, value, default in (
+        ("--sfd", args.sfd, "none"), ("--n-balls", args.n_balls, "8"),
+        ("--defect-width", args.defect_width, 1.0e-3), ("--defect", args.defect, None),
+    ) if value not in (default, [], ())]  # fmt: skip
+    if given:
+        raise UsageError(
+            f"{', '.join(given)} with --machine: the machine file gives the bearings, defects "
+            "and dampers"
+        )
+    machine = load_machine(args)
+    paths = leaf_paths(machine)
+    bad = [p for p in args.free.split(",") if p and p not in paths]
+    if bad:
+        raise UsageError(
+            f"--free = {args.free!r} with --machine: {bad} are not the machine's leaves; "
+            f"allowed: {', '.join(paths)}"
+        )
+    return machine
+
+
 def parse_balls(text: str) -> list[int]:
     try:
         values = [int(x) for x in text.split(",") if x]
@@ -142,25 +170,35 @@ def run(args: argparse.Namespace) -> int:
     from .. import identify as ident
     from ..files import write_json
 
+    machine = _machine(args) if args.machine is not None else None
     name = str(args.targets)
-    if name.startswith("paper:"):
+    channels = None
+    if machine is not None:
+        from .. import machine as mc
+
+        channels = mc.coordinate_names(machine)
+    if name.startswith("paper:") and machine is None:
         targets = ident.paper_targets(name.removeprefix("paper:"))
     elif not args.targets.is_file():
         raise UsageError(f"--targets = {name!r}: no such file")
     else:
-        targets = ident.load_targets(args.targets)
+        targets = ident.load_targets(args.targets, channels)
     free = [p for p in args.free.split(",") if p]
     bounds = parse_bounds(args.bounds)
     balls = parse_balls(args.n_balls)
-    params = jaxrotor.paper_parameters(
-        sfd_location=args.sfd,
-        defect_width=args.defect_width,
-        defect_profile=args.defect_profile,
-        **damper_model_kwargs(args),
-        n_balls=balls[0],
-    )
-    params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
-    params = apply_start(params, args.start, free)
+    if machine is not None:
+        machine = apply_start(machine, args.start, free)
+    params = None
+    if machine is None:
+        params = jaxrotor.paper_parameters(
+            sfd_location=args.sfd,
+            defect_width=args.defect_width,
+            defect_profile=args.defect_profile,
+            **damper_model_kwargs(args),
+            n_balls=balls[0],
+        )
+        params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
+        params = apply_start(params, args.start, free)
     out = args.out or Path("results") / _dt.datetime.now().strftime("identify-%Y%m%d-%H%M%S")
     args.out_folder = OutputFolder(out)
     kwargs = {
@@ -171,12 +209,21 @@ def run(args: argparse.Namespace) -> int:
         "progress": None if args.quiet else eprint,
     }
     if not args.quiet:
+        system = (
+            f"{machine.name} ({args.machine})"
+            if machine is not None
+            else f"SFD {args.sfd}, N = {', '.join(map(str, balls))}"
+        )
         eprint(
             f"jaxrotor identify: {len(targets)} target{'s' if len(targets) != 1 else ''}, free "
-            f"{', '.join(free)}, SFD {args.sfd}, "
-            f"N = {', '.join(map(str, balls))}"
+            f"{', '.join(free)}, {system}"
         )
-    best, fits = ident.identify_discrete(params, targets, free, balls, **kwargs)
+    if machine is not None:
+        best = ident.identify(machine, targets, free, **kwargs)
+        fits = {best.n_balls: best}
+    else:
+        assert params is not None
+        best, fits = ident.identify_discrete(params, targets, free, balls, **kwargs)
     report = {
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
@@ -187,6 +234,8 @@ def run(args: argparse.Namespace) -> int:
         },
         "parameters": jaxrotor.describe(best.params),
     }
+    if machine is not None:
+        report["machine"] = {"name": machine.name, "file": str(args.machine)}
     write_json(out / "identify.json", report, indent=2)
     described = jaxrotor.describe(best.params)
     scaled = best.stderr_scaled

@@ -242,14 +242,9 @@ def default_out() -> Path:
 def reference_bearing(machine):
     """(the ball bearing whose lines name the peaks, its defect kinds): the first defective one,
     else the first; (None, ()) without a ball bearing."""
-    from .. import components as comp
+    from .. import machine as mc
 
-    balls = [s for s in machine.supports if isinstance(s, comp.BallBearing)]
-    faulty = [s for s in balls if s.defects]
-    if not balls:
-        return None, ()
-    reference = (faulty or balls)[0]
-    return reference, tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
+    return mc.reference_bearing(machine)
 
 
 def machine_peak_channels(machine) -> list[str]:
