@@ -209,7 +209,7 @@ def _amplitudes(params, ln_p, free, keys, protocols):
 
 
 def predictor(
-    params: SystemParams,
+    params: SystemParams | Machine,
     free: Sequence[str],
     targets: Sequence[Target],
     *,
