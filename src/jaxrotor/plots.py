@@ -275,7 +275,8 @@ def plot_time_frequency(
 
 def _log_order_map(ax, orders, parameter, amplitude, label, decades, order_lines, max_order):
     """pcolormesh of ``amplitude`` (parameter, order) on a log colour scale ``decades`` deep, a
-    colour bar, and dashed white lines at ``order_lines`` {label: order} up to ``max_order``."""
+    colour bar, and dashed white lines at ``order_lines`` {label: order} up to ``max_order``,
+    labelled above the axes; returns the title's pad [points] above those labels."""
     from matplotlib.colors import LogNorm
 
     top = float(np.max(amplitude))
@@ -289,18 +290,25 @@ def _log_order_map(ax, orders, parameter, amplitude, label, decades, order_lines
         cmap="viridis",
     )
     ax.figure.colorbar(mesh, ax=ax, label=label)
-    for name, order in (order_lines or {}).items():
-        if order <= max_order:
-            ax.axvline(order, color="w", lw=0.6, ls="--", alpha=0.7)
-            ax.text(
-                order,
-                1.0,
-                name,
-                transform=ax.get_xaxis_transform(),
-                fontsize=7,
-                ha="center",
-                va="bottom",
-            )
+    shown = sorted((o, n) for n, o in (order_lines or {}).items() if o <= max_order)
+    ends: list[float] = []  # per row of labels above the axes: where its last label ends
+    for order, name in shown:
+        ax.axvline(order, color="w", lw=0.6, ls="--", alpha=0.7)
+        half = 0.0045 * max_order * len(name)  # about half the label's width at 7 pt
+        row = next((i for i, end in enumerate(ends) if order - half > end), len(ends))
+        if row == len(ends):
+            ends.append(0.0)
+        ends[row] = order + half
+        ax.text(
+            order,
+            1.0 + 0.045 * row,  # close lines' labels on rows of their own, not over each other
+            name,
+            transform=ax.get_xaxis_transform(),
+            fontsize=7,
+            ha="center",
+            va="bottom",
+        )
+    return 4.0 + 11.0 * len(ends)
 
 
 def plot_waterfall_map(
@@ -322,11 +330,11 @@ def plot_waterfall_map(
     amp = np.asarray(wf.amplitude)
     grid = np.linspace(0.0, max_order, 1200)
     rows = np.stack([np.interp(grid, order[k], amp[k]) for k in range(len(par))])
-    _log_order_map(ax, grid, par, rows, "amplitude [m]", 4, order_lines, max_order)
+    pad = _log_order_map(ax, grid, par, rows, "amplitude [m]", 4, order_lines, max_order)
     ax.set_xlabel("order: frequency / shaft frequency f [-]")
     ax.set_ylabel(parameter_label)
     if title:
-        ax.set_title(title, fontsize=9, pad=14)
+        ax.set_title(title, fontsize=9, pad=max(pad, 14.0))
     return ax
 
 
@@ -578,13 +586,13 @@ def plot_order_map(omap, *, ax=None, order_lines=None, max_order=20, title=None,
     ax = _axes(ax)
     sel = omap.orders <= max_order
     amp = np.asarray(omap.amplitude)[:, sel] * unit_scale
-    _log_order_map(
+    pad = _log_order_map(
         ax, omap.orders[sel], omap.speeds, amp, "amplitude [µm]", 5, order_lines, max_order
     )
     ax.set_xlabel("order (multiple of the shaft frequency) [-]")
     ax.set_ylabel("shaft speed [rad/s]")
     if title:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=9, pad=pad)
     return ax
 
 

@@ -232,7 +232,12 @@ def propagate_machine(
             continue
         for label in lines:
             amps[label][i] = float(line_amplitude(states[i, :, column], times, freqs[label]))
-    first_done, first_time = marks[0] if marks else (n_samples, total)
+    # the first batch on each device compiles, and they run at once: "warm" is what came after
+    # the last of those first batches finished
+    import jax
+
+    first_round = marks[: len(jax.local_devices())] or [(n_samples, total)]
+    first_done, first_time = first_round[-1]
     rest = n_samples - first_done
     warm = (total - first_time) / rest if rest > 0 else total / n_samples
     mc.simulate(machine, speed, **run_kw)  # compiled: then timed alone
