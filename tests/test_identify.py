@@ -186,6 +186,14 @@ def test_identify_command_writes_the_fit(tmp_path, targets):
     fitted = report["fitted"]["rotor.unbalance_eccentricity"]
     assert abs(fitted["value"] / 30e-6 - 1) < 3 * fitted["stderr"] / 30e-6
     assert set(report) >= {"singular_values", "residuals", "unidentifiable", "targets", "chi2"}
+    # each target beside the fitted model's own line from the lattice fit, with its uncertainty
+    for row in report["residuals"]:
+        est = row["model_lattice"]
+        assert est["amplitude_m"] > 0 and est["uncertainty_m"] > 0
+        gap = abs(est["amplitude_m"] - row["model"])  # the projection the fit used
+        assert gap < 3 * est["uncertainty_m"] + 0.02 * row["model"]
+    # the 0.25 s runs cannot place f_i: its own uncertainty exceeds the target's sigma, and says so
+    assert any(w.startswith("target f_i ") for w in report["model_line_warnings"])
     # the errors rescaled so that chi2 / nu = 1, beside the plain ones
     nu = report["degrees_of_freedom"]
     factor = math.sqrt(report["chi2"] / nu)

@@ -320,6 +320,61 @@ def sigma_warnings(targets, transient_seconds: float, min_record: float) -> list
     return out
 
 
+def model_estimates(
+    system, targets: Sequence[Target], transient_seconds: float = 0.3, min_record: float = 0.5
+) -> list[dict]:
+    """For each target, the fitted model's own line with its uncertainty: one concrete run per
+    speed with the fit's protocols, each channel's lattice fit (:func:`jaxrotor.lattice.
+    fit_lattice`, the target lines among its lines), ``{"amplitude_m", "uncertainty_m"}`` (None
+    where the fit did not reach the line). The fit's residuals use the projection; this says how
+    far the model's short runs can place a line, to set beside the target's sigma."""
+    from . import lattice
+    from .params import defect_kinds
+
+    bearing = bearing_of(system)
+    keys, protocols = _plan(targets, bearing, transient_seconds, min_record)
+    speeds = sorted({k[2] for k in keys})
+    if isinstance(system, SystemParams):
+        kinds = defect_kinds(system)
+    else:
+        from . import machine as mc
+
+        kinds = mc.reference_bearing(system)[1]
+    fits: dict = {}
+    out = []
+    for t in targets:
+        key = (float(t.speed), t.channel)
+        line = parse_line(t.line)
+        if key not in fits:
+            proto = protocols[speeds.index(float(t.speed))]
+            channels, time = _concrete_run(system, float(t.speed), proto)
+            wanted = [parse_line(u.line) for u in targets if (float(u.speed), u.channel) == key]
+            freqs = [float(w.frequency(bearing, t.speed)) for w in wanted]
+            band = lattice.band_for(freqs, proto.record_seconds, proto.sample_rate)
+            fits[key] = lattice.fit_lattice(
+                channels[t.channel], time, bearing, float(t.speed), kinds, f_max=band, extra=wanted
+            )
+        e = fits[key].estimate(line, bearing.n_balls)
+        out.append(
+            None if e is None else {"amplitude_m": e.amplitude, "uncertainty_m": e.uncertainty}
+        )
+    return out
+
+
+def _concrete_run(system, speed: float, proto):
+    """({channel: record}, time since the start [s]) of a concrete run with ``proto``."""
+    if isinstance(system, SystemParams):
+        res = simulate(system, speed, protocol=proto)
+        return {k: np.asarray(v) for k, v in res.channels.items()}, np.asarray(res.absolute_time)
+    from . import machine as mc
+
+    run = mc.simulate(
+        system, speed, dt=proto.dt, transient_steps=proto.transient_steps,
+        n_samples=proto.n_samples, steps_per_sample=proto.steps_per_sample,
+    )  # fmt: skip
+    return {c: run.states[:, i] for i, c in enumerate(run.coordinates)}, run.time
+
+
 def _bounds_for(params, free, bounds) -> np.ndarray:
     out = []
     for path in free:

@@ -224,6 +224,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         assert params is not None
         best, fits = ident.identify_discrete(params, targets, free, balls, **kwargs)
+    estimates = ident.model_estimates(best.params, targets, args.transient_seconds, args.record)
+    for row, estimate in zip(best.residuals, estimates, strict=True):
+        row["model_lattice"] = estimate  # the fitted model's line with its uncertainty
     report = {
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
@@ -236,6 +239,13 @@ def run(args: argparse.Namespace) -> int:
     }
     if machine is not None:
         report["machine"] = {"name": machine.name, "file": str(args.machine)}
+    report["model_line_warnings"] = [
+        f"target {t.line} at {t.speed:g} rad/s ({t.channel}): the fitted model's own line is "
+        f"uncertain by {e['uncertainty_m']:.3g} m in its short runs, more than the target's "
+        f"sigma {t.sigma:.3g} m: longer runs (--transient-seconds, --record)"
+        for t, e in zip(targets, estimates, strict=True)
+        if e is not None and e["uncertainty_m"] > t.sigma
+    ]
     write_json(out / "identify.json", report, indent=2)
     described = jaxrotor.describe(best.params)
     scaled = best.stderr_scaled
@@ -247,6 +257,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path} = {best.values[path]:.6g} ± {best.stderr[path]:.2g} {unit}{rescaled}")
     dof = best.degrees_of_freedom
     print(f"chi2 = {best.cost:.4g} ({dof} degrees of freedom), N = {best.n_balls}")
+    for words in report["model_line_warnings"]:
+        eprint(f"jaxrotor identify: warning: {words}")
     for words in best.warnings:
         eprint(f"jaxrotor identify: warning: {words}")
     for words in best.unidentifiable:
