@@ -271,12 +271,6 @@ def spin_ratio(b: BearingParams):
     return 0.5 * b.pitch_diameter / b.ball_diameter * (1.0 - gamma**2)
 
 
-def _window_radius(b: BearingParams, kind: str):
-    """The radius [m] on which a defect's chord is measured (the kind's: the inner raceway, the
-    outer raceway or the ball)."""
-    return defect_kinds.kind(kind).window_radius(b)
-
-
 def defect_drop(b: BearingParams, kind: str, half_chord, contact: str = "inner"):
     """Extra radial freedom [m] of a ball over a defect whose edges are ``half_chord`` [m] from
     its centre line (L/2 for the paper's rectangular window), uncapped (docs/model.md §9): the
@@ -304,7 +298,7 @@ def defect_max_depth(b: BearingParams, d: DefectParams):
 def defect_half_angle(b: BearingParams, d: DefectParams):
     """Half the defect's angular width, arcsin(L/(2 rho)) [rad], rho the radius it lies on (the
     inner raceway: Eq. 15 is this half-width, docs/model.md; the outer raceway; the ball)."""
-    return jnp.arcsin(0.5 * d.width / _window_radius(b, d.kind))
+    return jnp.arcsin(0.5 * d.width / defect_kinds.kind(d.kind).window_radius(b))
 
 
 @functools.partial(
@@ -326,7 +320,7 @@ class DefectGeometry:
     """Derived constants of one defect (computed once per run from Bearing/DefectParams)."""
 
     half_width: ArrayLike  # L/2 [m]
-    window_radius: ArrayLike  # radius the chord is measured on [m] (:func:`_window_radius`)
+    window_radius: ArrayLike  # radius the chord is measured on [m] (the kind's window_radius)
     depth_cap: ArrayLike  # spall depth [m]
     initial_cos: ArrayLike  # cos, sin of the defect's angle at phi = 0
     initial_sin: ArrayLike
@@ -345,7 +339,7 @@ def defect_geometry(b: BearingParams, d: DefectParams) -> DefectGeometry:
     hw = 0.5 * d.width
     return DefectGeometry(
         half_width=hw,
-        window_radius=_window_radius(b, d.kind),
+        window_radius=kind.window_radius(b),
         depth_cap=d.depth,
         initial_cos=jnp.cos(d.initial_angle),
         initial_sin=jnp.sin(d.initial_angle),
@@ -460,7 +454,7 @@ def defect_depths(b: BearingParams, defects, kin: BearingKinematics, station: st
         if g.bearing != station:
             continue
         kind = defect_kinds.kind(g.kind)
-        total = total + kind.depths(b, g, cd, sd, cos_j, sin_j, defect_depth_under_balls)
+        total = total + kind.depths(b, g, cd, sd, cos_j, sin_j)
     return total
 
 

@@ -368,10 +368,7 @@ def _concrete_run(system, speed: float, proto):
         return {k: np.asarray(v) for k, v in res.channels.items()}, np.asarray(res.absolute_time)
     from . import machine as mc
 
-    run = mc.simulate(
-        system, speed, dt=proto.dt, transient_steps=proto.transient_steps,
-        n_samples=proto.n_samples, steps_per_sample=proto.steps_per_sample,
-    )  # fmt: skip
+    run = mc.simulate(system, speed, protocol=proto)
     return {c: run.states[:, i] for i, c in enumerate(run.coordinates)}, run.time
 
 

@@ -373,11 +373,8 @@ def accelerations(model: MachineModel, t, q, v):
     lay = layout(model.machine)
     qp, vp = _expand(model, q), _expand(model, v)
     blocks = [f.added_mass(lay, qp, vp) for f in _inertial_films(model.machine)]
-    k = len(blocks)
-    a = jnp.zeros((2 * k, 2 * k))
-    for i, block in enumerate(blocks):
-        a = a.at[2 * i : 2 * i + 2, 2 * i : 2 * i + 2].set(block)
-    return a0 - w @ (a @ jnp.linalg.solve(jnp.eye(2 * k) + s @ a, u.T @ a0))
+    a = jax.scipy.linalg.block_diag(*blocks)
+    return a0 - w @ (a @ jnp.linalg.solve(jnp.eye(a.shape[0]) + s @ a, u.T @ a0))
 
 
 def support_forces(model: MachineModel, q, v, shaft_angle, *, static=False) -> jax.Array:
@@ -856,6 +853,21 @@ def equilibrium_state(machine: Machine, speed):
     return jnp.concatenate([q, jnp.zeros_like(q)])
 
 
+def _sampling(protocol, dt, transient_steps, n_samples, steps_per_sample):
+    """(dt, transient_steps, n_samples, steps_per_sample) of a run: the ``protocol``'s
+    (:class:`jaxrotor.simulate.Protocol`) when given, else the values; the transient must be a
+    multiple of the sampling interval."""
+    if protocol is not None:
+        dt, transient_steps = protocol.dt, protocol.transient_steps
+        n_samples, steps_per_sample = protocol.n_samples, protocol.steps_per_sample
+    if transient_steps % steps_per_sample:
+        raise ParameterError(
+            f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
+            f"{steps_per_sample}"
+        )
+    return dt, transient_steps, n_samples, steps_per_sample
+
+
 def simulate(
     machine: Machine,
     speed: float,
@@ -865,16 +877,16 @@ def simulate(
     n_samples: int = 1000,
     steps_per_sample: int = 10,
     initial_state: Any = "equilibrium",
+    protocol=None,
 ) -> MachineRun:
     """RK4 at step ``dt`` [s] from the static equilibrium (or a given state (q, v)), the first
     ``transient_steps`` (a multiple of ``steps_per_sample``) discarded, then ``n_samples``
-    samples every ``steps_per_sample`` steps. The shaft angle is omega t. A step beyond RK4's
-    stability for the machine is refused (:func:`check_step`)."""
-    if transient_steps % steps_per_sample:
-        raise ParameterError(
-            f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
-            f"{steps_per_sample}"
-        )
+    samples every ``steps_per_sample`` steps (or all four from a ``protocol``,
+    :func:`jaxrotor.make_protocol`). The shaft angle is omega t. A step beyond RK4's stability
+    for the machine is refused (:func:`check_step`)."""
+    dt, transient_steps, n_samples, steps_per_sample = _sampling(
+        protocol, dt, transient_steps, n_samples, steps_per_sample
+    )
     _, a, q0 = _start(machine, speed)  # one equilibrium solve for the check and the start
     _checked(a, speed, dt)
     if isinstance(initial_state, str):
@@ -899,8 +911,7 @@ def _run_varied(machine, paths, values, speed, dt, n_samples, steps_per_sample, 
         m = machine
         for i, path in enumerate(paths):
             m = replace(m, path, row[i])
-        _, _, q0 = _start(m, speed)
-        y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
+        y0 = equilibrium_state(m, speed)
         return _run(m, speed, y0, dt, n_samples, steps_per_sample, skip_samples)
 
     return jax.lax.map(one, values)
@@ -918,20 +929,20 @@ def simulate_varied(
     batch_size: int = 16,
     devices=None,
     progress=None,
+    protocol=None,
 ) -> np.ndarray:
     """:func:`simulate` of the machine with each set of leaf values ``leaves`` ({path: (k,)
     values}), each from its own static equilibrium: states (k, n_samples, 2n). The sets go in
     batches of ``batch_size`` (one compilation: the last batch is padded), one batch per device
     at a time on the ``devices`` (default: all local ones); ``progress(done, total)`` after each
-    batch. The step is checked at the first set (:func:`check_step`)."""
+    batch. ``protocol``: as :func:`simulate`'s. The step is checked at the first set
+    (:func:`check_step`)."""
     from .params import replace
     from .sweeps import parallel_map
 
-    if transient_steps % steps_per_sample:
-        raise ParameterError(
-            f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
-            f"{steps_per_sample}"
-        )
+    dt, transient_steps, n_samples, steps_per_sample = _sampling(
+        protocol, dt, transient_steps, n_samples, steps_per_sample
+    )
     paths = tuple(leaves)
     values = np.stack([np.asarray(leaves[p], dtype=float) for p in paths], axis=1)
     k = values.shape[0]
@@ -971,20 +982,32 @@ def reference_bearing(machine: Machine):
     return reference, tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
 
 
-def traced_channels(machine: Machine, speed, protocol) -> tuple[dict, jax.Array]:
-    """({coordinate name: (n_samples,) positions}, time since the start [s]) of a run of
-    ``machine`` from its static equilibrium at ``speed`` [rad/s] with ``protocol``'s step,
-    transient and record (traceable: the machine may hold tracers, for jacfwd)."""
+def traced_positions(machine: Machine, speed, *, dt, skip, n_samples, every):
+    """(positions (n_samples, n), time since the start [s] (n_samples,), static positions q0
+    (n,)), physical, of a run of ``machine`` from its static equilibrium at ``speed`` [rad/s]:
+    ``skip`` samples of ``every`` steps of ``dt`` [s] discarded, then ``n_samples`` (traceable:
+    the machine may hold tracers, for jacfwd)."""
     model = build_model(machine, speed)
     q0, _ = static_equilibrium(model)
     y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
-    every, skip = protocol.steps_per_sample, protocol.transient_steps // protocol.steps_per_sample
     _, states = integrate.integrate(
-        vector_field, y0, 0, protocol.dt, protocol.n_samples, every, model, skip_samples=skip
+        vector_field, y0, 0, dt, n_samples, every, model, skip_samples=skip
     )
     r = q0.shape[0]
-    q = states[:, :r] if model.basis is None else states[:, :r] @ model.basis.T
-    t = (skip + 1 + jnp.arange(protocol.n_samples)) * every * protocol.dt
+    t = (skip + 1 + jnp.arange(n_samples)) * every * dt
+    if model.basis is None:
+        return states[:, :r], t, q0
+    return states[:, :r] @ model.basis.T, t, model.basis @ q0
+
+
+def traced_channels(machine: Machine, speed, protocol) -> tuple[dict, jax.Array]:
+    """({coordinate name: (n_samples,) positions [m or rad]}, time since the start [s]) of
+    :func:`traced_positions` with ``protocol``'s step, transient and record."""
+    every = protocol.steps_per_sample
+    q, t, _ = traced_positions(
+        machine, speed, dt=protocol.dt, skip=protocol.transient_steps // every,
+        n_samples=protocol.n_samples, every=every,
+    )  # fmt: skip
     return {name: q[:, i] for i, name in enumerate(coordinate_names(machine))}, t
 
 

@@ -16,7 +16,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from . import analysis, integrate
+from . import analysis
 from . import machine as mc
 from .components import BallBearing, SqueezeFilmDamper
 from .design_loop import (
@@ -60,18 +60,11 @@ def faulty_bearing(machine: mc.Machine) -> BallBearing:
 def line_amplitudes(machine: mc.Machine, speed, frequencies, *, dt, skip, n_samples, every):
     """Amplitudes [m] of the faulty bearing's node y at ``frequencies`` [Hz], and the damper
     journal's eccentricity ratio over the record (traceable: ``machine`` may hold tracers)."""
-    model = mc.build_model(machine, speed)
-    q0, _ = mc.static_equilibrium(model)
-    y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
-    _, states = integrate.integrate(
-        mc.vector_field, y0, 0, dt, n_samples, every, model, skip_samples=skip
+    states, t, q0 = mc.traced_positions(
+        machine, speed, dt=dt, skip=skip, n_samples=n_samples, every=every
     )
-    r = q0.shape[0]
-    if model.basis is not None:  # the physical positions of a reduced machine
-        states, q0 = states[:, :r] @ model.basis.T, model.basis @ q0
     lay = mc.layout(machine)
     y = states[:, int(lay.translation(faulty_bearing(machine).node)[1])]
-    t = (skip + 1 + jnp.arange(n_samples)) * every * dt
     amps = jnp.stack([analysis.line_amplitude(y, t, f) for f in frequencies])
     d = machine.supports[damper_index(machine)]
     jx, jy = lay.translation(d.journal)

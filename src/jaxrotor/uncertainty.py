@@ -203,12 +203,6 @@ def propagate_machine(
         raise ParameterError(f"n_samples = {n_samples}; allowed: >= 2")
     proto = protocol or make_protocol(speed, transient_seconds=0.3, record_seconds=0.5)
     samples = sample_leaves(vary, n_samples, seed)
-    run_kw = {
-        "dt": proto.dt,
-        "transient_steps": proto.transient_steps,
-        "n_samples": proto.n_samples,
-        "steps_per_sample": proto.steps_per_sample,
-    }
     start = time.perf_counter()
     marks: list = []
 
@@ -218,7 +212,7 @@ def propagate_machine(
             progress(done, total, time.perf_counter() - start)
 
     states = mc.simulate_varied(
-        machine, speed, samples, batch_size=batch_size, progress=report, **run_kw
+        machine, speed, samples, batch_size=batch_size, progress=report, protocol=proto
     )
     total = time.perf_counter() - start
     column = names.index(channel)
@@ -240,9 +234,9 @@ def propagate_machine(
     first_done, first_time = first_round[-1]
     rest = n_samples - first_done
     warm = (total - first_time) / rest if rest > 0 else total / n_samples
-    mc.simulate(machine, speed, **run_kw)  # compiled: then timed alone
+    mc.simulate(machine, speed, protocol=proto)  # compiled: then timed alone
     t0 = time.perf_counter()
-    mc.simulate(machine, speed, **run_kw)
+    mc.simulate(machine, speed, protocol=proto)
     single = time.perf_counter() - t0
     return Uncertainty(
         float(speed), channel, dict(vary), samples, amps, failed, total / n_samples, warm,

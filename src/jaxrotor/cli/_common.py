@@ -139,6 +139,14 @@ def add_machine_flag(parser) -> None:
     )
 
 
+def refuse_beside_machine(args, flags, why: str) -> None:
+    """UsageError naming each of ``flags`` the command line gave (``--flag`` or ``--flag=...``)
+    beside ``--machine``: they describe the paper's machine, which the file replaces."""
+    given = [f for f in flags if any(a == f or a.startswith(f + "=") for a in args.argv)]
+    if given:
+        raise UsageError(f"{', '.join(given)} with --machine: {why}")
+
+
 def load_machine(args):
     """The machine of ``--machine`` (:func:`jaxrotor.machine_file.load`)."""
     from .. import machine_file

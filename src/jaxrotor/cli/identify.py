@@ -132,17 +132,14 @@ def _machine(args):
     """The machine of ``identify --machine``: the paper's layout flags are refused beside it, and
     --free must name its own leaves."""
     from ..params import leaf_paths
-    from ._common import load_machine
+    from ._common import load_machine, refuse_beside_machine
 
-    given = [flag for flag, value, default in (
-        ("--sfd", args.sfd, "none"), ("--n-balls", args.n_balls, "8"),
-        ("--defect-width", args.defect_width, 1.0e-3), ("--defect", args.defect, None),
-    ) if value not in (default, [], ())]  # fmt: skip
-    if given:
-        raise UsageError(
-            f"{', '.join(given)} with --machine: the machine file gives the bearings, defects "
-            "and dampers"
-        )
+    refuse_beside_machine(
+        args,
+        ("--sfd", "--n-balls", "--defect-width", "--defect-profile", "--defect", "--film",
+         "--fluid-inertia", "--end-seal"),
+        "the machine file gives the bearings, defects and dampers",
+    )  # fmt: skip
     machine = load_machine(args)
     paths = leaf_paths(machine)
     bad = [p for p in args.free.split(",") if p and p not in paths]

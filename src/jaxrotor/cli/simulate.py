@@ -262,6 +262,21 @@ def machine_peak_channels(machine) -> list[str]:
     return list(dict.fromkeys(wanted))
 
 
+def machine_channel(machine, requested: str) -> str:
+    """The coordinate a ``--channel`` names on a machine: the flag's default (the paper's
+    ``disk_y``) becomes the first channel of :func:`machine_peak_channels` where the machine has
+    no such coordinate; another name must be one of the machine's (UsageError otherwise)."""
+    from .. import machine as mc
+    from ._common import UsageError
+
+    names = mc.coordinate_names(machine)
+    if requested == "disk_y" and requested not in names:
+        requested = (machine_peak_channels(machine) or [names[1]])[0]
+    if requested not in names:
+        raise UsageError(f"--channel = {requested!r}; allowed: {', '.join(names)}")
+    return requested
+
+
 def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
     """summary.json's ``peaks`` of a machine run: the labelled largest lines of the y of each
     unbalanced disk or mass and of each node that carries a defective ball bearing, named from
@@ -316,10 +331,7 @@ def run_machine(args: argparse.Namespace) -> int:
     run = mc.simulate(
         machine,
         args.speed,
-        dt=protocol.dt,
-        transient_steps=protocol.transient_steps,
-        n_samples=protocol.n_samples,
-        steps_per_sample=protocol.steps_per_sample,
+        protocol=protocol,
         initial_state=np.zeros(2 * n) if args.initial_state == "rest" else "equilibrium",
     )
     wall = time.perf_counter() - start

@@ -183,13 +183,7 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
         "sfd": layouts,
         "protocol": proto.as_dict() | {"transient": args.transient_used.as_dict()},
     }
-    spec_path = args.out / "sweep.json"
-    if spec_path.exists() and json.loads(spec_path.read_text()) != json.loads(json.dumps(spec)):
-        raise UsageError(
-            f"--out = {args.out} holds a different sweep (sweep.json); allowed: the "
-            "same sweep's folder (to resume) or a new one"
-        )
-    write_json(spec_path, spec)
+    _claim_folder(args.out, spec)
     removed = remove_stray_temporaries(cases_dir) + remove_stray_temporaries(args.out)
     if removed:
         eprint(f"jaxrotor sweep: removed {len(removed)} unfinished file(s) of an interrupted run")
@@ -274,6 +268,20 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
         f"jaxrotor sweep: {total} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}"
     )
     return 0
+
+
+def _claim_folder(out: Path, spec: dict) -> None:
+    """Write ``out/sweep.json`` (the sweep's definition), refusing a folder that holds another
+    sweep's: a rerun of the same command resumes, a changed one starts elsewhere."""
+    from ..files import write_json
+
+    path = out / "sweep.json"
+    if path.exists() and json.loads(path.read_text()) != json.loads(json.dumps(spec)):
+        raise UsageError(
+            f"--out = {out} holds a different sweep (sweep.json); allowed: the same sweep's "
+            "folder (to resume) or a new one"
+        )
+    write_json(path, spec)
 
 
 def _finished_speeds(cases_dir: Path) -> str:
@@ -361,18 +369,15 @@ def _machine_plan(args):
     from jaxrotor import machine as mc
 
     from ..sweeps import sweep_protocol
-    from ._common import load_machine, record_from_args, transient_from_args
-    from .simulate import machine_peak_channels, reference_bearing
+    from ._common import load_machine, record_from_args, refuse_beside_machine, transient_from_args
+    from .simulate import machine_channel, reference_bearing
 
-    given = [flag for flag, value, default in (
-        ("--defect-widths", args.defect_widths, "1e-3"), ("--sfd", args.sfd, "none"),
-        ("--scheduler", args.scheduler, None),
-    ) if value != default]  # fmt: skip
-    if given:
-        raise UsageError(
-            f"{', '.join(given)} with --machine: the machine file gives the defects and "
-            "dampers, and its cases run here; allowed: --speeds, the protocol flags, --channel"
-        )
+    refuse_beside_machine(
+        args,
+        ("--defect-widths", "--sfd", "--scheduler", "--workers", "--batch-size"),
+        "the machine file gives the defects and dampers, and its cases run here one per core; "
+        "allowed: --speeds, the protocol flags, --channel",
+    )
     machine = load_machine(args)
     speeds = number_list(args.speeds, "--speeds")
     if any(not w > 0 for w in speeds):
@@ -389,12 +394,7 @@ def _machine_plan(args):
         record_seconds=args.record_used,
         sample_rate=args.sample_rate,
     )
-    names = mc.coordinate_names(machine)
-    channel = args.channel
-    if channel == "disk_y" and channel not in names:  # the flag's default: the paper's name
-        channel = (machine_peak_channels(machine) or [names[1]])[0]
-    if channel not in names:
-        raise UsageError(f"--channel = {channel!r}; allowed: {', '.join(names)}")
+    channel = machine_channel(machine, args.channel)
     for w in (min(speeds), max(speeds)):
         mc.check_step(machine, w, proto.dt)
     return machine, speeds, proto, channel, reference, kinds
@@ -426,13 +426,7 @@ def run_machine(args: argparse.Namespace) -> int:
         "speeds_rad_s": speeds,
         "protocol": proto.as_dict() | {"transient": args.transient_used.as_dict()},
     }
-    spec_path = args.out / "sweep.json"
-    if spec_path.exists() and json.loads(spec_path.read_text()) != json.loads(json.dumps(spec)):
-        raise UsageError(
-            f"--out = {args.out} holds a different sweep (sweep.json); allowed: the "
-            "same sweep's folder (to resume) or a new one"
-        )
-    write_json(spec_path, spec)
+    _claim_folder(args.out, spec)
     remove_stray_temporaries(cases_dir)
     times = sample_times(proto)
     n = mc.layout(machine).n_dof
@@ -454,14 +448,7 @@ def run_machine(args: argparse.Namespace) -> int:
 
     def one(speed):
         start = time.perf_counter()
-        run = mc.simulate(
-            machine,
-            speed,
-            dt=proto.dt,
-            transient_steps=proto.transient_steps,
-            n_samples=proto.n_samples,
-            steps_per_sample=proto.steps_per_sample,
-        )
+        run = mc.simulate(machine, speed, protocol=proto)
         ok = bool(np.all(np.isfinite(run.states)))
         channels = {c: run.states[:, i] for i, c in enumerate(run.coordinates)}
         channels.update({f"{c}_v": run.states[:, n + i] for i, c in enumerate(run.coordinates)})

@@ -76,19 +76,15 @@ def parse_vary(text: str) -> dict:
 def _machine_system(args):
     """(machine, channel, bearing) of ``uncertainty --machine``; the paper's layout flags are
     refused beside a machine file, and --vary must name the machine's own leaves."""
-    from .. import machine as mc
     from ..params import leaf_paths
-    from ._common import load_machine
-    from .simulate import machine_peak_channels, reference_bearing
+    from ._common import load_machine, refuse_beside_machine
+    from .simulate import machine_channel, reference_bearing
 
-    given = [flag for flag, value, default in (
-        ("--sfd", args.sfd, "none"), ("--defect-width", args.defect_width, 1.0e-3),
-        ("--defect", args.defect, None), ("--film", getattr(args, "film", "pi"), "pi"),
-    ) if value not in (default, [], ())]  # fmt: skip
-    if given:
-        raise UsageError(
-            f"{', '.join(given)} with --machine: the machine file gives the defects and dampers"
-        )
+    refuse_beside_machine(
+        args,
+        ("--sfd", "--defect-width", "--defect", "--film", "--fluid-inertia", "--end-seal"),
+        "the machine file gives the defects and dampers",
+    )
     machine = load_machine(args)
     if args.vary == DEFAULT_VARY:
         raise UsageError(
@@ -98,13 +94,7 @@ def _machine_system(args):
     reference, _ = reference_bearing(machine)
     if reference is None:
         raise UsageError("--machine: the machine has no ball bearing to name the lines by")
-    names = mc.coordinate_names(machine)
-    channel = args.channel
-    if channel == "disk_y" and channel not in names:  # the flag's default: the paper's name
-        channel = (machine_peak_channels(machine) or [names[1]])[0]
-    if channel not in names:
-        raise UsageError(f"--channel = {channel!r}; allowed: {', '.join(names)}")
-    return machine, channel, reference.bearing
+    return machine, machine_channel(machine, args.channel), reference.bearing
 
 
 def run(args: argparse.Namespace) -> int:

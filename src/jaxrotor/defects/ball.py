@@ -39,8 +39,10 @@ class BallPit(DefectKind):
     def angle(self, c0, s0, shaft_cos, shaft_sin, own_cos=None, own_sin=None):
         return rotate(own_cos, own_sin, c0, s0)  # psi_0 + (BSF/f) phi
 
-    def depths(self, b, geom, cd, sd, cos_j, sin_j, depth_under_balls):
-        depth = depth_under_balls(b, geom, cd, sd)  # (cd, sd): the spot's spin angle
+    def depths(self, b, geom, cd, sd, cos_j, sin_j):
+        from ..bearing import defect_depth_under_balls
+
+        depth = defect_depth_under_balls(b, geom, cd, sd)  # (cd, sd): the spot's spin angle
         return jnp.where(jnp.arange(b.n_balls) == geom.ball, depth, 0.0)
 
     def lattice_rows(self, reach, base, sidebands, compliance):

@@ -75,10 +75,10 @@ class DefectKind:
         :attr:`own_angle`) its own turned angle's cos and sin."""
         raise NotImplementedError
 
-    def depths(self, b, geom, cd, sd, cos_j, sin_j, depth_under_balls):
+    def depths(self, b, geom, cd, sd, cos_j, sin_j):
         """Its depth [m] under each of the N balls, shape (N,), at defect angle (cd, sd) and ball
-        directions (cos_j, sin_j); ``depth_under_balls(b, geom, cos_rel, sin_rel)`` is the
-        window of :func:`jaxrotor.bearing.defect_depth_under_balls`."""
+        directions (cos_j, sin_j), through the window of
+        :func:`jaxrotor.bearing.defect_depth_under_balls`."""
         raise NotImplementedError
 
     # --- lines (numpy)

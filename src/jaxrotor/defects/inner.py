@@ -31,8 +31,8 @@ class InnerRace(DefectKind):
     def angle(self, c0, s0, shaft_cos, shaft_sin, own_cos=None, own_sin=None):
         return rotate(shaft_cos, shaft_sin, c0, s0)  # theta_d0 + phi
 
-    def depths(self, b, geom, cd, sd, cos_j, sin_j, depth_under_balls):
-        return race_depths(b, geom, cd, sd, cos_j, sin_j, depth_under_balls)
+    def depths(self, b, geom, cd, sd, cos_j, sin_j):
+        return race_depths(b, geom, cd, sd, cos_j, sin_j)
 
     def lattice_rows(self, reach, base, sidebands, compliance):
         ms, ks = range(-sidebands, sidebands + 1), range(-compliance, compliance + 1)
@@ -46,12 +46,14 @@ class InnerRace(DefectKind):
         return (order, sideband, 0, 0, 0)
 
 
-def race_depths(b, geom, cd, sd, cos_j, sin_j, depth_under_balls):
+def race_depths(b, geom, cd, sd, cos_j, sin_j):
     """A race defect's depth under each ball: the window at the angle from the defect's centre
     to the ball, (cos, sin) of theta_j - theta_d by angle subtraction."""
+    from ..bearing import defect_depth_under_balls
+
     cos_rel = cos_j * cd + sin_j * sd
     sin_rel = sin_j * cd - cos_j * sd
-    return depth_under_balls(b, geom, cos_rel, sin_rel)
+    return defect_depth_under_balls(b, geom, cos_rel, sin_rel)
 
 
 KIND = InnerRace()

@@ -37,8 +37,8 @@ class OuterRace(DefectKind):
     def angle(self, c0, s0, shaft_cos, shaft_sin, own_cos=None, own_sin=None):
         return jnp.asarray(c0), jnp.asarray(s0)
 
-    def depths(self, b, geom, cd, sd, cos_j, sin_j, depth_under_balls):
-        return race_depths(b, geom, cd, sd, cos_j, sin_j, depth_under_balls)
+    def depths(self, b, geom, cd, sd, cos_j, sin_j):
+        return race_depths(b, geom, cd, sd, cos_j, sin_j)
 
     def lattice_rows(self, reach, base, sidebands, compliance):
         ms = range(-sidebands, sidebands + 1)

@@ -171,27 +171,22 @@ class Runner:
         """Begin the ``cases`` not yet cached or started, then the ``tasks``, in that order, on
         the devices' threads; returns at once (with a Dask client: runs the cases there and
         returns when they are done)."""
-        self.start_plan([*(Case(*c) for c in cases), *tasks])
-
-    def start_plan(self, plan: Iterable[Case | Task]) -> None:
-        """:meth:`start` with cases and tasks in one order (e.g. the order a report reads them)."""
-        plan = list(plan)
+        tasks = list(tasks)
         todo = [
             c
-            for c in dict.fromkeys(item for item in plan if isinstance(item, Case))
+            for c in dict.fromkeys(Case(*c) for c in cases)
             if c not in self.runs and c not in self._pending
         ]
         if self.client is not None and todo:
-            self._prefetch_on_cluster(todo, [t for t in plan if isinstance(t, Task)])
+            self._prefetch_on_cluster(todo, tasks)
             return
         if self._pool is None:
             self._pool = DevicePool(self.devices)
-        for item in plan:
-            if isinstance(item, Case):
-                if item in todo and item not in self._pending:
-                    self._pending[item] = self._pool.submit(functools.partial(self._simulate, item))
-            elif item.name not in self.tasks and item.name not in self._pending:
-                self._pending[item.name] = self._pool.submit(item.run)
+        for c in todo:
+            self._pending[c] = self._pool.submit(functools.partial(self._simulate, c))
+        for t in tasks:
+            if t.name not in self.tasks and t.name not in self._pending:
+                self._pending[t.name] = self._pool.submit(t.run)
 
     def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
         """Run the ``cases`` not yet cached and the ``tasks``, spread over the devices, longest
