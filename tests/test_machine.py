@@ -483,31 +483,27 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
 # ----------------------------------------------------------------------------- design on a machine
 
 
-def test_machine_design_gradient_matches_central_differences():
-    """d J / d c_s of jaxrotor.machine_design's objective (the RMS of the defect's lines from
-    the machine's own run, forward mode through the equilibrium and the RK4 loop), against
-    central finite differences of concrete runs, on the paper's machine with the damper on B."""
+def test_machine_sensitivities_match_central_differences():
+    """d J / d p of jaxrotor.machine_design's objective (the RMS of the defect's lines from the
+    machine's own run, forward mode through the equilibrium and the RK4 loop) for a damper leaf
+    and a structural one (a shaft spring), against central differences of concrete runs, on the
+    paper's machine with the damper on B: the differences converge as h^2 onto the forward-mode
+    value (Richardson's extrapolation of h and h/4 agrees closer than either)."""
     from jaxrotor import machine_design as md
 
     m = mc.paper_machine(jaxrotor.paper_parameters(sfd_location="B"))
-    path = md.damper_paths(m, ("radial_clearance",))[0]
-    bearing = md.faulty_bearing(m).bearing
-    freqs = [jaxrotor.analysis.line_frequency(s, bearing, 100.0) for s in md.DEFAULT_LINES]
-
-    def objective(c):
-        amps, _, _ = md.line_amplitudes(
-            jaxrotor.replace(m, path, c), 100.0, freqs, dt=1e-5, skip=100, n_samples=400, every=10
-        )
-        return jnp.sqrt(jnp.mean(amps**2))
-
-    c0 = 8e-5
-    grad = float(jax.jit(jax.jacfwd(objective))(c0))
-    value = jax.jit(objective)
-    fd = [float((value(c0 + h) - value(c0 - h)) / (2 * h)) for h in (4e-8, 2e-8)]
-    # the central difference converges as h^2 onto the forward-mode value
-    assert abs(fd[1] - grad) < 0.3 * abs(fd[0] - grad) + 1e-9 * abs(grad)
-    assert fd[1] == pytest.approx(grad, rel=3e-6)
-    assert abs(float(grad)) > 0  # the clearance matters to these lines
+    wrt = (*md.damper_paths(m, ("radial_clearance",)), "springs.1.stiffness")
+    s = md.sensitivities(
+        m, 100.0, wrt, transient_seconds=0.01, record_seconds=0.04, relative_step=2e-3
+    )
+    for path in wrt:
+        grad = s.gradient[path]
+        coarse, fine = s.finite_difference[path]
+        extrapolated = (16 * fine - coarse) / 15
+        assert abs(fine - grad) < 0.3 * abs(coarse - grad) + 1e-9 * abs(grad), path
+        assert extrapolated == pytest.approx(grad, rel=1e-5), path
+        assert abs(s.normalized[path]) > 1e-3  # both leaves matter to these lines
+    assert not s.warnings
 
 
 # ----------------------------------------------------------------------------- reduction

@@ -2,13 +2,21 @@
 constant-speed simulation, the unbalance force with its m e omega_dot term against autodiff, and
 order tracking on a synthetic chirp."""
 
+import json
+from pathlib import Path
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 import jaxrotor
 from jaxrotor import cli, rotor
+from jaxrotor import machine as mc
 from jaxrotor import runup as R
+from jaxrotor.machine_file import load
+from jaxrotor.params import replace
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "machines"
 
 
 def test_a_continued_run_keeps_its_phase():
@@ -64,6 +72,46 @@ def test_unbalance_force_includes_the_angular_acceleration():
     assert np.isclose(rotor.shaft_angle(model, 0.2), 0.3 + 200 * 0.2 + 200 * 0.04)
 
 
+def test_a_machine_runup_is_the_paper_runup_on_the_paper_machine():
+    # two chunks and a short last one: the state, the angle and the speed carried across them
+    p = jaxrotor.paper_parameters(sfd_location="B")
+    profile = R.SpeedProfile.ramp(120.0, 180.0, 0.05)
+    paper = R.runup(p, profile, chunk_seconds=0.02)
+    machine = R.runup(mc.paper_machine(p), profile, chunk_seconds=0.02)
+    assert np.array_equal(paper.time, machine.time)
+    for ch in ("disk_y", "station_b_x", "journal_y"):
+        x = np.asarray(paper.channels[ch])
+        assert np.max(np.abs(machine.channels[ch] - x)) < 1e-10 * np.ptp(x)
+
+
+def test_a_machine_ramp_has_the_unbalance_and_gyroscopic_terms_of_its_speed():
+    m = replace(load(EXAMPLES / "friswell_5_9_1.toml"), "disks.0.unbalance", 1e-3)
+    lay = mc.layout(m)
+    node = m.disks[0].node
+    w, alpha, phi0 = 200.0, 400.0, 0.3
+    ramp = mc.build_model(m, w, phi0, alpha)
+    q = jnp.asarray(np.random.default_rng(0).normal(size=lay.n_dof)) * 1e-5
+    v = jnp.asarray(np.random.default_rng(1).normal(size=lay.n_dof)) * 1e-3
+
+    def unbalance(t):
+        on = mc.generalized_forces(ramp, t, q, v)
+        return (on - mc.generalized_forces(ramp, t, q, v, unbalance=False))[lay.translation(node)]
+
+    def position(t):  # the unbalance's position (cos phi, sin phi) at phi(t), times m e
+        phi = mc.shaft_angle(ramp, t)
+        return 1e-3 * jnp.stack([jnp.cos(phi), jnp.sin(phi)])
+
+    for t in (0.0, 0.013, 0.2):
+        assert np.allclose(unbalance(t), -jax.jacfwd(jax.jacfwd(position))(t), rtol=1e-10)
+        # linear supports only: without the unbalance nothing depends on the angle, and the
+        # gyroscopic moment is that of the constant speed omega + alpha t
+        steady = mc.build_model(m, w + alpha * t)
+        got = mc.generalized_forces(ramp, t, q, v, unbalance=False)
+        ref = mc.generalized_forces(steady, t, q, v, unbalance=False)
+        assert np.allclose(got, ref, rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(ref))))
+    assert np.isclose(mc.shaft_angle(ramp, 0.2), phi0 + w * 0.2 + 0.5 * alpha * 0.04)
+
+
 def test_order_tracking_of_a_chirp():
     prof = R.SpeedProfile.ramp(100.0, 400.0, 2.0)
     t = np.arange(1, 20_001) / 10_000.0
@@ -91,4 +139,22 @@ def test_runup_command_writes_its_files(tmp_path, capsys):
     data = np.load(out / "runup.npz")
     assert data["speed"][0] > 299 and data["speed"][-1] < 101  # a coast-down
     assert np.all(np.diff(data["shaft_angle"]) > 0)
+    capsys.readouterr()
+
+
+def test_runup_command_on_a_machine(tmp_path, capsys):
+    out = tmp_path / "ru"
+    machine = str(EXAMPLES / "overhung.toml")
+    base = ["runup", "--machine", machine, "--speeds", "300:360", "--seconds", "0.25"]
+    base += ["--revolutions", "4", "--quiet", "--out", str(out)]
+    assert cli.main([*base, "--sfd", "A"]) == 2  # the file gives the layout
+    assert "--sfd with --machine" in capsys.readouterr().err
+    assert cli.main(base) == 0
+    summary = json.loads((out / "runup.json").read_text())
+    assert summary["machine"].startswith("overhung") and summary["channel"] == "node5_y"
+    sync = summary["synchronous"]
+    assert len(sync["speeds_rad_s"]) >= 3 and min(sync["amplitude_m"]) > 0
+    data = np.load(out / "runup.npz")
+    assert {"node5_y", "node0_x"} <= set(data.files)
+    assert (out / "order_map.png").stat().st_size > 1000
     capsys.readouterr()

@@ -186,14 +186,18 @@ def _unbalanced(machine: Machine):
     return [(d.node, d.unbalance, d.unbalance_angle) for d in (*machine.disks, *machine.masses)]
 
 
-def unbalance_force(machine: Machine, shaft_angle, speed) -> jax.Array:
+def unbalance_force(machine: Machine, shaft_angle, speed, acceleration=None) -> jax.Array:
     """u omega^2 (cos(phi + a), sin(phi + a)) [N] on the translations of each unbalanced disk
-    or mass (u = m e [kg m], a its angle), at shaft angle phi [rad]."""
+    or mass (u = m e [kg m], a its angle), at shaft angle phi [rad]; with an ``acceleration``
+    alpha [rad/s^2] also the tangential u alpha (sin(phi + a), -cos(phi + a))."""
     lay = layout(machine)
     f = jnp.zeros(lay.n_dof)
     for node, u, a in _unbalanced(machine):
         c, s = jnp.cos(shaft_angle + a), jnp.sin(shaft_angle + a)
-        f = f + place(lay, node, u * speed**2 * jnp.stack([c, s]))
+        force = u * speed**2 * jnp.stack([c, s])
+        if acceleration is not None:
+            force = force + u * acceleration * jnp.stack([s, -c])
+        f = f + place(lay, node, force)
     return f
 
 
@@ -299,6 +303,18 @@ class MachineModel(NamedTuple):
     # with films that have fluid inertia: (U, W, S), U (r, 2k) the k journals' translations in
     # the model's coordinates, W = M^-1 U, S = U^T M^-1 U (:func:`accelerations`)
     film_inertia: Any = None
+    # a run-up piece (:func:`build_model`'s ``acceleration``): (phi_0 [rad], alpha [rad/s^2],
+    # G (r, r)); None at a constant speed
+    ramp: Any = None
+
+
+def shaft_angle(model: MachineModel, t):
+    """phi(t) [rad]: omega t at a constant speed; phi_0 + omega t + alpha t^2 / 2 on a run-up
+    piece."""
+    if model.ramp is None:
+        return model.speed * t
+    start, alpha, _ = model.ramp
+    return start + model.speed * t + 0.5 * alpha * t * t
 
 
 def _expand(model: MachineModel, x):
@@ -323,12 +339,25 @@ def reduced_matrices(machine: Machine, speed: Any = 0.0):
 
 
 @functools.partial(jax.jit, inline=True)
-def build_model(machine: Machine, speed) -> MachineModel:
-    """The per-run constants of ``machine`` at shaft speed ``speed`` [rad/s]."""
+def build_model(
+    machine: Machine, speed, start_angle=None, acceleration=None, law_speed=None
+) -> MachineModel:
+    """The per-run constants of ``machine`` at shaft speed ``speed`` [rad/s].
+
+    A run-up piece (``acceleration`` alpha [rad/s^2] given): the shaft angle is phi_0 + omega t
+    + alpha t^2 / 2 from ``start_angle`` phi_0 [rad], the unbalance force has its u alpha term
+    and the gyroscopic moment is (omega + alpha t) G, exact at every step; the constants that
+    depend on speed otherwise (the ball bearings' contact law, tabulated linear bearings and the
+    reduction basis) are those at ``law_speed`` (default ``speed``), constant over the piece."""
     speed = jnp.asarray(speed, dtype=float)
-    m, c, g, k, t = reduced_matrices(machine, speed)
-    load = gravity_load(machine, linear_matrices(machine, speed).mass)
+    at = speed if law_speed is None else jnp.asarray(law_speed, dtype=float)
+    m, c, g, k, t = reduced_matrices(machine, at)
+    load = gravity_load(machine, linear_matrices(machine, at).mass)
     inverse = jnp.linalg.inv(m)
+    ramp = None
+    if acceleration is not None:
+        phi0 = 0.0 if start_angle is None else start_angle
+        ramp = (jnp.asarray(phi0, dtype=float), jnp.asarray(acceleration, dtype=float), g)
     return MachineModel(
         machine=machine,
         speed=speed,
@@ -336,9 +365,10 @@ def build_model(machine: Machine, speed) -> MachineModel:
         damping=c + speed * g,
         stiffness=k,
         static_load=load if t is None else t.T @ load,
-        caches=tuple(s.prepare(speed) for s in nonlinear_supports(machine)),
+        caches=tuple(s.prepare(at) for s in nonlinear_supports(machine)),
         basis=t,
         film_inertia=_film_inertia_constants(machine, inverse, t),
+        ramp=ramp,
     )
 
 
@@ -395,11 +425,16 @@ def generalized_forces(model: MachineModel, t, q, v, *, unbalance=True, static=F
     model's coordinates (reduced ones with a reduction: the nonlinear and unbalance forces act
     on the physical coordinates T q and are projected by T^T); ``static``: the supports' forces
     at rest (:func:`support_forces`)."""
-    angle = model.speed * t
+    angle = shaft_angle(model, t)
     f = model.static_load - model.stiffness @ q - model.damping @ v
+    speed, alpha = model.speed, None
+    if model.ramp is not None:  # the gyroscopic moment at omega(t) = omega + alpha t
+        _, alpha, g = model.ramp
+        speed = speed + alpha * t
+        f = f - (alpha * t) * (g @ v)
     physical = support_forces(model, _expand(model, q), _expand(model, v), angle, static=static)
     if unbalance:
-        physical = physical + unbalance_force(model.machine, angle, model.speed)
+        physical = physical + unbalance_force(model.machine, angle, speed, alpha)
     return f + _project(model, physical)
 
 
@@ -773,7 +808,20 @@ class MachineRun(NamedTuple):
 @functools.partial(jax.jit, static_argnames=("n_samples", "steps_per_sample", "skip_samples"))
 def _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip_samples):
     """The samples of a run from the physical state y0 (q, v), returned physical."""
-    model = build_model(machine, speed)
+    return _samples(build_model(machine, speed), y0, dt, n_samples, steps_per_sample, skip_samples)
+
+
+@functools.partial(jax.jit, static_argnames=("n_samples", "steps_per_sample"))
+def _run_piece(machine, speed, start_angle, acceleration, law_speed, y0, dt, n_samples,
+               steps_per_sample):  # fmt: skip
+    """:func:`_run` of a run-up piece (:func:`build_model`'s ramp), every sample kept."""
+    model = build_model(machine, speed, start_angle, acceleration, law_speed)
+    return _samples(model, y0, dt, n_samples, steps_per_sample, 0)
+
+
+def _samples(model: MachineModel, y0, dt, n_samples, steps_per_sample, skip_samples):
+    """The samples of a run of ``model`` from the physical state y0 (q, v), returned physical
+    (the model's coordinates fitted to y0 with a reduction, :func:`_restrict`)."""
     y0 = jnp.concatenate(
         [_restrict(model, y0[: len(y0) // 2]), _restrict(model, y0[len(y0) // 2 :])]
     )

@@ -12,6 +12,9 @@ a transient, then a record. The design variables are paths into the machine, e.g
 
 from __future__ import annotations
 
+import functools
+
+import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
@@ -73,6 +76,89 @@ def line_amplitudes(machine: mc.Machine, speed, frequencies, *, dt, skip, n_samp
     return amps, eps, static_eps
 
 
+def _short_run(dt: float, sample_rate: float, transient_seconds: float, record_seconds: float):
+    """(skip, n_samples, every) of the objective's short run."""
+    every = round(1.0 / (sample_rate * dt))
+    if abs(every * dt * sample_rate - 1.0) > 1e-9:
+        raise ParameterError(f"sample_rate = {sample_rate:g} Hz; allowed: 1/(dt n), n an integer")
+    skip, n_samples = round(transient_seconds / (every * dt)), round(record_seconds / (every * dt))
+    if n_samples < 8:
+        raise ParameterError(f"record_seconds = {record_seconds:g} s; allowed: >= 8 samples")
+    return skip, n_samples, every
+
+
+def _objective_at(values, machine, wrt, speed, frequencies, run):
+    """J [m], the RMS of the line amplitudes at ``frequencies`` [Hz], with the leaves ``wrt`` set
+    to ``values``; ``run`` = (dt, skip, n_samples, every)."""
+    dt, skip, n_samples, every = run
+    amps, _, _ = line_amplitudes(
+        with_values(machine, wrt, values),
+        speed,
+        frequencies,
+        dt=dt,
+        skip=skip,
+        n_samples=n_samples,
+        every=every,
+    )
+    return jnp.sqrt(jnp.mean(amps**2))
+
+
+_STATIC = ("wrt", "speed", "frequencies", "run")
+_objective = jax.jit(_objective_at, static_argnames=_STATIC)
+
+
+@functools.partial(jax.jit, static_argnames=_STATIC)
+def _objective_gradient(values, machine, wrt, speed, frequencies, run):
+    """(dJ/d values, J) from one forward-mode evaluation (J the jacfwd's aux output)."""
+
+    def twice(v):
+        j = _objective_at(v, machine, wrt, speed, frequencies, run)
+        return j, j
+
+    return jax.jacfwd(twice, has_aux=True)(values)
+
+
+def sensitivities(
+    machine: mc.Machine,
+    speed: float,
+    wrt=None,
+    *,
+    lines=DEFAULT_LINES,
+    transient_seconds: float = 0.1,
+    record_seconds: float = 0.2,
+    dt: float = 1e-5,
+    sample_rate: float = 10_000.0,
+    check: bool = True,
+    relative_step: float = 1e-3,
+    tolerance: float = 0.05,
+):
+    """The gradient of J, the RMS amplitude [m] of the defect's ``lines`` in the y of the
+    faulty bearing's node (the design objective, :func:`design`), with respect to any leaves
+    ``wrt`` of the machine (paths, default the damper's clearance, retainer stiffness and
+    viscosity; a shaft element's diameter or a support's stiffness as well), by forward mode,
+    and d ln J / d ln p; with ``check`` against central differences
+    (:func:`jaxrotor.sensitivity.checked_gradient`). Returns a
+    :class:`jaxrotor.sensitivity.Sensitivity`."""
+    from .sensitivity import checked_gradient
+
+    mc.check_step(machine, speed, dt)
+    run = (float(dt), *_short_run(dt, sample_rate, transient_seconds, record_seconds))
+    wrt = tuple(wrt) if wrt is not None else damper_paths(machine)
+    bearing = faulty_bearing(machine).bearing
+    freqs = tuple(float(analysis.line_frequency(label, bearing, speed)) for label in lines)
+    values = jnp.array([float(get(machine, p)) for p in wrt])
+    speed = float(speed)
+    return checked_gradient(
+        lambda v: _objective_gradient(v, machine, wrt, speed, freqs, run),
+        lambda v: _objective(v, machine, wrt, speed, freqs, run),
+        values,
+        wrt,
+        check=check,
+        relative_step=relative_step,
+        tolerance=tolerance,
+    )
+
+
 def design(
     machine: mc.Machine,
     speed: float,
@@ -96,12 +182,7 @@ def design(
     :data:`jaxrotor.design_loop.DEFAULT_BOUNDS`). Returns a
     :class:`~jaxrotor.design_loop.DesignResult` whose ``params`` is the designed machine."""
     mc.check_step(machine, speed, dt)
-    every = round(1.0 / (sample_rate * dt))
-    if abs(every * dt * sample_rate - 1.0) > 1e-9:
-        raise ParameterError(f"sample_rate = {sample_rate:g} Hz; allowed: 1/(dt n), n an integer")
-    skip, n_samples = round(transient_seconds / (every * dt)), round(record_seconds / (every * dt))
-    if n_samples < 8:
-        raise ParameterError(f"record_seconds = {record_seconds:g} s; allowed: >= 8 samples")
+    skip, n_samples, every = _short_run(dt, sample_rate, transient_seconds, record_seconds)
     wrt = tuple(wrt) if wrt is not None else damper_paths(machine)
     names = {p: p.split(".")[-1] for p in wrt}
     bounds = bounds or {}
@@ -148,4 +229,5 @@ __all__ = [
     "design",
     "faulty_bearing",
     "line_amplitudes",
+    "sensitivities",
 ]

@@ -27,7 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import rotor
-from .errors import CallError
+from .errors import CallError, SimulationDiverged
 from .params import ParameterError, SystemParams, validate
 from .simulate import (
     SimulationProgress,
@@ -89,23 +89,56 @@ class SpeedProfile(NamedTuple):
 
 class RunupResult(NamedTuple):
     """A run-up: ``time`` [s] (n,), ``speed`` [rad/s] (n,), ``shaft_angle`` [rad] (n,),
-    ``channels`` {name: (n,)} as :class:`jaxrotor.SimulationResult`'s, the ``profile``, the
-    ``params``, ``sample_rate`` [Hz], ``dt`` [s], ``chunk_seconds`` and ``final_state``."""
+    ``channels`` {name: (n,)} (:class:`jaxrotor.SimulationResult`'s on the paper's machine, the
+    coordinates' positions [m or rad] on a :class:`jaxrotor.Machine`), the ``profile``, the
+    ``params`` (the SystemParams or the Machine that ran), ``sample_rate`` [Hz], ``dt`` [s],
+    ``chunk_seconds`` and ``final_state``."""
 
     time: np.ndarray
     speed: np.ndarray
     shaft_angle: np.ndarray
     channels: dict
     profile: SpeedProfile
-    params: SystemParams
+    params: Any
     sample_rate: float
     dt: float
     chunk_seconds: float
     final_state: np.ndarray
 
 
+class _Chunk(NamedTuple):
+    """One chunk of a run-up: its start time [s], the shaft angle [rad] and the speed [rad/s]
+    there, the piece's angular acceleration [rad/s^2], the chunk's mid speed [rad/s] and the
+    samples it keeps."""
+
+    start: float
+    angle: float
+    speed: float
+    acceleration: float
+    mid_speed: float
+    samples: int
+
+
+def _chunks(profile: SpeedProfile, knots, period: float, chunk: int):
+    """The chunks of every piece between the ``knots`` (in samples of ``period`` [s]), each at
+    most ``chunk`` samples."""
+    for k in range(len(knots) - 1):
+        n_piece = int(knots[k + 1] - knots[k])
+        t_k = float(knots[k] * period)
+        w_k, w_next = float(profile.speeds[k]), float(profile.speeds[k + 1])
+        alpha = (w_next - w_k) / (n_piece * period)
+        taken = 0
+        while taken < n_piece:
+            take = min(chunk, n_piece - taken)
+            t_c = t_k + taken * period
+            w_c = w_k + alpha * (t_c - t_k)
+            mid = max(w_c + alpha * 0.5 * take * period, 0.0)
+            yield _Chunk(t_c, float(profile.angle(t_c)), w_c, alpha, mid, take)
+            taken += take
+
+
 def runup(
-    params: SystemParams,
+    params: Any,
     profile: SpeedProfile,
     *,
     dt: float = 1e-5,
@@ -114,15 +147,26 @@ def runup(
     initial_state: Any = "equilibrium",
     progress: Callable[[SimulationProgress], None] | None = None,
 ) -> RunupResult:
-    """Integrate the system through the speed ``profile`` and record every channel.
+    """Integrate the system (SystemParams, the paper's machine) or a :class:`jaxrotor.Machine`
+    through the speed ``profile`` and record every channel.
 
     Starts at rest at the static equilibrium at the first speed (or ``initial_state``, a state
     array). The knots are moved to the nearest output sample; each piece is run in chunks of
     ``chunk_seconds`` (the contact law at each chunk's mid speed, see the module docstring).
-    Raises :class:`jaxrotor.SimulationDiverged` as :func:`jaxrotor.simulate` does."""
-    validate(params)
-    profile = profile.check(params.bearing.contact_law)
-    check_resolution(params, float(np.max(profile.speeds)), dt)
+    Raises :class:`jaxrotor.SimulationDiverged` as :func:`jaxrotor.simulate` does (on a machine:
+    when a state stops being finite)."""
+    from .machine import Machine
+
+    on_machine = isinstance(params, Machine)
+    if on_machine:
+        profile = profile.check(_machine_law(params))
+        from .machine import check_step
+
+        check_step(params, float(np.max(profile.speeds)), dt)
+    else:
+        validate(params)
+        profile = profile.check(params.bearing.contact_law)
+        check_resolution(params, float(np.max(profile.speeds)), dt)
     if progress is not None and not callable(progress):
         raise CallError(f"progress = {progress!r}; allowed: None or a callable")
     if not (math.isfinite(chunk_seconds) and chunk_seconds > 0):
@@ -147,47 +191,17 @@ def runup(
 
     report("setup", 0)
     w0 = float(profile.speeds[0])
-    y = initial_state
-    if isinstance(initial_state, str):
-        if initial_state != "equilibrium":
-            raise ParameterError(
-                f"initial_state = {initial_state!r}; allowed: 'equilibrium' or a state array"
-            )
-        y = _initial_jit(_build_model_jit(params, w0), "equilibrium")
-    y = jnp.asarray(y, dtype=float)
-    if y.shape != (2 * rotor.n_dof(params),):
-        raise ParameterError(
-            f"initial_state: shape {y.shape}; allowed: ({2 * rotor.n_dof(params)},)"
-        )
-    _check_initial(params, y, "given" if not isinstance(initial_state, str) else "equilibrium")
+    begin, advance = (_machine_steps if on_machine else _paper_steps)(params, proto, chunk)
+    y = begin(initial_state, w0)
     times, pieces = [], []
     done = 0
-    for k in range(len(knots) - 1):
-        n_piece = int(knots[k + 1] - knots[k])
-        t_k = float(knots[k] * period)
-        w_k, w_next = float(profile.speeds[k]), float(profile.speeds[k + 1])
-        alpha = (w_next - w_k) / (n_piece * period)
-        taken = 0
-        while taken < n_piece:
-            take = min(chunk, n_piece - taken)
-            t_c = t_k + taken * period
-            w_c = w_k + alpha * (t_c - t_k)
-            mid = w_c + alpha * 0.5 * take * period
-            model = _build_model_jit(
-                params, w_c, float(profile.angle(t_c)), alpha, law_speed=max(mid, 0.0)
-            )
-            y_end, states = _run_chunk(model, y, 0, dt, chunk, sps)
-            local = sps * dt * (1 + np.arange(chunk))
-            channels, diag = _observe_jit(model, local, states)
-            diag = {key: np.asarray(d)[:take] for key, d in diag.items()}
-            states_np = np.asarray(states)[:take]
-            _check_chunk(params, w_c, proto, y, t_c + local[:take], states_np, diag)
-            y = states_np[-1] if take < chunk else y_end
-            times.append(t_c + local[:take])
-            pieces.append({key: np.asarray(c)[:take] for key, c in channels.items()})
-            taken += take
-            done += take * sps
-            report("record", done)
+    local = period * (1 + np.arange(chunk))  # the sample times of a chunk from its start [s]
+    for c in _chunks(profile, knots, period, chunk):
+        y, channels = advance(y, c, local)
+        times.append(c.start + local[: c.samples])
+        pieces.append(channels)
+        done += c.samples * sps
+        report("record", done)
     t = np.concatenate(times)
     return RunupResult(
         time=t,
@@ -201,6 +215,89 @@ def runup(
         chunk_seconds=chunk * period,
         final_state=np.asarray(y),
     )
+
+
+def _initial(initial_state, size: int, equilibrium):
+    """The start state: ``equilibrium()`` for 'equilibrium', else the given array of ``size``."""
+    if isinstance(initial_state, str):
+        if initial_state != "equilibrium":
+            raise ParameterError(
+                f"initial_state = {initial_state!r}; allowed: 'equilibrium' or a state array"
+            )
+        return jnp.asarray(equilibrium(), dtype=float)
+    y = jnp.asarray(initial_state, dtype=float)
+    if y.shape != (size,):
+        raise ParameterError(f"initial_state: shape {y.shape}; allowed: ({size},)")
+    return y
+
+
+def _paper_steps(params: SystemParams, proto, chunk: int):
+    """(begin, advance) of a run-up of the paper's machine (:mod:`jaxrotor.rotor`)."""
+    sps, dt = proto.steps_per_sample, proto.dt
+
+    def begin(initial_state, w0):
+        y = _initial(
+            initial_state,
+            2 * rotor.n_dof(params),
+            lambda: _initial_jit(_build_model_jit(params, w0), "equilibrium"),
+        )
+        _check_initial(params, y, "equilibrium" if isinstance(initial_state, str) else "given")
+        return y
+
+    def advance(y, c: _Chunk, local):
+        model = _build_model_jit(params, c.speed, c.angle, c.acceleration, law_speed=c.mid_speed)
+        y_end, states = _run_chunk(model, y, 0, dt, chunk, sps)
+        channels, diag = _observe_jit(model, local, states)
+        take = c.samples
+        diag = {key: np.asarray(d)[:take] for key, d in diag.items()}
+        states_np = np.asarray(states)[:take]
+        _check_chunk(params, c.speed, proto, y, c.start + local[:take], states_np, diag)
+        y = states_np[-1] if take < chunk else y_end
+        return y, {key: np.asarray(v)[:take] for key, v in channels.items()}
+
+    return begin, advance
+
+
+def _machine_law(machine) -> str:
+    """'hertz' when every ball bearing of the machine has the dry contact law (a speed of 0 is
+    then allowed), else 'ehl'."""
+    from .components import BallBearing
+
+    laws = {s.bearing.contact_law for s in machine.supports if isinstance(s, BallBearing)}
+    return "hertz" if laws <= {"hertz"} else "ehl"
+
+
+def _machine_steps(machine, proto, chunk: int):
+    """(begin, advance) of a run-up of a :class:`jaxrotor.Machine`: each chunk one
+    :func:`jaxrotor.machine.build_model` ramp (the shaft angle, the unbalance force with its
+    m e alpha term and the gyroscopic moment exact at every step), the state carried physical."""
+    from . import machine as mc
+
+    sps, dt = proto.steps_per_sample, proto.dt
+    names = mc.coordinate_names(machine)
+    n = len(names)
+
+    def begin(initial_state, w0):
+        return _initial(initial_state, 2 * n, lambda: mc.equilibrium_state(machine, w0))
+
+    def advance(y, c: _Chunk, local):
+        states = np.asarray(
+            mc._run_piece(machine, c.speed, c.angle, c.acceleration, c.mid_speed, y, dt, chunk, sps)
+        )[: c.samples]
+        bad = ~np.all(np.isfinite(states), axis=1)
+        if bad.any():
+            i = int(np.argmax(bad))
+            t = c.start + float(local[i])
+            raise SimulationDiverged(
+                f"the run-up diverged at t = {t:.6g} s (speed {c.speed:.5g} rad/s): the state "
+                "stopped being finite; a smaller dt or a milder ramp may hold",
+                t,
+                states[i],
+                "non-finite state",
+            )
+        return jnp.asarray(states[-1]), {name: states[:, j] for j, name in enumerate(names)}
+
+    return begin, advance
 
 
 # ----------------------------------------------------------------------------- order tracking

@@ -193,20 +193,36 @@ def sensitivities(
     """
     wrt = tuple(wrt)
     values = jnp.array([float(get(params, p)) for p in wrt])
-    jac, value = _gradient(values, params, objective, wrt)
+    return checked_gradient(
+        lambda v: _gradient(v, params, objective, wrt),
+        lambda v: _value(v, params, objective, wrt),
+        values,
+        wrt,
+        check=check,
+        relative_step=relative_step,
+        tolerance=tolerance,
+    )
+
+
+def checked_gradient(
+    gradient, value_of, values, wrt, *, check=True, relative_step=1e-3, tolerance=0.05
+) -> Sensitivity:
+    """:class:`Sensitivity` of J at the leaves ``wrt`` = ``values``: ``gradient(v)`` gives
+    (dJ/dv, J), ``value_of(v)`` J; with ``check`` central differences at relative steps h and
+    h/4, and a warning where the two disagree by more than ``tolerance``."""
+    jac, value = gradient(values)
     value = float(value)
     grad = {p: float(g) for p, g in zip(wrt, np.asarray(jac), strict=True)}
     norm = {p: grad[p] * float(values[i]) / value for i, p in enumerate(wrt)}
     fd, notes = None, []
     if check:
-        fj = lambda v: _value(v, params, objective, wrt)
         fd = {}
         for i, path in enumerate(wrt):
             est = []
             for h in (relative_step, relative_step / 4):
                 e = np.zeros(len(wrt))
                 e[i] = h * float(values[i])
-                est.append(float((fj(values + e) - fj(values - e)) / (2 * e[i])))
+                est.append(float((value_of(values + e) - value_of(values - e)) / (2 * e[i])))
             fd[path] = tuple(est)
             spread = abs(est[0] - est[1]) / max(abs(est[1]), 1e-300)
             if spread > tolerance:
@@ -216,5 +232,5 @@ def sensitivities(
                     "solutions, chaos, or a transient not yet decayed); the gradient means little"
                 )
         for msg in notes:
-            warnings.warn(msg, stacklevel=2)
+            warnings.warn(msg, stacklevel=3)
     return Sensitivity(value, grad, norm, fd, notes)

@@ -7,7 +7,16 @@ import json
 import math
 from pathlib import Path
 
-from ._common import RPM, OutputFolder, ProgressPrinter, UsageError, eprint, non_negative, positive
+from ._common import (
+    RPM,
+    OutputFolder,
+    ProgressPrinter,
+    UsageError,
+    add_machine_flag,
+    eprint,
+    non_negative,
+    positive,
+)
 from .modes import add_layout_flags, layout_parameters
 
 HELP = "run-up or coast-down at a linear speed ramp: order map and 1x amplitude/phase"
@@ -33,7 +42,13 @@ def add_parser(sub, common) -> None:
         help="inner-race defect width L on bearing B [m]; 0 = healthy",
     )
     add_layout_flags(p)
-    p.add_argument("--channel", default="disk_y", help="channel of the order map and the 1x")
+    add_machine_flag(p)
+    p.add_argument(
+        "--channel",
+        default="disk_y",
+        help="channel of the order map and the 1x (with --machine: one of its coordinates; "
+        "default the y of its first unbalanced disk or mass)",
+    )
     p.add_argument(
         "--revolutions",
         type=int,
@@ -63,17 +78,16 @@ def _speeds(text: str) -> tuple[float, float]:
 def run(args: argparse.Namespace) -> int:
     import dataclasses
 
-    import numpy as np
-
     import jaxrotor
-    from jaxrotor import modal, plots
+    from jaxrotor import modal
     from jaxrotor import runup as R
-
-    from ..files import save_figure, save_npz, write_json
 
     start, stop = _speeds(args.speeds)
     if args.revolutions < 2:
         raise UsageError(f"--revolutions = {args.revolutions}; allowed: an integer >= 2")
+    _check_turns(args, start, stop)
+    if args.machine is not None:
+        return run_machine(args, start, stop)
     params = layout_parameters(args, min(start, stop))
     params = dataclasses.replace(
         params, defect=dataclasses.replace(params.defect, width=args.defect_width)
@@ -82,12 +96,6 @@ def run(args: argparse.Namespace) -> int:
     names = jaxrotor.rotor.coordinate_names(params)
     if args.channel not in names:
         raise UsageError(f"--channel = {args.channel!r}; allowed: {', '.join(names)}")
-    turns = 0.5 * (start + stop) * args.seconds / (2 * math.pi)
-    if turns < args.revolutions:
-        raise UsageError(
-            f"--seconds = {args.seconds:g}: the shaft turns {turns:.1f} times, fewer than one "
-            f"order-map window (--revolutions = {args.revolutions}); allowed: a longer ramp"
-        )
     profile = R.SpeedProfile.ramp(start, stop, args.seconds)
     jaxrotor.check_resolution(params, max(start, stop), 1e-5)
     args.out_folder = OutputFolder(args.out)
@@ -99,16 +107,104 @@ def run(args: argparse.Namespace) -> int:
         )
     result = R.runup(params, profile, progress=ProgressPrinter(args.status, quiet=args.quiet))
     args.status.text = "the run finished; writing its files"
-    # windows every 1/8 of their length: the 1x is read at many speeds, not a handful
+    tag = f"SFD {args.sfd}, L = {args.defect_width * 1e3:g} mm, {start:g} -> {stop:g} rad/s"
+    return write_outputs(
+        args,
+        result,
+        fault_orders(params.bearing, (params.defect.kind,)),
+        tag,
+        lambda speeds: modal.bode(params, speeds, args.channel),
+        jaxrotor.describe(params),
+    )
+
+
+def _check_turns(args, start: float, stop: float) -> None:
+    turns = 0.5 * (start + stop) * args.seconds / (2 * math.pi)
+    if turns < args.revolutions:
+        raise UsageError(
+            f"--seconds = {args.seconds:g}: the shaft turns {turns:.1f} times, fewer than one "
+            f"order-map window (--revolutions = {args.revolutions}); allowed: a longer ramp"
+        )
+
+
+def run_machine(args: argparse.Namespace, start: float, stop: float) -> int:
+    """``runup --machine FILE``: the machine's run-up (:func:`jaxrotor.runup.runup` on a
+    Machine), its order map with the reference bearing's orders, and its 1x beside the linear
+    unbalance response of the machine linearised at each speed."""
+    import numpy as np
+
+    from jaxrotor import machine as mc
+    from jaxrotor import runup as R
+
+    from ._common import load_machine, refuse_beside_machine
+    from .simulate import machine_channel
+
+    refuse_beside_machine(
+        args,
+        ("--sfd", "--contact-law", "--centre-damper", "--defect-width"),
+        "the machine file gives the layout, the contact law and the defects",
+    )
+    machine = load_machine(args)
+    args.channel = machine_channel(machine, args.channel)
+    i = mc.coordinate_names(machine).index(args.channel)
+    profile = R.SpeedProfile.ramp(start, stop, args.seconds)
+    args.out_folder = OutputFolder(args.out)
+    if not args.quiet:
+        kind = "run-up" if stop > start else "coast-down"
+        eprint(f"jaxrotor runup: {machine.name}: {kind} {start:g} -> {stop:g} rad/s in "
+               f"{args.seconds:g} s")  # fmt: skip
+    result = R.runup(machine, profile, progress=ProgressPrinter(args.status, quiet=args.quiet))
+    args.status.text = "the run finished; writing its files"
+    reference, kinds = mc.reference_bearing(machine)
+    orders = {"1x": 1.0} if reference is None else fault_orders(reference.bearing, kinds)
+
+    def linear(speeds):
+        # each speed its own equilibrium and linearisation (~0.4 s): 30 of them
+        speeds = np.linspace(speeds[0], speeds[-1], 30).tolist()
+        response = [mc.unbalance_response(mc.linearize(machine, w), machine)[i] for w in speeds]
+        return {
+            "speeds_rad_s": list(speeds),
+            "amplitude_m": np.abs(response).tolist(),
+            "phase_deg": np.degrees(np.angle(response)).tolist(),
+        }
+
+    tag = f"{machine.name}, {start:g} -> {stop:g} rad/s"
+    described = {"machine": machine.name, "file": str(args.machine)}
+    return write_outputs(args, result, orders, tag, linear, described)
+
+
+def fault_orders(bearing, kinds) -> dict:
+    """{label: shaft order}: 1x, N f_cage and the first three fault lines n x (the strike line)
+    of each defect kind of ``bearing``, the order map's marks."""
+    from jaxrotor import analysis, defects
+
+    f = float(analysis.Line(0, 1).frequency(bearing, 1.0))
+    out = {"1x": 1.0, "Nf_cage": float(analysis.fault_frequencies(bearing, 1.0)["Nf_cage"]) / f}
+    for kind in kinds:
+        for n in (1, 2, 3):
+            line = analysis.Line(*defects.kind(kind).cursor(n, 0))
+            out[line.label] = float(line.frequency(bearing, 1.0)) / f
+    return out
+
+
+def write_outputs(args, result, order_lines: dict, tag: str, linear_response, described) -> int:
+    """The order map with ``order_lines`` ({label: order}), the 1x against speed beside
+    ``linear_response(speeds)`` (the linear unbalance response on a fine grid), runup.npz and
+    runup.json with ``described`` (the parameters, or the machine and its file)."""
+
+    import numpy as np
+
+    from jaxrotor import plots
+    from jaxrotor import runup as R
+
+    from ..files import save_figure, save_npz, write_json
+
+    profile = result.profile
     omap = R.order_map(result, args.channel, revolutions=args.revolutions, hop=0.125)
     sync = R.synchronous(omap)
     # the linear model on its own fine grid over the whole run, not only at the windows
     dense = np.linspace(float(np.min(omap.speeds)), float(np.max(omap.speeds)), 120)
-    linear = modal.bode(params, [float(w) for w in dense], args.channel)
-    tag = f"SFD {args.sfd}, L = {args.defect_width * 1e3:g} mm, {start:g} -> {stop:g} rad/s"
-    fr = jaxrotor.analysis.fault_frequencies(params.bearing, 1.0)
-    order_lines = {"1x": 1.0, "Nf_cage": fr["Nf_cage"] / fr["f"]}
-    order_lines.update({f"{n}f_i" if n > 1 else "f_i": n * fr["f_i"] / fr["f"] for n in (1, 2, 3)})
+    linear = linear_response([float(w) for w in dense])
     fig, ax = plots.new_figure(figsize=(9, 5.5))
     plots.plot_order_map(
         omap,
@@ -143,7 +239,7 @@ def run(args: argparse.Namespace) -> int:
             "note": "contact law (EHL film, centrifugal load) at each chunk's mid speed; angles, "
             "speed and the unbalance force (with m e omega_dot) exact at every step",
         },
-        "parameters": jaxrotor.describe(params),
+        **({"parameters": described} if "machine" not in described else described),
     }
     save_npz(
         args.out / "runup.npz",
