@@ -496,6 +496,7 @@ def test_machine_sensitivities_match_central_differences():
     s = md.sensitivities(
         m, 100.0, wrt, transient_seconds=0.01, record_seconds=0.04, relative_step=2e-3
     )
+    assert s.finite_difference is not None
     for path in wrt:
         grad = s.gradient[path]
         coarse, fine = s.finite_difference[path]
