@@ -44,3 +44,53 @@ def test_moves_reuse_the_compiled_model_and_redraw(count_compilations):
 def test_bad_layout_is_refused():
     with pytest.raises(ValueError, match="layout"):
         Explorer().params(1e-3, "C", 80e-6)
+
+
+def test_a_machine_explorer_moves_without_compiling_and_draws_its_own_lines(count_compilations):
+    from pathlib import Path
+
+    from jaxrotor import machine as mc
+    from jaxrotor.explorer import MachineExplorer
+    from jaxrotor.machine_file import load
+
+    m = load(Path(__file__).resolve().parent.parent / "examples" / "machines" / "overhung.toml")
+    ex = MachineExplorer(m, transient_seconds=0.02, record_seconds=0.12)
+    clearance, width = list(ex.leaves)  # the defaults: the damper's clearance, the defect's width
+    assert clearance.endswith("damper.radial_clearance") and width.endswith("defects.0.width")
+    assert ex.channel == "node4_y"  # the y of the defective 6206's node
+    ex.update(300.0)  # the first move compiles
+    moves = [(300.0, 1e-4, 0.3e-3), (300.0, 1e-4, 2.0e-3), (240.0, 2e-4, 1.0e-3)]
+    with count_compilations("_run", "_start") as compiled:
+        views = [ex.update(w, **{clearance: c, width: L}) for w, c, L in moves]
+    assert compiled.count == 0, compiled.seen
+    for (_, c, L), view in zip(moves, views, strict=True):
+        m_set = ex.machine_at(**{clearance: c, width: L})
+        assert float(jaxrotor_get(m_set, width)) == L
+        y = view.result.states[:, mc.coordinate_names(m).index(ex.channel)]
+        _, a = analysis.amplitude_spectrum(y, ex.sample_rate)
+        np.testing.assert_array_equal(view.amps, np.asarray(a))
+        assert len(view.result.time) == 1200  # the same record at every speed
+    # the lines are named from the 6206's inner-race family (2f_i - f: not a 6205's), and a
+    # wider defect raises them
+    labels = {pk.label for pk in views[1].peaks}
+    assert "2f_i-f" in labels
+    assert ex.reference is not None
+    f_line = analysis.line_frequency("2f_i-f", ex.reference.bearing, 300.0)
+    assert ex.reference.bearing.pitch_diameter == pytest.approx(0.046)  # (30 + 62) / 2 mm
+    i = mc.coordinate_names(m).index("node4_y")
+    lines = [
+        analysis.line_amplitude(v.result.states[:, i], v.result.time, f_line) for v in views[:2]
+    ]
+    assert lines[1] > 3 * lines[0]
+    assert ex.spectrum_ax.get_title().startswith("node4_y: 240 rad/s")
+    assert ex.png().startswith(b"\x89PNG")
+    with pytest.raises(ValueError, match="leaves"):
+        ex.machine_at(**{"supports.0.bearing.n_balls": 9})
+    pytest.importorskip("ipywidgets")
+    assert ex.widget() is not None
+
+
+def jaxrotor_get(machine, path):
+    from jaxrotor.params import get
+
+    return get(machine, path)

@@ -97,3 +97,28 @@ def test_jump_command_writes_the_bands(tmp_path, capsys):
     assert [a["distinct_orbits"] for a in data["paper_rotor_attractors"]] == [1, 1]
     assert (out / "jump.png").stat().st_size > 10_000
     capsys.readouterr()
+
+
+def test_jump_on_the_rig_as_a_machine_file_is_the_rigs_own_integration(tmp_path, capsys):
+    """examples/machines/jump_rig.toml is docs/model.md §7's rig; `jump --machine` integrates it
+    through the machine's equations (jaxrotor.machine, run-up chunks), stepped_sweep through the
+    rig's own two equations: the orbits at the end of every dwell agree."""
+    from pathlib import Path
+
+    machine = Path(__file__).resolve().parent.parent / "examples" / "machines" / "jump_rig.toml"
+    out = tmp_path / "jump"
+    levels = "1300,1450,1550,1650"
+    base = ["jump", "--machine", str(machine), "--speeds", levels, "--dwell", "0.08"]
+    assert cli.main([*base, "--mass", "3"]) == 2  # the file gives the rotor
+    assert "--mass with --machine" in capsys.readouterr().err
+    assert cli.main([*base, "--out", str(out)]) == 0
+    found = json.loads((out / "jump.json").read_text())
+    rig = jump.issue_rig()
+    for key, order in (("run_up", 1), ("run_down", -1)):
+        own = jump.stepped_sweep(rig, [1300.0, 1450.0, 1550.0, 1650.0][::order], dwell_s=0.08)
+        assert found[key]["speeds_rad_s"] == own.speeds.tolist()
+        np.testing.assert_allclose(found[key]["eccentricity"], own.eccentricity, rtol=1e-7)
+    # 1450 and 1550 rad/s lie in the band: the run-up stays on the large orbit there
+    assert found["time_band_rad_s"][0] < 1450 and found["time_band_rad_s"][1] > 1550
+    assert (out / "jump.png").stat().st_size > 1000
+    capsys.readouterr()

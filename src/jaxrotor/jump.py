@@ -257,13 +257,61 @@ def stepped_sweep(
 
     radius = np.asarray(run()) / float(rig.damper.radial_clearance)
     t = dt * sample_every * (1 + np.arange(n_out))
-    ends = dwell_s + np.arange(len(levels)) * (ramp_s + dwell_s)
+    return _dwell_orbits(t, radius, prof, measure_s)
+
+
+def _dwell_orbits(t, radius, prof: SteppedProfile, measure_s: float) -> SweepResult:
+    """The orbit's mean eccentricity ratio and its spread over the last ``measure_s`` [s] of each
+    dwell of ``prof``, from ``radius`` |x| / c at the sample times ``t`` [s]."""
+    ends = prof.dwell_s + np.arange(len(prof.levels)) * (prof.ramp_s + prof.dwell_s)
+    period = float(t[1] - t[0])  # the samples are at (k + 1) period
+    count = max(round(measure_s / period), 1)
     ecc, spread = [], []
     for end in ends:
-        sel = (t > end - measure_s) & (t <= end + 1e-12)
+        last = round(end / period) - 1  # by index: a time compared near a boundary rounds
+        sel = slice(max(last - count + 1, 0), last + 1)
         ecc.append(float(np.mean(radius[sel])))
         spread.append(float(np.ptp(radius[sel])))
-    return SweepResult(levels, np.array(ecc), np.array(spread))
+    return SweepResult(prof.levels, np.array(ecc), np.array(spread))
+
+
+def machine_stepped_sweep(
+    machine,
+    levels,
+    *,
+    dwell_s: float = 0.15,
+    ramp_s: float = 0.01,
+    dt: float = 1e-5,
+    measure_s: float = 0.02,
+    sample_rate: float = 10_000.0,
+    progress=None,
+) -> SweepResult:
+    """:func:`stepped_sweep` of a :class:`jaxrotor.Machine`: its run-up through the same
+    stepped speed profile (:func:`jaxrotor.runup.runup`: phase-continuous, the m e w_dot term,
+    from the static equilibrium at the first level), the orbit of its first squeeze-film
+    damper's journal measured at the end of each dwell as |x| / c."""
+    from . import machine as mc
+    from . import runup
+    from .components import SqueezeFilmDamper
+
+    dampers = [s for s in machine.supports if isinstance(s, SqueezeFilmDamper)]
+    if not dampers:
+        raise ParameterError("the machine has no [[damper]]: there is no journal orbit to follow")
+    levels = np.asarray(levels, float)
+    prof = SteppedProfile(levels, ramp_s, dwell_s)
+    run = runup.runup(
+        machine,
+        runup.SpeedProfile(*prof.knots()),
+        dt=dt,
+        sample_rate=sample_rate,
+        progress=progress,
+    )
+    names = mc.coordinate_names(machine)
+    jx, jy = (names[int(i)] for i in mc.layout(machine).translation(dampers[0].journal))
+    radius = np.hypot(run.channels[jx], run.channels[jy]) / float(
+        dampers[0].damper.radial_clearance
+    )
+    return _dwell_orbits(run.time, radius, prof, measure_s)
 
 
 def time_band(up: SweepResult, down: SweepResult, threshold: float = 0.02):
@@ -377,6 +425,7 @@ __all__ = [
     "cco_solutions",
     "count_attractors",
     "issue_rig",
+    "machine_stepped_sweep",
     "piecewise_linear_speed",
     "stepped_sweep",
     "time_band",

@@ -9,6 +9,7 @@ from ._common import (
     OutputFolder,
     UsageError,
     add_film_flag,
+    add_machine_flag,
     damper_model_kwargs,
     eprint,
     non_negative,
@@ -53,6 +54,7 @@ def add_parser(sub, common) -> None:
         default="100,150,200",
         help="speeds [rad/s] of the paper's rotor searched for coexisting orbits ('none': skip)",
     )
+    add_machine_flag(p)
     p.add_argument("--out", type=Path, default=Path("results") / "jump", help="output folder")
     p.set_defaults(run=run)
 
@@ -77,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
     )
     if any(w <= 0 for w in attractor_speeds):
         raise UsageError(f"--attractor-speeds = {args.attractor_speeds!r}: allowed: speeds > 0")
+    if args.machine is not None:
+        return run_machine(args, levels)
     if args.fluid_inertia or args.end_seal:
         raise UsageError(
             "--fluid-inertia / --end-seal: the jump rig's CCO balance and its rigid-rotor "
@@ -169,4 +173,73 @@ def run(args: argparse.Namespace) -> int:
         f"jaxrotor jump: CCO band {main_band}, time band {band} rad/s; wrote jump.json, jump.png "
         f"in {args.out}"
     )
+    return 0
+
+
+def run_machine(args: argparse.Namespace, levels) -> int:
+    """``jump --machine FILE``: the machine's stepped run-up and run-down
+    (:func:`jaxrotor.jump.machine_stepped_sweep`), the orbit of its first damper's journal at the
+    end of each dwell and the band where the two differ. No CCO band: the CCO balance is the
+    rigid rig's closed form, not a machine's."""
+    from jaxrotor import jump, plots
+
+    from ..files import save_figure, write_json
+    from ._common import ProgressPrinter, load_machine, refuse_beside_machine
+
+    refuse_beside_machine(
+        args,
+        ("--mass", "--stiffness", "--unbalance-ratio", "--gravity", "--film", "--fluid-inertia",
+         "--end-seal", "--attractor-speeds"),
+        "the machine file gives the rotor, its unbalance, gravity and the damper",
+    )  # fmt: skip
+    machine = load_machine(args)
+    args.out_folder = OutputFolder(args.out)
+    eprint(f"jaxrotor jump: {machine.name}: run-up and run-down over {len(levels)} levels ...")
+    args.status.text = "the run-up/run-down integration was not finished"
+    up = jump.machine_stepped_sweep(
+        machine, levels, dwell_s=args.dwell, progress=ProgressPrinter(args.status)
+    )
+    down = jump.machine_stepped_sweep(
+        machine, levels[::-1], dwell_s=args.dwell, progress=ProgressPrinter(args.status)
+    )
+    band = jump.time_band(up, down)
+    eprint(f"jaxrotor jump: time-integration band {band} rad/s")
+    fig, ax = plots.new_figure(figsize=(8, 5))
+    ax.plot(up.speeds, up.eccentricity, "-", color="C3", label="run-up (time integration)")
+    ax.plot(down.speeds, down.eccentricity, "--", color="C0", label="run-down (time integration)")
+    if band:
+        ax.axvspan(*band, color="C2", alpha=0.12, label="the two differ")
+    ax.set_xlabel("shaft speed [rad/s]")
+    ax.set_ylabel("journal orbit eccentricity ratio |x| / c_s [-]")
+    ax.set_ylim(0, 1)
+    ax.set_title(f"stepped run-up and run-down - {machine.name}", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save_figure(fig, args.out / "jump.png")
+    write_json(
+        args.out / "jump.json",
+        {
+            "command": "jaxrotor " + " ".join(args.argv),
+            "machine": machine.name,
+            "file": str(args.machine),
+            "time_band_rad_s": band,
+            "run_up": {
+                "speeds_rad_s": up.speeds.tolist(),
+                "eccentricity": up.eccentricity.tolist(),
+                "spread": up.spread.tolist(),
+            },
+            "run_down": {
+                "speeds_rad_s": down.speeds.tolist(),
+                "eccentricity": down.eccentricity.tolist(),
+                "spread": down.spread.tolist(),
+            },
+            "protocol": {"dwell_s": args.dwell, "ramp_s": 0.01, "dt_s": 1e-5, "measure_s": 0.02},
+            "note": "the first damper's journal, mean |x| / c_s over the last 0.02 s of each "
+            "dwell ('spread': max - min there); no CCO band on a machine (the closed-form CCO "
+            "balance is the rigid rig's)",
+        },
+        indent=2,
+    )
+    print(f"jaxrotor jump: time band {band} rad/s; wrote jump.json, jump.png in {args.out}")
     return 0
