@@ -6,8 +6,13 @@ machines of examples/machines/.
 
 The paper path keeps its tuned right-hand side: both bearings share one contact solve and one
 cage angle, and the trig of each stage time is computed once. The machine path is general: each
-ball bearing solves its own contact, and each stage assembles M^-1 (f - K q - (C + omega G) v).
-Best of 3 after compilation; the machine is shared and noisy: compare rows of one run.
+ball bearing solves its own contact, and each stage assembles M^-1 (f - K q - (C + omega G) v);
+the trig of each stage time is computed once for every bearing and unbalance
+(``machine.time_inputs``). The rows "trig per stage" are the machine path without that, as it
+was before.
+The rows are timed in turn, ROUNDS rounds after compilation, and each reports its fastest and
+its median round: the machine is shared and noisy (a row timed alone drifts by 2x between
+runs), so compare rows of one run, and the medians with care.
 """
 
 import json
@@ -24,27 +29,39 @@ from jaxrotor.simulate import _run_chunk
 
 ROOT = Path(__file__).parent.parent
 N_SAMPLES, EVERY = 2000, 10
+ROUNDS = 9
 
 
-def best_of(run, repeats=3):
+def timed(run):
+    """A function that times one call of ``run`` (compiled first) [us per step]."""
     jax.block_until_ready(run())
-    best = float("inf")
-    for _ in range(repeats):
+
+    def once():
         t0 = time.perf_counter()
         jax.block_until_ready(run())
-        best = min(best, time.perf_counter() - t0)
-    return 1e6 * best / (N_SAMPLES * EVERY)
+        return 1e6 * (time.perf_counter() - t0) / (N_SAMPLES * EVERY)
+
+    return once
 
 
 @jax.jit
 def _machine_chunk(model, y0):
+    return integrate.integrate(
+        mc.vector_field, y0, 0, 1e-5, N_SAMPLES, EVERY, model, inputs=mc.time_inputs
+    )[0]
+
+
+@jax.jit
+def _machine_chunk_per_stage(model, y0):
+    """The machine path as it was before its time inputs: each bearing's and each unbalance's
+    trig at every stage."""
     return integrate.integrate(mc.vector_field, y0, 0, 1e-5, N_SAMPLES, EVERY, model)[0]
 
 
-def machine_row(machine, speed):
+def machine_row(machine, speed, chunk=_machine_chunk):
     model = mc.build_model(machine, speed)
     y0 = mc.equilibrium_state(machine, speed)
-    return best_of(lambda: _machine_chunk(model, y0))
+    return timed(lambda: chunk(model, y0))
 
 
 def paper_row(location):
@@ -52,7 +69,7 @@ def paper_row(location):
     model = jaxrotor.build_model(p, 100.0)
     q, _ = jaxrotor.static_equilibrium(model)
     y = rotor.state_from_positions(q)
-    return best_of(lambda: _run_chunk(model, y, 0, 1e-5, N_SAMPLES, EVERY))
+    return timed(lambda: _run_chunk(model, y, 0, 1e-5, N_SAMPLES, EVERY))
 
 
 def main():
@@ -64,13 +81,22 @@ def main():
         rows[f"paper machine, SFD {location}: machine path"] = machine_row(
             mc.paper_machine(p), 100.0
         )
+        rows[f"paper machine, SFD {location}: machine path, trig per stage"] = machine_row(
+            mc.paper_machine(p), 100.0, _machine_chunk_per_stage
+        )
     for name, speed in (("friswell_5_9_1", 100.0), ("overhung", 300.0)):
         m = machine_file.load(ROOT / "examples" / "machines" / f"{name}.toml")
         rows[f"{name} ({mc.layout(m).n_dof} DOF): machine path"] = machine_row(m, speed)
-    for k, v in rows.items():
-        print(f"{k:55s} {v:7.2f} us/step")
-    print(json.dumps({k: round(v, 3) for k, v in rows.items()}))
-    assert all(np.isfinite(list(rows.values())))
+    rows["overhung: machine path, trig per stage"] = machine_row(m, 300.0, _machine_chunk_per_stage)
+    times = {k: [] for k in rows}
+    for _ in range(ROUNDS):  # in turn: a slow spell of the machine hits every row alike
+        for k, once in rows.items():
+            times[k].append(once())
+    out = {k: {"min": min(v), "median": float(np.median(v))} for k, v in times.items()}
+    for k, v in out.items():
+        print(f"{k:55s} {v['min']:7.2f} us/step (median {v['median']:.2f})")
+    print(json.dumps({k: {s: round(x, 3) for s, x in v.items()} for k, v in out.items()}))
+    assert all(np.isfinite(v["min"]) for v in out.values())
 
 
 if __name__ == "__main__":

@@ -6,8 +6,10 @@ A component knows its own physics and nothing of the machine around it: the mach
 - ``linear(layout, speed)``: its linear contributions, a list of ``(dofs, M, C, G, K)`` blocks
   (``G`` multiplied by the spin speed, as in :mod:`jaxrotor.shaft`), empty for a purely
   nonlinear part;
-- ``force(layout, q, v, shaft_angle, speed)`` (nonlinear supports only): the generalised force
-  [N] it puts on the coordinates, an array of the machine's size.
+- ``force(layout, q, v, shaft_angle, cache, trig=None)`` (nonlinear supports only): the
+  generalised force [N] it puts on the coordinates, an array of the machine's size (``cache``
+  its ``prepare(speed)``; ``trig`` the cos and sin of its ``turning_angles``, when it has any,
+  computed once per stage time by the machine's integrator).
 
 Nodes are integers: the shaft nodes 0 .. S-1 (4 coordinates each: x, y, theta_x, theta_y),
 then the point nodes S .. S+P-1 (2 coordinates: x, y), which carry what Eq. 18 is made of
@@ -28,6 +30,7 @@ import numpy as np
 
 from . import bearing as brg
 from . import damper as sfd_model
+from .contact import ball_load
 from .params import BearingParams, DamperParams, _leaf, _pytree, _static
 from .shaft import disk_matrices
 
@@ -235,18 +238,41 @@ class BallBearing:
         """Inner race minus outer race [m], (2,) (Eq. 12)."""
         return translation_of(layout, q, self.node) - translation_of(layout, q, self.housing)
 
-    def ball_loads(self, layout: Layout, q, shaft_angle, law, geometry):
-        """Per-ball loads Q_j [N] (N,) and the ball directions at shaft angle phi [rad]."""
-        kin = brg.kinematics(self.bearing, geometry, shaft_angle)
-        dx, dy = self.relative(layout, q)
-        return brg.ball_loads(self.bearing, geometry, law, kin, "B", dx, dy)
+    def ball_loads(self, layout: Layout, q, shaft_angle, law, geometry, trig=None):
+        """Per-ball loads Q_j [N] (N,) and the ball directions at shaft angle phi [rad];
+        ``trig``: the (cos, sin) of this bearing's turning angles at phi
+        (:func:`jaxrotor.bearing.turning_angles`) when the caller has them."""
+        approach, cos_j, sin_j = self.approaches(layout, q, shaft_angle, geometry, trig)
+        return ball_load(approach, law, ehl=self.bearing.contact_law == "ehl"), cos_j, sin_j
 
-    def force(self, layout: Layout, q, v, shaft_angle, cache):
-        """Generalised force [N]: F on the inner race's node, -F on the outer race's (Eq. 11)."""
-        law, geometry = cache
-        loads, cos_j, sin_j = self.ball_loads(layout, q, shaft_angle, law, geometry)
+    def approaches(self, layout: Layout, q, shaft_angle, geometry, trig=None):
+        """(delta_j [m] (N,), cos theta_j, sin theta_j): each ball's geometric approach (Eq. 12,
+        the defects' depths under it included) and direction, as :meth:`ball_loads`."""
+        b = self.bearing
+        if trig is None:
+            kin = brg.kinematics(b, geometry, shaft_angle)
+        else:
+            kin = brg.kinematics_from_trig(b, geometry, *trig)
+        cos_j, sin_j = brg.ball_directions(b, kin.cage_cos, kin.cage_sin)
+        dx, dy = self.relative(layout, q)
+        return brg.ball_approaches(b, geometry, kin, "B", dx, dy, cos_j, sin_j), cos_j, sin_j
+
+    def force_of_loads(self, layout: Layout, loads, cos_j, sin_j):
+        """Generalised force [N] of the ball loads ``loads`` (N,) at their directions: F on the
+        inner race's node, -F on the outer race's (Eq. 11)."""
         f = jnp.stack([-jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)])
         return place(layout, self.node, f) - place(layout, self.housing, f)
+
+    def turning_angles(self, shaft_angle, cache):
+        """The angles [rad] whose cos and sin :meth:`ball_loads` needs at shaft angle phi."""
+        return brg.turning_angles(self.bearing, cache[1], shaft_angle)
+
+    def force(self, layout: Layout, q, v, shaft_angle, cache, trig=None):
+        """Generalised force [N]: F on the inner race's node, -F on the outer race's (Eq. 11);
+        ``trig`` as :meth:`ball_loads`'s."""
+        law, geometry = cache
+        loads, cos_j, sin_j = self.ball_loads(layout, q, shaft_angle, law, geometry, trig)
+        return self.force_of_loads(layout, loads, cos_j, sin_j)
 
     def static_force(self, layout: Layout, q, shaft_angle, cache):
         """:meth:`force` at rest (the same: a ball bearing has no velocity term)."""
@@ -278,9 +304,9 @@ class SqueezeFilmDamper:
     def prepare(self, speed):
         return None
 
-    def force(self, layout: Layout, q, v, shaft_angle, cache):
+    def force(self, layout: Layout, q, v, shaft_angle, cache, trig=None):
         """The film force and the spring preload on the journal [N] (the retainer spring itself
-        is in :meth:`linear`)."""
+        is in :meth:`linear`); the angles do not enter."""
         x, y = translation_of(layout, q, self.journal)
         vx, vy = translation_of(layout, v, self.journal)
         fx, fy = sfd_model.squeeze_film_force(self.damper, x, y, vx, vy)

@@ -186,14 +186,22 @@ def _unbalanced(machine: Machine):
     return [(d.node, d.unbalance, d.unbalance_angle) for d in (*machine.disks, *machine.masses)]
 
 
-def unbalance_force(machine: Machine, shaft_angle, speed, acceleration=None) -> jax.Array:
+def unbalance_force(
+    machine: Machine, shaft_angle, speed, acceleration=None, shaft_trig=None
+) -> jax.Array:
     """u omega^2 (cos(phi + a), sin(phi + a)) [N] on the translations of each unbalanced disk
     or mass (u = m e [kg m], a its angle), at shaft angle phi [rad]; with an ``acceleration``
-    alpha [rad/s^2] also the tangential u alpha (sin(phi + a), -cos(phi + a))."""
+    alpha [rad/s^2] also the tangential u alpha (sin(phi + a), -cos(phi + a)). ``shaft_trig``:
+    (cos phi, sin phi) when the caller has them (then by angle addition, no trig of phi)."""
     lay = layout(machine)
     f = jnp.zeros(lay.n_dof)
     for node, u, a in _unbalanced(machine):
-        c, s = jnp.cos(shaft_angle + a), jnp.sin(shaft_angle + a)
+        if shaft_trig is None:
+            c, s = jnp.cos(shaft_angle + a), jnp.sin(shaft_angle + a)
+        else:
+            cp, sp = shaft_trig
+            ca, sa = jnp.cos(a), jnp.sin(a)
+            c, s = cp * ca - sp * sa, sp * ca + cp * sa
         force = u * speed**2 * jnp.stack([c, s])
         if acceleration is not None:
             force = force + u * acceleration * jnp.stack([s, -c])
@@ -391,36 +399,81 @@ def _film_inertia_constants(machine: Machine, inverse_mass, basis):
     return u, w, u.T @ w
 
 
-def accelerations(model: MachineModel, t, q, v):
+class MachineInputs(NamedTuple):
+    """The cos and sin of the angles the right-hand side needs at one time (:func:`time_inputs`):
+    the shaft angle first, then each ball bearing's turning angles in support order."""
+
+    cos: jax.Array
+    sin: jax.Array
+
+
+def time_inputs(t, model: MachineModel) -> MachineInputs:
+    """:class:`MachineInputs` at time t [s], one vector cos and sin: the ``inputs`` of
+    :func:`jaxrotor.integrate.integrate`, so that every stage time's trig is computed once and
+    shared by every bearing and the unbalances."""
+    phi = shaft_angle(model, t)
+    parts = [jnp.reshape(jnp.asarray(phi, dtype=float), (1,))]
+    for s, cache in zip(nonlinear_supports(model.machine), model.caches, strict=True):
+        if isinstance(s, BallBearing):
+            parts.append(s.turning_angles(phi, cache))
+    angles = jnp.concatenate(parts)
+    return MachineInputs(jnp.cos(angles), jnp.sin(angles))
+
+
+def _support_trig(model: MachineModel, u: MachineInputs | None):
+    """Each nonlinear support's (cos, sin) slice of ``u`` (None for those without angles, or
+    every one without ``u``)."""
+    supports = nonlinear_supports(model.machine)
+    if u is None:
+        return [None] * len(supports)
+    out, start = [], 1
+    for s, cache in zip(supports, model.caches, strict=True):
+        if isinstance(s, BallBearing):
+            n = s.turning_angles(0.0, cache).shape[0]
+            out.append((u.cos[start : start + n], u.sin[start : start + n]))
+            start += n
+        else:
+            out.append(None)
+    return out
+
+
+def accelerations(model: MachineModel, t, q, v, u: MachineInputs | None = None):
     """q'' [model coordinates]: M^-1 f, or with films of fluid inertia (M + U A U^T)^-1 f, A the
     films' added masses M_film(q, v) (2x2 each, block-diagonal), by the Woodbury identity:
     a = a0 - W A (I + S A)^-1 U^T a0 with a0 = M^-1 f, W = M^-1 U, S = U^T W (one 2k x 2k solve
     per stage, k the films)."""
-    a0 = model.inverse_mass @ generalized_forces(model, t, q, v)
+    a0 = model.inverse_mass @ generalized_forces(model, t, q, v, u=u)
     if model.film_inertia is None:
         return a0
-    u, w, s = model.film_inertia
+    journals, w, s = model.film_inertia
     lay = layout(model.machine)
     qp, vp = _expand(model, q), _expand(model, v)
     blocks = [f.added_mass(lay, qp, vp) for f in _inertial_films(model.machine)]
     a = jax.scipy.linalg.block_diag(*blocks)
-    return a0 - w @ (a @ jnp.linalg.solve(jnp.eye(a.shape[0]) + s @ a, u.T @ a0))
+    return a0 - w @ (a @ jnp.linalg.solve(jnp.eye(a.shape[0]) + s @ a, journals.T @ a0))
 
 
-def support_forces(model: MachineModel, q, v, shaft_angle, *, static=False) -> jax.Array:
+def support_forces(
+    model: MachineModel, q, v, shaft_angle, *, static=False, u: MachineInputs | None = None
+) -> jax.Array:
     """The sum of the nonlinear supports' forces [N] (n,); ``static``: their forces at rest
-    (each support's ``static_force``: no film force)."""
+    (each support's ``static_force``: no film force); ``u``: :func:`time_inputs` at this time,
+    when the caller has them."""
     lay = layout(model.machine)
     f = jnp.zeros(lay.n_dof)
-    for s, cache in zip(nonlinear_supports(model.machine), model.caches, strict=True):
+    supports = nonlinear_supports(model.machine)
+    trig = _support_trig(model, u)
+    for s, cache, tr in zip(supports, model.caches, trig, strict=True):
         if static:
             f = f + s.static_force(lay, q, shaft_angle, cache)
         else:
-            f = f + s.force(lay, q, v, shaft_angle, cache)
+            f = f + s.force(lay, q, v, shaft_angle, cache, tr)
     return f
 
 
-def generalized_forces(model: MachineModel, t, q, v, *, unbalance=True, static=False):
+def generalized_forces(
+    model: MachineModel, t, q, v, *, unbalance=True, static=False, u: MachineInputs | None = None
+):
     """The right-hand side of M q'' = f [N] (Eq. 1) at time t [s] (shaft angle omega t), in the
     model's coordinates (reduced ones with a reduction: the nonlinear and unbalance forces act
     on the physical coordinates T q and are projected by T^T); ``static``: the supports' forces
@@ -432,17 +485,20 @@ def generalized_forces(model: MachineModel, t, q, v, *, unbalance=True, static=F
         _, alpha, g = model.ramp
         speed = speed + alpha * t
         f = f - (alpha * t) * (g @ v)
-    physical = support_forces(model, _expand(model, q), _expand(model, v), angle, static=static)
+    x, xv = _expand(model, q), _expand(model, v)
+    physical = support_forces(model, x, xv, angle, static=static, u=u)
     if unbalance:
-        physical = physical + unbalance_force(model.machine, angle, speed, alpha)
+        shaft_trig = None if u is None else (u.cos[0], u.sin[0])
+        physical = physical + unbalance_force(model.machine, angle, speed, alpha, shaft_trig)
     return f + _project(model, physical)
 
 
 def vector_field(t, state, model: MachineModel, u=None):
-    """d(q, v)/dt of Eq. (1)."""
+    """d(q, v)/dt of Eq. (1); ``u``: :func:`time_inputs` at t (the integrator's, once per stage
+    time), else computed here."""
     n = state.shape[0] // 2
     q, v = state[:n], state[n:]
-    return jnp.concatenate([v, accelerations(model, t, q, v)])
+    return jnp.concatenate([v, accelerations(model, t, q, v, u)])
 
 
 # ----------------------------------------------------------------------------- static equilibrium
@@ -826,8 +882,9 @@ def _samples(model: MachineModel, y0, dt, n_samples, steps_per_sample, skip_samp
         [_restrict(model, y0[: len(y0) // 2]), _restrict(model, y0[len(y0) // 2 :])]
     )
     _, samples = integrate.integrate(
-        vector_field, y0, 0, dt, n_samples, steps_per_sample, model, skip_samples=skip_samples
-    )
+        vector_field, y0, 0, dt, n_samples, steps_per_sample, model,
+        inputs=time_inputs, skip_samples=skip_samples,
+    )  # fmt: skip
     if model.basis is None:
         return samples
     r = model.basis.shape[1]
@@ -1039,7 +1096,7 @@ def traced_positions(machine: Machine, speed, *, dt, skip, n_samples, every):
     q0, _ = static_equilibrium(model)
     y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
     _, states = integrate.integrate(
-        vector_field, y0, 0, dt, n_samples, every, model, skip_samples=skip
+        vector_field, y0, 0, dt, n_samples, every, model, inputs=time_inputs, skip_samples=skip
     )
     r = q0.shape[0]
     t = (skip + 1 + jnp.arange(n_samples)) * every * dt
