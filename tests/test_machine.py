@@ -4,6 +4,7 @@ Eq. 18 model it must reproduce."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -505,6 +506,66 @@ def test_machine_sensitivities_match_central_differences():
         assert extrapolated == pytest.approx(grad, rel=1e-5), path
         assert abs(s.normalized[path]) > 1e-3  # both leaves matter to these lines
     assert not s.warnings
+
+
+def test_the_objectives_uncertainty_is_the_spread_of_its_sampled_lines():
+    """sigma_J of J = sqrt(mean a_i^2) to first order against the standard deviation of J over
+    lines drawn about their estimates with their sigmas (independent normal errors)."""
+    from jaxrotor import machine_design as md
+
+    estimates = {"a": (3e-7, 6e-9), "b": (1e-7, 4e-9), "c": (5e-8, 5e-9)}
+    j, sigma = md.objective_with_uncertainty(estimates)
+    rng = np.random.default_rng(1)
+    draws = np.stack([a + s * rng.standard_normal(200_000) for a, s in estimates.values()])
+    sampled = np.sqrt(np.mean(draws**2, axis=0))
+    assert j == pytest.approx(np.sqrt(np.mean([3e-7**2, 1e-7**2, 5e-8**2])), rel=1e-12)
+    assert sigma == pytest.approx(float(np.std(sampled)), rel=0.02)
+    assert md.verdict((1.0, 0.1), (0.7, 0.1)) == "lower"
+    assert md.verdict((1.0, 0.1), (0.85, 0.1)) == "undecided"
+    assert md.verdict((1.0, 0.1), (1.3, 0.1)) == "higher"
+
+
+def test_design_command_on_a_machine_verifies_with_uncertainty(tmp_path, capsys):
+    """`design --machine` on the paper's file with the damper under B: the design, then both
+    machines re-run longer and their lines fitted with their uncertainty; J's sigma is that of
+    its lines."""
+    from jaxrotor import cli
+    from jaxrotor import machine_design as md
+
+    text = (EXAMPLES / "paper.toml").read_text()
+    head, tail = text.rsplit('housing = "ground"', 1)  # bearing B's outer race on a journal
+    text = head + 'housing = "journal"' + tail
+    text += """
+[[point]]
+name = "journal"
+mass = 0.5
+
+[[damper]]
+journal = "journal"
+viscosity = 0.02
+radial_clearance = 8.0e-5
+length = 0.011
+radius = 0.03
+retainer_stiffness = 5.0e6
+"""
+    machine = tmp_path / "paper_b.toml"
+    machine.write_text(text)
+    out = tmp_path / "design"
+    args = ["design", "--machine", str(machine), "--speeds", "300", "--steps", "1"]
+    assert cli.main([*args, "--record", "0.04", "--out", str(out)]) == 0
+    found = json.loads((out / "design.json").read_text())
+    check = found["verification"]
+    assert check["verdict"] in ("lower", "higher", "undecided")
+    assert check["transient"]["rule"] == "settled" and check["protocol"]["record_s"] >= 1.0
+    for tag in ("before", "after"):
+        lines = check[tag]["lines"]
+        assert set(lines) == set(md.DEFAULT_LINES)
+        assert all(0 < v["uncertainty_m"] < v["amplitude_m"] for v in lines.values())
+        j, sigma = md.objective_with_uncertainty(
+            {k: (v["amplitude_m"], v["uncertainty_m"]) for k, v in lines.items()}
+        )
+        assert check[tag]["objective_m"] == j and check[tag]["objective_uncertainty_m"] == sigma
+    capsys.readouterr()
 
 
 # ----------------------------------------------------------------------------- reduction

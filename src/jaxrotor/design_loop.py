@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -124,7 +125,7 @@ def smooth_max(x, width=0.01):
 
 @dataclasses.dataclass
 class DesignResult:
-    params: SystemParams  # the final design
+    params: Any  # the final design: SystemParams, or a Machine (jaxrotor.machine_design)
     history: list  # one dict per iteration
     initial_objective: float
     final_objective: float

@@ -222,6 +222,69 @@ def design(
     return DesignResult(final, history, j0, best["objective"], wrt)
 
 
+def objective_with_uncertainty(estimates: dict) -> tuple[float, float]:
+    """(J, sigma_J) [m] of the RMS J = sqrt(mean a_i^2) of line estimates {label: (a_i,
+    sigma_i)}: sigma_J = sqrt(sum (a_i sigma_i)^2) / (n J) (first order, independent errors)."""
+    a = np.array([e[0] for e in estimates.values()], float)
+    sig = np.array([e[1] for e in estimates.values()], float)
+    j = float(np.sqrt(np.mean(a**2)))
+    return j, float(np.sqrt(np.sum((a * sig) ** 2)) / (len(a) * j)) if j > 0 else 0.0
+
+
+def verdict(before: tuple[float, float], after: tuple[float, float]) -> str:
+    """'lower', 'higher' or 'undecided': whether the one-sigma intervals of J after and before
+    the design are apart."""
+    (jb, sb), (ja, sa) = before, after
+    if ja + sa < jb - sb:
+        return "lower"
+    if ja - sa > jb + sb:
+        return "higher"
+    return "undecided"
+
+
+def verify(machine: mc.Machine, designed: mc.Machine, speed: float, lines=DEFAULT_LINES) -> dict:
+    """The design checked by concrete runs longer than the objective's: each machine from its
+    static equilibrium with the settled transient (:func:`jaxrotor.settling.settled_over`) and
+    a record that resolves the faulty bearing's lattice (:func:`jaxrotor.lattice
+    .resolving_record`); the objective's lines fitted with their uncertainty by the lattice
+    estimator in that bearing node's y, J and sigma_J (:func:`objective_with_uncertainty`) and
+    the :func:`verdict`."""
+    from . import lattice, settling
+    from .simulate import make_protocol
+
+    reference = faulty_bearing(machine)
+    bearing, kinds = reference.bearing, tuple(dict.fromkeys(d.kind for d in reference.defects))
+    transient = settling.settled_over(machine, [speed])
+    record = lattice.resolving_record(bearing, speed, kinds)
+    protocol = make_protocol(speed, transient_seconds=transient.seconds, record_seconds=record)
+    parsed = [analysis.parse_line(label) for label in lines]
+    freqs = [float(line.frequency(bearing, speed)) for line in parsed]
+    band = lattice.band_for(freqs, record, protocol.sample_rate)
+    i = int(mc.layout(machine).translation(reference.node)[1])
+    out: dict = {"protocol": protocol.as_dict(), "transient": transient.as_dict()}
+    for tag, m in (("before", machine), ("after", designed)):
+        run = mc.simulate(m, speed, protocol=protocol)
+        fit = lattice.fit_lattice(
+            run.states[:, i], run.time, bearing, speed, kinds, f_max=band, extra=parsed
+        )
+        found = {}
+        for label, line in zip(lines, parsed, strict=True):
+            e = fit.estimate(line, bearing.n_balls)
+            if e is not None:
+                found[label] = (e.amplitude, e.uncertainty)
+        j, sigma = objective_with_uncertainty(found)
+        out[tag] = {
+            "lines": {k: {"amplitude_m": a, "uncertainty_m": u} for k, (a, u) in found.items()},
+            "objective_m": j,
+            "objective_uncertainty_m": sigma,
+        }
+    out["verdict"] = verdict(
+        (out["before"]["objective_m"], out["before"]["objective_uncertainty_m"]),
+        (out["after"]["objective_m"], out["after"]["objective_uncertainty_m"]),
+    )
+    return out
+
+
 __all__ = [
     "DEFAULT_LINES",
     "damper_index",
@@ -229,5 +292,8 @@ __all__ = [
     "design",
     "faulty_bearing",
     "line_amplitudes",
+    "objective_with_uncertainty",
     "sensitivities",
+    "verdict",
+    "verify",
 ]

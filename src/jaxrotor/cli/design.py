@@ -292,6 +292,15 @@ def run_machine(args: argparse.Namespace) -> int:
         progress=recording(args, args.out / "design.json", report, header),
     )
     best = min(result.history, key=lambda r: r["loss"])
+    args.status.text = "the design finished; its verification runs were not"
+    eprint("jaxrotor design: verifying by longer runs (settled transient, resolving record) ...")
+    check = md.verify(machine, result.params, speeds[0], labels)
+    before, after = check["before"], check["after"]
+    eprint(
+        f"jaxrotor design: verified J {before['objective_m']:.4g} ± "
+        f"{before['objective_uncertainty_m']:.2g} -> {after['objective_m']:.4g} ± "
+        f"{after['objective_uncertainty_m']:.2g} m: {check['verdict']}"
+    )
     write_json(
         args.out / "design.json",
         {
@@ -301,16 +310,20 @@ def run_machine(args: argparse.Namespace) -> int:
             "final_objective_m": result.final_objective,
             "design": best["params"],
             "history": result.history,
+            "verification": check,
             "note": "objective: RMS amplitude of the lines in the y of the faulty bearing's node "
             "(each at its exact frequency, Hann projection), 0.1 s transient then --record; "
-            "variables in SI units (m, N/m, Pa s)",
+            "verification: the initial and the designed machine re-run with the settled "
+            "transient and a record that resolves the bearing's lattice, the lines fitted with "
+            "their one-sigma uncertainty (lattice estimator), J's sigma to first order, the "
+            "verdict 'undecided' where the one-sigma intervals of J overlap; variables in SI "
+            "units (m, N/m, Pa s)",
         },
         indent=2,
     )
     print(
-        f"jaxrotor design: J {result.initial_objective:.4g} -> {result.final_objective:.4g} m; "
-        "wrote "
-        f"design.json in {args.out}"
+        f"jaxrotor design: J {result.initial_objective:.4g} -> {result.final_objective:.4g} m "
+        f"(verified: {check['verdict']}); wrote design.json in {args.out}"
     )
     return 0
 
