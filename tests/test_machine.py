@@ -481,6 +481,27 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
     assert faulty > 2 * healthy, (faulty, healthy)
 
 
+def test_a_diverging_machine_run_is_an_error_naming_its_time_not_nans(tmp_path, capsys):
+    """The jump rig driven by an unbalance 100 times the clearance: the film force leaves its
+    domain. The API raises SimulationDiverged at the first non-finite sample; the command
+    says so in one line and leaves nothing."""
+    from jaxrotor import cli
+    from jaxrotor.errors import SimulationDiverged
+
+    text = (EXAMPLES / "jump_rig.toml").read_text().replace("3.2e-4 ", "3.2e-1 ")
+    assert "3.2e-1" in text
+    machine = tmp_path / "violent.toml"
+    machine.write_text(text)
+    with pytest.raises(SimulationDiverged, match=r"diverged by t = .* s \(speed 1500 rad/s\)"):
+        mc.simulate(load(machine), 1500.0, n_samples=200)
+    out = tmp_path / "run"
+    args = ["simulate", "--machine", str(machine), "--speed", "1500", "--record", "0.02"]
+    assert cli.main([*args, "--transient-seconds", "0.01", "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "diverged by t =" in err[-1] and "nothing written" in err[-1]
+    assert not out.exists() or not any(out.iterdir())
+
+
 # ----------------------------------------------------------------------------- design on a machine
 
 

@@ -44,6 +44,7 @@ from .components import (
     SqueezeFilmDamper,
     place,
 )
+from .errors import SimulationDiverged
 from .params import ParameterError, SystemParams, _leaf, _pytree, _static, all_defects
 from .shaft import NODE_DOF_NAMES
 
@@ -999,9 +1000,27 @@ def simulate(
     else:
         y0 = jnp.asarray(initial_state, dtype=float)
     skip = transient_steps // steps_per_sample
-    states = _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip)
+    states = np.asarray(_run(machine, speed, y0, dt, n_samples, steps_per_sample, skip))
     time = (skip + 1 + np.arange(n_samples)) * steps_per_sample * dt
-    return MachineRun(time, np.asarray(states), coordinate_names(machine))
+    check_finite(states, time, speed)
+    return MachineRun(time, states, coordinate_names(machine))
+
+
+def check_finite(states: np.ndarray, time: np.ndarray, speed: float, what: str = "run") -> None:
+    """Raise :class:`jaxrotor.SimulationDiverged` at the first sample whose state is not finite
+    (a journal driven to its clearance, say), naming its time [s] and the speed [rad/s]."""
+    bad = ~np.all(np.isfinite(states), axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        t = float(time[i])
+        raise SimulationDiverged(
+            f"the {what} diverged by t = {t:.6g} s (speed {float(speed):.5g} rad/s): the state "
+            "stopped being finite (a damper journal at its clearance, or a step beyond the "
+            "model's stiffness); a smaller unbalance, a larger clearance or a smaller dt may hold",
+            t,
+            states[i],
+            "non-finite state",
+        )
 
 
 @functools.partial(

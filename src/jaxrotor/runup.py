@@ -27,7 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import rotor
-from .errors import CallError, SimulationDiverged
+from .errors import CallError
 from .params import ParameterError, SystemParams, validate
 from .simulate import (
     SimulationProgress,
@@ -284,17 +284,7 @@ def _machine_steps(machine, proto, chunk: int):
         states = np.asarray(
             mc._run_piece(machine, c.speed, c.angle, c.acceleration, c.mid_speed, y, dt, chunk, sps)
         )[: c.samples]
-        bad = ~np.all(np.isfinite(states), axis=1)
-        if bad.any():
-            i = int(np.argmax(bad))
-            t = c.start + float(local[i])
-            raise SimulationDiverged(
-                f"the run-up diverged at t = {t:.6g} s (speed {c.speed:.5g} rad/s): the state "
-                "stopped being finite; a smaller dt or a milder ramp may hold",
-                t,
-                states[i],
-                "non-finite state",
-            )
+        mc.check_finite(states, c.start + local[: c.samples], c.speed, "run-up")
         return jnp.asarray(states[-1]), {name: states[:, j] for j, name in enumerate(names)}
 
     return begin, advance

@@ -335,9 +335,6 @@ def run_machine(args: argparse.Namespace) -> int:
         initial_state=np.zeros(2 * n) if args.initial_state == "rest" else "equilibrium",
     )
     wall = time.perf_counter() - start
-    if not np.all(np.isfinite(run.states)):
-        eprint("jaxrotor simulate: the run diverged (non-finite state); nothing written")
-        return 1
     channels = {name: run.states[:, i] for i, name in enumerate(run.coordinates)}
     channels.update({f"{name}_v": run.states[:, n + i] for i, name in enumerate(run.coordinates)})
     record_time = run.time - protocol.transient_seconds
