@@ -502,6 +502,29 @@ def test_a_diverging_machine_run_is_an_error_naming_its_time_not_nans(tmp_path, 
     assert not out.exists() or not any(out.iterdir())
 
 
+def test_campbell_command_on_the_overhung_machine_splits_forward_and_backward(tmp_path, capsys):
+    """`campbell --machine` on item 8's machine: the lowest pair of bending modes whirls one
+    backward and one forward, and the gyroscopic coupling of the overhung disk spreads them
+    apart as the speed rises (the forward one stiffened); the files are written."""
+    from jaxrotor import cli
+
+    out = tmp_path / "campbell"
+    args = ["campbell", "--machine", str(EXAMPLES / "overhung.toml"), "--speeds", "50,600,1200"]
+    assert cli.main([*args, "--units", "rpm", "--out", str(out)]) == 0
+    found = json.loads((out / "campbell.json").read_text())
+    freqs, whirl = np.array(found["modes_hz"]), found["whirl"]
+    gaps = []
+    for row, kinds in zip(freqs, whirl, strict=True):
+        back, fwd = kinds.index("backward"), kinds.index("forward")  # the lowest of each
+        assert row[fwd] > row[back]
+        gaps.append(row[fwd] - row[back])
+    # at 50 rad/s the pair is split by the ball bearings' anisotropy (gravity loads them along
+    # y); the gyroscopic split grows with speed and comes to dominate it
+    assert gaps[0] < gaps[1] < gaps[2] and gaps[2] - gaps[0] > 3 * gaps[0], gaps
+    assert (out / "campbell.png").stat().st_size > 10_000 and (out / "bode.png").exists()
+    capsys.readouterr()
+
+
 # ----------------------------------------------------------------------------- design on a machine
 
 
