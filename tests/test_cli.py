@@ -162,6 +162,14 @@ def test_design_command_lowers_the_objective_and_verifies(tmp_path):
     )
     row = report["verification_full_protocol"]["100.0"]
     assert row["after"]["objective"] < row["before"]["objective"]
+    # J's one-sigma error from the lattice estimates of its lines, and the verdict from it
+    for tag in ("before", "after"):
+        sigma = row[tag]["objective_uncertainty"]
+        assert 0 < sigma < row[tag]["objective"]
+    lower = row["after"]["objective"] + row["after"]["objective_uncertainty"] < (
+        row["before"]["objective"] - row["before"]["objective_uncertainty"]
+    )
+    assert row["verdict"] == ("lower" if lower else "undecided")
     # the design under the other damper models; its own model's row is the design's objective
     robust = report["robustness"]
     assert len(robust) == 4 and [r["design_model"] for r in robust.values()].count(True) == 1

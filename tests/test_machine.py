@@ -564,6 +564,8 @@ def test_the_objectives_uncertainty_is_the_spread_of_its_sampled_lines():
     sampled = np.sqrt(np.mean(draws**2, axis=0))
     assert j == pytest.approx(np.sqrt(np.mean([3e-7**2, 1e-7**2, 5e-8**2])), rel=1e-12)
     assert sigma == pytest.approx(float(np.std(sampled)), rel=0.02)
+    _, sigma_sum = md.objective_with_uncertainty(estimates, mean=False)  # J = sqrt(sum a_i^2)
+    assert sigma_sum == pytest.approx(float(np.std(np.sqrt(np.sum(draws**2, 0)))), rel=0.02)
     assert md.verdict((1.0, 0.1), (0.7, 0.1)) == "lower"
     assert md.verdict((1.0, 0.1), (0.85, 0.1)) == "undecided"
     assert md.verdict((1.0, 0.1), (1.3, 0.1)) == "higher"

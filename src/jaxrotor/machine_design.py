@@ -222,13 +222,15 @@ def design(
     return DesignResult(final, history, j0, best["objective"], wrt)
 
 
-def objective_with_uncertainty(estimates: dict) -> tuple[float, float]:
-    """(J, sigma_J) [m] of the RMS J = sqrt(mean a_i^2) of line estimates {label: (a_i,
-    sigma_i)}: sigma_J = sqrt(sum (a_i sigma_i)^2) / (n J) (first order, independent errors)."""
+def objective_with_uncertainty(estimates: dict, mean: bool = True) -> tuple[float, float]:
+    """(J, sigma_J) of J = sqrt(c sum a_i^2) of line estimates {label: (a_i, sigma_i)}, c = 1/n
+    (the RMS, ``mean``) or 1 (the paper path's objective): sigma_J = c sqrt(sum (a_i sigma_i)^2)
+    / J (first order, independent errors)."""
     a = np.array([e[0] for e in estimates.values()], float)
     sig = np.array([e[1] for e in estimates.values()], float)
-    j = float(np.sqrt(np.mean(a**2)))
-    return j, float(np.sqrt(np.sum((a * sig) ** 2)) / (len(a) * j)) if j > 0 else 0.0
+    c = 1.0 / len(a) if mean else 1.0
+    j = float(np.sqrt(c * np.sum(a**2)))
+    return j, float(c * np.sqrt(np.sum((a * sig) ** 2)) / j) if j > 0 else 0.0
 
 
 def verdict(before: tuple[float, float], after: tuple[float, float]) -> str:

@@ -357,6 +357,27 @@ def lattice_estimates(res, channel: str, params, speed: float, lines) -> dict:
     return out
 
 
+def objective_sigma(lines, amps, estimates: dict, bearing, speed: float, quantity: str):
+    """sigma of the verification's J = sqrt(sum a_i^2) [its quantity's unit]: the lines'
+    amplitudes ``amps`` with the lattice estimator's one-sigma errors of their displacement
+    (``estimates``, :func:`lattice_estimates`), times (2 pi f)^2 for an acceleration objective
+    (a line's acceleration amplitude is (2 pi f)^2 that of its displacement); a line the fit did
+    not reach counts with its amplitude as its error."""
+    import math
+
+    from .. import analysis
+    from .. import machine_design as md
+
+    rows = {}
+    for label, a in zip(lines, amps, strict=True):
+        e = estimates.get(label)
+        sigma = float(a) if e is None else e["uncertainty_m"]
+        if quantity == "acceleration":
+            sigma *= (2 * math.pi * float(analysis.line_frequency(label, bearing, speed))) ** 2
+        rows[label] = (float(a), sigma)
+    return md.objective_with_uncertainty(rows, mean=False)[1]
+
+
 def run(args: argparse.Namespace) -> int:
     import numpy as np
     import optax
@@ -368,6 +389,7 @@ def run(args: argparse.Namespace) -> int:
 
     from .. import analysis, plots
     from .. import design_loop as dsg
+    from .. import machine_design as md
     from .. import sensitivity as sens
     from ..files import save_figure, write_json
 
@@ -431,10 +453,14 @@ def run(args: argparse.Namespace) -> int:
         for tag, p in (("before", params), ("after", result.params)):
             res = jaxrotor.simulate(p, w, protocol=proto)
             amps = np.asarray(sens.line_amplitudes(res, objective, w))
+            estimates = lattice_estimates(res, args.channel, params, w, objective.lines)
             row[tag] = {
                 "line_amplitudes": dict(zip(objective.lines, map(float, amps), strict=True)),
-                "line_estimates": lattice_estimates(res, args.channel, params, w, objective.lines),
+                "line_estimates": estimates,
                 "objective": float(np.sqrt(np.sum(amps**2))),
+                "objective_uncertainty": objective_sigma(
+                    objective.lines, amps, estimates, params.bearing, w, args.quantity
+                ),
                 "max_eccentricity_ratio": float(res.diagnostics["max_eccentricity_ratio"]),
             }
             f, a = analysis.amplitude_spectrum(res.channels[args.channel], res.sample_rate)
@@ -481,6 +507,10 @@ def run(args: argparse.Namespace) -> int:
             fontsize=7,
             family="monospace",
         )
+        row["verdict"] = md.verdict(
+            (row["before"]["objective"], row["before"]["objective_uncertainty"]),
+            (row["after"]["objective"], row["after"]["objective_uncertainty"]),
+        )
         verify[str(w)] = row
     fig.tight_layout()
     save_figure(fig, out / "before_after.png")
@@ -505,9 +535,11 @@ def run(args: argparse.Namespace) -> int:
     }
     write_json(out / "design.json", report, default=float)
     for w, row in verify.items():
+        before, after = row["before"], row["after"]
         print(
-            f"jaxrotor design: {w} rad/s, full protocol: J {row['before']['objective']:.4e} -> "
-            f"{row['after']['objective']:.4e} m"
+            f"jaxrotor design: {w} rad/s, full protocol: J {before['objective']:.4e} ± "
+            f"{before['objective_uncertainty']:.2e} -> {after['objective']:.4e} ± "
+            f"{after['objective_uncertainty']:.2e}: {row['verdict']}"
         )
     print(
         f"jaxrotor design: wrote {out / 'design.json'}, history.json, convergence.png, "
