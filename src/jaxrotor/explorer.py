@@ -325,9 +325,10 @@ def _default_leaves(machine) -> dict:
 
     out = {}
     for i, s in enumerate(machine.supports):
-        if isinstance(s, SqueezeFilmDamper) and not any("damper" in p for p in out):
+        if isinstance(s, SqueezeFilmDamper):
             c = float(s.damper.radial_clearance)
             out[f"supports.{i}.damper.radial_clearance"] = (0.5 * c, 2.0 * c)
+            break
     for i, s in enumerate(machine.supports):
         if isinstance(s, BallBearing) and s.defects:
             out[f"supports.{i}.defects.0.width"] = (0.1e-3, 2.5e-3)

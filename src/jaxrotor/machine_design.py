@@ -87,11 +87,12 @@ def _short_run(dt: float, sample_rate: float, transient_seconds: float, record_s
     return skip, n_samples, every
 
 
-def _objective_at(values, machine, wrt, speed, frequencies, run):
-    """J [m], the RMS of the line amplitudes at ``frequencies`` [Hz], with the leaves ``wrt`` set
-    to ``values``; ``run`` = (dt, skip, n_samples, every)."""
+def _objective_terms(values, machine, wrt, speed, frequencies, run):
+    """(J [m], the RMS of the line amplitudes at ``frequencies`` [Hz], the journal's eccentricity
+    ratio over the record, at rest) with the leaves ``wrt`` set to ``values``; ``run`` = (dt,
+    skip, n_samples, every) (traceable)."""
     dt, skip, n_samples, every = run
-    amps, _, _ = line_amplitudes(
+    amps, eps, static_eps = line_amplitudes(
         with_values(machine, wrt, values),
         speed,
         frequencies,
@@ -100,7 +101,12 @@ def _objective_at(values, machine, wrt, speed, frequencies, run):
         n_samples=n_samples,
         every=every,
     )
-    return jnp.sqrt(jnp.mean(amps**2))
+    return jnp.sqrt(jnp.mean(amps**2)), eps, static_eps
+
+
+def _objective_at(values, machine, wrt, speed, frequencies, run):
+    """J [m] of :func:`_objective_terms`."""
+    return _objective_terms(values, machine, wrt, speed, frequencies, run)[0]
 
 
 _STATIC = ("wrt", "speed", "frequencies", "run")
@@ -202,16 +208,8 @@ def design(
 
     def terms(u):
         v = to_physical(u, bj)
-        amps, eps, sag = line_amplitudes(
-            with_values(machine, wrt, v),
-            speed,
-            freqs,
-            dt=dt,
-            skip=skip,
-            n_samples=n_samples,
-            every=every,
-        )
-        return jnp.sqrt(jnp.mean(amps**2)), smooth_max(eps), sag, v
+        j, eps, sag = _objective_terms(v, machine, wrt, speed, freqs, (dt, skip, n_samples, every))
+        return j, smooth_max(eps), sag, v
 
     u0 = to_unconstrained(np.array([float(get(machine, p)) for p in wrt]), b)
     j0, history = minimise(

@@ -124,20 +124,16 @@ def run(args: argparse.Namespace) -> int:
     for w, sols in zip(cco.speeds, cco.solutions, strict=True):
         ax.plot([w] * len(sols), sols, ".", color="0.6", ms=3)
     ax.plot([], [], ".", color="0.6", label="CCO solutions")
-    ax.plot(up.speeds, up.eccentricity, "-", color="C3", label="run-up (time integration)")
-    ax.plot(down.speeds, down.eccentricity, "--", color="C0", label="run-down (time integration)")
     for lo, hi in cco.bands:
         ax.axvspan(lo, hi, color="C2", alpha=0.12)
-    ax.set_xlabel("shaft speed [rad/s]")
-    ax.set_ylabel("orbit eccentricity ratio |x| / c_s [-]")
-    ax.set_ylim(0, 1)
-    ax.set_title(
+    draw_sweeps(
+        ax,
+        up,
+        down,
+        "orbit eccentricity ratio |x| / c_s [-]",
         f"rigid rotor on the pi-film SFD: M = {args.mass:g} kg, k = {args.stiffness:g} N/m, "
         f"u = {args.unbalance_ratio:g} c_s (shaded: CCO band of 3 orbits)",
-        fontsize=9,
     )
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
     fig.tight_layout()
     save_figure(fig, args.out / "jump.png")
     write_json(
@@ -176,6 +172,19 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def draw_sweeps(ax, up, down, ylabel: str, title: str) -> None:
+    """The run-up and run-down orbits (:class:`jaxrotor.jump.SweepResult`) against speed
+    [rad/s], the eccentricity ratio on 0..1."""
+    ax.plot(up.speeds, up.eccentricity, "-", color="C3", label="run-up (time integration)")
+    ax.plot(down.speeds, down.eccentricity, "--", color="C0", label="run-down (time integration)")
+    ax.set_xlabel("shaft speed [rad/s]")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(0, 1)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+
+
 def run_machine(args: argparse.Namespace, levels) -> int:
     """``jump --machine FILE``: the machine's stepped run-up and run-down
     (:func:`jaxrotor.jump.machine_stepped_sweep`), the orbit of its first damper's journal at the
@@ -205,16 +214,15 @@ def run_machine(args: argparse.Namespace, levels) -> int:
     band = jump.time_band(up, down)
     eprint(f"jaxrotor jump: time-integration band {band} rad/s")
     fig, ax = plots.new_figure(figsize=(8, 5))
-    ax.plot(up.speeds, up.eccentricity, "-", color="C3", label="run-up (time integration)")
-    ax.plot(down.speeds, down.eccentricity, "--", color="C0", label="run-down (time integration)")
     if band:
         ax.axvspan(*band, color="C2", alpha=0.12, label="the two differ")
-    ax.set_xlabel("shaft speed [rad/s]")
-    ax.set_ylabel("journal orbit eccentricity ratio |x| / c_s [-]")
-    ax.set_ylim(0, 1)
-    ax.set_title(f"stepped run-up and run-down - {machine.name}", fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    draw_sweeps(
+        ax,
+        up,
+        down,
+        "journal orbit eccentricity ratio |x| / c_s [-]",
+        f"stepped run-up and run-down - {machine.name}",
+    )
     fig.tight_layout()
     save_figure(fig, args.out / "jump.png")
     write_json(

@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
         fault_orders(params.bearing, (params.defect.kind,)),
         tag,
         lambda speeds: modal.bode(params, speeds, args.channel),
-        jaxrotor.describe(params),
+        {"parameters": jaxrotor.describe(params)},
     )
 
 
@@ -190,7 +190,7 @@ def fault_orders(bearing, kinds) -> dict:
 def write_outputs(args, result, order_lines: dict, tag: str, linear_response, described) -> int:
     """The order map with ``order_lines`` ({label: order}), the 1x against speed beside
     ``linear_response(speeds)`` (the linear unbalance response on a fine grid), runup.npz and
-    runup.json with ``described`` (the parameters, or the machine and its file)."""
+    runup.json with the entries ``described`` (the parameters, or the machine and its file)."""
 
     import numpy as np
 
@@ -239,7 +239,7 @@ def write_outputs(args, result, order_lines: dict, tag: str, linear_response, de
             "note": "contact law (EHL film, centrifugal load) at each chunk's mid speed; angles, "
             "speed and the unbalance force (with m e omega_dot) exact at every step",
         },
-        **({"parameters": described} if "machine" not in described else described),
+        **described,
     }
     save_npz(
         args.out / "runup.npz",
