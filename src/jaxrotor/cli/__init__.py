@@ -124,7 +124,15 @@ def main(argv=None) -> int:
         signal.signal(signal.SIGTERM, previous)
 
 
+# numpy's BLAS on one thread, set before numpy loads (the user's own setting wins): the lattice
+# fits' matrices are a few hundred wide, and the BLAS threads, which wait for work by spinning,
+# took the cores from the time stepping (`jaxrotor reproduce`: 62 s against 69 s, measured)
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
 def _run(args, name: str) -> int:
+    for var, value in BLAS_THREADS.items():
+        os.environ.setdefault(var, value)
     try:  # JAX is imported here, after the arguments are checked (3 s): Ctrl-C here is one line
         from .. import runtime
         from ..errors import (

@@ -40,8 +40,8 @@ def add_parser(sub, common) -> None:
         type=counting(1),
         default=None,
         metavar="N",
-        help="on a CPU, run N cases at once, one per XLA host device (default: one "
-        "per core; ignored when XLA_FLAGS sets the device count)",
+        help="on a CPU, run N cases at once, on N threads (default: one per core; "
+        "with XLA_FLAGS setting the host device count, one per device)",
     )
     rep.add_argument(
         "--scheduler",

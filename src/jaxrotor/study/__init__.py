@@ -75,7 +75,8 @@ def reproduce(
     tests (fewer speeds, 0.25 s records); its verdicts are not the study's.
 
     The cases and the other runs go on threads, one per device of ``devices`` (default: all
-    local devices; the ``jaxrotor reproduce`` command gives the CPU one device per core),
+    local devices; the ``jaxrotor reproduce`` command gives the CPU one device per core, and
+    on a CPU the threads share its first device, :func:`jaxrotor.study.runner.run_lanes`),
     longest first; then the figures are drawn.
     ``progress`` (None: silent) receives one line of text per finished run and stage. With a
     Dask ``client`` (:func:`jaxrotor.distributed.connect`) the cases run as tasks on its
@@ -89,12 +90,13 @@ def reproduce(
     probes = causes_module.sensitivity_tasks(quick)
     log(
         f"jaxrotor reproduce: {len(cases)} cases + {len(tasks)} other runs + {len(probes)} "
-        f"sensitivity runs on {len(runner.devices)} device(s)"
+        f"sensitivity runs, {len(runner.lanes)} at a time"
     )
     try:
         # every run first, longest first, the sensitivity's short ones last; then the figures.
-        # Drawing while runs went on was slower on two cores (90 and 81 s against 74 s,
-        # measured): the figures, the lattice fits and the tracing all need the GIL
+        # Drawing while runs went on was no faster on two cores (62.0 s against 62.2 s, and 8 s
+        # more CPU, measured; drawing while the cases ran: 90 and 81 s against 74 s): the
+        # figures, the lattice fits and the tracing all need the GIL
         runner.prefetch(cases, [*tasks, *probes])
         log(f"[{runner.elapsed:7.1f} s] every run done; drawing the figures")
         claims: list[Claim] = []

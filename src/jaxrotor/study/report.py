@@ -126,7 +126,7 @@ def report_markdown(
     lines += [f"- {cause}" for cause in CAUSES]
     lines += [
         "",
-        f"Cases run concurrently on {len(runner.devices)} device(s); run outside that plan: "
+        f"Cases run {len(runner.lanes)} at a time; run outside that plan: "
         f"{len(runner.outside_plan)}. Wall time {runner.elapsed:.0f} s.",
         "",
         "Runs (transient and record [s]): "

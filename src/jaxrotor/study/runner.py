@@ -1,4 +1,4 @@
-"""The study's cases: their protocol, running them concurrently, one per device, and a cache."""
+"""The study's cases: their protocol, running them concurrently, and a cache."""
 
 from __future__ import annotations
 
@@ -79,14 +79,21 @@ def case_transient(case: Case, rule: str = "settled") -> float:
 
 def case_protocol(quick: bool, case: Case, rule: str = "settled") -> dict:
     """The study's protocol of a case (see :class:`Runner`)."""
+    least = least_record(quick, case, rule)
+    record, _ = analysis.bin_aligned_record(case.speed, paper_parameters().bearing, least)
+    return {"transient_seconds": case_transient(case, rule), "record_seconds": record}
+
+
+def least_record(quick: bool, case: Case, rule: str = "settled") -> float:
+    """The least record [s] of a case: the lattice-resolving record with the settled transient,
+    1 s with the paper's, 0.25 s in the quick study."""
     from ..lattice import resolving_record
 
-    bearing = paper_parameters().bearing
-    least = 0.25 if quick else 1.0
-    if rule == "settled" and not quick:
-        least = resolving_record(bearing, case.speed)
-    record, _ = analysis.bin_aligned_record(case.speed, bearing, least)
-    return {"transient_seconds": case_transient(case, rule), "record_seconds": record}
+    if quick:
+        return 0.25
+    if rule == "settled":
+        return resolving_record(paper_parameters().bearing, case.speed)
+    return 1.0
 
 
 def simulate_case(case: Case, quick: bool, rule: str = "settled") -> Run:
@@ -114,17 +121,30 @@ def _cluster_case(case: Case, quick: bool, rule: str = "settled") -> Run:
     return simulate_case(case, quick, rule)
 
 
+def run_lanes(devices) -> list:
+    """The device of each of the runner's threads, one thread per device: on a CPU every thread
+    uses the first device. XLA:CPU runs two threads' programs on one device at once all the
+    same (two runs of 420 000 steps in 1.01 s against 0.91 s for one, measured), and one device
+    traces and compiles each program once, not once per device (46 compilations in the study
+    against 74). Accelerators keep a thread each."""
+    devices = list(devices)
+    if devices and all(d.platform == "cpu" for d in devices):
+        return [devices[0]] * len(devices)
+    return devices
+
+
 class Runner:
     """Runs and caches the study's cases; :meth:`start` begins a plan of them and of other tasks
-    on threads, one per device (``jaxrotor reproduce`` gives the CPU one device per core), in
-    the order given, and returns at once; :meth:`run` and :meth:`task` wait for what they read.
-    :meth:`prefetch` starts a plan and waits for all of it.
+    on threads, one per device (``jaxrotor reproduce`` gives the CPU one device per core; on a
+    CPU the threads share the first device, :func:`run_lanes`), in the order given, and returns
+    at once; :meth:`run` and :meth:`task` wait for what they read. :meth:`prefetch` starts a
+    plan, longest first, and waits for all of it.
 
     Each case starts from the static equilibrium; its transient is ``transient`` ('settled',
     :mod:`jaxrotor.settling`, or 'paper': 500 shaft periods); its record resolves the defect's
     lattice with the settled transient (:func:`jaxrotor.lattice.resolving_record`, 90 shaft
     periods) and is 1 s with the paper's (``quick``: 0.25 s, structure, not physics), in whole
-    shaft periods with f_i within 0.05 bin of a bin. Each case runs alone on its device:
+    shaft periods with f_i within 0.05 bin of a bin. Each case runs alone on its thread:
     batching same-speed cases with ``vmap`` lowered the cost per trajectory on an idle core (3.5
     against 4.4 us per step for 3) but made the whole study slower with both cores busy (4 min
     49 s against 4 min 18 s, measured).
@@ -145,6 +165,7 @@ class Runner:
         self.tasks: dict[str, Any] = {}
         self._pending: dict[Any, Future] = {}  # started, not yet read: Case or task name
         self.devices = list(devices) if devices is not None else jax.local_devices()
+        self.lanes = run_lanes(self.devices)
         self._pool: DevicePool | None = None
         self.outside_plan: list[Case] = []  # cases a figure read that the plan did not list
 
@@ -152,8 +173,13 @@ class Runner:
         return case_protocol(self.quick, case, self.transient)
 
     def rk4_steps(self, case: Case) -> float:
-        proto = self.protocol(case)
-        return (proto["transient_seconds"] + proto["record_seconds"]) / 1e-5
+        """The case's cost for the order of the plan: its record's steps and, with the paper's
+        rule, its 500-period transient. A settled transient (0.09-0.2 s against records of
+        2.5-13 s here) is left out: it needs a linearisation, and the plan starts without one."""
+        least = least_record(self.quick, case, self.transient)
+        record, _ = analysis.bin_aligned_record(case.speed, paper_parameters().bearing, least)
+        transient = 0.0 if self.transient == "settled" else case_transient(case, self.transient)
+        return (transient + record) / 1e-5
 
     def _simulate(self, case: Case) -> Run:
         t0 = time.perf_counter()
@@ -181,19 +207,22 @@ class Runner:
             self._prefetch_on_cluster(todo, tasks)
             return
         if self._pool is None:
-            self._pool = DevicePool(self.devices)
+            self._pool = DevicePool(self.lanes)
         for c in todo:
             self._pending[c] = self._pool.submit(functools.partial(self._simulate, c))
         for t in tasks:
             if t.name not in self.tasks and t.name not in self._pending:
                 self._pending[t.name] = self._pool.submit(t.run)
 
-    def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
-        """Run the ``cases`` not yet cached and the ``tasks``, spread over the devices, longest
-        first, and wait for them."""
+    def plan(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
+        """Start the ``cases`` not yet cached, longest first, then the ``tasks``, longest
+        first; returns at once (:meth:`start`)."""
         cases = sorted(dict.fromkeys(Case(*c) for c in cases), key=lambda c: -self.rk4_steps(c))
-        tasks = sorted(tasks, key=lambda t: -t.rk4_steps)
-        self.start(cases, tasks)
+        self.start(cases, sorted(tasks, key=lambda t: -t.rk4_steps))
+
+    def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
+        """:meth:`plan` the ``cases`` and ``tasks``, and wait for them."""
+        self.plan(cases, tasks)
         self.wait()
 
     def wait(self) -> None:
