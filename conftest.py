@@ -7,10 +7,15 @@ import os
 import shutil
 import tempfile
 
-import jax
-import pytest
+# numpy's BLAS on one thread per process, before numpy loads, as the jaxrotor command does
+# (jaxrotor.cli.BLAS_THREADS): the BLAS threads wait by spinning, beside XLA and two workers
+for _var, _value in {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}.items():
+    os.environ.setdefault(_var, _value)
 
-import jaxrotor
+import jax  # noqa: E402
+import pytest  # noqa: E402
+
+import jaxrotor  # noqa: E402
 
 # One persistent compilation cache for the whole run, shared by the test processes (pytest-xdist
 # workers inherit this environment), the jaxrotor commands the tests start (XDG_CACHE_HOME) and

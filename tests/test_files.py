@@ -93,3 +93,21 @@ def test_writers_round_trip(tmp_path):
     with np.load(tmp_path / "c.npz") as data:
         np.testing.assert_array_equal(data["y"], [0.0, 1.0, 2.0])
     assert oct((tmp_path / "c.npz").stat().st_mode & 0o777) == "0o644"
+
+
+def test_a_figure_saved_uncropped_keeps_its_canvas(tmp_path):
+    from jaxrotor import plots
+
+    fig, ax = plots.new_figure(figsize=(4, 3))
+    ax.plot([0, 1], [1, 0])
+    fig.tight_layout()
+    files.save_figure(fig, tmp_path / "full.png", dpi=50, crop=False)
+    files.save_figure(fig, tmp_path / "cropped.png", dpi=50)
+
+    def size(path):  # width, height [px] from the PNG header
+        head = path.read_bytes()[16:24]
+        return int.from_bytes(head[:4], "big"), int.from_bytes(head[4:], "big")
+
+    assert size(tmp_path / "full.png") == (200, 150)
+    width, height = size(tmp_path / "cropped.png")
+    assert width < 200 and height < 150  # cropped to what it draws, plus 0.1 in of padding

@@ -202,3 +202,16 @@ def test_parallel_map_uses_every_device_and_changes_nothing():
     devices, diff = proc.stdout.strip().splitlines()[-1].rsplit(" ", 1)
     assert devices == "[0, 1]"
     assert float(diff) < 1e-18  # the same program on the same CPU: equal to rounding at most
+
+
+def test_on_a_cpu_the_runners_threads_share_the_first_device():
+    from types import SimpleNamespace
+
+    from jaxrotor.study.runner import run_lanes
+
+    cpu = [SimpleNamespace(platform="cpu", id=i) for i in range(3)]
+    assert [d.id for d in run_lanes(cpu)] == [0, 0, 0]  # one trace and compilation per program
+    gpu = [SimpleNamespace(platform="gpu", id=i) for i in range(2)]
+    assert [d.id for d in run_lanes(gpu)] == [0, 1]  # an accelerator keeps its own thread
+    runner = study.Runner(True, lambda s: None, devices=cpu[:2])
+    assert len(runner.lanes) == 2 and {d.id for d in runner.lanes} == {0}

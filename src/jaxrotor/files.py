@@ -68,13 +68,13 @@ def save_npz(path: Path | str, **arrays: Any) -> Path:
     return write_atomic(path, lambda f: np.savez(f, **arrays))
 
 
-def save_figure(figure: Any, path: Path | str, dpi: int = 110) -> Path:
+def save_figure(figure: Any, path: Path | str, dpi: int = 110, crop: bool = True) -> Path:
     """Save a matplotlib figure (PNG by the suffix of ``path``) atomically, cropped to what it
-    draws (a table beside the axes is not cut at the figure's edge)."""
+    draws (``crop``: a table beside the axes is not cut at the figure's edge; it costs one more
+    drawing of the figure, so a figure laid out by ``tight_layout`` may leave it out)."""
     fmt = Path(path).suffix.lstrip(".") or "png"
-    return write_atomic(
-        path, lambda f: figure.savefig(f, dpi=dpi, format=fmt, bbox_inches="tight", pad_inches=0.1)
-    )
+    box = {"bbox_inches": "tight", "pad_inches": 0.1} if crop else {}
+    return write_atomic(path, lambda f: figure.savefig(f, dpi=dpi, format=fmt, **box))
 
 
 def remove_stray_temporaries(folder: Path | str) -> list[Path]:

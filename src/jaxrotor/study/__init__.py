@@ -86,7 +86,7 @@ def reproduce(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runner = Runner(quick, log, devices, client, transient)
-    cases, tasks = study_cases(quick), study_tasks(quick, log)
+    cases, tasks = study_cases(quick), [*study_tasks(quick, log), causes_module.CAMPBELL_TASK]
     probes = causes_module.sensitivity_tasks(quick)
     log(
         f"jaxrotor reproduce: {len(cases)} cases + {len(tasks)} other runs + {len(probes)} "
@@ -102,15 +102,15 @@ def reproduce(
         claims: list[Claim] = []
         for fig in FIGURES:
             figure, rows = fig.draw(runner)
-            if figure is not None:
-                save_figure(figure, out / f"{fig.name}.png", dpi=fig.dpi)
+            if figure is not None:  # laid out by tight_layout, inside their canvas: no crop
+                save_figure(figure, out / f"{fig.name}.png", dpi=fig.dpi, crop=False)
             claims += rows
         paper_seconds = runner.elapsed
         log(f"[{runner.elapsed:7.1f} s] the paper's cases and figures done; computed sections ...")
         start = time.perf_counter()
         causes = {i: causes_module.cause(c) for i, c in enumerate(claims, 1) if not c.holds}
-        figure, _ = causes_module.campbell_figure()
-        save_figure(figure, out / "campbell.png", dpi=90)
+        figure, _ = causes_module.campbell_figure(runner.task(causes_module.CAMPBELL_TASK.name))
+        save_figure(figure, out / "campbell.png", dpi=90, crop=False)
         fundamentals = {loc: _fundamental(runner, loc) for loc in ("none", "A", "B")}
         jobs = causes_module.sensitivity_jobs(quick)
         table, _ = causes_module.sensitivity_table(jobs, [runner.task(t.name) for t in probes])

@@ -150,19 +150,33 @@ def modal_table_markdown(max_hz: float = 1500.0) -> str:
     return "\n".join(rows)
 
 
-def campbell_figure(speeds: Any = None):
-    """Campbell diagrams of the three layouts (one panel each) with the fault lines."""
+LAYOUTS = ("none", "A", "B")
+CAMPBELL_SPEEDS = np.linspace(20.0, 300.0, 15)  # [rad/s]
+
+
+def campbell_diagrams(speeds: Any = None) -> dict:
+    """``{layout: modal.Campbell}`` of the three layouts at ``speeds`` [rad/s] (default
+    :data:`CAMPBELL_SPEEDS`)."""
+    speeds = CAMPBELL_SPEEDS if speeds is None else speeds
+    return {loc: modal.campbell(paper_parameters(sfd_location=loc), speeds) for loc in LAYOUTS}
+
+
+# a task for Runner.start: 45 linearisations, about as long as 20 000 steps of one case
+CAMPBELL_TASK = Task("campbell", 2e4, campbell_diagrams)
+
+
+def campbell_figure(diagrams: dict | None = None):
+    """Campbell diagrams of the three layouts (one panel each) with the fault lines, from
+    ``diagrams`` (:func:`campbell_diagrams`, computed here if not given)."""
     from .. import plots
 
-    speeds = np.linspace(20.0, 300.0, 15) if speeds is None else speeds
+    diagrams = campbell_diagrams() if diagrams is None else diagrams
     fig, axes = plots.new_figure(1, 3, figsize=(18, 5.5))
-    out = {}
-    for ax, location in zip(axes, ("none", "A", "B"), strict=True):
-        camp = modal.campbell(paper_parameters(sfd_location=location), speeds)
-        plots.plot_campbell(camp, ax=ax, title=f"Campbell diagram, SFD {location}", f_max=500.0)
-        out[location] = camp
+    for ax, location in zip(axes, LAYOUTS, strict=True):
+        title = f"Campbell diagram, SFD {location}"
+        plots.plot_campbell(diagrams[location], ax=ax, title=title, f_max=500.0)
     fig.tight_layout()
-    return fig, out
+    return fig, diagrams
 
 
 def mirror_markdown(fundamentals: dict) -> str:
@@ -344,7 +358,9 @@ def sensitivity_table(jobs: list[tuple], results: list[dict]) -> tuple[str, dict
 
 
 __all__ = [
+    "CAMPBELL_TASK",
     "VARIANTS",
+    "campbell_diagrams",
     "campbell_figure",
     "cause",
     "linear_fundamental",
