@@ -62,14 +62,16 @@ def attractor_steps() -> float:
 def step_time(concurrent: int) -> float:
     """us per RK4 step of one trajectory with ``concurrent`` runs at once (threads)."""
     p = paper_parameters()
-    kw = {"transient_seconds": 0.2, "record_seconds": 2.0}
-    simulate(p, 150.0, **kw)  # compiled
-    steps = (kw["transient_seconds"] + kw["record_seconds"]) / DT
+    transient, record = 0.2, 2.0  # [s]
+
+    def run():
+        simulate(p, 150.0, transient_seconds=transient, record_seconds=record)
+
+    run()  # compiled
+    steps = (transient + record) / DT
     best = float("inf")
     for _ in range(ROUNDS):
-        threads = [
-            threading.Thread(target=lambda: simulate(p, 150.0, **kw)) for _ in range(concurrent)
-        ]
+        threads = [threading.Thread(target=run) for _ in range(concurrent)]
         t0 = time.perf_counter()
         for t in threads:
             t.start()
@@ -98,7 +100,7 @@ def study_seconds() -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--study", action="store_true", help="also time the study itself")
     args = parser.parse_args()
     steps = {"cases": case_steps(), "sensitivity": probe_steps(), "attractors": attractor_steps()}

@@ -215,3 +215,27 @@ def test_on_a_cpu_the_runners_threads_share_the_first_device():
     assert [d.id for d in run_lanes(gpu)] == [0, 1]  # an accelerator keeps its own thread
     runner = study.Runner(True, lambda s: None, devices=cpu[:2])
     assert len(runner.lanes) == 2 and {d.id for d in runner.lanes} == {0}
+
+
+def test_the_sensitivity_table_quotes_each_amplitude_with_its_uncertainty():
+    from jaxrotor.study import causes
+    from jaxrotor.study.figures import Measured
+
+    def result(top, decided, line=(2e-8, 1e-9)):
+        return {
+            "top": top,
+            "top_amplitude": Measured(3e-7, 5e-9),
+            "top_decided": decided,
+            "f": Measured(1e-7, 1e-9),
+            "2f_i+f": Measured(*line),
+            "disk_y_mode_hz": 227.6,
+        }
+
+    jobs = [(None, "none", 100.0, False), (None, "none", 150.0, False), (None, "B", 100.0, False)]
+    results = [result("2f_i+f", False), result("2f_i", True), result("3f_i", True, (5e-9, 5e-10))]
+    text, _ = causes.sensitivity_table(jobs, results)
+    default = next(row for row in text.splitlines() if row.startswith("| default"))
+    assert "| 2f_i+f (undecided), 3e-07 ± 5e-09 | 1e-07 ± 1e-09 | 2f_i |" in default
+    # B / none at 2f_i+f: 5e-9 / 2e-8 = 0.25, relative errors 0.1 and 0.05 in quadrature
+    assert default.endswith("| 0.25 ± 0.028 |"), default
+    assert "the paper's largest line: default (none, 100 rad/s), undecided." in text

@@ -21,7 +21,7 @@ from .. import analysis as A
 from .. import modal
 from ..params import paper_parameters, replace
 from ..simulate import simulate
-from .figures import BEARING, Claim
+from .figures import BEARING, SIGMAS, Claim, Measured, apart, ratio
 from .runner import CHANNEL, SENSITIVITY_PROTOCOL, Task, layout_system, parallel_map
 
 STUDY_SPEEDS = (50.0, 100.0, 150.0, 200.0, 250.0)  # [rad/s] the speeds the paper's figures use
@@ -249,29 +249,41 @@ def _vary(params, v: Variant | None):
 
 
 def _measure(job):
-    """(variant, location, speed, quick) -> the quoted quantities of one short run."""
+    """(variant, location, speed, quick) -> the quoted quantities of one short run, each line
+    amplitude [m] with its one-sigma uncertainty [m] from the run's lattice fit."""
     variant, location, speed, quick = job
     transient, at_least = SENSITIVITY_PROTOCOL[quick]
     p = _vary(paper_parameters(sfd_location=location), variant)
     record, _ = A.bin_aligned_record(speed, p.bearing, at_least)
     res = simulate(p, speed, transient_seconds=transient, record_seconds=record)
     x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
-    peaks = A.line_peaks(x, t, res.sample_rate, p.bearing, speed, count=30)
-    fault = [pk for pk in peaks if pk.label and "f_i" in pk.label]
+    peaks, fit = A.fitted_peaks(
+        x, t, res.sample_rate, p.bearing, speed, count=30, extra=QUOTED_LINES
+    )
+    fault = [Measured(pk.amplitude, pk.uncertainty or 0.0) for pk in peaks if _is_fault(pk)]
+    labels = [pk.label for pk in peaks if _is_fault(pk)]
 
-    def amp(label):
-        return float(A.line_amplitude(x, t, float(A.line_frequency(label, p.bearing, speed))))
+    def line(label):
+        e = fit.estimate(A.parse_line(label), p.bearing.n_balls)
+        return Measured(e.amplitude, e.uncertainty) if e is not None else Measured(0.0, 0.0)
 
     _, found = modal.system_modes(p, speed)
     disk_y = [f for f, d in zip(found.frequency_hz, found.dominant, strict=True) if d == "disk_y"]
     return {
-        "top": fault[0].label if fault else None,
-        "top_amplitude": fault[0].amplitude if fault else 0.0,
-        "f": amp("f"),
-        "2f_i+f": amp("2f_i+f"),
+        "top": labels[0] if labels else None,
+        "top_amplitude": fault[0] if fault else Measured(0.0, 0.0),
+        # the largest is told from the runner-up by more than SIGMAS combined errors
+        "top_decided": len(fault) < 2 or apart(fault[0], fault[1]),
+        **{label: line(label) for label in QUOTED_LINES},
         "disk_y_mode_hz": disk_y[0] if disk_y else float("nan"),
     }
 
+
+def _is_fault(peak) -> bool:
+    return bool(peak.label and "f_i" in peak.label)
+
+
+QUOTED_LINES = ("f", "2f_i+f")  # the lines the table quotes whatever their rank
 
 SENSITIVITY_CASES = (("none", 100.0), ("none", 150.0), ("B", 100.0))
 
@@ -313,6 +325,14 @@ def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dic
     return table, raw, time.perf_counter() - start
 
 
+def _pm(m: Measured) -> str:
+    return f"{m.value:.3g} ± {m.error:.2g}"
+
+
+def _top(r: dict) -> str:
+    return f"{r['top']}{'' if r['top_decided'] else ' (undecided)'}"
+
+
 def sensitivity_table(jobs: list[tuple], results: list[dict]) -> tuple[str, dict]:
     """The section's Markdown table and its raw numbers from the runs of ``jobs``."""
     variants: list[Variant | None] = [None, *VARIANTS]
@@ -332,22 +352,22 @@ def sensitivity_table(jobs: list[tuple], results: list[dict]) -> tuple[str, dict
             rows.append(f"| {name} | not run in the quick study | | | | |")
             continue
         mode_b = f"{b100['disk_y_mode_hz']:.1f}" if b100 else "-"
-        ratio = f"{b100['2f_i+f'] / n100['2f_i+f']:.3g}" if b100 else "- (not run)"
+        b_over = _pm(ratio(b100["2f_i+f"], n100["2f_i+f"])) if b100 else "- (not run)"
         rows.append(
-            f"| {name} | {n100['disk_y_mode_hz']:.1f} / {mode_b} | "
-            f"{n100['top']}, {n100['top_amplitude']:.3g} | {n100['f']:.3g} | {n150['top']} | "
-            f"{ratio} |"
+            f"| {name} | {n100['disk_y_mode_hz']:.1f} / {mode_b} | {_top(n100)}, "
+            f"{_pm(n100['top_amplitude'])} | {_pm(n100['f'])} | {_top(n150)} | {b_over} |"
         )
+    paper_top = {("none", 100.0): "2f_i+f", ("none", 150.0): "2f_i-2f"}
     flips = [
-        f"{key[0]} ({key[1]}, {key[2]:g} rad/s)"
+        f"{key[0]} ({key[1]}, {key[2]:g} rad/s){'' if r['top_decided'] else ', undecided'}"
+        for case, label in paper_top.items()
         for key, r in table.items()
-        if (key[1], key[2]) == ("none", 100.0) and r["top"] == "2f_i+f"
-    ] + [
-        f"{key[0]} ({key[1]}, {key[2]:g} rad/s)"
-        for key, r in table.items()
-        if (key[1], key[2]) == ("none", 150.0) and r["top"] == "2f_i-2f"
+        if (key[1], key[2]) == case and r["top"] == label
     ]
     rows += [
+        "",
+        "Each amplitude with its one-sigma uncertainty (the run's lattice fit); a largest line "
+        f"marked undecided is within {SIGMAS:g} combined standard errors of the runner-up.",
         "",
         "Paper: largest line 2f_i+f at 100 rad/s and 2f_i-2f at 150 rad/s (no damper); B/none "
         "at 2f_i+f 1.52/8.1 = 0.188. Changes that give the paper's largest line: "
