@@ -79,21 +79,23 @@ def case_transient(case: Case, rule: str = "settled") -> float:
 
 def case_protocol(quick: bool, case: Case, rule: str = "settled") -> dict:
     """The study's protocol of a case (see :class:`Runner`)."""
-    least = least_record(quick, case, rule)
-    record, _ = analysis.bin_aligned_record(case.speed, paper_parameters().bearing, least)
-    return {"transient_seconds": case_transient(case, rule), "record_seconds": record}
+    return {
+        "transient_seconds": case_transient(case, rule),
+        "record_seconds": case_record(quick, case, rule),
+    }
 
 
-def least_record(quick: bool, case: Case, rule: str = "settled") -> float:
-    """The least record [s] of a case: the lattice-resolving record with the settled transient,
-    1 s with the paper's, 0.25 s in the quick study."""
+def case_record(quick: bool, case: Case, rule: str = "settled") -> float:
+    """The record [s] of a case: at least the lattice-resolving record with the settled
+    transient (1 s with the paper's, 0.25 s in the quick study), in whole shaft periods with f_i
+    within 0.05 bin of a bin."""
     from ..lattice import resolving_record
 
-    if quick:
-        return 0.25
-    if rule == "settled":
-        return resolving_record(paper_parameters().bearing, case.speed)
-    return 1.0
+    bearing = paper_parameters().bearing
+    least = 0.25 if quick else 1.0
+    if rule == "settled" and not quick:
+        least = resolving_record(bearing, case.speed)
+    return analysis.bin_aligned_record(case.speed, bearing, least)[0]
 
 
 def simulate_case(case: Case, quick: bool, rule: str = "settled") -> Run:
@@ -176,10 +178,8 @@ class Runner:
         """The case's cost for the order of the plan: its record's steps and, with the paper's
         rule, its 500-period transient. A settled transient (0.09-0.2 s against records of
         2.5-13 s here) is left out: it needs a linearisation, and the plan starts without one."""
-        least = least_record(self.quick, case, self.transient)
-        record, _ = analysis.bin_aligned_record(case.speed, paper_parameters().bearing, least)
         transient = 0.0 if self.transient == "settled" else case_transient(case, self.transient)
-        return (transient + record) / 1e-5
+        return (transient + case_record(self.quick, case, self.transient)) / 1e-5
 
     def _simulate(self, case: Case) -> Run:
         t0 = time.perf_counter()
@@ -214,15 +214,11 @@ class Runner:
             if t.name not in self.tasks and t.name not in self._pending:
                 self._pending[t.name] = self._pool.submit(t.run)
 
-    def plan(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
-        """Start the ``cases`` not yet cached, longest first, then the ``tasks``, longest
-        first; returns at once (:meth:`start`)."""
+    def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
+        """Run the ``cases`` not yet cached and the ``tasks``, spread over the threads, longest
+        first, and wait for them."""
         cases = sorted(dict.fromkeys(Case(*c) for c in cases), key=lambda c: -self.rk4_steps(c))
         self.start(cases, sorted(tasks, key=lambda t: -t.rk4_steps))
-
-    def prefetch(self, cases: Iterable[Case], tasks: Iterable[Task] = ()) -> None:
-        """:meth:`plan` the ``cases`` and ``tasks``, and wait for them."""
-        self.plan(cases, tasks)
         self.wait()
 
     def wait(self) -> None:
