@@ -263,9 +263,11 @@ def _measure(job):
     fault = [Measured(pk.amplitude, pk.uncertainty or 0.0) for pk in peaks if _is_fault(pk)]
     labels = [pk.label for pk in peaks if _is_fault(pk)]
 
-    def line(label):
+    def line(label):  # a quoted line is always fitted (extra=): a missing one is a defect
         e = fit.estimate(A.parse_line(label), p.bearing.n_balls)
-        return Measured(e.amplitude, e.uncertainty) if e is not None else Measured(0.0, 0.0)
+        if e is None:
+            raise KeyError(f"line {label!r} is not in the run's lattice fit")
+        return Measured(e.amplitude, e.uncertainty)
 
     _, found = modal.system_modes(p, speed)
     disk_y = [f for f, d in zip(found.frequency_hz, found.dominant, strict=True) if d == "disk_y"]
