@@ -26,10 +26,9 @@ import jaxrotor
 
 jaxrotor.runtime.setup(spread_cores=True, compilation_cache=True)
 
-from jaxrotor import analysis  # noqa: E402
 from jaxrotor.params import paper_parameters  # noqa: E402
 from jaxrotor.simulate import simulate  # noqa: E402
-from jaxrotor.study import causes, figures, runner, study_cases  # noqa: E402
+from jaxrotor.study import causes, runner, study_cases, study_tasks  # noqa: E402
 
 DT = 1e-5  # [s] the study's step
 ROUNDS = 5
@@ -45,18 +44,11 @@ def case_steps() -> float:
 
 
 def probe_steps() -> float:
-    transient, at_least = runner.SENSITIVITY_PROTOCOL[False]
-    total = 0.0
-    for variant, location, speed, _ in causes.sensitivity_jobs(False):
-        p = causes._vary(paper_parameters(sfd_location=location), variant)
-        record, _ = analysis.bin_aligned_record(speed, p.bearing, at_least)
-        total += (transient + record) / DT
-    return total
+    return sum(t.rk4_steps for t in causes.sensitivity_tasks(False))
 
 
 def attractor_steps() -> float:
-    # jump.count_attractors' defaults: 16 starts, 0.3 s transient and 0.05 s record, per speed
-    return len(figures.FIG6_ATTRACTOR_SPEEDS) * 16 * (0.3 + 0.05) / DT
+    return sum(t.rk4_steps for t in study_tasks(False) if t.name == "fig6-attractors")
 
 
 def step_time(concurrent: int) -> float:

@@ -3,6 +3,7 @@ what is allowed, exit status 2 (130 on Ctrl-C, 143 on SIGTERM), no traceback, no
 
 import contextlib
 import io
+import os
 import signal
 import subprocess
 import sys
@@ -272,3 +273,14 @@ def test_simulate_interrupted_exits_with_one_line_and_leaves_nothing(tmp_path, s
     lines = [x for x in err.splitlines() if word in x]
     assert len(lines) == 1 and "% done" in lines[0] and "rerun the same command" in lines[0]
     assert not (tmp_path / "new").exists(), "the folders this run made are removed"
+
+
+def test_the_command_keeps_numpys_blas_on_one_thread_unless_the_user_set_it(
+    monkeypatch, tmp_path, capsys
+):
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")  # the user's own setting wins
+    assert cli.main(["modes", "--machine", str(tmp_path / "none.toml")]) == 2
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "1"
+    assert os.environ["MKL_NUM_THREADS"] == "3"
+    assert "no such file" in capsys.readouterr().err

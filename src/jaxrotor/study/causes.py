@@ -11,8 +11,8 @@ hold; the sensitivity section only shows what each unknown would do.
 
 from __future__ import annotations
 
-import functools
 import time
+from functools import partial
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -161,8 +161,9 @@ def campbell_diagrams(speeds: Any = None) -> dict:
     return {loc: modal.campbell(paper_parameters(sfd_location=loc), speeds) for loc in LAYOUTS}
 
 
-# a task for Runner.start: 45 linearisations, about as long as 20 000 steps of one case
-CAMPBELL_TASK = Task("campbell", 2e4, campbell_diagrams)
+# a task for Runner.start: 45 linearisations, 1.3 s (4.4 s tracing them first) measured, about
+# a million RK4 steps of one case
+CAMPBELL_TASK = Task("campbell", 1e6, campbell_diagrams)
 
 
 def campbell_figure(diagrams: dict | None = None):
@@ -248,13 +249,20 @@ def _vary(params, v: Variant | None):
     return replace(params, v.path, v.value)
 
 
-def _measure(job):
-    """(variant, location, speed, quick) -> the quoted quantities of one short run, each line
-    amplitude [m] with its one-sigma uncertainty [m] from the run's lattice fit."""
+def sensitivity_run(job) -> tuple:
+    """(params, speed [rad/s], transient [s], record [s]) of one sensitivity job: the record
+    whole shaft periods with f_i within 0.05 bin of a bin, at least the protocol's."""
     variant, location, speed, quick = job
     transient, at_least = SENSITIVITY_PROTOCOL[quick]
     p = _vary(paper_parameters(sfd_location=location), variant)
     record, _ = A.bin_aligned_record(speed, p.bearing, at_least)
+    return p, speed, transient, record
+
+
+def _measure(job):
+    """(variant, location, speed, quick) -> the quoted quantities of one short run, each line
+    amplitude [m] with its one-sigma uncertainty [m] from the run's lattice fit."""
+    p, speed, transient, record = sensitivity_run(job)
     res = simulate(p, speed, transient_seconds=transient, record_seconds=record)
     x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
     peaks, fit = A.fitted_peaks(
@@ -305,12 +313,11 @@ def sensitivity_jobs(quick: bool = False) -> list[tuple]:
 
 def sensitivity_tasks(quick: bool = False) -> list[Task]:
     """:func:`sensitivity_jobs` as tasks for :meth:`Runner.start`, named ``sensitivity-<i>``."""
-    transient, at_least = SENSITIVITY_PROTOCOL[quick]
-    steps = (transient + at_least) / 1e-5
-    return [
-        Task(f"sensitivity-{i}", steps, functools.partial(_measure, job))
-        for i, job in enumerate(sensitivity_jobs(quick))
-    ]
+    tasks = []
+    for i, job in enumerate(sensitivity_jobs(quick)):
+        _, _, transient, record = sensitivity_run(job)
+        tasks.append(Task(f"sensitivity-{i}", (transient + record) / 1e-5, partial(_measure, job)))
+    return tasks
 
 
 def sensitivity(devices=None, log=lambda s: None, quick=False) -> tuple[str, dict, float]:
@@ -391,6 +398,7 @@ __all__ = [
     "receptance_from_b",
     "sensitivity",
     "sensitivity_jobs",
+    "sensitivity_run",
     "sensitivity_table",
     "sensitivity_tasks",
     "system",

@@ -313,7 +313,11 @@ def _fig6_tasks(quick: bool, log) -> list[Task]:
     rig_steps = 2 * len(fig6_levels(quick)) * 0.16 / 1e-5 / 20  # a 4-DOF rig: ~20x cheaper
     return [
         Task("fig6-rig", rig_steps, lambda: _fig6_rig(quick, log)),
-        Task("fig6-attractors", 16 * 0.35 / 1e-5, lambda: _fig6_attractors(quick, log)),
+        Task(  # each speed: 16 starts, jump.count_attractors' 0.3 s transient and 0.05 s record
+            "fig6-attractors",
+            len(FIG6_ATTRACTOR_SPEEDS) * 16 * 0.35 / 1e-5,
+            lambda: _fig6_attractors(quick, log),
+        ),
     ]
 
 

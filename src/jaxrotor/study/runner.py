@@ -166,8 +166,8 @@ class Runner:
         self.runs: dict[Case, Run] = {}
         self.tasks: dict[str, Any] = {}
         self._pending: dict[Any, Future] = {}  # started, not yet read: Case or task name
-        self.devices = list(devices) if devices is not None else jax.local_devices()
-        self.lanes = run_lanes(self.devices)
+        # the device of each thread
+        self.lanes = run_lanes(jax.local_devices() if devices is None else devices)
         self._pool: DevicePool | None = None
         self.outside_plan: list[Case] = []  # cases a figure read that the plan did not list
 
