@@ -47,7 +47,7 @@ def timed(run):
 @jax.jit
 def _machine_chunk(model, y0):
     return integrate.integrate(
-        mc.vector_field, y0, 0, 1e-5, N_SAMPLES, EVERY, model, inputs=mc.time_inputs
+        mc.vector_field, y0, 0, 1e-5, N_SAMPLES, EVERY, model, inputs=mc.stage_inputs(model)
     )[0]
 
 

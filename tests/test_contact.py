@@ -1,6 +1,8 @@
 """The ball contact law (jaxrotor.contact): its inverse against an independent brentq solve, its
 tangent stiffness against Eqs. 5-9 written out, and its gradients against finite differences."""
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -172,3 +174,37 @@ def test_written_out_law_tangent_equals_autodiff():
     _, ref = jax.jvp(lambda lw: contact.approach_of_load(q, lw), (law,), (d_law,))
     got = contact._approach_law_tangent(law, d_law, contact._law_powers(q, law))
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-24)
+
+
+@pytest.mark.parametrize("law_name", ["hertz", "ehl"])
+def test_a_stack_of_laws_solves_each_row_with_its_own_law(law_name):
+    """stack_laws: one solve of approaches (2, N) with two bearings' laws (a 6206-like and a
+    different bearing at another speed) equals each law's own solve, and so does its derivative
+    with respect to each law's constants (forward mode, through the implicit function theorem)."""
+    other = dataclasses.replace(
+        B, ball_diameter=1.2e-2, pitch_diameter=6.5e-2, contact_law=law_name
+    )
+    laws = [contact_law(dataclasses.replace(B, contact_law=law_name), 120.0),
+            contact_law(other, 300.0)]  # fmt: skip
+    ehl = law_name == "ehl"
+    delta = jnp.stack([APPROACHES[::7], APPROACHES[3::7][: len(APPROACHES[::7])]])
+    stacked = ball_load(delta, contact.stack_laws(laws), ehl=ehl)
+    for i, law in enumerate(laws):
+        # rtol 1e-10: the dry solve's 4 Newton steps end within 1e-11 of the root for the
+        # smallest loads, and a stacked program rounds them along another path
+        np.testing.assert_allclose(stacked[i], ball_load(delta[i], law, ehl=ehl), rtol=1e-10)
+
+    def load_of_scale(scale, i):  # the first law's compliances scaled: a tangent in the law
+        scaled = [laws[0]._replace(inner_compliance=laws[0].inner_compliance * scale), laws[1]]
+        return contact.ball_load(delta, contact.stack_laws(scaled), ehl=ehl)[i]
+
+    d_stack = jax.jvp(lambda s: load_of_scale(s, 0), (1.0,), (1.0,))[1]
+    d_own = jax.jvp(
+        lambda s: contact.ball_load(
+            delta[0], laws[0]._replace(inner_compliance=laws[0].inner_compliance * s), ehl=ehl
+        ),
+        (1.0,),
+        (1.0,),
+    )[1]
+    np.testing.assert_allclose(d_stack, d_own, rtol=1e-12, atol=1e-12 * float(jnp.max(abs(d_own))))
+    np.testing.assert_array_equal(jax.jvp(lambda s: load_of_scale(s, 1), (1.0,), (1.0,))[1], 0.0)

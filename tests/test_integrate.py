@@ -130,3 +130,26 @@ def test_nonlinear_model_convergence_with_and_without_defect():
     rect, rect_errs = observed_order(jaxrotor.paper_parameters(defect_profile="rectangular"))
     assert rect < 1.5, rect
     assert smooth_errs[-1] < 1e-2 * rect_errs[-1]
+
+
+def test_rotating_inputs_equal_the_trig_at_every_stage_time():
+    """RotatingInputs (the trig once per step, turned to the stage times by angle addition)
+    give each stage the cos and sin of its own time to rounding, and the same trajectory as the
+    inputs evaluated at every stage time."""
+    from jaxrotor.integrate import RotatingInputs, Trig, step_inputs
+
+    rates = jnp.array([3.0, -7.5, 0.0])
+    angles = lambda t, args: jnp.array([0.2, 1.0, -0.4]) + rates * t
+    rotating = RotatingInputs(angles, lambda args: rates)
+    direct = lambda t, args: Trig(jnp.cos(angles(t, args)), jnp.sin(angles(t, args)))
+    for t in (0.0, 0.37, 123.4):
+        got = step_inputs(rotating, RK4, t, 1e-3, None)
+        want = step_inputs(direct, RK4, t, 1e-3, None)
+        tol = 4e-16 * max(1.0, float(jnp.max(jnp.abs(angles(t, None)))))  # the angle's rounding
+        np.testing.assert_allclose(got.cos, want.cos, rtol=0, atol=tol)
+        np.testing.assert_allclose(got.sin, want.sin, rtol=0, atol=tol)
+    g = lambda t, y, args, u: jnp.stack([y[1], -y[0] + u.cos[0] * u.sin[1] + u.cos[2]])
+    y0 = jnp.array([1.0, 0.0])
+    _, a = integrate(g, y0, 7, 1e-3, 20, 5, None, inputs=rotating)
+    _, b = integrate(g, y0, 7, 1e-3, 20, 5, None, inputs=direct)
+    np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-14)

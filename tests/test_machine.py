@@ -751,3 +751,65 @@ def test_machine_command_prints_the_machine_and_draws_it(tmp_path, capsys):
     assert "degrees of freedom: 28" in out and (tmp_path / "machine.png").stat().st_size > 10_000
     assert main(["machine", str(EXAMPLES / "paper.toml"), "--out", str(tmp_path / "p")]) == 0
     assert (tmp_path / "p" / "machine.png").exists()
+
+
+def _plain_accelerations(model, t, y):
+    """Eq. (1) written plainly, for the test below: M^-1 (f_g - K q - (C + omega G) v - alpha t
+    G v + T^T (f_unbalance + the sum of each support's own force at T q, T v)), each support
+    alone, the trig of each angle taken directly; with films of fluid inertia a dense solve of
+    (M + U A U^T) a = f instead of the Woodbury identity."""
+    n = y.shape[0] // 2
+    q, v = y[:n], y[n:]
+    t_ = model.basis
+    x, xv = (q, v) if t_ is None else (t_ @ q, t_ @ v)
+    lay = mc.layout(model.machine)
+    angle, speed, alpha = mc.shaft_angle(model, t), model.speed, None
+    f = model.static_load - model.stiffness @ q - model.damping @ v
+    if model.ramp is not None:
+        _, alpha, g = model.ramp
+        speed = speed + alpha * t
+        f = f - alpha * t * (g @ v)
+    physical = mc.unbalance_force(model.machine, angle, speed, alpha)
+    for s, cache in zip(mc.nonlinear_supports(model.machine), model.caches, strict=True):
+        physical = physical + s.force(lay, x, xv, angle, cache)
+    f = f + (physical if t_ is None else t_.T @ physical)
+    m = jnp.linalg.inv(model.inverse_mass)
+    for s in mc._inertial_films(model.machine):
+        dofs = lay.translation(s.journal)
+        u = jnp.eye(lay.n_dof)[:, dofs] if t_ is None else t_[dofs, :].T
+        m = m + u @ s.added_mass(lay, x, xv) @ u.T
+    return jnp.linalg.solve(m, f)
+
+
+@pytest.mark.parametrize(
+    "case", ["overhung", "overhung reduced", "overhung run-up", "paper B inertia"]
+)
+def test_the_time_loops_form_equals_the_equations_of_motion(case):
+    """The time loop's form of the right-hand side (mc.vector_field: M^-1 in the constants, the
+    supports read and loaded at their ports, the ball bearings' contacts solved in one stack,
+    the angles' trig turned to the stage times) equals Eq. (1) written plainly, on the overhung
+    machine (a 6205 and a 6206: two different contact laws in one stack, a defect, a damper),
+    reduced and not and on a run-up piece, and on the paper's machine with the film's
+    inertia."""
+    from jaxrotor.integrate import RK4, step_inputs
+
+    if case == "paper B inertia":
+        m = mc.paper_machine(jaxrotor.paper_parameters(sfd_location="B", sfd_inertia=True))
+        speed = 100.0
+    else:
+        m = load(EXAMPLES / "overhung.toml")
+        m = mc.reduce(m, 2000.0) if case == "overhung reduced" else m
+        speed = 300.0
+    model = mc.build_model(m, speed, *((0.4, 80.0) if case == "overhung run-up" else ()))
+    y0 = mc.equilibrium_state(m, speed)
+    r = model.stiffness.shape[0]
+    y = jnp.concatenate([mc._restrict(model, y0[: len(y0) // 2]), jnp.zeros(r)])
+    scale = jnp.concatenate([jnp.ones(r), 1e3 * jnp.ones(r)])  # 1 um, 1 mm/s
+    y = y + 1e-6 * scale * jax.random.normal(jax.random.PRNGKey(3), y.shape)
+    t, dt = 0.0123, 1e-5
+    inputs = step_inputs(mc.stage_inputs(model), RK4, t, dt, model)
+    for i, c in enumerate((0.0, 0.5, 1.0)):  # the three distinct stage times of a step
+        u = jax.tree.map(lambda a, i=i: a[i], inputs)
+        got = jax.jit(mc.vector_field)(t + c * dt, y, model, u)[r:]
+        want = jax.jit(_plain_accelerations)(model, t + c * dt, y)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-11 * float(jnp.max(jnp.abs(want))))

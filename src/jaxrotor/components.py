@@ -22,6 +22,7 @@ support stiffness, a disk inertia or a damper clearance alike; the node indices 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import NamedTuple
 
 import jax
@@ -30,7 +31,7 @@ import numpy as np
 
 from . import bearing as brg
 from . import damper as sfd_model
-from .contact import ball_load
+from .contact import ball_load, stack_laws
 from .params import BearingParams, DamperParams, _leaf, _pytree, _static
 from .shaft import disk_matrices
 
@@ -240,8 +241,8 @@ class BallBearing:
 
     def ball_loads(self, layout: Layout, q, shaft_angle, law, geometry, trig=None):
         """Per-ball loads Q_j [N] (N,) and the ball directions at shaft angle phi [rad];
-        ``trig``: the (cos, sin) of this bearing's turning angles at phi
-        (:func:`jaxrotor.bearing.turning_angles`) when the caller has them."""
+        ``trig``: the (cos, sin) of phi and this bearing's :meth:`turning_angles` at phi, when
+        the caller has them (:func:`jaxrotor.bearing.turning_angles`)."""
         approach, cos_j, sin_j = self.approaches(layout, q, shaft_angle, geometry, trig)
         return ball_load(approach, law, ehl=self.bearing.contact_law == "ehl"), cos_j, sin_j
 
@@ -264,8 +265,10 @@ class BallBearing:
         return place(layout, self.node, f) - place(layout, self.housing, f)
 
     def turning_angles(self, shaft_angle, cache):
-        """The angles [rad] whose cos and sin :meth:`ball_loads` needs at shaft angle phi."""
-        return brg.turning_angles(self.bearing, cache[1], shaft_angle)
+        """The angles [rad] whose cos and sin :meth:`ball_loads` needs at shaft angle phi, but
+        phi itself (the machine's, shared): the cage angle, then each ball defect's
+        (:func:`jaxrotor.bearing.turning_angles` without its first)."""
+        return brg.turning_angles(self.bearing, cache[1], shaft_angle)[1:]
 
     def force(self, layout: Layout, q, v, shaft_angle, cache, trig=None):
         """Generalised force [N]: F on the inner race's node, -F on the outer race's (Eq. 11);
@@ -281,6 +284,32 @@ class BallBearing:
     def prepare(self, speed):
         """What the force needs once per run: the contact law at ``speed`` and the defects."""
         return brg.contact_law(self.bearing, speed), self.geometry()
+
+    def batch_key(self):
+        """Ball bearings of one key solve their contacts together (:meth:`batch_force`): the
+        same ball count, contact law and EHL table."""
+        b = self.bearing
+        return ("ball bearing", b.n_balls, b.contact_law, b.ehl_table)
+
+    def batch_force(self, members, layout: Layout, q, v, shaft_angle, caches, trigs):
+        """The summed force [N] of the ball bearings ``members`` (of this one's
+        :meth:`batch_key`), with their ``caches`` and ``trigs``: each one's approaches, then one
+        contact solve for all of them (k, N) (:func:`jaxrotor.contact.stack_laws`), then each
+        one's force (Eq. 11). One member: :meth:`force`."""
+        if len(members) == 1:
+            return self.force(layout, q, v, shaft_angle, caches[0], trigs[0])
+        found = [
+            m.approaches(layout, q, shaft_angle, c[1], tr)
+            for m, c, tr in zip(members, caches, trigs, strict=True)
+        ]
+        approach = jnp.stack([a for a, _, _ in found])
+        law = stack_laws([c[0] for c in caches])
+        loads = ball_load(approach, law, ehl=self.bearing.contact_law == "ehl")
+        forces = [
+            m.force_of_loads(layout, loads[i], cj, sj)
+            for i, (m, (_, cj, sj)) in enumerate(zip(members, found, strict=True))
+        ]
+        return functools.reduce(jnp.add, forces)
 
 
 @_pytree
@@ -303,6 +332,18 @@ class SqueezeFilmDamper:
 
     def prepare(self, speed):
         return None
+
+    def batch_key(self):
+        """None: a damper's force is its own (no batch)."""
+        return None
+
+    def turning_angles(self, shaft_angle, cache):
+        """None: no angle enters a damper's force."""
+        return jnp.zeros(0)
+
+    def batch_force(self, members, layout: Layout, q, v, shaft_angle, caches, trigs):
+        """:meth:`force` of its one member (a damper is never batched)."""
+        return self.force(layout, q, v, shaft_angle, caches[0], trigs[0])
 
     def force(self, layout: Layout, q, v, shaft_angle, cache, trig=None):
         """The film force and the spring preload on the journal [N] (the retainer spring itself

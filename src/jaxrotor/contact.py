@@ -259,14 +259,25 @@ def _film_guess_table(law: ContactLaw, nodes: int):
     return jnp.stack([w, w_d * d_xi * step, (w_dd * d_xi**2 + w_d * d2_xi) * step**2], axis=-1)
 
 
+def _table_nodes(law: ContactLaw) -> int:
+    """The node count of the law's table (one law's (nodes, 3), or a stack's (k, nodes, 3))."""
+    return law.guess_table.shape[-2]
+
+
 def _film_guess(approach, law: ContactLaw):
-    """ln Q from the table: quintic Hermite inside, linear beyond the ends."""
-    nodes = law.guess_table.shape[0]
+    """ln Q from the table: quintic Hermite inside, linear beyond the ends. A stack of k laws
+    (:func:`stack_laws`) reads row i of ``approach`` (k, N) from law i's table: one gather
+    from the tables laid end to end."""
+    nodes = _table_nodes(law)
     x = (_asinh_coordinate(approach, _film_scale(law)) - GUESS_XI[0]) / _guess_step(nodes)
     k = jnp.clip(jnp.floor(x), 0, nodes - 2)
     t = x - k
     k = k.astype(jnp.int32)
-    lo, hi = jnp.take(law.guess_table, k, axis=0), jnp.take(law.guess_table, k + 1, axis=0)
+    table = law.guess_table
+    if table.ndim == 3:  # a stack: law i's nodes start at row i * nodes
+        k = k + (nodes * jnp.arange(table.shape[0], dtype=jnp.int32))[:, None]
+        table = table.reshape(-1, table.shape[-1])
+    lo, hi = jnp.take(table, k, axis=0), jnp.take(table, k + 1, axis=0)
     u = jnp.clip(t, 0.0, 1.0)
     u2 = u * u
     u3 = u2 * u
@@ -342,6 +353,14 @@ def tangent_stiffness(load, law: ContactLaw, powers: _LawPowers | None = None):
     return jnp.where(load > 0.0, 1.0 / compliance, 0.0)
 
 
+def stack_laws(laws) -> ContactLaw:
+    """k contact laws of one kind (the same table size) as one, for approaches of shape (k, N):
+    each constant (k, 1), the tables (k, nodes, 3). :func:`ball_load` of the stack equals each
+    law's on its row (one solve for several bearings)."""
+    stacked = [jnp.stack([jnp.asarray(c, float) for c in cs]) for cs in zip(*laws, strict=True)]
+    return ContactLaw(*(c[:, None] for c in stacked[:-1]), guess_table=stacked[-1])
+
+
 def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int | None = None):
     """Inner-contact load Q [N] of a ball for a geometric approach ``approach`` [m].
 
@@ -354,5 +373,5 @@ def ball_load(approach, law: ContactLaw, *, ehl: bool, iterations: int | None = 
     table lookup (default: what ``bearing.ehl_table`` needs for 1e-12, 1 coarse, 0 fine).
     """
     if iterations is None:
-        iterations = _HALLEY_STEPS[law.guess_table.shape[0]] if ehl else 4
+        iterations = _HALLEY_STEPS[_table_nodes(law)] if ehl else 4
     return _solve_load(approach, law, iterations, bool(ehl))

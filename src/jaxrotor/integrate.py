@@ -45,7 +45,28 @@ RK4 = ButcherTableau(
 
 
 VectorField = Callable[..., jax.Array]  # f(t [s], y, args) -> dy/dt, or f(t, y, args, u)
-TimeInputs = Callable[[Any, Any], Any]  # inputs(t [s], args) -> a pytree of time-only values
+
+
+class Trig(NamedTuple):
+    """The cos and sin of a vector of angles (each (A,), or (S, A) stacked over stage times)."""
+
+    cos: jax.Array
+    sin: jax.Array
+
+
+class RotatingInputs(NamedTuple):
+    """Time inputs that are the cos and sin (:class:`Trig`) of angles linear in time,
+    ``angles(t, args)`` (A,) [rad] turning at ``rates(args)`` (A,) [rad/s]: evaluated once per
+    step and carried to the step's other stage times by angle addition with the constant
+    rotations cos, sin(rate c dt), which :func:`integrate` computes once before its loop
+    (RK4: one evaluation where three stage times would take three)."""
+
+    angles: Callable[[Any, Any], jax.Array]
+    rates: Callable[[Any], jax.Array]
+
+
+# inputs(t [s], args) -> a pytree of time-only values, or a RotatingInputs
+TimeInputs = Callable[[Any, Any], Any] | RotatingInputs
 
 
 def stage_times(tableau: ButcherTableau) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -55,9 +76,25 @@ def stage_times(tableau: ButcherTableau) -> tuple[np.ndarray, tuple[int, ...]]:
     return offsets, tuple(int(i) for i in index)
 
 
-def step_inputs(inputs: TimeInputs, tableau: ButcherTableau, t, dt, args):
-    """``inputs`` at the distinct stage times t + c dt of one step, stacked on a leading axis
-    (one vectorised evaluation: ``vmap``)."""
+def stage_rotations(inputs: RotatingInputs, tableau: ButcherTableau, dt, args) -> Trig:
+    """cos and sin (S - 1, A) of each angle's turn from a step's start to each distinct stage
+    time after it (rate c dt; the first offset is c = 0, no turn)."""
+    offsets, _ = stage_times(tableau)
+    turn = jnp.asarray(offsets[1:])[:, None] * dt * inputs.rates(args)[None, :]
+    return Trig(jnp.cos(turn), jnp.sin(turn))
+
+
+def step_inputs(inputs: TimeInputs, tableau: ButcherTableau, t, dt, args, rotations=None):
+    """``inputs`` at the distinct stage times t + c dt of one step, stacked on a leading axis:
+    one vectorised evaluation (``vmap``), or for :class:`RotatingInputs` one evaluation at t
+    turned by ``rotations`` (:func:`stage_rotations`, computed here when not given)."""
+    if isinstance(inputs, RotatingInputs):
+        turn = stage_rotations(inputs, tableau, dt, args) if rotations is None else rotations
+        assert stage_times(tableau)[0][0] == 0.0, "rotating inputs start at the step's time"
+        a = inputs.angles(t, args)
+        c, s = jnp.cos(a)[None, :], jnp.sin(a)[None, :]
+        cos = jnp.concatenate([c, c * turn.cos - s * turn.sin])
+        return Trig(cos, jnp.concatenate([s, s * turn.cos + c * turn.sin]))
     offsets, _ = stage_times(tableau)
     times = t + jnp.asarray(offsets) * dt
     return jax.vmap(inputs, in_axes=(0, None))(times, args)
@@ -108,15 +145,21 @@ def integrate(
     the loop (index ``max(i - skip_samples, 0)``), so the memory is that of the samples alone.
 
     ``inputs(t, args)``: the vector field's time-only values (angles, say), then passed as
-    ``f(t, y, args, u)``. They are evaluated for the next step's stage times inside each step
+    ``f(t, y, args, u)``; or a :class:`RotatingInputs` (their trig once per step). They are
+    evaluated for the next step's stage times inside each step
     and carried by the scan, so that each is computed once per stage time, in one vectorised
     block, and read by every stage that needs it (XLA would otherwise recompute them inside
     each fused consumer).
     """
     first_step = jnp.asarray(first_step)
+    rotations = None  # of rotating inputs: once, outside the loop
+    if isinstance(inputs, RotatingInputs):
+        rotations = stage_rotations(inputs, tableau, dt, args)
 
     def inputs_at(n):  # of step n; None (an empty pytree in the carry) without ``inputs``
-        return None if inputs is None else step_inputs(inputs, tableau, t0 + n * dt, dt, args)
+        if inputs is None:
+            return None
+        return step_inputs(inputs, tableau, t0 + n * dt, dt, args, rotations)
 
     def inner(carry, n):
         y, u = carry

@@ -298,6 +298,25 @@ def reduce(machine: Machine, cutoff_hz: float) -> Machine:
 # ----------------------------------------------------------------------------- equations of motion
 
 
+class StepConstants(NamedTuple):
+    """The right-hand side's constants in the form the time loop uses (:func:`accelerations`),
+    derived once per run by :func:`build_model`, r the model's coordinates, P the ports (the
+    nodes that nonlinear supports touch, :func:`ports`):
+
+        q'' = offset + drift (q, v) + unbalance(t) + port_write F(port_read q, port_read v, t)
+
+    Hoisting M^-1 into the constants leaves one matrix-vector product for the linear part and
+    one for the supports' forces, read and written at the ports only."""
+
+    offset: jax.Array  # M^-1 f_gravity (r,) [m/s^2]
+    drift: jax.Array  # -M^-1 [K, C + omega G] (r, 2r)
+    unbalance_cos: jax.Array  # sum_d u_d M^-1 T^T (cos a_d, sin a_d) at node d (r,) [m]
+    unbalance_sin: jax.Array  # the same of (-sin a_d, cos a_d) (r,) [m]
+    port_read: Any  # T restricted to the ports' translations (2P, r); None without a reduction
+    port_write: jax.Array  # M^-1 T^T at the ports' translations (r, 2P) [1/kg]
+    ramp_gyroscopic: Any  # M^-1 G (r, r) on a run-up piece, else None
+
+
 class MachineModel(NamedTuple):
     """What the right-hand side needs at one speed, derived once per run."""
 
@@ -315,6 +334,7 @@ class MachineModel(NamedTuple):
     # a run-up piece (:func:`build_model`'s ``acceleration``): (phi_0 [rad], alpha [rad/s^2],
     # G (r, r)); None at a constant speed
     ramp: Any = None
+    step: Any = None  # StepConstants
 
 
 def shaft_angle(model: MachineModel, t):
@@ -367,18 +387,69 @@ def build_model(
     if acceleration is not None:
         phi0 = 0.0 if start_angle is None else start_angle
         ramp = (jnp.asarray(phi0, dtype=float), jnp.asarray(acceleration, dtype=float), g)
+    static_load = load if t is None else t.T @ load
+    damping = c + speed * g
     return MachineModel(
         machine=machine,
         speed=speed,
         inverse_mass=inverse,
-        damping=c + speed * g,
+        damping=damping,
         stiffness=k,
-        static_load=load if t is None else t.T @ load,
+        static_load=static_load,
         caches=tuple(s.prepare(at) for s in nonlinear_supports(machine)),
         basis=t,
         film_inertia=_film_inertia_constants(machine, inverse, t),
         ramp=ramp,
+        step=_step_constants(machine, inverse, k, damping, static_load, t, ramp),
     )
+
+
+def ports(machine: Machine) -> tuple[int, ...]:
+    """The nodes whose translations the nonlinear supports read and load (a bearing's inner and
+    outer race, a damper's journal), in increasing order: the time loop's ports."""
+    nodes = set()
+    for s in nonlinear_supports(machine):
+        nodes.update(n for n in _support_nodes(s) if n != GROUND)
+    return tuple(sorted(nodes))
+
+
+def port_layout(machine: Machine) -> tuple[np.ndarray, Layout]:
+    """(the ports' translation indices in q (2P,), a :class:`~jaxrotor.components.Layout` of the
+    port vector): port i's (x, y) at 2i, 2i + 1, indexed by its node as in q's layout, so that a
+    support reads and loads the port vector as it would q."""
+    full = layout(machine)
+    offsets, sizes = [0] * len(full.sizes), [0] * len(full.sizes)
+    for i, node in enumerate(ports(machine)):
+        offsets[node], sizes[node] = 2 * i, 2
+    dofs = [full.translation(n) for n in ports(machine)]
+    indices = np.concatenate(dofs or [np.zeros(0, int)]).astype(int)
+    return indices, Layout(tuple(offsets), tuple(sizes))
+
+
+def _step_constants(machine, inverse, stiffness, damping, static_load, basis, ramp):
+    """:class:`StepConstants` of the model's matrices (model coordinates)."""
+    lay = layout(machine)
+    n = lay.n_dof
+    cos_load, sin_load = jnp.zeros(n), jnp.zeros(n)
+    for node, u, a in _unbalanced(machine):
+        ca, sa = jnp.cos(a), jnp.sin(a)
+        cos_load = cos_load + place(lay, node, u * jnp.stack([ca, sa]))
+        sin_load = sin_load + place(lay, node, u * jnp.stack([-sa, ca]))
+    dofs, _ = port_layout(machine)
+    write = jnp.eye(n)[:, dofs] if basis is None else basis[dofs, :].T
+    return StepConstants(
+        offset=inverse @ static_load,
+        drift=-inverse @ jnp.concatenate([stiffness, damping], axis=1),
+        unbalance_cos=inverse @ _project_with(basis, cos_load),
+        unbalance_sin=inverse @ _project_with(basis, sin_load),
+        port_read=None if basis is None else basis[dofs, :],
+        port_write=inverse @ write,
+        ramp_gyroscopic=None if ramp is None else inverse @ ramp[2],
+    )
+
+
+def _project_with(basis, f):
+    return f if basis is None else basis.T @ f
 
 
 def _inertial_films(machine: Machine) -> tuple:
@@ -400,58 +471,130 @@ def _film_inertia_constants(machine: Machine, inverse_mass, basis):
     return u, w, u.T @ w
 
 
-class MachineInputs(NamedTuple):
-    """The cos and sin of the angles the right-hand side needs at one time (:func:`time_inputs`):
-    the shaft angle first, then each ball bearing's turning angles in support order."""
+MachineInputs = integrate.Trig
+"""The cos and sin of the angles the right-hand side needs at one time (:func:`time_inputs`):
+the shaft angle first, then each nonlinear support's turning angles in support order."""
 
-    cos: jax.Array
-    sin: jax.Array
+
+def input_angles(t, model: MachineModel) -> jax.Array:
+    """The angles [rad] of :class:`MachineInputs` at time t [s]: the shaft angle phi, then each
+    support's ``turning_angles`` at phi (a ball bearing's cage and defect angles)."""
+    phi = shaft_angle(model, t)
+    parts = [jnp.reshape(jnp.asarray(phi, dtype=float), (1,))]
+    for s, cache in zip(nonlinear_supports(model.machine), model.caches, strict=True):
+        parts.append(s.turning_angles(phi, cache))
+    return jnp.concatenate(parts)
 
 
 def time_inputs(t, model: MachineModel) -> MachineInputs:
     """:class:`MachineInputs` at time t [s], one vector cos and sin: the ``inputs`` of
     :func:`jaxrotor.integrate.integrate`, so that every stage time's trig is computed once and
     shared by every bearing and the unbalances."""
-    phi = shaft_angle(model, t)
-    parts = [jnp.reshape(jnp.asarray(phi, dtype=float), (1,))]
-    for s, cache in zip(nonlinear_supports(model.machine), model.caches, strict=True):
-        if isinstance(s, BallBearing):
-            parts.append(s.turning_angles(phi, cache))
-    angles = jnp.concatenate(parts)
+    angles = input_angles(t, model)
     return MachineInputs(jnp.cos(angles), jnp.sin(angles))
 
 
+def _input_rates(model: MachineModel) -> jax.Array:
+    """d/dt of :func:`input_angles` [rad/s] at a constant speed (every angle is affine in phi =
+    omega t: the derivative is exact and constant)."""
+    return jax.jvp(lambda t: input_angles(t, model), (0.0,), (1.0,))[1]
+
+
+ROTATING_INPUTS = integrate.RotatingInputs(input_angles, _input_rates)
+
+
+def stage_inputs(model: MachineModel):
+    """The integrator's ``inputs`` for ``model``: at a constant speed, the trig of
+    :func:`input_angles` once per step, turned to the other stage times by angle addition
+    (:class:`jaxrotor.integrate.RotatingInputs`); on a run-up piece (angles quadratic in
+    time) :func:`time_inputs` at each stage time."""
+    return time_inputs if model.ramp is not None else ROTATING_INPUTS
+
+
 def _support_trig(model: MachineModel, u: MachineInputs | None):
-    """Each nonlinear support's (cos, sin) slice of ``u`` (None for those without angles, or
-    every one without ``u``)."""
+    """Each nonlinear support's (cos, sin) of the shaft angle and its own turning angles, from
+    ``u`` (None for those without angles, or every one without ``u``)."""
     supports = nonlinear_supports(model.machine)
     if u is None:
         return [None] * len(supports)
     out, start = [], 1
     for s, cache in zip(supports, model.caches, strict=True):
-        if isinstance(s, BallBearing):
-            n = s.turning_angles(0.0, cache).shape[0]
-            out.append((u.cos[start : start + n], u.sin[start : start + n]))
-            start += n
-        else:
-            out.append(None)
+        n = s.turning_angles(0.0, cache).shape[0]
+        cos = jnp.concatenate([u.cos[:1], u.cos[start : start + n]])  # phi, then its own
+        sin = jnp.concatenate([u.sin[:1], u.sin[start : start + n]])
+        out.append((cos, sin) if n else None)
+        start += n
     return out
 
 
+FUSED_MATVEC_SIZE = 256  # entries: up to this size a matrix-vector product is fused
+
+
+def _matvec(a, x):
+    """a @ x. A small one is written as a product and a sum, which XLA fuses into the time
+    loop's kernel (a dot is a call of its own: 12 per RK4 step of 6 x 6 cost the paper's
+    machine 0.6 us); a larger one is a dot (benchmarks/machine_step.py, BENCHMARKS.md)."""
+    if a.size <= FUSED_MATVEC_SIZE:  # column by column: elementwise, no reduction
+        return functools.reduce(jnp.add, [a[:, j] * x[j] for j in range(a.shape[1])])
+    return a @ x
+
+
+def _at_ports(dofs: np.ndarray, q):
+    """q at the port indices ``dofs``: static slices of each (x, y) pair, not a gather."""
+    return jnp.concatenate([q[int(i) : int(i) + 2] for i in dofs[::2]])
+
+
 def accelerations(model: MachineModel, t, q, v, u: MachineInputs | None = None):
-    """q'' [model coordinates]: M^-1 f, or with films of fluid inertia (M + U A U^T)^-1 f, A the
-    films' added masses M_film(q, v) (2x2 each, block-diagonal), by the Woodbury identity:
-    a = a0 - W A (I + S A)^-1 U^T a0 with a0 = M^-1 f, W = M^-1 U, S = U^T W (one 2k x 2k solve
-    per stage, k the films)."""
-    a0 = model.inverse_mass @ generalized_forces(model, t, q, v, u=u)
+    """q'' [model coordinates] of Eq. (1), in the time loop's form (:class:`StepConstants`):
+    a0 = M^-1 f. With films of fluid inertia, (M + U A U^T)^-1 f, A the films' added masses
+    M_film(q, v) (2x2 each, block-diagonal), by the Woodbury identity: a = a0 - W A (I + S A)^-1
+    U^T a0 with W = M^-1 U, S = U^T W (one 2k x 2k solve per stage, k the films).
+    ``u``: :func:`time_inputs` at t, when the caller has them."""
+    k = model.step
+    angle = shaft_angle(model, t)
+    a0 = k.offset + _matvec(k.drift, jnp.concatenate([q, v]))
+    cp, sp = (jnp.cos(angle), jnp.sin(angle)) if u is None else (u.cos[0], u.sin[0])
+    speed, alpha = model.speed, 0.0
+    if model.ramp is not None:  # omega(t) = omega + alpha t, the gyroscopic moment with it
+        _, alpha, _ = model.ramp
+        speed = speed + alpha * t
+        a0 = a0 - (alpha * t) * _matvec(k.ramp_gyroscopic, v)
+    w2 = speed * speed  # m e (omega^2 (cos, sin) + alpha (sin, -cos)) of phi + a, each node
+    a0 = a0 + (w2 * cp + alpha * sp) * k.unbalance_cos + (w2 * sp - alpha * cp) * k.unbalance_sin
+    dofs, lay = port_layout(model.machine)
+    x = xv = jnp.zeros(0)  # the ports' positions and velocities (none without supports)
+    if len(dofs):
+        if k.port_read is None:
+            x, xv = _at_ports(dofs, q), _at_ports(dofs, v)
+        else:
+            x, xv = _matvec(k.port_read, q), _matvec(k.port_read, v)
+        f = _supports_force(model, lay, x, xv, angle, _support_trig(model, u))
+        a0 = a0 + _matvec(k.port_write, f)
     if model.film_inertia is None:
         return a0
     journals, w, s = model.film_inertia
-    lay = layout(model.machine)
-    qp, vp = _expand(model, q), _expand(model, v)
-    blocks = [f.added_mass(lay, qp, vp) for f in _inertial_films(model.machine)]
+    blocks = [f.added_mass(lay, x, xv) for f in _inertial_films(model.machine)]
     a = jax.scipy.linalg.block_diag(*blocks)
     return a0 - w @ (a @ jnp.linalg.solve(jnp.eye(a.shape[0]) + s @ a, journals.T @ a0))
+
+
+def _supports_force(model: MachineModel, lay: Layout, q, v, angle, trig) -> jax.Array:
+    """The nonlinear supports' summed force [N] on the coordinates of ``lay`` (q's layout, or
+    the ports'), the supports of one ``batch_key`` together (:meth:`batch_force`: one contact
+    solve for every ball bearing of one kind), each other one alone."""
+    groups: dict = {}
+    for i, s in enumerate(nonlinear_supports(model.machine)):
+        key = s.batch_key()
+        groups.setdefault(("alone", i) if key is None else key, []).append(i)
+    supports = nonlinear_supports(model.machine)
+    f = jnp.zeros(lay.n_dof)
+    for members in groups.values():
+        first = supports[members[0]]
+        f = f + first.batch_force(
+            [supports[i] for i in members], lay, q, v, angle,
+            [model.caches[i] for i in members], [trig[i] for i in members],
+        )  # fmt: skip
+    return f
 
 
 def support_forces(
@@ -461,14 +604,11 @@ def support_forces(
     (each support's ``static_force``: no film force); ``u``: :func:`time_inputs` at this time,
     when the caller has them."""
     lay = layout(model.machine)
+    if not static:
+        return _supports_force(model, lay, q, v, shaft_angle, _support_trig(model, u))
     f = jnp.zeros(lay.n_dof)
-    supports = nonlinear_supports(model.machine)
-    trig = _support_trig(model, u)
-    for s, cache, tr in zip(supports, model.caches, trig, strict=True):
-        if static:
-            f = f + s.static_force(lay, q, shaft_angle, cache)
-        else:
-            f = f + s.force(lay, q, v, shaft_angle, cache, tr)
+    for s, cache in zip(nonlinear_supports(model.machine), model.caches, strict=True):
+        f = f + s.static_force(lay, q, shaft_angle, cache)
     return f
 
 
@@ -884,7 +1024,7 @@ def _samples(model: MachineModel, y0, dt, n_samples, steps_per_sample, skip_samp
     )
     _, samples = integrate.integrate(
         vector_field, y0, 0, dt, n_samples, steps_per_sample, model,
-        inputs=time_inputs, skip_samples=skip_samples,
+        inputs=stage_inputs(model), skip_samples=skip_samples,
     )  # fmt: skip
     if model.basis is None:
         return samples
@@ -1115,7 +1255,15 @@ def traced_positions(machine: Machine, speed, *, dt, skip, n_samples, every):
     q0, _ = static_equilibrium(model)
     y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
     _, states = integrate.integrate(
-        vector_field, y0, 0, dt, n_samples, every, model, inputs=time_inputs, skip_samples=skip
+        vector_field,
+        y0,
+        0,
+        dt,
+        n_samples,
+        every,
+        model,
+        inputs=stage_inputs(model),
+        skip_samples=skip,
     )
     r = q0.shape[0]
     t = (skip + 1 + jnp.arange(n_samples)) * every * dt
