@@ -70,7 +70,7 @@ def baseline_rows() -> dict:
         rows[f"paper machine, SFD {location}: paper path (rotor) @{BASELINE}"] = timed(
             lambda model=model, y=y: _run_chunk(model, y, 0, 1e-5, N_SAMPLES, EVERY)
         )
-        m = mc.paper_machine(p)
+        m = mc.paper_machine(p)  # pyright: ignore[reportAttributeAccessIssue]  (the baseline's)
         mm, y0 = mc.build_model(m, 100.0), mc.equilibrium_state(m, 100.0)
         rows[f"paper machine, SFD {location}: machine path @{BASELINE}"] = timed(
             lambda mm=mm, y0=y0: machine_chunk(mm, y0)
@@ -85,7 +85,7 @@ def own_rows(ablation: bool = False) -> dict:
     import jax
 
     import jaxrotor
-    from jaxrotor import components, integrate, machine_file
+    from jaxrotor import components, integrate, machine_file, machines
     from jaxrotor import machine as mc
 
     def row(machine, speed, stage_inputs=mc.stage_inputs):
@@ -102,13 +102,13 @@ def own_rows(ablation: bool = False) -> dict:
     rows = {}
     for location in ("none", "B"):
         p = jaxrotor.paper_parameters(sfd_location=location)
-        rows[f"paper machine, SFD {location}: one model"] = row(mc.paper_machine(p), 100.0)
+        rows[f"paper machine, SFD {location}: one model"] = row(machines.paper(p), 100.0)
     for name, speed in (("friswell_5_9_1", 100.0), ("overhung", 300.0)):
         m = machine_file.load(ROOT / "examples" / "machines" / f"{name}.toml")
         rows[f"{name} ({mc.layout(m).n_dof} DOF): one model"] = row(m, speed)
     if not ablation:
         return rows
-    paper = mc.paper_machine(jaxrotor.paper_parameters(sfd_location="none"))
+    paper = machines.paper(jaxrotor.paper_parameters(sfd_location="none"))
     label = "paper machine, SFD none: one model"
     rows[f"{label}, the trig at every stage time"] = row(
         paper, 100.0, stage_inputs=lambda model: mc.time_inputs

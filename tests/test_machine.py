@@ -15,7 +15,7 @@ import pytest
 from scipy.optimize import brentq
 
 import jaxrotor
-from jaxrotor import catalogue, modal, rotor
+from jaxrotor import catalogue, machines, modal, rotor
 from jaxrotor import machine as mc
 from jaxrotor.components import Disk, LinearBearing
 from jaxrotor.machine_file import MachineFileError, from_dict, load
@@ -185,7 +185,7 @@ def test_paper_machine_is_eq_18():
     rng = np.random.default_rng(1)
     for location in ("none", "A", "B"):
         p = jaxrotor.paper_parameters(sfd_location=location)
-        m = mc.paper_machine(p)
+        m = machines.paper(p)
         assert mc.coordinate_names(m) == rotor.coordinate_names(p)
         n = len(mc.coordinate_names(m))
         q = -1e-5 + 2e-6 * rng.standard_normal(n)
@@ -198,7 +198,7 @@ def test_paper_machine_is_eq_18():
 def test_paper_machine_modes_equal_the_lumped_model():
     p = jaxrotor.paper_parameters(sfd_location="B")
     _, want = modal.system_modes(p, 150.0)
-    _, got = mc.machine_modes(mc.paper_machine(p), 150.0)
+    _, got = mc.machine_modes(machines.paper(p), 150.0)
     np.testing.assert_allclose(got.modes.frequency_hz, want.frequency_hz, rtol=1e-9)
     np.testing.assert_allclose(got.modes.damping_ratio, want.damping_ratio, rtol=1e-7)
 
@@ -210,7 +210,7 @@ def test_paper_machine_reproduces_the_golden_trajectories():
         stored = {k: data[k] for k in data.files}
     for name, location, law in (("B_ehl", "B", "ehl"), ("none_hertz", "none", "hertz")):
         p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
-        run = mc.simulate(mc.paper_machine(p), 100.0, transient_steps=500, n_samples=200)
+        run = mc.simulate(machines.paper(p), 100.0, transient_steps=500, n_samples=200)
         n = len(run.coordinates)
         for key, got in (
             (f"{name}/positions", run.states[:, :n]),
@@ -228,10 +228,10 @@ def test_the_films_added_mass_on_a_machine_equals_the_paper_paths(location="B"):
     rtol 1e-9 (atol 1e-9 of the largest motion); and the added mass changes it."""
     p = jaxrotor.paper_parameters(sfd_location=location, sfd_inertia=True)
     p = jaxrotor.replace(p, "damper.density", 4000.0)  # a heavy oil: a visible added mass
-    run = mc.simulate(mc.paper_machine(p), 120.0, transient_steps=300, n_samples=300)
+    run = mc.simulate(machines.paper(p), 120.0, transient_steps=300, n_samples=300)
     want = jaxrotor.simulate(p, 120.0, transient_seconds=3e-3, record_seconds=0.03)
     dry = mc.simulate(
-        mc.paper_machine(jaxrotor.replace(p, "damper.inertia", False)),
+        machines.paper(jaxrotor.replace(p, "damper.inertia", False)),
         120.0,
         transient_steps=300,
         n_samples=300,
@@ -536,7 +536,7 @@ def test_machine_sensitivities_match_central_differences():
     value (Richardson's extrapolation of h and h/4 agrees closer than either)."""
     from jaxrotor import machine_design as md
 
-    m = mc.paper_machine(jaxrotor.paper_parameters(sfd_location="B"))
+    m = machines.paper(jaxrotor.paper_parameters(sfd_location="B"))
     wrt = (*md.damper_paths(m, ("radial_clearance",)), "springs.1.stiffness")
     s = md.sensitivities(
         m, 100.0, wrt, transient_seconds=0.01, record_seconds=0.04, relative_step=2e-3
@@ -794,7 +794,7 @@ def test_the_time_loops_form_equals_the_equations_of_motion(case):
     from jaxrotor.integrate import RK4, step_inputs
 
     if case == "paper B inertia":
-        m = mc.paper_machine(jaxrotor.paper_parameters(sfd_location="B", sfd_inertia=True))
+        m = machines.paper(jaxrotor.paper_parameters(sfd_location="B", sfd_inertia=True))
         speed = 100.0
     else:
         m = load(EXAMPLES / "overhung.toml")

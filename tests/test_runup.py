@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import jaxrotor
-from jaxrotor import cli, rotor
+from jaxrotor import cli, machines, rotor
 from jaxrotor import machine as mc
 from jaxrotor import runup as R
 from jaxrotor.machine_file import load
@@ -77,7 +77,7 @@ def test_a_machine_runup_is_the_paper_runup_on_the_paper_machine():
     p = jaxrotor.paper_parameters(sfd_location="B")
     profile = R.SpeedProfile.ramp(120.0, 180.0, 0.05)
     paper = R.runup(p, profile, chunk_seconds=0.02)
-    machine = R.runup(mc.paper_machine(p), profile, chunk_seconds=0.02)
+    machine = R.runup(machines.paper(p), profile, chunk_seconds=0.02)
     assert np.array_equal(paper.time, machine.time)
     for ch in ("disk_y", "station_b_x", "journal_y"):
         x = np.asarray(paper.channels[ch])

@@ -5,7 +5,7 @@ masses, springs and supports (linear bearings, nonlinear ball bearings, squeeze-
 
 ``M, C, G, K`` are assembled once from the linear components (:mod:`jaxrotor.components`,
 :mod:`jaxrotor.shaft`), one loop over them; each nonlinear support adds its own force. The
-paper's Eq. 18 machine is one such assembly (:func:`paper_machine`): four point nodes, the
+paper's Eq. 18 machine is one such assembly (:func:`jaxrotor.machines.paper`): four point nodes, the
 shaft springs k and the dampers c, c_o as :class:`~jaxrotor.components.Spring`, the ball
 bearings and the damper as supports.
 
@@ -39,13 +39,12 @@ from .components import (
     BallBearing,
     Layout,
     LinearBearing,
-    PointMass,
     Spring,
     SqueezeFilmDamper,
     place,
 )
 from .errors import SimulationDiverged
-from .params import ParameterError, SystemParams, _leaf, _pytree, _static, all_defects
+from .params import ParameterError, _leaf, _pytree, _static
 from .shaft import NODE_DOF_NAMES
 
 LINEAR_PARTS = ("elements", "disks", "masses", "springs")
@@ -1283,56 +1282,6 @@ def traced_channels(machine: Machine, speed, protocol) -> tuple[dict, jax.Array]
     return {name: q[:, i] for i, name in enumerate(coordinate_names(machine))}, t
 
 
-# ----------------------------------------------------------------------------- the paper's machine
-
-
-PAPER_NODES = ("disk", "station_a", "station_b", "journal")
-
-
-def paper_machine(params: SystemParams) -> Machine:
-    """Eq. 18 as an assembly: point nodes disk, station A, station B (and the damper journal),
-    shaft springs k between the disk and each station, the dampers c (disk) and c_o (stations)
-    to ground, the ball bearings at A and B (B's defects, A's), the damper and its retainer
-    spring under the bearing ``params.damper.location`` names. Gravity along -y."""
-    r, b, s = params.rotor, params.bearing, params.damper
-    loc = s.location
-    disk, sta_a, sta_b, journal = 0, 1, 2, 3
-    nodes = PAPER_NODES if loc != "none" else PAPER_NODES[:3]
-    masses = [
-        PointMass(r.disk_mass, r.disk_mass * r.unbalance_eccentricity, 0.0, disk),
-        PointMass(r.station_mass_a, 0.0, 0.0, sta_a),
-        PointMass(r.station_mass_b, 0.0, 0.0, sta_b),
-    ]
-    springs = [
-        Spring(0.0, r.disk_damping, disk, GROUND),
-        Spring(r.shaft_stiffness, 0.0, disk, sta_a),
-        Spring(r.shaft_stiffness, 0.0, disk, sta_b),
-        Spring(0.0, r.station_damping, sta_a, GROUND),
-        Spring(0.0, r.station_damping, sta_b, GROUND),
-    ]
-    defects = all_defects(params)
-    own = lambda name: tuple(d for d in defects if d.bearing == name)
-    housing_a = journal if loc == "A" else GROUND
-    housing_b = journal if loc == "B" else GROUND
-    supports: list = [
-        BallBearing(b, own("A"), sta_a, housing_a),
-        BallBearing(b, own("B"), sta_b, housing_b),
-    ]
-    if loc != "none":
-        masses.append(PointMass(s.journal_mass, 0.0, 0.0, journal))
-        supports.append(SqueezeFilmDamper(s, journal))
-    return Machine(
-        masses=tuple(masses),
-        springs=tuple(springs),
-        supports=tuple(supports),
-        gravity_x=0.0,
-        gravity_y=-r.gravity,
-        shaft_nodes=0,
-        point_nodes=nodes,
-        name=f"paper (SFD {loc})",
-    )
-
-
 __all__ = [
     "BALL_POSITIONS",
     "LinearMatrices",
@@ -1359,7 +1308,6 @@ __all__ = [
     "node_names",
     "node_positions",
     "nonlinear_supports",
-    "paper_machine",
     "simulate",
     "static_equilibrium",
     "unbalance_force",

@@ -1,0 +1,91 @@
+"""Named machines, built by functions (as ROSS's ``rotor_example()``): the paper's rig and the
+jump rig, each also shipped as a file in ``examples/machines/`` that loads to the same machine
+(tests/test_machines.py).
+
+    >>> from jaxrotor import machines
+    >>> m = machines.paper(sfd_location="B")  # Eq. 18 with the damper under bearing B
+    >>> m.point_nodes
+    ('disk', 'station_a', 'station_b', 'journal')
+"""
+
+from __future__ import annotations
+
+from .components import GROUND, BallBearing, PointMass, Spring, SqueezeFilmDamper
+from .machine import Machine
+from .params import SystemParams, all_defects, paper_parameters
+
+PAPER_NODES = ("disk", "station_a", "station_b", "journal")
+
+
+def paper(params: SystemParams | None = None, **choices) -> Machine:
+    """The paper's rig (Eq. 18 as an assembly): point nodes disk, station A, station B (and the
+    damper journal), shaft springs k between the disk and each station, the dampers c (disk)
+    and c_o (stations) to ground, the ball bearings at A and B with their defects, the damper
+    and its retainer spring under the bearing ``params.damper.location`` names, gravity along
+    -y.
+
+    ``params``: a :class:`~jaxrotor.SystemParams` (its leaves become the machine's, so that
+    ``jax.jacfwd`` of a function of the machine built from them reaches them); without it,
+    :func:`~jaxrotor.paper_parameters` of ``choices`` (``sfd_location="B"``, ...). Both
+    bearings are the paper's one geometry."""
+    if params is None:
+        params = paper_parameters(**choices)
+    elif choices:
+        raise TypeError(f"paper: give params or choices, not both (choices {sorted(choices)})")
+    r, b, s = params.rotor, params.bearing, params.damper
+    loc = s.location
+    disk, sta_a, sta_b, journal = 0, 1, 2, 3
+    nodes = PAPER_NODES if loc != "none" else PAPER_NODES[:3]
+    masses = [
+        PointMass(r.disk_mass, r.disk_mass * r.unbalance_eccentricity, 0.0, disk),
+        PointMass(r.station_mass_a, 0.0, 0.0, sta_a),
+        PointMass(r.station_mass_b, 0.0, 0.0, sta_b),
+    ]
+    springs = [
+        Spring(0.0, r.disk_damping, disk, GROUND),
+        Spring(r.shaft_stiffness, 0.0, disk, sta_a),
+        Spring(r.shaft_stiffness, 0.0, disk, sta_b),
+        Spring(0.0, r.station_damping, sta_a, GROUND),
+        Spring(0.0, r.station_damping, sta_b, GROUND),
+    ]
+    defects = all_defects(params)
+    own = lambda name: tuple(d for d in defects if d.bearing == name)
+    housing_a = journal if loc == "A" else GROUND
+    housing_b = journal if loc == "B" else GROUND
+    supports: list = [
+        BallBearing(b, own("A"), sta_a, housing_a),
+        BallBearing(b, own("B"), sta_b, housing_b),
+    ]
+    if loc != "none":
+        masses.append(PointMass(s.journal_mass, 0.0, 0.0, journal))
+        supports.append(SqueezeFilmDamper(s, journal))
+    return Machine(
+        masses=tuple(masses),
+        springs=tuple(springs),
+        supports=tuple(supports),
+        gravity_x=0.0,
+        gravity_y=-r.gravity,
+        shaft_nodes=0,
+        point_nodes=nodes,
+        name=f"paper (SFD {loc})",
+    )
+
+
+def jump_rig(unbalance_ratio: float = 0.4) -> Machine:
+    """The jump rig of docs/model.md §7: a rigid rotor of 10 kg whose centre is the journal of
+    the paper's pi-film damper (mu = 0.02 Pa s, c_s = 80 um, l = 11 mm, R = 30 mm), on a
+    centring spring of 2 MN/m, an unbalance of ``unbalance_ratio`` c_s, no gravity
+    (examples/machines/jump_rig.toml at the default)."""
+    damper = paper_parameters(sfd_location="B").damper
+    unbalance = 10.0 * unbalance_ratio * float(damper.radial_clearance)  # kg m
+    return Machine(
+        masses=(PointMass(10.0, unbalance, 0.0, 0),),
+        supports=(SqueezeFilmDamper(damper, 0),),
+        gravity_x=0.0,
+        gravity_y=0.0,
+        point_nodes=("rotor",),
+        name=f"jump rig: 10 kg on the pi-film SFD, k = 2 MN/m, u = {unbalance_ratio:g} c_s",
+    )
+
+
+__all__ = ["PAPER_NODES", "jump_rig", "paper"]
