@@ -766,7 +766,7 @@ def _plain_accelerations(model, t, y):
     angle, speed, alpha = mc.shaft_angle(model, t), model.speed, None
     f = model.static_load - model.stiffness @ q - model.damping @ v
     if model.ramp is not None:
-        _, alpha, g = model.ramp
+        alpha, g = model.ramp
         speed = speed + alpha * t
         f = f - alpha * t * (g @ v)
     physical = mc.unbalance_force(model.machine, angle, speed, alpha)

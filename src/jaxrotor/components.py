@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -221,10 +221,17 @@ class BallBearing:
     point node). The defects' ``bearing`` field is ignored: every defect here is this bearing's.
     """
 
+    KIND: ClassVar[str] = "bearing"  # an unnamed one's channels: bearing<support index>_...
+
     bearing: BearingParams
     defects: tuple = ()  # of jaxrotor.DefectParams
     node: int = _static("node of the inner race (the shaft)", "machine", default=0)
     housing: int = _static("node of the outer race, or GROUND (-1)", "machine", default=GROUND)
+    name: str = _static(
+        "the bearing's name, its channels' prefix ('' = bearing<support index>)",
+        "machine",
+        default="",
+    )
 
     def linear(self, layout: Layout, speed):
         return []
@@ -281,6 +288,14 @@ class BallBearing:
         """:meth:`force` at rest (the same: a ball bearing has no velocity term)."""
         return self.force(layout, q, jnp.zeros_like(q), shaft_angle, cache)
 
+    def observe(self, layout: Layout, q, v, shaft_angle, cache, trig=None) -> dict:
+        """What a run records of this bearing at one instant: ``fx``, ``fy`` [N] the force on
+        its inner race (Eq. 11) and ``max_ball_load`` [N] its most loaded ball."""
+        law, geometry = cache
+        loads, cos_j, sin_j = self.ball_loads(layout, q, shaft_angle, law, geometry, trig)
+        fx, fy = -jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)
+        return {"fx": fx, "fy": fy, "max_ball_load": jnp.max(loads)}
+
     def prepare(self, speed):
         """What the force needs once per run: the contact law at ``speed`` and the defects."""
         return brg.contact_law(self.bearing, speed), self.geometry()
@@ -323,8 +338,15 @@ class SqueezeFilmDamper:
     journal's in the machine's equations (:meth:`added_mass`, :func:`jaxrotor.machine.vector_field`)
     and its convective inertia the film force."""
 
+    KIND: ClassVar[str] = "damper"  # an unnamed one's channels: damper<support index>_...
+
     damper: DamperParams
     journal: int = _static("the journal's point node", "machine", default=0)
+    name: str = _static(
+        "the damper's name, its channels' prefix ('' = damper<support index>)",
+        "machine",
+        default="",
+    )
 
     def linear(self, layout: Layout, speed):
         k = self.damper.retainer_stiffness * jnp.eye(2)
@@ -352,6 +374,16 @@ class SqueezeFilmDamper:
         vx, vy = translation_of(layout, v, self.journal)
         fx, fy = sfd_model.squeeze_film_force(self.damper, x, y, vx, vy)
         return place(layout, self.journal, jnp.stack([fx, fy + self.damper.spring_preload]))
+
+    def observe(self, layout: Layout, q, v, shaft_angle, cache, trig=None) -> dict:
+        """What a run records of this damper at one instant: ``fx``, ``fy`` [N] the film force
+        on the journal (Eq. 3; the spring's preload apart) and ``eccentricity_ratio`` [-] the
+        journal's eps = e / c_s."""
+        x, y = translation_of(layout, q, self.journal)
+        vx, vy = translation_of(layout, v, self.journal)
+        fx, fy = sfd_model.squeeze_film_force(self.damper, x, y, vx, vy)
+        eps = sfd_model.eccentricity_ratio(self.damper, x, y)
+        return {"fx": fx, "fy": fy, "eccentricity_ratio": eps}
 
     def added_mass(self, layout: Layout, q, v):
         """The film's 2x2 added mass [kg] at the journal's position and velocity

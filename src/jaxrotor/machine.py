@@ -330,19 +330,20 @@ class MachineModel(NamedTuple):
     # with films that have fluid inertia: (U, W, S), U (r, 2k) the k journals' translations in
     # the model's coordinates, W = M^-1 U, S = U^T M^-1 U (:func:`accelerations`)
     film_inertia: Any = None
-    # a run-up piece (:func:`build_model`'s ``acceleration``): (phi_0 [rad], alpha [rad/s^2],
-    # G (r, r)); None at a constant speed
+    # a run-up piece (:func:`build_model`'s ``acceleration``): (alpha [rad/s^2], G (r, r));
+    # None at a constant speed
     ramp: Any = None
     step: Any = None  # StepConstants
+    start_angle: Any = 0.0  # phi_0, the shaft angle at t = 0 [rad]
 
 
 def shaft_angle(model: MachineModel, t):
-    """phi(t) [rad]: omega t at a constant speed; phi_0 + omega t + alpha t^2 / 2 on a run-up
-    piece."""
+    """phi(t) [rad]: phi_0 + omega t at a constant speed, phi_0 + omega t + alpha t^2 / 2 on a
+    run-up piece."""
     if model.ramp is None:
-        return model.speed * t
-    start, alpha, _ = model.ramp
-    return start + model.speed * t + 0.5 * alpha * t * t
+        return model.start_angle + model.speed * t
+    alpha, _ = model.ramp
+    return model.start_angle + model.speed * t + 0.5 * alpha * t * t
 
 
 def _expand(model: MachineModel, x):
@@ -370,10 +371,11 @@ def reduced_matrices(machine: Machine, speed: Any = 0.0):
 def build_model(
     machine: Machine, speed, start_angle=None, acceleration=None, law_speed=None
 ) -> MachineModel:
-    """The per-run constants of ``machine`` at shaft speed ``speed`` [rad/s].
+    """The per-run constants of ``machine`` at shaft speed ``speed`` [rad/s], the shaft angle
+    phi_0 + omega t from ``start_angle`` phi_0 [rad] (default 0).
 
     A run-up piece (``acceleration`` alpha [rad/s^2] given): the shaft angle is phi_0 + omega t
-    + alpha t^2 / 2 from ``start_angle`` phi_0 [rad], the unbalance force has its u alpha term
+    + alpha t^2 / 2, the unbalance force has its u alpha term
     and the gyroscopic moment is (omega + alpha t) G, exact at every step; the constants that
     depend on speed otherwise (the ball bearings' contact law, tabulated linear bearings and the
     reduction basis) are those at ``law_speed`` (default ``speed``), constant over the piece."""
@@ -384,8 +386,7 @@ def build_model(
     inverse = jnp.linalg.inv(m)
     ramp = None
     if acceleration is not None:
-        phi0 = 0.0 if start_angle is None else start_angle
-        ramp = (jnp.asarray(phi0, dtype=float), jnp.asarray(acceleration, dtype=float), g)
+        ramp = (jnp.asarray(acceleration, dtype=float), g)
     static_load = load if t is None else t.T @ load
     damping = c + speed * g
     return MachineModel(
@@ -400,6 +401,7 @@ def build_model(
         film_inertia=_film_inertia_constants(machine, inverse, t),
         ramp=ramp,
         step=_step_constants(machine, inverse, k, damping, static_load, t, ramp),
+        start_angle=jnp.asarray(0.0 if start_angle is None else start_angle, dtype=float),
     )
 
 
@@ -443,7 +445,7 @@ def _step_constants(machine, inverse, stiffness, damping, static_load, basis, ra
         unbalance_sin=inverse @ _project_with(basis, sin_load),
         port_read=None if basis is None else basis[dofs, :],
         port_write=inverse @ write,
-        ramp_gyroscopic=None if ramp is None else inverse @ ramp[2],
+        ramp_gyroscopic=None if ramp is None else inverse @ ramp[1],
     )
 
 
@@ -555,7 +557,7 @@ def accelerations(model: MachineModel, t, q, v, u: MachineInputs | None = None):
     cp, sp = (jnp.cos(angle), jnp.sin(angle)) if u is None else (u.cos[0], u.sin[0])
     speed, alpha = model.speed, 0.0
     if model.ramp is not None:  # omega(t) = omega + alpha t, the gyroscopic moment with it
-        _, alpha, _ = model.ramp
+        alpha, _ = model.ramp
         speed = speed + alpha * t
         a0 = a0 - (alpha * t) * _matvec(k.ramp_gyroscopic, v)
     w2 = speed * speed  # m e (omega^2 (cos, sin) + alpha (sin, -cos)) of phi + a, each node
@@ -596,6 +598,27 @@ def _supports_force(model: MachineModel, lay: Layout, q, v, angle, trig) -> jax.
     return f
 
 
+def support_names(machine: Machine) -> tuple[str, ...]:
+    """Each nonlinear support's name, the prefix of its channels: its own ``name``, or its kind
+    and its index among the supports (``bearing0``, ``damper2``)."""
+    return tuple(s.name or f"{s.KIND}{i}" for i, s in enumerate(nonlinear_supports(machine)))
+
+
+def observe_supports(model: MachineModel, t, q, v) -> dict:
+    """What a run records of the nonlinear supports at time t [s] and physical positions and
+    velocities q, v (n,): ``{name_key: value}`` of each support's ``observe`` (a ball bearing's
+    force on its inner race ``_fx``, ``_fy`` [N] and ``_max_ball_load`` [N]; a damper's film
+    force ``_fx``, ``_fy`` [N] and ``_eccentricity_ratio`` [-]), ``name`` from
+    :func:`support_names`."""
+    lay, angle = layout(model.machine), shaft_angle(model, t)
+    out = {}
+    supports = nonlinear_supports(model.machine)
+    for name, s, cache in zip(support_names(model.machine), supports, model.caches, strict=True):
+        for key, value in s.observe(lay, q, v, angle, cache).items():
+            out[f"{name}_{key}"] = value
+    return out
+
+
 def support_forces(
     model: MachineModel, q, v, shaft_angle, *, static=False, u: MachineInputs | None = None
 ) -> jax.Array:
@@ -622,7 +645,7 @@ def generalized_forces(
     f = model.static_load - model.stiffness @ q - model.damping @ v
     speed, alpha = model.speed, None
     if model.ramp is not None:  # the gyroscopic moment at omega(t) = omega + alpha t
-        _, alpha, g = model.ramp
+        alpha, g = model.ramp
         speed = speed + alpha * t
         f = f - (alpha * t) * (g @ v)
     x, xv = _expand(model, q), _expand(model, v)

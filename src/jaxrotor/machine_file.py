@@ -197,9 +197,10 @@ _TEXT = {
         "defect",
         "contact_law",
         "ehl_table",
+        "name",
     },
     "defect": {"kind", "profile"},
-    "damper": {"journal", "film", "inertia"},
+    "damper": {"journal", "film", "inertia", "name"},
 }
 _TOP = {
     "name",
@@ -453,7 +454,7 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
         if not isinstance(inertia, bool):
             rd.fail(where, f"inertia = {inertia!r}; allowed: true or false (fluid inertia)")
         sfd = dataclasses.replace(base, **values, film=film, inertia=inertia, location="B")
-        supports.append(SqueezeFilmDamper(sfd, journal))
+        supports.append(SqueezeFilmDamper(sfd, journal, name=_name(rd, where, table)))
 
     machine = Machine(
         elements=tuple(elements),
@@ -560,7 +561,15 @@ def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
                 bearing="B",
             )
         )
-    return BallBearing(bearing, tuple(defects), at, housing)
+    return BallBearing(bearing, tuple(defects), at, housing, name=_name(rd, where, table))
+
+
+def _name(rd: _Reader, where, table) -> str:
+    """A support's ``name`` (its channels' prefix): letters, digits and underscores, or ''."""
+    name = table.get("name", "")
+    if not (isinstance(name, str) and (name == "" or name.replace("_", "a").isalnum())):
+        rd.fail(where, f"name = {name!r}; allowed: letters, digits and underscores")
+    return name
 
 
 __all__ = ["MachineFileError", "from_dict", "load"]

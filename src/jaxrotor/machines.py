@@ -53,12 +53,12 @@ def paper(params: SystemParams | None = None, **choices) -> Machine:
     housing_a = journal if loc == "A" else GROUND
     housing_b = journal if loc == "B" else GROUND
     supports: list = [
-        BallBearing(b, own("A"), sta_a, housing_a),
-        BallBearing(b, own("B"), sta_b, housing_b),
+        BallBearing(b, own("A"), sta_a, housing_a, name="bearing_a"),
+        BallBearing(b, own("B"), sta_b, housing_b, name="bearing_b"),
     ]
     if loc != "none":
         masses.append(PointMass(s.journal_mass, 0.0, 0.0, journal))
-        supports.append(SqueezeFilmDamper(s, journal))
+        supports.append(SqueezeFilmDamper(s, journal, name="damper"))
     return Machine(
         masses=tuple(masses),
         springs=tuple(springs),
@@ -80,7 +80,7 @@ def jump_rig(unbalance_ratio: float = 0.4) -> Machine:
     unbalance = 10.0 * unbalance_ratio * float(damper.radial_clearance)  # kg m
     return Machine(
         masses=(PointMass(10.0, unbalance, 0.0, 0),),
-        supports=(SqueezeFilmDamper(damper, 0),),
+        supports=(SqueezeFilmDamper(damper, 0, name="damper"),),
         gravity_x=0.0,
         gravity_y=0.0,
         point_nodes=("rotor",),
