@@ -813,3 +813,68 @@ def test_the_time_loops_form_equals_the_equations_of_motion(case):
         got = jax.jit(mc.vector_field)(t + c * dt, y, model, u)[r:]
         want = jax.jit(_plain_accelerations)(model, t + c * dt, y)
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-11 * float(jnp.max(jnp.abs(want))))
+
+
+def test_a_new_support_kind_needs_no_change_to_the_assembly():
+    """A support kind the package does not ship (a cubic hardening spring to ground, written
+    here: its force, its observation and the protocol's defaults of components.Support) runs
+    in the assembly as it is: its static equilibrium under gravity solves m g = k3 y^3 (closed
+    form), the linearisation gives the tangent stiffness 3 k3 y^2, and a run records its
+    channels under its name."""
+    import dataclasses
+
+    from jaxrotor.components import PointMass, Support, place, translation_of
+    from jaxrotor.params import _leaf, _pytree, _static
+
+    @_pytree
+    @dataclasses.dataclass(frozen=True)
+    class CubicSpring(Support):
+        k3: float = _leaf("N/m^3", "cubic stiffness", "test")
+        node: int = _static("node", "test", default=0)
+        housing: int = _static("ground", "test", default=-1)
+        name: str = _static("name", "test", default="")
+        KIND = "cubic"
+        NONLINEAR = True
+
+        def linear(self, layout, speed):
+            return []
+
+        def prepare(self, speed, shared=None):
+            return None
+
+        def batch_key(self):
+            return None
+
+        def turning_angles(self, shaft_angle, cache):
+            return jnp.zeros(0)
+
+        def force(self, layout, q, v, shaft_angle, cache, trig=None):
+            d = translation_of(layout, q, self.node)
+            return place(layout, self.node, -self.k3 * jnp.sum(d * d) * d)
+
+        def batch_force(self, members, layout, q, v, shaft_angle, caches, trigs):
+            return self.force(layout, q, v, shaft_angle, caches[0], trigs[0])
+
+        def static_force(self, layout, q, shaft_angle, cache):
+            return self.force(layout, q, jnp.zeros_like(q), shaft_angle, cache)
+
+        def observe(self, layout, q, v, shaft_angle, cache, trig=None):
+            f = self.force(layout, q, v, shaft_angle, cache)
+            return {"fx": f[0], "fy": f[1]}
+
+    m, k3, g = 2.0, 1e15, 9.81
+    machine = mc.Machine(
+        masses=(PointMass(m, 1e-6, 0.0, 0),),
+        supports=(CubicSpring(k3, 0, name="hardening"),),
+        point_nodes=("mass",),
+        gravity_y=-g,
+    )
+    y = -((m * g / k3) ** (1.0 / 3.0))  # closed form of the static balance
+    lin = mc.linearize(machine, 10.0)
+    np.testing.assert_allclose(lin.q0, [0.0, y], atol=1e-12 * abs(y))
+    np.testing.assert_allclose(np.diag(lin.stiffness), [k3 * y * y, 3 * k3 * y * y], rtol=1e-9)
+    model = mc.build_model(machine, 10.0)
+    seen = mc.observe_supports(model, 0.0, jnp.array([0.0, y]), jnp.zeros(2))
+    np.testing.assert_allclose(seen["hardening_fy"], m * g, rtol=1e-9)
+    run = mc.simulate(machine, 10.0, n_samples=50, dt=1e-5)
+    assert np.all(np.isfinite(run.states))

@@ -113,7 +113,6 @@ def critical_speed_map(
     speed). Returns an array (len(stiffnesses), count); NaN where it does not converge.
     A machine with nonlinear supports is refused (their stiffness is not one number)."""
     from . import machine as mc
-    from .components import LinearBearing
 
     if mc.nonlinear_supports(machine):
         raise ParameterError(
@@ -122,14 +121,7 @@ def critical_speed_map(
         )
     out = np.full((len(stiffnesses), count), np.nan)
     for r, k in enumerate(stiffnesses):
-        supports = tuple(
-            dataclasses.replace(
-                s, kxx=float(k), kyy=float(k), kxy=0.0, kyx=0.0, cxx=0.0, cyy=0.0, cxy=0.0, cyx=0.0
-            )
-            if isinstance(s, LinearBearing)
-            else s
-            for s in machine.supports
-        )
+        supports = tuple(s.with_direct_stiffness(k) for s in machine.supports)
         springs = tuple(dataclasses.replace(s, damping=0.0) for s in machine.springs)
         stiff = dataclasses.replace(machine, supports=supports, springs=springs, torsion=False)
         lin0 = mc.linearize(stiff, 0.0)

@@ -32,7 +32,7 @@ import numpy as np
 from . import bearing as brg
 from . import damper as sfd_model
 from .contact import ball_load, stack_laws
-from .params import BearingParams, DamperParams, _leaf, _pytree, _static
+from .params import BearingParams, DamperParams, ParameterError, _leaf, _pytree, _static
 from .shaft import disk_matrices
 
 GROUND = -1  # the fixed frame
@@ -79,6 +79,80 @@ def _pair_nodes(a: int, b: int) -> tuple[int, int]:
 
 def _zeros(n):
     return jnp.zeros((n, n))
+
+
+class Support:
+    """What every support (between a node and the ground or another node) answers, with the
+    defaults of a linear one; each kind overrides what is its own. The assembly, the
+    linearisation and the plots ask these, never a support's type:
+
+    - ``NONLINEAR``: whether it has a force of its own in the equations of motion (``force``,
+      ``static_force``, ``batch_key``, ``batch_force``, ``turning_angles``, ``prepare``,
+      ``observe``);
+    - :meth:`nodes`: the nodes it touches; :meth:`inner_node`: the node it carries (a bearing's
+      shaft node, a damper's journal);
+    - :meth:`guide`: blocks of a soft stiffness that guide the static equilibrium solve into its
+      contact; :meth:`film_linearization`: its film's linearised damping or added mass;
+      ``has_film_inertia``: whether its film adds a mass in the equations of motion;
+    - :meth:`check_speed`: refuses a speed its model cannot take; :meth:`ball_pitch`: the shaft
+      angle between two ball positions, for averaging a varying compliance;
+    - :meth:`healthy`: itself without defects; :meth:`defect_kinds`: None for a support without
+      rolling elements, else its defects' kinds (a ball bearing's lines name a run's peaks);
+      :meth:`contact_law`: its rolling contact's law, or None; ``has_film``: whether it is a
+      squeeze film (a damper's journal orbit, its design variables);
+    - :meth:`with_direct_stiffness`: itself as an undamped isotropic spring of stiffness k, where
+      it is a linear bearing (API 684's undamped critical speed map);
+    - :meth:`label` and :meth:`description`: its drawing's label and its line in a printed
+      machine, with units.
+    """
+
+    KIND: ClassVar[str] = "support"
+    NONLINEAR: ClassVar[bool] = False
+
+    def nodes(self) -> tuple[int, ...]:
+        return (self.node, self.housing)  # pyright: ignore[reportAttributeAccessIssue]
+
+    def inner_node(self) -> int:
+        return self.node  # pyright: ignore[reportAttributeAccessIssue]
+
+    @property
+    def has_film_inertia(self) -> bool:
+        return False
+
+    def guide(self, layout: Layout) -> list:
+        return []
+
+    def film_linearization(self, layout: Layout, q, kind: str) -> list:
+        return []
+
+    def check_speed(self, speed: float) -> None:
+        return None
+
+    def ball_pitch(self) -> float | None:
+        return None
+
+    def healthy(self):
+        return self
+
+    def defect_kinds(self) -> tuple[str, ...] | None:
+        return None
+
+    def contact_law(self) -> str | None:
+        return None
+
+    @property
+    def has_film(self) -> bool:
+        return False
+
+    def with_direct_stiffness(self, stiffness: float):
+        return self
+
+    def label(self) -> str:
+        return self.KIND
+
+    def description(self, name_of) -> str:
+        """One line, ``name_of(node)`` naming a node (or the ground)."""
+        return f"{self.label()} at {', '.join(name_of(n) for n in self.nodes())}"
 
 
 # ----------------------------------------------------------------------------- masses
@@ -153,7 +227,7 @@ def _interpolated(value, speeds, speed):
 
 @_pytree
 @dataclasses.dataclass(frozen=True)
-class LinearBearing:
+class LinearBearing(Support):
     """A linear bearing between a shaft node's translations and the ground (or a housing node):
     f = -K d - C d', d the shaft's displacement relative to the housing, with cross terms.
 
@@ -174,6 +248,21 @@ class LinearBearing:
     )
     node: int = _static("shaft node", "machine", default=0)
     housing: int = _static("housing node, or GROUND (-1)", "machine", default=GROUND)
+
+    KIND: ClassVar[str] = "linear bearing"
+
+    def with_direct_stiffness(self, stiffness: float):
+        """This bearing as an undamped isotropic spring of ``stiffness`` k [N/m]."""
+        zero = dict.fromkeys(("kxy", "kyx", "cxx", "cyy", "cxy", "cyx"), 0.0)
+        return dataclasses.replace(self, kxx=float(stiffness), kyy=float(stiffness), **zero)
+
+    def description(self, name_of) -> str:
+        k, c = (np.asarray(a) for a in self.coefficients(0.0))
+        table = " (tabulated over speed)" if np.size(self.speeds) else ""
+        return (
+            f"linear bearing {name_of(self.node)}-{name_of(self.housing)}: K {k.tolist()} N/m, "
+            f"C {c.tolist()} N s/m{table}"
+        )
 
     def coefficients(self, speed):
         """(K, C), 2x2 each [N/m, N s/m], at ``speed`` [rad/s]."""
@@ -213,7 +302,7 @@ def translation_of(layout: Layout, q, node):
 
 @_pytree
 @dataclasses.dataclass(frozen=True)
-class BallBearing:
+class BallBearing(Support):
     """The nonlinear ball bearing of Eqs. 5–17 (:mod:`jaxrotor.bearing`): Hertz contact with
     clearance, cage kinematics, centrifugal load, the EHL film in series, and its own defects.
 
@@ -222,6 +311,56 @@ class BallBearing:
     """
 
     KIND: ClassVar[str] = "bearing"  # an unnamed one's channels: bearing<support index>_...
+    NONLINEAR: ClassVar[bool] = True
+
+    def guide(self, layout: Layout) -> list:
+        """A soft isotropic spring (1e6 N/m) across the bearing: it guides Newton into contact
+        (the iteration matrix only; the residual is exact, so the root is unchanged)."""
+        a, b = _pair_nodes(self.node, self.housing)
+        return [(d, k) for d, _, _, _, k in Spring(1e6, 0.0, a, b).linear(layout, 0.0)]
+
+    def check_speed(self, speed: float) -> None:
+        """A linearisation at rest needs the dry law: no entrainment, no EHL film."""
+        if speed == 0 and self.bearing.contact_law == "ehl":
+            raise ParameterError(
+                "speed = 0 rad/s with a ball bearing whose contact_law is 'ehl': no "
+                "entrainment, no EHL film; allowed: speed > 0, or contact_law 'hertz'"
+            )
+
+    def ball_pitch(self) -> float:
+        """The shaft angle [rad] over which the cage moves one ball pitch: 2 pi / (N
+        omega_cage / omega)."""
+        b = self.bearing
+        return 2 * np.pi / b.n_balls / float(brg.cage_speed_ratio(b))
+
+    def healthy(self):
+        """This bearing with every defect's width 0."""
+        gone = tuple(dataclasses.replace(d, width=0.0) for d in self.defects)
+        return dataclasses.replace(self, defects=gone)
+
+    def defect_kinds(self) -> tuple[str, ...]:
+        """Its defects' kinds, each once, in order (() when healthy)."""
+        return tuple(dict.fromkeys(d.kind for d in self.defects))
+
+    def contact_law(self) -> str:
+        return self.bearing.contact_law
+
+    def label(self) -> str:
+        """'ball bearing (N x D_b mm)', and its defects on a second line."""
+        b = self.bearing
+        text = f"ball bearing ({b.n_balls} x {float(b.ball_diameter) * 1e3:.3g} mm)"
+        faults = ", ".join(f"{d.kind} defect {float(d.width) * 1e3:g} mm" for d in self.defects)
+        return text + (f"\n{faults}" if faults else "")
+
+    def description(self, name_of) -> str:
+        b = self.bearing
+        faults = ", ".join(f"{d.kind} {float(d.width) * 1e3:g} mm" for d in self.defects)
+        return (
+            f"ball bearing {name_of(self.node)}-{name_of(self.housing)}: {b.n_balls} balls of "
+            f"{float(b.ball_diameter) * 1e3:.4g} mm on {float(b.pitch_diameter) * 1e3:.4g} mm, "
+            f"gap {float(b.radial_clearance) * 1e6:.3g} µm, {b.contact_law}"
+            + (f"; defects: {faults}" if faults else "")
+        )
 
     bearing: BearingParams
     defects: tuple = ()  # of jaxrotor.DefectParams
@@ -296,9 +435,19 @@ class BallBearing:
         fx, fy = -jnp.sum(loads * cos_j), -jnp.sum(loads * sin_j)
         return {"fx": fx, "fy": fy, "max_ball_load": jnp.max(loads)}
 
-    def prepare(self, speed):
-        """What the force needs once per run: the contact law at ``speed`` and the defects."""
-        return brg.contact_law(self.bearing, speed), self.geometry()
+    def prepare(self, speed, shared: dict | None = None):
+        """What the force needs once per run: the contact law at ``speed`` and the defects.
+        ``shared``: a dict of the run's other supports, where the law is kept under the
+        identity of this bearing's parameters and of ``speed`` (the same objects, or the same
+        tracers inside a trace), so that bearings of one parameter set build it once."""
+        leaves = jax.tree.leaves((self.bearing, speed))
+        key = ("contact law", jax.tree.structure(self.bearing), tuple(map(id, leaves)))
+        if shared is None or key not in shared:
+            law = brg.contact_law(self.bearing, speed)
+            if shared is None:
+                return law, self.geometry()
+            shared[key] = (law, leaves)  # the leaves held: their ids stay theirs
+        return shared[key][0], self.geometry()
 
     def batch_key(self):
         """Ball bearings of one key solve their contacts together (:meth:`batch_force`): the
@@ -329,7 +478,7 @@ class BallBearing:
 
 @_pytree
 @dataclasses.dataclass(frozen=True)
-class SqueezeFilmDamper:
+class SqueezeFilmDamper(Support):
     """The squeeze-film damper of Eqs. 1–4 (:mod:`jaxrotor.damper`: pi or full film, fluid
     inertia, end seals) between a journal point node and the ground, with its retainer spring
     k_a and the spring's preload (``damper.retainer_stiffness``, ``damper.spring_preload``,
@@ -339,6 +488,42 @@ class SqueezeFilmDamper:
     and its convective inertia the film force."""
 
     KIND: ClassVar[str] = "damper"  # an unnamed one's channels: damper<support index>_...
+    NONLINEAR: ClassVar[bool] = True
+
+    def nodes(self) -> tuple[int, ...]:
+        return (self.journal,)
+
+    def inner_node(self) -> int:
+        return self.journal
+
+    @property
+    def has_film(self) -> bool:
+        return True
+
+    def label(self) -> str:
+        return f"squeeze-film damper ({self.damper.film} film)"
+
+    def description(self, name_of) -> str:
+        d = self.damper
+        return (
+            f"squeeze-film damper at {name_of(self.journal)}: {d.film} film, c_s "
+            f"{float(d.radial_clearance) * 1e6:.4g} µm, L {float(d.length) * 1e3:.4g} mm, "
+            f"R {float(d.radius) * 1e3:.4g} mm, mu {float(d.viscosity):g} Pa s, k_a "
+            f"{float(d.retainer_stiffness):.4g} N/m"
+        )
+
+    @property
+    def has_film_inertia(self) -> bool:
+        """Whether the film's fluid inertia adds a mass M_film(q, v) to the journal's."""
+        return bool(self.damper.inertia)
+
+    def film_linearization(self, layout: Layout, q, kind: str) -> list:
+        """[(the journal's dofs, 2x2)]: the film's damping [N s/m] (``kind`` 'damping') or added
+        mass [kg] ('mass') linearised at physical positions q
+        (:func:`jaxrotor.damper.film_damping`, :func:`jaxrotor.damper.film_mass`)."""
+        law = {"damping": sfd_model.film_damping, "mass": sfd_model.film_mass}[kind]
+        dofs = layout.translation(self.journal)
+        return [(dofs, law(self.damper, q[dofs[0]], q[dofs[1]]))]
 
     damper: DamperParams
     journal: int = _static("the journal's point node", "machine", default=0)
@@ -352,7 +537,7 @@ class SqueezeFilmDamper:
         k = self.damper.retainer_stiffness * jnp.eye(2)
         return [(layout.translation(self.journal), _zeros(2), _zeros(2), _zeros(2), k)]
 
-    def prepare(self, speed):
+    def prepare(self, speed, shared: dict | None = None):
         return None
 
     def batch_key(self):

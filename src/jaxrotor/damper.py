@@ -24,6 +24,7 @@ convective term, -(b rho R l^3 / 12) ∫ (v.n)^2 / h^2 n dtheta, with a = 6/5 an
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple
 
 import jax
@@ -362,3 +363,37 @@ def convective_force(sfd: DamperParams, x, y, vx, vy):
     g = w * vn * vn / (h * h)
     scale = -CONVECTIVE_INERTIA * _inertia_scale(sfd)
     return scale * jnp.sum(g * cos_t), scale * jnp.sum(g * sin_t)
+
+
+# ----------------------------------------------------------------------------- linearised film
+
+
+def film_damping(sfd, x, y):
+    """2x2 damping matrix [N s/m] of the damper film at journal position (x, y) [m], v -> 0.
+
+    The full (2 pi) film is linear in v: (K/c) diag(I_1, I_3) in the radial/tangential basis. The
+    pi-film is homogeneous in v but not linear: the mean over velocity directions of its
+    response, half the full film's (module docstring)."""
+    e2 = (x**2 + y**2) / sfd.radial_clearance**2
+    scale = force_coefficient(sfd) / sfd.radial_clearance
+    scale = scale * film_model(sfd).share
+    full = full_film_integrals_of_square(e2)
+    c_rr, c_tt = scale * full.i1, scale * full.i3
+    r = jnp.sqrt(x**2 + y**2)
+    safe = jnp.where(r > 0, r, 1.0)
+    nx, ny = jnp.where(r > 0, x / safe, 1.0), jnp.where(r > 0, y / safe, 0.0)
+    n = jnp.stack([nx, ny])
+    t = jnp.stack([-ny, nx])
+    seal = seal_damping(sfd) * jnp.eye(2)  # the end seals: linear, isotropic
+    return c_rr * jnp.outer(n, n) + c_tt * jnp.outer(t, t) + seal
+
+
+def film_mass(sfd, x, y):
+    """2x2 added mass [kg] of a film with fluid inertia at journal position (x, y) [m], v -> 0:
+    the full film's, or for the pi-film its mean over velocity directions (half the full
+    film's, as for the damping); zeros without ``sfd.inertia``."""
+    if not sfd.inertia:
+        return jnp.zeros((2, 2))
+    share = film_model(sfd).share
+    full = dataclasses.replace(sfd, film="full")
+    return share * added_mass(full, x, y, 0.0, 0.0)

@@ -321,16 +321,14 @@ class MachineExplorer(_Figure):
 def _default_leaves(machine) -> dict:
     """The first damper's clearance (a half to twice its value) and the first defect's width
     (0.1 to 2.5 mm), where the machine has them."""
-    from .components import BallBearing, SqueezeFilmDamper
-
     out = {}
     for i, s in enumerate(machine.supports):
-        if isinstance(s, SqueezeFilmDamper):
+        if s.has_film:
             c = float(s.damper.radial_clearance)
             out[f"supports.{i}.damper.radial_clearance"] = (0.5 * c, 2.0 * c)
             break
     for i, s in enumerate(machine.supports):
-        if isinstance(s, BallBearing) and s.defects:
+        if s.defect_kinds():
             out[f"supports.{i}.defects.0.width"] = (0.1e-3, 2.5e-3)
             break
     return out

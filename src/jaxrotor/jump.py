@@ -292,9 +292,8 @@ def machine_stepped_sweep(
     damper's journal measured at the end of each dwell as |x| / c."""
     from . import machine as mc
     from . import runup
-    from .components import SqueezeFilmDamper
 
-    dampers = [s for s in machine.supports if isinstance(s, SqueezeFilmDamper)]
+    dampers = [s for s in machine.supports if s.has_film]
     if not dampers:
         raise ParameterError("the machine has no [[damper]]: there is no journal orbit to follow")
     levels = np.asarray(levels, float)

@@ -33,14 +33,9 @@ import numpy as np
 
 from . import integrate
 from . import modal as modal_module
-from .bearing import cage_speed_ratio
 from .components import (
     GROUND,
-    BallBearing,
     Layout,
-    LinearBearing,
-    Spring,
-    SqueezeFilmDamper,
     place,
 )
 from .errors import SimulationDiverged
@@ -114,15 +109,13 @@ def node_positions(machine: Machine) -> np.ndarray:
 
 
 def _linear_components(machine: Machine):
-    parts = [*machine.disks, *machine.masses, *machine.springs]
-    return parts + [
-        s for s in machine.supports if isinstance(s, (LinearBearing, SqueezeFilmDamper))
-    ]
+    """Every component with linear contributions (a support without any gives none)."""
+    return [*machine.disks, *machine.masses, *machine.springs, *machine.supports]
 
 
 def nonlinear_supports(machine: Machine) -> tuple:
     """The supports with a force of their own (ball bearings, dampers), in order."""
-    return tuple(s for s in machine.supports if isinstance(s, (BallBearing, SqueezeFilmDamper)))
+    return tuple(s for s in machine.supports if s.NONLINEAR)
 
 
 class LinearMatrices(NamedTuple):
@@ -136,10 +129,13 @@ class LinearMatrices(NamedTuple):
 
 def linear_matrices(machine: Machine, speed: Any = 0.0) -> LinearMatrices:
     """Assemble the linear part of Eq. (1) at ``speed`` [rad/s] (tabulated bearings): one loop
-    over the shaft elements and one over the other linear components."""
+    over the shaft elements and one over the other linear components, their blocks added into
+    each matrix by one scatter (a scatter per block made the assembly the costliest program to
+    compile of a run)."""
     lay = layout(machine)
     n = lay.n_dof
-    mats = [jnp.zeros((n, n)) for _ in range(4)]
+    where: list[list] = [[] for _ in range(4)]  # per matrix: static flat indices of its blocks
+    values: list[list] = [[] for _ in range(4)]  # and their values, flattened alike
     groups: dict = {}  # elements of one static configuration, assembled as one vmapped block
     for e in machine.elements:
         groups.setdefault((e.shear, e.rotary_inertia, e.gyroscopic), []).append(e)
@@ -148,13 +144,23 @@ def linear_matrices(machine: Machine, speed: Any = 0.0) -> LinearMatrices:
         stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x, float) for x in xs]), *same)
         blocks = jax.vmap(lambda e: e.matrices())(stacked)  # (E, 8, 8) each
         dofs = np.stack([np.concatenate([lay.dofs(e.node), lay.dofs(e.node + 1)]) for e in group])
-        rows, cols = dofs[:, :, None], dofs[:, None, :]
+        flat = (dofs[:, :, None] * n + dofs[:, None, :]).ravel()
         for i, block in ((0, blocks[0]), (2, blocks[1]), (3, blocks[2])):
-            mats[i] = mats[i].at[rows, cols].add(block)
+            where[i].append(flat)
+            values[i].append(jnp.ravel(block))
     for part in _linear_components(machine):
-        for dofs, m, c, g, k in part.linear(lay, speed):
-            for i, block in enumerate((m, c, g, k)):
-                mats[i] = mats[i].at[np.ix_(dofs, dofs)].add(block)
+        for dofs, *blocks in part.linear(lay, speed):
+            dofs = np.asarray(dofs)
+            flat = (dofs[:, None] * n + dofs[None, :]).ravel()
+            for i, block in enumerate(blocks):
+                where[i].append(flat)
+                values[i].append(jnp.ravel(jnp.asarray(block, dtype=float)))
+    mats = []
+    for idx, vals in zip(where, values, strict=True):
+        total = jnp.zeros(n * n)
+        if idx:
+            total = total.at[np.concatenate(idx)].add(jnp.concatenate(vals))
+        mats.append(total.reshape(n, n))
     return LinearMatrices(*mats)
 
 
@@ -221,14 +227,8 @@ def boundary_dofs(machine: Machine) -> np.ndarray:
     nodes = set(range(machine.shaft_nodes, machine.shaft_nodes + len(machine.point_nodes)))
     nodes.update(node for node, _, _ in _unbalanced(machine))
     for s in machine.supports:
-        nodes.update(n for n in _support_nodes(s) if n != GROUND)
+        nodes.update(n for n in s.nodes() if n != GROUND)
     return np.sort(np.concatenate([lay.translation(n) for n in sorted(nodes)] or [[]])).astype(int)
-
-
-def _support_nodes(s) -> tuple[int, ...]:
-    if isinstance(s, SqueezeFilmDamper):
-        return (s.journal,)
-    return (s.node, s.housing)
 
 
 def _plane_interior(machine: Machine, boundary: np.ndarray):
@@ -356,10 +356,11 @@ def _project(model: MachineModel, f):
     return f if model.basis is None else model.basis.T @ f
 
 
-def reduced_matrices(machine: Machine, speed: Any = 0.0):
-    """(M, C, G, K, T) in the model's coordinates: the assembled matrices, projected on the
-    Craig-Bampton basis T when ``machine.kept_modes`` >= 0 (T = None otherwise)."""
-    mats = linear_matrices(machine, speed)
+def reduced_matrices(machine: Machine, speed: Any = 0.0, mats: LinearMatrices | None = None):
+    """(M, C, G, K, T) in the model's coordinates: the assembled matrices (``mats``, when the
+    caller has them), projected on the Craig-Bampton basis T when ``machine.kept_modes`` >= 0
+    (T = None otherwise)."""
+    mats = linear_matrices(machine, speed) if mats is None else mats
     if machine.kept_modes < 0:
         return (*mats, None)
     t = reduction_basis(machine, mats)
@@ -381,8 +382,9 @@ def build_model(
     reduction basis) are those at ``law_speed`` (default ``speed``), constant over the piece."""
     speed = jnp.asarray(speed, dtype=float)
     at = speed if law_speed is None else jnp.asarray(law_speed, dtype=float)
-    m, c, g, k, t = reduced_matrices(machine, at)
-    load = gravity_load(machine, linear_matrices(machine, at).mass)
+    physical = linear_matrices(machine, at)
+    m, c, g, k, t = reduced_matrices(machine, at, physical)
+    load = gravity_load(machine, physical.mass)
     inverse = jnp.linalg.inv(m)
     ramp = None
     if acceleration is not None:
@@ -396,7 +398,7 @@ def build_model(
         damping=damping,
         stiffness=k,
         static_load=static_load,
-        caches=tuple(s.prepare(at) for s in nonlinear_supports(machine)),
+        caches=_prepare(machine, at),
         basis=t,
         film_inertia=_film_inertia_constants(machine, inverse, t),
         ramp=ramp,
@@ -405,12 +407,21 @@ def build_model(
     )
 
 
+def _prepare(machine: Machine, speed) -> tuple:
+    """Each nonlinear support's per-run constants (its ``prepare``), those that supports share
+    computed once: ``shared`` is handed to each, and a ball bearing keeps its contact law there
+    under its parameters' identity (two bearings of one :class:`~jaxrotor.BearingParams`, as the
+    paper's rig has, build one law and one EHL table)."""
+    shared: dict = {}
+    return tuple(s.prepare(speed, shared) for s in nonlinear_supports(machine))
+
+
 def ports(machine: Machine) -> tuple[int, ...]:
     """The nodes whose translations the nonlinear supports read and load (a bearing's inner and
     outer race, a damper's journal), in increasing order: the time loop's ports."""
     nodes = set()
     for s in nonlinear_supports(machine):
-        nodes.update(n for n in _support_nodes(s) if n != GROUND)
+        nodes.update(n for n in s.nodes() if n != GROUND)
     return tuple(sorted(nodes))
 
 
@@ -455,9 +466,7 @@ def _project_with(basis, f):
 
 def _inertial_films(machine: Machine) -> tuple:
     """The squeeze-film dampers whose film has fluid inertia (an added mass)."""
-    return tuple(
-        s for s in machine.supports if isinstance(s, SqueezeFilmDamper) and s.damper.inertia
-    )
+    return tuple(s for s in machine.supports if s.has_film_inertia)
 
 
 def _film_inertia_constants(machine: Machine, inverse_mass, basis):
@@ -668,17 +677,15 @@ def vector_field(t, state, model: MachineModel, u=None):
 
 
 def _guide_stiffness(machine: Machine):
-    """A soft isotropic spring [N/m] across each ball bearing that guides Newton into contact
-    (the iteration matrix only; the residual is exact, so the root is unchanged)."""
+    """The supports' soft guide stiffness [N/m] (each one's ``guide``: a spring across a ball
+    bearing) that leads Newton into contact (the iteration matrix only; the residual is exact,
+    so the root is unchanged)."""
     lay = layout(machine)
     n = lay.n_dof
     k = jnp.zeros((n, n))
     for s in machine.supports:
-        if isinstance(s, BallBearing):
-            a, b = (s.housing, s.node) if s.node == GROUND else (s.node, s.housing)
-            sp = Spring(stiffness=1e6, node=a, other=b)
-            for dofs, _, _, _, kb in sp.linear(lay, 0.0):
-                k = k.at[np.ix_(dofs, dofs)].add(kb)
+        for dofs, kb in s.guide(lay):
+            k = k.at[np.ix_(dofs, dofs)].add(kb)
     return k
 
 
@@ -777,15 +784,14 @@ def _linearize_nonlinear(machine: Machine, speed, angles):
 
 
 def _films(model: MachineModel, q, kind: str):
-    """The dampers' linearised film damping [N s/m] or added mass [kg] at physical positions q,
-    in the model's coordinates (:func:`jaxrotor.modal.film_damping`, ``film_mass``)."""
+    """The supports' linearised film damping [N s/m] or added mass [kg] (``kind`` 'damping' or
+    'mass') at physical positions q, in the model's coordinates (each support's
+    ``film_linearization``: a damper's, :func:`jaxrotor.damper.film_damping`, ``film_mass``)."""
     lay = layout(model.machine)
     out = jnp.zeros((lay.n_dof, lay.n_dof))
-    law = modal_module.film_damping if kind == "damping" else modal_module.film_mass
     for s in model.machine.supports:
-        if isinstance(s, SqueezeFilmDamper):
-            dofs = lay.translation(s.journal)
-            out = out.at[np.ix_(dofs, dofs)].add(law(s.damper, q[dofs[0]], q[dofs[1]]))
+        for dofs, block in s.film_linearization(lay, q, kind):
+            out = out.at[np.ix_(dofs, dofs)].add(block)
     return out if model.basis is None else model.basis.T @ out @ model.basis
 
 
@@ -810,15 +816,8 @@ def linearize(
     machine = healthy(machine)
     if _has_nonlinear(machine):
         for s in nonlinear_supports(machine):
-            if isinstance(s, BallBearing) and speed == 0 and s.bearing.contact_law == "ehl":
-                raise ParameterError(
-                    "speed = 0 rad/s with a ball bearing whose contact_law is 'ehl': no "
-                    "entrainment, no EHL film; allowed: speed > 0, or contact_law 'hertz'"
-                )
-        pitches = []
-        for s in nonlinear_supports(machine):
-            if isinstance(s, BallBearing):
-                pitches.append(2 * np.pi / s.bearing.n_balls / float(cage_speed_ratio(s.bearing)))
+            s.check_speed(speed)
+        pitches = [p for p in (s.ball_pitch() for s in nonlinear_supports(machine)) if p]
         pitch = pitches[0] if pitches else 1.0
         angles = jnp.asarray(pitch * np.arange(ball_positions) / ball_positions)
         q0_, kn, cn, mn = (np.asarray(a) for a in _linearize_nonlinear(machine, speed, angles))
@@ -834,14 +833,8 @@ _reduced_jit = jax.jit(reduced_matrices)
 
 
 def healthy(machine: Machine) -> Machine:
-    """``machine`` with every defect's width 0."""
-    supports = tuple(
-        dataclasses.replace(s, defects=tuple(dataclasses.replace(d, width=0.0) for d in s.defects))
-        if isinstance(s, BallBearing)
-        else s
-        for s in machine.supports
-    )
-    return dataclasses.replace(machine, supports=supports)
+    """``machine`` with every defect's width 0 (each support's ``healthy``)."""
+    return dataclasses.replace(machine, supports=tuple(s.healthy() for s in machine.supports))
 
 
 # ----------------------------------------------------------------------------- modes
@@ -1258,14 +1251,15 @@ def simulate_varied(
 
 
 def reference_bearing(machine: Machine):
-    """(the ball bearing whose lines name a run's peaks, its defect kinds): the first defective
-    one, else the first; (None, ()) without a ball bearing."""
-    balls = [s for s in machine.supports if isinstance(s, BallBearing)]
-    faulty = [s for s in balls if s.defects]
-    if not balls:
+    """(the bearing whose lines name a run's peaks, its defect kinds): the first support with
+    rolling elements (``defect_kinds`` not None) and a defect, else the first with rolling
+    elements (its kinds then ('inner',)); (None, ()) without one."""
+    rolling = [s for s in machine.supports if s.defect_kinds() is not None]
+    faulty = [s for s in rolling if s.defect_kinds()]
+    if not rolling:
         return None, ()
-    reference = (faulty or balls)[0]
-    return reference, tuple(dict.fromkeys(d.kind for d in reference.defects)) or ("inner",)
+    reference = (faulty or rolling)[0]
+    return reference, reference.defect_kinds() or ("inner",)
 
 
 def traced_positions(machine: Machine, speed, *, dt, skip, n_samples, every):

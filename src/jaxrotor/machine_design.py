@@ -21,7 +21,7 @@ import optax
 
 from . import analysis
 from . import machine as mc
-from .components import BallBearing, SqueezeFilmDamper
+from .components import BallBearing
 from .design_loop import (
     DEFAULT_BOUNDS,
     DesignResult,
@@ -41,7 +41,7 @@ DEFAULT_LINES = ("f_i-f", "f_i", "f_i+f", "2f_i-f", "2f_i", "2f_i+f")
 def damper_index(machine: mc.Machine) -> int:
     """Index in ``machine.supports`` of its (first) squeeze-film damper."""
     for i, s in enumerate(machine.supports):
-        if isinstance(s, SqueezeFilmDamper):
+        if s.has_film:
             return i
     raise ParameterError("the machine has no [[damper]]: there is nothing to design")
 
@@ -55,7 +55,7 @@ def damper_paths(machine: mc.Machine, names=DEFAULT_VARIABLES) -> tuple[str, ...
 def faulty_bearing(machine: mc.Machine) -> BallBearing:
     """The first ball bearing with a defect (its node's y is measured, its lines named)."""
     for s in machine.supports:
-        if isinstance(s, BallBearing) and s.defects:
+        if s.defect_kinds():
             return s
     raise ParameterError("the machine has no ball bearing with a [[bearing.defect]]")
 

@@ -28,7 +28,6 @@ itself is jit-compiled once per layout.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -38,9 +37,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import analysis, rotor
-from . import damper as sfd_model
 from . import params as params_module
 from .bearing import cage_speed_ratio
+from .damper import film_damping, film_mass
 from .params import ParameterError, SystemParams, validate
 
 BALL_POSITIONS = 16  # cage positions over one ball pitch averaged in the bearing stiffness
@@ -62,37 +61,6 @@ class LinearSystem(NamedTuple):
     q0: np.ndarray
     speed: float
     coordinates: tuple[str, ...]
-
-
-def film_damping(sfd, x, y):
-    """2x2 damping matrix [N s/m] of the damper film at journal position (x, y) [m], v -> 0.
-
-    The full (2 pi) film is linear in v: (K/c) diag(I_1, I_3) in the radial/tangential basis. The
-    pi-film is homogeneous in v but not linear: the mean over velocity directions of its
-    response, half the full film's (module docstring)."""
-    e2 = (x**2 + y**2) / sfd.radial_clearance**2
-    scale = sfd_model.force_coefficient(sfd) / sfd.radial_clearance
-    scale = scale * sfd_model.film_model(sfd).share
-    full = sfd_model.full_film_integrals_of_square(e2)
-    c_rr, c_tt = scale * full.i1, scale * full.i3
-    r = jnp.sqrt(x**2 + y**2)
-    safe = jnp.where(r > 0, r, 1.0)
-    nx, ny = jnp.where(r > 0, x / safe, 1.0), jnp.where(r > 0, y / safe, 0.0)
-    n = jnp.stack([nx, ny])
-    t = jnp.stack([-ny, nx])
-    seal = sfd_model.seal_damping(sfd) * jnp.eye(2)  # the end seals: linear, isotropic
-    return c_rr * jnp.outer(n, n) + c_tt * jnp.outer(t, t) + seal
-
-
-def film_mass(sfd, x, y):
-    """2x2 added mass [kg] of a film with fluid inertia at journal position (x, y) [m], v -> 0:
-    the full film's, or for the pi-film its mean over velocity directions (half the full
-    film's, as for the damping); zeros without ``sfd.inertia``."""
-    if not sfd.inertia:
-        return jnp.zeros((2, 2))
-    share = sfd_model.film_model(sfd).share
-    full = dataclasses.replace(sfd, film="full")
-    return share * sfd_model.added_mass(full, x, y, 0.0, 0.0)
 
 
 def _at_shaft_angle(model: rotor.SystemModel) -> rotor.SystemModel:

@@ -633,9 +633,9 @@ def plot_machine(machine, *, ax=None, title=None):
         top = max(top, r)
     names = mc.node_names(machine)
     shaft = lambda n: 0 <= n < machine.shaft_nodes
-    journals = {s.journal for s in machine.supports if isinstance(s, comp.SqueezeFilmDamper)}
+    journals = {s.inner_node() for s in machine.supports if s.has_film}
     for s in machine.supports:
-        node = s.node if not isinstance(s, comp.SqueezeFilmDamper) else None
+        node = None if s.has_film else s.inner_node()
         if node is None or not shaft(node):
             continue
         r = (
@@ -648,8 +648,7 @@ def plot_machine(machine, *, ax=None, title=None):
             / 2
         )
         h = 0.25 * top
-        kind = "ball bearing" if isinstance(s, comp.BallBearing) else "linear bearing"
-        color = "C3" if isinstance(s, comp.BallBearing) and s.defects else "C2"
+        color = "C3" if s.defect_kinds() else "C2"
         for sign in (1, -1):
             tri = [
                 (z[node], sign * r),
@@ -657,26 +656,21 @@ def plot_machine(machine, *, ax=None, title=None):
                 (z[node] + h / 2, sign * (r + h)),
             ]
             ax.add_patch(Polygon(tri, fc=color, ec="k", lw=0.6))
-        label = kind
-        if isinstance(s, comp.BallBearing):
-            label += f" ({s.bearing.n_balls} x {float(s.bearing.ball_diameter) * 1e3:.3g} mm)"
-            if s.defects:
-                label += "\n" + ", ".join(
-                    f"{d.kind} defect {float(d.width) * 1e3:g} mm" for d in s.defects
+        label = s.label()
+        on_journal = [n for n in s.nodes() if n != node and n in journals]
+        if on_journal:  # the damper: hatched, above the bearing (the label is below)
+            label += f"\non damper ({names[on_journal[0]]})"
+            ax.add_patch(
+                Rectangle(
+                    (z[node] - h / 2, r + 1.05 * h),
+                    h,
+                    0.5 * h,
+                    fc="none",
+                    ec="C1",
+                    hatch="////",
+                    lw=0.8,
                 )
-            if s.housing in journals:
-                label += f"\non damper ({names[s.housing]})"
-                ax.add_patch(  # the damper: hatched, above the bearing (the label is below)
-                    Rectangle(
-                        (z[node] - h / 2, r + 1.05 * h),
-                        h,
-                        0.5 * h,
-                        fc="none",
-                        ec="C1",
-                        hatch="////",
-                        lw=0.8,
-                    )
-                )
+            )
         ax.annotate(
             label,
             (z[node], -(r + h)),
@@ -734,15 +728,16 @@ def plot_machine(machine, *, ax=None, title=None):
                 ", ".join(kind), (mid_x, mid_y), fontsize=6, color="0.35", ha="center", va="bottom"
             )
         for sup in machine.supports:  # bearings on point nodes: a red/green bar to the housing
-            if isinstance(sup, comp.SqueezeFilmDamper) or sup.node not in where:
+            if sup.has_film or sup.inner_node() not in where:
                 continue
-            a = where[sup.node]
-            b = where.get(sup.housing, (a[0] - 0.04 * (span or 1.0), ground))
-            faulty = isinstance(sup, comp.BallBearing) and bool(sup.defects)
+            node, *others = sup.nodes()
+            a = where[node]
+            b = where.get(
+                others[0] if others else comp.GROUND, (a[0] - 0.04 * (span or 1.0), ground)
+            )
+            faulty = bool(sup.defect_kinds())
             ax.plot([a[0], b[0]], [a[1], b[1]], color="C3" if faulty else "C2", lw=3, alpha=0.7)
-            label = "ball bearing" if isinstance(sup, comp.BallBearing) else "linear bearing"
-            if faulty:
-                label += "\n" + ", ".join(f"{d.kind} defect" for d in sup.defects)
+            label = sup.label()
             ax.annotate(label, b, fontsize=6, color="C3" if faulty else "C2", ha="center", va="top")
         for x, name in zip(xs, machine.point_nodes, strict=True):
             mass = sum(float(p.mass) for p in machine.masses if names[p.node] == name)

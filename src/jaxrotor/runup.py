@@ -261,9 +261,7 @@ def _paper_steps(params: SystemParams, proto, chunk: int):
 def _machine_law(machine) -> str:
     """'hertz' when every ball bearing of the machine has the dry contact law (a speed of 0 is
     then allowed), else 'ehl'."""
-    from .components import BallBearing
-
-    laws = {s.bearing.contact_law for s in machine.supports if isinstance(s, BallBearing)}
+    laws = {s.contact_law() for s in machine.supports} - {None}
     return "hertz" if laws <= {"hertz"} else "ehl"
 
 

@@ -78,34 +78,11 @@ def describe(machine) -> list[str]:
             f"{float(s.damping):.4g} N s/m"
         )
     for s in machine.supports:
-        if isinstance(s, comp.LinearBearing):
-            k, c = (np.asarray(a) for a in s.coefficients(0.0))
-            lines.append(
-                f"  linear bearing {names[s.node]}-{where(s.housing)}: K {k.tolist()} N/m, "
-                f"C {c.tolist()} N s/m" + (" (tabulated over speed)" if np.size(s.speeds) else "")
-            )
-        elif isinstance(s, comp.BallBearing):
-            b = s.bearing
-            faults = ", ".join(f"{d.kind} {float(d.width) * 1e3:g} mm" for d in s.defects)
-            lines.append(
-                f"  ball bearing {names[s.node]}-{where(s.housing)}: {b.n_balls} balls of "
-                f"{float(b.ball_diameter) * 1e3:.4g} mm on {float(b.pitch_diameter) * 1e3:.4g} mm, "
-                f"gap {float(b.radial_clearance) * 1e6:.3g} µm, {b.contact_law}"
-                + (f"; defects: {faults}" if faults else "")
-            )
-        elif isinstance(s, comp.SqueezeFilmDamper):
-            d = s.damper
-            lines.append(
-                f"  squeeze-film damper at {names[s.journal]}: {d.film} film, c_s "
-                f"{float(d.radial_clearance) * 1e6:.4g} µm, L {float(d.length) * 1e3:.4g} mm, "
-                f"R {float(d.radius) * 1e3:.4g} mm, mu {float(d.viscosity):g} Pa s, k_a "
-                f"{float(d.retainer_stiffness):.4g} N/m"
-            )
+        lines.append(f"  {s.description(where)}")
     return lines
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import components as comp
     from .. import machine as mc
     from .. import machine_file, plots
     from ..files import save_figure
@@ -114,10 +91,7 @@ def run(args: argparse.Namespace) -> int:
     for line in describe(machine):
         print(line)
     if args.speed is None:
-        ehl = any(
-            isinstance(s, comp.BallBearing) and s.bearing.contact_law == "ehl"
-            for s in machine.supports
-        )
+        ehl = any(s.contact_law() == "ehl" for s in machine.supports)
         args.speed = 100.0 if ehl else 0.0
     lin, found = mc.machine_modes(machine, args.speed)
     table = mc.modes_table(lin, found, args.modes)

@@ -250,13 +250,12 @@ def reference_bearing(machine):
 def machine_peak_channels(machine) -> list[str]:
     """The channels whose peaks a machine run reports: the y of each unbalanced disk or mass,
     then of each node that carries a defective ball bearing (each once)."""
-    from .. import components as comp
     from .. import machine as mc
 
     names = mc.coordinate_names(machine)
     lay = mc.layout(machine)
     y_of = lambda node: names[int(lay.translation(node)[1])]
-    faulty = [s for s in machine.supports if isinstance(s, comp.BallBearing) and s.defects]
+    faulty = [s for s in machine.supports if s.defect_kinds()]
     wanted = [y_of(d.node) for d in (*machine.disks, *machine.masses) if float(d.unbalance) > 0]
     wanted += [y_of(s.node) for s in faulty]
     return list(dict.fromkeys(wanted))
