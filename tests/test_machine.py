@@ -819,8 +819,9 @@ def test_a_new_support_kind_needs_no_change_to_the_assembly():
     """A support kind the package does not ship (a cubic hardening spring to ground, written
     here: its force, its observation and the protocol's defaults of components.Support) runs
     in the assembly as it is: its static equilibrium under gravity solves m g = k3 y^3 (closed
-    form), the linearisation gives the tangent stiffness 3 k3 y^2, and a run records its
-    channels under its name."""
+    form; its guide stiffness leads Newton there from rest, where it has none), the
+    linearisation gives the tangent stiffness 3 k3 y^2, and a run records its channels under
+    its name."""
     import dataclasses
 
     from jaxrotor.components import PointMass, Support, place, translation_of
@@ -841,6 +842,9 @@ def test_a_new_support_kind_needs_no_change_to_the_assembly():
 
         def prepare(self, speed, shared=None):
             return None
+
+        def guide(self, layout):  # no stiffness at rest: a soft guide for Newton's first steps
+            return [(layout.translation(self.node), 1e6 * jnp.eye(2))]
 
         def batch_key(self):
             return None
