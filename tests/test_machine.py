@@ -882,3 +882,29 @@ def test_a_new_support_kind_needs_no_change_to_the_assembly():
     np.testing.assert_allclose(seen["hardening_fy"], m * g, rtol=1e-9)
     run = mc.simulate(machine, 10.0, n_samples=50, dt=1e-5)
     assert np.all(np.isfinite(run.states))
+
+
+def test_a_component_refuses_impossible_values_where_it_is_loaded(tmp_path):
+    """A defect wider than its ball is refused when the file is read, in one line naming the
+    table, the value's path and the ball's diameter (it used to end in a LinAlgError after the
+    run had started); a machine edited in Python is refused by simulate and linearize before
+    any computation, with the path jaxrotor.replace takes."""
+    text = (
+        (EXAMPLES / "overhung.toml")
+        .read_text()
+        .replace("width = 1.0e-3                  # m", "width = 12.0e-3                 # m")
+    )
+    assert "12.0e-3" in text
+    (tmp_path / "wide.toml").write_text(text)
+    refused = (
+        r"\[\[bearing\]\] #2: supports\.1\.defects\.0\.width = 0\.012 is out of range; "
+        r"allowed: 0 <= width < ball_diameter"
+    )
+    with pytest.raises(MachineFileError, match=refused):
+        load(tmp_path / "wide.toml")
+    m = machines.paper(sfd_location="B")
+    with pytest.raises(jaxrotor.ParameterError, match=r"^supports\.1\.defects\.0\.width = 0\.02 "):
+        mc.simulate(jaxrotor.replace(m, "supports.1.defects.0.width", 0.02), 100.0, n_samples=10)
+    shut = jaxrotor.replace(m, "supports.2.damper.radial_clearance", -1e-5)
+    with pytest.raises(jaxrotor.ParameterError, match=r"^supports\.2\.damper\.radial_clearance"):
+        mc.linearize(shut, 100.0)

@@ -81,6 +81,24 @@ def _zeros(n):
     return jnp.zeros((n, n))
 
 
+def _renamed(check, prefixes: dict) -> None:
+    """Run ``check``; a :class:`~jaxrotor.ParameterError` it raises is raised again with the
+    path that starts its message renamed by ``prefixes`` (``defect.`` -> ``supports.1.defects.0.``;
+    ``{name}.defects.+1.<i>`` counts the extra defects after the first)."""
+    try:
+        check()
+    except ParameterError as err:
+        message = str(err)
+        for old, new in prefixes.items():
+            if message.startswith(old):
+                rest = message[len(old) :]
+                if new.endswith(".+1."):  # extra_defects.<i>.field -> defects.<i + 1>.field
+                    index, _, rest = rest.partition(".")
+                    new = new[: -len("+1.")] + f"{int(index) + 1}."
+                raise ParameterError(new + rest) from None
+        raise
+
+
 class Support:
     """What every support (between a node and the ground or another node) answers, with the
     defaults of a linear one; each kind overrides what is its own. The assembly, the
@@ -135,6 +153,11 @@ class Support:
         return self
 
     def defect_kinds(self) -> tuple[str, ...] | None:
+        return None
+
+    def validate(self, name: str) -> None:
+        """Refuse impossible concrete values with a :class:`~jaxrotor.ParameterError` naming the
+        value under ``name`` (the support's path, ``supports.2``); traced values pass."""
         return None
 
     def contact_law(self) -> str | None:
@@ -345,6 +368,23 @@ class BallBearing(Support):
     def contact_law(self) -> str:
         return self.bearing.contact_law
 
+    def validate(self, name: str) -> None:
+        """The bearing's values and each defect's by the rules of :func:`jaxrotor.validate`
+        (a defect wider than the ball, say), named ``{name}.bearing.<field>`` and
+        ``{name}.defects.<i>.<field>``."""
+        from .params import paper_parameters, validate
+
+        base = paper_parameters()
+        defects = self.defects or (dataclasses.replace(base.defect, width=0.0),)
+        params = dataclasses.replace(
+            base, bearing=self.bearing, defect=defects[0], extra_defects=tuple(defects[1:])
+        )
+        _renamed(lambda: validate(params), {
+            "bearing.": f"{name}.bearing.",
+            "defect.": f"{name}.defects.0.",
+            "extra_defects.": f"{name}.defects.+1.",
+        })  # fmt: skip
+
     def label(self) -> str:
         """'ball bearing (N x D_b mm)', and its defects on a second line."""
         b = self.bearing
@@ -511,6 +551,14 @@ class SqueezeFilmDamper(Support):
             f"R {float(d.radius) * 1e3:.4g} mm, mu {float(d.viscosity):g} Pa s, k_a "
             f"{float(d.retainer_stiffness):.4g} N/m"
         )
+
+    def validate(self, name: str) -> None:
+        """The damper's values by the rules of :func:`jaxrotor.validate`, named
+        ``{name}.damper.<field>``."""
+        from .params import paper_parameters, validate
+
+        params = dataclasses.replace(paper_parameters(sfd_location="B"), damper=self.damper)
+        _renamed(lambda: validate(params), {"damper.": f"{name}.damper."})
 
     @property
     def has_film_inertia(self) -> bool:

@@ -79,6 +79,16 @@ class Machine:
     )
 
 
+def validate(machine: Machine) -> Machine:
+    """Refuse impossible concrete values of the machine's supports (each one's ``validate``: a
+    defect wider than its ball, a negative clearance, ...) with a
+    :class:`~jaxrotor.ParameterError` naming the value's path (``supports.1.defects.0.width``,
+    the path :func:`jaxrotor.replace` takes). Returns ``machine``."""
+    for i, s in enumerate(machine.supports):
+        s.validate(f"supports.{i}")
+    return machine
+
+
 def layout(machine: Machine) -> Layout:
     """Where each node's coordinates sit in q: shaft nodes first, then point nodes."""
     sizes = (4,) * machine.shaft_nodes + (2,) * len(machine.point_nodes)
@@ -808,6 +818,7 @@ def linearize(
     speed = float(speed)
     if not (math.isfinite(speed) and speed >= 0):
         raise ParameterError(f"speed = {speed!r} rad/s; allowed: a finite speed >= 0 rad/s")
+    validate(machine)
     m, c, g, k, t = _reduced_jit(machine, speed)
     m, c, g, k = (np.asarray(a) for a in (m, c, g, k))
     t = None if t is None else np.asarray(t)
@@ -1148,6 +1159,7 @@ def simulate(
     dt, transient_steps, n_samples, steps_per_sample = _sampling(
         protocol, dt, transient_steps, n_samples, steps_per_sample
     )
+    validate(machine)
     _, a, q0 = _start(machine, speed)  # one equilibrium solve for the check and the start
     _checked(a, speed, dt)
     if isinstance(initial_state, str):

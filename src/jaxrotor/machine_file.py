@@ -442,6 +442,7 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
             supports.append(_linear_bearing(rd, where, table, at, housing))
         else:
             supports.append(_ball_bearing(rd, where, table, at, housing))
+        _check_support(rd, where, supports)
 
     for i, table in enumerate(_tables(rd, doc, "damper")):
         where = f"[[damper]] #{i + 1}"
@@ -455,6 +456,7 @@ def from_dict(doc: dict, source: str = "<machine>") -> Machine:
             rd.fail(where, f"inertia = {inertia!r}; allowed: true or false (fluid inertia)")
         sfd = dataclasses.replace(base, **values, film=film, inertia=inertia, location="B")
         supports.append(SqueezeFilmDamper(sfd, journal, name=_name(rd, where, table)))
+        _check_support(rd, where, supports)
 
     machine = Machine(
         elements=tuple(elements),
@@ -562,6 +564,16 @@ def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
             )
         )
     return BallBearing(bearing, tuple(defects), at, housing, name=_name(rd, where, table))
+
+
+def _check_support(rd: _Reader, where, supports: list) -> None:
+    """The support just read refuses its impossible values (its ``validate``: a defect wider
+    than its ball, say) where it is loaded: one line naming the table and the value's path in
+    the machine."""
+    try:
+        supports[-1].validate(f"supports.{len(supports) - 1}")
+    except ParameterError as err:
+        rd.fail(where, str(err))
 
 
 def _name(rd: _Reader, where, table) -> str:
