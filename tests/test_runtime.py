@@ -52,12 +52,10 @@ import json, os, sys, jax, jaxrotor
 if sys.argv[1] == "on":
     jaxrotor.runtime.enable_loop_kernels()
 jaxrotor.runtime.enable_x64()
-from jaxrotor import rotor
-from jaxrotor.simulate import _run_chunk
+from jaxrotor.simulate import _build_model_jit, _initial_jit, _run_chunk
 p = jaxrotor.paper_parameters(sfd_location="B", defect_width=1e-3, ehl_table="fine")
-model = jax.jit(jaxrotor.build_model)(p, 100.0)  # jitted: compiled once, not op by op
-q, _ = jax.jit(jaxrotor.static_equilibrium)(model)
-y = rotor.state_from_positions(q)
+model = _build_model_jit(p, 100.0)  # the one model of the paper's rig
+y = _initial_jit(model, "equilibrium")
 run = jax.jit(_run_chunk, static_argnums=(3, 4, 5))
 text = run.lower(model, y, 0, 1e-5, 200, 10).compile().as_text()
 entry = text[text.index("ENTRY"):]

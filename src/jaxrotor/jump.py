@@ -369,7 +369,7 @@ def count_attractors(
 
     Returns ``(count, features)``: features (n_initial, k) per start, NaN for a diverged one."""
     from . import rotor
-    from .simulate import _initial_jit, make_protocol
+    from .simulate import _build_model_jit, _initial_jit, make_protocol
 
     proto = make_protocol(
         speed,
@@ -377,7 +377,7 @@ def count_attractors(
         record_seconds=record_seconds,
         initial_state="given",
     )
-    q_eq = np.asarray(_initial_jit(rotor.build_model(params, speed), "equilibrium"))
+    q_eq = np.asarray(_initial_jit(_build_model_jit(params, speed), "equilibrium"))
     n = rotor.n_dof(params)
     rng = np.random.default_rng(seed)
     starts = np.tile(q_eq, (n_initial, 1))

@@ -1,5 +1,9 @@
 """``simulate(params, speed)``: the rotor–bearing–SFD response at one shaft speed.
 
+The run is the one model's (:mod:`jaxrotor.machine`): the paper's rig as a machine
+(:func:`jaxrotor.machines.paper`), its time loop, its static equilibrium and its supports'
+observations.
+
 Protocol (paper Sec. 2.4): fixed-step RK4 (dt = 1e-5 s), a transient discarded (500 shaft periods
 in the paper, or given in seconds), then a record decimated to ``sample_rate``. The run starts at
 rest at the static equilibrium (default) or at rest at the bearing centres.
@@ -28,7 +32,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import damper as sfd_model
-from . import rotor, runtime
+from . import machine as mc
+from . import machines, rotor, runtime
 from .bearing import STATIC_CONTACT_PRESSURE, static_load_capacity
 from .choices import INITIAL_STATES, PROTOCOL
 from .errors import CallError, InvalidStart, SimulationDiverged
@@ -296,64 +301,64 @@ def plausibility_warnings(params: SystemParams, diagnostics: dict, initial_state
 
 
 @partial(jax.jit, static_argnames=("dt", "n_samples", "steps_per_sample"))
-def _run_chunk(model, y0, first_step, dt, n_samples, steps_per_sample):
+def _run_chunk(model: mc.MachineModel, y0, first_step, dt, n_samples, steps_per_sample):
     return integrate(
-        rotor.vector_field,
+        mc.vector_field,
         y0,
         first_step,
         dt,
         n_samples,
         steps_per_sample,
         model,
-        inputs=rotor.time_inputs,
+        inputs=mc.stage_inputs(model),
     )
 
 
-def _observe(model: rotor.SystemModel, times, states):
-    """Channels and diagnostics from sampled states (vmapped over samples)."""
-    params = model.params
-    n = rotor.n_dof(params)
-    names = rotor.coordinate_names(params)
+def _observe(model: mc.MachineModel, times, states):
+    """Channels and diagnostics from sampled states (vmapped over samples): the coordinates, the
+    velocities (``_vx``, ``_vy``), each support's force and the journal's eccentricity ratio."""
+    names = mc.coordinate_names(model.machine)
+    n = len(names)
     q, v = states[:, :n], states[:, n:]
     channels = {name: q[:, i] for i, name in enumerate(names)}
     channels.update(
         {name.replace("_x", "_vx").replace("_y", "_vy"): v[:, i] for i, name in enumerate(names)}
     )
-    forces, ball_loads = jax.vmap(
-        lambda t, qq, vv: rotor.support_forces_and_loads(model, t, qq, vv)
-    )(times, q, v)
-    channels.update(
-        bearing_a_fx=forces.bearing_a[:, 0],
-        bearing_a_fy=forces.bearing_a[:, 1],
-        bearing_b_fx=forces.bearing_b[:, 0],
-        bearing_b_fy=forces.bearing_b[:, 1],
-    )
-    eps = rotor.journal_eccentricity_ratio(params, q)
-    if params.damper.location != "none":
-        channels.update(
-            damper_fx=forces.damper[:, 0],
-            damper_fy=forces.damper[:, 1],
-            journal_eccentricity_ratio=eps,
-        )
-    loads = jnp.max(ball_loads, axis=(1, 2))
+    seen = jax.vmap(lambda t, qq, vv: mc.observe_supports(model, t, qq, vv))(times, q, v)
+    for name in mc.support_names(model.machine):
+        for axis in ("fx", "fy"):
+            channels[f"{name}_{axis}"] = seen[f"{name}_{axis}"]
+    loads = [x for k, x in seen.items() if k.endswith("_max_ball_load")]
+    ratios = [x for k, x in seen.items() if k.endswith("_eccentricity_ratio")]
+    eps = jnp.max(jnp.stack(ratios), axis=0) if ratios else jnp.zeros(len(times))
+    if ratios:
+        channels["journal_eccentricity_ratio"] = eps
     finite = jnp.all(jnp.isfinite(states), axis=1)
-    return channels, {"eccentricity": eps, "max_ball_load": loads, "finite": finite}
+    max_load = jnp.max(jnp.stack(loads), axis=0) if loads else jnp.zeros(len(times))
+    return channels, {"eccentricity": eps, "max_ball_load": max_load, "finite": finite}
 
 
 _observe_jit = jax.jit(_observe)
 
 
-def _initial(model, initial_state: str):
+def build_model(params: SystemParams, speed, start_angle=0.0, acceleration=None, law_speed=None):
+    """The one model of the paper's rig with ``params`` at ``speed`` [rad/s]
+    (:func:`jaxrotor.machine.build_model` of :func:`jaxrotor.machines.paper`)."""
+    machine = machines.paper(params)
+    return mc.build_model(machine, speed, start_angle, acceleration, law_speed)
+
+
+def _initial(model: mc.MachineModel, initial_state: str):
     """The state at rest at the bearing centres ("rest") or at the static equilibrium."""
     if initial_state == "rest":
-        return jnp.zeros(2 * rotor.n_dof(model.params))
-    q, _ = rotor.static_equilibrium(model)
-    return rotor.state_from_positions(q)
+        return jnp.zeros(2 * model.stiffness.shape[0])
+    q, _ = mc.static_equilibrium(model)
+    return jnp.concatenate([q, jnp.zeros_like(q)])
 
 
 # static in the start only, not the protocol: a new record length reuses the compiled solve
 _initial_jit = jax.jit(_initial, static_argnames=("initial_state",))
-_build_model_jit = jax.jit(rotor.build_model)
+_build_model_jit = jax.jit(build_model)
 _static_load_capacity_jit = jax.jit(static_load_capacity)  # op by op, the Hertz solve takes 0.2 s
 
 
@@ -494,21 +499,21 @@ def _traced_run(params, speed, protocol: Protocol, given_state, start_angle):
     """(sample times [s] from the start, channels, diagnostics, final state) of one run as one
     program: inlined under an enclosing ``jit``, and compiled whole (never op by op) when
     ``simulate`` is called under a bare ``vmap`` or ``jacfwd``."""
-    model = rotor.build_model(params, speed, start_angle)
+    model = build_model(params, speed, start_angle)
     y = (
         given_state
         if protocol.initial_state == "given"
         else _initial(model, protocol.initial_state)
     )
     _, states = integrate(  # the transient and the record in one loop: one compiled step
-        rotor.vector_field,
+        mc.vector_field,
         y,
         0,
         protocol.dt,
         protocol.n_samples,
         protocol.steps_per_sample,
         model,
-        inputs=rotor.time_inputs,
+        inputs=mc.stage_inputs(model),
         skip_samples=protocol.transient_steps // protocol.steps_per_sample,
     )
     times = _sample_times(protocol, protocol.transient_steps, protocol.n_samples)
