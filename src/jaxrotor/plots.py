@@ -737,8 +737,11 @@ def plot_machine(machine, *, ax=None, title=None):
             )
             faulty = bool(sup.defect_kinds())
             ax.plot([a[0], b[0]], [a[1], b[1]], color="C3" if faulty else "C2", lw=3, alpha=0.7)
-            label = sup.label()
-            ax.annotate(label, b, fontsize=6, color="C3" if faulty else "C2", ha="center", va="top")
+            if shaft(node):  # drawn and labelled on the shaft above: the bar alone
+                continue
+            ax.annotate(
+                sup.label(), b, fontsize=6, color="C3" if faulty else "C2", ha="center", va="top"
+            )
         for x, name in zip(xs, machine.point_nodes, strict=True):
             mass = sum(float(p.mass) for p in machine.masses if names[p.node] == name)
             ax.plot([x], [y], "o", ms=10, mfc="C4", mec="k", zorder=3)
