@@ -177,6 +177,9 @@ def race_contacts(b: BearingParams) -> tuple[HertzContact, HertzContact]:
 # heavily loaded ball reaches this maximum contact pressure (beyond it, permanent deformation of
 # about 1e-4 ball diameter).
 STATIC_CONTACT_PRESSURE = 4.2e9  # Pa
+# Above this a ball load means the run has diverged: at 5e4 N the Hertz peak pressure of these
+# contacts exceeds 10 GPa, beyond any steel raceway (static limit about 4 GPa).
+MAX_PHYSICAL_BALL_LOAD = 5.0e4  # N
 
 
 def max_contact_pressure(contact: HertzContact, load, reduced_modulus):

@@ -36,6 +36,9 @@ from .params import BearingParams, DamperParams, ParameterError, _leaf, _pytree,
 from .shaft import disk_matrices
 
 GROUND = -1  # the fixed frame
+# a damper journal resting this close to its wall (eccentricity ratio) is implausible
+NEAR_WALL_ECCENTRICITY = 0.9
+_static_load_capacity = jax.jit(brg.static_load_capacity)  # op by op, the Hertz solve takes 0.2 s
 
 
 class Layout(NamedTuple):
@@ -121,7 +124,10 @@ class Support:
     - :meth:`with_direct_stiffness`: itself as an undamped isotropic spring of stiffness k, where
       it is a linear bearing (API 684's undamped critical speed map);
     - :meth:`label` and :meth:`description`: its drawing's label and its line in a printed
-      machine, with units.
+      machine, with units;
+    - :meth:`start_problem`, :meth:`run_warnings` and :meth:`divergence_causes`: what a run's
+      checks say of it, in words, from what it ``observe``-s (a journal at its clearance, a ball
+      load past the raceway's static capacity, a step too long for its film).
     """
 
     KIND: ClassVar[str] = "support"
@@ -176,6 +182,22 @@ class Support:
     def description(self, name_of) -> str:
         """One line, ``name_of(node)`` naming a node (or the ground)."""
         return f"{self.label()} at {', '.join(name_of(n) for n in self.nodes())}"
+
+    def start_problem(self, name: str, seen: dict, given: bool) -> str | None:
+        """Why a run cannot start where this support, named ``name``, observes ``seen`` (its
+        :meth:`observe` at the start; ``given``: the user gave the start); None when it can."""
+        return None
+
+    def run_warnings(self, name: str, start: dict, largest: dict) -> list[str]:
+        """Computable but implausible states of a finished run, in words: ``start`` its
+        observation at the start, ``largest`` the largest value of each over the record."""
+        return []
+
+    def divergence_causes(self, name: str, before: dict, at: dict, dt: float, mass) -> list[str]:
+        """The likely causes, in words, of a run that failed where this support observed
+        ``at`` (``before``: at the last good sample), at step ``dt`` [s]; ``mass(node)``: the
+        machine's mass [kg] on a node."""
+        return []
 
 
 # ----------------------------------------------------------------------------- masses
@@ -368,6 +390,31 @@ class BallBearing(Support):
     def contact_law(self) -> str:
         return self.bearing.contact_law
 
+    def run_warnings(self, name: str, start: dict, largest: dict) -> list[str]:
+        """A ball load above the bearing's static capacity estimate
+        (:func:`jaxrotor.bearing.static_load_capacity`): the raceways would dent."""
+        capacity = float(_static_load_capacity(self.bearing))
+        load = float(largest["max_ball_load"])
+        if not load > capacity:
+            return []
+        return [
+            f"the largest ball load of {name}, {load:.4g} N, exceeds the bearing's static "
+            f"capacity estimate of {capacity:.4g} N per ball (maximum Hertz pressure "
+            f"{brg.STATIC_CONTACT_PRESSURE / 1e9:g} GPa, the basis of ISO 76): the raceways would "
+            "be permanently dented, beyond the model's elastic contact"
+        ]
+
+    def divergence_causes(self, name: str, before: dict, at: dict, dt: float, mass) -> list[str]:
+        """A ball load past :data:`jaxrotor.bearing.MAX_PHYSICAL_BALL_LOAD`."""
+        load = float(at["max_ball_load"])
+        if load < brg.MAX_PHYSICAL_BALL_LOAD:
+            return []
+        return [
+            f"a ball load of {name}, {load:.3g} N, exceeds any physical value "
+            f"({brg.MAX_PHYSICAL_BALL_LOAD:.0e} N): the contact is unstable at dt = {dt:g} s or "
+            "the parameters are extreme"
+        ]
+
     def validate(self, name: str) -> None:
         """The bearing's values and each defect's by the rules of :func:`jaxrotor.validate`
         (a defect wider than the ball, say), named ``{name}.bearing.<field>`` and
@@ -559,6 +606,57 @@ class SqueezeFilmDamper(Support):
 
         params = dataclasses.replace(paper_parameters(sfd_location="B"), damper=self.damper)
         _renamed(lambda: validate(params), {"damper.": f"{name}.damper."})
+
+    def start_problem(self, name: str, seen: dict, given: bool) -> str | None:
+        """A journal at or beyond its clearance (eps >= 1, where the film model fails)."""
+        eps = float(seen["eccentricity_ratio"])
+        if eps < 1.0:
+            return None
+        d = self.damper
+        if given:
+            return (
+                f"the given initial state puts the journal of {name} at eps = {eps:.3f} >= 1, at "
+                f"or beyond the clearance c_s = {float(d.radial_clearance):.3e} m"
+            )
+        return (
+            f"no static equilibrium inside the damper clearance: the journal of {name} would sag "
+            f"to eps >= 1 (radial clearance c_s = {float(d.radial_clearance):.3e} m, retainer "
+            f"stiffness k_a = {float(d.retainer_stiffness):.3e} N/m). Increase "
+            f"{name}.radial_clearance or {name}.retainer_stiffness, or centre the spring "
+            "(jaxrotor.centre_damper)"
+        )
+
+    def run_warnings(self, name: str, start: dict, largest: dict) -> list[str]:
+        """A journal starting near the wall (eps > :data:`NEAR_WALL_ECCENTRICITY`)."""
+        eps = float(start["eccentricity_ratio"])
+        if not eps > NEAR_WALL_ECCENTRICITY:
+            return []
+        return [
+            f"the journal of {name} starts at eccentricity ratio {eps:.3f}, near the wall: raise "
+            f"{name}.retainer_stiffness or {name}.radial_clearance, or centre it "
+            "(jaxrotor.centre_damper)"
+        ]
+
+    def divergence_causes(self, name: str, before: dict, at: dict, dt: float, mass) -> list[str]:
+        """The journal at its clearance, or a step too long for the film's radial squeeze
+        damping (:func:`jaxrotor.damper.squeeze_step_ratio` with the machine's journal mass)."""
+        eps_good, eps_bad = float(before["eccentricity_ratio"]), float(at["eccentricity_ratio"])
+        causes = []
+        if not eps_bad < 1.0 or eps_good > NEAR_WALL_ECCENTRICITY:
+            causes.append(
+                f"the damper journal ({name}) reached the clearance (eps = {eps_good:.3f} before, "
+                f"{eps_bad:.3f} at failure): the film model needs eps < 1"
+            )
+        journal = dataclasses.replace(self.damper, journal_mass=mass(self.journal))
+        ratio = float(sfd_model.squeeze_step_ratio(journal, eps_good, dt))
+        if ratio > 1.0:
+            causes.append(
+                f"the RK4 step is too large for the damper's radial squeeze damping ({name}): "
+                f"dt*c_rr/m_s = {ratio:.2f} at eps = {eps_good:.3f} (explicit RK4 is stable "
+                f"below {sfd_model.RK4_STABILITY_LIMIT} and accurate well below 1); reduce dt or "
+                "keep the journal off the wall"
+            )
+        return causes
 
     @property
     def has_film_inertia(self) -> bool:

@@ -6,10 +6,11 @@ alpha_k tau^2 / 2), and the cage and the defect follow phi; the unbalance force 
 m_r e (omega^2 (cos phi, sin phi) + alpha (sin phi, -cos phi)), with the m_r e omega_dot term.
 
 The run is integrated in chunks (RK4, fixed dt, one compilation for every chunk); each chunk is a
-:class:`jaxrotor.rotor.SystemModel` whose clock starts at the chunk's start with the angle and speed
-reached there. Simplification (docs/model.md §8): the speed-dependent contact constants (EHL film
-and centrifugal ball load, Eqs. 5–10) are those at each chunk's mid speed, so they change in steps
-of (chunk duration x alpha); the angles, the speed and the unbalance force are exact at every step.
+:class:`jaxrotor.machine.MachineModel` whose clock starts at the chunk's start with the angle and
+speed reached there. Simplification (docs/model.md §8): the speed-dependent contact constants
+(EHL film and centrifugal ball load, Eqs. 5–10) are those at each chunk's mid speed, so they
+change in steps of (chunk duration x alpha); the angles, the speed and the unbalance force are
+exact at every step.
 
 :func:`order_map` resamples a channel to the shaft angle (computed order tracking) and gives
 spectra over orders in windows of whole revolutions; :func:`synchronous` is its 1x amplitude and
@@ -26,19 +27,22 @@ from typing import Any, NamedTuple
 import jax.numpy as jnp
 import numpy as np
 
-from . import rotor
+from . import machine as mc
 from .errors import CallError
-from .params import ParameterError, SystemParams, validate
+from .params import ParameterError, SystemParams
 from .simulate import (
     SimulationProgress,
     _build_model_jit,
     _check_chunk,
-    _check_initial,
-    _initial_jit,
+    _first,
     _observe_jit,
+    _physical_jit,
+    _restrict_jit,
     _run_chunk,
     check_resolution,
+    check_system,
     make_protocol,
+    start_state,
 )
 
 
@@ -89,8 +93,8 @@ class SpeedProfile(NamedTuple):
 
 class RunupResult(NamedTuple):
     """A run-up: ``time`` [s] (n,), ``speed`` [rad/s] (n,), ``shaft_angle`` [rad] (n,),
-    ``channels`` {name: (n,)} (:class:`jaxrotor.SimulationResult`'s on the paper's machine, the
-    coordinates' positions [m or rad] on a :class:`jaxrotor.Machine`), the ``profile``, the
+    ``channels`` {name: (n,)} (:class:`jaxrotor.SimulationResult`'s: coordinates, velocities,
+    support forces), the ``profile``, the
     ``params`` (the SystemParams or the Machine that ran), ``sample_rate`` [Hz], ``dt`` [s],
     ``chunk_seconds`` and ``final_state``."""
 
@@ -147,26 +151,21 @@ def runup(
     initial_state: Any = "equilibrium",
     progress: Callable[[SimulationProgress], None] | None = None,
 ) -> RunupResult:
-    """Integrate the system (SystemParams, the paper's machine) or a :class:`jaxrotor.Machine`
-    through the speed ``profile`` and record every channel.
+    """Integrate the system (a :class:`jaxrotor.Machine`, or the paper's SystemParams: its rig
+    as a machine) through the speed ``profile`` and record every channel
+    (:class:`jaxrotor.SimulationResult`'s: coordinates, velocities, support forces).
 
-    Starts at rest at the static equilibrium at the first speed (or ``initial_state``, a state
-    array). The knots are moved to the nearest output sample; each piece is run in chunks of
-    ``chunk_seconds`` (the contact law at each chunk's mid speed, see the module docstring).
-    Raises :class:`jaxrotor.SimulationDiverged` as :func:`jaxrotor.simulate` does (on a machine:
-    when a state stops being finite)."""
-    from .machine import Machine
+    Starts at rest at the static equilibrium at the first speed (or ``initial_state``, a
+    physical state array). The knots are moved to the nearest output sample; each piece is run
+    in chunks of ``chunk_seconds`` (the contact law at each chunk's mid speed, see the module
+    docstring). Raises :class:`jaxrotor.SimulationDiverged` as :func:`jaxrotor.simulate` does."""
+    from . import machine as mc
 
-    on_machine = isinstance(params, Machine)
-    if on_machine:
-        profile = profile.check(_machine_law(params))
-        from .machine import check_step
-
-        check_step(params, float(np.max(profile.speeds)), dt)
-    else:
-        validate(params)
-        profile = profile.check(params.bearing.contact_law)
-        check_resolution(params, float(np.max(profile.speeds)), dt)
+    machine = check_system(params)
+    profile = profile.check(_contact_law(machine))
+    check_resolution(machine, float(np.max(profile.speeds)), dt)
+    if not isinstance(params, SystemParams):  # the paper's rig allows 100 times its step
+        mc.check_step(machine, float(np.max(profile.speeds)), dt)
     if progress is not None and not callable(progress):
         raise CallError(f"progress = {progress!r}; allowed: None or a callable")
     if not (math.isfinite(chunk_seconds) and chunk_seconds > 0):
@@ -191,7 +190,7 @@ def runup(
 
     report("setup", 0)
     w0 = float(profile.speeds[0])
-    begin, advance = (_machine_steps if on_machine else _paper_steps)(params, proto, chunk)
+    begin, advance = _steps(params, proto, chunk)
     y = begin(initial_state, w0)
     times, pieces = [], []
     done = 0
@@ -217,73 +216,47 @@ def runup(
     )
 
 
-def _initial(initial_state, size: int, equilibrium):
-    """The start state: ``equilibrium()`` for 'equilibrium', else the given array of ``size``."""
-    if isinstance(initial_state, str):
-        if initial_state != "equilibrium":
-            raise ParameterError(
-                f"initial_state = {initial_state!r}; allowed: 'equilibrium' or a state array"
-            )
-        return jnp.asarray(equilibrium(), dtype=float)
-    y = jnp.asarray(initial_state, dtype=float)
-    if y.shape != (size,):
-        raise ParameterError(f"initial_state: shape {y.shape}; allowed: ({size},)")
-    return y
-
-
-def _paper_steps(params: SystemParams, proto, chunk: int):
-    """(begin, advance) of a run-up of the paper's machine (:mod:`jaxrotor.rotor`)."""
-    sps, dt = proto.steps_per_sample, proto.dt
-
-    def begin(initial_state, w0):
-        y = _initial(
-            initial_state,
-            2 * rotor.n_dof(params),
-            lambda: _initial_jit(_build_model_jit(params, w0), "equilibrium"),
-        )
-        _check_initial(params, y, "equilibrium" if isinstance(initial_state, str) else "given")
-        return y
-
-    def advance(y, c: _Chunk, local):
-        model = _build_model_jit(params, c.speed, c.angle, c.acceleration, law_speed=c.mid_speed)
-        y_end, states = _run_chunk(model, y, 0, dt, chunk, sps)
-        channels, diag = _observe_jit(model, local, states)
-        take = c.samples
-        diag = {key: np.asarray(d)[:take] for key, d in diag.items()}
-        states_np = np.asarray(states)[:take]
-        _check_chunk(params, c.speed, proto, y, c.start + local[:take], states_np, diag)
-        y = states_np[-1] if take < chunk else y_end
-        return y, {key: np.asarray(v)[:take] for key, v in channels.items()}
-
-    return begin, advance
-
-
-def _machine_law(machine) -> str:
+def _contact_law(machine) -> str:
     """'hertz' when every ball bearing of the machine has the dry contact law (a speed of 0 is
     then allowed), else 'ehl'."""
     laws = {s.contact_law() for s in machine.supports} - {None}
     return "hertz" if laws <= {"hertz"} else "ehl"
 
 
-def _machine_steps(machine, proto, chunk: int):
-    """(begin, advance) of a run-up of a :class:`jaxrotor.Machine`: each chunk one
-    :func:`jaxrotor.machine.build_model` ramp (the shaft angle, the unbalance force with its
-    m e alpha term and the gyroscopic moment exact at every step), the state carried physical."""
-    from . import machine as mc
-
+def _steps(system, proto, chunk: int):
+    """(begin, advance) of a run-up: each chunk one :func:`jaxrotor.machine.build_model` ramp
+    (the shaft angle, the unbalance force with its m e alpha term and the gyroscopic moment
+    exact at every step), checked as :func:`jaxrotor.simulate`'s chunks; the state carried
+    physical between chunks (a reduction's basis may change with the speed)."""
     sps, dt = proto.steps_per_sample, proto.dt
-    names = mc.coordinate_names(machine)
-    n = len(names)
 
     def begin(initial_state, w0):
-        return _initial(initial_state, 2 * n, lambda: mc.equilibrium_state(machine, w0))
+        model = _build_model_jit(system, w0)
+        n = 2 * len(mc.coordinate_names(model.machine))
+        if isinstance(initial_state, str):
+            if initial_state != "equilibrium":
+                raise ParameterError(
+                    f"initial_state = {initial_state!r}; allowed: 'equilibrium' or a state array"
+                )
+            y, _ = start_state(model, "equilibrium")
+        else:
+            given = jnp.asarray(initial_state, dtype=float)
+            if given.shape != (n,):
+                raise ParameterError(f"initial_state: shape {given.shape}; allowed: ({n},)")
+            y, _ = start_state(model, "given", given)
+        return _physical_jit(model, jnp.asarray(y)[None])[0]
 
     def advance(y, c: _Chunk, local):
-        states = np.asarray(
-            mc._run_piece(machine, c.speed, c.angle, c.acceleration, c.mid_speed, y, dt, chunk, sps)
-        )[: c.samples]
-        mc.check_finite(states, c.start + local[: c.samples], c.speed, "run-up")
-        return jnp.asarray(states[-1]), {name: states[:, j] for j, name in enumerate(names)}
+        model = _build_model_jit(system, c.speed, c.angle, c.acceleration, law_speed=c.mid_speed)
+        y_model = y if model.basis is None else _restrict_jit(model, y)
+        y_end, states = _run_chunk(model, y_model, 0, dt, chunk, sps)
+        channels, diag = _observe_jit(model, local, states)
+        take = c.samples
+        diag = _first(diag, take)
+        _check_chunk(model, c.speed, proto, y_model, c.start + local[:take], states, diag)
+        last = np.asarray(states)[take - 1] if take < chunk else y_end
+        y = last if model.basis is None else _physical_jit(model, jnp.asarray(last)[None])[0]
+        return y, {key: np.asarray(v)[:take] for key, v in channels.items()}
 
     return begin, advance
 

@@ -1,8 +1,9 @@
-"""``simulate(params, speed)``: the rotor–bearing–SFD response at one shaft speed.
+"""``simulate(system, speed)``: a machine's response at one shaft speed.
 
-The run is the one model's (:mod:`jaxrotor.machine`): the paper's rig as a machine
-(:func:`jaxrotor.machines.paper`), its time loop, its static equilibrium and its supports'
-observations.
+The system is a :class:`jaxrotor.Machine` (a machine file, :mod:`jaxrotor.machines`, or one built
+from components) or the paper's :class:`~jaxrotor.SystemParams`, which is the paper's rig as a
+machine (:func:`jaxrotor.machines.paper`). Either runs the one model (:mod:`jaxrotor.machine`):
+its time loop, its static equilibrium and its supports' observations and checks.
 
 Protocol (paper Sec. 2.4): fixed-step RK4 (dt = 1e-5 s), a transient discarded (500 shaft periods
 in the paper, or given in seconds), then a record decimated to ``sample_rate``. The run starts at
@@ -31,30 +32,39 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import damper as sfd_model
 from . import machine as mc
-from . import machines, rotor, runtime
-from .bearing import STATIC_CONTACT_PRESSURE, static_load_capacity
+from . import machines, runtime
+from .bearing import MAX_PHYSICAL_BALL_LOAD
 from .choices import INITIAL_STATES, PROTOCOL
 from .errors import CallError, InvalidStart, SimulationDiverged
 from .integrate import integrate
-from .params import ParameterError, SystemParams, defect_kinds, is_traced, validate
+from .params import ParameterError, SystemParams, is_traced, validate
 
-# Above this a ball load means the run has diverged: at 5e4 N the Hertz peak pressure of these
-# contacts exceeds 10 GPa, beyond any steel raceway (static limit about 4 GPa).
-MAX_PHYSICAL_BALL_LOAD = 5.0e4  # N
+__all__ = ["MAX_PHYSICAL_BALL_LOAD"]  # where the divergence check's ball load is documented
 
-CHANNEL_UNITS = {
-    **dict.fromkeys(rotor.COORDINATE_NAMES, "m"),
-    **{n.replace("_x", "_vx").replace("_y", "_vy"): "m/s" for n in rotor.COORDINATE_NAMES},
-    "bearing_a_fx": "N",
-    "bearing_a_fy": "N",
-    "bearing_b_fx": "N",
-    "bearing_b_fy": "N",
-    "damper_fx": "N",
-    "damper_fy": "N",
-    "journal_eccentricity_ratio": "-",
-}
+
+def channel_units(machine: mc.Machine) -> dict[str, str]:
+    """The SI unit of each channel a run of ``machine`` records: its coordinates (``disk_y`` m,
+    ``n3_theta_x`` rad), their velocities (``disk_vy`` m/s, ``n3_vtheta_x`` rad/s), each
+    nonlinear support's force (``bearing_b_fx`` N) and the journals' eccentricity ratio (-)."""
+    units = {}
+    for name in mc.coordinate_names(machine):
+        angular = "theta" in name
+        units[name] = "rad" if angular else "m"
+        units[velocity_name(name)] = "rad/s" if angular else "m/s"
+    for name in mc.support_names(machine):
+        units[f"{name}_fx"] = units[f"{name}_fy"] = "N"
+    units["journal_eccentricity_ratio"] = "-"
+    return units
+
+
+def velocity_name(coordinate: str) -> str:
+    """The channel of a coordinate's velocity: ``disk_y`` -> ``disk_vy``, ``n3_theta_x`` ->
+    ``n3_vtheta_x``."""
+    head, axis = coordinate.rsplit("_", 1)
+    if head.endswith("_theta"):
+        return f"{head[: -len('_theta')]}_vtheta_{axis}"
+    return f"{head}_v{axis}"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,6 +168,15 @@ def make_protocol(
     return Protocol(float(dt), n_trans, sps, n_samples, initial_state)
 
 
+# the channels of the paper's machine with a damper (a machine's own: :func:`channel_units`)
+CHANNEL_UNITS = {
+    **{f"{node}_{axis}": "m" for node in machines.PAPER_NODES for axis in "xy"},
+    **{f"{node}_v{axis}": "m/s" for node in machines.PAPER_NODES for axis in "xy"},
+    **{f"{name}_f{axis}": "N" for name in ("bearing_a", "bearing_b", "damper") for axis in "xy"},
+    "journal_eccentricity_ratio": "-",
+}
+
+
 @partial(
     jax.tree_util.register_dataclass,
     data_fields=[
@@ -168,6 +187,7 @@ def make_protocol(
         "diagnostics",
         "final_state",
         "start_angle",
+        "machine",
     ],
     meta_fields=["protocol", "warnings"],
 )
@@ -175,13 +195,14 @@ def make_protocol(
 class SimulationResult:
     """Output of :func:`simulate`.
 
-    ``time`` [s] (n,), ``channels`` {name: (n,)} in the units of :data:`CHANNEL_UNITS`
-    (displacements and velocities of disk, stations A and B and the damper journal, bearing and
-    damper forces), ``speed`` [rad/s], the ``params`` used, the ``protocol``, ``diagnostics``
-    (``max_eccentricity_ratio``: None without a damper on the concrete path, ``max_ball_load``
-    [N], ``finite``), ``final_state`` (the state (q, v) at the last sample, to continue a run,
-    e.g. in a run-up), ``warnings``: computable but implausible states (concrete path only,
-    see :func:`plausibility_warnings`), and ``start_angle``: the shaft angle at the start of the
+    ``time`` [s] (n,), ``channels`` {name: (n,)} in the units of :meth:`units` (each
+    coordinate of the machine and its velocity, each nonlinear support's force, the journals'
+    eccentricity ratio), ``speed`` [rad/s], the ``params`` given (None for a machine), the
+    ``machine`` run, the ``protocol``, ``diagnostics`` (``max_eccentricity_ratio``: None without
+    a damper on the concrete path, ``max_ball_load`` [N], ``finite``), ``final_state`` (the
+    physical state (q, v) at the last sample, to continue a run, e.g. in a run-up),
+    ``warnings``: computable but implausible states (concrete path only, see
+    :func:`plausibility_warnings`), and ``start_angle``: the shaft angle at the start of the
     run [rad]. To continue a run with its phase, pass ``initial_state=res.final_state`` and
     ``start_angle=res.final_shaft_angle``.
     """
@@ -189,12 +210,13 @@ class SimulationResult:
     time: Any
     channels: dict
     speed: Any
-    params: SystemParams
+    params: SystemParams | None
     diagnostics: dict
     final_state: Any
     protocol: Protocol
     warnings: tuple[str, ...] = ()
     start_angle: Any = 0.0
+    machine: Any = None
 
     @property
     def final_shaft_angle(self):
@@ -210,18 +232,24 @@ class SimulationResult:
     def sample_rate(self) -> float:
         return self.protocol.sample_rate
 
+    def units(self) -> dict[str, str]:
+        """The SI unit of each channel (:func:`channel_units` of the machine)."""
+        return channel_units(self.machine)
+
     def summary(self) -> dict:
         """RMS and peak-to-peak of each channel, with units (:func:`channel_summary`)."""
-        return channel_summary(self.channels)
+        return channel_summary(self.channels, self.units())
 
 
-def channel_summary(channels: dict) -> dict:
-    """``{name: {"unit", "rms", "mean", "peak_to_peak"}}`` of recorded channels (SI units)."""
+def channel_summary(channels: dict, units: dict | None = None) -> dict:
+    """``{name: {"unit", "rms", "mean", "peak_to_peak"}}`` of recorded channels (SI units;
+    ``units``: each channel's, default :data:`CHANNEL_UNITS`, the paper machine's)."""
+    units = CHANNEL_UNITS if units is None else units
     out = {}
     for name, x in channels.items():
         x = np.asarray(x)
         out[name] = {
-            "unit": CHANNEL_UNITS.get(name, "?"),
+            "unit": units.get(name, "?"),
             "rms": float(np.sqrt(np.mean(x**2))),
             "mean": float(np.mean(x)),
             "peak_to_peak": float(np.ptp(x)),
@@ -238,30 +266,57 @@ class PlausibilityWarning(RuntimeWarning):
 # spin) (docs/model.md §3). At the paper's dt = 1e-5 s this allows up to 2 200 rad/s (inner).
 RESOLVED_LINE_ORDER = 3  # n of n f_i
 MIN_STEPS_PER_PERIOD = 20
-# the journal resting this close to the damper wall (eccentricity ratio) is implausible
-NEAR_WALL_ECCENTRICITY = 0.9
 
 
-def resolved_line(params: SystemParams, speed) -> tuple[str, float]:
-    """The highest line :func:`check_resolution` guarantees, (label, frequency [Hz]): 3 f_i for
-    the paper's inner-race defect, the largest of 3 f_i, 3 Nf_cage, 6 f_b over the defect kinds."""
+def as_machine(system) -> mc.Machine:
+    """The machine of a system: a :class:`jaxrotor.Machine` itself, or the paper's rig with
+    the parameters of a :class:`~jaxrotor.SystemParams` (:func:`jaxrotor.machines.paper`)."""
+    if isinstance(system, SystemParams):
+        return machines.paper(system)
+    if isinstance(system, mc.Machine):
+        return system
+    raise CallError(
+        f"system = {type(system).__name__}; allowed: a jaxrotor.Machine (jaxrotor.machine_file."
+        "load, jaxrotor.machines) or the paper's SystemParams (jaxrotor.paper_parameters)"
+    )
+
+
+def check_system(system) -> mc.Machine:
+    """Validate a system (:func:`jaxrotor.validate` of parameters, with the paper's names;
+    :func:`jaxrotor.machine.validate` of a machine, with its supports' names) and return its
+    machine."""
+    if isinstance(system, SystemParams):
+        validate(system)
+    machine = as_machine(system)
+    if not isinstance(system, SystemParams):
+        mc.validate(machine)
+    return machine
+
+
+def resolved_line(system, speed) -> tuple[str, float]:
+    """The highest line :func:`check_resolution` guarantees, (label, frequency [Hz]): the
+    largest of 3 f_i (inner race), 3 Nf_cage (outer race) and 6 f_b (ball) over the defects of
+    every defective bearing of the system; ("", -1) without one."""
     from . import defects
     from .analysis import Line
 
     best = ("", -1.0)
-    for kind in defect_kinds(params):  # RESOLVED_LINE_ORDER strikes of each kind's defect
-        line = Line(*(RESOLVED_LINE_ORDER * v for v in defects.kind(kind).strike_line))
-        f = float(line.frequency(params.bearing, float(speed)))
-        if f > best[1]:
-            best = (line.label, f)
+    for support in as_machine(system).supports:
+        for kind in support.defect_kinds() or ():  # RESOLVED_LINE_ORDER strikes of its defect
+            line = Line(*(RESOLVED_LINE_ORDER * v for v in defects.kind(kind).strike_line))
+            f = float(line.frequency(support.bearing, float(speed)))
+            if f > best[1]:
+                best = (line.label, f)
     return best
 
 
-def check_resolution(params: SystemParams, speed, dt) -> None:
+def check_resolution(system, speed, dt) -> None:
     """Raise :class:`~jaxrotor.ParameterError` unless an RK4 step of ``dt`` [s] resolves the
     lines up to :func:`resolved_line` (3 f_i for an inner-race defect) at ``speed`` [rad/s]: at
-    least :data:`MIN_STEPS_PER_PERIOD` steps per period."""
-    label, line = resolved_line(params, speed)
+    least :data:`MIN_STEPS_PER_PERIOD` steps per period. A system without a defect passes."""
+    label, line = resolved_line(system, speed)
+    if line <= 0:
+        return
     name = "3 f_i" if label == "3f_i" else label
     steps = 1.0 / (line * dt)
     if steps < MIN_STEPS_PER_PERIOD:
@@ -273,28 +328,31 @@ def check_resolution(params: SystemParams, speed, dt) -> None:
         )
 
 
-def plausibility_warnings(params: SystemParams, diagnostics: dict, initial_state) -> list[str]:
-    """Computable but implausible states of a finished concrete run, in words: a ball load above
-    the bearing's static capacity estimate, or a journal resting near the damper wall."""
+def _named_supports(machine: mc.Machine):
+    """(name, support) of each nonlinear support, as its observations are keyed."""
+    return tuple(zip(mc.support_names(machine), mc.nonlinear_supports(machine), strict=True))
+
+
+def _own(seen: dict, name: str) -> dict:
+    """The observations of the support ``name`` in ``seen`` ({name_key: value}), by key."""
+    prefix = f"{name}_"
+    return {k[len(prefix) :]: v for k, v in seen.items() if k.startswith(prefix)}
+
+
+def plausibility_warnings(machine: mc.Machine, start: dict, largest: dict) -> list[str]:
+    """Computable but implausible states of a finished concrete run, in words, from each
+    support (:meth:`jaxrotor.components.Support.run_warnings`): a ball load above the bearing's
+    static capacity estimate, a journal resting near the damper wall. ``start``: the supports'
+    observations at the start; ``largest``: the largest of each over the record."""
     out = []
-    capacity = float(_static_load_capacity_jit(params.bearing))
-    if diagnostics["max_ball_load"] > capacity:
-        out.append(
-            f"the largest ball load, {diagnostics['max_ball_load']:.4g} N, exceeds the bearing's "
-            f"static capacity estimate of {capacity:.4g} N per ball (maximum Hertz pressure "
-            f"{STATIC_CONTACT_PRESSURE / 1e9:g} GPa, the basis of ISO 76): the raceways would be "
-            "permanently dented, beyond the model's elastic contact"
-        )
-    if params.damper.location != "none":
-        n = rotor.n_dof(params)
-        eps = float(rotor.journal_eccentricity_ratio(params, np.asarray(initial_state)[:n]))
-        if eps > NEAR_WALL_ECCENTRICITY:
-            out.append(
-                f"the damper journal starts at eccentricity ratio {eps:.3f}, near the wall: raise "
-                "damper.retainer_stiffness or damper.radial_clearance, or centre it "
-                "(jaxrotor.centre_damper)"
-            )
+    for name, support in _named_supports(machine):
+        out += support.run_warnings(name, _own(start, name), _own(largest, name))
     return out
+
+
+def node_mass(machine: mc.Machine, node: int) -> float:
+    """The mass [kg] the machine carries on ``node`` (its point masses and disks there)."""
+    return float(sum(float(m.mass) for m in (*machine.masses, *machine.disks) if m.node == node))
 
 
 # ----------------------------------------------------------------------------- building blocks
@@ -314,16 +372,24 @@ def _run_chunk(model: mc.MachineModel, y0, first_step, dt, n_samples, steps_per_
     )
 
 
+def _physical(model: mc.MachineModel, states):
+    """Physical states (k, 2n) of model states (the reduction's basis applied, if any)."""
+    if model.basis is None:
+        return states
+    r = model.basis.shape[1]
+    return jnp.concatenate([states[:, :r] @ model.basis.T, states[:, r:] @ model.basis.T], axis=1)
+
+
 def _observe(model: mc.MachineModel, times, states):
-    """Channels and diagnostics from sampled states (vmapped over samples): the coordinates, the
-    velocities (``_vx``, ``_vy``), each support's force and the journal's eccentricity ratio."""
+    """Channels and diagnostics from sampled model states (vmapped over samples): the
+    coordinates, the velocities (``_vx``, ``_vy``), each support's force and the journals'
+    eccentricity ratio; the diagnostics also keep each support's own observations."""
     names = mc.coordinate_names(model.machine)
     n = len(names)
-    q, v = states[:, :n], states[:, n:]
+    physical = _physical(model, states)
+    q, v = physical[:, :n], physical[:, n:]
     channels = {name: q[:, i] for i, name in enumerate(names)}
-    channels.update(
-        {name.replace("_x", "_vx").replace("_y", "_vy"): v[:, i] for i, name in enumerate(names)}
-    )
+    channels.update({velocity_name(name): v[:, i] for i, name in enumerate(names)})
     seen = jax.vmap(lambda t, qq, vv: mc.observe_supports(model, t, qq, vv))(times, q, v)
     for name in mc.support_names(model.machine):
         for axis in ("fx", "fy"):
@@ -335,38 +401,53 @@ def _observe(model: mc.MachineModel, times, states):
         channels["journal_eccentricity_ratio"] = eps
     finite = jnp.all(jnp.isfinite(states), axis=1)
     max_load = jnp.max(jnp.stack(loads), axis=0) if loads else jnp.zeros(len(times))
-    return channels, {"eccentricity": eps, "max_ball_load": max_load, "finite": finite}
+    diag = {"eccentricity": eps, "max_ball_load": max_load, "finite": finite, "seen": seen}
+    return channels, diag
 
 
 _observe_jit = jax.jit(_observe)
 
 
-def build_model(params: SystemParams, speed, start_angle=0.0, acceleration=None, law_speed=None):
-    """The one model of the paper's rig with ``params`` at ``speed`` [rad/s]
-    (:func:`jaxrotor.machine.build_model` of :func:`jaxrotor.machines.paper`)."""
-    machine = machines.paper(params)
-    return mc.build_model(machine, speed, start_angle, acceleration, law_speed)
+def build_model(system, speed, start_angle=0.0, acceleration=None, law_speed=None):
+    """The one model of a system (:func:`as_machine`) at ``speed`` [rad/s]
+    (:func:`jaxrotor.machine.build_model`)."""
+    return mc.build_model(as_machine(system), speed, start_angle, acceleration, law_speed)
 
 
 def _initial(model: mc.MachineModel, initial_state: str):
-    """The state at rest at the bearing centres ("rest") or at the static equilibrium."""
+    """The model state at rest at the bearing centres ("rest") or at the static equilibrium."""
     if initial_state == "rest":
         return jnp.zeros(2 * model.stiffness.shape[0])
     q, _ = mc.static_equilibrium(model)
     return jnp.concatenate([q, jnp.zeros_like(q)])
 
 
+def _restrict(model: mc.MachineModel, state):
+    """The model state of a physical state (q, v) (:func:`jaxrotor.machine._restrict`)."""
+    n = state.shape[0] // 2
+    return jnp.concatenate([mc._restrict(model, state[:n]), mc._restrict(model, state[n:])])
+
+
+def _observe_start(model: mc.MachineModel, y):
+    """The supports' observations at the model state ``y`` at t = 0."""
+    physical = _physical(model, y[None])[0]
+    n = physical.shape[0] // 2
+    return mc.observe_supports(model, 0.0, physical[:n], physical[n:])
+
+
 # static in the start only, not the protocol: a new record length reuses the compiled solve
 _initial_jit = jax.jit(_initial, static_argnames=("initial_state",))
+_restrict_jit = jax.jit(_restrict)
+_observe_start_jit = jax.jit(_observe_start)
 _build_model_jit = jax.jit(build_model)
-_static_load_capacity_jit = jax.jit(static_load_capacity)  # op by op, the Hertz solve takes 0.2 s
+_physical_jit = jax.jit(_physical)
 
 
 # ----------------------------------------------------------------------------- public API
 
 
 def simulate(
-    params: SystemParams,
+    system,
     speed,
     *,
     dt=PROTOCOL.dt,
@@ -383,16 +464,18 @@ def simulate(
     """Simulate the system at shaft speed ``speed`` [rad/s] and return the recorded response.
 
     Args:
-      params: :class:`~jaxrotor.SystemParams` (e.g. :func:`~jaxrotor.paper_parameters`).
+      system: a :class:`jaxrotor.Machine` (:func:`jaxrotor.machine_file.load`,
+        :mod:`jaxrotor.machines`) or the paper's :class:`~jaxrotor.SystemParams`
+        (:func:`~jaxrotor.paper_parameters`, the paper's rig as a machine).
       speed: shaft speed omega [rad/s], > 0.
       dt: RK4 step [s] (paper: 1e-5).
       transient_periods / transient_seconds: discarded transient (default 500 periods, paper).
       record_seconds: recorded duration [s]; sample_rate: output rate [Hz], 1/(dt n).
       initial_state: ``"equilibrium"`` (at rest at the static equilibrium; the default),
-        ``"rest"`` (at rest at the bearing centres) or a state array (q, v) such as a previous
-        ``result.final_state``. With ``protocol``: None (the default) takes the protocol's; a
-        state array is used (the protocol's start is then "given"); a name that differs from
-        the protocol's is refused.
+        ``"rest"`` (at rest at the bearing centres) or a physical state array (q, v) such as a
+        previous ``result.final_state``. With ``protocol``: None (the default) takes the
+        protocol's; a state array is used (the protocol's start is then "given"); a name that
+        differs from the protocol's is refused.
       chunk_seconds: simulated time per chunk on the concrete path (memory and progress).
       progress: None (silent, the default) or a callable receiving a
         :class:`SimulationProgress` before the run and after every chunk (the ``jaxrotor``
@@ -400,6 +483,11 @@ def simulate(
       protocol: a ready :class:`Protocol` (required when ``speed`` is traced, e.g. under vmap).
       start_angle: the shaft angle at t = 0 [rad] (the cage and the defect follow it): a previous
         run's ``final_shaft_angle`` continues it without a phase jump.
+
+    On a concrete machine the step is checked twice: it must resolve the defects' lines
+    (:func:`check_resolution`) and lie within RK4's stability for the machine's fastest mode
+    (:func:`jaxrotor.machine.check_step`; parameters of the paper's rig skip this one, whose
+    fastest mode allows 100 times its step).
 
     Usable inside ``jax.jit``, ``jax.vmap`` and ``jax.jacfwd`` with respect to ``speed`` and any
     parameter leaf; pass ``protocol=make_protocol(...)`` there, since step counts must be static.
@@ -447,9 +535,11 @@ def simulate(
             sample_rate=sample_rate,
             initial_state=initial_state,
         )
-    validate(params)
-    if not is_traced((speed, params.bearing)):
-        check_resolution(params, speed, protocol.dt)
+    machine = check_system(system)
+    if not is_traced((speed, [s.bearing for s in machine.supports if s.defect_kinds()])):
+        check_resolution(machine, speed, protocol.dt)
+    if not (isinstance(system, SystemParams) or is_traced((speed, machine))):
+        mc.check_step(machine, float(speed), protocol.dt)
     _check_progress(progress)
     if not jax.config.read("jax_enable_x64"):
         warnings.warn(
@@ -460,48 +550,44 @@ def simulate(
         )
     speed = jnp.asarray(speed, dtype=float)
     if protocol.initial_state == "given":
-        n = 2 * rotor.n_dof(params)
+        n = 2 * len(mc.coordinate_names(machine))
         if given_state is None or given_state.shape != (n,):
             raise ParameterError(
                 f"initial_state: a state array of shape ({n},) is needed for this "
-                f"layout, got {None if given_state is None else given_state.shape}"
+                f"machine, got {None if given_state is None else given_state.shape}"
             )
     if not is_traced(start_angle) and not np.isfinite(float(start_angle)):
         raise ParameterError(f"start_angle = {start_angle!r}; allowed: a finite angle [rad]")
     start_angle = jnp.asarray(start_angle, dtype=float)
-    if is_traced((params, speed, given_state, start_angle)):
-        return _simulate_traced(params, speed, protocol, given_state, start_angle)
+    params = system if isinstance(system, SystemParams) else None
+    if is_traced((system, speed, given_state, start_angle)):
+        times, channels, diagnostics, final = _traced_run(
+            system, speed, protocol, given_state, start_angle
+        )
+        return SimulationResult(
+            times - protocol.transient_seconds,
+            channels,
+            speed,
+            params,
+            diagnostics,
+            final,
+            protocol,
+            start_angle=start_angle,
+            machine=as_machine(system),
+        )
     return _simulate_chunked(
-        params, speed, protocol, chunk_seconds, progress, given_state, start_angle
-    )
-
-
-def _simulate_traced(
-    params, speed, protocol: Protocol, given_state=None, start_angle: Any = 0.0
-) -> SimulationResult:
-    times, channels, diagnostics, final = _traced_run(
-        params, speed, protocol, given_state, start_angle
-    )
-    return SimulationResult(
-        times - protocol.transient_seconds,
-        channels,
-        speed,
-        params,
-        diagnostics,
-        final,
-        protocol,
-        start_angle=start_angle,
+        system, speed, protocol, chunk_seconds, progress, given_state, start_angle
     )
 
 
 @partial(jax.jit, static_argnames=("protocol",), inline=True)
-def _traced_run(params, speed, protocol: Protocol, given_state, start_angle):
-    """(sample times [s] from the start, channels, diagnostics, final state) of one run as one
-    program: inlined under an enclosing ``jit``, and compiled whole (never op by op) when
+def _traced_run(system, speed, protocol: Protocol, given_state, start_angle):
+    """(sample times [s] from the start, channels, diagnostics, final physical state) of one run
+    as one program: inlined under an enclosing ``jit``, and compiled whole (never op by op) when
     ``simulate`` is called under a bare ``vmap`` or ``jacfwd``."""
-    model = build_model(params, speed, start_angle)
+    model = build_model(system, speed, start_angle)
     y = (
-        given_state
+        _restrict(model, given_state)
         if protocol.initial_state == "given"
         else _initial(model, protocol.initial_state)
     )
@@ -523,7 +609,7 @@ def _traced_run(params, speed, protocol: Protocol, given_state, start_angle):
         "max_ball_load": jnp.max(diag["max_ball_load"]),
         "finite": jnp.all(diag["finite"]),
     }
-    return times, channels, diagnostics, states[-1]
+    return times, channels, diagnostics, _physical(model, states[-1:])[0]
 
 
 def _sample_times(protocol: Protocol, first_step, n, xp=jnp):
@@ -555,8 +641,34 @@ def _run_platform() -> str:
     return getattr(device, "platform", device) or jax.default_backend()
 
 
+def start_state(model: mc.MachineModel, initial_state, given_state=None):
+    """(the checked model state a run of ``model`` starts from, the supports' observations
+    there) (:func:`check_start`): ``initial_state`` "equilibrium", "rest" or "given" (then the
+    physical ``given_state``)."""
+    if initial_state == "given":
+        y = _restrict_jit(model, given_state)
+    else:
+        y = _initial_jit(model, initial_state)
+    return y, check_start(model, y, initial_state)
+
+
+def check_start(model: mc.MachineModel, y, mode: str) -> dict:
+    """Raise :class:`InvalidStart` unless the model state ``y`` is finite and every support can
+    start there (:meth:`jaxrotor.components.Support.start_problem`: a journal inside its
+    clearance); returns the supports' observations there."""
+    y = np.asarray(y)
+    seen = {k: np.asarray(v) for k, v in _observe_start_jit(model, y).items()}
+    for name, support in _named_supports(model.machine):
+        problem = support.start_problem(name, _own(seen, name), mode == "given")
+        if problem is not None:
+            raise InvalidStart(problem, y)
+    if not np.all(np.isfinite(y)):
+        raise InvalidStart("the static equilibrium solve did not converge (non-finite state)", y)
+    return seen
+
+
 def _simulate_chunked(
-    params,
+    system,
     speed,
     protocol: Protocol,
     chunk_seconds,
@@ -574,14 +686,13 @@ def _simulate_chunked(
 
     runtime.warn_if_slow_loops(total, _run_platform())
     report("setup", 0)
-    model = _build_model_jit(params, speed, start_angle)
-    y = given_state if p.initial_state == "given" else _initial_jit(model, p.initial_state)
-    _check_initial(params, y, p.initial_state)
-    y0 = np.asarray(y)
+    model = _build_model_jit(system, speed, start_angle)
+    machine = model.machine
+    y, seen_start = start_state(model, p.initial_state, given_state)
     chunk = max(round(chunk_seconds / (p.dt * p.steps_per_sample)), 1)
     steps_done = 0
     n_trans_samples = p.transient_steps // p.steps_per_sample
-    pieces, diags = [], []
+    pieces, largest = [], {}
     for phase, n_total, first in (
         ("transient", n_trans_samples, 0),
         ("record", p.n_samples, p.transient_steps),
@@ -594,78 +705,52 @@ def _simulate_chunked(
             # observe the whole chunk (one compilation), keep the samples asked for; sliced on
             # the host, since slicing a device array to a new length compiles a program
             channels, diag = _observe_jit(model, _sample_times(p, step0, chunk, np), states)
-            diag = {k: np.asarray(d)[:take] for k, d in diag.items()}
-            states, times = np.asarray(states)[:take], _sample_times(p, step0, take, np)
-            _check_chunk(params, speed, p, y, times, states, diag)
-            y = states[-1] if take < chunk else y_end
+            diag = _first(diag, take)
+            times = _sample_times(p, step0, take, np)
+            _check_chunk(model, speed, p, y, times, states, diag)
+            y = np.asarray(states)[take - 1] if take < chunk else y_end
             if phase == "record":
                 pieces.append((times, {k: np.asarray(c)[:take] for k, c in channels.items()}))
-                diags.append(diag)
+                for k, x in diag["seen"].items():
+                    largest[k] = max(largest.get(k, -np.inf), float(np.max(x)))
             done += take
             steps_done += take * p.steps_per_sample
             report(phase, steps_done)
     times = np.concatenate([np.asarray(t) for t, _ in pieces])
     channels = {k: np.concatenate([np.asarray(c[k]) for _, c in pieces]) for k in pieces[0][1]}
-    has_damper = params.damper.location != "none"
+    eps = [v for k, v in largest.items() if k.endswith("_eccentricity_ratio")]
+    loads = [v for k, v in largest.items() if k.endswith("_max_ball_load")]
     diagnostics = {
-        "max_eccentricity_ratio": float(max(np.max(d["eccentricity"]) for d in diags))
-        if has_damper
-        else None,
-        "max_ball_load": float(max(np.max(d["max_ball_load"]) for d in diags)),
+        "max_eccentricity_ratio": float(max(eps)) if eps else None,
+        "max_ball_load": float(max(loads)) if loads else 0.0,
         "finite": True,
     }
-    notes = plausibility_warnings(params, diagnostics, y0)
+    notes = plausibility_warnings(machine, seen_start, largest)
     for note in notes:
         warnings.warn(note, PlausibilityWarning, stacklevel=3)
     return SimulationResult(
         times - p.transient_seconds,
         channels,
         float(speed),
-        params,
+        system if isinstance(system, SystemParams) else None,
         diagnostics,
-        np.asarray(y),
+        np.asarray(_physical_jit(model, jnp.asarray(y)[None]))[0],
         p,
         tuple(notes),
         float(start_angle),
+        machine,
     )
 
 
-def _check_initial(params, y, mode):
-    """The start must be finite and inside the damper clearance."""
-    y = np.asarray(y)
-    loc = params.damper.location
-    if loc != "none":
-        c = float(params.damper.radial_clearance)
-        journal = y[rotor.JOURNAL]
-        eps = (
-            float(rotor.journal_eccentricity_ratio(params, y[: rotor.n_dof(params)]))
-            if np.all(np.isfinite(journal))
-            else float("inf")
-        )
-        if not eps < 1.0 and mode == "given":
-            raise InvalidStart(
-                f"the given initial state puts the damper journal at eps = {eps:.3f} >= 1, at or "
-                f"beyond the clearance c_s = {c:.3e} m",
-                y,
-            )
-        if not eps < 1.0:
-            raise InvalidStart(
-                f"no static equilibrium inside the damper clearance: the journal would sag to "
-                f"eps >= 1 (radial clearance c_s = {c:.3e} m, retainer stiffness k_a = "
-                f"{float(params.damper.retainer_stiffness):.3e} N/m). Increase "
-                "damper.radial_clearance "
-                f"or damper.retainer_stiffness, or centre the spring (jaxrotor.centre_damper)",
-                y,
-            )
-    if not np.all(np.isfinite(y)):
-        raise InvalidStart(
-            "the static equilibrium solve did not converge (non-finite state)",
-            y,
-        )
+def _first(tree, take: int):
+    """The first ``take`` samples of every array of ``tree``, on the host."""
+    return jax.tree.map(lambda d: np.asarray(d)[:take], tree)
 
 
-def _check_chunk(params, speed, protocol, y_before, times, states, diag):
-    """Raise :class:`SimulationDiverged` at the first bad sample of a chunk."""
+def _check_chunk(model: mc.MachineModel, speed, protocol, y_before, times, states, diag):
+    """Raise :class:`SimulationDiverged` at the first bad sample of a chunk (model states;
+    ``diag`` of :func:`_observe`, cut to the samples kept), naming the likely cause from each
+    support (:meth:`jaxrotor.components.Support.divergence_causes`)."""
     eps = np.asarray(diag["eccentricity"])
     loads = np.asarray(diag["max_ball_load"])
     finite = np.asarray(diag["finite"])
@@ -674,31 +759,21 @@ def _check_chunk(params, speed, protocol, y_before, times, states, diag):
         return
     i = int(np.argmax(bad))
     t_bad = float(times[i])
-    last_good = np.asarray(states[i - 1] if i > 0 else y_before)
-    n = rotor.n_dof(params)
-    names = rotor.coordinate_names(params)
-    state_txt = ", ".join(f"{nm}={last_good[k]:.3e} m" for k, nm in enumerate(names))
+    machine = model.machine
+    model_good = np.asarray(states[i - 1] if i > 0 else y_before)
+    last_good = np.asarray(_physical_jit(model, jnp.asarray(model_good)[None]))[0]
+    names = mc.coordinate_names(machine)
+    n = len(names)
+    units = channel_units(machine)
+    state_txt = ", ".join(f"{nm}={last_good[k]:.3e} {units[nm]}" for k, nm in enumerate(names))
+    seen = diag["seen"]
+    before = _observe_start_jit(model, jnp.asarray(model_good))
     causes = []
-    if params.damper.location != "none":
-        eps_good = float(rotor.journal_eccentricity_ratio(params, last_good[:n]))
-        ratio = float(sfd_model.squeeze_step_ratio(params.damper, eps_good, protocol.dt))
-        if eps[i] >= 1.0 or eps_good > 0.9:
-            causes.append(
-                f"the damper journal reached the clearance (eps = {eps_good:.3f} before, "
-                f"{eps[i]:.3f} at failure): the film model needs eps < 1"
-            )
-        if ratio > 1.0:
-            causes.append(
-                f"the RK4 step is too large for the damper's radial squeeze damping: "
-                f"dt*c_rr/m_s = {ratio:.2f} at eps = {eps_good:.3f} (explicit RK4 is stable below "
-                f"{sfd_model.RK4_STABILITY_LIMIT} and accurate well below 1); reduce dt or keep "
-                "the journal off the wall"
-            )
-    if not (loads[i] < MAX_PHYSICAL_BALL_LOAD):
-        causes.append(
-            f"a ball load of {loads[i]:.3g} N exceeds any physical value "
-            f"({MAX_PHYSICAL_BALL_LOAD:.0e} N): the contact is unstable at dt = "
-            f"{protocol.dt:g} s or the parameters are extreme"
+    for name, support in _named_supports(machine):
+        at_bad = {k: float(v[i]) for k, v in _own(seen, name).items()}
+        good = {k: float(v) for k, v in _own(before, name).items()}
+        causes += support.divergence_causes(
+            name, good, at_bad, protocol.dt, lambda node: node_mass(machine, node)
         )
     if not finite[i] and not causes:
         causes.append("the state became non-finite (NaN/inf); try a smaller dt")
@@ -706,7 +781,7 @@ def _check_chunk(params, speed, protocol, y_before, times, states, diag):
     raise SimulationDiverged(
         f"simulation diverged at t = {t_bad:.6f} s (speed {float(speed):g} rad/s, "
         f"transient included): {cause}. Last good state: {state_txt} "
-        f"(velocities {np.array2string(last_good[n:], precision=3)} m/s)",
+        f"(velocities {np.array2string(last_good[n:], precision=3)})",
         t_bad,
         last_good,
         cause,
