@@ -125,6 +125,8 @@ class Support:
       it is a linear bearing (API 684's undamped critical speed map);
     - :meth:`label` and :meth:`description`: its drawing's label and its line in a printed
       machine, with units;
+    - :meth:`with_model`: itself with other model choices (a contact law, a defect width, a
+      film model);
     - :meth:`start_problem`, :meth:`run_warnings` and :meth:`divergence_causes`: what a run's
       checks say of it, in words, from what it ``observe``-s (a journal at its clearance, a ball
       load past the raceway's static capacity, a step too long for its film).
@@ -182,6 +184,25 @@ class Support:
     def description(self, name_of) -> str:
         """One line, ``name_of(node)`` naming a node (or the ground)."""
         return f"{self.label()} at {', '.join(name_of(n) for n in self.nodes())}"
+
+    def with_model(self, choices: dict) -> tuple[Support, set]:
+        """(itself with the model choices it has replaced, the paths it replaced): ``choices``
+        maps a field path to a value, ``{"bearing.contact_law": "hertz", "defects.width": 1e-3,
+        "damper.film": "full"}``; a path whose first part this support lacks is left alone, and
+        a tuple part (its defects) has the field of each of its items replaced."""
+        out, used = self, set()
+        for path, value in choices.items():
+            head, field = path.split(".")
+            part = getattr(out, head, None)
+            if part is None or (isinstance(part, tuple) and not part):
+                continue
+            if isinstance(part, tuple):
+                new = tuple(dataclasses.replace(item, **{field: value}) for item in part)
+            else:
+                new = dataclasses.replace(part, **{field: value})
+            out = dataclasses.replace(out, **{head: new})  # pyright: ignore[reportArgumentType]
+            used.add(path)
+        return out, used
 
     def start_problem(self, name: str, seen: dict, given: bool) -> str | None:
         """Why a run cannot start where this support, named ``name``, observes ``seen`` (its

@@ -843,6 +843,18 @@ def linearize(
 _reduced_jit = jax.jit(reduced_matrices)
 
 
+def with_model(machine: Machine, choices: dict) -> tuple[Machine, set]:
+    """(the machine with each support's model choices replaced, the paths no support had):
+    ``choices`` as :meth:`jaxrotor.components.Support.with_model`'s, e.g.
+    ``{"bearing.contact_law": "hertz"}`` sets every ball bearing's contact law."""
+    supports, used = [], set()
+    for s in machine.supports:
+        new, took = s.with_model(choices)
+        supports.append(new)
+        used |= took
+    return dataclasses.replace(machine, supports=tuple(supports)), set(choices) - used
+
+
 def healthy(machine: Machine) -> Machine:
     """``machine`` with every defect's width 0 (each support's ``healthy``)."""
     return dataclasses.replace(machine, supports=tuple(s.healthy() for s in machine.supports))

@@ -242,15 +242,22 @@ def verdict(before: tuple[float, float], after: tuple[float, float]) -> str:
     return "undecided"
 
 
-def verify(machine: mc.Machine, designed: mc.Machine, speed: float, lines=DEFAULT_LINES) -> dict:
+def verify(
+    machine: mc.Machine,
+    designed: mc.Machine,
+    speed: float,
+    lines=DEFAULT_LINES,
+    signals: dict | None = None,
+) -> dict:
     """The design checked by concrete runs longer than the objective's: each machine from its
     static equilibrium with the settled transient (:func:`jaxrotor.settling.settled_over`) and
     a record that resolves the faulty bearing's lattice (:func:`jaxrotor.lattice
     .resolving_record`); the objective's lines fitted with their uncertainty by the lattice
     estimator in that bearing node's y, J and sigma_J (:func:`objective_with_uncertainty`) and
-    the :func:`verdict`."""
+    the :func:`verdict`. ``signals``: a dict that receives, for "before" and "after", (the
+    channel's name, its samples [m], the sample rate [Hz]), for the figures."""
     from . import lattice, settling
-    from .simulate import make_protocol
+    from .simulate import make_protocol, simulate
 
     reference = faulty_bearing(machine)
     bearing, kinds = reference.bearing, tuple(dict.fromkeys(d.kind for d in reference.defects))
@@ -260,12 +267,15 @@ def verify(machine: mc.Machine, designed: mc.Machine, speed: float, lines=DEFAUL
     parsed = [analysis.parse_line(label) for label in lines]
     freqs = [float(line.frequency(bearing, speed)) for line in parsed]
     band = lattice.band_for(freqs, record, protocol.sample_rate)
-    i = int(mc.layout(machine).translation(reference.node)[1])
+    channel = mc.coordinate_names(machine)[int(mc.layout(machine).translation(reference.node)[1])]
     out: dict = {"protocol": protocol.as_dict(), "transient": transient.as_dict()}
     for tag, m in (("before", machine), ("after", designed)):
-        run = mc.simulate(m, speed, protocol=protocol)
+        run = simulate(m, speed, protocol=protocol)
+        x = np.asarray(run.channels[channel])
+        if signals is not None:
+            signals[tag] = (channel, x, protocol.sample_rate)
         fit = lattice.fit_lattice(
-            run.states[:, i], run.time, bearing, speed, kinds, f_max=band, extra=parsed
+            x, np.asarray(run.absolute_time), bearing, speed, kinds, f_max=band, extra=parsed
         )
         found = {}
         for label, line in zip(lines, parsed, strict=True):

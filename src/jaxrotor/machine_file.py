@@ -206,6 +206,7 @@ _TOP = {
     "name",
     "gravity",
     "torsion",
+    "reduce_below_hz",
     "materials",
     "shaft",
     "disk",

@@ -134,15 +134,22 @@ def add_machine_flag(parser) -> None:
         type=Path,
         default=None,
         metavar="FILE",
-        help="a machine file (TOML, SI units; docs/machine.md) instead of the paper's machine; "
-        "the layout flags (--sfd, --contact-law, ...) then do not apply",
+        help="a machine file (TOML, SI units; docs/machine.md) instead of the paper's machine "
+        "(examples/machines/paper.toml); the flags that place the paper's parts (--sfd, "
+        "--n-balls, --defect) are then refused, the model flags (--contact-law, "
+        "--defect-width, --film, ...) edit the file's bearings and dampers",
     )
+
+
+def given_flags(args, flags) -> list[str]:
+    """Those of ``flags`` the command line gave (``--flag`` or ``--flag=...``)."""
+    return [f for f in flags if any(a == f or a.startswith(f + "=") for a in args.argv)]
 
 
 def refuse_beside_machine(args, flags, why: str) -> None:
     """UsageError naming each of ``flags`` the command line gave (``--flag`` or ``--flag=...``)
     beside ``--machine``: they describe the paper's machine, which the file replaces."""
-    given = [f for f in flags if any(a == f or a.startswith(f + "=") for a in args.argv)]
+    given = given_flags(args, flags)
     if given:
         raise UsageError(f"{', '.join(given)} with --machine: {why}")
 

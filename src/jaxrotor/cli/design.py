@@ -294,8 +294,10 @@ def run_machine(args: argparse.Namespace) -> int:
     best = min(result.history, key=lambda r: r["loss"])
     args.status.text = "the design finished; its verification runs were not"
     eprint("jaxrotor design: verifying by longer runs (settled transient, resolving record) ...")
-    check = md.verify(machine, result.params, speeds[0], labels)
+    signals: dict = {}
+    check = md.verify(machine, result.params, speeds[0], labels, signals=signals)
     before, after = check["before"], check["after"]
+    plot_machine_design(args.out, result, paths, check, signals, machine, speeds[0], labels)
     eprint(
         f"jaxrotor design: verified J {before['objective_m']:.4g} ± "
         f"{before['objective_uncertainty_m']:.2g} -> {after['objective_m']:.4g} ± "
@@ -323,9 +325,56 @@ def run_machine(args: argparse.Namespace) -> int:
     )
     print(
         f"jaxrotor design: J {result.initial_objective:.4g} -> {result.final_objective:.4g} m "
-        f"(verified: {check['verdict']}); wrote design.json in {args.out}"
+        f"(verified: {check['verdict']}); wrote design.json, convergence.png, before_after.png "
+        f"in {args.out}"
     )
     return 0
+
+
+def plot_machine_design(out: Path, result, paths, check, signals, machine, speed, labels):
+    """``convergence.png`` (J / J0 and each variable over the iterations) and
+    ``before_after.png`` (the verification runs' spectra of the faulty bearing node's y, the
+    objective's lines circled at their fitted amplitudes) of ``design --machine``."""
+    import numpy as np
+
+    from .. import analysis, plots
+    from .. import machine_design as md
+    from ..files import save_figure
+
+    fig, ax = plots.new_figure()
+    plots.plot_convergence(result.history, paths, ax=ax)
+    ax.set_title(f"design convergence - {machine.name}", fontsize=9)
+    fig.tight_layout()
+    save_figure(fig, out / "convergence.png")
+    bearing = md.faulty_bearing(machine).bearing
+    freqs = {lab: float(analysis.line_frequency(lab, bearing, speed)) for lab in labels}
+    colours = {"before": "0.55", "after": "C0"}
+    fig, ax = plots.new_figure(figsize=(10, 4.6))
+    for tag in ("before", "after"):
+        _, x, rate = signals[tag]
+        f, a = (np.asarray(v) for v in analysis.amplitude_spectrum(x, rate))
+        if tag == "before":  # a shaded area beneath: the after line never hides it
+            floor = float(np.max(a)) * 1e-5
+            ax.fill_between(f, np.maximum(a, floor), floor, color="0.85", lw=0)
+            ax.set_ylim(floor, 3 * float(np.max(a)))
+        ax.semilogy(f, a, lw=0.6 if tag == "before" else 0.8, label=tag, color=colours[tag])
+        for lab, fit in check[tag]["lines"].items():
+            ax.plot([freqs[lab]], [fit["amplitude_m"]], "o", mfc="none", color=colours[tag])
+    for lab, freq in freqs.items():
+        ax.axvline(freq, color="C3", lw=0.6, ls="--")
+        plots.label_line(ax, freq, lab)
+    ax.set_xlim(0, 2.5 * max(freqs.values()))
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"{signals['before'][0]} amplitude [m]")
+    ax.set_title(
+        f"{speed:g} rad/s, before and after the design ({check['verdict']}): re-simulated with "
+        "the settled transient;\ncircles: the objective's lines fitted at their exact "
+        "frequencies",
+        fontsize=9,
+    )
+    ax.legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    save_figure(fig, out / "before_after.png")
 
 
 def lattice_estimates(res, channel: str, params, speed: float, lines) -> dict:

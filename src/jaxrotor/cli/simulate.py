@@ -32,7 +32,6 @@ from ._common import (
     check_request,
     counting,
     damper_model_kwargs,
-    describe_defects,
     eprint,
     load_machine,
     non_negative,
@@ -133,7 +132,7 @@ def add_parser(sub, common) -> None:
     sim.set_defaults(run=run)
 
 
-def check_spectra(params, speed: float, protocol, record_seconds: float | None = None) -> None:
+def check_spectra(machine, speed: float, protocol, record_seconds: float | None = None) -> None:
     """The record and sample rate must carry the spectra that are reported: a record of at least
     2 shaft periods (lines f apart land 2 bins apart, which the Hann window resolves) and a
     sample rate above twice 3 f_i (the first three defect harmonics below the Nyquist frequency).
@@ -149,9 +148,9 @@ def check_spectra(params, speed: float, protocol, record_seconds: float | None =
             f"{speed:g} rad/s; allowed: >= {least:.4g} s (2 shaft periods, so that lines f apart "
             "are resolved)"
         )
-    label, line = resolved_line(params, speed)
+    label, line = resolved_line(machine, speed)
     label = "3 f_i" if label == "3f_i" else label
-    if protocol.sample_rate <= 2 * line:
+    if line > 0 and protocol.sample_rate <= 2 * line:
         raise UsageError(
             f"--sample-rate = {protocol.sample_rate:g} Hz at {speed:g} rad/s puts {label} "
             f"({line:.4g} Hz) above the Nyquist frequency; allowed: > {2 * line:.4g} Hz"
@@ -181,39 +180,97 @@ def peak_rows(peaks) -> list[dict]:
     ]
 
 
-def peak_table(channels: dict, time, sample_rate: float, bearing, speed: float, defects) -> dict:
-    """The labelled largest spectral lines of the disk and of each station with a defect
-    (summary.json's ``peaks``): each labelled line measured at its exact frequency
-    (:func:`jaxrotor.analysis.line_peaks`), named from the line families of the ``defects``
-    (:func:`jaxrotor.all_defects` of the run's parameters)."""
-    from .. import analysis
+PEAKS_NOTE = (
+    "peaks of the Hann-windowed amplitude spectrum, named n f_i +- m f, k Nf_cage +- m f, "
+    "b f_b +- c f_cage (the families of the run's defect kinds) when a line "
+    "lies within 1.5 bins (bin = 1/record); a named line's frequency and amplitude are then "
+    "those of the line itself, from the least-squares fit of the defect's whole lattice of "
+    "lines at their exact frequencies (jaxrotor.lattice), with its one-sigma uncertainty "
+    "[m] (residual, conditioning and the lattice orders); label null = off the grid (bin "
+    "maximum, no uncertainty)"
+)
 
-    kinds = tuple(dict.fromkeys(d.kind for d in defects))
-    stations = {f"station_{d.bearing.lower()}_y" for d in defects}
+
+def peak_channels(machine) -> dict:
+    """{channel: (the ball bearing whose lines name its peaks, their defect kinds)}: the y of
+    each unbalanced disk or mass (named from the reference bearing,
+    :func:`jaxrotor.machine.reference_bearing`, with every defective bearing's kinds), then the
+    y of the node of each defective ball bearing (named from that bearing and its kinds)."""
+    from .. import machine as mc
+
+    reference, kinds = mc.reference_bearing(machine)
+    if reference is None:
+        return {}
+    names, lay = mc.coordinate_names(machine), mc.layout(machine)
+    y_of = lambda node: names[int(lay.translation(node)[1])]
+    faulty = [s for s in machine.supports if s.defect_kinds()]
+    every = tuple(dict.fromkeys(k for s in faulty for k in s.defect_kinds())) or kinds
     out = {}
-    for channel in PEAK_CHANNELS:
-        if channel not in channels or (channel.startswith("station") and channel not in stations):
-            continue
-        out[channel] = peak_rows(
-            analysis.line_peaks(channels[channel], time, sample_rate, bearing, speed, kinds=kinds)
-        )
-    out["note"] = (
-        "peaks of the Hann-windowed amplitude spectrum, named n f_i +- m f, k Nf_cage +- m f, "
-        "b f_b +- c f_cage (the families of the run's defect kinds) when a line "
-        "lies within 1.5 bins (bin = 1/record); a named line's frequency and amplitude are then "
-        "those of the line itself, from the least-squares fit of the defect's whole lattice of "
-        "lines at their exact frequencies (jaxrotor.lattice), with its one-sigma uncertainty "
-        "[m] (residual, conditioning and the lattice orders); label null = off the grid (bin "
-        "maximum, no uncertainty)"
-    )
+    for body in (*machine.disks, *machine.masses):
+        if float(body.unbalance) > 0:
+            out.setdefault(y_of(body.node), (reference, every))
+    for support in faulty:
+        out.setdefault(y_of(support.inner_node()), (support, support.defect_kinds()))
     return out
 
 
-def frequencies_table(bearing, speed: float) -> dict:
-    """summary.json's ``characteristic_frequencies_hz``: the values and what each name means."""
-    from .. import analysis
+def machine_channel(machine, requested: str) -> str:
+    """The coordinate a ``--channel`` names on a machine: the flag's default (the paper's
+    ``disk_y``) becomes the first channel of :func:`peak_channels` where the machine has no
+    such coordinate; another name must be one of the machine's (UsageError otherwise)."""
+    from .. import machine as mc
 
-    return {**analysis.fault_frequencies(bearing, speed), "names": analysis.FREQUENCY_NAMES}
+    names = mc.coordinate_names(machine)
+    if requested == "disk_y" and requested not in names:
+        requested = next(iter(peak_channels(machine)), names[1])
+    if requested not in names:
+        raise UsageError(f"--channel = {requested!r}; allowed: {', '.join(names)}")
+    return requested
+
+
+def peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
+    """summary.json's ``peaks``: the labelled largest spectral lines of each channel of
+    :func:`peak_channels`, each labelled line measured at its exact frequency
+    (:func:`jaxrotor.analysis.line_peaks`), named from that channel's bearing and defect kinds
+    (``bearing``: the support's name)."""
+    from .. import analysis
+    from .. import machine as mc
+
+    named = dict(zip(mc.nonlinear_supports(machine), mc.support_names(machine), strict=True))
+    out: dict = {}
+    for channel, (support, kinds) in peak_channels(machine).items():
+        found = analysis.line_peaks(
+            channels[channel], time, sample_rate, support.bearing, speed, kinds=kinds
+        )
+        out[channel] = peak_rows(found)
+        out.setdefault("bearing", {})[channel] = named.get(support, "")
+    if not out:
+        return {"note": "no ball bearing: no fault lines to name"}
+    out["note"] = PEAKS_NOTE
+    return out
+
+
+def frequencies_table(machine, speed: float) -> dict:
+    """summary.json's ``characteristic_frequencies_hz``: the reference bearing's
+    (:func:`jaxrotor.machine.reference_bearing`) values and what each name means, with every
+    ball bearing's under ``by_bearing`` (the field's BPFO, BPFI, BSF and FTF of each)."""
+    from .. import analysis
+    from .. import machine as mc
+
+    reference, _ = mc.reference_bearing(machine)
+    if reference is None:
+        return {"note": "no ball bearing"}
+    rolling = [
+        (name, s)
+        for name, s in zip(mc.support_names(machine), mc.nonlinear_supports(machine), strict=True)
+        if s.defect_kinds() is not None
+    ]
+    return {
+        **analysis.fault_frequencies(reference.bearing, speed),
+        "names": analysis.FREQUENCY_NAMES,
+        "bearing": next(name for name, s in rolling if s is reference),
+        "by_bearing": {name: analysis.fault_frequencies(s.bearing, speed) for name, s in rolling},
+    }
 
 
 def protocol_from_args(args, system, bearing, kinds=("inner",)):
@@ -239,141 +296,10 @@ def default_out() -> Path:
     return Path("results") / _dt.datetime.now().strftime("simulate-%Y%m%d-%H%M%S")
 
 
-def reference_bearing(machine):
-    """(the ball bearing whose lines name the peaks, its defect kinds): the first defective one,
-    else the first; (None, ()) without a ball bearing."""
-    from .. import machine as mc
-
-    return mc.reference_bearing(machine)
-
-
-def machine_peak_channels(machine) -> list[str]:
-    """The channels whose peaks a machine run reports: the y of each unbalanced disk or mass,
-    then of each node that carries a defective ball bearing (each once)."""
-    from .. import machine as mc
-
-    names = mc.coordinate_names(machine)
-    lay = mc.layout(machine)
-    y_of = lambda node: names[int(lay.translation(node)[1])]
-    faulty = [s for s in machine.supports if s.defect_kinds()]
-    wanted = [y_of(d.node) for d in (*machine.disks, *machine.masses) if float(d.unbalance) > 0]
-    wanted += [y_of(s.node) for s in faulty]
-    return list(dict.fromkeys(wanted))
-
-
-def machine_channel(machine, requested: str) -> str:
-    """The coordinate a ``--channel`` names on a machine: the flag's default (the paper's
-    ``disk_y``) becomes the first channel of :func:`machine_peak_channels` where the machine has
-    no such coordinate; another name must be one of the machine's (UsageError otherwise)."""
-    from .. import machine as mc
-    from ._common import UsageError
-
-    names = mc.coordinate_names(machine)
-    if requested == "disk_y" and requested not in names:
-        requested = (machine_peak_channels(machine) or [names[1]])[0]
-    if requested not in names:
-        raise UsageError(f"--channel = {requested!r}; allowed: {', '.join(names)}")
-    return requested
-
-
-def machine_peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
-    """summary.json's ``peaks`` of a machine run: the labelled largest lines of the y of each
-    unbalanced disk or mass and of each node that carries a defective ball bearing, named from
-    that bearing's geometry and defect kinds (:func:`jaxrotor.analysis.line_peaks`)."""
-    from .. import analysis
-
-    reference, kinds = reference_bearing(machine)
-    if reference is None:
-        return {"note": "no ball bearing: no fault lines to name"}
-    out = {}
-    for channel in machine_peak_channels(machine):
-        out[channel] = peak_rows(
-            analysis.line_peaks(
-                channels[channel], time, sample_rate, reference.bearing, speed, kinds=kinds
-            )
-        )
-    out["note"] = (
-        "as jaxrotor simulate's peaks, named from the defective bearing's geometry "
-        f"(node {reference.node})"
-    )
-    return out
-
-
-def run_machine(args: argparse.Namespace) -> int:
-    """``simulate --machine FILE``: the machine's nonlinear response at --speed (RK4, the
-    protocol flags as for the paper's machine), written as result.npz and summary.json."""
-    import numpy as np
-
+def paper_from_args(args):
+    """The paper's parameters the flags ask for (validated), centred at --speed with
+    --centre-damper."""
     import jaxrotor
-    from jaxrotor import machine as mc
-
-    from ..files import save_npz, write_json
-
-    machine = load_machine(args)
-    reference, kinds = reference_bearing(machine)
-    bearing = None if reference is None else reference.bearing
-    if bearing is None and args.record is None:
-        args.record = PROTOCOL.record_seconds  # no ball bearing: no lattice to resolve
-    protocol = protocol_from_args(args, machine, bearing, kinds)
-    check_request(protocol, 4 * len(mc.coordinate_names(machine)))
-    out = args.out or default_out()
-    args.out_folder = OutputFolder(out)
-    steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
-    if not args.quiet:
-        eprint(
-            f"jaxrotor simulate: {machine.name} ({args.machine}), {args.speed:g} rad/s, "
-            f"{steps:.3g} RK4 "
-            f"steps of {protocol.dt:g} s (one compiled run: no progress lines)"
-        )
-    start = time.perf_counter()
-    n = mc.layout(machine).n_dof
-    run = mc.simulate(
-        machine,
-        args.speed,
-        protocol=protocol,
-        initial_state=np.zeros(2 * n) if args.initial_state == "rest" else "equilibrium",
-    )
-    wall = time.perf_counter() - start
-    channels = {name: run.states[:, i] for i, name in enumerate(run.coordinates)}
-    channels.update({f"{name}_v": run.states[:, n + i] for i, name in enumerate(run.coordinates)})
-    record_time = run.time - protocol.transient_seconds
-    summary = {
-        "command": "jaxrotor " + " ".join(args.argv),
-        "created": _dt.datetime.now().isoformat(timespec="seconds"),
-        "machine": {"name": machine.name, "file": str(args.machine)},
-        "speed": speed_entry(args.speed),
-        "parameters": jaxrotor.describe(machine),
-        "protocol": protocol.as_dict() | {"transient": args.transient_used.as_dict()},
-        "channels": {
-            name: {
-                "unit": "rad" if "theta" in name else "m",
-                "rms": float(np.sqrt(np.mean(x**2))),
-                "mean": float(np.mean(x)),
-                "peak_to_peak": float(np.ptp(x)),
-            }
-            for name, x in channels.items()
-            if not name.endswith("_v")
-        },
-        "peaks": machine_peak_table(machine, channels, run.time, protocol.sample_rate, args.speed),
-        "run": {"wall_seconds": wall, "rk4_steps": steps, "jaxrotor": jaxrotor.__version__},
-    }
-    arrays = {"time": record_time, **channels}
-    save_npz(out / "result.npz", **arrays, summary_json=json.dumps(summary))
-    write_json(out / "summary.json", summary, indent=2)
-    print(f"jaxrotor simulate: wrote result.npz, summary.json in {out} ({wall:.1f} s)")
-    return 0
-
-
-def run(args: argparse.Namespace) -> int:
-    import jax
-    import numpy as np
-
-    import jaxrotor
-
-    from ..files import save_npz, write_json
-
-    if args.machine is not None:
-        return run_machine(args)
 
     params = jaxrotor.paper_parameters(
         sfd_location=args.sfd,
@@ -388,24 +314,98 @@ def run(args: argparse.Namespace) -> int:
     jaxrotor.validate(params)
     if args.centre_damper:
         params = jaxrotor.centre_damper(params, args.speed)
-    from ..params import defect_kinds
+    return params
 
-    protocol = protocol_from_args(args, params, params.bearing, defect_kinds(params))
-    jaxrotor.check_resolution(params, args.speed, protocol.dt)
-    check_spectra(params, args.speed, protocol, args.record_used)
-    check_request(protocol, 4 * len(jaxrotor.rotor.coordinate_names(params)) + 8)
+
+# the flags that place the paper's parts: a machine file says where its own are
+PAPER_LAYOUT_FLAGS = ("--sfd", "--n-balls", "--defect", "--centre-damper")
+# the model flags a machine file's supports take: (flag, field path, what the machine needs)
+MODEL_FLAGS = (
+    ("--contact-law", "bearing.contact_law", "contact_law", "a ball bearing"),
+    ("--ehl-table", "bearing.ehl_table", "ehl_table", "a ball bearing"),
+    ("--defect-profile", "defects.profile", "defect_profile", "a defect"),
+    ("--defect-width", "defects.width", "defect_width", "a defect"),
+    ("--film", "damper.film", "film", "a damper"),
+    ("--fluid-inertia", "damper.inertia", "fluid_inertia", "a damper"),
+    ("--end-seal", "damper.end_seal", "end_seal", "a damper"),
+)
+
+
+def machine_from_args(args):
+    """(the machine the command runs, the paper's parameters it was built from or None):
+    without --machine the paper's rig (:func:`jaxrotor.machines.paper`, which is
+    examples/machines/paper.toml) with the flags; with it the file, the model flags given on
+    the command line applied to every support that has the part (UsageError where none has)
+    and the paper's layout flags refused."""
+    from .. import machine as mc
+    from .. import machines
+    from ._common import given_flags, refuse_beside_machine
+
+    if args.machine is None:
+        params = paper_from_args(args)
+        return machines.paper(params), params
+    refuse_beside_machine(
+        args,
+        PAPER_LAYOUT_FLAGS,
+        "they place the paper's damper, balls and defects; a machine file places its own "
+        "(docs/machine.md: [[damper]], [[bearing]], [[bearing.defect]], spring_preload)",
+    )
+    machine = load_machine(args)
+    wanted = {
+        path: (flag, need, getattr(args, attr))
+        for flag, path, attr, need in MODEL_FLAGS
+        if flag in given_flags(args, [f for f, *_ in MODEL_FLAGS])
+    }
+    machine, missing = mc.with_model(machine, {p: v for p, (_, _, v) in wanted.items()})
+    for path in sorted(missing):
+        flag, need, _ = wanted[path]
+        raise UsageError(f"{flag} with --machine {args.machine}: the machine has no {need}")
+    mc.validate(machine)
+    return machine, None
+
+
+def describe_machine_defects(machine) -> str:
+    """'inner@bearing_b 1 mm' or 'healthy': the defects of a machine, in words, for titles."""
+    from .. import machine as mc
+
+    named = zip(mc.support_names(machine), mc.nonlinear_supports(machine), strict=True)
+    words = [
+        f"{d.kind}@{name} {float(d.width) * 1e3:g} mm"
+        for name, s in named
+        for d in getattr(s, "defects", ())
+    ]
+    return " + ".join(words) or "healthy"
+
+
+def run(args: argparse.Namespace) -> int:
+    import jax
+    import numpy as np
+
+    import jaxrotor
+    from jaxrotor import machine as mc
+
+    from ..files import save_npz, write_json
+    from ..simulate import channel_units
+
+    machine, params = machine_from_args(args)
+    reference, kinds = mc.reference_bearing(machine)
+    bearing = None if reference is None else reference.bearing
+    if bearing is None and args.record is None:
+        args.record = PROTOCOL.record_seconds  # no ball bearing: no lattice to resolve
+    protocol = protocol_from_args(args, machine, bearing, kinds)
+    jaxrotor.check_resolution(machine, args.speed, protocol.dt)
+    check_spectra(machine, args.speed, protocol, args.record_used)
+    units = channel_units(machine)
+    check_request(protocol, len(units) + 2 * len(mc.coordinate_names(machine)))
     out = args.out or default_out()
     args.out_folder = OutputFolder(out)
     steps = protocol.transient_steps + protocol.n_samples * protocol.steps_per_sample
+    tag = run_tag(machine, args.speed)
     if not args.quiet:
-        eprint(
-            f"jaxrotor simulate: {args.speed:g} rad/s, defect {describe_defects(params)}, "
-            f"SFD {args.sfd}, "
-            f"{steps:.3g} RK4 steps of {protocol.dt:g} s"
-        )
+        eprint(f"jaxrotor simulate: {tag}, {steps:.3g} RK4 steps of {protocol.dt:g} s")
     start = time.perf_counter()
     result = jaxrotor.simulate(
-        params,
+        machine,
         args.speed,
         protocol=protocol,
         progress=ProgressPrinter(args.status, quiet=args.quiet),
@@ -417,20 +417,21 @@ def run(args: argparse.Namespace) -> int:
     summary = {
         "command": "jaxrotor " + " ".join(args.argv),
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
+        "machine": {
+            "name": machine.name,
+            "file": None if args.machine is None else str(args.machine),
+            "defects": describe_machine_defects(machine),
+        },
         "speed": speed_entry(args.speed),
-        "parameters": jaxrotor.describe(params),
+        "parameters": jaxrotor.describe(machine),
+        **({} if params is None else {"paper_parameters": jaxrotor.describe(params)}),
         "protocol": protocol.as_dict() | {"transient": args.transient_used.as_dict()},
-        "characteristic_frequencies_hz": frequencies_table(params.bearing, args.speed),
+        "characteristic_frequencies_hz": frequencies_table(machine, args.speed),
         "diagnostics": result.diagnostics,
         "warnings": list(result.warnings),
         "channels": result.summary(),
         "peaks": peak_table(
-            result.channels,
-            result.absolute_time,
-            result.sample_rate,
-            params.bearing,
-            args.speed,
-            jaxrotor.params.all_defects(params),
+            machine, result.channels, result.absolute_time, result.sample_rate, args.speed
         ),
         "run": {
             "wall_seconds": wall,
@@ -449,15 +450,15 @@ def run(args: argparse.Namespace) -> int:
     save_npz(out / "result.npz", **arrays, summary_json=json.dumps(summary))
     write_json(out / "summary.json", summary, indent=2)
     written = ["result.npz", "summary.json"]
-    if args.plot:
+    if args.plot and reference is not None:
         healthy = None
         if args.healthy_overlay:
             args.status.text = "the run finished; simulating the healthy bearing for the overlay"
-            healthy = jaxrotor.simulate(
-                jaxrotor.params.healthy(params), args.speed, protocol=protocol
-            )
-        plot_run(result, params, args.speed, out, healthy)
+            healthy = jaxrotor.simulate(mc.healthy(machine), args.speed, protocol=protocol)
+        plot_run(result, machine, args.speed, out, healthy)
         written += ["spectrum.png", "time_frequency.png", "orbit.png"]
+    elif args.plot:
+        eprint("jaxrotor simulate: no ball bearing, so no fault lines: no plots written")
     print(
         f"jaxrotor simulate: wrote {', '.join(written)} in {out} ({wall:.1f} s, "
         f"{1e6 * wall / max(steps, 1):.1f} us/step)"
@@ -465,28 +466,57 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def plot_run(result, params, speed, out: Path, healthy=None) -> None:
+def run_tag(machine, speed: float) -> str:
+    """'100 rad/s, inner@bearing_b 1 mm, paper (SFD none)': a run in words, for titles."""
+    return f"{speed:g} rad/s, {describe_machine_defects(machine)}, {machine.name}"
+
+
+def orbit_bodies(machine) -> list[tuple[str, str]]:
+    """(coordinate prefix, words) of the orbits a run draws: each unbalanced disk or mass, then
+    the node each nonlinear support carries (a bearing's shaft node, a damper's journal), each
+    once, at most four."""
+    from .. import machine as mc
+
+    nodes = mc.node_names(machine)
+    carried = dict(
+        zip(
+            (s.inner_node() for s in mc.nonlinear_supports(machine)),
+            mc.support_names(machine),
+            strict=True,
+        )
+    )
+    wanted = [b.node for b in (*machine.disks, *machine.masses) if float(b.unbalance) > 0]
+    wanted += list(carried)
+    words = lambda n: (
+        nodes[n].replace("_", " ")
+        + (f" ({carried[n]})" if n in carried and carried[n] not in nodes[n] else "")
+    )
+    return [(nodes[n], words(n)) for n in dict.fromkeys(wanted)][:4]
+
+
+def plot_run(result, machine, speed, out: Path, healthy=None) -> None:
     """``spectrum.png`` (log amplitude, n f_i cursors and sidebands, the fault band shaded, the
     healthy run beneath if given), ``time_frequency.png`` (a long window beside a few-ms window
-    that resolves the impacts) and ``orbit.png`` (disk, stations, journal). Atomic writes."""
+    that resolves the impacts) and ``orbit.png`` (each unbalanced body and supported node) of
+    the first channel of :func:`peak_channels`, named from its bearing. Atomic writes."""
     import numpy as np
 
     from .. import analysis, plots
     from ..files import save_figure
-    from ..params import defect_kinds
 
-    fr = analysis.fault_frequencies(params.bearing, speed)
-    kinds = defect_kinds(params)
-    base = plots.fault_base_frequency(params.bearing, speed, kinds)
-    x = np.asarray(result.channels["disk_y"])
+    channel, (support, kinds) = next(iter(peak_channels(machine).items()))
+    bearing = support.bearing
+    fr = analysis.fault_frequencies(bearing, speed)
+    base = plots.fault_base_frequency(bearing, speed, kinds)
+    x = np.asarray(result.channels[channel])
     f, a = analysis.amplitude_spectrum(x, result.sample_rate)
     t = np.asarray(result.absolute_time)
-    peaks = analysis.line_peaks(x, t, result.sample_rate, params.bearing, speed, kinds=kinds)
-    tag = f"{speed:g} rad/s, {describe_defects(params)}, SFD {params.damper.location}"
+    peaks = analysis.line_peaks(x, t, result.sample_rate, bearing, speed, kinds=kinds)
+    tag = run_tag(machine, speed)
     reference = None
     if healthy is not None:
         hf, ha = analysis.amplitude_spectrum(
-            np.asarray(healthy.channels["disk_y"]), result.sample_rate
+            np.asarray(healthy.channels[channel]), result.sample_rate
         )
         reference = (hf, ha, "healthy bearings (L = 0)")
     f_max = min(14 * base, float(f[-1]))
@@ -497,12 +527,12 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
         peaks,
         ax=ax,
         f_max=f_max,
-        title=f"disk vertical displacement - {tag}",
+        title=f"{channel.replace('_', ' ')} displacement - {tag}",
         log=True,
-        cursors=plots.fault_cursors(params.bearing, speed, kinds=kinds),
+        cursors=plots.fault_cursors(bearing, speed, kinds=kinds),
         reference=reference,
         band=(0.5 * base, min(4.5 * base, f_max)),
-        channel="disk_y",
+        channel=channel,
     )
     fig.tight_layout()
     save_figure(fig, out / "spectrum.png")
@@ -517,7 +547,7 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
     fig, axes = plots.new_figure(1, 2, figsize=(13, 4.8))
     f_top = min(2000.0, 0.5 * result.sample_rate)
     plots.plot_time_frequency(
-        long, ax=axes[0], f_max=20 * fr["f"], title=f"the lines: disk_y, {tag}", log=True
+        long, ax=axes[0], f_max=20 * fr["f"], title=f"the lines: {channel}, {tag}", log=True
     )
     loaded = (
         f";\nthe inner-race defect meets the load zone once a revolution "
@@ -535,9 +565,7 @@ def plot_run(result, params, speed, out: Path, healthy=None) -> None:
     )
     fig.tight_layout()
     save_figure(fig, out / "time_frequency.png")
-    bodies = [("disk", "disk"), ("station_a", "station A"), ("station_b", "station B")]
-    if params.damper.location != "none":
-        bodies.append(("journal", "damper journal"))
+    bodies = orbit_bodies(machine)
     fig, axes = plots.new_figure(1, len(bodies), figsize=(4.2 * len(bodies), 4.2), squeeze=False)
     for ax, (name, words) in zip(axes[0], bodies, strict=True):
         cx, cy = result.channels[f"{name}_x"], result.channels[f"{name}_y"]

@@ -170,6 +170,7 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
     form), writing each as its batch finishes, then the waterfalls."""
     import jaxrotor
 
+    from .. import machines
     from ..files import remove_stray_temporaries, save_npz, write_json
     from ..simulate import channel_summary
     from ..sweeps import Case, sample_times
@@ -228,18 +229,19 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
                     "error": error,
                     "diagnostics": diag,
                     "protocol": protocol.as_dict() | {"transient": args.transient_used.as_dict()},
-                    "characteristic_frequencies_hz": frequencies_table(params.bearing, case.speed),
+                    "characteristic_frequencies_hz": frequencies_table(
+                        machines.paper(params), case.speed
+                    ),
                     "parameters": jaxrotor.describe(case_params),
                 }
                 if channels is not None:
                     meta["channels"] = channel_summary(channels)
                     meta["peaks"] = peak_table(
+                        machines.paper(case_params),
                         channels,
                         protocol.transient_seconds + times,  # the time since the start
                         protocol.sample_rate,
-                        params.bearing,
                         case.speed,
-                        jaxrotor.all_defects(params),
                     )
                     save_npz(stem(loc, case, ".npz"), time=times, **channels)
                 write_json(stem(loc, case, ".json"), meta)  # last: it marks the case done
@@ -370,7 +372,7 @@ def _machine_plan(args):
 
     from ..sweeps import sweep_protocol
     from ._common import load_machine, record_from_args, refuse_beside_machine, transient_from_args
-    from .simulate import machine_channel, reference_bearing
+    from .simulate import machine_channel
 
     refuse_beside_machine(
         args,
@@ -382,7 +384,7 @@ def _machine_plan(args):
     speeds = number_list(args.speeds, "--speeds")
     if any(not w > 0 for w in speeds):
         raise UsageError(f"--speeds = {args.speeds!r}: allowed: speeds > 0 rad/s")
-    reference, kinds = reference_bearing(machine)
+    reference, kinds = mc.reference_bearing(machine)
     args.transient_used = transient_from_args(args, machine, speeds)
     if reference is None and args.record is None:
         args.record = jaxrotor.choices.PROTOCOL.record_seconds  # no lattice to resolve
@@ -414,7 +416,7 @@ def run_machine(args: argparse.Namespace) -> int:
 
     from ..files import remove_stray_temporaries, save_npz, write_json
     from ..sweeps import Case, parallel_map, sample_times
-    from .simulate import frequencies_table, machine_peak_table, speed_entry
+    from .simulate import frequencies_table, peak_table, speed_entry
 
     machine, speeds, proto, channel, reference, _ = _machine_plan(args)
     args.out_folder = OutputFolder(args.out)
@@ -464,9 +466,9 @@ def run_machine(args: argparse.Namespace) -> int:
             "created": _dt.datetime.now().isoformat(timespec="seconds"),
         }  # fmt: skip
         if reference is not None:
-            meta["characteristic_frequencies_hz"] = frequencies_table(reference.bearing, speed)
+            meta["characteristic_frequencies_hz"] = frequencies_table(machine, speed)
         if ok:
-            peaks = machine_peak_table(machine, channels, run.time, proto.sample_rate, speed)
+            peaks = peak_table(machine, channels, run.time, proto.sample_rate, speed)
             meta["peaks"] = peaks
             save_npz(stem(speed, ".npz"), time=times, **channels)
         write_json(stem(speed, ".json"), meta)  # last: it marks the case done

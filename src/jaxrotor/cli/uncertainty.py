@@ -76,9 +76,10 @@ def parse_vary(text: str) -> dict:
 def _machine_system(args):
     """(machine, channel, bearing) of ``uncertainty --machine``; the paper's layout flags are
     refused beside a machine file, and --vary must name the machine's own leaves."""
+    from .. import machine as mc
     from ..params import leaf_paths
     from ._common import load_machine, refuse_beside_machine
-    from .simulate import machine_channel, reference_bearing
+    from .simulate import machine_channel
 
     refuse_beside_machine(
         args,
@@ -91,7 +92,7 @@ def _machine_system(args):
             "--vary with --machine: name the machine's leaves (PATH=LOW:HIGH), among: "
             + ", ".join(leaf_paths(machine))
         )
-    reference, _ = reference_bearing(machine)
+    reference, _ = mc.reference_bearing(machine)
     if reference is None:
         raise UsageError("--machine: the machine has no ball bearing to name the lines by")
     return machine, machine_channel(machine, args.channel), reference.bearing
