@@ -51,8 +51,14 @@ def test_simulate_writes_result_and_summary(tmp_path):
     ):
         assert name in data.files
     assert len(data["time"]) == 5000 and np.all(np.isfinite(data["disk_y"]))
-    # every parameter with its unit and source
-    params = summary["parameters"]
+    # every parameter with its unit and source: the paper's, and the machine made of them
+    assert summary["machine"] == {
+        "name": "paper (SFD B)",
+        "file": None,
+        "defects": "inner@bearing_b 1 mm",
+    }
+    assert summary["parameters"]["supports.2.damper.radial_clearance"]["unit"] == "m"
+    params = summary["paper_parameters"]
     assert params["damper.location"]["value"] == "B"
     assert params["defect.width"] == {
         "value": 1e-3,
@@ -98,8 +104,10 @@ def test_simulate_writes_plots_by_default_and_honest_fields(tmp_path, capsys):
     assert any(p["label"] and "f_i" in p["label"] for p in peaks)
     # one vocabulary: the line grammar's symbols name the characteristic frequencies
     freqs = summary["characteristic_frequencies_hz"]
-    assert set(freqs) == {"f", "f_cage", "f_i", "Nf_cage", "f_b", "names"}
-    assert set(freqs["names"]) == set(freqs) - {"names"}
+    lines = {"f", "f_cage", "f_i", "Nf_cage", "f_b"}
+    assert set(freqs) == lines | {"names", "bearing", "by_bearing"}
+    assert set(freqs["names"]) == lines and freqs["bearing"] == "bearing_b"
+    assert set(freqs["by_bearing"]) == {"bearing_a", "bearing_b"}
     labels = {p["label"] for p in peaks if p["label"]}
     assert all(analysis.parse_line(lab) for lab in labels)  # every label parses in that grammar
     # honest fields: no damper, no eccentricity; booleans are JSON booleans

@@ -286,7 +286,7 @@ def test_cli_defect_flags(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     named = [pk for pk in summary["peaks"]["disk_y"] if pk["label"]]
     assert analysis.parse_line(named[0]["label"]).k > 0  # a BPFO line
-    assert summary["parameters"]["defect.kind"]["value"] == "outer"
+    assert summary["paper_parameters"]["defect.kind"]["value"] == "outer"
     assert "station_a_y" not in summary["peaks"]
     code = cli.main([*argv[:1], "--defect", "rim@B", "--out", str(tmp_path / "x")])
     err = capsys.readouterr().err

@@ -498,7 +498,7 @@ def test_a_diverging_machine_run_is_an_error_naming_its_time_not_nans(tmp_path, 
     args = ["simulate", "--machine", str(machine), "--speed", "1500", "--record", "0.02"]
     assert cli.main([*args, "--transient-seconds", "0.01", "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert "diverged by t =" in err[-1] and "nothing written" in err[-1]
+    assert "diverged at t =" in err[-1] and "nothing written" in err[-1]
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -611,6 +611,8 @@ retainer_stiffness = 5.0e6
             {k: (v["amplitude_m"], v["uncertainty_m"]) for k, v in lines.items()}
         )
         assert check[tag]["objective_m"] == j and check[tag]["objective_uncertainty_m"] == sigma
+    for figure in ("convergence.png", "before_after.png"):
+        assert (out / figure).stat().st_size > 10_000
     capsys.readouterr()
 
 
