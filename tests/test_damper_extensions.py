@@ -122,12 +122,13 @@ def test_a_run_with_fluid_inertia_and_seals():
     }
     assert abs(rms["wet"] / rms["base"] - 1) < 0.05, rms
     assert rms["sealed"] < rms["base"], rms
-    model = jaxrotor.build_model(jaxrotor.replace(p, "damper.inertia", True), 100.0)
+    inertial = jaxrotor.replace(p, "damper.inertia", True)
+    model = jaxrotor.build_model(inertial, 100.0)
     q = jnp.asarray(wet.final_state[:8])
     v = jnp.asarray(wet.final_state[8:])
-    acc = np.asarray(jaxrotor.rotor.accelerations(model, 0.0, q, v))
-    f = np.asarray(jaxrotor.rotor.generalized_forces(model, 0.0, q, v))
-    m = np.asarray(sfd_model.added_mass(model.params.damper, q[6], q[7], v[6], v[7]))
+    acc = np.asarray(jaxrotor.machine.accelerations(model, 0.0, q, v))
+    f = np.asarray(jaxrotor.machine.generalized_forces(model, 0.0, q, v))
+    m = np.asarray(sfd_model.added_mass(inertial.damper, q[6], q[7], v[6], v[7]))
     np.testing.assert_allclose(
         (p.damper.journal_mass * np.eye(2) + m) @ acc[6:8], f[6:8], rtol=1e-10
     )

@@ -10,7 +10,8 @@ import pytest
 from scipy.linalg import expm
 
 import jaxrotor
-from jaxrotor import rotor
+from jaxrotor import machine as mc
+from jaxrotor import modal
 from jaxrotor.integrate import RK4, ButcherTableau, integrate, rk_step
 
 
@@ -26,13 +27,18 @@ def test_tableau_checks_itself():
         bad.check()
 
 
+def at_rest(model):
+    """The state (q0, 0) at the model's static equilibrium."""
+    q0, _ = jax.jit(mc.static_equilibrium)(model)
+    return jnp.concatenate([q0, jnp.zeros_like(q0)])
+
+
 def linearised_system(location="none"):
     p = jaxrotor.paper_parameters(sfd_location=location, defect_width=0.0)
     if location != "none":
         p = jaxrotor.centre_damper(p, 100.0)
-    model = jax.jit(jaxrotor.build_model)(p, 100.0)  # jitted: one compilation, not op by op
-    q0, _ = jax.jit(jaxrotor.static_equilibrium)(model)
-    m, c, k = (np.asarray(a) for a in jax.jit(jaxrotor.linear_matrices)(model, q0))
+    lin = modal.linearize(p, 100.0, ball_positions=1)  # about the equilibrium at shaft angle 0
+    m, c, k = lin.mass, lin.total_damping, lin.stiffness
     n = m.shape[0]
     minv = np.linalg.inv(m)
     return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]])
@@ -72,7 +78,7 @@ def test_chunks_continue_exactly_and_time_comes_from_the_step_index():
 
 def test_time_inputs_are_carried_once_per_stage_time():
     """With ``inputs``, each stage sees the inputs at its own time t + c dt (the carried values
-    equal the field computing them itself), chunks still continue exactly, and the rotor's field
+    equal the field computing them itself), chunks still continue exactly, and the machine's field
     gives the same trajectory either way (a ball defect and an inner-race one: both kinds of
     turning angle)."""
     f = lambda t, y, args: jnp.stack([y[1], -y[0] + jnp.cos(3.0 * t)])
@@ -89,9 +95,9 @@ def test_time_inputs_are_carried_once_per_stage_time():
     p = jaxrotor.paper_parameters(sfd_location="B", defect_kind="ball")
     p = dataclasses.replace(p, extra_defects=(jaxrotor.paper_parameters().defect,))
     model = jaxrotor.build_model(p, 150.0)
-    y = rotor.state_from_positions(jaxrotor.static_equilibrium(model)[0])
-    plain = integrate(rotor.vector_field, y, 3, 1e-5, 30, 10, model)[1]
-    carried = integrate(rotor.vector_field, y, 3, 1e-5, 30, 10, model, inputs=rotor.time_inputs)[1]
+    y = at_rest(model)
+    plain = integrate(mc.vector_field, y, 3, 1e-5, 30, 10, model)[1]
+    carried = integrate(mc.vector_field, y, 3, 1e-5, 30, 10, model, inputs=mc.time_inputs)[1]
     scale = float(jnp.max(jnp.abs(plain)))
     np.testing.assert_allclose(np.asarray(carried), np.asarray(plain), rtol=0, atol=1e-12 * scale)
 
@@ -100,13 +106,13 @@ def test_time_inputs_are_carried_once_per_stage_time():
 def nonlinear_end_state(model, y0, dt, n_steps):
     """The state after ``n_steps`` RK4 steps of size ``dt`` [s] (both traced: one compilation
     serves every step size; ``integrate`` is this loop of ``rk_step`` with static counts)."""
-    step = lambda n, y: rk_step(rotor.vector_field, RK4, n * dt, y, dt, model)
+    step = lambda n, y: rk_step(mc.vector_field, RK4, n * dt, y, dt, model)
     return jax.lax.fori_loop(0, n_steps, step, y0)[:6]
 
 
 def observed_order(params, t_end=0.08):
     model = jaxrotor.build_model(params, 100.0)
-    y0 = rotor.state_from_positions(jaxrotor.static_equilibrium(model)[0])
+    y0 = at_rest(model)
 
     def end(dt):
         return np.asarray(nonlinear_end_state(model, y0, dt, round(t_end / dt)))

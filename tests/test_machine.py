@@ -15,7 +15,7 @@ import pytest
 from scipy.optimize import brentq
 
 import jaxrotor
-from jaxrotor import catalogue, machines, modal, rotor
+from jaxrotor import catalogue, machines, modal
 from jaxrotor import machine as mc
 from jaxrotor.components import Disk, LinearBearing
 from jaxrotor.machine_file import MachineFileError, from_dict, load
@@ -179,20 +179,52 @@ def test_modes_command_reads_the_example(capsys):
 
 
 def test_paper_machine_is_eq_18():
-    """The assembly of point masses, springs, ball bearings and the damper gives Eq. 18's
-    right-hand side (rotor.py, written separately) to rounding, for the three damper layouts at
-    random states (the static equilibrium: the golden test below starts from it)."""
+    """The assembly of point masses, springs, ball bearings and the damper gives Eq. 18 written
+    out by hand here (the shaft springs k, the dampers c and c_o, the unbalance m_r e w^2, the
+    retainer spring, gravity), with the supports' own forces (tested against Hertz, Reynolds
+    and quadrature in test_bearing and test_damper), for the three damper layouts at random
+    states."""
     rng = np.random.default_rng(1)
+    t, w = 0.0123, 100.0
     for location in ("none", "A", "B"):
         p = jaxrotor.paper_parameters(sfd_location=location)
+        r, s = p.rotor, p.damper
         m = machines.paper(p)
-        assert mc.coordinate_names(m) == rotor.coordinate_names(p)
-        n = len(mc.coordinate_names(m))
+        names = mc.coordinate_names(m)
+        n = len(names)
         q = -1e-5 + 2e-6 * rng.standard_normal(n)
-        y = jnp.concatenate([q, 1e-3 * rng.standard_normal(n)])
-        a = jax.jit(rotor.vector_field)(0.0123, y, rotor.build_model(p, 100.0))
-        b = jax.jit(mc.vector_field)(0.0123, y, mc.build_model(m, 100.0))
-        np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * float(jnp.max(jnp.abs(a))))
+        v = 1e-3 * rng.standard_normal(n)
+        model = mc.build_model(m, w)
+        got = np.asarray(jax.jit(mc.vector_field)(t, jnp.concatenate([q, v]), model))[n:]
+        seen = mc.observe_supports(model, t, jnp.asarray(q), jnp.asarray(v))
+        bearing = {b: np.array([seen[f"bearing_{b}_fx"], seen[f"bearing_{b}_fy"]]) for b in "ab"}
+        bodies = ("disk", "station_a", "station_b", "journal")[: 3 if location == "none" else 4]
+        at = {b: slice(names.index(f"{b}_x"), names.index(f"{b}_x") + 2) for b in bodies}
+        x = {k: q[i] for k, i in at.items()}
+        xv = {k: v[i] for k, i in at.items()}
+        g = np.array([0.0, -r.gravity])
+        phi = w * t
+        me = r.disk_mass * r.unbalance_eccentricity
+        want = np.zeros(n)
+        want[at["disk"]] = (
+            -r.disk_damping * xv["disk"]
+            - r.shaft_stiffness * (2 * x["disk"] - x["station_a"] - x["station_b"])
+            + me * w**2 * np.array([np.cos(phi), np.sin(phi)])
+        ) / r.disk_mass + g
+        stations = (("a", "station_a", r.station_mass_a), ("b", "station_b", r.station_mass_b))
+        for b, name, mass in stations:
+            want[at[name]] = (
+                -r.station_damping * xv[name]
+                - r.shaft_stiffness * (x[name] - x["disk"])
+                + bearing[b]
+            ) / mass + g
+        if location != "none":
+            film = np.array([seen["damper_fx"], seen["damper_fy"]])
+            outer = -bearing[location.lower()]  # the outer race's reaction on the journal
+            want[at["journal"]] = (
+                outer + film - s.retainer_stiffness * x["journal"]
+            ) / s.journal_mass + g
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-11 * np.max(np.abs(want)))
 
 
 def test_paper_machine_modes_equal_the_lumped_model():

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import cli, modal, rotor
+from jaxrotor import cli, machines, modal
 from jaxrotor import damper as sfd_model
+from jaxrotor import machine as mc
 from jaxrotor.params import ParameterError
 
 
@@ -61,13 +62,13 @@ def test_whirl_directions_of_a_gyroscopic_point_mass():
 def test_tangent_stiffness_is_the_finite_difference_jacobian():
     p = modal.healthy(jaxrotor.paper_parameters(sfd_location="B"))
     lin = modal.linearize(p, 150.0, ball_positions=1)  # the stiffness at shaft angle 0
-    model = modal._at_shaft_angle(rotor.build_model(p, 150.0))
+    model = mc.build_model(machines.paper(p), 150.0)  # at t = 0 the shaft angle is 0
     q0 = jnp.asarray(lin.q0)
     zero = jnp.zeros_like(q0)
 
     @jax.jit
-    def forces(q):
-        return rotor.generalized_forces(model, 0.0, q, zero, unbalance=False, damper=False)
+    def forces(q):  # the static forces: the film carries no load at rest
+        return mc.generalized_forces(model, 0.0, q, zero, unbalance=False, static=True)
 
     assert float(jnp.max(jnp.abs(forces(q0)))) < 1e-6  # the static equilibrium [N]
     h = 1e-10  # [m], against deflections of ~1e-6 m
@@ -83,7 +84,9 @@ def test_ball_positions_average_the_varying_stiffness():
     p = jaxrotor.paper_parameters()
     lin = modal.linearize(p, 100.0)
     lo, hi = lin.stiffness_range
-    kb = lin.stiffness[rotor.STATION_B, rotor.STATION_B]
+    b = slice(4, 6)  # station B's (x, y)
+    assert lin.coordinates[b] == ("station_b_x", "station_b_y")
+    kb = lin.stiffness[b, b]
     assert np.all(np.diag(lo) <= np.diag(lin.stiffness) + 1e-6)
     assert np.all(np.diag(lin.stiffness) <= np.diag(hi) + 1e-6)
     assert np.diag(hi - lo)[4] > 0.05 * kb[0, 0]  # the bearing stiffness does vary as balls pass
@@ -120,15 +123,7 @@ def test_pi_film_damping_is_the_direction_mean_of_the_half_film():
 
 def test_receptance_of_an_oscillator_is_the_closed_form():
     m, c, k = 2.0, 40.0, 5.0e4
-    lin = modal.LinearSystem(
-        np.eye(1) * m,
-        np.eye(1) * c,
-        np.eye(1) * k,
-        (np.eye(1) * k, np.eye(1) * k),
-        np.zeros(1),
-        0.0,
-        ("x",),
-    )
+    lin = modal.LinearSystem(np.eye(1) * m, np.eye(1) * c, np.eye(1) * k, np.zeros(1), 0.0, ("x",))
     for f in (5.0, 25.2, 80.0):
         w = 2 * np.pi * f
         h = modal.receptance(lin, f)[0, 0]
@@ -204,10 +199,9 @@ def test_modes_command_prints_sorted_json(capsys):
     assert freqs == sorted(freqs) and len(freqs) == 8
     for m in table["modes"]:
         assert {"frequency_hz", "damping_ratio", "whirl", "dominant"} <= set(m)
-        assert (
-            m["whirl"] in ("forward", "backward", "planar")
-            and m["dominant"] in rotor.COORDINATE_NAMES
-        )
+        assert m["whirl"] in ("forward", "backward", "planar") and m[
+            "dominant"
+        ] in mc.coordinate_names(machines.paper(sfd_location="B"))
 
 
 def test_campbell_command_writes_its_files(tmp_path, capsys):

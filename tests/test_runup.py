@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import jaxrotor
-from jaxrotor import cli, machines, rotor
+from jaxrotor import cli
 from jaxrotor import machine as mc
 from jaxrotor import runup as R
 from jaxrotor.machine_file import load
@@ -54,34 +54,22 @@ def test_a_constant_speed_profile_is_the_constant_speed_simulation():
 def test_unbalance_force_includes_the_angular_acceleration():
     p = jaxrotor.paper_parameters()
     me = float(p.rotor.disk_mass * p.rotor.unbalance_eccentricity)
-    model = rotor.build_model(p, 200.0, start_angle=0.3, acceleration=400.0)
+    model = jaxrotor.build_model(p, 200.0, start_angle=0.3, acceleration=400.0)
     q, v = jnp.zeros(6), jnp.zeros(6)
 
     def unbalance(t):
-        on = rotor.generalized_forces(model, t, q, v)
-        off = rotor.generalized_forces(model, t, q, v, unbalance=False)
-        return (on - off)[rotor.DISK]
+        on = mc.generalized_forces(model, t, q, v)
+        off = mc.generalized_forces(model, t, q, v, unbalance=False)
+        return (on - off)[0:2]  # the disk's (x, y)
 
     def position(t):  # the unbalance's position e (cos phi, sin phi) at phi(t)
-        phi = rotor.shaft_angle(model, t)
+        phi = mc.shaft_angle(model, t)
         return me * jnp.stack([jnp.cos(phi), jnp.sin(phi)])
 
     for t in (0.0, 0.013, 0.2):
         expected = -jax.jacfwd(jax.jacfwd(position))(t)  # -m e d^2/dt^2 of its position
         assert np.allclose(unbalance(t), expected, rtol=1e-10, atol=1e-9)
-    assert np.isclose(rotor.shaft_angle(model, 0.2), 0.3 + 200 * 0.2 + 200 * 0.04)
-
-
-def test_a_machine_runup_is_the_paper_runup_on_the_paper_machine():
-    # two chunks and a short last one: the state, the angle and the speed carried across them
-    p = jaxrotor.paper_parameters(sfd_location="B")
-    profile = R.SpeedProfile.ramp(120.0, 180.0, 0.05)
-    paper = R.runup(p, profile, chunk_seconds=0.02)
-    machine = R.runup(machines.paper(p), profile, chunk_seconds=0.02)
-    assert np.array_equal(paper.time, machine.time)
-    for ch in ("disk_y", "station_b_x", "journal_y"):
-        x = np.asarray(paper.channels[ch])
-        assert np.max(np.abs(machine.channels[ch] - x)) < 1e-10 * np.ptp(x)
+    assert np.isclose(mc.shaft_angle(model, 0.2), 0.3 + 200 * 0.2 + 200 * 0.04)
 
 
 def test_a_machine_ramp_has_the_unbalance_and_gyroscopic_terms_of_its_speed():

@@ -44,10 +44,8 @@ _EXPORTS = {
         "params",
     ),
     "SimulationDiverged": "errors",
-    **dict.fromkeys(
-        ("SystemModel", "build_model", "centre_damper", "linear_matrices", "static_equilibrium"),
-        "rotor",
-    ),
+    **dict.fromkeys(("Machine", "MachineModel", "static_equilibrium"), "machine"),
+    **dict.fromkeys(("centre_damper",), "machines"),
     **dict.fromkeys(("FaultLineObjective", "make_objective", "sensitivities"), "sensitivity"),
     **dict.fromkeys(
         (
@@ -55,6 +53,7 @@ _EXPORTS = {
             "PlausibilityWarning",
             "Protocol",
             "SimulationResult",
+            "build_model",
             "check_resolution",
             "make_protocol",
             "simulate",
@@ -96,7 +95,7 @@ def __getattr__(name: str):
 
 
 if TYPE_CHECKING:  # what the names are, for type checkers and editors
-    from . import analysis, bearing, damper, integrate, plots, rotor, runtime
+    from . import analysis, bearing, damper, integrate, machine, machines, plots, runtime
     from .bearing import characteristic_frequencies, contact_law
     from .damper import squeeze_film_force
     from .design_loop import design
@@ -108,6 +107,8 @@ if TYPE_CHECKING:  # what the names are, for type checkers and editors
         RecordError,
         SimulationDiverged,
     )
+    from .machine import Machine, MachineModel, static_equilibrium
+    from .machines import centre_damper
     from .params import (
         BearingParams,
         DamperParams,
@@ -124,19 +125,13 @@ if TYPE_CHECKING:  # what the names are, for type checkers and editors
         replace,
         validate,
     )
-    from .rotor import (
-        SystemModel,
-        build_model,
-        centre_damper,
-        linear_matrices,
-        static_equilibrium,
-    )
     from .sensitivity import FaultLineObjective, make_objective, sensitivities
     from .simulate import (
         CHANNEL_UNITS,
         PlausibilityWarning,
         Protocol,
         SimulationResult,
+        build_model,
         check_resolution,
         make_protocol,
         simulate,
@@ -154,6 +149,8 @@ __all__ = [
     "FaultLineObjective",
     "InvalidStart",
     "JaxrotorError",
+    "Machine",
+    "MachineModel",
     "MissingExtra",
     "ParameterError",
     "PlausibilityWarning",
@@ -162,7 +159,6 @@ __all__ = [
     "RotorParams",
     "SimulationDiverged",
     "SimulationResult",
-    "SystemModel",
     "SystemParams",
     "all_defects",
     "analysis",
@@ -179,13 +175,13 @@ __all__ = [
     "healthy",
     "integrate",
     "leaf_paths",
-    "linear_matrices",
+    "machine",
+    "machines",
     "make_objective",
     "make_protocol",
     "paper_parameters",
     "plots",
     "replace",
-    "rotor",
     "runtime",
     "sensitivities",
     "simulate",

@@ -23,7 +23,6 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from . import rotor
 from .errors import CallError, ParameterError
 from .params import SystemParams, get, replace
 from .sensitivity import FaultLineObjective, evaluate
@@ -118,6 +117,18 @@ def as_floats(tree):
     )
 
 
+def static_eccentricity(system, speed):
+    """The largest eccentricity ratio [-] of a damper journal at the system's static
+    equilibrium at ``speed`` [rad/s] (its sag on the retainer spring; 0 without a damper);
+    traceable."""
+    from .simulate import _initial, _observe_start, build_model
+
+    model = build_model(system, speed)
+    seen = _observe_start(model, _initial(model, "equilibrium"))
+    ratios = [x for k, x in seen.items() if k.endswith("_eccentricity_ratio")]
+    return jnp.max(jnp.stack(ratios)) if ratios else jnp.zeros(())
+
+
 def smooth_max(x, width=0.01):
     """A smooth maximum of ``x`` (log-sum-exp at ``width``), within ``width`` ln n of max."""
     return width * jax.scipy.special.logsumexp(x / width) - width * jnp.log(x.shape[0])
@@ -166,8 +177,7 @@ def design(
         value, _, details = evaluate(objective, q, return_details=True)
         eps = jnp.concatenate([res.channels["journal_eccentricity_ratio"] for res, _ in details])
         eps_max = smooth_max(eps)
-        q_static, _ = rotor.static_equilibrium(rotor.build_model(q, objective.speeds[0]))
-        sag = rotor.journal_eccentricity_ratio(q, q_static)
+        sag = static_eccentricity(q, objective.speeds[0])
         return value, eps_max, sag, v
 
     u0 = to_unconstrained(np.array([float(get(params, p)) for p in wrt]), b)

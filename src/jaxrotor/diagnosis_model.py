@@ -111,17 +111,15 @@ def station_acceleration(result, coordinate: str = "station_b_y") -> np.ndarray:
     import jax
     import jax.numpy as jnp
 
-    from . import rotor
+    from . import machine as mc
+    from .simulate import velocity_name
 
-    params = result.params
-    names = rotor.coordinate_names(params)
+    machine = result.machine
+    names = mc.coordinate_names(machine)
     q = jnp.stack([jnp.asarray(result.channels[n]) for n in names], axis=1)
-    v = jnp.stack(
-        [jnp.asarray(result.channels[n.replace("_x", "_vx").replace("_y", "_vy")]) for n in names],
-        axis=1,
-    )
-    model = rotor.build_model(params, result.speed, result.start_angle)
-    acc = jax.jit(jax.vmap(lambda t, qq, vv: rotor.accelerations(model, t, qq, vv)))(
+    v = jnp.stack([jnp.asarray(result.channels[velocity_name(n)]) for n in names], axis=1)
+    model = mc.build_model(machine, result.speed, result.start_angle)
+    acc = jax.jit(jax.vmap(lambda t, qq, vv: mc.accelerations(model, t, qq, vv)))(
         jnp.asarray(result.absolute_time), q, v
     )
     return np.asarray(acc[:, names.index(coordinate)])

@@ -368,7 +368,8 @@ def count_attractors(
     journal (x, y) 1x amplitudes and RMS agree within ``tolerance`` (relative).
 
     Returns ``(count, features)``: features (n_initial, k) per start, NaN for a diverged one."""
-    from . import rotor
+    from . import machine as mc
+    from . import machines
     from .simulate import _build_model_jit, _initial_jit, make_protocol
 
     proto = make_protocol(
@@ -378,27 +379,24 @@ def count_attractors(
         initial_state="given",
     )
     q_eq = np.asarray(_initial_jit(_build_model_jit(params, speed), "equilibrium"))
-    n = rotor.n_dof(params)
+    names = mc.coordinate_names(machines.paper(params))
+    n = len(names)
     rng = np.random.default_rng(seed)
     starts = np.tile(q_eq, (n_initial, 1))
     r = rng.uniform(0, 1, n_initial)
     a = rng.uniform(0, 2 * np.pi, n_initial)
     if params.damper.location != "none":
         c = float(params.damper.radial_clearance)
-        idx = list(range(rotor.JOURNAL.start, rotor.JOURNAL.stop))
+        idx = [names.index("journal_x"), names.index("journal_y")]
         radius = 0.8 * c * np.sqrt(r)
     else:
-        idx = list(range(rotor.DISK.start, rotor.DISK.stop))
+        idx = [names.index("disk_x"), names.index("disk_y")]
         radius = 5e-6 * np.sqrt(r)
     starts[:, idx[0]] = radius * np.cos(a)
     starts[:, idx[1]] = radius * np.sin(a)
     starts[:, n:] = rng.uniform(-1e-2, 1e-2, (n_initial, n))
     starts[0] = q_eq  # one start at the static equilibrium itself
-    channels = tuple(
-        c
-        for c in ("disk_x", "disk_y", "journal_x", "journal_y")
-        if c in rotor.coordinate_names(params)
-    )
+    channels = tuple(c for c in ("disk_x", "disk_y", "journal_x", "journal_y") if c in names)
 
     run = jax.vmap(_orbit_features, in_axes=(None, 0, None, None, None))  # every start at once
     w = jnp.asarray(speed, dtype=float)

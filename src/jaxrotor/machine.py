@@ -742,19 +742,7 @@ def static_equilibrium(model: MachineModel, angle=0.0, iterations: int = 80):
 # ----------------------------------------------------------------------------- linearisation
 
 
-class LinearSystem(NamedTuple):
-    """M q'' + (C + omega G) q' + K q = F about ``q0`` [m] at ``speed`` [rad/s]; ``damping`` is
-    C alone and ``gyroscopic`` G (per rad/s of spin), so that the undamped system (C = 0, G
-    kept) is at hand."""
-
-    mass: np.ndarray
-    damping: np.ndarray
-    gyroscopic: np.ndarray
-    stiffness: np.ndarray
-    q0: np.ndarray
-    speed: float
-    coordinates: tuple[str, ...]
-    basis: np.ndarray | None = None  # q = T q_r with a reduction; the matrices are T^T A T
+LinearSystem = modal_module.LinearSystem
 
 
 def model_coordinate_names(machine: Machine) -> tuple[str, ...]:
@@ -790,7 +778,9 @@ def _linearize_nonlinear(machine: Machine, speed, angles):
 
     qs, k, c = jax.vmap(at)(angles)
     q0 = jnp.mean(qs, axis=0)
-    return q0, jnp.mean(k, axis=0), jnp.mean(c, axis=0), _films(model, _expand(model, q0), "mass")
+    spread = (jnp.min(k, axis=0), jnp.max(k, axis=0))
+    mass = _films(model, _expand(model, q0), "mass")
+    return q0, jnp.mean(k, axis=0), jnp.mean(c, axis=0), mass, spread
 
 
 def _films(model: MachineModel, q, kind: str):
@@ -824,6 +814,7 @@ def linearize(
     t = None if t is None else np.asarray(t)
     n = m.shape[0]
     q0 = np.zeros(n)
+    spread = None
     machine = healthy(machine)
     if _has_nonlinear(machine):
         for s in nonlinear_supports(machine):
@@ -831,13 +822,25 @@ def linearize(
         pitches = [p for p in (s.ball_pitch() for s in nonlinear_supports(machine)) if p]
         pitch = pitches[0] if pitches else 1.0
         angles = jnp.asarray(pitch * np.arange(ball_positions) / ball_positions)
-        q0_, kn, cn, mn = (np.asarray(a) for a in _linearize_nonlinear(machine, speed, angles))
+        q0_, kn, cn, mn, (low, high) = jax.tree.map(
+            np.asarray, _linearize_nonlinear(machine, speed, angles)
+        )
         if not (np.all(np.isfinite(kn)) and np.all(np.isfinite(q0_))):
             raise ParameterError(
                 f"no static equilibrium found at speed = {speed:g} rad/s (non-finite stiffness)"
             )
-        q0, k, c, m = q0_, k + kn, c + cn, m + mn
-    return LinearSystem(m, c, g, k, q0, speed, model_coordinate_names(machine), t)
+        q0, k, c, m, spread = q0_, k + kn, c + cn, m + mn, (k + low, k + high)
+    return LinearSystem(
+        mass=m,
+        damping=c,
+        stiffness=k,
+        q0=q0,
+        speed=speed,
+        coordinates=model_coordinate_names(machine),
+        gyroscopic=g,
+        basis=t,
+        stiffness_range=spread,
+    )
 
 
 _reduced_jit = jax.jit(reduced_matrices)
@@ -907,9 +910,8 @@ def _torsional_hz(machine: Machine) -> np.ndarray:
 def modes(lin: LinearSystem, machine: Machine) -> MachineModes:
     """Modes of :func:`linearize`'s system at its speed, with the torsional ones merged in by
     frequency when ``machine.torsion`` (whirl "torsional", dominant "torsion", no damping)."""
-    total_c = lin.damping + lin.speed * lin.gyroscopic
-    found = modal_module.modes(lin.mass, total_c, lin.stiffness, lin.coordinates)
-    undamped = modal_module.modes(lin.mass, lin.speed * lin.gyroscopic, lin.stiffness)
+    found = modal_module.modes(lin.mass, lin.total_damping, lin.stiffness, lin.coordinates)
+    undamped = modal_module.modes(lin.mass, lin.total_damping - lin.damping, lin.stiffness)
     und = undamped.frequency_hz
     matched = [und[np.argmin(np.abs(und - f))] if len(und) else np.nan for f in found.frequency_hz]
     physical = found.shapes if lin.basis is None else lin.basis @ found.shapes
@@ -1023,7 +1025,8 @@ def unbalance_response(lin: LinearSystem, machine: Machine, speed: float | None 
     f = np.zeros(lay.n_dof, complex)
     for node, u, a in _unbalanced(machine):
         f[lay.translation(node)] += float(u) * w**2 * np.exp(1j * float(a)) * np.array([1.0, -1.0j])
-    dyn = lin.stiffness - w**2 * lin.mass + 1j * w * (lin.damping + w * lin.gyroscopic)
+    spin = np.zeros_like(lin.damping) if lin.gyroscopic is None else w * lin.gyroscopic
+    dyn = lin.stiffness - w**2 * lin.mass + 1j * w * (lin.damping + spin)
     if lin.basis is None:
         return np.linalg.solve(dyn, f)
     return lin.basis @ np.linalg.solve(dyn, lin.basis.T @ f)

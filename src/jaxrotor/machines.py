@@ -10,6 +10,12 @@ jump rig, each also shipped as a file in ``examples/machines/`` that loads to th
 
 from __future__ import annotations
 
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+
+from . import machine as mc
 from .components import GROUND, BallBearing, PointMass, Spring, SqueezeFilmDamper
 from .machine import Machine
 from .params import SystemParams, all_defects, paper_parameters
@@ -69,6 +75,36 @@ def paper(params: SystemParams | None = None, **choices) -> Machine:
         point_nodes=nodes,
         name=f"paper (SFD {loc})",
     )
+
+
+def centre_damper(params: SystemParams, speed, t=0.0) -> SystemParams:
+    """``params`` with ``damper.spring_preload`` [N] set so that the static journal of the
+    paper's rig at ``speed`` [rad/s] (shaft angle omega t) sits at the centre of the damper
+    clearance (an offset retainer spring, docs/model.md §2).
+
+    With the journal held at the centre the outer race is effectively grounded, so the bearing's
+    static reaction F_y comes from the no-damper layout; the journal balance then needs
+    P = F_y + m_s g. The paper's Eq. 18 has no offset (P = 0): the journal sags under gravity.
+    """
+    if params.damper.location == "none":
+        return params
+    preload = _centring_preload(params, speed, t)
+    return dataclasses.replace(
+        params, damper=dataclasses.replace(params.damper, spring_preload=preload)
+    )
+
+
+@jax.jit  # one compilation per layout
+def _centring_preload(params: SystemParams, speed, t):
+    loc = params.damper.location
+    grounded = dataclasses.replace(
+        params, damper=dataclasses.replace(params.damper, location="none")
+    )
+    model = mc.build_model(paper(grounded), speed)
+    q, _ = mc.static_equilibrium(model, model.speed * t)
+    seen = mc.observe_supports(model, t, q, jnp.zeros_like(q))
+    reaction = seen[f"bearing_{loc.lower()}_fy"]  # on the inner race (Eq. 11)
+    return reaction + params.damper.journal_mass * params.rotor.gravity
 
 
 def jump_rig(unbalance_ratio: float = 0.4) -> Machine:

@@ -32,14 +32,11 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 
-from . import analysis, rotor
+from . import analysis
 from . import params as params_module
-from .bearing import cage_speed_ratio
-from .damper import film_damping, film_mass
+from .damper import film_damping
 from .params import ParameterError, SystemParams, validate
 
 BALL_POSITIONS = 16  # cage positions over one ball pitch averaged in the bearing stiffness
@@ -48,55 +45,31 @@ PLANAR_ELLIPTICITY = 0.1
 
 
 class LinearSystem(NamedTuple):
-    """M q'' + C q' + K q = F, about the static positions ``q0`` [m] at ``speed`` [rad/s].
+    """M q'' + (C + omega G) q' + K q = F about the static positions ``q0`` [m] at ``speed``
+    [rad/s] (:func:`jaxrotor.machine.linearize`, :func:`linearize`).
 
-    ``mass`` [kg], ``damping`` [N s/m], ``stiffness`` [N/m] (n, n); ``stiffness_range``: the
-    element-wise (min, max) of K over the ball positions (the varying compliance);
-    ``coordinates``: the names of q (:func:`jaxrotor.rotor.coordinate_names`)."""
+    ``mass`` [kg], ``damping`` C [N s/m] alone, ``stiffness`` [N/m] (n, n), ``coordinates``
+    the names of q (:func:`jaxrotor.machine.coordinate_names`); ``gyroscopic`` G per rad/s of
+    spin (None: none), ``basis`` T with a reduction (q = T q_r, the matrices T^T A T), and
+    ``stiffness_range`` the element-wise (min, max) of K over the ball positions (the varying
+    compliance; None without a ball bearing)."""
 
     mass: np.ndarray
     damping: np.ndarray
     stiffness: np.ndarray
-    stiffness_range: tuple[np.ndarray, np.ndarray]
     q0: np.ndarray
     speed: float
     coordinates: tuple[str, ...]
+    gyroscopic: np.ndarray | None = None
+    basis: np.ndarray | None = None
+    stiffness_range: tuple[np.ndarray, np.ndarray] | None = None
 
-
-def _at_shaft_angle(model: rotor.SystemModel) -> rotor.SystemModel:
-    """The model with its clock in shaft angle: at "time" phi [rad] the shaft has turned by phi
-    (the contact law stays the one built at the true speed)."""
-    return model._replace(speed=jnp.asarray(1.0, dtype=float))
-
-
-def _tangent(model: rotor.SystemModel, angle):
-    """(q0, K, C) at one shaft angle [rad]: the static positions and -df/dq, -df/dv there."""
-    clocked = _at_shaft_angle(model)
-    q0, _ = rotor.static_equilibrium(clocked, angle)
-    v0 = jnp.zeros_like(q0)
-
-    def f(q, v):
-        return rotor.generalized_forces(clocked, angle, q, v, unbalance=False, damper=False)
-
-    k = -jax.jacfwd(f, argnums=0)(q0, v0)
-    c = -jax.jacfwd(f, argnums=1)(q0, v0)
-    p = model.params
-    if p.damper.location != "none":
-        film = film_damping(p.damper, q0[rotor.JOURNAL_X], q0[rotor.JOURNAL_Y])
-        c = c.at[rotor.JOURNAL, rotor.JOURNAL].add(film)
-    return q0, k, c
-
-
-@jax.jit
-def _linearize(params: SystemParams, speed, angles):
-    model = rotor.build_model(params, speed)
-    q0, k, c = jax.vmap(lambda a: _tangent(model, a))(angles)
-    m = jnp.diag(rotor.masses(params))
-    if params.damper.location != "none":
-        qm = jnp.mean(q0, axis=0)
-        added = film_mass(params.damper, qm[rotor.JOURNAL_X], qm[rotor.JOURNAL_Y])
-        m = m.at[rotor.JOURNAL, rotor.JOURNAL].add(added)
-    return q0, k, c, m
+    @property
+    def total_damping(self) -> np.ndarray:
+        """C + omega G [N s/m]: the damping matrix of the motion at the linearisation speed."""
+        if self.gyroscopic is None:
+            return self.damping
+        return self.damping + self.speed * self.gyroscopic
 
 
 def healthy(params: SystemParams) -> SystemParams:
@@ -107,11 +80,15 @@ def healthy(params: SystemParams) -> SystemParams:
 def linearize(
     params: SystemParams, speed: float, *, ball_positions: int = BALL_POSITIONS
 ) -> LinearSystem:
-    """The healthy system linearised about its static equilibrium at ``speed`` [rad/s] >= 0.
+    """The paper's healthy rig (:func:`jaxrotor.machines.paper`) linearised about its static
+    equilibrium at ``speed`` [rad/s] >= 0 (:func:`jaxrotor.machine.linearize`).
 
     Speed 0 needs the dry contact law (``bearing.contact_law = "hertz"``): the EHL film has no
     entrainment at standstill. See the module docstring for what is linearised and how.
     """
+    from . import machine as mc
+    from . import machines
+
     validate(params)
     speed = float(speed)
     if not (math.isfinite(speed) and speed >= 0):
@@ -123,24 +100,10 @@ def linearize(
         )
     if not (isinstance(ball_positions, int) and ball_positions >= 1):
         raise ParameterError(f"ball_positions = {ball_positions!r}; allowed: an integer >= 1")
-    b = params.bearing
-    pitch = 2.0 * np.pi / b.n_balls / float(cage_speed_ratio(b))  # shaft angle per ball pitch
-    angles = jnp.asarray(pitch * np.arange(ball_positions) / ball_positions)
-    q0, k, c, m = (np.asarray(a) for a in _linearize(healthy(params), speed, angles))
-    if not (np.all(np.isfinite(k)) and np.all(np.isfinite(q0))):
-        raise ParameterError(
-            f"no static equilibrium found at speed = {speed:g} rad/s (non-finite stiffness); "
-            "check the damper clearance and retainer stiffness"
-        )
-    return LinearSystem(
-        mass=m,
-        damping=c.mean(axis=0),
-        stiffness=k.mean(axis=0),
-        stiffness_range=(k.min(axis=0), k.max(axis=0)),
-        q0=q0.mean(axis=0),
-        speed=speed,
-        coordinates=rotor.coordinate_names(params),
-    )
+    try:
+        return mc.linearize(machines.paper(params), speed, ball_positions=ball_positions)
+    except ParameterError as err:
+        raise ParameterError(f"{err}; check the damper clearance and retainer stiffness") from None
 
 
 # ----------------------------------------------------------------------------- modes
@@ -230,7 +193,7 @@ def undamped_frequencies(mass, stiffness) -> np.ndarray:
 def system_modes(params: SystemParams, speed: float, **kw) -> tuple[LinearSystem, Modes]:
     """:func:`linearize` then :func:`modes` at ``speed`` [rad/s]."""
     lin = linearize(params, speed, **kw)
-    return lin, modes(lin.mass, lin.damping, lin.stiffness, lin.coordinates)
+    return lin, modes(lin.mass, lin.total_damping, lin.stiffness, lin.coordinates)
 
 
 def leading_coordinates(mass, shape, names, share: float = 0.9) -> str:
@@ -408,27 +371,27 @@ def campbell(
 def receptance(lin: LinearSystem, frequency_hz: float) -> np.ndarray:
     """H(w) = (K - w^2 M + i w C)^-1 [m/N] at ``frequency_hz``."""
     w = 2 * np.pi * float(frequency_hz)
-    return np.linalg.inv(lin.stiffness - w**2 * lin.mass + 1j * w * lin.damping)
+    return np.linalg.inv(lin.stiffness - w**2 * lin.mass + 1j * w * lin.total_damping)
 
 
 def unbalance_response(lin: LinearSystem, params: SystemParams) -> np.ndarray:
-    """Complex amplitudes [m] (n,) of the steady 1x response to the disk unbalance at the
-    linearisation speed: q(t) = Re(u e^{i w t}), with the force m_r e w^2 (cos wt, sin wt), i.e.
-    the complex force (1, -i) m_r e w^2 on the disk's (x, y). |u| is the amplitude, angle(u)
-    the phase against the force's x component."""
-    w = lin.speed
-    r = params.rotor
-    force = np.zeros(lin.mass.shape[0], complex)
-    force[rotor.DISK] = (
-        np.array([1.0, -1.0j]) * float(r.disk_mass * r.unbalance_eccentricity) * w**2
-    )
-    return receptance(lin, w / (2 * np.pi)) @ force
+    """Complex amplitudes [m] (n,) of the steady 1x response to the disk unbalance of the
+    paper's rig at the linearisation speed (:func:`jaxrotor.machine.unbalance_response`):
+    q(t) = Re(u e^{i w t}), with the force m_r e w^2 (cos wt, sin wt). |u| is the amplitude,
+    angle(u) the phase against the force's x component."""
+    from . import machine as mc
+    from . import machines
+
+    return mc.unbalance_response(lin, machines.paper(params))
 
 
 def bode(params: SystemParams, speeds: Sequence[float], channel: str = "disk_y") -> dict:
     """Linear unbalance response of ``channel`` over ``speeds`` [rad/s]: ``{"speeds_rad_s",
     "amplitude_m", "phase_deg"}`` (phase against the unbalance force's x component, cos wt)."""
-    names = rotor.coordinate_names(params)
+    from . import machine as mc
+    from . import machines
+
+    names = mc.coordinate_names(machines.paper(params))
     if channel not in names:
         raise ParameterError(f"channel = {channel!r}; allowed: {names}")
     i = names.index(channel)

@@ -2,7 +2,7 @@
 
 Coordinates, 4 per node (the ROSS / Friswell et al. layout): ``(x, y, theta_x, theta_y)``, with
 the shaft along z, x horizontal, y up and the shaft spinning at +Omega about z (x towards y, the
-sense of the unbalance in :mod:`jaxrotor.rotor`). The tilts are small rotations about x and y:
+sense of the unbalance of Eq. 18). The tilts are small rotations about x and y:
 the slope of the deflected shaft is dx/dz = theta_y in the x–z plane and dy/dz = -theta_x in the
 y–z plane (a positive rotation about x turns z towards -y).
 

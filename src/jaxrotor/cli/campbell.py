@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
         return run_machine(args, speeds)
     args.channel = args.channel or "disk_y"
     params = layout_parameters(args, speeds[0])
-    names = jaxrotor.rotor.coordinate_names(params)
+    names = jaxrotor.machine.coordinate_names(jaxrotor.machines.paper(params))
     if args.channel not in names:
         raise UsageError(f"--channel = {args.channel!r}; allowed: {', '.join(names)}")
     if speeds[0] == 0 and args.contact_law == "ehl":

@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         params, defect=dataclasses.replace(params.defect, width=args.defect_width)
     )
     jaxrotor.validate(params)
-    names = jaxrotor.rotor.coordinate_names(params)
+    names = jaxrotor.machine.coordinate_names(jaxrotor.machines.paper(params))
     if args.channel not in names:
         raise UsageError(f"--channel = {args.channel!r}; allowed: {', '.join(names)}")
     profile = R.SpeedProfile.ramp(start, stop, args.seconds)

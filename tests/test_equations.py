@@ -1,4 +1,5 @@
-"""Equations of motion: static equilibrium, statics, symmetry, the linear (Jeffcott) limit."""
+"""The paper's rig (Eq. 18) on the one model: static equilibrium, statics, symmetry, the
+centred damper and the linear (Jeffcott) limit."""
 
 import jax
 import jax.numpy as jnp
@@ -6,28 +7,35 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import rotor
+from jaxrotor import machine as mc
+from jaxrotor import machines, modal
+
+
+def equilibrium(p, speed=100.0):
+    """(the one model of the paper's rig, its static positions q0, the residual norm [N])."""
+    model = jaxrotor.build_model(p, speed)
+    q, res = jax.jit(mc.static_equilibrium)(model)
+    return model, q, res
 
 
 @pytest.mark.parametrize("law", ["hertz", "ehl"])
 @pytest.mark.parametrize("location", ["none", "A", "B"])
 def test_static_equilibrium_residual_and_statics(location, law):
     p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
-    model = jaxrotor.build_model(p, 100.0)
-    q, res = jaxrotor.static_equilibrium(model)
+    model, q, res = equilibrium(p)
     r = p.rotor
     weight = (r.disk_mass + r.station_mass_a + r.station_mass_b) * r.gravity
     assert float(res) < 1e-9 * weight
-    f = rotor.support_forces(model, 0.0, q, jnp.zeros_like(q))
+    seen = mc.observe_supports(model, 0.0, q, jnp.zeros_like(q))
+    f_a, f_b = float(seen["bearing_a_fy"]), float(seen["bearing_b_fy"])  # on the inner races
     # the bearings carry the whole shaft (sum of the vertical equations of Eq. 18)
-    np.testing.assert_allclose(float(f.bearing_a[1] + f.bearing_b[1]), weight, rtol=1e-9)
+    np.testing.assert_allclose(f_a + f_b, weight, rtol=1e-9)
     if location != "none":
         s = p.damper
         spring = -s.retainer_stiffness * float(q[7])
         np.testing.assert_allclose(
             spring,
-            float(f.bearing_a[1] if location == "A" else f.bearing_b[1])
-            + s.journal_mass * r.gravity,
+            (f_a if location == "A" else f_b) + s.journal_mass * r.gravity,
             rtol=1e-9,
         )
         assert 0.0 < -float(q[7]) / s.radial_clearance < 0.5  # gravity sag of the journal
@@ -37,14 +45,14 @@ def test_layouts_are_mirror_images_for_a_healthy_rotor():
     qs = {}
     for loc in ("A", "B"):
         p = jaxrotor.paper_parameters(sfd_location=loc, defect_width=0.0)
-        qs[loc], _ = jaxrotor.static_equilibrium(jaxrotor.build_model(p, 100.0))
+        qs[loc] = equilibrium(p)[1]
     swap = np.array([0, 1, 4, 5, 2, 3, 6, 7])
     np.testing.assert_allclose(np.asarray(qs["A"])[swap], np.asarray(qs["B"]), atol=1e-15)
 
 
 def test_centred_damper_puts_the_journal_at_the_centre():
     p = jaxrotor.centre_damper(jaxrotor.paper_parameters(sfd_location="B"), 100.0)
-    q, _ = jaxrotor.static_equilibrium(jaxrotor.build_model(p, 100.0))
+    q = equilibrium(p)[1]
     assert abs(float(q[7])) < 1e-12 * p.damper.radial_clearance + 1e-15
     assert p.damper.spring_preload > 0
 
@@ -59,11 +67,11 @@ def first_harmonic(x, t, omega):
 @pytest.mark.parametrize("location", ["none", "B"])
 def test_small_unbalance_matches_linear_frequency_response(location):
     """Small unbalance about the static equilibrium: the 1x response equals the linear FRF
-    (K - w^2 M + i w C)^-1 F of the mass, damping and stiffness matrices (with a centred damper,
-    C includes C_0). 24 balls (on a 0.1 m pitch circle, where they fit) and no clearance keep
-    the varying compliance (a parametric effect that does not vanish at small amplitude) below
-    1 %, so that the linear limit is exact; with the paper's 8 balls and 5 um gap the x
-    stiffness jumps by 25 % per ball pass."""
+    (K - w^2 M + i w C)^-1 F of the linearised matrices (:func:`jaxrotor.modal.linearize`; with
+    a centred damper, C includes C_0). 24 balls (on a 0.1 m pitch circle, where they fit) and no
+    clearance keep the varying compliance (a parametric effect that does not vanish at small
+    amplitude) below 1 %, so that the linear limit is exact; with the paper's 8 balls and 5 um
+    gap the x stiffness jumps by 25 % per ball pass."""
     omega = 150.0
     p = jaxrotor.paper_parameters(
         sfd_location=location, defect_width=0.0, contact_law="hertz", n_balls=24
@@ -73,14 +81,8 @@ def test_small_unbalance_matches_linear_frequency_response(location):
     p = jaxrotor.replace(p, "rotor.unbalance_eccentricity", 1e-6)  # ~1 % of the static deflection
     if location != "none":
         p = jaxrotor.centre_damper(p, omega)
-    model = jax.jit(jaxrotor.build_model)(p, omega)  # jitted: one compilation, not op by op
-    q0, _ = jax.jit(jaxrotor.static_equilibrium)(model)
-    fr = jaxrotor.characteristic_frequencies(p.bearing, omega)
-    ts = np.linspace(0, 1 / fr.ball_pass_outer, 16, endpoint=False)
-    matrices = jax.jit(jaxrotor.linear_matrices)
-    mats = [matrices(model, q0, t) for t in ts]
-    m, c = (np.asarray(a) for a in mats[0][:2])
-    k = np.mean([np.asarray(x[2]) for x in mats], axis=0)
+    lin = modal.linearize(p, omega)  # K averaged over 16 ball positions, C with C_0
+    m, c, k = lin.mass, lin.damping, lin.stiffness
     n = m.shape[0]
     force = np.zeros(n, complex)
     force[0], force[1] = 1.0, -1j  # m e w^2 (cos wt, sin wt) = Re[F e^{iwt}]
@@ -96,7 +98,7 @@ def test_small_unbalance_matches_linear_frequency_response(location):
         sample_rate=20_000.0,
     )
     t = np.asarray(res.time) + res.protocol.transient_seconds
-    names = rotor.coordinate_names(p)
+    names = mc.coordinate_names(machines.paper(p))
     got = np.array(
         [
             first_harmonic(np.asarray(res.channels[nm]) - np.mean(res.channels[nm]), t, omega)
