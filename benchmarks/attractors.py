@@ -22,7 +22,7 @@ def main() -> None:
     import jax.numpy as jnp
     import numpy as np
 
-    from jaxrotor import jump, rotor
+    from jaxrotor import jump
     from jaxrotor.simulate import _initial_jit, make_protocol
 
     parser = argparse.ArgumentParser(description="count_attractors call after call")
@@ -37,7 +37,7 @@ def main() -> None:
             print(f"call {rep}, {speed:g} rad/s: {took:.2f} s ({count} distinct orbit(s))")
 
     proto = make_protocol(100.0, transient_seconds=0.3, record_seconds=0.05, initial_state="given")
-    q = np.asarray(_initial_jit(rotor.build_model(p, 100.0), "equilibrium"))
+    q = np.asarray(_initial_jit(jaxrotor.build_model(p, 100.0), "equilibrium"))
     rng = np.random.default_rng(0)
     starts = jnp.asarray(np.tile(q, (n, 1)) + 1e-7 * rng.normal(size=(n, q.size)))
     channels = ("disk_x", "disk_y", "journal_x", "journal_y")

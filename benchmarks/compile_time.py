@@ -1,15 +1,15 @@
 """Seconds to trace, lower and compile the programs of one run of the paper's machine (damper on
-B, 100 rad/s): the paper path's (jaxrotor.rotor, as ``jaxrotor.simulate`` runs it) against the
-one model's (jaxrotor.machine on ``machines.paper``), in one process, with no compilation
-cache.
+B, 100 rad/s) on the one model (jaxrotor.machine on ``machines.paper``, as ``jaxrotor.simulate``
+runs it), with no compilation cache; and, first, the same table from the baseline commit
+(``--baseline``, default e679bdc, the last with the paper path jaxrotor.rotor beside the one
+model), its code unpacked from git into a temporary folder and run in a child process.
 
-    python benchmarks/compile_time.py [--rounds 3]
+    python benchmarks/compile_time.py [--rounds 3] [--baseline e679bdc | --baseline none]
 
 The programs of a concrete run: the per-run constants (build), the static equilibrium, a chunk
 of the time loop (200 samples of 10 steps) and the observation of a chunk's samples. Each round
-lowers and compiles each program anew (a fresh ``jax.jit`` of the same function), the two paths
-in turn; the fastest round of each row is reported. This is what holds back routing
-``simulate`` through the one model (BENCHMARKS.md).
+lowers and compiles each program anew (a fresh ``jax.jit`` of the same function); the fastest
+round of each row is reported (BENCHMARKS.md).
 """
 
 from __future__ import annotations
@@ -26,23 +26,19 @@ def rows():
     import jax.numpy as jnp
 
     import jaxrotor
-    from jaxrotor import integrate, machines, rotor
+    from jaxrotor import integrate, machines
     from jaxrotor import machine as mc
 
     paper_sim = importlib.import_module("jaxrotor.simulate")
     p = jaxrotor.paper_parameters(sfd_location="B")
-    model = jaxrotor.build_model(p, 100.0)
-    y = paper_sim._initial(model, "equilibrium")
-    states = paper_sim._run_chunk(model, y, 0, 1e-5, 200, 10)[1]
+    states = paper_sim._run_chunk(
+        jaxrotor.build_model(p, 100.0), mc.equilibrium_state(machines.paper(p), 100.0), 0, 1e-5,
+        200, 10,
+    )[1]  # fmt: skip
     times = jnp.arange(200) * 1e-4
     machine = machines.paper(p)
     m_model = mc.build_model(machine, 100.0)
     m_y = mc.equilibrium_state(machine, 100.0)
-
-    def paper_chunk(mo, y0):
-        return integrate.integrate(
-            rotor.vector_field, y0, 0, 1e-5, 200, 10, mo, inputs=rotor.time_inputs
-        )[1]
 
     def m_chunk(mm, y0):
         return integrate.integrate(
@@ -57,22 +53,10 @@ def rows():
         return mc.static_equilibrium(mm)[0]
 
     return {
-        "build": (
-            (lambda pp, w: rotor.build_model(pp, w), (p, 100.0)),
-            (lambda pp, w: mc.build_model(machines.paper(pp), w), (p, 100.0)),
-        ),
-        "static equilibrium": (
-            (lambda mo: paper_sim._initial(mo, "equilibrium"), (model,)),
-            (m_equilibrium, (m_model,)),
-        ),
-        "time-loop chunk": (
-            (lambda mo, y0: paper_chunk(mo, y0), (model, y)),
-            (m_chunk, (m_model, m_y)),
-        ),
-        "observation": (
-            (paper_sim._observe, (model, times, states)),
-            (m_observe, (m_model, times, jnp.concatenate([states[:, :8], states[:, 8:]], 1))),
-        ),
+        "build": (lambda pp, w: mc.build_model(machines.paper(pp), w), (p, 100.0)),
+        "static equilibrium": (m_equilibrium, (m_model,)),
+        "time-loop chunk": (m_chunk, (m_model, m_y)),
+        "observation": (m_observe, (m_model, times, states)),
     }
 
 
@@ -88,30 +72,59 @@ def seconds(f, args) -> tuple[float, float]:
     return t1 - t0, time.perf_counter() - t1
 
 
+def baseline(commit: str, rounds: int) -> str:
+    """The table of ``commit``'s own compile_time.py, run in a child with its package."""
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as folder:
+        archive = subprocess.run(
+            ["git", "-C", str(root), "archive", commit, "src/jaxrotor", "benchmarks"],
+            check=True,
+            capture_output=True,
+        ).stdout
+        subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
+        env = {**os.environ, "PYTHONPATH": str(Path(folder) / "src")}
+        script = str(Path(folder) / "benchmarks" / "compile_time.py")
+        done = subprocess.run(
+            [sys.executable, script, "--rounds", str(rounds)],
+            check=True,
+            capture_output=True,
+            text=True,
+            env=env,
+            cwd=folder,
+        )
+    return done.stdout
+
+
 def main():
     parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--baseline", default="e679bdc", help="a commit, or 'none'")
     args = parser.parse_args()
     os.environ.pop("JAX_COMPILATION_CACHE_DIR", None)
+    if args.baseline != "none":
+        print(f"baseline @{args.baseline} (its own benchmark, in a child process):")
+        print(baseline(args.baseline, args.rounds))
     import jaxrotor
 
     jaxrotor.runtime.setup()
     table = rows()
     best: dict = {}
     for _ in range(args.rounds):
-        for name, (paper, one) in table.items():
-            for path, (f, fargs) in (("paper path", paper), ("one model", one)):
-                lower, comp = seconds(f, fargs)
-                old = best.get((name, path), (float("inf"), float("inf")))
-                best[(name, path)] = (min(old[0], lower), min(old[1], comp))
-    total = {"paper path": [0.0, 0.0], "one model": [0.0, 0.0]}
-    print(f"{'program':20s} {'path':11s} {'trace+lower s':>14s} {'compile s':>10s}")
-    for (name, path), (lower, comp) in best.items():
-        print(f"{name:20s} {path:11s} {lower:14.2f} {comp:10.2f}")
-        total[path][0] += lower
-        total[path][1] += comp
-    for path, (lower, comp) in total.items():
-        print(f"{'all four':20s} {path:11s} {lower:14.2f} {comp:10.2f}  (sum {lower + comp:.2f})")
+        for name, (f, fargs) in table.items():
+            lower, comp = seconds(f, fargs)
+            old = best.get(name, (float("inf"), float("inf")))
+            best[name] = (min(old[0], lower), min(old[1], comp))
+    print("this tree (the one model):")
+    print(f"{'program':20s} {'trace+lower s':>14s} {'compile s':>10s}")
+    for name, (lower, comp) in best.items():
+        print(f"{name:20s} {lower:14.2f} {comp:10.2f}")
+    lower, comp = (sum(v[i] for v in best.values()) for i in (0, 1))
+    print(f"{'all four':20s} {lower:14.2f} {comp:10.2f}  (sum {lower + comp:.2f})")
 
 
 if __name__ == "__main__":

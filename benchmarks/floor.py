@@ -32,16 +32,15 @@ def main():
     import numpy as np
     from run import child
 
-    from jaxrotor import rotor
-    from jaxrotor.simulate import _run_chunk
+    from jaxrotor.simulate import _initial, _run_chunk
 
     t0 = time.perf_counter()
     c_loop.build()
     print(f"C loop built with {' '.join(c_loop.FLAGS)} ({time.perf_counter() - t0:.1f} s)")
     p = jaxrotor.paper_parameters(sfd_location="B")
-    model = jaxrotor.build_model(p, 100.0)
-    y0 = rotor.state_from_positions(jaxrotor.static_equilibrium(model)[0])
-    c = NM.constants(model)
+    model = jaxrotor.build_model(p, 100.0)  # the one model of the paper's rig
+    y0 = _initial(model, "equilibrium")
+    c = NM.constants(p, 100.0)
     y0n = np.asarray(y0)
 
     # (1) agreement
@@ -84,7 +83,7 @@ def main():
     }
     best = min(r[KEY] for r in runs.values())
     ys = np.repeat(y0n[None], batch, 0)
-    cs = np.stack([NM.constants(jaxrotor.build_model(p, w)) for w in np.linspace(80, 120, batch)])
+    cs = np.stack([NM.constants(p, w) for w in np.linspace(80, 120, batch)])
     threads = os.environ.get("OMP_NUM_THREADS", str(os.cpu_count()))
     c_loop.integrate_batch(ys, cs, 10, 1e-5)
     best_cb = float("inf")

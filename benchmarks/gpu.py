@@ -26,17 +26,18 @@ import jaxrotor
 x64 = sys.argv[1] == "float64"
 jaxrotor.runtime.setup(x64=x64)
 import jax, jax.numpy as jnp, numpy as np
-from jaxrotor import rotor
+from jaxrotor import machine as mc
 from jaxrotor.integrate import integrate
+from jaxrotor.simulate import _initial, build_model
 table, steps = sys.argv[2], int(sys.argv[3])
 batches = [int(b) for b in sys.argv[4].split(",")]
 p = jaxrotor.paper_parameters(sfd_location="B", ehl_table=table)
 def setup(w):
-    m = rotor.build_model(p, w)
-    return m, rotor.state_from_positions(rotor.static_equilibrium(m)[0])
+    m = build_model(p, w)  # the one model of the paper's rig
+    return m, _initial(m, "equilibrium")
 def run(case):
     m, y0 = case
-    return integrate(rotor.vector_field, y0, 0, 1e-5, steps // 10, 10, m)[0]
+    return integrate(mc.vector_field, y0, 0, 1e-5, steps // 10, 10, m, inputs=mc.stage_inputs(m))[0]
 f = jax.jit(jax.vmap(run))
 g = jax.jit(jax.vmap(setup))
 device = jax.devices()[0]

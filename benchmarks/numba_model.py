@@ -1,8 +1,8 @@
 """The jaxrotor model as a numba-compiled scalar loop: the "compiled C" baseline on this CPU.
 
-The same right-hand side as ``jaxrotor.rotor.vector_field`` (Eq. 18, both bearings with the same
-contact law solver — the dry Newton iteration, or the EHL law's per-run table read by the same
-quintic Hermite interpolant —, the defect window as a dot product, the
+The same right-hand side as ``jaxrotor.machine.vector_field`` on ``machines.paper`` (Eq. 18, both
+bearings with the same contact law solver — the dry Newton iteration, or the EHL law's per-run
+table read by the same quintic Hermite interpolant —, the defect window as a dot product, the
 pi-film closed forms), the same classic RK4 and time from the step index. The per-run constants
 (Hertz constants, films, masses, defect geometry) come from ``jaxrotor.build_model``, so both
 codes integrate one model. Benchmarks only (the ``bench`` extra): the library never imports it.
@@ -21,25 +21,31 @@ from jaxrotor.params import EHL_TABLES
 P = 0.067
 
 
-def constants(model) -> np.ndarray:
-    """Flatten a jaxrotor SystemModel into the float vector this module reads."""
-    p = model.params
+def constants(p, speed: float) -> np.ndarray:
+    """Flatten the paper's parameters ``p`` at ``speed`` [rad/s] into the float vector this
+    module reads: the contact law and the defect's constants as jaxrotor builds them
+    (jaxrotor.bearing.contact_law, defect_geometry), the masses and gravity of Eq. 18."""
+    from jaxrotor import bearing as brg
+
     b, d, r, s = p.bearing, p.defect, p.rotor, p.damper
-    law, geom = model.law, model.defects[0]
-    if len(model.defects) != 1 or geom.kind != "inner" or geom.bearing != "B":
+    if p.extra_defects or d.kind != "inner" or d.bearing != "B":
         raise ValueError("the numba loop models one inner-race defect on bearing B")
+    law, geom = brg.contact_law(b, speed), brg.defect_geometry(b, d)
     loc = {"none": 0, "A": 1, "B": 2}[s.location]
     n = b.n_balls
     phase = 2 * np.pi * np.arange(n) / n
+    masses = [r.disk_mass, r.station_mass_a, r.station_mass_b]
+    masses += [s.journal_mass] if loc else []
     inv_m = np.zeros(8)
     load = np.zeros(8)
-    inv_m[: len(model.inverse_mass)] = np.asarray(model.inverse_mass)
-    load[: len(model.static_load)] = np.asarray(model.static_load)
+    inv_m[: 2 * len(masses)] = np.repeat(1.0 / np.asarray(masses, float), 2)
+    load[1 : 2 * len(masses) : 2] = -np.asarray(masses, float) * float(r.gravity)
+    mass_eccentricity = float(r.disk_mass * r.unbalance_eccentricity)
     from jaxrotor.bearing import cage_speed_ratio
     from jaxrotor.damper import force_coefficient
 
     head = [
-        float(model.speed),
+        float(speed),
         float(cage_speed_ratio(b)),
         float(b.initial_cage_angle),
         math.cos(float(d.initial_angle)),
@@ -53,16 +59,16 @@ def constants(model) -> np.ndarray:
         float(law.outer_film),
         1.0 if b.contact_law == "ehl" else 0.0,
         float(EHL_TABLES[b.ehl_table].halley_steps) if b.contact_law == "ehl" else 4.0,
-        float(geom.half_width),
+        float(np.asarray(geom.half_width)),
         0.5 * float(b.ball_diameter),
-        float(geom.window_radius),
-        float(geom.drop_inner),
-        float(min(float(geom.depth_cap), 1e300)),
-        1.0 if geom.profile == "smooth" else 0.0,
+        float(np.asarray(geom.window_radius)),
+        float(np.asarray(geom.drop_inner)),
+        float(min(float(np.asarray(geom.depth_cap)), 1e300)),
+        1.0 if d.profile == "smooth" else 0.0,
         float(r.shaft_stiffness),
         float(r.disk_damping),
         float(r.station_damping),
-        float(model.mass_eccentricity * model.speed**2),
+        mass_eccentricity * float(speed) ** 2,
         float(force_coefficient(s) / s.radial_clearance),
         float(s.radial_clearance),
         float(s.retainer_stiffness),

@@ -28,8 +28,9 @@ import jaxrotor
 jaxrotor.runtime.setup()
 import jax
 import jax.numpy as jnp, numpy as np
-from jaxrotor import rotor
+from jaxrotor import machine as mc
 from jaxrotor.integrate import integrate
+from jaxrotor.simulate import _initial, build_model
 from memory import peak_rss_mb
 batch, n_steps, mode = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
 record = sys.argv[4] == "record"
@@ -39,16 +40,17 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 mesh = Mesh(np.array(devices), ("b",))
 speeds = jax.device_put(jnp.linspace(80.0, 120.0, batch), NamedSharding(mesh, PartitionSpec("b")))
 def setup(w):  # per-run constants (EHL table) and static equilibrium: timed apart
-    m = rotor.build_model(p, w)
-    return m, rotor.state_from_positions(rotor.static_equilibrium(m)[0])
+    m = build_model(p, w)  # the one model of the paper's rig
+    return m, _initial(m, "equilibrium")
 t0 = time.perf_counter()
 models, y0s = jax.block_until_ready(jax.jit(jax.vmap(setup))(speeds))
 setup_s = time.perf_counter() - t0
 def run(case):
     m, y0 = case
+    u = mc.stage_inputs(m)
     if record:   # the paper's record: 1 s at 10 kHz, all 16 states stored
-        return integrate(rotor.vector_field, y0, 0, 1e-5, 10_000, 10, m)[1]
-    return integrate(rotor.vector_field, y0, 0, 1e-5, n_steps // 10, 10, m)[0]
+        return integrate(mc.vector_field, y0, 0, 1e-5, 10_000, 10, m, inputs=u)[1]
+    return integrate(mc.vector_field, y0, 0, 1e-5, n_steps // 10, 10, m, inputs=u)[0]
 # as jaxrotor.sweep does: a device's trajectories under vmap, or one after another (lax.map)
 local = jax.vmap(run) if mode == "vmap" else (lambda c: jax.lax.map(run, c))
 spec = PartitionSpec("b")
@@ -95,14 +97,11 @@ def main():
     import numpy as np
 
     import jaxrotor
-    from jaxrotor import rotor
     from jaxrotor.simulate import _run_chunk
 
     p = jaxrotor.paper_parameters(sfd_location="B")
-    model = jaxrotor.build_model(p, 100.0)
-    q, _ = jaxrotor.static_equilibrium(model)
-    y0 = rotor.state_from_positions(q)
-    c = NM.constants(model)
+    _, model, y0 = _model(sfd_location="B")
+    c = NM.constants(p, 100.0)
     y0n = np.asarray(y0)
     print(
         f"jax {jax.__version__}; model: paper case, SFD on B, EHL contact, dt = 1e-5 s, 100 rad/s"
@@ -113,13 +112,13 @@ def main():
     NM.integrate(y0n, c, 0, 10, 1e-5)
     numba_compile = time.perf_counter() - t0
     variants = [
-        ("default: fine EHL table", model, y0),
+        ("default: fine EHL table", p, model, y0),
         ("coarse EHL table + Halley step", *_model(sfd_location="B", ehl_table="coarse")),
         ("dry Hertz law", *_model(sfd_location="B", contact_law="hertz")),
     ]
-    for label, m, y in variants:
+    for label, pv, m, y in variants:
         y_j = np.asarray(_run_chunk(m, y, 0, 1e-5, 1000, 10)[0])
-        y_n = NM.integrate(np.asarray(y), NM.constants(m), 0, 10_000, 1e-5)
+        y_n = NM.integrate(np.asarray(y), NM.constants(pv, 100.0), 0, 10_000, 1e-5)
         rel = float(np.max(np.abs(y_j - y_n)) / np.max(np.abs(y_j)))
         print(f"(1) numba vs jaxrotor after 1e4 steps, {label}: max relative difference {rel:.2e}")
 
@@ -135,8 +134,8 @@ def main():
         f"numba {1e6 * best_n:.2f} us/step,"
         f" ratio {best_j / best_n:.2f}"
     )
-    for label, m, y in variants[1:]:
-        bj, bn = time_one_trajectory(m, y, NM.constants(m), n)
+    for label, pv, m, y in variants[1:]:
+        bj, bn = time_one_trajectory(m, y, NM.constants(pv, 100.0), n)
         print(
             f"    {label}: jaxrotor {1e6 * bj:.2f} us/step, numba {1e6 * bn:.2f} us/step, "
             f"ratio {bj / bn:.2f}"
@@ -146,11 +145,13 @@ def main():
 
 
 def _model(**kw):
+    """(the paper's parameters of ``kw``, their one model at 100 rad/s, its equilibrium state)."""
     import jaxrotor
-    from jaxrotor import rotor
+    from jaxrotor.simulate import _initial
 
-    m = jaxrotor.build_model(jaxrotor.paper_parameters(**kw), 100.0)
-    return m, rotor.state_from_positions(jaxrotor.static_equilibrium(m)[0])
+    p = jaxrotor.paper_parameters(**kw)
+    m = jaxrotor.build_model(p, 100.0)
+    return p, m, _initial(m, "equilibrium")
 
 
 def time_one_trajectory(model, y0, c, n, repeats=3):
@@ -183,8 +184,6 @@ def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
     import numpy as np
     from scipy.integrate import solve_ivp
 
-    import jaxrotor
-
     # (3) solve_ivp per simulated second
     t_sim = 0.05  # several defect passages (f_i = 75 Hz)
     t0 = time.perf_counter()
@@ -211,9 +210,7 @@ def _rest(p, c, y0n, best_j, best_n, numba_compile, jax_compile):
         jv = child(batch, steps, mode="vmap")
         j2 = child(batch, steps, devices=2) if batch % 2 == 0 else None
         ys = np.repeat(y0n[None], batch, 0)
-        cs = np.stack(
-            [NM.constants(jaxrotor.build_model(p, w)) for w in np.linspace(80, 120, batch)]
-        )
+        cs = np.stack([NM.constants(p, w) for w in np.linspace(80, 120, batch)])
         NM.integrate_batch(ys, cs, 10, 1e-5)
         t0 = time.perf_counter()
         NM.integrate_batch(ys, cs, steps, 1e-5)

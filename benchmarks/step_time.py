@@ -18,15 +18,13 @@ import time
 import jax
 
 import jaxrotor
-from jaxrotor import rotor
-from jaxrotor.simulate import _run_chunk
+from jaxrotor.simulate import _initial, _run_chunk
 
 
 def measure(law, location, table="coarse", n_samples=2000, steps_per_sample=10, repeats=3):
     p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law, ehl_table=table)
-    model = jaxrotor.build_model(p, 100.0)
-    q, _ = jaxrotor.static_equilibrium(model)
-    y = rotor.state_from_positions(q)
+    model = jaxrotor.build_model(p, 100.0)  # the one model of the paper's rig
+    y = _initial(model, "equilibrium")
     t0 = time.perf_counter()
     jax.block_until_ready(_run_chunk(model, y, 0, 1e-5, n_samples, steps_per_sample))
     first = time.perf_counter() - t0

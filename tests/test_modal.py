@@ -83,6 +83,7 @@ def test_tangent_stiffness_is_the_finite_difference_jacobian():
 def test_ball_positions_average_the_varying_stiffness():
     p = jaxrotor.paper_parameters()
     lin = modal.linearize(p, 100.0)
+    assert lin.stiffness_range is not None
     lo, hi = lin.stiffness_range
     b = slice(4, 6)  # station B's (x, y)
     assert lin.coordinates[b] == ("station_b_x", "station_b_y")

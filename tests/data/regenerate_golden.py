@@ -39,7 +39,7 @@ def trajectories() -> dict[str, np.ndarray]:
         res = jaxrotor.simulate(
             p, SPEED, transient_seconds=0.005, record_seconds=0.02, sample_rate=10_000.0
         )
-        names = jaxrotor.rotor.coordinate_names(p)
+        names = jaxrotor.machine.coordinate_names(jaxrotor.machines.paper(p))
         out[f"{name}/positions"] = np.stack([np.asarray(res.channels[n]) for n in names], axis=-1)
         out[f"{name}/bearing_b_force"] = np.stack(
             [np.asarray(res.channels["bearing_b_fx"]), np.asarray(res.channels["bearing_b_fy"])],
