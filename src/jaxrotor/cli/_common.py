@@ -154,6 +154,53 @@ def refuse_beside_machine(args, flags, why: str) -> None:
         raise UsageError(f"{', '.join(given)} with --machine: {why}")
 
 
+# the flags that place the paper's parts: a machine file says where its own are
+PAPER_LAYOUT_FLAGS = ("--sfd", "--n-balls", "--defect", "--centre-damper")
+# the model flags a machine file's supports take: (flag, field path, what the machine needs)
+MODEL_FLAGS = (
+    ("--contact-law", "bearing.contact_law", "contact_law", "a ball bearing"),
+    ("--ehl-table", "bearing.ehl_table", "ehl_table", "a ball bearing"),
+    ("--defect-profile", "defects.profile", "defect_profile", "a defect"),
+    ("--defect-width", "defects.width", "defect_width", "a defect"),
+    ("--film", "damper.film", "film", "a damper"),
+    ("--fluid-inertia", "damper.inertia", "fluid_inertia", "a damper"),
+    ("--end-seal", "damper.end_seal", "end_seal", "a damper"),
+)
+
+
+def machine_from_args(args, paper_from_args):
+    """(the machine the command runs, the paper's parameters it was built from or None):
+    without --machine the paper's rig (:func:`jaxrotor.machines.paper`, which is
+    examples/machines/paper.toml) with the parameters ``paper_from_args(args)`` (the command's
+    flags); with it the file, the model flags given on the command line applied to every
+    support that has the part (UsageError where none has) and the paper's layout flags
+    refused."""
+    from .. import machine as mc
+    from .. import machines
+
+    if args.machine is None:
+        params = paper_from_args(args)
+        return machines.paper(params), params
+    refuse_beside_machine(
+        args,
+        PAPER_LAYOUT_FLAGS,
+        "they place the paper's damper, balls and defects; a machine file places its own "
+        "(docs/machine.md: [[damper]], [[bearing]], [[bearing.defect]], spring_preload)",
+    )
+    machine = load_machine(args)
+    wanted = {
+        path: (flag, need, getattr(args, attr))
+        for flag, path, attr, need in MODEL_FLAGS
+        if flag in given_flags(args, [f for f, *_ in MODEL_FLAGS])
+    }
+    machine, missing = mc.with_model(machine, {p: v for p, (_, _, v) in wanted.items()})
+    for path in sorted(missing):
+        flag, need, _ = wanted[path]
+        raise UsageError(f"{flag} with --machine {args.machine}: the machine has no {need}")
+    mc.validate(machine)
+    return machine, None
+
+
 def load_machine(args):
     """The machine of ``--machine`` (:func:`jaxrotor.machine_file.load`)."""
     from .. import machine_file

@@ -76,78 +76,36 @@ def _speeds(text: str) -> tuple[float, float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The run-up of the paper's rig (the layout flags) or of ``--machine FILE``
+    (:func:`jaxrotor.runup.runup`), its order map with the reference bearing's orders, and its
+    1x beside the linear unbalance response of the machine linearised along the ramp."""
     import dataclasses
 
+    import numpy as np
+
     import jaxrotor
-    from jaxrotor import modal
+    from jaxrotor import machine as mc
     from jaxrotor import runup as R
+
+    from ._common import machine_from_args
+    from .simulate import machine_channel
 
     start, stop = _speeds(args.speeds)
     if args.revolutions < 2:
         raise UsageError(f"--revolutions = {args.revolutions}; allowed: an integer >= 2")
     _check_turns(args, start, stop)
-    if args.machine is not None:
-        return run_machine(args, start, stop)
-    params = layout_parameters(args, min(start, stop))
-    params = dataclasses.replace(
-        params, defect=dataclasses.replace(params.defect, width=args.defect_width)
-    )
-    jaxrotor.validate(params)
-    names = jaxrotor.machine.coordinate_names(jaxrotor.machines.paper(params))
-    if args.channel not in names:
-        raise UsageError(f"--channel = {args.channel!r}; allowed: {', '.join(names)}")
-    profile = R.SpeedProfile.ramp(start, stop, args.seconds)
-    jaxrotor.check_resolution(params, max(start, stop), 1e-5)
-    args.out_folder = OutputFolder(args.out)
-    if not args.quiet:
-        kind = "run-up" if stop > start else "coast-down"
-        eprint(
-            f"jaxrotor runup: {kind} {start:g} -> {stop:g} rad/s in {args.seconds:g} s, "
-            f"SFD {args.sfd}"
-        )
-    result = R.runup(params, profile, progress=ProgressPrinter(args.status, quiet=args.quiet))
-    args.status.text = "the run finished; writing its files"
-    tag = f"SFD {args.sfd}, L = {args.defect_width * 1e3:g} mm, {start:g} -> {stop:g} rad/s"
-    return write_outputs(
-        args,
-        result,
-        fault_orders(params.bearing, (params.defect.kind,)),
-        tag,
-        lambda speeds: modal.bode(params, speeds, args.channel),
-        {"parameters": jaxrotor.describe(params)},
-    )
 
-
-def _check_turns(args, start: float, stop: float) -> None:
-    turns = 0.5 * (start + stop) * args.seconds / (2 * math.pi)
-    if turns < args.revolutions:
-        raise UsageError(
-            f"--seconds = {args.seconds:g}: the shaft turns {turns:.1f} times, fewer than one "
-            f"order-map window (--revolutions = {args.revolutions}); allowed: a longer ramp"
+    def paper(a):
+        params = layout_parameters(a, min(start, stop))
+        return dataclasses.replace(
+            params, defect=dataclasses.replace(params.defect, width=a.defect_width)
         )
 
-
-def run_machine(args: argparse.Namespace, start: float, stop: float) -> int:
-    """``runup --machine FILE``: the machine's run-up (:func:`jaxrotor.runup.runup` on a
-    Machine), its order map with the reference bearing's orders, and its 1x beside the linear
-    unbalance response of the machine linearised at each speed."""
-    import numpy as np
-
-    from jaxrotor import machine as mc
-    from jaxrotor import runup as R
-
-    from ._common import load_machine, refuse_beside_machine
-    from .simulate import machine_channel
-
-    refuse_beside_machine(
-        args,
-        ("--sfd", "--contact-law", "--centre-damper", "--defect-width"),
-        "the machine file gives the layout, the contact law and the defects",
-    )
-    machine = load_machine(args)
+    machine, params = machine_from_args(args, paper)
     args.channel = machine_channel(machine, args.channel)
     i = mc.coordinate_names(machine).index(args.channel)
     profile = R.SpeedProfile.ramp(start, stop, args.seconds)
+    jaxrotor.check_resolution(machine, max(start, stop), 1e-5)
     args.out_folder = OutputFolder(args.out)
     if not args.quiet:
         kind = "run-up" if stop > start else "coast-down"
@@ -159,7 +117,7 @@ def run_machine(args: argparse.Namespace, start: float, stop: float) -> int:
     orders = {"1x": 1.0} if reference is None else fault_orders(reference.bearing, kinds)
 
     def linear(speeds):
-        # each speed its own equilibrium and linearisation (~0.4 s): 30 of them
+        # each speed its own equilibrium and linearisation (one compiled program): 30 of them
         speeds = np.linspace(speeds[0], speeds[-1], 30).tolist()
         response = [mc.unbalance_response(mc.linearize(machine, w), machine)[i] for w in speeds]
         return {
@@ -169,8 +127,22 @@ def run_machine(args: argparse.Namespace, start: float, stop: float) -> int:
         }
 
     tag = f"{machine.name}, {start:g} -> {stop:g} rad/s"
-    described = {"machine": machine.name, "file": str(args.machine)}
+    described = {
+        "machine": machine.name,
+        "file": None if args.machine is None else str(args.machine),
+        "parameters": jaxrotor.describe(machine),
+        **({} if params is None else {"paper_parameters": jaxrotor.describe(params)}),
+    }
     return write_outputs(args, result, orders, tag, linear, described)
+
+
+def _check_turns(args, start: float, stop: float) -> None:
+    turns = 0.5 * (start + stop) * args.seconds / (2 * math.pi)
+    if turns < args.revolutions:
+        raise UsageError(
+            f"--seconds = {args.seconds:g}: the shaft turns {turns:.1f} times, fewer than one "
+            f"order-map window (--revolutions = {args.revolutions}); allowed: a longer ramp"
+        )
 
 
 def fault_orders(bearing, kinds) -> dict:
