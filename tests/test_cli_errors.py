@@ -59,7 +59,7 @@ BAD_INPUTS = [
     (["reproduce", "--workers", "2"], "--workers = 2: allowed only with --scheduler local"),
     (["sweep", "--speeds", "50:100:3", "--workers", "2"], "--workers = 2: allowed only with"),
     (["modes", "--speed", "-1"], "--speed: '-1' is out of range"),
-    (["modes", "--speed", "0"], "speed = 0 rad/s with bearing.contact_law = 'ehl'"),
+    (["modes", "--speed", "0"], "speed = 0 rad/s with a ball bearing whose contact_law is 'ehl'"),
     (["modes", "--sfd", "C"], "--sfd: invalid choice: 'C'"),
     (["simulate", "--film", "half"], "--film: invalid choice: 'half'"),
     (["campbell", "--speeds", "100"], "--speeds = '100'"),

@@ -11,7 +11,6 @@ from ._common import (
     add_machine_flag,
     damper_model_kwargs,
     eprint,
-    load_machine,
     non_negative,
 )
 
@@ -68,15 +67,21 @@ def layout_parameters(args, speed: float):
     return params
 
 
-def run_machine(args: argparse.Namespace) -> int:
-    """``modes --machine FILE``: the machine's modes at --speed, with log decrement, whirl and
-    the undamped natural frequency beside the damped one."""
+def run(args: argparse.Namespace) -> int:
+    """The modes at --speed of the paper's rig (the layout flags) or of ``--machine FILE``
+    (:func:`jaxrotor.machine.machine_modes`), with log decrement, whirl and the undamped
+    natural frequency beside the damped one."""
     from .. import machine as mc
     from ..files import json_ready
+    from ._common import machine_from_args
 
-    machine = load_machine(args)
+    machine, _ = machine_from_args(args, lambda a: layout_parameters(a, a.speed))
     lin, found = mc.machine_modes(machine, args.speed)
-    table = {"machine": machine.name, "file": str(args.machine), **mc.modes_table(lin, found)}
+    table = {
+        "machine": machine.name,
+        "file": None if args.machine is None else str(args.machine),
+        **mc.modes_table(lin, found),
+    }
     if args.json:
         print(json.dumps(json_ready(table), indent=2))
         return 0
@@ -91,39 +96,6 @@ def run_machine(args: argparse.Namespace) -> int:
             f"{row['undamped_frequency_rad_s']:17.2f} {row['damping_ratio']:8.4f} "
             f"{row['log_decrement']:8.4f} {row['whirl']:>9}  {row['dominant']}"
         )
-    return 0
-
-
-def run(args: argparse.Namespace) -> int:
-    from .. import modal
-    from ..files import json_ready
-
-    if args.machine is not None:
-        return run_machine(args)
-
-    params = layout_parameters(args, args.speed)
-    lin, found = modal.system_modes(params, args.speed)
-    table = {
-        "sfd": args.sfd,
-        "contact_law": args.contact_law,
-        **modal.modes_table(lin, found),
-    }
-    if args.json:
-        print(json.dumps(json_ready(table), indent=2))
-        return 0
-    print(
-        f"jaxrotor modes: {args.speed:g} rad/s ({args.speed / 6.283185307179586:.4g} Hz shaft), "
-        f"SFD {args.sfd}, {args.contact_law} contact"
-    )
-    print(
-        f"{'mode':>4} {'damped [Hz]':>12} {'zeta':>8} {'log dec':>8} {'whirl':>9}  leading "
-        "coordinate(s)"
-    )
-    for i, row in enumerate(table["modes"], 1):
-        print(
-            f"{i:4d} {row['frequency_hz']:12.2f} {row['damping_ratio']:8.4f} "
-            f"{row['log_decrement']:8.4f} {row['whirl']:>9}  {row['leading']}"
-        )
-    if table["overdamped_eigenvalues_per_s"]:
-        eprint(f"overdamped eigenvalues [1/s]: {table['overdamped_eigenvalues_per_s']}")
+    if len(found.modes.overdamped):
+        eprint(f"overdamped eigenvalues [1/s]: {[float(x) for x in found.modes.overdamped]}")
     return 0
