@@ -1,10 +1,10 @@
 """Seconds to trace, lower and compile the programs of one run of the paper's machine (damper on
 B, 100 rad/s) on the one model (jaxrotor.machine on ``machines.paper``, as ``jaxrotor.simulate``
 runs it), with no compilation cache; and, first, the same table from the baseline commit
-(``--baseline``, default e679bdc, the last with the paper path jaxrotor.rotor beside the one
-model), its code unpacked from git into a temporary folder and run in a child process.
+(``--baseline``, default d410375, where the paper path jaxrotor.rotor still ran ``simulate``
+beside the one model), its code unpacked from git into a temporary folder and run in a child.
 
-    python benchmarks/compile_time.py [--rounds 3] [--baseline e679bdc | --baseline none]
+    python benchmarks/compile_time.py [--rounds 3] [--baseline d410375 | --baseline none]
 
 The programs of a concrete run: the per-run constants (build), the static equilibrium, a chunk
 of the time loop (200 samples of 10 steps) and the observation of a chunk's samples. Each round
@@ -103,7 +103,7 @@ def baseline(commit: str, rounds: int) -> str:
 def main():
     parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--baseline", default="e679bdc", help="a commit, or 'none'")
+    parser.add_argument("--baseline", default="d410375", help="a commit, or 'none'")
     args = parser.parse_args()
     os.environ.pop("JAX_COMPILATION_CACHE_DIR", None)
     if args.baseline != "none":
