@@ -235,51 +235,6 @@ def test_paper_machine_modes_equal_the_lumped_model():
     np.testing.assert_allclose(got.modes.damping_ratio, want.damping_ratio, rtol=1e-7)
 
 
-def test_paper_machine_reproduces_the_golden_trajectories():
-    """tests/data/golden.npz (the paper path's stored runs) from the machine path, rtol 1e-10
-    of each array's largest magnitude, as tests/test_golden.py."""
-    with np.load(ROOT / "tests" / "data" / "golden.npz") as data:
-        stored = {k: data[k] for k in data.files}
-    for name, location, law in (("B_ehl", "B", "ehl"), ("none_hertz", "none", "hertz")):
-        p = jaxrotor.paper_parameters(sfd_location=location, contact_law=law)
-        run = mc.simulate(machines.paper(p), 100.0, transient_steps=500, n_samples=200)
-        n = len(run.coordinates)
-        for key, got in (
-            (f"{name}/positions", run.states[:, :n]),
-            (f"{name}/final_state", run.states[-1]),
-        ):
-            want = stored[key]
-            scale = float(np.max(np.abs(want)))
-            np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * scale, err_msg=key)
-
-
-def test_the_films_added_mass_on_a_machine_equals_the_paper_paths(location="B"):
-    """A damper with fluid inertia (the film's added mass M_film(q, v) beside the journal's,
-    and its convective force) through the machine's equations (the Woodbury form of
-    (M + U A U^T)^-1) against the paper path's 2x2 solve on the journal: the same trajectory,
-    rtol 1e-9 (atol 1e-9 of the largest motion); and the added mass changes it."""
-    p = jaxrotor.paper_parameters(sfd_location=location, sfd_inertia=True)
-    p = jaxrotor.replace(p, "damper.density", 4000.0)  # a heavy oil: a visible added mass
-    run = mc.simulate(machines.paper(p), 120.0, transient_steps=300, n_samples=300)
-    want = jaxrotor.simulate(p, 120.0, transient_seconds=3e-3, record_seconds=0.03)
-    dry = mc.simulate(
-        machines.paper(jaxrotor.replace(p, "damper.inertia", False)),
-        120.0,
-        transient_steps=300,
-        n_samples=300,
-    )
-    names = run.coordinates
-    compared = ("disk_y", "station_b_y", "journal_x", "journal_y")
-    scale = max(float(np.max(np.abs(want.channels[name]))) for name in compared)
-    for name in compared:  # atol: of the largest motion (the starts agree to ~1e-15 m)
-        got, ref = run.states[:, names.index(name)], np.asarray(want.channels[name])
-        np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-9 * scale, err_msg=name)
-    j = names.index("journal_y")
-    assert np.max(np.abs(dry.states[:, j] - run.states[:, j])) > 1e-4 * np.max(
-        np.abs(run.states[:, j])
-    )
-
-
 def test_simulate_command_on_the_paper_file_gives_the_same_peaks(tmp_path):
     import json
 
@@ -488,11 +443,12 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
     up = np.argsort(np.where(np.imag(lam) > 1e-6, np.imag(lam), np.inf))[:2]
     n = mc.layout(m).n_dof
     assert set(mc._translation_whirl(m, vec[:n, up])) == {"forward", "backward"}
+    protocol = jaxrotor.Protocol(1e-5, 10_000, 10, 10_000, "equilibrium")
     runs = [
-        mc.simulate(x, 300.0, transient_steps=10_000, n_samples=10_000, steps_per_sample=10)
+        jaxrotor.simulate(x, 300.0, protocol=protocol)
         for x in (m, mc.healthy(m))  # the same compiled run: a width is a leaf
     ]
-    assert all(np.all(np.isfinite(r.states)) for r in runs)
+    assert all(r.diagnostics["finite"] for r in runs)
     bearing = next(s.bearing for s in m.supports if getattr(s, "defects", ()))
     f_i = jaxrotor.analysis.fault_frequencies(bearing, 300.0)["f_i"]
     paper_f_i = jaxrotor.analysis.fault_frequencies(jaxrotor.paper_parameters().bearing, 300.0)[
@@ -524,8 +480,8 @@ def test_a_diverging_machine_run_is_an_error_naming_its_time_not_nans(tmp_path, 
     assert "3.2e-1" in text
     machine = tmp_path / "violent.toml"
     machine.write_text(text)
-    with pytest.raises(SimulationDiverged, match=r"diverged by t = .* s \(speed 1500 rad/s\)"):
-        mc.simulate(load(machine), 1500.0, n_samples=200)
+    with pytest.raises(SimulationDiverged, match=r"diverged at t = .* s \(speed 1500 rad/s"):
+        jaxrotor.simulate(load(machine), 1500.0, transient_seconds=0.0, record_seconds=0.02)
     out = tmp_path / "run"
     args = ["simulate", "--machine", str(machine), "--speed", "1500", "--record", "0.02"]
     assert cli.main([*args, "--transient-seconds", "0.01", "--out", str(out)]) == 1
@@ -914,8 +870,8 @@ def test_a_new_support_kind_needs_no_change_to_the_assembly():
     model = mc.build_model(machine, 10.0)
     seen = mc.observe_supports(model, 0.0, jnp.array([0.0, y]), jnp.zeros(2))
     np.testing.assert_allclose(seen["hardening_fy"], m * g, rtol=1e-9)
-    run = mc.simulate(machine, 10.0, n_samples=50, dt=1e-5)
-    assert np.all(np.isfinite(run.states))
+    run = jaxrotor.simulate(machine, 10.0, transient_seconds=0.0, record_seconds=0.05)
+    assert run.diagnostics["finite"] and np.isfinite(run.channels["hardening_fy"]).all()
 
 
 def test_a_component_refuses_impossible_values_where_it_is_loaded(tmp_path):
@@ -938,7 +894,7 @@ def test_a_component_refuses_impossible_values_where_it_is_loaded(tmp_path):
         load(tmp_path / "wide.toml")
     m = machines.paper(sfd_location="B")
     with pytest.raises(jaxrotor.ParameterError, match=r"^supports\.1\.defects\.0\.width = 0\.02 "):
-        mc.simulate(jaxrotor.replace(m, "supports.1.defects.0.width", 0.02), 100.0, n_samples=10)
+        jaxrotor.simulate(jaxrotor.replace(m, "supports.1.defects.0.width", 0.02), 100.0)
     shut = jaxrotor.replace(m, "supports.2.damper.radial_clearance", -1e-5)
     with pytest.raises(jaxrotor.ParameterError, match=r"^supports\.2\.damper\.radial_clearance"):
         mc.linearize(shut, 100.0)

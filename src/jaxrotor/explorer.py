@@ -23,14 +23,14 @@ import numpy as np
 from . import analysis, plots
 from .errors import MissingExtra, ParameterError
 from .params import paper_parameters, replace
-from .simulate import simulate
+from .simulate import Protocol, simulate
 
 LAYOUTS = ("none", "A", "B")
 
 
 class View(NamedTuple):
     """What one setting gives: the result (a :class:`jaxrotor.SimulationResult`, or a
-    :class:`jaxrotor.machine.MachineRun` of :class:`MachineExplorer`), its spectrum [Hz, m],
+    :class:`jaxrotor.SimulationResult` of :class:`MachineExplorer`), its spectrum [Hz, m],
     labelled peaks and the time the move took [s] (simulation and drawing)."""
 
     result: Any
@@ -245,22 +245,19 @@ class MachineExplorer(_Figure):
 
         start = time.perf_counter()
         m = self.machine_at(**values)
-        run = mc.simulate(
-            m,
-            float(speed),
-            dt=self.dt,
-            transient_steps=self.transient_steps,
-            n_samples=self.n_samples,
-            steps_per_sample=self.every,
+        protocol = Protocol(
+            self.dt, self.transient_steps, self.every, self.n_samples, "equilibrium"
         )
+        run = simulate(m, float(speed), protocol=protocol)
         names = mc.coordinate_names(m)
-        x = run.states[:, names.index(self.channel)]
+        x = np.asarray(run.channels[self.channel])
         freqs, amps = analysis.amplitude_spectrum(x, self.sample_rate)
         freqs, amps = np.asarray(freqs), np.asarray(amps)
         peaks = []
         if self.reference is not None:
             peaks = analysis.line_peaks(
-                x, run.time, self.sample_rate, self.reference.bearing, speed, count=8,
+                x, np.asarray(run.absolute_time), self.sample_rate, self.reference.bearing, speed,
+                count=8,
                 kinds=self.kinds,
             )  # fmt: skip
         self._draw(run, names, freqs, amps, peaks, float(speed), values)
@@ -286,8 +283,8 @@ class MachineExplorer(_Figure):
         self.spectrum_ax.set_ylim(max(float(amps.max()) * 1e-4, 1e-15), None)  # four decades
         node = self.channel.rsplit("_", 1)[0]
         plots.plot_orbit(
-            run.states[:, names.index(f"{node}_x")],
-            run.states[:, names.index(f"{node}_y")],
+            np.asarray(run.channels[f"{node}_x"]),
+            np.asarray(run.channels[f"{node}_y"]),
             ax=self.orbit_ax,
             title=f"orbit of {node}",
         )

@@ -363,13 +363,8 @@ def model_estimates(
 
 def _concrete_run(system, speed: float, proto):
     """({channel: record}, time since the start [s]) of a concrete run with ``proto``."""
-    if isinstance(system, SystemParams):
-        res = simulate(system, speed, protocol=proto)
-        return {k: np.asarray(v) for k, v in res.channels.items()}, np.asarray(res.absolute_time)
-    from . import machine as mc
-
-    run = mc.simulate(system, speed, protocol=proto)
-    return {c: run.states[:, i] for i, c in enumerate(run.coordinates)}, run.time
+    res = simulate(system, speed, protocol=proto)
+    return {k: np.asarray(v) for k, v in res.channels.items()}, np.asarray(res.absolute_time)
 
 
 def _bounds_for(params, free, bounds) -> np.ndarray:

@@ -38,7 +38,6 @@ from .components import (
     Layout,
     place,
 )
-from .errors import SimulationDiverged
 from .params import ParameterError, _leaf, _pytree, _static
 from .shaft import NODE_DOF_NAMES
 
@@ -1035,26 +1034,10 @@ def unbalance_response(lin: LinearSystem, machine: Machine, speed: float | None 
 # ----------------------------------------------------------------------------- simulation
 
 
-class MachineRun(NamedTuple):
-    """A fixed-step run: ``time`` [s] (n_samples,), ``states`` (n_samples, 2n) of (q, v)."""
-
-    time: np.ndarray
-    states: np.ndarray
-    coordinates: tuple[str, ...]
-
-
 @functools.partial(jax.jit, static_argnames=("n_samples", "steps_per_sample", "skip_samples"))
 def _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip_samples):
     """The samples of a run from the physical state y0 (q, v), returned physical."""
     return _samples(build_model(machine, speed), y0, dt, n_samples, steps_per_sample, skip_samples)
-
-
-@functools.partial(jax.jit, static_argnames=("n_samples", "steps_per_sample"))
-def _run_piece(machine, speed, start_angle, acceleration, law_speed, y0, dt, n_samples,
-               steps_per_sample):  # fmt: skip
-    """:func:`_run` of a run-up piece (:func:`build_model`'s ramp), every sample kept."""
-    model = build_model(machine, speed, start_angle, acceleration, law_speed)
-    return _samples(model, y0, dt, n_samples, steps_per_sample, 0)
 
 
 def _samples(model: MachineModel, y0, dt, n_samples, steps_per_sample, skip_samples):
@@ -1153,56 +1136,6 @@ def _sampling(protocol, dt, transient_steps, n_samples, steps_per_sample):
             f"{steps_per_sample}"
         )
     return dt, transient_steps, n_samples, steps_per_sample
-
-
-def simulate(
-    machine: Machine,
-    speed: float,
-    *,
-    dt: float = 1e-5,
-    transient_steps: int = 0,
-    n_samples: int = 1000,
-    steps_per_sample: int = 10,
-    initial_state: Any = "equilibrium",
-    protocol=None,
-) -> MachineRun:
-    """RK4 at step ``dt`` [s] from the static equilibrium (or a given state (q, v)), the first
-    ``transient_steps`` (a multiple of ``steps_per_sample``) discarded, then ``n_samples``
-    samples every ``steps_per_sample`` steps (or all four from a ``protocol``,
-    :func:`jaxrotor.make_protocol`). The shaft angle is omega t. A step beyond RK4's stability
-    for the machine is refused (:func:`check_step`)."""
-    dt, transient_steps, n_samples, steps_per_sample = _sampling(
-        protocol, dt, transient_steps, n_samples, steps_per_sample
-    )
-    validate(machine)
-    _, a, q0 = _start(machine, speed)  # one equilibrium solve for the check and the start
-    _checked(a, speed, dt)
-    if isinstance(initial_state, str):
-        y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
-    else:
-        y0 = jnp.asarray(initial_state, dtype=float)
-    skip = transient_steps // steps_per_sample
-    states = np.asarray(_run(machine, speed, y0, dt, n_samples, steps_per_sample, skip))
-    time = (skip + 1 + np.arange(n_samples)) * steps_per_sample * dt
-    check_finite(states, time, speed)
-    return MachineRun(time, states, coordinate_names(machine))
-
-
-def check_finite(states: np.ndarray, time: np.ndarray, speed: float, what: str = "run") -> None:
-    """Raise :class:`jaxrotor.SimulationDiverged` at the first sample whose state is not finite
-    (a journal driven to its clearance, say), naming its time [s] and the speed [rad/s]."""
-    bad = ~np.all(np.isfinite(states), axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        t = float(time[i])
-        raise SimulationDiverged(
-            f"the {what} diverged by t = {t:.6g} s (speed {float(speed):.5g} rad/s): the state "
-            "stopped being finite (a damper journal at its clearance, or a step beyond the "
-            "model's stiffness); a smaller unbalance, a larger clearance or a smaller dt may hold",
-            t,
-            states[i],
-            "non-finite state",
-        )
 
 
 @functools.partial(
@@ -1334,7 +1267,6 @@ __all__ = [
     "MachineCampbell",
     "MachineModel",
     "MachineModes",
-    "MachineRun",
     "build_model",
     "campbell",
     "check_step",
@@ -1352,7 +1284,6 @@ __all__ = [
     "node_names",
     "node_positions",
     "nonlinear_supports",
-    "simulate",
     "static_equilibrium",
     "unbalance_force",
     "unbalance_response",

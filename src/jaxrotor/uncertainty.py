@@ -234,9 +234,9 @@ def propagate_machine(
     first_done, first_time = first_round[-1]
     rest = n_samples - first_done
     warm = (total - first_time) / rest if rest > 0 else total / n_samples
-    mc.simulate(machine, speed, protocol=proto)  # compiled: then timed alone
+    simulate(machine, speed, protocol=proto)  # compiled: then timed alone
     t0 = time.perf_counter()
-    mc.simulate(machine, speed, protocol=proto)
+    simulate(machine, speed, protocol=proto)
     single = time.perf_counter() - t0
     return Uncertainty(
         float(speed), channel, dict(vary), samples, amps, failed, total / n_samples, warm,

@@ -158,13 +158,13 @@ def refuse_beside_machine(args, flags, why: str) -> None:
 PAPER_LAYOUT_FLAGS = ("--sfd", "--n-balls", "--defect", "--centre-damper")
 # the model flags a machine file's supports take: (flag, field path, what the machine needs)
 MODEL_FLAGS = (
-    ("--contact-law", "bearing.contact_law", "contact_law", "a ball bearing"),
-    ("--ehl-table", "bearing.ehl_table", "ehl_table", "a ball bearing"),
-    ("--defect-profile", "defects.profile", "defect_profile", "a defect"),
-    ("--defect-width", "defects.width", "defect_width", "a defect"),
-    ("--film", "damper.film", "film", "a damper"),
-    ("--fluid-inertia", "damper.inertia", "fluid_inertia", "a damper"),
-    ("--end-seal", "damper.end_seal", "end_seal", "a damper"),
+    ("--contact-law", "bearing.contact_law", "contact_law", "ball bearing"),
+    ("--ehl-table", "bearing.ehl_table", "ehl_table", "ball bearing"),
+    ("--defect-profile", "defects.profile", "defect_profile", "defect"),
+    ("--defect-width", "defects.width", "defect_width", "defect"),
+    ("--film", "damper.film", "film", "damper"),
+    ("--fluid-inertia", "damper.inertia", "fluid_inertia", "damper"),
+    ("--end-seal", "damper.end_seal", "end_seal", "damper"),
 )
 
 

@@ -412,8 +412,8 @@ def run_machine(args: argparse.Namespace) -> int:
     import numpy as np
 
     import jaxrotor
-    from jaxrotor import machine as mc
 
+    from ..errors import SimulationDiverged
     from ..files import remove_stray_temporaries, save_npz, write_json
     from ..sweeps import Case, parallel_map, sample_times
     from .simulate import frequencies_table, peak_table, speed_entry
@@ -431,7 +431,6 @@ def run_machine(args: argparse.Namespace) -> int:
     _claim_folder(args.out, spec)
     remove_stray_temporaries(cases_dir)
     times = sample_times(proto)
-    n = mc.layout(machine).n_dof
 
     def stem(speed, suffix):
         return cases_dir / f"machine_{Case(speed, {}).key}{suffix}"
@@ -450,16 +449,19 @@ def run_machine(args: argparse.Namespace) -> int:
 
     def one(speed):
         start = time.perf_counter()
-        run = mc.simulate(machine, speed, protocol=proto)
-        ok = bool(np.all(np.isfinite(run.states)))
-        channels = {c: run.states[:, i] for i, c in enumerate(run.coordinates)}
-        channels.update({f"{c}_v": run.states[:, n + i] for i, c in enumerate(run.coordinates)})
+        error, channels = None, {}
+        try:
+            run = jaxrotor.simulate(machine, speed, protocol=proto)
+            channels = {k: np.asarray(v) for k, v in run.channels.items()}
+        except SimulationDiverged as err:
+            error = str(err)
+        ok = error is None
         meta = {
             "machine": spec["machine"],
             "speed": speed_entry(speed),
             "speed_rad_s": speed,
             "status": "ok" if ok else "failed",
-            "error": None if ok else "non-finite state (diverged): try a smaller dt",
+            "error": error,
             "protocol": spec["protocol"],
             "run": {"wall_seconds": time.perf_counter() - start, "rk4_steps": steps,
                     "jaxrotor": jaxrotor.__version__},
@@ -468,7 +470,9 @@ def run_machine(args: argparse.Namespace) -> int:
         if reference is not None:
             meta["characteristic_frequencies_hz"] = frequencies_table(machine, speed)
         if ok:
-            peaks = peak_table(machine, channels, run.time, proto.sample_rate, speed)
+            peaks = peak_table(
+                machine, channels, times + proto.transient_seconds, proto.sample_rate, speed
+            )
             meta["peaks"] = peaks
             save_npz(stem(speed, ".npz"), time=times, **channels)
         write_json(stem(speed, ".json"), meta)  # last: it marks the case done
