@@ -49,7 +49,6 @@ def test_bad_layout_is_refused():
 def test_a_machine_explorer_moves_without_compiling_and_draws_its_own_lines(count_compilations):
     from pathlib import Path
 
-    from jaxrotor import machine as mc
     from jaxrotor.explorer import MachineExplorer
     from jaxrotor.machine_file import load
 
@@ -66,7 +65,7 @@ def test_a_machine_explorer_moves_without_compiling_and_draws_its_own_lines(coun
     for (_, c, L), view in zip(moves, views, strict=True):
         m_set = ex.machine_at(**{clearance: c, width: L})
         assert float(jaxrotor_get(m_set, width)) == L
-        y = view.result.states[:, mc.coordinate_names(m).index(ex.channel)]
+        y = np.asarray(view.result.channels[ex.channel])
         _, a = analysis.amplitude_spectrum(y, ex.sample_rate)
         np.testing.assert_array_equal(view.amps, np.asarray(a))
         assert len(view.result.time) == 1200  # the same record at every speed
@@ -77,9 +76,11 @@ def test_a_machine_explorer_moves_without_compiling_and_draws_its_own_lines(coun
     assert ex.reference is not None
     f_line = analysis.line_frequency("2f_i-f", ex.reference.bearing, 300.0)
     assert ex.reference.bearing.pitch_diameter == pytest.approx(0.046)  # (30 + 62) / 2 mm
-    i = mc.coordinate_names(m).index("node4_y")
     lines = [
-        analysis.line_amplitude(v.result.states[:, i], v.result.time, f_line) for v in views[:2]
+        analysis.line_amplitude(
+            np.asarray(v.result.channels["node4_y"]), np.asarray(v.result.absolute_time), f_line
+        )
+        for v in views[:2]
     ]
     assert lines[1] > 3 * lines[0]
     assert ex.spectrum_ax.get_title().startswith("node4_y: 240 rad/s")

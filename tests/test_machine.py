@@ -455,11 +455,11 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
         "f_i"
     ]
     assert abs(f_i - paper_f_i) > 5.0  # the 6206's BPFI is not the paper bearing's
-    t = runs[0].time
+    t = np.asarray(runs[0].absolute_time)
     w = np.hanning(len(t))
 
     def amp(run, f):  # Hann-weighted projection of the faulty bearing's node at f [Hz]
-        y = run.states[:, run.coordinates.index("node4_y")]
+        y = np.asarray(run.channels["node4_y"])
         return abs(np.sum(w * (y - y.mean()) * np.exp(-2j * np.pi * f * t))) / np.sum(w)
 
     # the healthy machine has a line there too: f_i = N f - N f_cage is also a combination of
