@@ -68,6 +68,22 @@ def test_simulate_on_the_user_machine_writes_the_plots_and_labels_its_bearings_l
     assert {"node24_y", "node24_vy", "drive_end_fx", "damper_fy"} <= set(data.files)
 
 
+def test_peaks_are_named_on_a_machine_whose_leaves_are_arrays():
+    """A machine with JAX-array leaves (as a design or jaxrotor.replace leaves it) gets its
+    peaks and frequencies named by bearing: supports are matched by identity, not by hash."""
+    import jax.numpy as jnp
+
+    from jaxrotor.cli.simulate import frequencies_table, peak_table
+
+    path = "supports.1.bearing.radial_clearance"
+    m = jaxrotor.replace(machines.paper(), path, jnp.asarray(5e-6))
+    assert frequencies_table(m, 100.0)["bearing"] == "bearing_b"
+    t = np.arange(2000) * 1e-4
+    x = 1e-6 * np.sin(2 * np.pi * 15.9 * t)
+    table = peak_table(m, {"disk_y": x, "station_b_y": x}, t, 1e4, 100.0)
+    assert table["bearing"] == {"disk_y": "bearing_b", "station_b_y": "bearing_b"}
+
+
 def test_model_flags_edit_a_loaded_machine_and_layout_flags_are_refused(tmp_path, capsys):
     """--contact-law and --defect-width change every ball bearing's law and every defect's width
     of the file; --sfd (the paper's damper placement) is refused beside --machine, and --film on

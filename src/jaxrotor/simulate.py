@@ -40,8 +40,6 @@ from .errors import CallError, InvalidStart, SimulationDiverged
 from .integrate import integrate
 from .params import ParameterError, SystemParams, is_traced, validate
 
-__all__ = ["MAX_PHYSICAL_BALL_LOAD"]  # where the divergence check's ball load is documented
-
 
 def channel_units(machine: mc.Machine) -> dict[str, str]:
     """The SI unit of each channel a run of ``machine`` records: its coordinates (``disk_y`` m,

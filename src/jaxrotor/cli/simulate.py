@@ -235,14 +235,18 @@ def peak_table(machine, channels: dict, time, sample_rate: float, speed: float) 
     from .. import analysis
     from .. import machine as mc
 
-    named = dict(zip(mc.nonlinear_supports(machine), mc.support_names(machine), strict=True))
+    # by identity: a support's leaves may be arrays, which do not hash
+    named = {
+        id(s): n
+        for s, n in zip(mc.nonlinear_supports(machine), mc.support_names(machine), strict=True)
+    }
     out: dict = {}
     for channel, (support, kinds) in peak_channels(machine).items():
         found = analysis.line_peaks(
             channels[channel], time, sample_rate, support.bearing, speed, kinds=kinds
         )
         out[channel] = peak_rows(found)
-        out.setdefault("bearing", {})[channel] = named.get(support, "")
+        out.setdefault("bearing", {})[channel] = named.get(id(support), "")
     if not out:
         return {"note": "no ball bearing: no fault lines to name"}
     out["note"] = PEAKS_NOTE
