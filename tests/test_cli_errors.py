@@ -45,7 +45,10 @@ BAD_INPUTS = [
     (["sweep", "--speeds", "50:100:3", "--channel", "journal_x"], "--channel = 'journal_x'"),
     (["sweep", "--speeds", "50:100:3", "--sfd", "none,C"], "--sfd = 'none,C'"),
     (["sweep", "--speeds", "50:100:3", "--batch-size", "0"], "--batch-size: '0' is out of range"),
-    (["sweep", "--speeds", "50:100:3", "--defect-widths", "0.02"], "defect.width = 0.02"),
+    (
+        ["sweep", "--speeds", "50:100:3", "--defect-widths", "0.02"],
+        "--defect-widths: supports.1.defects.0.width = 0.02 is out of range",
+    ),
     (["sweep", "--speeds", "50:100:3", "--cpu-devices", "0"], "--cpu-devices: '0' is out of range"),
     (["sweep", "--speeds", "50:100:3", "--record", "0.01"], "--record = 0.01 s"),
     (["design", "--params", "clearance,mass"], "--params = 'clearance,mass'"),

@@ -253,35 +253,48 @@ def test_simulate_command_on_the_paper_file_gives_the_same_peaks(tmp_path):
             assert y["frequency_hz"] == pytest.approx(x["frequency_hz"], rel=1e-12)
 
 
-def test_sweep_command_on_a_machine_gives_simulates_peaks_per_speed_and_resumes(tmp_path):
-    """``sweep --machine``: each speed's case holds the peaks ``simulate`` writes for the paper's
-    machine at that speed (the lumped path, relative 1e-9); a rerun skips the finished cases,
-    and the flags that describe the paper's layouts are refused beside a machine file."""
+def test_sweep_of_the_paper_file_is_the_sweep_of_the_paper_rig_and_resumes(tmp_path):
+    """``sweep --machine paper.toml`` and ``sweep`` (the paper's rig, no damper) are one path:
+    the same records (exactly) and peaks; a case holds the peaks ``simulate`` writes at that
+    speed (relative 1e-9: the batched traced run against the chunked one); a rerun skips the
+    finished cases, and ``--sfd`` is refused beside a machine file."""
     import json
 
     from jaxrotor.cli import main
 
-    flags = ["--transient-seconds", "0.01", "--record", "0.13"]
+    flags = ["--transient-seconds", "0.01", "--record", "0.13", "--speeds", "100,130"]
     machine = ["--machine", str(EXAMPLES / "paper.toml")]
-    out = tmp_path / "sweep"
-    assert main(["sweep", *flags, *machine, "--speeds", "100,130", "--out", str(out)]) == 0
-    assert (out / "waterfall_machine.png").exists()
+    out, rig = tmp_path / "sweep", tmp_path / "rig"
+    assert main(["sweep", *flags, *machine, "--out", str(out)]) == 0
+    assert main(["sweep", *flags, "--out", str(rig)]) == 0
+    assert (out / "waterfall_machine_L1mm.png").exists()
+    assert (rig / "waterfall_none_L1mm.png").exists()
     for speed in (100, 130):
-        case = json.loads((out / "cases" / f"machine_speed-{speed}.json").read_text())
-        assert case["status"] == "ok"
-        one = tmp_path / f"simulate-{speed}"
-        args = ["simulate", *flags, "--speed", str(speed), "--quiet", "--no-plot"]
-        assert main([*args, "--out", str(one)]) == 0
-        want = json.loads((one / "summary.json").read_text())["peaks"]["disk_y"]
-        got = case["peaks"]["disk_y"]
-        assert [x["label"] for x in got] == [x["label"] for x in want]
-        for x, y in zip(want, got, strict=True):
-            assert y["amplitude_m"] == pytest.approx(x["amplitude_m"], rel=1e-9)
-    stamp = (out / "cases" / "machine_speed-100.json").stat().st_mtime_ns
-    assert main(["sweep", *flags, *machine, "--speeds", "100,130", "--out", str(out)]) == 0
-    assert (out / "cases" / "machine_speed-100.json").stat().st_mtime_ns == stamp
-    refused = ["sweep", *flags, *machine, "--speeds", "100", "--sfd", "B", "--out", str(out)]
-    assert main(refused) == 2
+        stem = f"speed-{speed}_defect.width-0.001"
+        case = json.loads((out / "cases" / f"machine_{stem}.json").read_text())
+        paper = json.loads((rig / "cases" / f"none_{stem}.json").read_text())
+        assert case["status"] == paper["status"] == "ok"
+        assert case["peaks"] == paper["peaks"]
+        with (
+            np.load(out / "cases" / f"machine_{stem}.npz") as a,
+            np.load(rig / "cases" / f"none_{stem}.npz") as b,
+        ):
+            assert sorted(a.files) == sorted(b.files)
+            for k in a.files:
+                np.testing.assert_array_equal(a[k], b[k])
+    one = tmp_path / "simulate-130"
+    args = ["simulate", *flags[:4], "--speed", "130", "--quiet", "--no-plot"]
+    assert main([*args, "--out", str(one)]) == 0
+    want = json.loads((one / "summary.json").read_text())["peaks"]["disk_y"]
+    got = paper["peaks"]["disk_y"]
+    assert [x["label"] for x in got] == [x["label"] for x in want]
+    for x, y in zip(want, got, strict=True):
+        assert y["amplitude_m"] == pytest.approx(x["amplitude_m"], rel=1e-9)
+    first = out / "cases" / "machine_speed-100_defect.width-0.001.json"
+    stamp = first.stat().st_mtime_ns
+    assert main(["sweep", *flags, *machine, "--out", str(out)]) == 0
+    assert first.stat().st_mtime_ns == stamp
+    assert main(["sweep", *flags, *machine, "--sfd", "B", "--out", str(out)]) == 2
 
 
 def test_uncertainty_on_a_machine_gives_each_samples_paper_path_amplitudes():

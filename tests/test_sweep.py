@@ -181,7 +181,7 @@ def test_sweep_resumes_after_kills_at_random_points(tmp_path):
     for name in names:
         meta = json.loads((out / "cases" / name).read_text())
         assert meta["status"] == "ok" and meta["protocol"]["record_s"] == 0.5
-        assert "defect.width" in meta["parameters"]
+        assert meta["parameters"]["supports.1.defects.0.width"]["value"] == 1e-3
         assert meta["diagnostics"]["max_eccentricity_ratio"] is None  # no damper
         assert meta["diagnostics"]["finite"] is True
         assert meta["channels"]["disk_y"]["unit"] == "m" and meta["peaks"]["disk_y"]

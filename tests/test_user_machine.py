@@ -68,6 +68,36 @@ def test_simulate_on_the_user_machine_writes_the_plots_and_labels_its_bearings_l
     assert {"node24_y", "node24_vy", "drive_end_fx", "damper_fy"} <= set(data.files)
 
 
+def test_sweep_on_the_user_machine_edits_its_defect_width_and_writes_each_waterfall(
+    tmp_path, capsys
+):
+    """``sweep --machine`` with ``--defect-widths`` runs the batched sweep on the 24-element
+    machine: each case's parameters carry its width at the faulty bearing's defect, its peaks
+    are named at the 6208's lines, and each width gets its waterfall; a machine without a
+    defect refuses the flag, naming it."""
+    out = tmp_path / "sweep"
+    flags = ["--transient-seconds", "0.01", "--record", "0.05", "--speeds", "300,400"]
+    widths = ["--defect-widths", "1e-3,2e-3"]
+    assert main(["sweep", "--machine", str(USER), *flags, *widths, "--out", str(out)]) == 0
+    drive_end = machine_file.load(USER).supports[1].bearing
+    for width in (1e-3, 2e-3):
+        assert (out / f"waterfall_machine_L{width * 1e3:g}mm_map.png").stat().st_size > 10_000
+        for speed in (300, 400):
+            stem = f"machine_speed-{speed}_defect.width-{width:g}"
+            case = json.loads((out / "cases" / f"{stem}.json").read_text())
+            assert case["status"] == "ok"
+            assert case["parameters"]["supports.1.defects.0.width"]["value"] == width
+            named = [p for p in case["peaks"]["node24_y"] if p["label"]]
+            assert any("f_i" in p["label"] for p in named)
+            for p in named:
+                own = float(analysis.line_frequency(p["label"], drive_end, speed))
+                assert p["frequency_hz"] == pytest.approx(own, rel=1e-9)
+    bare = ["--machine", str(EXAMPLES / "friswell_5_9_1.toml"), *flags, *widths]
+    capsys.readouterr()
+    assert main(["sweep", *bare, "--out", str(tmp_path / "bare")]) == 2
+    assert "--defect-widths with --machine" in capsys.readouterr().err
+
+
 def test_peaks_are_named_on_a_machine_whose_leaves_are_arrays():
     """A machine with JAX-array leaves (as a design or jaxrotor.replace leaves it) gets its
     peaks and frequencies named by bearing: supports are matched by identity, not by hash."""

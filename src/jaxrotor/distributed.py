@@ -27,7 +27,7 @@ from typing import Any
 
 from .choices import PROTOCOL
 from .errors import MissingExtra
-from .params import ParameterError, SystemParams
+from .params import ParameterError
 from .sweeps import SweepProgress, plan
 
 _READY = False  # this process has made the jaxrotor set-up (a worker)
@@ -104,17 +104,17 @@ def connect(address: str, *, workers: int | None = None, compilation_cache: bool
             cluster.close()
 
 
-def _task(params, cases, protocol, batch_size):
+def _task(system, cases, protocol, batch_size):
     """What a worker runs: one batch, on the worker's own devices."""
     worker_setup()
     from .sweeps import run_batch
 
-    return run_batch(params, cases, protocol, batch_size=batch_size)
+    return run_batch(system, cases, protocol, batch_size=batch_size)
 
 
 def cluster_sweep(
     client,
-    params: SystemParams,
+    system,
     speeds: Sequence[float],
     *,
     leaves: dict | None = None,
@@ -138,7 +138,7 @@ def cluster_sweep(
     worker died runs again elsewhere (up to ``retries`` times for other errors)."""
     distributed = _require()
     cases, proto = plan(
-        params,
+        system,
         speeds,
         leaves,
         skip,
@@ -152,11 +152,11 @@ def cluster_sweep(
     )
     n_batches = math.ceil(len(cases) / batch_size) if cases else 0
     batches = [cases[b * batch_size : (b + 1) * batch_size] for b in range(n_batches)]
-    # the parameters (about 1 kB) go inside each task, not scattered: a scattered copy is data on
+    # the system (a few kB) goes inside each task, not scattered: a scattered copy is data on
     # some workers, and a killed worker that held the only finished copy cancels every task that
     # needs it ("lost dependencies"); a task that carries its inputs simply runs again elsewhere
     futures = [
-        client.submit(_task, params, chunk, proto, batch_size, pure=False, retries=retries)
+        client.submit(_task, system, chunk, proto, batch_size, pure=False, retries=retries)
         for chunk in batches
     ]
     out: dict[str, Any] = {}

@@ -44,7 +44,8 @@ from .params import ParameterError, SystemParams, is_traced, validate
 def channel_units(machine: mc.Machine) -> dict[str, str]:
     """The SI unit of each channel a run of ``machine`` records: its coordinates (``disk_y`` m,
     ``n3_theta_x`` rad), their velocities (``disk_vy`` m/s, ``n3_vtheta_x`` rad/s), each
-    nonlinear support's force (``bearing_b_fx`` N) and the journals' eccentricity ratio (-)."""
+    nonlinear support's force (``bearing_b_fx`` N) and, with a film (a damper), the journals'
+    eccentricity ratio (-)."""
     units = {}
     for name in mc.coordinate_names(machine):
         angular = "theta" in name
@@ -52,7 +53,8 @@ def channel_units(machine: mc.Machine) -> dict[str, str]:
         units[velocity_name(name)] = "rad/s" if angular else "m/s"
     for name in mc.support_names(machine):
         units[f"{name}_fx"] = units[f"{name}_fy"] = "N"
-    units["journal_eccentricity_ratio"] = "-"
+    if any(s.has_film for s in machine.supports):
+        units["journal_eccentricity_ratio"] = "-"
     return units
 
 

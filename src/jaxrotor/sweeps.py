@@ -1,5 +1,8 @@
 """Batched sweeps: :func:`jaxrotor.simulate` over speeds and any parameter leaves, in one call.
 
+A sweep takes what :func:`jaxrotor.simulate` takes: a :class:`jaxrotor.Machine` (the leaves are
+its dotted paths, ``supports.1.defects.0.width``) or the paper's parameters (``defect.width``).
+
 Cases are the Cartesian product of the speeds and the leaf values. They run in batches of a fixed
 size (the last one padded by repeating its final case), so one compilation serves every batch and
 every later call with the same shapes; memory is bounded by the batch size. With several local
@@ -33,16 +36,18 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import machine as mc
 from . import runtime
+from .bearing import MAX_PHYSICAL_BALL_LOAD
 from .choices import PROTOCOL
 from .errors import CallError
-from .params import ParameterError, SystemParams, replace, validate
-from .simulate import Protocol, _run_platform, make_protocol, simulate
+from .params import ParameterError, SystemParams, replace
+from .simulate import Protocol, _run_platform, check_system, make_protocol, simulate
 
 
 @dataclasses.dataclass
 class Case:
-    """One operating point: speed [rad/s] and the leaf values that differ from the base params."""
+    """One operating point: speed [rad/s] and the leaf values that differ from the base system."""
 
     speed: float
     leaves: dict
@@ -105,14 +110,12 @@ def default_lanes(devices) -> int | None:
     return 1 if all(d.platform == "cpu" for d in devices) else None
 
 
-def _local_batch(
-    params: SystemParams, speeds, values, names: tuple, protocol: Protocol, lanes: int | None
-):
+def _local_batch(system, speeds, values, names: tuple, protocol: Protocol, lanes: int | None):
     """The cases of one device: ``lanes`` at a time under vmap, the groups one after another."""
 
     def one(case):
         speed, vals = case
-        q = params
+        q = system
         for i, name in enumerate(names):
             q = replace(q, name, vals[i])
         res = simulate(q, speed, protocol=protocol)
@@ -124,10 +127,8 @@ def _local_batch(
     return jax.lax.map(one, (speeds, values), batch_size=lanes if lanes > 1 else None)
 
 
-def _batched(
-    params: SystemParams, speeds, values, names: tuple, protocol: Protocol, lanes: int | None, mesh
-):
-    local = functools.partial(_local_batch, params, names=names, protocol=protocol, lanes=lanes)
+def _batched(system, speeds, values, names: tuple, protocol: Protocol, lanes: int | None, mesh):
+    local = functools.partial(_local_batch, system, names=names, protocol=protocol, lanes=lanes)
     if mesh is None:
         return local(speeds, values)
     from jax.sharding import PartitionSpec
@@ -156,7 +157,7 @@ class SweepProgress(NamedTuple):
 
 
 def plan(
-    params: SystemParams,
+    system,
     speeds: Sequence[float],
     leaves: dict | None,
     skip: set | None,
@@ -166,20 +167,28 @@ def plan(
     **protocol_kw,
 ) -> tuple[list[Case], Protocol]:
     """Check a sweep's inputs and derive its cases (the ones in ``skip`` left out) and protocol:
-    what :func:`sweep` and :func:`jaxrotor.distributed.cluster_sweep` share."""
+    what :func:`sweep` and :func:`jaxrotor.distributed.cluster_sweep` share.
+
+    Every leaf value is validated where it is set (:func:`jaxrotor.simulate.check_system`), and
+    on a machine the step is checked against RK4's stability at the fastest speed for the base
+    system and each leaf value (:func:`jaxrotor.machine.check_step`; the run itself is traced
+    and cannot check it)."""
     leaves = dict(leaves or {})
     if progress is not None and not callable(progress):
         raise CallError(f"progress = {progress!r}; allowed: None or a callable")
-    validate(params)
-    for name in leaves:
-        for v in leaves[name]:
-            validate(replace(params, name, float(v)))
+    proto = protocol or sweep_protocol(speeds, **protocol_kw)
+    fastest = max(float(s) for s in speeds)
+    variants = [system] + [replace(system, n, float(v)) for n in leaves for v in leaves[n]]
+    for variant in variants:
+        machine = check_system(variant)
+        if not isinstance(system, SystemParams):
+            mc.check_step(machine, fastest, proto.dt)
     cases = [c for c in make_cases(speeds, leaves) if not (skip and c.key in skip)]
-    return cases, protocol or sweep_protocol(speeds, **protocol_kw)
+    return cases, proto
 
 
 def sweep(
-    params: SystemParams,
+    system,
     speeds: Sequence[float],
     *,
     leaves: dict | None = None,
@@ -196,19 +205,23 @@ def sweep(
     on_batch: Callable | None = None,
     skip: set | None = None,
 ):
-    """Simulate every case; returns ``{case.key: (case, channels, diagnostics, error)}``.
+    """Simulate every case of ``system`` (a :class:`jaxrotor.Machine` or the paper's
+    :class:`~jaxrotor.SystemParams`); returns ``{case.key: (case, channels, diagnostics, error)}``.
 
-    ``leaves={"defect.width": [...]}`` sweeps any float leaf (dotted paths of
-    :func:`jaxrotor.leaf_paths`). ``on_batch(entries, protocol)`` is called as each batch finishes
+    ``leaves={"supports.1.defects.0.width": [...]}`` (a machine) or ``{"defect.width": [...]}``
+    (the paper's parameters) sweeps any float leaf (dotted paths of :func:`jaxrotor.leaf_paths`).
+    ``on_batch(entries, protocol)`` is called as each batch finishes
     (e.g. to save it); ``skip`` holds keys already done; ``progress`` (None: silent) receives a
-    :class:`SweepProgress` after each batch. A case whose run left the model's domain (non-finite,
-    eps >= 1) comes back with ``error`` set and ``channels=None``; the others are unaffected.
+    :class:`SweepProgress` after each batch. A case whose run left the model's domain (a
+    non-finite state, a journal at its clearance, a ball load past the raceway's capacity:
+    :func:`case_error`) comes back with ``error`` set and ``channels=None``; the others are
+    unaffected.
     ``batch_size`` cases run per call, split over ``devices`` (default: all local devices);
     ``lanes``: how many of a device's cases share one vmapped kernel ("auto":
     :func:`default_lanes`; None: all of them).
     """
     cases, proto = plan(
-        params,
+        system,
         speeds,
         leaves,
         skip,
@@ -235,7 +248,7 @@ def sweep(
     runtime.warn_if_slow_loops(steps * len(cases), _run_platform())
     for b in range(n_batches):
         chunk = cases[b * batch_size : (b + 1) * batch_size]
-        entries = _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding)
+        entries = _run_batch(system, chunk, names, proto, batch_size, lanes, mesh, sharding)
         for e in entries:
             out[e[0].key] = e
         if on_batch:
@@ -267,7 +280,25 @@ def wait_ready(tree, poll_seconds: float = 0.05):
     return tree
 
 
-def _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding) -> list:
+def case_error(diagnostics: dict, i: int) -> str | None:
+    """Why case ``i`` of a batch left the model's domain (its ``diagnostics`` of
+    :func:`jaxrotor.simulate`, batched), or None: a non-finite state, a journal at its
+    clearance, or a ball load past the raceway's static capacity."""
+    if not diagnostics["finite"][i]:
+        return "non-finite state (diverged): try a smaller dt"
+    eps = float(diagnostics["max_eccentricity_ratio"][i])
+    if eps >= 1.0:
+        return f"a journal reached its damper's clearance (eps = {eps:.3f})"
+    load = float(diagnostics["max_ball_load"][i])
+    if not load < MAX_PHYSICAL_BALL_LOAD:
+        return (
+            f"a ball load of {load:.3g} N, past the raceway's static capacity "
+            f"({MAX_PHYSICAL_BALL_LOAD:.3g} N): the run left the contact law's domain"
+        )
+    return None
+
+
+def _run_batch(system, chunk, names, proto, batch_size, lanes, mesh, sharding) -> list:
     """Run ``chunk`` (at most ``batch_size`` cases, padded by repeating the last one, so that one
     compilation serves every batch); returns ``[(case, channels, diagnostics, error)]``."""
     padded = chunk + [chunk[-1]] * (batch_size - len(chunk))
@@ -276,26 +307,16 @@ def _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding) -
     w, v = jnp.asarray(w), jnp.asarray(v)
     if sharding is not None:
         w, v = jax.device_put(w, sharding), jax.device_put(v, sharding)
-    channels, diag = wait_ready(_batched(params, w, v, names, proto, lanes, mesh))
+    channels, diag = wait_ready(_batched(system, w, v, names, proto, lanes, mesh))
     channels = {k: np.asarray(x) for k, x in channels.items()}
     diag = {k: np.asarray(x) for k, x in diag.items()}
     entries = []
     for i, case in enumerate(chunk):
-        ok = bool(diag["finite"][i]) and float(diag["max_eccentricity_ratio"][i]) < 1.0
-        error = (
-            None
-            if ok
-            else (
-                "non-finite state (diverged): try a smaller dt"
-                if not diag["finite"][i]
-                else "journal reached the damper clearance "
-                f"(eps = {diag['max_eccentricity_ratio'][i]:.3f})"
-            )
-        )
+        error = case_error(diag, i)
         entries.append(
             (
                 case,
-                {k: x[i] for k, x in channels.items()} if ok else None,
+                {k: x[i] for k, x in channels.items()} if error is None else None,
                 {k: float(x[i]) for k, x in diag.items()},
                 error,
             )
@@ -304,7 +325,7 @@ def _run_batch(params, chunk, names, proto, batch_size, lanes, mesh, sharding) -
 
 
 def run_batch(
-    params: SystemParams,
+    system,
     cases: Sequence[Case],
     protocol: Protocol,
     *,
@@ -329,7 +350,7 @@ def run_batch(
         raise ParameterError(f"lanes must be a positive integer, None or 'auto', got {lanes!r}")
     mesh = _mesh(devices) if len(devices) > 1 else None
     sharding = _batch_sharding(mesh) if mesh is not None else None
-    return _run_batch(params, cases, names, protocol, size, chosen, mesh, sharding)
+    return _run_batch(system, cases, names, protocol, size, chosen, mesh, sharding)
 
 
 def sample_times(protocol: Protocol):

@@ -1,11 +1,13 @@
-"""``jaxrotor sweep``: every combination of speeds, defect widths and damper layouts, resumable."""
+"""``jaxrotor sweep``: every combination of speeds, defect widths and damper layouts, resumable.
+
+The paper's rig in each ``--sfd`` layout, or a ``--machine`` file: the same cases, files,
+batches (sharded, or Dask tasks) and waterfalls for either (:func:`jaxrotor.sweep`)."""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
 import json
-import time
 from pathlib import Path
 
 from ..choices import PROTOCOL
@@ -44,9 +46,16 @@ def add_parser(sub, common) -> None:
         "e.g. 50:250:21) or a comma-separated list [rad/s]",
     )
     swp.add_argument(
-        "--defect-widths", default="1e-3", help="defect widths [m], in the same two formats"
+        "--defect-widths",
+        default=None,
+        help="defect widths [m], in the same two formats (default: the machine's own, the "
+        "paper's 1 mm; a machine file must then have one defect)",
     )
-    swp.add_argument("--sfd", default="none", help="comma-separated layouts among none,A,B")
+    swp.add_argument(
+        "--sfd",
+        default="none",
+        help="comma-separated layouts of the paper's rig among none,A,B (refused with --machine)",
+    )
     swp.add_argument(
         "--cpu-devices",
         type=counting(1),
@@ -88,59 +97,115 @@ def add_parser(sub, common) -> None:
     swp.set_defaults(run=run, spread_cores=True)
 
 
-def _parse(args):
+def _layouts(args) -> list[tuple[str, object]]:
+    """[(tag, machine)] of the sweep: the paper's rig in each ``--sfd`` layout (tags none, A,
+    B), or the ``--machine`` file (tag ``machine``; ``--sfd`` refused beside it)."""
     import jaxrotor
 
-    from ..simulate import CHANNEL_UNITS
-    from ..sweeps import sweep_protocol
-    from .simulate import check_spectra
+    from .. import machines
+    from ._common import PAPER_LAYOUT_FLAGS, load_machine, refuse_beside_machine
 
-    speeds = number_list(args.speeds, "--speeds")
-    widths = number_list(args.defect_widths, "--defect-widths")
+    if args.machine is not None:
+        refuse_beside_machine(
+            args,
+            PAPER_LAYOUT_FLAGS,
+            "it places the paper's damper; a machine file places its own ([[damper]], "
+            "docs/machine.md); allowed: --speeds, --defect-widths, the protocol flags, --channel",
+        )
+        return [("machine", load_machine(args))]
     layouts = [s.strip() for s in args.sfd.split(",") if s.strip()]
     bad = [s for s in layouts if s not in LAYOUTS]
     if bad or not layouts:
         raise UsageError(
             f"--sfd = {args.sfd!r}: {bad or 'no layout'}; allowed: none, A, B, comma-separated"
         )
+    return [(loc, machines.paper(jaxrotor.paper_parameters(sfd_location=loc))) for loc in layouts]
+
+
+def defect_width_path(machine) -> str | None:
+    """The dotted path of the machine's one defect width (``supports.1.defects.0.width``), or
+    None where it has no defect or several."""
+    import re
+
+    from ..params import leaf_paths
+
+    paths = [
+        p for p in leaf_paths(machine) if re.fullmatch(r"supports\.\d+\.defects\.\d+\.width", p)
+    ]
+    return paths[0] if len(paths) == 1 else None
+
+
+def _widths(args, tag, machine) -> tuple[str | None, list[float]]:
+    """(the defect-width path, the widths [m]) of a layout: ``--defect-widths`` where given
+    (the machine must have exactly one defect), else the machine's own width; (None, [None])
+    for a machine with no defect or several and no ``--defect-widths``."""
+    import jaxrotor
+
+    path = defect_width_path(machine)
+    if args.defect_widths is None:
+        return path, [float(jaxrotor.get(machine, path))] if path else [None]
+    if path is None:
+        which = "the paper's rig" if args.machine is None else f"--machine {args.machine}"
+        raise UsageError(
+            f"--defect-widths with {which}: the machine has no single defect to edit; allowed: "
+            "a machine with one [[bearing.defect]], or leave --defect-widths out"
+        )
+    return path, number_list(args.defect_widths, "--defect-widths")
+
+
+def _parse(args):
+    """(speeds [rad/s], [(tag, machine, width path, widths)], protocol, channel) of the flags,
+    every input checked before a case runs."""
+    from .. import machine as mc
+    from ..params import ParameterError, replace
+    from ..simulate import check_resolution, check_system
+    from ..sweeps import sweep_protocol
+    from .simulate import check_spectra, machine_channel
+
+    speeds = number_list(args.speeds, "--speeds")
     if any(not w > 0 for w in speeds):
         raise UsageError(f"--speeds = {args.speeds!r}: allowed: speeds > 0 rad/s")
-    found = [
-        transient_from_args(args, jaxrotor.paper_parameters(sfd_location=loc), speeds)
-        for loc in layouts
-    ]
+    layouts = []
+    for tag, machine in _layouts(args):
+        path, widths = _widths(args, tag, machine)
+        for w in widths:
+            if path is not None:
+                try:
+                    check_system(replace(machine, path, w))
+                except ParameterError as err:
+                    raise UsageError(f"--defect-widths: {err}") from None
+        layouts.append((tag, machine, path, widths))
+    found = [transient_from_args(args, m, speeds) for _, m, _, _ in layouts]
     args.transient_used = max(found, key=lambda t: t.seconds)  # one protocol for every case
-    args.record_used = record_from_args(args, jaxrotor.paper_parameters().bearing, speeds)
+    reference, kinds = mc.reference_bearing(layouts[0][1])
+    if reference is None and args.record is None:
+        args.record = PROTOCOL.record_seconds  # no lattice to resolve
+    bearing = None if reference is None else reference.bearing
+    args.record_used = record_from_args(args, bearing, speeds, kinds)
     proto = sweep_protocol(
         speeds,
         transient_seconds=args.transient_used.seconds,
         record_seconds=args.record_used,
         sample_rate=args.sample_rate,
     )
-    for loc in layouts:
-        params = jaxrotor.paper_parameters(sfd_location=loc)
-        names = {n for n in CHANNEL_UNITS if not n.startswith("journal") and "damper" not in n}
-        if loc != "none":
-            names = set(CHANNEL_UNITS)
-        if args.channel not in names:
-            raise UsageError(
-                f"--channel = {args.channel!r} (layout {loc}); allowed: {', '.join(sorted(names))}"
-            )
-        for w in widths:
-            jaxrotor.validate(jaxrotor.replace(params, "defect.width", w))
-    params = jaxrotor.paper_parameters()
-    jaxrotor.check_resolution(params, max(speeds), proto.dt)
-    check_spectra(params, min(speeds), proto, args.record_used)  # the record, at the slowest
-    check_spectra(params, max(speeds), proto)  # the sample rate, at the fastest
-    return speeds, widths, layouts, proto
+    channel = args.channel
+    for tag, machine, _, _ in layouts:
+        try:
+            channel = machine_channel(machine, args.channel)
+        except UsageError as err:
+            raise UsageError(f"{err} (layout {tag})") from None
+        check_resolution(machine, max(speeds), proto.dt)
+        check_spectra(machine, min(speeds), proto, args.record_used)  # the record, slowest
+        check_spectra(machine, max(speeds), proto)  # the sample rate, at the fastest
+        for w in (min(speeds), max(speeds)):
+            mc.check_step(machine, w, proto.dt)
+    return speeds, layouts, proto, channel
 
 
 def run(args: argparse.Namespace) -> int:
     from ..sweeps import sweep
 
-    if args.machine is not None:
-        return run_machine(args)
-    speeds, widths, layouts, proto = _parse(args)
+    speeds, layouts, proto, channel = _parse(args)
     if args.workers is not None and args.scheduler != "local":
         raise UsageError(f"--workers = {args.workers}: allowed only with --scheduler local")
     args.out_folder = OutputFolder(args.out)
@@ -162,38 +227,45 @@ def run(args: argparse.Namespace) -> int:
                     )
                 return distributed.cluster_sweep(clients[0], *a, **kw)
 
-        return _run_cases(args, speeds, widths, layouts, proto, run_sweep)
+        return _run_cases(args, speeds, layouts, proto, channel, run_sweep)
 
 
-def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
+def case_stem(tag: str, speed: float, width: float | None) -> str:
+    """A case's file stem: ``B_speed-100_defect.width-0.001`` (``machine_speed-100`` without
+    a defect width); not Path.with_suffix, since the stems hold dots."""
+    from ..sweeps import Case
+
+    return f"{tag}_{Case(speed, {} if width is None else {'defect.width': width}).key}"
+
+
+def _run_cases(args, speeds, layouts, proto, channel, run_sweep) -> int:
     """Run the cases not yet on disk with ``run_sweep`` (:func:`jaxrotor.sweep` or its cluster
     form), writing each as its batch finishes, then the waterfalls."""
     import jaxrotor
 
-    from .. import machines
     from ..files import remove_stray_temporaries, save_npz, write_json
-    from ..simulate import channel_summary
-    from ..sweeps import Case, sample_times
+    from ..simulate import channel_summary, channel_units
+    from ..sweeps import make_cases, sample_times
     from .simulate import frequencies_table, peak_table
 
     cases_dir = args.out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
     spec = {
         "speeds_rad_s": speeds,
-        "defect_widths_m": widths,
-        "sfd": layouts,
+        "layouts": {tag: {"defect_width_path": path, "defect_widths_m": widths}
+                    for tag, _, path, widths in layouts},
         "protocol": proto.as_dict() | {"transient": args.transient_used.as_dict()},
-    }
+    }  # fmt: skip
+    if args.machine is not None:
+        spec["machine"] = {"name": layouts[0][1].name, "file": str(args.machine)}
+        spec["parameters"] = jaxrotor.describe(layouts[0][1])
     _claim_folder(args.out, spec)
     removed = remove_stray_temporaries(cases_dir) + remove_stray_temporaries(args.out)
     if removed:
         eprint(f"jaxrotor sweep: removed {len(removed)} unfinished file(s) of an interrupted run")
     times = sample_times(proto)
-    total = len(speeds) * len(widths) * len(layouts)
+    total = len(speeds) * sum(len(widths) for *_, widths in layouts)
     args.status.resumable = True
-
-    def stem(loc, case, suffix):  # not Path.with_suffix: the keys hold dots (width-0.001)
-        return cases_dir / f"{loc}_{case.key}{suffix}"
 
     def finished() -> int:
         return len(list(cases_dir.glob("*.json")))
@@ -203,69 +275,73 @@ def _run_cases(args, speeds, widths, layouts, proto, run_sweep) -> int:
         return f"{finished()} of {total} cases finished{which}, in {cases_dir}"
 
     args.status.text = status()
-    for loc in layouts:
-        params = jaxrotor.paper_parameters(sfd_location=loc)
-        done = {p.stem[len(loc) + 1 :] for p in cases_dir.glob(f"{loc}_*.json")}
+    for tag, machine, path, widths in layouts:
+        name = "SFD " + tag if args.machine is None else f"{machine.name} ({args.machine})"
+        stems = {case_stem(tag, w, L): (w, L) for L in widths for w in speeds}
+        done = {s for s in stems if (cases_dir / f"{s}.json").exists()}
         if done:
-            eprint(f"jaxrotor sweep: SFD {loc}: {len(done)} finished cases found, skipping them")
-        if len(done) >= len(speeds) * len(widths):
+            eprint(f"jaxrotor sweep: {name}: {len(done)} finished cases found, skipping them")
+        if len(done) >= len(stems):
             continue  # all of this layout's cases are on disk
+        leaves = {} if path is None else {path: widths}
 
-        def save(entries, protocol, loc=loc, params=params):
+        def save(entries, protocol, tag=tag, machine=machine, path=path):
             for case, channels, diag, error in entries:
-                case_params = jaxrotor.replace(params, "defect.width", case.leaves["defect.width"])
-                diag = dict(
-                    diag,
-                    max_eccentricity_ratio=diag["max_eccentricity_ratio"]
-                    if loc != "none"
-                    else None,
-                    finite=bool(diag["finite"]),
-                )
+                width = None if path is None else case.leaves[path]
+                case_machine = machine if path is None else jaxrotor.replace(machine, path, width)
+                diag = {k: float(v) for k, v in diag.items()} | {"finite": bool(diag["finite"])}
+                if not any(s.has_film for s in machine.supports):
+                    diag["max_eccentricity_ratio"] = None  # no damper
                 meta = {
-                    "sfd": loc,
+                    "layout": tag,
+                    "machine": case_machine.name,
                     "speed_rad_s": case.speed,
                     "leaves": case.leaves,
                     "status": "failed" if error else "ok",
                     "error": error,
                     "diagnostics": diag,
                     "protocol": protocol.as_dict() | {"transient": args.transient_used.as_dict()},
-                    "characteristic_frequencies_hz": frequencies_table(
-                        machines.paper(params), case.speed
-                    ),
-                    "parameters": jaxrotor.describe(case_params),
+                    "characteristic_frequencies_hz": frequencies_table(case_machine, case.speed),
+                    "parameters": jaxrotor.describe(case_machine),
                 }
+                stem = cases_dir / case_stem(tag, case.speed, width)
                 if channels is not None:
-                    meta["channels"] = channel_summary(channels)
+                    meta["channels"] = channel_summary(channels, channel_units(machine))
                     meta["peaks"] = peak_table(
-                        machines.paper(case_params),
+                        case_machine,
                         channels,
                         protocol.transient_seconds + times,  # the time since the start
                         protocol.sample_rate,
                         case.speed,
                     )
-                    save_npz(stem(loc, case, ".npz"), time=times, **channels)
-                write_json(stem(loc, case, ".json"), meta)  # last: it marks the case done
+                    save_npz(stem.with_name(stem.name + ".npz"), time=times, **channels)
+                write_json(stem.with_name(stem.name + ".json"), meta)  # last: it marks it done
             args.status.text = status()
 
-        left = len(speeds) * len(widths) - len(done)
+        left = len(stems) - len(done)
         batches = -(-left // args.batch_size)
         steps = proto.transient_steps + proto.n_samples * proto.steps_per_sample
         eprint(
-            f"jaxrotor sweep: SFD {loc}: {left} case(s) in {batches} batch(es) of up to "
+            f"jaxrotor sweep: {name}: {left} case(s) in {batches} batch(es) of up to "
             f"{args.batch_size}, {steps:.3g} RK4 steps each; compiling, then running the first "
             "batch (a line after each batch; Ctrl-C keeps the finished ones)"
         )
+        skip = {
+            case.key
+            for case in make_cases(speeds, leaves)
+            if case_stem(tag, case.speed, case.leaves.get(path)) in done
+        }
         run_sweep(
-            params,
+            machine,
             speeds,
-            leaves={"defect.width": widths},
+            leaves=leaves,
             batch_size=args.batch_size,
             protocol=proto,
             on_batch=save,
-            skip=done,
+            skip=skip,
             progress=print_sweep_progress,
         )
-    failed = write_waterfalls(args, speeds, widths, layouts, proto, stem, Case)
+    failed = write_waterfalls(args, speeds, layouts, proto, channel, cases_dir)
     print(
         f"jaxrotor sweep: {total} cases in {cases_dir} ({failed} failed), waterfalls in {args.out}"
     )
@@ -296,34 +372,38 @@ def _finished_speeds(cases_dir: Path) -> str:
     if not by_layout:
         return ""
     parts = [
-        f"SFD {loc}: {', '.join(v[:8])}{', ...' if len(v) > 8 else ''} rad/s"
+        f"{'SFD ' if loc in LAYOUTS else ''}{loc}: {', '.join(v[:8])}"
+        f"{', ...' if len(v) > 8 else ''} rad/s"
         for loc, v in ((loc, list(dict.fromkeys(v))) for loc, v in by_layout.items())
     ]
     return f" ({'; '.join(parts)})"
 
 
-def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> int:
-    """A waterfall per layout and width from the saved cases (``waterfall_<sfd>_L<w>mm.png``, its
-    2-D order map ``..._map.png`` and ``.npz``); returns the number of failed cases."""
+def write_waterfalls(args, speeds, layouts, proto, channel, cases_dir: Path) -> int:
+    """A waterfall per layout and width from the saved cases (``waterfall_<tag>[_L<w>mm].png``,
+    its 2-D order map ``..._map.png`` and ``.npz``), with the orders of the bearing that names
+    the machine's lines; returns the number of failed cases."""
     import numpy as np
 
     from .. import analysis, plots
+    from .. import machine as mc
     from ..files import save_figure, save_npz
-    from ..params import paper_parameters
 
     failed = 0
-    for loc in layouts:
+    for tag, machine, _, widths in layouts:
+        reference, _ = mc.reference_bearing(machine)
+        orders = plots.bearing_orders(reference.bearing) if reference is not None else None
         for width in widths:
             rows = []
             for w in speeds:
-                case = case_type(w, {"defect.width": width})
-                meta = json.loads(stem(loc, case, ".json").read_text())
+                stem = cases_dir / case_stem(tag, w, width)
+                meta = json.loads(stem.with_name(stem.name + ".json").read_text())
                 if meta["status"] != "ok":
                     failed += 1
                     continue
-                with np.load(stem(loc, case, ".npz")) as data:
-                    rows.append((w, data[args.channel]))
-            if not rows:
+                with np.load(stem.with_name(stem.name + ".npz")) as data:
+                    rows.append((w, data[channel]))
+            if len(rows) < 2:
                 continue
             wf = analysis.waterfall(
                 [r[0] for r in rows],
@@ -332,203 +412,26 @@ def write_waterfalls(args, speeds, widths, layouts, proto, stem, case_type) -> i
                 [r[0] for r in rows],
                 f_max=2000.0,
             )
-            tag = f"{loc}_L{width * 1e3:g}mm"
+            name = tag if width is None else f"{tag}_L{width * 1e3:g}mm"
+            what = f"SFD {tag}" if args.machine is None else machine.name
+            title = what if width is None else f"{what}, L = {width * 1e3:g} mm"
             save_npz(
-                args.out / f"waterfall_{tag}.npz",
+                args.out / f"waterfall_{name}.npz",
                 speeds=wf.parameter,
                 freqs=wf.freqs,
                 amplitude=wf.amplitude,
             )
             fig, ax = plots.new_figure(figsize=(10, 6.5), projection="3d")
             plots.plot_waterfall(
-                wf,
-                ax=ax,
-                orders=True,
-                f_max=30,
-                order_lines=plots.bearing_orders(paper_parameters().bearing),
-                title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm (log amplitude)",
-            )
+                wf, ax=ax, orders=True, f_max=30, order_lines=orders,
+                title=f"{channel}, {title} (log amplitude)",
+            )  # fmt: skip
             fig.subplots_adjust(left=0.0, right=0.95, bottom=0.02, top=0.95)
-            save_figure(fig, args.out / f"waterfall_{tag}.png", dpi=100)
+            save_figure(fig, args.out / f"waterfall_{name}.png", dpi=100)
             fig, ax = plots.new_figure(figsize=(10, 5.5))
             plots.plot_waterfall_map(
-                wf,
-                ax=ax,
-                order_lines=plots.bearing_orders(paper_parameters().bearing),
-                title=f"{args.channel}, SFD {loc}, L = {width * 1e3:g} mm (log colour)",
+                wf, ax=ax, order_lines=orders, title=f"{channel}, {title} (log colour)"
             )
             fig.tight_layout()
-            save_figure(fig, args.out / f"waterfall_{tag}_map.png", dpi=100)
-    return failed
-
-
-# ----------------------------------------------------------------------------- --machine FILE
-
-
-def _machine_plan(args):
-    """(machine, speeds, protocol, channel, reference bearing) of ``sweep --machine``."""
-    import jaxrotor
-    from jaxrotor import machine as mc
-
-    from ..sweeps import sweep_protocol
-    from ._common import load_machine, record_from_args, refuse_beside_machine, transient_from_args
-    from .simulate import machine_channel
-
-    refuse_beside_machine(
-        args,
-        ("--defect-widths", "--sfd", "--scheduler", "--workers", "--batch-size"),
-        "the machine file gives the defects and dampers, and its cases run here one per core; "
-        "allowed: --speeds, the protocol flags, --channel",
-    )
-    machine = load_machine(args)
-    speeds = number_list(args.speeds, "--speeds")
-    if any(not w > 0 for w in speeds):
-        raise UsageError(f"--speeds = {args.speeds!r}: allowed: speeds > 0 rad/s")
-    reference, kinds = mc.reference_bearing(machine)
-    args.transient_used = transient_from_args(args, machine, speeds)
-    if reference is None and args.record is None:
-        args.record = jaxrotor.choices.PROTOCOL.record_seconds  # no lattice to resolve
-    bearing = None if reference is None else reference.bearing
-    args.record_used = record_from_args(args, bearing, speeds, kinds)
-    proto = sweep_protocol(
-        speeds,
-        transient_seconds=args.transient_used.seconds,
-        record_seconds=args.record_used,
-        sample_rate=args.sample_rate,
-    )
-    channel = machine_channel(machine, args.channel)
-    for w in (min(speeds), max(speeds)):
-        mc.check_step(machine, w, proto.dt)
-    return machine, speeds, proto, channel, reference, kinds
-
-
-def run_machine(args: argparse.Namespace) -> int:
-    """``sweep --machine FILE``: the machine's nonlinear response at each speed (the protocol
-    flags as for the paper's machine; one protocol for every speed), each case written as it
-    finishes (``cases/machine_speed-<w>.json`` and ``.npz``), one case per device at a time;
-    rerun to resume. Then the waterfall of ``--channel`` with the reference bearing's orders."""
-    import datetime as _dt
-
-    import numpy as np
-
-    import jaxrotor
-
-    from ..errors import SimulationDiverged
-    from ..files import remove_stray_temporaries, save_npz, write_json
-    from ..sweeps import Case, parallel_map, sample_times
-    from .simulate import frequencies_table, peak_table, speed_entry
-
-    machine, speeds, proto, channel, reference, _ = _machine_plan(args)
-    args.out_folder = OutputFolder(args.out)
-    cases_dir = args.out / "cases"
-    cases_dir.mkdir(parents=True, exist_ok=True)
-    spec = {
-        "machine": {"name": machine.name, "file": str(args.machine)},
-        "parameters": jaxrotor.describe(machine),
-        "speeds_rad_s": speeds,
-        "protocol": proto.as_dict() | {"transient": args.transient_used.as_dict()},
-    }
-    _claim_folder(args.out, spec)
-    remove_stray_temporaries(cases_dir)
-    times = sample_times(proto)
-
-    def stem(speed, suffix):
-        return cases_dir / f"machine_{Case(speed, {}).key}{suffix}"
-
-    todo = [w for w in speeds if not stem(w, ".json").exists()]
-    if len(todo) < len(speeds):
-        eprint(f"jaxrotor sweep: {len(speeds) - len(todo)} finished cases found, skipping them")
-    steps = proto.transient_steps + proto.n_samples * proto.steps_per_sample
-    if todo:
-        eprint(
-            f"jaxrotor sweep: {machine.name} ({args.machine}), {len(todo)} speed(s) of "
-            f"{steps:.3g} RK4 steps, one per device at a time (a line after each)"
-        )
-    args.status.resumable = True
-    args.status.text = f"{len(speeds) - len(todo)} of {len(speeds)} cases finished"
-
-    def one(speed):
-        start = time.perf_counter()
-        error, channels = None, {}
-        try:
-            run = jaxrotor.simulate(machine, speed, protocol=proto)
-            channels = {k: np.asarray(v) for k, v in run.channels.items()}
-        except SimulationDiverged as err:
-            error = str(err)
-        ok = error is None
-        meta = {
-            "machine": spec["machine"],
-            "speed": speed_entry(speed),
-            "speed_rad_s": speed,
-            "status": "ok" if ok else "failed",
-            "error": error,
-            "protocol": spec["protocol"],
-            "run": {"wall_seconds": time.perf_counter() - start, "rk4_steps": steps,
-                    "jaxrotor": jaxrotor.__version__},
-            "created": _dt.datetime.now().isoformat(timespec="seconds"),
-        }  # fmt: skip
-        if reference is not None:
-            meta["characteristic_frequencies_hz"] = frequencies_table(machine, speed)
-        if ok:
-            peaks = peak_table(
-                machine, channels, times + proto.transient_seconds, proto.sample_rate, speed
-            )
-            meta["peaks"] = peaks
-            save_npz(stem(speed, ".npz"), time=times, **channels)
-        write_json(stem(speed, ".json"), meta)  # last: it marks the case done
-        eprint(
-            f"jaxrotor sweep: {speed:g} rad/s {'done' if ok else 'FAILED (diverged)'} "
-            f"({meta['run']['wall_seconds']:.1f} s)"
-        )
-        return ok
-
-    import jax
-
-    parallel_map(one, todo, jax.local_devices())
-    failed = _machine_waterfall(args, machine, speeds, proto, channel, reference, stem)
-    print(
-        f"jaxrotor sweep: {len(speeds)} cases in {cases_dir} ({failed} failed), waterfall in "
-        f"{args.out}"
-    )
-    return 0
-
-
-def _machine_waterfall(args, machine, speeds, proto, channel, reference, stem) -> int:
-    """``waterfall_machine.png``, its order map and ``.npz`` of ``channel`` over the speeds, with
-    the reference bearing's orders; returns the number of failed cases."""
-    import numpy as np
-
-    from .. import analysis, plots
-    from ..files import save_figure, save_npz
-
-    rows, failed = [], 0
-    for w in speeds:
-        if json.loads(stem(w, ".json").read_text())["status"] != "ok":
-            failed += 1
-            continue
-        with np.load(stem(w, ".npz")) as data:
-            rows.append((w, data[channel]))
-    if len(rows) < 2:
-        return failed
-    wf = analysis.waterfall(
-        [r[0] for r in rows],
-        [r[1] for r in rows],
-        proto.sample_rate,
-        [r[0] for r in rows],
-        f_max=2000.0,
-    )
-    save_npz(args.out / "waterfall_machine.npz", speeds=wf.parameter, freqs=wf.freqs,
-             amplitude=wf.amplitude)  # fmt: skip
-    orders = plots.bearing_orders(reference.bearing) if reference is not None else None
-    title = f"{machine.name}: {channel}"
-    fig, ax = plots.new_figure(figsize=(10, 6.5), projection="3d")
-    plots.plot_waterfall(
-        wf, ax=ax, orders=True, f_max=30, order_lines=orders, title=f"{title} (log amplitude)"
-    )
-    fig.subplots_adjust(left=0.0, right=0.95, bottom=0.02, top=0.95)
-    save_figure(fig, args.out / "waterfall_machine.png", dpi=100)
-    fig, ax = plots.new_figure(figsize=(10, 5.5))
-    plots.plot_waterfall_map(wf, ax=ax, order_lines=orders, title=f"{title} (log colour)")
-    fig.tight_layout()
-    save_figure(fig, args.out / "waterfall_machine_map.png", dpi=100)
+            save_figure(fig, args.out / f"waterfall_{name}_map.png", dpi=100)
     return failed
