@@ -298,9 +298,10 @@ def test_sweep_of_the_paper_file_is_the_sweep_of_the_paper_rig_and_resumes(tmp_p
 
 
 def test_uncertainty_on_a_machine_gives_each_samples_paper_path_amplitudes():
-    """``uncertainty.propagate_machine``: each sample of the paper's machine (its unbalance
-    varied, each run from its own equilibrium in a batch) has the 1x and f_i amplitudes of the
-    paper path's ``simulate`` at that unbalance (relative 1e-9); the command refuses the paper's
+    """``uncertainty.propagate`` of a machine: each sample of the paper's machine (its unbalance
+    varied, each run from its own equilibrium in a batch, the lines placed at its reference
+    bearing's frequencies by default) has the 1x and f_i amplitudes of ``simulate`` of the
+    paper's parameters at that unbalance (relative 1e-9); the command refuses the paper's
     --vary paths beside a machine file, naming the machine's."""
     from jaxrotor import analysis
     from jaxrotor import uncertainty as unc
@@ -310,9 +311,9 @@ def test_uncertainty_on_a_machine_gives_each_samples_paper_path_amplitudes():
     proto = jaxrotor.make_protocol(100.0, transient_seconds=0.01, record_seconds=0.13)
     bearing = jaxrotor.paper_parameters().bearing
     vary = {"masses.0.unbalance": (5e-7, 2e-6)}  # [kg m]
-    got = unc.propagate_machine(
-        machine, 100.0, vary, ["f", "f_i"], bearing, channel="disk_y", n_samples=2,
-        batch_size=2, protocol=proto,
+    got = unc.propagate(
+        machine, 100.0, vary, ["f", "f_i"], channel="disk_y", n_samples=2, batch_size=2,
+        protocol=proto,
     )  # fmt: skip
     p = jaxrotor.paper_parameters()
     for i, unbalance in enumerate(got.samples["masses.0.unbalance"]):

@@ -1034,28 +1034,6 @@ def unbalance_response(lin: LinearSystem, machine: Machine, speed: float | None 
 # ----------------------------------------------------------------------------- simulation
 
 
-@functools.partial(jax.jit, static_argnames=("n_samples", "steps_per_sample", "skip_samples"))
-def _run(machine, speed, y0, dt, n_samples, steps_per_sample, skip_samples):
-    """The samples of a run from the physical state y0 (q, v), returned physical."""
-    return _samples(build_model(machine, speed), y0, dt, n_samples, steps_per_sample, skip_samples)
-
-
-def _samples(model: MachineModel, y0, dt, n_samples, steps_per_sample, skip_samples):
-    """The samples of a run of ``model`` from the physical state y0 (q, v), returned physical
-    (the model's coordinates fitted to y0 with a reduction, :func:`_restrict`)."""
-    y0 = jnp.concatenate(
-        [_restrict(model, y0[: len(y0) // 2]), _restrict(model, y0[len(y0) // 2 :])]
-    )
-    _, samples = integrate.integrate(
-        vector_field, y0, 0, dt, n_samples, steps_per_sample, model,
-        inputs=stage_inputs(model), skip_samples=skip_samples,
-    )  # fmt: skip
-    if model.basis is None:
-        return samples
-    r = model.basis.shape[1]
-    return jnp.concatenate([samples[:, :r] @ model.basis.T, samples[:, r:] @ model.basis.T], axis=1)
-
-
 def _restrict(model: MachineModel, x):
     """Model coordinates of physical x: x itself, or with a reduction the mass-weighted
     least-squares fit (T^T M T)^-1 T^T M x (exact for x in the basis' span)."""
@@ -1121,93 +1099,6 @@ def equilibrium_state(machine: Machine, speed):
     """(q, 0) at the static equilibrium of ``machine`` at ``speed`` [rad/s]."""
     _, _, q = _start(machine, speed)
     return jnp.concatenate([q, jnp.zeros_like(q)])
-
-
-def _sampling(protocol, dt, transient_steps, n_samples, steps_per_sample):
-    """(dt, transient_steps, n_samples, steps_per_sample) of a run: the ``protocol``'s
-    (:class:`jaxrotor.simulate.Protocol`) when given, else the values; the transient must be a
-    multiple of the sampling interval."""
-    if protocol is not None:
-        dt, transient_steps = protocol.dt, protocol.transient_steps
-        n_samples, steps_per_sample = protocol.n_samples, protocol.steps_per_sample
-    if transient_steps % steps_per_sample:
-        raise ParameterError(
-            f"transient_steps = {transient_steps}; allowed: a multiple of steps_per_sample = "
-            f"{steps_per_sample}"
-        )
-    return dt, transient_steps, n_samples, steps_per_sample
-
-
-@functools.partial(
-    jax.jit, static_argnames=("paths", "n_samples", "steps_per_sample", "skip_samples")
-)
-def _run_varied(machine, paths, values, speed, dt, n_samples, steps_per_sample, skip_samples):
-    """:func:`_run` of each row of ``values`` (its leaves at ``paths``) from that machine's
-    static equilibrium, one after another (``lax.map``): (rows, n_samples, 2n)."""
-    from .params import replace
-
-    def one(row):
-        m = machine
-        for i, path in enumerate(paths):
-            m = replace(m, path, row[i])
-        y0 = equilibrium_state(m, speed)
-        return _run(m, speed, y0, dt, n_samples, steps_per_sample, skip_samples)
-
-    return jax.lax.map(one, values)
-
-
-def simulate_varied(
-    machine: Machine,
-    speed: float,
-    leaves: dict,
-    *,
-    dt: float = 1e-5,
-    transient_steps: int = 0,
-    n_samples: int = 1000,
-    steps_per_sample: int = 10,
-    batch_size: int = 16,
-    devices=None,
-    progress=None,
-    protocol=None,
-) -> np.ndarray:
-    """:func:`simulate` of the machine with each set of leaf values ``leaves`` ({path: (k,)
-    values}), each from its own static equilibrium: states (k, n_samples, 2n). The sets go in
-    batches of ``batch_size`` (one compilation: the last batch is padded), one batch per device
-    at a time on the ``devices`` (default: all local ones); ``progress(done, total)`` after each
-    batch. ``protocol``: as :func:`simulate`'s. The step is checked at the first set
-    (:func:`check_step`)."""
-    from .params import replace
-    from .sweeps import parallel_map
-
-    dt, transient_steps, n_samples, steps_per_sample = _sampling(
-        protocol, dt, transient_steps, n_samples, steps_per_sample
-    )
-    paths = tuple(leaves)
-    values = np.stack([np.asarray(leaves[p], dtype=float) for p in paths], axis=1)
-    k = values.shape[0]
-    first = machine
-    for i, path in enumerate(paths):
-        first = replace(first, path, float(values[0, i]))
-    check_step(first, speed, dt)
-    size = max(1, min(int(batch_size), k))
-    starts = list(range(0, k, size))
-    done = [0]
-
-    def batch(b0):
-        rows = values[b0 : b0 + size]
-        padded = np.concatenate([rows, np.repeat(rows[-1:], size - len(rows), axis=0)])
-        out = np.asarray(
-            _run_varied(
-                machine, paths, jnp.asarray(padded), speed, dt, n_samples, steps_per_sample,
-                transient_steps // steps_per_sample,
-            )
-        )[: len(rows)]  # fmt: skip
-        done[0] += len(rows)
-        if progress is not None:
-            progress(done[0], k)
-        return out
-
-    return np.concatenate(parallel_map(batch, starts, list(devices or jax.local_devices())))
 
 
 def reference_bearing(machine: Machine):

@@ -1,13 +1,13 @@
 """Uncertainty propagation: the distribution of line amplitudes over uncertain parameters.
 
-Samples of the uncertain leaves (uniform in log space for ranges of positive values, the usual
-prior for a scale such as a clearance or a viscosity; uniform otherwise) are simulated in vmapped
-batches by the sweep's batch runner (:func:`jaxrotor.sweeps.run_batch`), and each sample's
-chosen lines are measured at their exact frequencies (:func:`jaxrotor.analysis.line_amplitude`).
-The result: per line, the 5/50/95 % quantiles (Hazen's; each with the interval that resampling
-gives it, and the count of failed samples beside them) and every sample's amplitude, beside the
-cost per sample and the cost of one simulation run alone with the same protocol, measured in the
-same call.
+Samples of the uncertain leaves of a machine or of the paper's parameters (uniform in log space
+for ranges of positive values, the usual prior for a scale such as a clearance or a viscosity;
+uniform otherwise) are simulated in vmapped batches by the sweep's batch runner
+(:func:`jaxrotor.sweeps.run_batch`), and each sample's chosen lines are measured at their
+exact frequencies (:func:`jaxrotor.analysis.line_amplitude`). The result: per line, the
+5/50/95 % quantiles (Hazen's; each with the interval that resampling gives it, and the count
+of failed samples beside them) and every sample's amplitude, beside the cost per sample and the
+cost of one simulation run alone with the same protocol, measured in the same call.
 """
 
 from __future__ import annotations
@@ -19,9 +19,10 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from . import machine as mc
 from .analysis import line_amplitude, line_frequency, parse_line
-from .params import ParameterError, SystemParams, leaf_paths, replace, validate
-from .simulate import Protocol, make_protocol, simulate
+from .params import ParameterError, leaf_paths, replace
+from .simulate import Protocol, channel_units, check_system, make_protocol, simulate
 from .sweeps import Case, run_batch, sample_times
 
 QUANTILES = (0.05, 0.5, 0.95)
@@ -84,29 +85,10 @@ class Uncertainty:
         return out
 
 
-def propagate(
-    params: SystemParams,
-    speed: float,
-    vary: dict,
-    lines: Sequence[str],
-    *,
-    n_samples: int = 256,
-    channel: str = "disk_y",
-    seed: int = 0,
-    batch_size: int = 32,
-    protocol: Protocol | None = None,
-    progress: Callable[[int, int, float], None] | None = None,
-) -> Uncertainty:
-    """Sample the leaves ``vary`` ({path: (low, high)} in their SI units) ``n_samples`` times,
-    simulate every sample at ``speed`` [rad/s], and measure the ``lines`` of ``channel``.
-
-    ``protocol``: default 0.3 s of transient and a 0.5 s record (a sample's lines are
-    steady-state ones). ``progress(done, total, seconds)`` after each batch.
-    """
-    validate(params)
-    for label in lines:
-        parse_line(label)
-    paths = leaf_paths(params)
+def _check_vary(system, vary: dict) -> None:
+    """Each path of ``vary`` must be a float leaf of ``system`` and each range finite with
+    low < high, the system valid at both ends (:func:`jaxrotor.simulate.check_system`)."""
+    paths = leaf_paths(system)
     for path, span in vary.items():
         if path not in paths:
             raise ParameterError(
@@ -115,8 +97,51 @@ def propagate(
         lo, hi = span
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ParameterError(f"vary: {path} = {lo:g}:{hi:g}; allowed: low < high, finite")
-        validate(replace(params, path, lo))
-        validate(replace(params, path, hi))
+        check_system(replace(system, path, lo))
+        check_system(replace(system, path, hi))
+
+
+def propagate(
+    system,
+    speed: float,
+    vary: dict,
+    lines: Sequence[str],
+    *,
+    n_samples: int = 256,
+    channel: str = "disk_y",
+    bearing=None,
+    seed: int = 0,
+    batch_size: int = 32,
+    protocol: Protocol | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
+) -> Uncertainty:
+    """Sample the leaves ``vary`` ({path: (low, high)} in their SI units) of ``system`` (a
+    :class:`jaxrotor.Machine`, paths such as ``supports.2.damper.radial_clearance``; or the
+    paper's :class:`~jaxrotor.SystemParams`, paths such as ``damper.radial_clearance``)
+    ``n_samples`` times, simulate every sample at ``speed`` [rad/s] from its own static
+    equilibrium, and measure the ``lines`` of ``channel`` (one of
+    :func:`jaxrotor.simulate.channel_units`).
+
+    ``bearing``: the :class:`~jaxrotor.BearingParams` whose geometry places the lines (default:
+    the machine's reference bearing, :func:`jaxrotor.machine.reference_bearing`). ``protocol``:
+    default 0.3 s of transient and a 0.5 s record (a sample's lines are steady-state ones).
+    ``progress(done, total, seconds)`` after each batch.
+    """
+    machine = check_system(system)
+    for label in lines:
+        parse_line(label)
+    units = channel_units(machine)
+    if channel not in units:
+        raise ParameterError(f"channel = {channel!r}; allowed: {', '.join(units)}")
+    if bearing is None:
+        reference, _ = mc.reference_bearing(machine)
+        if reference is None:
+            raise ParameterError(
+                "bearing = None and the machine has no ball bearing to place the lines; "
+                "allowed: a BearingParams, or a machine with a ball bearing"
+            )
+        bearing = reference.bearing
+    _check_vary(system, vary)
     if n_samples < 2:
         raise ParameterError(f"n_samples = {n_samples}; allowed: >= 2")
     proto = protocol or make_protocol(speed, transient_seconds=0.3, record_seconds=0.5)
@@ -126,13 +151,13 @@ def propagate(
     ]
     times = sample_times(proto) + proto.transient_seconds
     amps = {label: np.full(n_samples, np.nan) for label in lines}
-    freqs = {label: float(line_frequency(label, params.bearing, speed)) for label in lines}
+    freqs = {label: float(line_frequency(label, bearing, speed)) for label in lines}
     failed = []
     size = min(batch_size, n_samples)
     start = time.perf_counter()
     first_batch = None
     for b0 in range(0, n_samples, size):
-        entries = run_batch(params, cases[b0 : b0 + size], proto, batch_size=size)
+        entries = run_batch(system, cases[b0 : b0 + size], proto, batch_size=size)
         for i, (_, channels, _, error) in enumerate(entries, b0):
             if error is not None:
                 failed.append((i, error))
@@ -146,9 +171,9 @@ def propagate(
     total = time.perf_counter() - start
     rest = n_samples - size
     warm = (total - (first_batch or 0.0)) / rest if rest > 0 else total / n_samples
-    simulate(params, speed, protocol=proto)  # compile the single run, then time it
+    simulate(system, speed, protocol=proto)  # compile the single run, then time it
     t0 = time.perf_counter()
-    simulate(params, speed, protocol=proto)
+    simulate(system, speed, protocol=proto)
     single = time.perf_counter() - t0
     return Uncertainty(
         float(speed),
@@ -162,86 +187,6 @@ def propagate(
         single,
         proto,
     )
-
-
-def propagate_machine(
-    machine,
-    speed: float,
-    vary: dict,
-    lines: Sequence[str],
-    bearing,
-    *,
-    channel: str,
-    n_samples: int = 256,
-    seed: int = 0,
-    batch_size: int = 16,
-    protocol: Protocol | None = None,
-    progress: Callable[[int, int, float], None] | None = None,
-) -> Uncertainty:
-    """:func:`propagate` on a :class:`jaxrotor.machine.Machine`: the leaves ``vary`` ({path:
-    (low, high)}, paths as :func:`jaxrotor.params.leaf_paths` of the machine gives them, e.g.
-    ``supports.2.damper.radial_clearance``) sampled ``n_samples`` times, each sample run from
-    its own static equilibrium at ``speed`` [rad/s] (:func:`jaxrotor.machine.simulate_varied`),
-    and the ``lines`` of ``channel`` (a coordinate name) measured at the frequencies of
-    ``bearing`` (the BearingParams that names them)."""
-    from . import machine as mc
-
-    for label in lines:
-        parse_line(label)
-    names = mc.coordinate_names(machine)
-    if channel not in names:
-        raise ParameterError(f"channel = {channel!r}; allowed: {', '.join(names)}")
-    paths = leaf_paths(machine)
-    for path, (lo, hi) in vary.items():
-        if path not in paths:
-            raise ParameterError(
-                f"vary: {path!r} is not a float leaf of the machine; allowed: {', '.join(paths)}"
-            )
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ParameterError(f"vary: {path} = {lo:g}:{hi:g}; allowed: low < high, finite")
-    if n_samples < 2:
-        raise ParameterError(f"n_samples = {n_samples}; allowed: >= 2")
-    proto = protocol or make_protocol(speed, transient_seconds=0.3, record_seconds=0.5)
-    samples = sample_leaves(vary, n_samples, seed)
-    start = time.perf_counter()
-    marks: list = []
-
-    def report(done, total):
-        marks.append((done, time.perf_counter() - start))
-        if progress is not None:
-            progress(done, total, time.perf_counter() - start)
-
-    states = mc.simulate_varied(
-        machine, speed, samples, batch_size=batch_size, progress=report, protocol=proto
-    )
-    total = time.perf_counter() - start
-    column = names.index(channel)
-    times = sample_times(proto) + proto.transient_seconds
-    freqs = {label: float(line_frequency(label, bearing, speed)) for label in lines}
-    amps = {label: np.full(n_samples, np.nan) for label in lines}
-    failed = []
-    for i in range(n_samples):
-        if not np.all(np.isfinite(states[i])):
-            failed.append((i, "non-finite state (diverged): try a smaller dt"))
-            continue
-        for label in lines:
-            amps[label][i] = float(line_amplitude(states[i, :, column], times, freqs[label]))
-    # the first batch on each device compiles, and they run at once: "warm" is what came after
-    # the last of those first batches finished
-    import jax
-
-    first_round = marks[: len(jax.local_devices())] or [(n_samples, total)]
-    first_done, first_time = first_round[-1]
-    rest = n_samples - first_done
-    warm = (total - first_time) / rest if rest > 0 else total / n_samples
-    simulate(machine, speed, protocol=proto)  # compiled: then timed alone
-    t0 = time.perf_counter()
-    simulate(machine, speed, protocol=proto)
-    single = time.perf_counter() - t0
-    return Uncertainty(
-        float(speed), channel, dict(vary), samples, amps, failed, total / n_samples, warm,
-        single, proto,
-    )  # fmt: skip
 
 
 def plot(result: Uncertainty, ax=None):
@@ -275,4 +220,4 @@ def plot(result: Uncertainty, ax=None):
     return ax
 
 
-__all__ = ["QUANTILES", "Uncertainty", "plot", "propagate", "propagate_machine", "sample_leaves"]
+__all__ = ["QUANTILES", "Uncertainty", "plot", "propagate", "sample_leaves"]

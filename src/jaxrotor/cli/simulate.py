@@ -214,14 +214,17 @@ def peak_channels(machine) -> dict:
 
 
 def machine_channel(machine, requested: str) -> str:
-    """The coordinate a ``--channel`` names on a machine: the flag's default (the paper's
-    ``disk_y``) becomes the first channel of :func:`peak_channels` where the machine has no
-    such coordinate; another name must be one of the machine's (UsageError otherwise)."""
+    """The channel a ``--channel`` names on a machine (:func:`jaxrotor.simulate.channel_units`:
+    a coordinate, its velocity, a support's force, the journals' eccentricity ratio): the
+    flag's default (the paper's ``disk_y``) becomes the first channel of :func:`peak_channels`
+    where the machine has no such coordinate; another name must be one of the machine's
+    (UsageError otherwise)."""
     from .. import machine as mc
+    from ..simulate import channel_units
 
-    names = mc.coordinate_names(machine)
+    names = list(channel_units(machine))
     if requested == "disk_y" and requested not in names:
-        requested = next(iter(peak_channels(machine)), names[1])
+        requested = next(iter(peak_channels(machine)), mc.coordinate_names(machine)[1])
     if requested not in names:
         raise UsageError(f"--channel = {requested!r}; allowed: {', '.join(names)}")
     return requested

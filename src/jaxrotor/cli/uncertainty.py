@@ -73,54 +73,50 @@ def parse_vary(text: str) -> dict:
     return out
 
 
-def _machine_system(args):
-    """(machine, channel, bearing) of ``uncertainty --machine``; the paper's layout flags are
-    refused beside a machine file, and --vary must name the machine's own leaves."""
-    from .. import machine as mc
-    from ..params import leaf_paths
-    from ._common import load_machine, refuse_beside_machine
-    from .simulate import machine_channel
+def _paper(args):
+    """The paper's parameters the flags ask for (without --machine)."""
+    import jaxrotor
 
-    refuse_beside_machine(
-        args,
-        ("--sfd", "--defect-width", "--defect", "--film", "--fluid-inertia", "--end-seal"),
-        "the machine file gives the defects and dampers",
+    params = jaxrotor.paper_parameters(
+        sfd_location=args.sfd, defect_width=args.defect_width, **damper_model_kwargs(args)
     )
-    machine = load_machine(args)
-    if args.vary == DEFAULT_VARY:
+    return apply_defects(params, args.defect, args.defect_width, "rectangular")
+
+
+def system_from_args(args):
+    """(the system whose leaves --vary names, its machine): the paper's parameters (paths such
+    as ``bearing.radial_clearance``, which set both of its bearings) or the --machine file
+    (its own paths; the default --vary, which names the paper's, is then refused)."""
+    from ..params import leaf_paths
+    from ._common import machine_from_args
+
+    machine, params = machine_from_args(args, _paper)
+    if params is None and args.vary == DEFAULT_VARY:
         raise UsageError(
             "--vary with --machine: name the machine's leaves (PATH=LOW:HIGH), among: "
             + ", ".join(leaf_paths(machine))
         )
-    reference, _ = mc.reference_bearing(machine)
-    if reference is None:
-        raise UsageError("--machine: the machine has no ball bearing to name the lines by")
-    return machine, machine_channel(machine, args.channel), reference.bearing
+    return (machine if params is None else params), machine
 
 
 def run(args: argparse.Namespace) -> int:
     import jaxrotor
 
+    from .. import machine as mc
     from .. import uncertainty as unc
     from ..files import save_figure, write_json
-    from ..simulate import CHANNEL_UNITS
+    from .simulate import machine_channel
 
-    machine, bearing = None, None
-    if args.machine is not None:
-        machine, args.channel, bearing = _machine_system(args)
-    elif args.channel not in CHANNEL_UNITS:
-        raise UsageError(f"--channel = {args.channel!r}; allowed: {tuple(CHANNEL_UNITS)}")
+    system, machine = system_from_args(args)
+    args.channel = machine_channel(machine, args.channel)
+    if mc.reference_bearing(machine)[0] is None:
+        raise UsageError("--machine: the machine has no ball bearing to name the lines by")
     vary = parse_vary(args.vary)
     lines = [x for x in args.lines.split(",") if x]
     protocol = jaxrotor.make_protocol(
         args.speed, transient_seconds=args.transient_seconds, record_seconds=args.record
     )
-    params = jaxrotor.paper_parameters(
-        sfd_location=args.sfd, defect_width=args.defect_width, **damper_model_kwargs(args)
-    )
-    if machine is None:
-        params = apply_defects(params, args.defect, args.defect_width, "rectangular")
-        jaxrotor.check_resolution(params, args.speed, protocol.dt)
+    jaxrotor.check_resolution(machine, args.speed, protocol.dt)
     out = args.out or Path("results") / _dt.datetime.now().strftime("uncertainty-%Y%m%d-%H%M%S")
     args.out_folder = OutputFolder(out)
 
@@ -137,12 +133,7 @@ def run(args: argparse.Namespace) -> int:
         "protocol": protocol,
         "progress": progress,
     }
-    if machine is not None and bearing is not None:
-        result = unc.propagate_machine(machine, args.speed, vary, lines, bearing, **common)
-        described = jaxrotor.describe(machine)
-    else:
-        result = unc.propagate(params, args.speed, vary, lines, **common)
-        described = jaxrotor.describe(params)
+    result = unc.propagate(system, args.speed, vary, lines, **common)
     quantiles = result.quantiles()
     report = {
         "command": "jaxrotor " + " ".join(args.argv),
@@ -164,10 +155,12 @@ def run(args: argparse.Namespace) -> int:
         "protocol": protocol.as_dict(),
         "samples": {p: v.tolist() for p, v in result.samples.items()},
         "amplitudes_m": {k: v.tolist() for k, v in result.amplitudes.items()},
-        "parameters": described,
+        "parameters": jaxrotor.describe(system),
+        "machine": {
+            "name": machine.name,
+            "file": None if args.machine is None else str(args.machine),
+        },
     }
-    if machine is not None:
-        report["machine"] = {"name": machine.name, "file": str(args.machine)}
     write_json(out / "uncertainty.json", report, indent=2)
     from .. import plots
 
