@@ -658,15 +658,15 @@ def test_craig_bampton_reduction_keeps_the_modes_and_the_unbalance_response():
         if speed > 0:
             assert fr.whirl[:4] == ff.whirl[:4]
     for speed in (50.0, 150.0, 300.0):
-        uf = mc.unbalance_response(mc.linearize(full, speed), full)
-        ur = mc.unbalance_response(mc.linearize(red, speed), red)
+        uf = modal.unbalance_response(mc.linearize(full, speed), full)
+        ur = modal.unbalance_response(mc.linearize(red, speed), red)
         assert np.max(np.abs(ur - uf)) < 1e-3 * np.max(np.abs(uf)), speed
     # complete, the basis is a change of coordinates: exact
     b = mc.boundary_dofs(full)
     whole = mc.reduce(full, 1e9)
     assert whole.kept_modes == len(mc._plane_interior(full, b)[0])
-    uw = mc.unbalance_response(mc.linearize(whole, 450.0), whole)
-    uf = mc.unbalance_response(mc.linearize(full, 450.0), full)
+    uw = modal.unbalance_response(mc.linearize(whole, 450.0), whole)
+    uf = modal.unbalance_response(mc.linearize(full, 450.0), full)
     np.testing.assert_allclose(uw, uf, rtol=0, atol=1e-10 * np.max(np.abs(uf)))
 
 

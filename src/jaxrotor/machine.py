@@ -14,9 +14,10 @@ towards y); shaft nodes carry (x, y, theta_x, theta_y), point nodes (x, y); SI u
 
 What is here: the assembly (:func:`layout`, :func:`linear_matrices`), the equations of motion
 (:func:`vector_field`), the static equilibrium (:func:`static_equilibrium`), the linearisation
-about it (:func:`linearize`), modes with whirl and logarithmic decrement (:func:`modes`), the
-Campbell diagram (:func:`campbell`), the unbalance response (:func:`unbalance_response`) and a
-fixed-step RK4 run (:func:`simulate`).
+about it (:func:`linearize`), modes with whirl and logarithmic decrement (:func:`modes`) and the
+RK4 step check (:func:`check_step`). The Campbell diagram and the unbalance response of any
+system are :func:`jaxrotor.modal.campbell` and :func:`jaxrotor.modal.unbalance_response`; a run
+is :func:`jaxrotor.simulate`.
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import jax
@@ -973,64 +973,6 @@ def modes_table(lin: LinearSystem, found: MachineModes, count: int | None = None
     }
 
 
-# ----------------------------------------------------------------------------- Campbell
-
-
-class MachineCampbell(NamedTuple):
-    """Damped frequencies [Hz] (S, m), damping ratios, log decrements and whirl over ``speeds``
-    [rad/s], modes in frequency order at each speed."""
-
-    speeds: np.ndarray
-    frequency_hz: np.ndarray
-    damping_ratio: np.ndarray
-    log_decrement: np.ndarray
-    whirl: list[tuple[str, ...]]
-    critical_speeds: list[float]
-
-
-def campbell(
-    machine: Machine, speeds: Sequence[float] | np.ndarray, count: int = 8
-) -> MachineCampbell:
-    """The first ``count`` modes at each speed [rad/s], and the critical speeds where 1x meets a
-    forward mode (linear interpolation on the grid)."""
-    grid = np.asarray(speeds, dtype=float)
-    if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0):
-        raise ParameterError(f"speeds = {grid!r}; allowed: at least 2 increasing speeds [rad/s]")
-    found = [machine_modes(machine, w)[1] for w in grid]
-    count = min(count, *(len(f.modes.frequency_hz) for f in found))
-    freq = np.stack([f.modes.frequency_hz[:count] for f in found])
-    zeta = np.stack([f.modes.damping_ratio[:count] for f in found])
-    logd = np.stack([f.log_decrement[:count] for f in found])
-    whirl = [f.whirl[:count] for f in found]
-    one_x = grid / (2 * np.pi)
-    critical = []
-    for j in range(count):
-        for s, _ in modal_module.crossings(grid, one_x, freq[:, j]):
-            i = min(int(np.searchsorted(grid, s)), len(grid) - 1)
-            if whirl[i][j] not in ("backward", "torsional"):  # 1x drives neither
-                critical.append(s)
-    return MachineCampbell(grid, freq, zeta, logd, whirl, sorted(critical))
-
-
-# ----------------------------------------------------------------------------- unbalance response
-
-
-def unbalance_response(lin: LinearSystem, machine: Machine, speed: float | None = None):
-    """Complex amplitudes [m or rad] (n,) of the steady 1x response to the machine's unbalances
-    at ``speed`` (default the linearisation speed; the matrices are those of ``lin``):
-    q = Re(u e^{i omega t}) for the force u_d omega^2 e^{i a} (1, -i) on each unbalanced node."""
-    w = lin.speed if speed is None else float(speed)
-    lay = layout(machine)
-    f = np.zeros(lay.n_dof, complex)
-    for node, u, a in _unbalanced(machine):
-        f[lay.translation(node)] += float(u) * w**2 * np.exp(1j * float(a)) * np.array([1.0, -1.0j])
-    spin = np.zeros_like(lin.damping) if lin.gyroscopic is None else w * lin.gyroscopic
-    dyn = lin.stiffness - w**2 * lin.mass + 1j * w * (lin.damping + spin)
-    if lin.basis is None:
-        return np.linalg.solve(dyn, f)
-    return lin.basis @ np.linalg.solve(dyn, lin.basis.T @ f)
-
-
 # ----------------------------------------------------------------------------- simulation
 
 
@@ -1155,11 +1097,9 @@ __all__ = [
     "LinearMatrices",
     "LinearSystem",
     "Machine",
-    "MachineCampbell",
     "MachineModel",
     "MachineModes",
     "build_model",
-    "campbell",
     "check_step",
     "coordinate_names",
     "equilibrium_state",
@@ -1177,6 +1117,5 @@ __all__ = [
     "nonlinear_supports",
     "static_equilibrium",
     "unbalance_force",
-    "unbalance_response",
     "vector_field",
 ]

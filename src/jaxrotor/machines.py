@@ -17,10 +17,24 @@ import jax.numpy as jnp
 
 from . import machine as mc
 from .components import GROUND, BallBearing, PointMass, Spring, SqueezeFilmDamper
+from .errors import CallError
 from .machine import Machine
 from .params import SystemParams, all_defects, paper_parameters
 
 PAPER_NODES = ("disk", "station_a", "station_b", "journal")
+
+
+def as_machine(system) -> Machine:
+    """The machine of a system: a :class:`jaxrotor.Machine` itself, or the paper's rig with
+    the parameters of a :class:`~jaxrotor.SystemParams` (:func:`paper`)."""
+    if isinstance(system, SystemParams):
+        return paper(system)
+    if isinstance(system, Machine):
+        return system
+    raise CallError(
+        f"system = {type(system).__name__}; allowed: a jaxrotor.Machine (jaxrotor.machine_file."
+        "load, jaxrotor.machines) or the paper's SystemParams (jaxrotor.paper_parameters)"
+    )
 
 
 def paper(params: SystemParams | None = None, **choices) -> Machine:
@@ -124,4 +138,4 @@ def jump_rig(unbalance_ratio: float = 0.4) -> Machine:
     )
 
 
-__all__ = ["PAPER_NODES", "jump_rig", "paper"]
+__all__ = ["PAPER_NODES", "as_machine", "centre_damper", "jump_rig", "paper"]

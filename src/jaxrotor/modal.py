@@ -28,7 +28,6 @@ itself is jit-compiled once per layout.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -77,32 +76,37 @@ def healthy(params: SystemParams) -> SystemParams:
     return params_module.healthy(params)
 
 
-def linearize(
-    params: SystemParams, speed: float, *, ball_positions: int = BALL_POSITIONS
-) -> LinearSystem:
-    """The paper's healthy rig (:func:`jaxrotor.machines.paper`) linearised about its static
-    equilibrium at ``speed`` [rad/s] >= 0 (:func:`jaxrotor.machine.linearize`).
+def _machine(system):
+    """The machine of a system (:func:`jaxrotor.machines.as_machine`), validated."""
+    from . import machine as mc
+    from .machines import as_machine
 
-    Speed 0 needs the dry contact law (``bearing.contact_law = "hertz"``): the EHL film has no
+    if isinstance(system, SystemParams):
+        validate(system)
+    machine = as_machine(system)
+    mc.validate(machine)
+    return machine
+
+
+def linearize(system, speed: float, *, ball_positions: int = BALL_POSITIONS) -> LinearSystem:
+    """The healthy system (a :class:`jaxrotor.Machine`, or the paper's parameters as its rig,
+    :func:`jaxrotor.machines.paper`) linearised about its static equilibrium at ``speed``
+    [rad/s] >= 0 (:func:`jaxrotor.machine.linearize`).
+
+    Speed 0 needs the dry contact law (``contact_law = "hertz"``): the EHL film has no
     entrainment at standstill. See the module docstring for what is linearised and how.
     """
     from . import machine as mc
-    from . import machines
 
-    validate(params)
+    machine = _machine(system)
     speed = float(speed)
-    if not (math.isfinite(speed) and speed >= 0):
-        raise ParameterError(f"speed = {speed!r} rad/s; allowed: a finite speed >= 0 rad/s")
-    if speed == 0 and params.bearing.contact_law == "ehl":
-        raise ParameterError(
-            "speed = 0 rad/s with bearing.contact_law = 'ehl': no entrainment, no EHL film; "
-            "allowed: speed > 0, or the dry law (contact_law 'hertz') for the standstill stiffness"
-        )
     if not (isinstance(ball_positions, int) and ball_positions >= 1):
         raise ParameterError(f"ball_positions = {ball_positions!r}; allowed: an integer >= 1")
     try:
-        return mc.linearize(machines.paper(params), speed, ball_positions=ball_positions)
+        return mc.linearize(machine, speed, ball_positions=ball_positions)
     except ParameterError as err:
+        if "equilibrium" not in str(err):
+            raise
         raise ParameterError(f"{err}; check the damper clearance and retainer stiffness") from None
 
 
@@ -190,9 +194,10 @@ def undamped_frequencies(mass, stiffness) -> np.ndarray:
     return np.sort(np.sqrt(np.maximum(w2.real, 0.0))) / (2 * np.pi)
 
 
-def system_modes(params: SystemParams, speed: float, **kw) -> tuple[LinearSystem, Modes]:
-    """:func:`linearize` then :func:`modes` at ``speed`` [rad/s]."""
-    lin = linearize(params, speed, **kw)
+def system_modes(system, speed: float, **kw) -> tuple[LinearSystem, Modes]:
+    """:func:`linearize` of a system (a machine or the paper's parameters) then :func:`modes`
+    at ``speed`` [rad/s]."""
+    lin = linearize(system, speed, **kw)
     return lin, modes(lin.mass, lin.total_damping, lin.stiffness, lin.coordinates)
 
 
@@ -293,13 +298,15 @@ class Crossing(NamedTuple):
 
 
 class Campbell(NamedTuple):
-    """Damped mode frequencies [Hz] (S, m) and damping ratios over ``speeds`` [rad/s], the
-    excitation lines [Hz] {label: (S,)}, their crossings with the modes, and the critical speeds
-    (the 1x crossings) [rad/s]."""
+    """Damped mode frequencies [Hz] (S, m), damping ratios and log decrements over ``speeds``
+    [rad/s], each mode's whirl and dominant coordinate at each speed, the excitation lines [Hz]
+    {label: (S,)}, their crossings with the modes, and the critical speeds [rad/s] (1x meeting
+    a mode that whirls neither backward nor in torsion)."""
 
     speeds: np.ndarray
     frequency_hz: np.ndarray
     damping_ratio: np.ndarray
+    log_decrement: np.ndarray
     whirl: list[tuple[str, ...]]
     dominant: list[tuple[str, ...]]
     excitations: dict
@@ -329,40 +336,55 @@ def crossings(speeds, line_hz, mode_hz) -> list[tuple[float, float]]:
 
 
 def campbell(
-    params: SystemParams,
+    system,
     speeds: Sequence[float] | np.ndarray,
     lines: Sequence[analysis.Line] | None = None,
+    count: int = 8,
 ) -> Campbell:
-    """Modes at each speed [rad/s], the excitation ``lines`` (default :func:`excitation_lines`)
-    and where they cross. Modes are followed by frequency order (this model has no gyroscopic
-    coupling, so its modes do not veer through each other)."""
+    """The first ``count`` modes of a system (a :class:`jaxrotor.Machine` or the paper's
+    parameters) at each speed [rad/s] in frequency order (:func:`jaxrotor.machine.machine_modes`:
+    the whirl of the translations, forward with the spin), the excitation ``lines`` (default
+    :func:`excitation_lines` at the machine's reference bearing; 1x alone without a ball
+    bearing) and where they cross (linear interpolation on the grid). A 1x crossing is a
+    critical speed unless that mode whirls backward or is torsional (1x drives neither)."""
+    from . import machine as mc
+
+    machine = _machine(system)
     grid = np.asarray(speeds, dtype=float)
     if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0):
         raise ParameterError(f"speeds = {grid!r}; allowed: at least 2 increasing speeds [rad/s]")
-    found = [system_modes(params, w)[1] for w in grid]
-    count = min(len(m.frequency_hz) for m in found)
-    freq = np.stack([m.frequency_hz[:count] for m in found])
-    zeta = np.stack([m.damping_ratio[:count] for m in found])
-    lines = list(lines) if lines is not None else excitation_lines()
-    b = params.bearing
-    excitations = {ln.label: np.array([ln.frequency(b, w) for w in grid]) for ln in lines}
+    found = [mc.machine_modes(machine, w)[1] for w in grid]
+    count = min(count, *(len(f.modes.frequency_hz) for f in found))
+    freq = np.stack([f.modes.frequency_hz[:count] for f in found])
+    zeta = np.stack([f.modes.damping_ratio[:count] for f in found])
+    logd = np.stack([f.log_decrement[:count] for f in found])
+    whirl = [tuple(f.whirl[:count]) for f in found]
+    dominant = [tuple(f.modes.dominant[:count]) for f in found]
+    reference, _ = mc.reference_bearing(machine)
+    if reference is None:
+        if lines is not None and any(ln.label != "f" for ln in lines):
+            raise ParameterError("lines: the machine has no ball bearing; allowed: 1x alone")
+        excitations = {"f": grid / (2 * np.pi)}
+    else:
+        chosen = list(lines) if lines is not None else excitation_lines()
+        b = reference.bearing
+        excitations = {ln.label: np.array([ln.frequency(b, w) for w in grid]) for ln in chosen}
     cross = [
         Crossing(label, j, s, f)
         for label, hz in excitations.items()
         for j in range(count)
         for s, f in crossings(grid, hz, freq[:, j])
     ]
-    critical = sorted(c.speed for c in cross if c.line == "f")
+
+    def drives(c: Crossing) -> bool:
+        i = min(int(np.searchsorted(grid, c.speed)), len(grid) - 1)
+        return whirl[i][c.mode] not in ("backward", "torsional")
+
+    critical = sorted(c.speed for c in cross if c.line == "f" and drives(c))
     return Campbell(
-        grid,
-        freq,
-        zeta,
-        [m.whirl[:count] for m in found],
-        [m.dominant[:count] for m in found],
-        excitations,
-        sorted(cross, key=lambda c: c.speed),
-        critical,
-    )
+        grid, freq, zeta, logd, whirl, dominant, excitations,
+        sorted(cross, key=lambda c: c.speed), critical,
+    )  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- unbalance response
@@ -374,28 +396,40 @@ def receptance(lin: LinearSystem, frequency_hz: float) -> np.ndarray:
     return np.linalg.inv(lin.stiffness - w**2 * lin.mass + 1j * w * lin.total_damping)
 
 
-def unbalance_response(lin: LinearSystem, params: SystemParams) -> np.ndarray:
-    """Complex amplitudes [m] (n,) of the steady 1x response to the disk unbalance of the
-    paper's rig at the linearisation speed (:func:`jaxrotor.machine.unbalance_response`):
-    q(t) = Re(u e^{i w t}), with the force m_r e w^2 (cos wt, sin wt). |u| is the amplitude,
-    angle(u) the phase against the force's x component."""
+def unbalance_response(lin: LinearSystem, system, speed: float | None = None) -> np.ndarray:
+    """Complex amplitudes [m or rad] (n,) of the steady 1x response to the unbalances of a
+    system (a machine's disks and masses; the paper's disk) at ``speed`` (default the
+    linearisation speed; the matrices are those of ``lin``): q(t) = Re(u e^{i w t}) for the
+    force u_d w^2 e^{i a} (1, -i) on each unbalanced node, i.e. m e w^2 (cos wt, sin wt). |u|
+    is the amplitude, angle(u) the phase against the force's x component."""
     from . import machine as mc
-    from . import machines
 
-    return mc.unbalance_response(lin, machines.paper(params))
+    machine = _machine(system)
+    w = lin.speed if speed is None else float(speed)
+    lay = mc.layout(machine)
+    f = np.zeros(lay.n_dof, complex)
+    for body in (*machine.disks, *machine.masses):
+        u, a = float(body.unbalance), float(body.unbalance_angle)
+        f[lay.translation(body.node)] += u * w**2 * np.exp(1j * a) * np.array([1.0, -1.0j])
+    spin = np.zeros_like(lin.damping) if lin.gyroscopic is None else w * lin.gyroscopic
+    dyn = lin.stiffness - w**2 * lin.mass + 1j * w * (lin.damping + spin)
+    if lin.basis is None:
+        return np.linalg.solve(dyn, f)
+    return lin.basis @ np.linalg.solve(dyn, lin.basis.T @ f)
 
 
-def bode(params: SystemParams, speeds: Sequence[float], channel: str = "disk_y") -> dict:
-    """Linear unbalance response of ``channel`` over ``speeds`` [rad/s]: ``{"speeds_rad_s",
-    "amplitude_m", "phase_deg"}`` (phase against the unbalance force's x component, cos wt)."""
+def bode(system, speeds: Sequence[float], channel: str = "disk_y") -> dict:
+    """Linear unbalance response of ``channel`` (a coordinate of the system's machine) over
+    ``speeds`` [rad/s]: ``{"speeds_rad_s", "amplitude_m", "phase_deg"}`` (phase against the
+    unbalance force's x component, cos wt)."""
     from . import machine as mc
-    from . import machines
 
-    names = mc.coordinate_names(machines.paper(params))
+    machine = _machine(system)
+    names = mc.coordinate_names(machine)
     if channel not in names:
-        raise ParameterError(f"channel = {channel!r}; allowed: {names}")
+        raise ParameterError(f"channel = {channel!r}; allowed: {', '.join(names)}")
     i = names.index(channel)
-    u = np.array([unbalance_response(linearize(params, w), params)[i] for w in speeds])
+    u = np.array([unbalance_response(linearize(machine, w), machine)[i] for w in speeds])
     return {
         "speeds_rad_s": [float(w) for w in speeds],
         "amplitude_m": np.abs(u).tolist(),

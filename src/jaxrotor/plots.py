@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import analysis, choices
+from . import analysis
 from .errors import ParameterError
 
 
@@ -412,13 +412,15 @@ def _spaced(points, min_gap):
 
 
 def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz", f_max=None):
-    """Campbell diagram: damped mode frequencies against speed in one unit family (``units``:
-    'hz', both axes in Hz; 'rad/s'; or 'rpm' against cpm), the excitation lines (1x bold,
-    N f_cage dashed, fault lines n f_i +- m f thin, each labelled once where it leaves the plot,
-    labels that would overlap left out), the critical speeds (1x meeting a mode: circled, with
-    their value) and the other crossings (small crosses, above the lowest tenth of the speed
-    range, where they would crowd). ``f_max`` [Hz]: the top of the plot (default: 1.15 x the
-    highest mode); the legend lists the modes in range."""
+    """Campbell diagram of any machine (:func:`jaxrotor.modal.campbell`): damped mode
+    frequencies against speed in one unit family (``units``: 'hz', both axes in Hz; 'rad/s';
+    or 'rpm' against cpm), each mode a colour, its whirl the line style (forward solid,
+    backward dashed, planar solid and thinner, torsional dotted); the excitation lines (1x
+    bold, N f_cage dashed, fault lines n f_i +- m f thin, each labelled once where it leaves
+    the plot, labels that would overlap left out), the critical speeds (circled, with their
+    value) and the other crossings (small crosses, above the lowest tenth of the speed range,
+    where they would crowd). ``f_max`` [Hz]: the top of the plot (default: 1.15 x the highest
+    mode); the legend lists the modes in range."""
     if units not in CAMPBELL_UNITS:
         raise ParameterError(f"units = {units!r}; allowed: {', '.join(CAMPBELL_UNITS)}")
     xs, xlabel, ys, ylabel = CAMPBELL_UNITS[units]
@@ -426,17 +428,18 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz"
     w = np.asarray(campbell.speeds)
     x = w * xs
     top_hz = f_max or 1.15 * float(np.max(campbell.frequency_hz))
+    styles = {"forward": ("-", 2.0), "backward": ("--", 1.6), "torsional": (":", 1.6)}
     for j in range(campbell.frequency_hz.shape[1]):
         hz = np.asarray(campbell.frequency_hz[:, j])
         shown = np.min(hz) <= top_hz
-        dominant = campbell.dominant[len(w) // 2][j]
-        ax.plot(
-            x,
-            hz * ys,
-            lw=2.0,
-            color=f"C{j % 10}",
-            label=f"mode {j + 1} ({dominant})" if shown else None,
-        )
+        middle = len(w) // 2
+        label = f"mode {j + 1} ({campbell.dominant[middle][j]}, {campbell.whirl[middle][j]})"
+        for i in range(len(w) - 1):
+            ls, lw = styles.get(campbell.whirl[i][j], ("-", 1.4))
+            ax.plot(
+                x[i : i + 2], hz[i : i + 2] * ys, ls=ls, lw=lw, color=f"C{j % 10}",
+                label=label if shown and i == 0 else None,
+            )  # fmt: skip
     labels = []
     for label, hz in campbell.excitations.items():
         hz = np.asarray(hz)
@@ -465,21 +468,17 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz"
         )
     low = w[0] + 0.1 * (w[-1] - w[0])
     for c in campbell.crossings:
-        if c.frequency_hz > top_hz:
+        if c.frequency_hz <= top_hz and c.line != "f" and c.speed >= low:
+            ax.plot([c.speed * xs], [c.frequency_hz * ys], "x", ms=3.5, color="C3", alpha=0.7)
+    for speed in campbell.critical_speeds:  # on the 1x line: the frequency is the speed's
+        cx, cy = speed * xs, speed / (2 * np.pi) * ys
+        if cy > top_hz * ys:
             continue
-        cx, cy = c.speed * xs, c.frequency_hz * ys
-        if c.line == "f":
-            ax.plot([cx], [cy], "o", ms=8, mfc="none", mec="C3", mew=1.5)
-            ax.annotate(
-                f"{cx:.4g}",
-                (cx, cy),
-                fontsize=7,
-                color="C3",
-                xytext=(5, -10),
-                textcoords="offset points",
-            )
-        elif c.speed >= low:
-            ax.plot([cx], [cy], "x", ms=3.5, color="C3", alpha=0.7)
+        ax.plot([cx], [cy], "o", ms=8, mfc="none", mec="C3", mew=1.5)
+        ax.annotate(
+            f"{cx:.4g}", (cx, cy), fontsize=7, color="C3", xytext=(5, -10),
+            textcoords="offset points",
+        )  # fmt: skip
     ax.set_ylim(0, top_hz * ys)
     ax.set_xlim(x[0], x[-1])
     ax.set_xlabel(xlabel)
@@ -492,6 +491,27 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz"
     ax.grid(alpha=0.3)
     if title:
         ax.set_title(title, fontsize=9)
+    return ax
+
+
+def plot_critical_speed_map(stiffnesses, critical, operating=None, *, ax=None, title=None):
+    """The undamped critical speed map (:func:`jaxrotor.api684.critical_speed_map`): each
+    critical speed [rad/s] against the support stiffness [N/m], log-log, with the operating
+    range (MIN, MAX) [rad/s] shaded."""
+    ax = _axes(ax)
+    critical = np.asarray(critical)
+    for j in range(critical.shape[1]):
+        ax.loglog(stiffnesses, critical[:, j], "o-", label=f"critical {j + 1}")
+    if operating is not None:
+        ax.axhspan(*operating, color="0.85", label="operating range")
+    ax.set_xlabel("support stiffness [N/m]")
+    ax.set_ylabel("undamped critical speed [rad/s]")
+    ax.set_title(
+        f"undamped critical speed map - {title}" if title else "undamped critical speed map",
+        fontsize=9,
+    )
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
     return ax
 
 
@@ -778,45 +798,6 @@ def plot_machine(machine, *, ax=None, title=None):
         ax.set_ylabel("radius [mm]")
     ax.set_title(title or machine.name, fontsize=9)
     ax.grid(alpha=0.2)
-    return ax
-
-
-SPEED_UNITS = dict(zip(choices.SPEED_UNITS, (1.0, 60.0 / (2 * np.pi)), strict=True))
-
-
-def plot_machine_campbell(campbell, *, ax=None, title=None, units="rad/s"):
-    """Campbell diagram of a machine (:func:`jaxrotor.machine.campbell`): each mode's damped
-    frequency against speed, in one unit family: rad/s against rad/s, or rpm against cycles per
-    minute. Forward whirl solid (C0), backward dashed (C3), planar and torsional grey; the 1x
-    line bold and the critical speeds circled."""
-    if units not in SPEED_UNITS:
-        raise ParameterError(f"units = {units!r}; allowed: {', '.join(SPEED_UNITS)}")
-    ax = _axes(ax)
-    to_unit = SPEED_UNITS[units]
-    hz_to = 2 * np.pi * to_unit  # Hz -> rad/s or cpm
-    w = np.asarray(campbell.speeds) * to_unit
-    f = np.asarray(campbell.frequency_hz) * hz_to
-    styles = {"forward": ("C0", "-"), "backward": ("C3", "--")}
-    seen = set()
-    for j in range(f.shape[1]):
-        for i in range(len(w) - 1):
-            kind = campbell.whirl[i][j]
-            color, ls = styles.get(kind, ("0.55", ":"))
-            label = kind if kind not in seen else None
-            seen.add(kind)
-            ax.plot(w[i : i + 2], f[i : i + 2, j], color=color, ls=ls, lw=1.6, label=label)
-    ax.plot(w, w, color="k", lw=1.4, label="1x")
-    for s in campbell.critical_speeds:
-        ax.plot([s * to_unit], [s * to_unit], "o", ms=8, mfc="none", mec="k", mew=1.4)
-    ax.set_xlim(w[0], w[-1])
-    ax.set_ylim(0, 1.1 * float(np.max(f)))
-    unit_f = "rad/s" if units == "rad/s" else "cpm (cycles/min)"
-    ax.set_xlabel(f"shaft speed [{units}]")
-    ax.set_ylabel(f"damped natural frequency [{unit_f}]")
-    ax.legend(fontsize=7, loc="upper left")
-    ax.grid(alpha=0.3)
-    if title:
-        ax.set_title(title, fontsize=9)
     return ax
 
 

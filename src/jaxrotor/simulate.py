@@ -38,6 +38,7 @@ from .bearing import MAX_PHYSICAL_BALL_LOAD
 from .choices import INITIAL_STATES, PROTOCOL
 from .errors import CallError, InvalidStart, SimulationDiverged
 from .integrate import integrate
+from .machines import as_machine
 from .params import ParameterError, SystemParams, is_traced, validate
 
 
@@ -268,19 +269,6 @@ RESOLVED_LINE_ORDER = 3  # n of n f_i
 MIN_STEPS_PER_PERIOD = 20
 
 
-def as_machine(system) -> mc.Machine:
-    """The machine of a system: a :class:`jaxrotor.Machine` itself, or the paper's rig with
-    the parameters of a :class:`~jaxrotor.SystemParams` (:func:`jaxrotor.machines.paper`)."""
-    if isinstance(system, SystemParams):
-        return machines.paper(system)
-    if isinstance(system, mc.Machine):
-        return system
-    raise CallError(
-        f"system = {type(system).__name__}; allowed: a jaxrotor.Machine (jaxrotor.machine_file."
-        "load, jaxrotor.machines) or the paper's SystemParams (jaxrotor.paper_parameters)"
-    )
-
-
 def check_system(system) -> mc.Machine:
     """Validate a system (:func:`jaxrotor.validate` of parameters, with the paper's names;
     :func:`jaxrotor.machine.validate` of a machine, with its supports' names) and return its
@@ -409,7 +397,7 @@ _observe_jit = jax.jit(_observe)
 
 
 def build_model(system, speed, start_angle=0.0, acceleration=None, law_speed=None):
-    """The one model of a system (:func:`as_machine`) at ``speed`` [rad/s]
+    """The one model of a system (:func:`jaxrotor.machines.as_machine`) at ``speed`` [rad/s]
     (:func:`jaxrotor.machine.build_model`)."""
     return mc.build_model(as_machine(system), speed, start_angle, acceleration, law_speed)
 

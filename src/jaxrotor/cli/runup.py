@@ -85,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
 
     import jaxrotor
     from jaxrotor import machine as mc
+    from jaxrotor import modal
     from jaxrotor import runup as R
 
     from ._common import machine_from_args
@@ -103,7 +104,11 @@ def run(args: argparse.Namespace) -> int:
 
     machine, params = machine_from_args(args, paper)
     args.channel = machine_channel(machine, args.channel)
-    i = mc.coordinate_names(machine).index(args.channel)
+    if args.channel not in mc.coordinate_names(machine):  # the linear response is of one
+        raise UsageError(
+            f"--channel = {args.channel!r}: the linear response beside the run needs a "
+            f"coordinate; allowed: {', '.join(mc.coordinate_names(machine))}"
+        )
     profile = R.SpeedProfile.ramp(start, stop, args.seconds)
     jaxrotor.check_resolution(machine, max(start, stop), 1e-5)
     args.out_folder = OutputFolder(args.out)
@@ -118,13 +123,7 @@ def run(args: argparse.Namespace) -> int:
 
     def linear(speeds):
         # each speed its own equilibrium and linearisation (one compiled program): 30 of them
-        speeds = np.linspace(speeds[0], speeds[-1], 30).tolist()
-        response = [mc.unbalance_response(mc.linearize(machine, w), machine)[i] for w in speeds]
-        return {
-            "speeds_rad_s": list(speeds),
-            "amplitude_m": np.abs(response).tolist(),
-            "phase_deg": np.degrees(np.angle(response)).tolist(),
-        }
+        return modal.bode(machine, np.linspace(speeds[0], speeds[-1], 30).tolist(), args.channel)
 
     tag = f"{machine.name}, {start:g} -> {stop:g} rad/s"
     described = {
