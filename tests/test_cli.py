@@ -168,7 +168,8 @@ def test_design_command_lowers_the_objective_and_verifies(tmp_path):
     assert (
         report["objective_short_protocol"]["after"] < report["objective_short_protocol"]["before"]
     )
-    row = report["verification_full_protocol"]["100.0"]
+    row = report["verification"]["100.0"]
+    assert row["transient"]["rule"] == "given" and row["transient"]["periods"] == 5
     assert row["after"]["objective"] < row["before"]["objective"]
     # J's one-sigma error from the lattice estimates of its lines, and the verdict from it
     for tag in ("before", "after"):

@@ -53,7 +53,7 @@ def test_design_rejects_a_rotor_without_damper_and_bad_bounds():
         D.design(
             obj,
             jaxrotor.paper_parameters(sfd_location="B"),
-            bounds={"damper.viscosity": (0.1, 0.01)},
+            bounds={"viscosity": (0.1, 0.01)},
         )
 
 

@@ -531,18 +531,21 @@ def test_campbell_command_on_the_overhung_machine_splits_forward_and_backward(tm
 
 
 def test_machine_sensitivities_match_central_differences():
-    """d J / d p of jaxrotor.machine_design's objective (the RMS of the defect's lines from the
-    machine's own run, forward mode through the equilibrium and the RK4 loop) for a damper leaf
-    and a structural one (a shaft spring), against central differences of concrete runs, on the
-    paper's machine with the damper on B: the differences converge as h^2 onto the forward-mode
-    value (Richardson's extrapolation of h and h/4 agrees closer than either)."""
-    from jaxrotor import machine_design as md
+    """d J / d p of the fault-line objective measured on a machine's own run (forward mode
+    through the equilibrium and the RK4 loop) for a damper leaf and a structural one (a shaft
+    spring), against central differences of concrete runs, on the paper's machine with the
+    damper on B: the differences converge as h^2 onto the forward-mode value (Richardson's
+    extrapolation of h and h/4 agrees closer than either)."""
+    from jaxrotor import sensitivity
 
     m = machines.paper(jaxrotor.paper_parameters(sfd_location="B"))
-    wrt = (*md.damper_paths(m, ("radial_clearance",)), "springs.1.stiffness")
-    s = md.sensitivities(
-        m, 100.0, wrt, transient_seconds=0.01, record_seconds=0.04, relative_step=2e-3
+    wrt = (*machines.damper_paths(m, ("radial_clearance",)), "springs.1.stiffness")
+    assert wrt[0] == "supports.2.damper.radial_clearance"
+    obj = sensitivity.make_objective(
+        m, ("f_i-f", "f_i", "f_i+f"), transient_seconds=0.01, min_record=0.04
     )
+    assert obj.channel == "station_b_y"  # the faulty bearing's node
+    s = sensitivity.sensitivities(obj, m, wrt, relative_step=2e-3)
     assert s.finite_difference is not None
     for path in wrt:
         grad = s.gradient[path]
@@ -555,30 +558,31 @@ def test_machine_sensitivities_match_central_differences():
 
 
 def test_the_objectives_uncertainty_is_the_spread_of_its_sampled_lines():
-    """sigma_J of J = sqrt(mean a_i^2) to first order against the standard deviation of J over
-    lines drawn about their estimates with their sigmas (independent normal errors)."""
-    from jaxrotor import machine_design as md
+    """sigma_J of J = sqrt(sum a_i^2) (and of their RMS) to first order against the standard
+    deviation of J over lines drawn about their estimates with their sigmas (independent
+    normal errors)."""
+    from jaxrotor import design_loop as dl
 
     estimates = {"a": (3e-7, 6e-9), "b": (1e-7, 4e-9), "c": (5e-8, 5e-9)}
-    j, sigma = md.objective_with_uncertainty(estimates)
+    j, sigma = dl.objective_with_uncertainty(estimates, mean=True)
     rng = np.random.default_rng(1)
     draws = np.stack([a + s * rng.standard_normal(200_000) for a, s in estimates.values()])
     sampled = np.sqrt(np.mean(draws**2, axis=0))
     assert j == pytest.approx(np.sqrt(np.mean([3e-7**2, 1e-7**2, 5e-8**2])), rel=1e-12)
     assert sigma == pytest.approx(float(np.std(sampled)), rel=0.02)
-    _, sigma_sum = md.objective_with_uncertainty(estimates, mean=False)  # J = sqrt(sum a_i^2)
+    _, sigma_sum = dl.objective_with_uncertainty(estimates)  # J = sqrt(sum a_i^2)
     assert sigma_sum == pytest.approx(float(np.std(np.sqrt(np.sum(draws**2, 0)))), rel=0.02)
-    assert md.verdict((1.0, 0.1), (0.7, 0.1)) == "lower"
-    assert md.verdict((1.0, 0.1), (0.85, 0.1)) == "undecided"
-    assert md.verdict((1.0, 0.1), (1.3, 0.1)) == "higher"
+    assert dl.verdict((1.0, 0.1), (0.7, 0.1)) == "lower"
+    assert dl.verdict((1.0, 0.1), (0.85, 0.1)) == "undecided"
+    assert dl.verdict((1.0, 0.1), (1.3, 0.1)) == "higher"
 
 
 def test_design_command_on_a_machine_verifies_with_uncertainty(tmp_path, capsys):
     """`design --machine` on the paper's file with the damper under B: the design, then both
     machines re-run longer and their lines fitted with their uncertainty; J's sigma is that of
-    its lines."""
+    its lines; the variables are the machine's paths."""
     from jaxrotor import cli
-    from jaxrotor import machine_design as md
+    from jaxrotor import design_loop as dl
 
     text = (EXAMPLES / "paper.toml").read_text()
     head, tail = text.rsplit('housing = "ground"', 1)  # bearing B's outer race on a journal
@@ -600,19 +604,22 @@ retainer_stiffness = 5.0e6
     machine.write_text(text)
     out = tmp_path / "design"
     args = ["design", "--machine", str(machine), "--speeds", "300", "--steps", "1"]
-    assert cli.main([*args, "--record", "0.04", "--out", str(out)]) == 0
+    assert cli.main([*args, "--record", "0.04", "--no-robustness", "--out", str(out)]) == 0
     found = json.loads((out / "design.json").read_text())
-    check = found["verification"]
+    assert found["wrt"][0] == "supports.2.damper.radial_clearance"
+    check = found["verification"]["300.0"]
     assert check["verdict"] in ("lower", "higher", "undecided")
     assert check["transient"]["rule"] == "settled" and check["protocol"]["record_s"] >= 1.0
     for tag in ("before", "after"):
-        lines = check[tag]["lines"]
-        assert set(lines) == set(md.DEFAULT_LINES)
-        assert all(0 < v["uncertainty_m"] < v["amplitude_m"] for v in lines.values())
-        j, sigma = md.objective_with_uncertainty(
-            {k: (v["amplitude_m"], v["uncertainty_m"]) for k, v in lines.items()}
+        amps, fits = check[tag]["line_amplitudes"], check[tag]["line_estimates"]
+        assert set(amps) == set(fits) == set(found["objective"]["lines"])
+        assert all(0 < v["uncertainty_m"] < v["amplitude_m"] for v in fits.values())
+        for label, fit in fits.items():  # the projection and the lattice fit, one line
+            assert amps[label] == pytest.approx(fit["amplitude_m"], rel=0.02)
+        j, sigma = dl.objective_with_uncertainty(
+            {k: (amps[k], v["uncertainty_m"]) for k, v in fits.items()}
         )
-        assert check[tag]["objective_m"] == j and check[tag]["objective_uncertainty_m"] == sigma
+        assert check[tag]["objective"] == j and check[tag]["objective_uncertainty"] == sigma
     for figure in ("convergence.png", "before_after.png"):
         assert (out / figure).stat().st_size > 10_000
     capsys.readouterr()

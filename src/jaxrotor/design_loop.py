@@ -10,6 +10,11 @@ by construction and the optimizer moves in log space. The loss is J/J_0 plus smo
 
 Penalty = weight * softplus((g - limit)/width)^2, zero well inside, smooth everywhere. One
 jitted step (forward-mode gradient, ``jax.jacfwd``) is reused for every iteration.
+
+Any system with a damper: a :class:`jaxrotor.Machine` (the variables its paths,
+``supports.2.damper.viscosity``) or the paper's parameters (``damper.viscosity``). The design is
+then checked by longer concrete runs (:func:`verify`) and under the other damper models
+(:func:`model_robustness`).
 """
 
 from __future__ import annotations
@@ -24,22 +29,47 @@ import numpy as np
 import optax
 
 from .errors import CallError, ParameterError
-from .params import SystemParams, get, replace
+from .machines import as_machine, damper_paths
+from .params import get, replace
 from .sensitivity import FaultLineObjective, evaluate
 
+# by a damper variable's name (the last part of its path)
 DEFAULT_BOUNDS = {
-    "damper.radial_clearance": (4.0e-5, 2.5e-4),
-    "damper.retainer_stiffness": (5.0e5, 2.0e7),
-    "damper.viscosity": (2.0e-3, 0.2),
+    "radial_clearance": (4.0e-5, 2.5e-4),
+    "retainer_stiffness": (5.0e5, 2.0e7),
+    "viscosity": (2.0e-3, 0.2),
 }
 UNITS = {
-    "damper.radial_clearance": "m",
-    "damper.retainer_stiffness": "N/m",
-    "damper.viscosity": "Pa s",
-    "damper.length": "m",
-    "damper.radius": "m",
-    "damper.journal_mass": "kg",
+    "radial_clearance": "m",
+    "retainer_stiffness": "N/m",
+    "viscosity": "Pa s",
+    "length": "m",
+    "radius": "m",
+    "journal_mass": "kg",
 }
+
+
+def unit_of(path: str) -> str:
+    """The SI unit of a damper variable's path (:data:`UNITS`, by its last part), or ''."""
+    return UNITS.get(path.split(".")[-1], "")
+
+
+def bounds_for(wrt, bounds: dict | None) -> np.ndarray:
+    """(len(wrt), 2) bounds [SI]: each path's from ``bounds`` by its path or its name (the
+    path's last part), else :data:`DEFAULT_BOUNDS`; 0 < lo < hi for each."""
+    bounds = bounds or {}
+    rows = []
+    for p in wrt:
+        name = p.split(".")[-1]
+        box = bounds.get(p, bounds.get(name, DEFAULT_BOUNDS.get(name)))
+        if box is None:
+            raise ParameterError(f"bounds: none for {p!r}; give (lo, hi) in its SI unit")
+        rows.append(box)
+    b = np.array(rows, float)
+    if np.any(b[:, 0] <= 0) or np.any(b[:, 1] <= b[:, 0]):
+        given = dict(zip(wrt, b.tolist(), strict=True))
+        raise ParameterError(f"bounds must be 0 < lo < hi for every variable: {given}")
+    return b
 
 
 def to_physical(u, bounds):
@@ -136,7 +166,7 @@ def smooth_max(x, width=0.01):
 
 @dataclasses.dataclass
 class DesignResult:
-    params: Any  # the final design: SystemParams, or a Machine (jaxrotor.machine_design)
+    params: Any  # the final design: the system it was given (a Machine or SystemParams)
     history: list  # one dict per iteration
     initial_objective: float
     final_objective: float
@@ -145,16 +175,18 @@ class DesignResult:
 
 def design(
     objective: FaultLineObjective,
-    params: SystemParams,
+    system,
     *,
-    wrt=("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"),
+    wrt=None,
     bounds: dict | None = None,
     steps: int = 20,
     optimizer=None,
     eccentricity_limit: float = 0.8,
     progress=None,
 ) -> DesignResult:
-    """Minimise the fault-line objective over the damper parameters ``wrt`` within ``bounds``.
+    """Minimise the fault-line objective over the damper variables ``wrt`` of ``system`` (a
+    machine or the paper's parameters; paths, default :func:`jaxrotor.machines.damper_paths`)
+    within ``bounds`` ({path or name: (lo, hi)} [SI], default :data:`DEFAULT_BOUNDS`).
 
     ``optimizer``: any optax ``GradientTransformation`` (default ``optax.adam(0.2)``, in the
     sigmoid-log coordinates). ``progress`` (None: silent): called after every iteration with its
@@ -162,26 +194,168 @@ def design(
     """
     if progress is not None and not callable(progress):
         raise CallError(f"progress = {progress!r}; allowed: None or a callable")
-    if params.damper.location == "none":
-        raise ParameterError("design needs a damper: params.damper.location must be 'A' or 'B'")
-    bounds = {**DEFAULT_BOUNDS, **(bounds or {})}
-    b = np.array([bounds[p] for p in wrt], float)
-    if np.any(b[:, 0] <= 0) or np.any(b[:, 1] <= b[:, 0]):
-        raise ParameterError(f"bounds must be 0 < lo < hi for every parameter: {bounds}")
+    if not any(s.has_film for s in as_machine(system).supports):
+        raise ParameterError("design needs a damper: the system has none (no film to tune)")
+    wrt = tuple(wrt) if wrt is not None else damper_paths(system)
+    b = bounds_for(wrt, bounds)
     bj = jnp.asarray(b)
     optimizer = optimizer or optax.adam(0.2)
 
     def terms(u):
         v = to_physical(u, bj)
-        q = with_values(params, wrt, v)
+        q = with_values(system, wrt, v)
         value, _, details = evaluate(objective, q, return_details=True)
         eps = jnp.concatenate([res.channels["journal_eccentricity_ratio"] for res, _ in details])
         eps_max = smooth_max(eps)
         sag = static_eccentricity(q, objective.speeds[0])
         return value, eps_max, sag, v
 
-    u0 = to_unconstrained(np.array([float(get(params, p)) for p in wrt]), b)
+    u0 = to_unconstrained(np.array([float(get(system, p)) for p in wrt]), b)
     j0, history = minimise(terms, u0, wrt, steps, optimizer, eccentricity_limit, progress)
     best = min(history, key=lambda r: r["loss"])
-    final = as_floats(with_values(params, wrt, jnp.asarray([best["params"][p] for p in wrt])))
+    final = as_floats(with_values(system, wrt, jnp.asarray([best["params"][p] for p in wrt])))
     return DesignResult(final, history, j0, best["objective"], tuple(wrt))
+
+
+# ----------------------------------------------------------------------------- verification
+
+
+def objective_with_uncertainty(estimates: dict, mean: bool = False) -> tuple[float, float]:
+    """(J, sigma_J) of J = sqrt(c sum a_i^2) of line estimates {label: (a_i, sigma_i)}, c = 1
+    (the objective's J, the default) or 1/n (their RMS, ``mean``): sigma_J = c sqrt(sum (a_i
+    sigma_i)^2) / J (first order, independent errors)."""
+    a = np.array([e[0] for e in estimates.values()], float)
+    sig = np.array([e[1] for e in estimates.values()], float)
+    c = 1.0 / len(a) if mean else 1.0
+    j = float(np.sqrt(c * np.sum(a**2)))
+    return j, float(c * np.sqrt(np.sum((a * sig) ** 2)) / j) if j > 0 else 0.0
+
+
+def verdict(before: tuple[float, float], after: tuple[float, float]) -> str:
+    """'lower', 'higher' or 'undecided': whether the one-sigma intervals of J after and before
+    the design are apart."""
+    (jb, sb), (ja, sa) = before, after
+    if ja + sa < jb - sb:
+        return "lower"
+    if ja - sa > jb + sb:
+        return "higher"
+    return "undecided"
+
+
+def verification_protocol(system, speed: float, transient_periods: float | None = None):
+    """(protocol, transient) of a verification run at ``speed`` [rad/s]: the settled transient
+    (:func:`jaxrotor.settling.settled_over`), or ``transient_periods`` shaft periods, then a
+    record that resolves the reference bearing's lattice (:func:`jaxrotor.lattice
+    .resolving_record`)."""
+    from . import lattice, settling
+    from . import machine as mc
+    from .simulate import make_protocol
+
+    machine = as_machine(system)
+    reference, kinds = mc.reference_bearing(machine)
+    if reference is None:
+        raise ParameterError(f"{machine.name}: no ball bearing whose lines could be verified")
+    if transient_periods is None:
+        transient = settling.settled_over(system, [speed])
+    else:
+        transient = settling.given_transient(speed, transient_periods, None)
+    record = lattice.resolving_record(reference.bearing, speed, kinds)
+    protocol = make_protocol(speed, transient_seconds=transient.seconds, record_seconds=record)
+    return protocol, transient
+
+
+def verify(
+    objective: FaultLineObjective,
+    initial,
+    final,
+    *,
+    transient_periods: float | None = None,
+    signals: dict | None = None,
+) -> dict:
+    """The design checked by concrete runs longer than the objective's, at each of its speeds
+    (:func:`verification_protocol`): the objective's lines measured at their exact frequencies
+    (its quantity) and fitted by the lattice estimator in its channel's displacement, with
+    their one-sigma uncertainty; J and sigma_J (:func:`objective_with_uncertainty`) and the
+    :func:`verdict`, before and after. Returns ``{str(speed): {"before", "after", "verdict",
+    "protocol", "transient"}}``. ``signals``: a dict that receives ``(speed, tag)`` -> (the
+    channel's samples [m], the sample rate [Hz]) for the figures."""
+    from . import analysis, lattice
+    from . import machine as mc
+    from .sensitivity import line_amplitudes
+    from .simulate import simulate
+
+    out = {}
+    for speed in objective.speeds:
+        protocol, transient = verification_protocol(initial, speed, transient_periods)
+        row: dict = {"protocol": protocol.as_dict(), "transient": transient.as_dict()}
+        for tag, system in (("before", initial), ("after", final)):
+            run = simulate(system, speed, protocol=protocol)
+            reference, kinds = mc.reference_bearing(run.machine)
+            assert reference is not None  # verification_protocol refused a machine without
+            bearing = reference.bearing
+            x = np.asarray(run.channels[objective.channel])
+            if signals is not None:
+                signals[(speed, tag)] = (x, protocol.sample_rate)
+            amps = np.asarray(line_amplitudes(run, objective, speed))
+            parsed = [analysis.parse_line(label) for label in objective.lines]
+            freqs = [float(line.frequency(bearing, speed)) for line in parsed]
+            band = lattice.band_for(freqs, protocol.record_seconds, protocol.sample_rate)
+            fit = lattice.fit_lattice(
+                x, np.asarray(run.absolute_time), bearing, speed, kinds, f_max=band, extra=parsed
+            )
+            estimates, rows = {}, {}
+            for label, line, a, f in zip(objective.lines, parsed, amps, freqs, strict=True):
+                e = fit.estimate(line, bearing.n_balls)
+                if e is not None:
+                    estimates[label] = {"amplitude_m": e.amplitude, "uncertainty_m": e.uncertainty}
+                sigma = float(a) if e is None else e.uncertainty  # unreached: its own size
+                if objective.quantity == "acceleration":
+                    sigma *= (2 * np.pi * f) ** 2
+                rows[label] = (float(a), sigma)
+            j, sigma_j = objective_with_uncertainty(rows)
+            row[tag] = {
+                "line_amplitudes": {
+                    k: float(v) for k, v in zip(objective.lines, amps, strict=True)
+                },
+                "line_estimates": estimates,
+                "objective": j,
+                "objective_uncertainty": sigma_j,
+                "max_eccentricity_ratio": run.diagnostics["max_eccentricity_ratio"],
+            }
+        row["verdict"] = verdict(
+            (row["before"]["objective"], row["before"]["objective_uncertainty"]),
+            (row["after"]["objective"], row["after"]["objective_uncertainty"]),
+        )
+        out[str(speed)] = row
+    return out
+
+
+DAMPER_MODELS = {  # name -> (film, inertia, end_seal)
+    "pi film": ("pi", False, 0.0),
+    "full film": ("full", False, 0.0),
+    "pi film + fluid inertia": ("pi", True, 0.0),
+    "pi film + end seals (sigma_e = 1)": ("pi", False, 1.0),
+}
+
+
+def model_robustness(objective: FaultLineObjective, initial, final) -> dict:
+    """The objective [m] of the initial and the final design under each of :data:`DAMPER_MODELS`
+    (every damper of the system set to it, :func:`jaxrotor.machine.with_model`; the objective's
+    short protocol): how much of the design's gain survives a different damper model.
+    ``{name: {"initial", "final", "ratio", "design_model"}}``; the design's own model is
+    marked."""
+    from . import machine as mc
+
+    own = next(s.damper for s in as_machine(initial).supports if s.has_film)
+    own = (own.film, own.inertia, float(own.end_seal))
+    out = {}
+    for name, (film, inertia, seal) in DAMPER_MODELS.items():
+        choices = {"damper.film": film, "damper.inertia": inertia, "damper.end_seal": seal}
+        row = {}
+        for tag, system in (("initial", initial), ("final", final)):
+            machine, _ = mc.with_model(as_machine(system), choices)
+            row[tag] = float(np.asarray(evaluate(objective, machine)))
+        row["ratio"] = row["final"] / row["initial"]
+        row["design_model"] = (film, inertia, seal) == own
+        out[name] = row
+    return out

@@ -1055,6 +1055,16 @@ def reference_bearing(machine: Machine):
     return reference, reference.defect_kinds() or ("inner",)
 
 
+def reference_channel(machine: Machine) -> str:
+    """The coordinate a run's fault lines are read in: the y of the node the reference bearing
+    (:func:`reference_bearing`) carries (the paper's ``station_b_y``)."""
+    reference, _ = reference_bearing(machine)
+    if reference is None:
+        raise ParameterError("the machine has no ball bearing whose lines could be read")
+    y = int(layout(machine).translation(reference.inner_node())[1])
+    return coordinate_names(machine)[y]
+
+
 def traced_positions(machine: Machine, speed, *, dt, skip, n_samples, every):
     """(positions (n_samples, n), time since the start [s] (n_samples,), static positions q0
     (n,)), physical, of a run of ``machine`` from its static equilibrium at ``speed`` [rad/s]:
@@ -1115,6 +1125,8 @@ __all__ = [
     "node_names",
     "node_positions",
     "nonlinear_supports",
+    "reference_bearing",
+    "reference_channel",
     "static_equilibrium",
     "unbalance_force",
     "vector_field",

@@ -17,7 +17,7 @@ import jax.numpy as jnp
 
 from . import machine as mc
 from .components import GROUND, BallBearing, PointMass, Spring, SqueezeFilmDamper
-from .errors import CallError
+from .errors import CallError, ParameterError
 from .machine import Machine
 from .params import SystemParams, all_defects, paper_parameters
 
@@ -35,6 +35,22 @@ def as_machine(system) -> Machine:
         f"system = {type(system).__name__}; allowed: a jaxrotor.Machine (jaxrotor.machine_file."
         "load, jaxrotor.machines) or the paper's SystemParams (jaxrotor.paper_parameters)"
     )
+
+
+DAMPER_VARIABLES = ("radial_clearance", "retainer_stiffness", "viscosity")
+
+
+def damper_paths(system, names=DAMPER_VARIABLES) -> tuple[str, ...]:
+    """The dotted paths of the first damper's ``names`` in a system: in a machine
+    ``supports.<i>.damper.<name>``, in the paper's parameters ``damper.<name>``
+    (:class:`~jaxrotor.params.DamperParams` fields: radial_clearance, retainer_stiffness,
+    viscosity, length, radius, ...). A :class:`ParameterError` without a damper."""
+    machine = as_machine(system)
+    found = [i for i, s in enumerate(machine.supports) if s.has_film]
+    if not found:
+        raise ParameterError(f"{machine.name}: no damper, so no damper variables to design")
+    prefix = "damper" if isinstance(system, SystemParams) else f"supports.{found[0]}.damper"
+    return tuple(f"{prefix}.{n}" for n in names)
 
 
 def paper(params: SystemParams | None = None, **choices) -> Machine:
@@ -138,4 +154,12 @@ def jump_rig(unbalance_ratio: float = 0.4) -> Machine:
     )
 
 
-__all__ = ["PAPER_NODES", "as_machine", "centre_damper", "jump_rig", "paper"]
+__all__ = [
+    "DAMPER_VARIABLES",
+    "PAPER_NODES",
+    "as_machine",
+    "centre_damper",
+    "damper_paths",
+    "jump_rig",
+    "paper",
+]

@@ -515,6 +515,62 @@ def plot_critical_speed_map(stiffnesses, critical, operating=None, *, ax=None, t
     return ax
 
 
+def plot_design_verification(verification: dict, signals: dict, objective, machine):
+    """A figure of :func:`jaxrotor.design_loop.verify`: for each speed, the verification runs'
+    amplitude spectra of the objective's channel before (shaded) and after the design, the
+    objective's lines marked at their frequencies and circled at their amplitudes, and a table
+    of each line's amplitude before and after."""
+    from . import machine as mc
+
+    reference, _ = mc.reference_bearing(machine)
+    if reference is None:
+        raise ParameterError(f"{machine.name}: no ball bearing to place the objective's lines")
+    bearing = reference.bearing
+    speeds = [float(w) for w in verification]
+    fig, axes = new_figure(len(speeds), 1, figsize=(10, 4.6 * len(speeds)), squeeze=False)
+    colours = {"before": "0.55", "after": "C0"}
+    for k, row in enumerate(verification.values()):
+        w, ax = speeds[k], axes[k, 0]
+        freqs = {lab: float(analysis.line_frequency(lab, bearing, w)) for lab in objective.lines}
+        for tag in ("before", "after"):
+            x, rate = signals[(w, tag)]
+            f, a = (np.asarray(v) for v in analysis.amplitude_spectrum(x, rate))
+            if tag == "before":  # a shaded area beneath: the after line never hides it
+                floor = float(np.max(a)) * 1e-5
+                ax.fill_between(f, np.maximum(a, floor), floor, color="0.85", lw=0)
+                ax.set_ylim(floor, 3 * float(np.max(a)))
+            ax.semilogy(f, a, lw=0.6 if tag == "before" else 0.8, label=tag, color=colours[tag])
+            if objective.quantity == "displacement":
+                for lab, amp in row[tag]["line_amplitudes"].items():
+                    ax.plot([freqs[lab]], [amp], "o", mfc="none", color=colours[tag], ms=6)
+        for lab, freq in freqs.items():
+            ax.axvline(freq, color="C3", lw=0.6, ls="--")
+            label_line(ax, freq, lab)
+        ax.set_xlim(0, 2.5 * max(freqs.values()))
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"{objective.channel} amplitude [m]")
+        seconds = row["transient"]["seconds"]
+        ax.set_title(
+            f"{machine.name}, {w:g} rad/s, before and after the design ({row['verdict']}): "
+            f"re-simulated after a {seconds:.3g} s transient;\ncircles: the objective's lines "
+            "at their exact frequencies",
+            fontsize=9,
+        )
+        ax.legend(fontsize=8, loc="lower left")
+        unit = "m" if objective.quantity == "displacement" else "m/s2"
+        table = [f"[{unit}]", f"{'line':<10} {'before':>10} {'after':>10} {'ratio':>7}"]
+        for lab in objective.lines:
+            b = row["before"]["line_amplitudes"][lab]
+            a = row["after"]["line_amplitudes"][lab]
+            table.append(f"{lab:<10} {b:10.3g} {a:10.3g} {a / b:7.3f}")
+        ax.text(
+            1.01, 1.0, "\n".join(table), transform=ax.transAxes, va="top", ha="left",
+            fontsize=7, family="monospace",
+        )  # fmt: skip
+    fig.tight_layout()
+    return fig
+
+
 def _unwrapped_deg(phase_deg):
     """Phase [deg] without the 360-degree jumps (continuous through resonance)."""
     values = np.asarray(phase_deg, dtype=float)

@@ -10,6 +10,10 @@ accelerometer would read a steady line.
 
 Several speeds combine by their mean or a smooth maximum (log-sum-exp, ``temperature`` relative).
 Gradients use forward mode (``jax.jacfwd``): memory does not grow with the number of steps.
+
+A system is a :class:`jaxrotor.Machine` (the lines placed at its reference bearing's
+frequencies, :func:`jaxrotor.machine.reference_bearing`; leaves by their machine paths,
+``supports.2.damper.viscosity``) or the paper's parameters (``damper.viscosity``).
 """
 
 from __future__ import annotations
@@ -23,20 +27,23 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import machine as mc
 from .analysis import amplitude_spectrum, label_peaks, line_amplitude, line_frequency, parse_line
 from .choices import OBJECTIVE_QUANTITIES, SPEED_COMBINATIONS
 from .errors import ParameterError
-from .params import SystemParams, get, replace
-from .simulate import Protocol, make_protocol, simulate
+from .machines import as_machine, damper_paths
+from .params import get, replace
+from .simulate import Protocol, check_system, make_protocol, simulate
 
 
 @dataclasses.dataclass(frozen=True)
 class FaultLineObjective:
     """J = combine over speeds of sqrt(sum over lines of A_line^2) [m or m/s^2].
 
-    lines: labels such as ("2f_i+f", "2f_i"); channel: a displacement channel of
-    :data:`jaxrotor.CHANNEL_UNITS`; speeds [rad/s]; combine: "mean" or "max" (smooth);
-    protocols: one :class:`Protocol` per speed (record of whole shaft periods).
+    lines: labels such as ("2f_i+f", "2f_i"); channel: a coordinate of the machine (the
+    paper's ``station_b_y``; :func:`make_objective` defaults to the reference bearing's node's
+    y); speeds [rad/s]; combine: "mean" or "max" (smooth); protocols: one :class:`Protocol` per
+    speed (record of whole shaft periods).
     """
 
     lines: tuple[str, ...]
@@ -72,12 +79,20 @@ def short_protocols(speeds: Sequence[float], bearing, *, transient_seconds=0.1, 
     )
 
 
+def _bearing(machine: mc.Machine):
+    """The geometry (:class:`~jaxrotor.BearingParams`) that places a machine's lines."""
+    reference, _ = mc.reference_bearing(machine)
+    if reference is None:
+        raise ParameterError(f"{machine.name}: no ball bearing, so no fault lines to measure")
+    return reference.bearing
+
+
 def make_objective(
-    params: SystemParams,
+    system,
     lines=None,
     *,
     k_largest: int = 3,
-    channel="station_b_y",
+    channel: str | None = None,
     quantity="displacement",
     speeds=(100.0,),
     combine="mean",
@@ -85,16 +100,27 @@ def make_objective(
     min_record=0.25,
 ) -> FaultLineObjective:
     """An objective on named ``lines``, or on the ``k_largest`` fault lines (labels containing
-    f_i) of ``channel`` at the first speed for ``params`` (chosen once, then fixed)."""
+    f_i) of ``channel`` at the first speed for ``system`` (a machine or the paper's parameters;
+    chosen once, then fixed). ``channel``: a coordinate (default: the y of the node the
+    reference bearing carries, :func:`jaxrotor.machine.reference_channel`). On a machine the
+    step is checked at each speed (:func:`jaxrotor.machine.check_step`)."""
+    machine = check_system(system)
+    bearing = _bearing(machine)
+    channel = mc.reference_channel(machine) if channel is None else channel
+    names = mc.coordinate_names(machine)
+    if channel not in names:
+        raise ParameterError(f"channel = {channel!r}; allowed: {', '.join(names)}")
     protocols = short_protocols(
-        speeds, params.bearing, transient_seconds=transient_seconds, min_record=min_record
+        speeds, bearing, transient_seconds=transient_seconds, min_record=min_record
     )
+    for speed, proto in zip(speeds, protocols, strict=True):
+        mc.check_step(machine, float(speed), proto.dt)
     if lines is None:
-        res = simulate(params, speeds[0], protocol=protocols[0])
+        res = simulate(system, speeds[0], protocol=protocols[0])
         freqs, amps = amplitude_spectrum(res.channels[channel], res.sample_rate)
         peaks = [
             p
-            for p in label_peaks(freqs, amps, params.bearing, speeds[0], count=40)
+            for p in label_peaks(freqs, amps, bearing, speeds[0], count=40)
             if p.label and "f_i" in p.label and "Nf_cage" not in p.label
         ]
         lines = tuple(str(p.label) for p in peaks[:k_largest])
@@ -109,12 +135,14 @@ def make_objective(
 
 
 def line_amplitudes(result, objective: FaultLineObjective, speed):
-    """Amplitudes of the objective's lines in ``result`` (traced or concrete)."""
+    """Amplitudes of the objective's lines in ``result`` (traced or concrete), each at its
+    frequency for the run's reference bearing."""
     x = result.channels[objective.channel]
     t = result.time + result.protocol.transient_seconds
+    bearing = _bearing(result.machine)
     out = []
     for label in objective.lines:
-        freq = line_frequency(label, result.params.bearing, speed)  # jnp-safe: traced speeds too
+        freq = line_frequency(label, bearing, speed)  # jnp-safe: traced speeds too
         a = line_amplitude(x, t, freq)
         if objective.quantity == "acceleration":
             a = a * (2.0 * np.pi * freq) ** 2
@@ -122,12 +150,15 @@ def line_amplitudes(result, objective: FaultLineObjective, speed):
     return jnp.stack(out)
 
 
-def evaluate(objective: FaultLineObjective, params: SystemParams, *, return_details=False):
-    """J(params) [m or m/s^2]; differentiable with respect to every leaf of ``params``."""
-    protocols = objective.protocols or short_protocols(objective.speeds, params.bearing)
+def evaluate(objective: FaultLineObjective, system, *, return_details=False):
+    """J(system) [m or m/s^2] (a machine or the paper's parameters); differentiable with
+    respect to every leaf."""
+    protocols = objective.protocols
+    if not protocols:
+        protocols = short_protocols(objective.speeds, _bearing(as_machine(system)))
     per_speed, details = [], []
     for speed, proto in zip(objective.speeds, protocols, strict=True):
-        res = simulate(params, speed, protocol=proto)
+        res = simulate(system, speed, protocol=proto)
         amps = line_amplitudes(res, objective, speed)
         per_speed.append(jnp.sqrt(jnp.sum(amps**2)))
         details.append((res, amps))
@@ -151,9 +182,9 @@ class Sensitivity:
     warnings: list
 
 
-def _value_at(values, params: SystemParams, objective: FaultLineObjective, wrt: tuple[str, ...]):
+def _value_at(values, system, objective: FaultLineObjective, wrt: tuple[str, ...]):
     """J with the leaves ``wrt`` set to ``values``."""
-    q = params
+    q = system
     for i, path in enumerate(wrt):
         q = replace(q, path, values[i])
     return evaluate(objective, q)
@@ -165,11 +196,11 @@ _value = jax.jit(_value_at, static_argnames=("objective", "wrt"))
 
 
 @functools.partial(jax.jit, static_argnames=("objective", "wrt"))
-def _gradient(values, params, objective, wrt):
+def _gradient(values, system, objective, wrt):
     """(dJ/d values, J) from one evaluation: J is the jacfwd's aux output, without a tangent."""
 
     def value_twice(v):
-        j = _value_at(v, params, objective, wrt)
+        j = _value_at(v, system, objective, wrt)
         return j, j
 
     return jax.jacfwd(value_twice, has_aux=True)(values)
@@ -177,25 +208,28 @@ def _gradient(values, params, objective, wrt):
 
 def sensitivities(
     objective: FaultLineObjective,
-    params: SystemParams,
-    wrt=("damper.radial_clearance", "damper.retainer_stiffness", "damper.viscosity"),
+    system,
+    wrt=None,
     *,
     check=True,
     relative_step=1e-3,
     tolerance=0.05,
 ) -> Sensitivity:
-    """Gradient of J with respect to the leaves ``wrt`` (forward mode), and d ln J / d ln p.
+    """Gradient of J with respect to the leaves ``wrt`` of ``system`` (forward mode; paths,
+    default the damper's clearance, retainer stiffness and viscosity,
+    :func:`jaxrotor.machines.damper_paths`; a shaft element's diameter or a support's
+    stiffness as well), and d ln J / d ln p.
 
     With ``check``, central finite differences at two relative steps (h and h/4) are also computed;
     if they disagree with each other by more than ``tolerance`` the response is probably not a
     single stable periodic orbit (or the record is too short), and a warning says so: the
     gradient then means little.
     """
-    wrt = tuple(wrt)
-    values = jnp.array([float(get(params, p)) for p in wrt])
+    wrt = tuple(wrt) if wrt is not None else damper_paths(system)
+    values = jnp.array([float(get(system, p)) for p in wrt])
     return checked_gradient(
-        lambda v: _gradient(v, params, objective, wrt),
-        lambda v: _value(v, params, objective, wrt),
+        lambda v: _gradient(v, system, objective, wrt),
+        lambda v: _value(v, system, objective, wrt),
         values,
         wrt,
         check=check,

@@ -135,7 +135,7 @@ def defect_width_path(machine) -> str | None:
     return paths[0] if len(paths) == 1 else None
 
 
-def _widths(args, tag, machine) -> tuple[str | None, list[float]]:
+def _widths(args, tag, machine) -> tuple[str | None, list]:
     """(the defect-width path, the widths [m]) of a layout: ``--defect-widths`` where given
     (the machine must have exactly one defect), else the machine's own width; (None, [None])
     for a machine with no defect or several and no ``--defect-widths``."""
@@ -289,7 +289,8 @@ def _run_cases(args, speeds, layouts, proto, channel, run_sweep) -> int:
             for case, channels, diag, error in entries:
                 width = None if path is None else case.leaves[path]
                 case_machine = machine if path is None else jaxrotor.replace(machine, path, width)
-                diag = {k: float(v) for k, v in diag.items()} | {"finite": bool(diag["finite"])}
+                diag: dict = {k: float(v) for k, v in diag.items()}
+                diag["finite"] = bool(diag["finite"])
                 if not any(s.has_film for s in machine.supports):
                     diag["max_eccentricity_ratio"] = None  # no damper
                 meta = {
