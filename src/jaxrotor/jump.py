@@ -13,18 +13,22 @@ independent ways (docs/model.md §7):
       (M u w^2)^2 = ((k - M w^2) c eps - F_r)^2 + F_t^2;
 
   the band is the speed range with three roots eps in (0, 1);
-- :func:`stepped_sweep`: the time integration of the same rig (RK4, the damper of
-  :mod:`jaxrotor.damper`), the speed stepped up (or down) level by level, each step a short
-  linear ramp, phase-continuous (the shaft angle is the integral of the speed, the unbalance force
-  includes the m u w_dot term), then a dwell long enough to settle; the orbit is measured at the
-  end of each dwell. :func:`time_band` is where the run-up and the run-down orbits differ.
+- :func:`stepped_sweep`: the time integration of the rig as a machine (:func:`rig_machine`, the
+  one model's equations through :func:`jaxrotor.runup.runup`), the speed stepped up (or down)
+  level by level, each step a short linear ramp, phase-continuous (the shaft angle is the
+  integral of the speed, the unbalance force includes the m u w_dot term), then a dwell long
+  enough to settle; the orbit of the damper's journal is measured at the end of each dwell.
+  :func:`time_band` is where the run-up and the run-down orbits differ. Any machine with a
+  damper runs the same way; the CCO balance applies to one that is a rigid rotor on its damper
+  (:func:`cco_rig`).
 
-:func:`count_attractors` looks for coexisting orbits of the full rotor model at fixed speeds from
-many initial states at once (``jax.vmap``).
+:func:`count_attractors` looks for coexisting orbits of any machine at fixed speeds from many
+initial states at once (``jax.vmap``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from typing import NamedTuple
@@ -34,7 +38,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import damper as sfd_model
-from .integrate import RK4, rk_step
+from . import machine as mc
+from .components import PointMass, SqueezeFilmDamper
+from .machines import as_machine
 from .params import DamperParams, ParameterError, paper_parameters
 
 
@@ -55,6 +61,58 @@ def issue_rig(unbalance_ratio: float = 0.4) -> JumpRig:
     damper (mu = 0.02 Pa s, c = 80 um, l = 11 mm, R = 30 mm)."""
     sfd = paper_parameters(sfd_location="B").damper
     return JumpRig(10.0, 2.0e6, unbalance_ratio * float(sfd.radial_clearance), 0.0, sfd)
+
+
+def rig_machine(rig: JumpRig, name: str | None = None) -> mc.Machine:
+    """The rig as a machine: a point node of mass M with the unbalance M u, which is the
+    journal of the damper, whose retainer spring is the centring spring k; gravity along -y
+    (examples/machines/jump_rig.toml is :func:`issue_rig`'s)."""
+    check_rig(rig)
+    damper = dataclasses.replace(rig.damper, retainer_stiffness=rig.stiffness, spring_preload=0.0)
+    ratio = rig.unbalance / float(rig.damper.radial_clearance)
+    return mc.Machine(
+        masses=(PointMass(rig.mass, rig.mass * rig.unbalance, 0.0, 0),),
+        supports=(SqueezeFilmDamper(damper, 0, name="damper"),),
+        gravity_x=0.0,
+        gravity_y=-rig.gravity,
+        point_nodes=("rotor",),
+        name=name
+        or f"jump rig: {rig.mass:g} kg on the {damper.film}-film SFD, k = "
+        f"{rig.stiffness / 1e6:g} MN/m, u = {ratio:g} c_s",
+    )
+
+
+def cco_rig(machine: mc.Machine) -> JumpRig:
+    """The rig whose CCO balance describes ``machine``: a rigid rotor (one node, no shaft) that
+    is the journal of its one damper, with no other support, spring or preload and no gravity
+    along x. A :class:`ParameterError` says which of these the machine breaks."""
+    films = [s for s in machine.supports if s.has_film]
+    why = []
+    if len(mc.node_names(machine)) != 1:
+        why.append(f"{len(mc.node_names(machine))} nodes (a rigid rotor has one)")
+    if len(films) != 1 or len(machine.supports) != 1:
+        why.append("supports other than one damper")
+    if machine.springs:
+        why.append("springs")
+    if float(machine.gravity_x) != 0:
+        why.append("gravity along x")
+    if not why:
+        d = films[0].damper
+        if float(d.spring_preload) != 0:
+            why.append("a retainer preload")
+        if d.inertia or float(d.end_seal) != 0:
+            why.append("fluid inertia or end seals (the balance is the open film's, inertialess)")
+    if why:
+        raise ParameterError(
+            f"{machine.name}: the CCO balance is that of a rigid rotor on its damper; this "
+            f"machine has {', '.join(why)}"
+        )
+    damper = films[0].damper
+    mass = sum(float(m.mass) for m in (*machine.masses, *machine.disks))
+    unbalance = sum(float(m.unbalance) for m in (*machine.masses, *machine.disks))
+    return JumpRig(
+        mass, float(damper.retainer_stiffness), unbalance / mass, -float(machine.gravity_y), damper
+    )
 
 
 def check_rig(rig: JumpRig) -> JumpRig:
@@ -175,46 +233,6 @@ class SteppedProfile(NamedTuple):
         return self.dwell_s + (len(self.levels) - 1) * (self.ramp_s + self.dwell_s)
 
 
-def piecewise_linear_speed(knot_t, knot_w):
-    """w(t), w_dot(t) and the shaft angle phi(t) = int_0^t w [rad] (exact for the piecewise-linear
-    speed through the knots), as functions of t [s] (jnp, traced t)."""
-    knot_t, knot_w = np.asarray(knot_t, float), np.asarray(knot_w, float)
-    slope = np.diff(knot_w) / np.diff(knot_t)
-    angle = np.concatenate([[0.0], np.cumsum(0.5 * (knot_w[1:] + knot_w[:-1]) * np.diff(knot_t))])
-    kt, kw, sl, ka = (jnp.asarray(a) for a in (knot_t, knot_w, slope, angle))
-
-    def at(t):
-        j = jnp.clip(jnp.searchsorted(kt, t, side="right") - 1, 0, len(slope) - 1)
-        tau = t - kt[j]
-        return kw[j] + sl[j] * tau, sl[j], ka[j] + kw[j] * tau + 0.5 * sl[j] * tau**2
-
-    return at
-
-
-def unbalance_force(mass_eccentricity, speed, acceleration, angle):
-    """Force [N] of an unbalance m e [kg m] on a shaft at angle phi, speed w, acceleration w_dot:
-    m e (w^2 cos phi + w_dot sin phi, w^2 sin phi - w_dot cos phi)."""
-    c, s = jnp.cos(angle), jnp.sin(angle)
-    w2 = speed**2
-    return mass_eccentricity * jnp.stack([w2 * c + acceleration * s, w2 * s - acceleration * c])
-
-
-def _rig_field(rig: JumpRig, profile):
-    def field(t, y, _):
-        x, vx = y[:2], y[2:]
-        w, wdot, phi = profile(t)
-        fx, fy = sfd_model.squeeze_film_force(rig.damper, x[0], x[1], vx[0], vx[1])
-        force = (
-            -rig.stiffness * x
-            + jnp.stack([fx, fy])
-            + unbalance_force(rig.mass * rig.unbalance, w, wdot, phi)
-            - jnp.array([0.0, rig.mass * rig.gravity])
-        )
-        return jnp.concatenate([vx, force / rig.mass])
-
-    return field
-
-
 class SweepResult(NamedTuple):
     """Orbit at the end of each dwell of a stepped sweep: ``speeds`` [rad/s] (in the order run),
     ``eccentricity`` the mean |x| / c over the last ``measure_s`` of the dwell, ``spread`` its
@@ -223,41 +241,6 @@ class SweepResult(NamedTuple):
     speeds: np.ndarray
     eccentricity: np.ndarray
     spread: np.ndarray
-
-
-def stepped_sweep(
-    rig: JumpRig,
-    levels,
-    *,
-    dwell_s: float = 0.15,
-    ramp_s: float = 0.01,
-    dt: float = 1e-5,
-    measure_s: float = 0.02,
-    sample_every: int = 10,
-) -> SweepResult:
-    """Integrate the rig through the speed ``levels`` [rad/s] in order (up or down), from rest at
-    the centre, and measure the orbit at the end of each dwell."""
-    check_rig(rig)
-    levels = np.asarray(levels, float)
-    prof = SteppedProfile(levels, ramp_s, dwell_s)
-    field = _rig_field(rig, piecewise_linear_speed(*prof.knots()))
-    steps = round(prof.duration_s / dt / sample_every) * sample_every
-    n_out = steps // sample_every
-
-    @jax.jit
-    def run():
-        def inner(y, n):
-            return rk_step(field, RK4, n * dt, y, dt, None), None
-
-        def outer(y, i):
-            y, _ = jax.lax.scan(inner, y, i * sample_every + jnp.arange(sample_every))
-            return y, jnp.hypot(y[0], y[1])
-
-        return jax.lax.scan(outer, jnp.zeros(4), jnp.arange(n_out))[1]
-
-    radius = np.asarray(run()) / float(rig.damper.radial_clearance)
-    t = dt * sample_every * (1 + np.arange(n_out))
-    return _dwell_orbits(t, radius, prof, measure_s)
 
 
 def _dwell_orbits(t, radius, prof: SteppedProfile, measure_s: float) -> SweepResult:
@@ -275,8 +258,8 @@ def _dwell_orbits(t, radius, prof: SteppedProfile, measure_s: float) -> SweepRes
     return SweepResult(prof.levels, np.array(ecc), np.array(spread))
 
 
-def machine_stepped_sweep(
-    machine,
+def stepped_sweep(
+    system,
     levels,
     *,
     dwell_s: float = 0.15,
@@ -286,13 +269,14 @@ def machine_stepped_sweep(
     sample_rate: float = 10_000.0,
     progress=None,
 ) -> SweepResult:
-    """:func:`stepped_sweep` of a :class:`jaxrotor.Machine`: its run-up through the same
-    stepped speed profile (:func:`jaxrotor.runup.runup`: phase-continuous, the m e w_dot term,
-    from the static equilibrium at the first level), the orbit of its first squeeze-film
-    damper's journal measured at the end of each dwell as |x| / c."""
-    from . import machine as mc
+    """Integrate a machine (a :class:`jaxrotor.Machine`, :func:`rig_machine`, or the paper's
+    parameters) through the speed ``levels`` [rad/s] in order (up or down), each reached by a
+    ``ramp_s`` linear ramp and held ``dwell_s`` (:func:`jaxrotor.runup.runup`:
+    phase-continuous, the m e w_dot term, from the static equilibrium at the first level), and
+    measure the orbit of its first damper's journal at the end of each dwell as |x| / c."""
     from . import runup
 
+    machine = as_machine(system)
     dampers = [s for s in machine.supports if s.has_film]
     if not dampers:
         raise ParameterError("the machine has no [[damper]]: there is no journal orbit to follow")
@@ -306,7 +290,7 @@ def machine_stepped_sweep(
         progress=progress,
     )
     names = mc.coordinate_names(machine)
-    jx, jy = (names[int(i)] for i in mc.layout(machine).translation(dampers[0].journal))
+    jx, jy = (names[int(i)] for i in mc.layout(machine).translation(dampers[0].inner_node()))
     radius = np.hypot(run.channels[jx], run.channels[jy]) / float(
         dampers[0].damper.radial_clearance
     )
@@ -333,13 +317,13 @@ def time_band(up: SweepResult, down: SweepResult, threshold: float = 0.02):
 
 
 @functools.partial(jax.jit, static_argnames=("proto", "channels"))
-def _orbit_features(params, y0, speed, proto, channels: tuple[str, ...]):
+def _orbit_features(system, y0, speed, proto, channels: tuple[str, ...]):
     """The 1x amplitude and the RMS [m] of each of ``channels`` over the record of one run from
-    the state ``y0`` (NaN where the run diverged or the journal reached the clearance): one
-    compilation per layout, protocol and number of starts, whatever the speed."""
+    the state ``y0`` (NaN where the run diverged or a journal reached its clearance): one
+    compilation per machine layout, protocol and number of starts, whatever the speed."""
     from .simulate import simulate
 
-    res = simulate(params, speed, protocol=proto, initial_state=y0)
+    res = simulate(system, speed, protocol=proto, initial_state=y0)
     t = res.time + proto.transient_seconds
     w = 0.5 - 0.5 * jnp.cos(2 * jnp.pi * jnp.arange(t.shape[0]) / t.shape[0])
     out = []
@@ -351,8 +335,17 @@ def _orbit_features(params, y0, speed, proto, channels: tuple[str, ...]):
     return jnp.where(ok, jnp.stack(out), jnp.nan)
 
 
+def _watched_nodes(machine: mc.Machine) -> tuple[list[int], list[int]]:
+    """(the nodes whose orbits tell the attractors apart: the first unbalanced body's and each
+    damper's journal; the journals)."""
+    journals = [s.inner_node() for s in machine.supports if s.has_film]
+    bodies = [b.node for b in (*machine.disks, *machine.masses) if float(b.unbalance) > 0]
+    body = bodies[:1] or [b.node for b in (*machine.disks, *machine.masses)][:1]
+    return list(dict.fromkeys(body + journals)), journals
+
+
 def count_attractors(
-    params,
+    system,
     speed: float,
     *,
     n_initial: int = 16,
@@ -361,46 +354,46 @@ def count_attractors(
     record_seconds: float = 0.05,
     tolerance: float = 0.02,
 ):
-    """Distinct steady orbits of the full rotor model at ``speed`` [rad/s] from ``n_initial``
-    random initial states at once (vmapped): the damper journal anywhere within 0.8 of its
-    clearance (or, without a damper, the disk within 5 um of its equilibrium) with velocities up
-    to 10 mm/s, the rest at the static equilibrium. Two orbits are the same when their disk and
-    journal (x, y) 1x amplitudes and RMS agree within ``tolerance`` (relative).
+    """Distinct steady orbits of a system (a machine or the paper's parameters) at ``speed``
+    [rad/s] from ``n_initial`` random initial states at once (vmapped): each damper journal
+    anywhere within 0.8 of its clearance (or, without a damper, the first unbalanced body
+    within 5 um of the bearing centres) with velocities up to 10 mm/s, the rest at the static
+    equilibrium. Two orbits are the same when the (x, y) 1x amplitudes and RMS of the first
+    unbalanced body and the journals agree within ``tolerance`` (relative).
 
     Returns ``(count, features)``: features (n_initial, k) per start, NaN for a diverged one."""
-    from . import machine as mc
-    from . import machines
     from .simulate import _build_model_jit, _initial_jit, make_protocol
 
+    machine = as_machine(system)
     proto = make_protocol(
         speed,
         transient_seconds=transient_seconds,
         record_seconds=record_seconds,
         initial_state="given",
     )
-    q_eq = np.asarray(_initial_jit(_build_model_jit(params, speed), "equilibrium"))
-    names = mc.coordinate_names(machines.paper(params))
+    q_eq = np.asarray(_initial_jit(_build_model_jit(system, speed), "equilibrium"))
+    names = mc.coordinate_names(machine)
+    lay = mc.layout(machine)
     n = len(names)
     rng = np.random.default_rng(seed)
     starts = np.tile(q_eq, (n_initial, 1))
     r = rng.uniform(0, 1, n_initial)
     a = rng.uniform(0, 2 * np.pi, n_initial)
-    if params.damper.location != "none":
-        c = float(params.damper.radial_clearance)
-        idx = [names.index("journal_x"), names.index("journal_y")]
-        radius = 0.8 * c * np.sqrt(r)
-    else:
-        idx = [names.index("disk_x"), names.index("disk_y")]
-        radius = 5e-6 * np.sqrt(r)
-    starts[:, idx[0]] = radius * np.cos(a)
-    starts[:, idx[1]] = radius * np.sin(a)
+    watched, journals = _watched_nodes(machine)
+    films = {s.inner_node(): s for s in machine.supports if s.has_film}
+    for node in journals or watched[:1]:
+        c = float(films[node].damper.radial_clearance) if node in films else None
+        radius = 0.8 * c * np.sqrt(r) if c is not None else 5e-6 * np.sqrt(r)
+        ix, iy = (int(i) for i in lay.translation(node))
+        starts[:, ix] = radius * np.cos(a)  # about the bearing centres, as the clearance is
+        starts[:, iy] = radius * np.sin(a)
     starts[:, n:] = rng.uniform(-1e-2, 1e-2, (n_initial, n))
     starts[0] = q_eq  # one start at the static equilibrium itself
-    channels = tuple(c for c in ("disk_x", "disk_y", "journal_x", "journal_y") if c in names)
+    channels = tuple(names[int(i)] for node in watched for i in lay.translation(node))
 
     run = jax.vmap(_orbit_features, in_axes=(None, 0, None, None, None))  # every start at once
     w = jnp.asarray(speed, dtype=float)
-    feats = np.asarray(run(params, jnp.asarray(starts), w, proto, channels))
+    feats = np.asarray(run(system, jnp.asarray(starts), w, proto, channels))
     groups: list[np.ndarray] = []
     for f in feats:
         if not np.all(np.isfinite(f)):
@@ -419,12 +412,11 @@ __all__ = [
     "SweepResult",
     "cco_band",
     "cco_residual",
+    "cco_rig",
     "cco_solutions",
     "count_attractors",
     "issue_rig",
-    "machine_stepped_sweep",
-    "piecewise_linear_speed",
+    "rig_machine",
     "stepped_sweep",
     "time_band",
-    "unbalance_force",
 ]

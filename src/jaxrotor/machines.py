@@ -141,17 +141,11 @@ def jump_rig(unbalance_ratio: float = 0.4) -> Machine:
     """The jump rig of docs/model.md §7: a rigid rotor of 10 kg whose centre is the journal of
     the paper's pi-film damper (mu = 0.02 Pa s, c_s = 80 um, l = 11 mm, R = 30 mm), on a
     centring spring of 2 MN/m, an unbalance of ``unbalance_ratio`` c_s, no gravity
-    (examples/machines/jump_rig.toml at the default)."""
-    damper = paper_parameters(sfd_location="B").damper
-    unbalance = 10.0 * unbalance_ratio * float(damper.radial_clearance)  # kg m
-    return Machine(
-        masses=(PointMass(10.0, unbalance, 0.0, 0),),
-        supports=(SqueezeFilmDamper(damper, 0, name="damper"),),
-        gravity_x=0.0,
-        gravity_y=0.0,
-        point_nodes=("rotor",),
-        name=f"jump rig: 10 kg on the pi-film SFD, k = 2 MN/m, u = {unbalance_ratio:g} c_s",
-    )
+    (examples/machines/jump_rig.toml at the default; :func:`jaxrotor.jump.rig_machine` of
+    :func:`jaxrotor.jump.issue_rig`)."""
+    from . import jump
+
+    return jump.rig_machine(jump.issue_rig(unbalance_ratio))
 
 
 __all__ = [

@@ -59,13 +59,41 @@ def add_parser(sub, common) -> None:
     p.set_defaults(run=run)
 
 
+def _machine(args):
+    """The machine of the run: the rig the flags describe (:func:`jaxrotor.jump.rig_machine`),
+    or the --machine file (the rig's flags refused beside it)."""
+    import jaxrotor
+    from jaxrotor import jump
+
+    from ._common import load_machine, refuse_beside_machine
+
+    if args.machine is None:
+        sfd = jaxrotor.paper_parameters(sfd_location="B", **damper_model_kwargs(args)).damper
+        ratio = args.unbalance_ratio * float(sfd.radial_clearance)
+        rig = jump.JumpRig(args.mass, args.stiffness, ratio, args.gravity, sfd)
+        return jump.rig_machine(jump.check_rig(rig))
+    refuse_beside_machine(
+        args,
+        ("--mass", "--stiffness", "--unbalance-ratio", "--gravity", "--film", "--fluid-inertia",
+         "--end-seal"),
+        "the machine file gives the rotor, its unbalance, gravity and the damper",
+    )  # fmt: skip
+    return load_machine(args)
+
+
 def run(args: argparse.Namespace) -> int:
+    """The jump of the rig (the flags) or of ``--machine FILE``: one path. The stepped run-up
+    and run-down of the machine (:func:`jaxrotor.jump.stepped_sweep`), the band where they
+    differ, the CCO band where the machine is a rigid rotor on its damper
+    (:func:`jaxrotor.jump.cco_rig`), and the attractors at --attractor-speeds (of the paper's
+    rotor, damper on B and on A; of the file's machine with --machine)."""
     import numpy as np
 
     import jaxrotor
     from jaxrotor import jump, plots
 
     from ..files import save_figure, write_json
+    from ._common import ProgressPrinter
 
     levels = number_list(args.speeds, "--speeds")
     if len(levels) < 3 or any(w <= 0 for w in levels) or np.any(np.diff(levels) <= 0):
@@ -79,41 +107,45 @@ def run(args: argparse.Namespace) -> int:
     )
     if any(w <= 0 for w in attractor_speeds):
         raise UsageError(f"--attractor-speeds = {args.attractor_speeds!r}: allowed: speeds > 0")
-    if args.machine is not None:
-        return run_machine(args, levels)
-    if args.fluid_inertia or args.end_seal:
-        raise UsageError(
-            "--fluid-inertia / --end-seal: the jump rig's CCO balance and its rigid-rotor "
-            "equations model the open-ended film without inertia; allowed: --film pi|full only"
-        )
-    sfd = jaxrotor.paper_parameters(sfd_location="B", **damper_model_kwargs(args)).damper
-    rig = jump.JumpRig(
-        args.mass,
-        args.stiffness,
-        args.unbalance_ratio * float(sfd.radial_clearance),
-        args.gravity,
-        sfd,
-    )
-    jump.check_rig(rig)
+    machine = _machine(args)
+    if not any(s.has_film for s in machine.supports):
+        raise UsageError(f"--machine {args.machine}: no [[damper]], so no journal orbit to follow")
     args.out_folder = OutputFolder(args.out)
-    args.status.text = "the CCO analysis was not finished"
-    cco = jump.cco_band(rig, levels)
-    eprint(f"jaxrotor jump: CCO bands {cco.bands} rad/s; run-up and run-down ...")
+    cco, rig, why = None, None, None
+    try:
+        rig = jump.cco_rig(machine)
+    except jaxrotor.ParameterError as err:
+        why = str(err)
+        eprint(f"jaxrotor jump: no CCO band: {why}")
+    if rig is not None:
+        args.status.text = "the CCO analysis was not finished"
+        cco = jump.cco_band(rig, levels)
+        eprint(f"jaxrotor jump: CCO bands {cco.bands} rad/s")
+    eprint(f"jaxrotor jump: {machine.name}: run-up and run-down over {len(levels)} levels ...")
     args.status.text = "the run-up/run-down integration was not finished"
-    up = jump.stepped_sweep(rig, levels, dwell_s=args.dwell)
-    down = jump.stepped_sweep(rig, levels[::-1], dwell_s=args.dwell)
+    up, down = (
+        jump.stepped_sweep(
+            machine, order, dwell_s=args.dwell, progress=ProgressPrinter(args.status)
+        )
+        for order in (levels, levels[::-1])
+    )
     band = jump.time_band(up, down)
     eprint(f"jaxrotor jump: time-integration band {band} rad/s")
+    searched = (
+        [(f"paper rotor, SFD {loc}", jaxrotor.paper_parameters(sfd_location=loc)) for loc in "BA"]
+        if args.machine is None
+        else [(machine.name, machine)]
+    )
     attractors = []
-    for loc in ("B", "A"):
+    for label, system in searched:
         for w in attractor_speeds:
-            args.status.text = f"searching the paper rotor (SFD {loc}) for coexisting orbits"
-            count, _ = jump.count_attractors(jaxrotor.paper_parameters(sfd_location=loc), w)
-            eprint(f"jaxrotor jump: paper rotor, SFD {loc}, {w:g} rad/s: {count} distinct orbit(s)")
+            args.status.text = f"searching the {label} for coexisting orbits"
+            count, _ = jump.count_attractors(system, w)
+            eprint(f"jaxrotor jump: {label}, {w:g} rad/s: {count} distinct orbit(s)")
             attractors.append(
-                {"sfd": loc, "speed_rad_s": w, "initial_states": 16, "distinct_orbits": count}
+                {"machine": label, "speed_rad_s": w, "initial_states": 16, "distinct_orbits": count}
             )
-    main_band = cco.bands[0] if cco.bands else None
+    main_band = cco.bands[0] if cco and cco.bands else None
     agreement = None
     if main_band and band:
         agreement = {
@@ -121,47 +153,56 @@ def run(args: argparse.Namespace) -> int:
             "high_relative_difference": band[1] / main_band[1] - 1,
         }
     fig, ax = plots.new_figure(figsize=(8, 5))
-    for w, sols in zip(cco.speeds, cco.solutions, strict=True):
-        ax.plot([w] * len(sols), sols, ".", color="0.6", ms=3)
-    ax.plot([], [], ".", color="0.6", label="CCO solutions")
-    for lo, hi in cco.bands:
-        ax.axvspan(lo, hi, color="C2", alpha=0.12)
+    if cco is not None:
+        for w, sols in zip(cco.speeds, cco.solutions, strict=True):
+            ax.plot([w] * len(sols), sols, ".", color="0.6", ms=3)
+        ax.plot([], [], ".", color="0.6", label="CCO solutions")
+        for lo, hi in cco.bands:
+            ax.axvspan(lo, hi, color="C2", alpha=0.12)
+    elif band:
+        ax.axvspan(*band, color="C2", alpha=0.12, label="the two differ")
+    shaded = " (shaded: CCO band of 3 orbits)" if cco is not None else ""
     draw_sweeps(
-        ax,
-        up,
-        down,
-        "orbit eccentricity ratio |x| / c_s [-]",
-        f"rigid rotor on the pi-film SFD: M = {args.mass:g} kg, k = {args.stiffness:g} N/m, "
-        f"u = {args.unbalance_ratio:g} c_s (shaded: CCO band of 3 orbits)",
-    )
+        ax, up, down, "journal orbit eccentricity ratio |x| / c_s [-]",
+        f"stepped run-up and run-down - {machine.name}{shaded}",
+    )  # fmt: skip
     fig.tight_layout()
     save_figure(fig, args.out / "jump.png")
     write_json(
         args.out / "jump.json",
         {
             "command": "jaxrotor " + " ".join(args.argv),
-            "rig": {
-                "mass_kg": args.mass,
-                "stiffness_n_per_m": args.stiffness,
+            "machine": {"name": machine.name, "file": args.machine and str(args.machine)},
+            "rig": None
+            if rig is None
+            else {
+                "mass_kg": rig.mass,
+                "stiffness_n_per_m": rig.stiffness,
                 "unbalance_m": rig.unbalance,
-                "gravity_m_per_s2": args.gravity,
-                "damper": jaxrotor.describe(sfd, "damper."),
+                "gravity_m_per_s2": rig.gravity,
+                "damper": jaxrotor.describe(rig.damper, "damper."),
             },
+            "cco": None if why is None else {"applies": False, "why": why},
             "cco_band_rad_s": list(main_band) if main_band else None,
-            "cco_bands_rad_s": [list(b) for b in cco.bands],
+            "cco_bands_rad_s": [list(b) for b in cco.bands] if cco else None,
             "time_band_rad_s": band,
             "agreement": agreement,
             "run_up": {
                 "speeds_rad_s": up.speeds.tolist(),
                 "eccentricity": up.eccentricity.tolist(),
+                "spread": up.spread.tolist(),
             },
             "run_down": {
                 "speeds_rad_s": down.speeds.tolist(),
                 "eccentricity": down.eccentricity.tolist(),
+                "spread": down.spread.tolist(),
             },
-            "cco_solutions": [s.tolist() for s in cco.solutions],
-            "protocol": {"dwell_s": args.dwell, "ramp_s": 0.01, "dt_s": 1e-5},
-            "paper_rotor_attractors": attractors,
+            "cco_solutions": [s.tolist() for s in cco.solutions] if cco else None,
+            "protocol": {"dwell_s": args.dwell, "ramp_s": 0.01, "dt_s": 1e-5, "measure_s": 0.02},
+            "attractors": attractors,
+            "note": "the first damper's journal, mean |x| / c_s over the last 0.02 s of each "
+            "dwell ('spread': max - min there), by the machine's own equations; the CCO band "
+            "by the closed-form balance of a rigid rotor on its damper (docs/model.md §7)",
         },
         indent=2,
     )
@@ -183,71 +224,3 @@ def draw_sweeps(ax, up, down, ylabel: str, title: str) -> None:
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-
-
-def run_machine(args: argparse.Namespace, levels) -> int:
-    """``jump --machine FILE``: the machine's stepped run-up and run-down
-    (:func:`jaxrotor.jump.machine_stepped_sweep`), the orbit of its first damper's journal at the
-    end of each dwell and the band where the two differ. No CCO band: the CCO balance is the
-    rigid rig's closed form, not a machine's."""
-    from jaxrotor import jump, plots
-
-    from ..files import save_figure, write_json
-    from ._common import ProgressPrinter, load_machine, refuse_beside_machine
-
-    refuse_beside_machine(
-        args,
-        ("--mass", "--stiffness", "--unbalance-ratio", "--gravity", "--film", "--fluid-inertia",
-         "--end-seal", "--attractor-speeds"),
-        "the machine file gives the rotor, its unbalance, gravity and the damper",
-    )  # fmt: skip
-    machine = load_machine(args)
-    args.out_folder = OutputFolder(args.out)
-    eprint(f"jaxrotor jump: {machine.name}: run-up and run-down over {len(levels)} levels ...")
-    args.status.text = "the run-up/run-down integration was not finished"
-    up = jump.machine_stepped_sweep(
-        machine, levels, dwell_s=args.dwell, progress=ProgressPrinter(args.status)
-    )
-    down = jump.machine_stepped_sweep(
-        machine, levels[::-1], dwell_s=args.dwell, progress=ProgressPrinter(args.status)
-    )
-    band = jump.time_band(up, down)
-    eprint(f"jaxrotor jump: time-integration band {band} rad/s")
-    fig, ax = plots.new_figure(figsize=(8, 5))
-    if band:
-        ax.axvspan(*band, color="C2", alpha=0.12, label="the two differ")
-    draw_sweeps(
-        ax,
-        up,
-        down,
-        "journal orbit eccentricity ratio |x| / c_s [-]",
-        f"stepped run-up and run-down - {machine.name}",
-    )
-    fig.tight_layout()
-    save_figure(fig, args.out / "jump.png")
-    write_json(
-        args.out / "jump.json",
-        {
-            "command": "jaxrotor " + " ".join(args.argv),
-            "machine": machine.name,
-            "file": str(args.machine),
-            "time_band_rad_s": band,
-            "run_up": {
-                "speeds_rad_s": up.speeds.tolist(),
-                "eccentricity": up.eccentricity.tolist(),
-                "spread": up.spread.tolist(),
-            },
-            "run_down": {
-                "speeds_rad_s": down.speeds.tolist(),
-                "eccentricity": down.eccentricity.tolist(),
-                "spread": down.spread.tolist(),
-            },
-            "protocol": {"dwell_s": args.dwell, "ramp_s": 0.01, "dt_s": 1e-5, "measure_s": 0.02},
-            "note": "the first damper's journal, mean |x| / c_s over the last 0.02 s of each "
-            "dwell ('spread': max - min there); no CCO band on a machine (the closed-form CCO "
-            "balance is the rigid rig's)",
-        },
-        indent=2,
-    )
-    print(f"jaxrotor jump: time band {band} rad/s; wrote jump.json, jump.png in {args.out}")
-    return 0

@@ -292,8 +292,9 @@ def _fig6_rig(quick: bool, log):
     levels = fig6_levels(quick)
     log("        Fig. 6 rig: CCO balance and run-up/run-down")
     cco = jump.cco_band(rig, levels)
-    up = jump.stepped_sweep(rig, levels)
-    down = jump.stepped_sweep(rig, levels[::-1])
+    machine = jump.rig_machine(rig)  # the same rig, integrated by the one model's equations
+    up = jump.stepped_sweep(machine, levels)
+    down = jump.stepped_sweep(machine, levels[::-1])
     return cco, up, down, jump.time_band(up, down)
 
 
