@@ -1,15 +1,15 @@
-"""An interactive explorer: sliders for the speed, the defect width, the damper layout and its
-clearance that re-simulate the system and redraw the spectrum and the orbit.
+"""An interactive explorer: sliders for the speed, the layout and any leaves of a machine (by
+default the paper's rig: its defect width, its damper layout and clearance) that re-simulate
+it and redraw the spectrum and the orbit.
 
 :class:`Explorer` does the work and needs nothing interactive: :meth:`Explorer.update` simulates
 one setting and draws it (a test calls it directly). :meth:`Explorer.widget` adds the sliders
 (ipywidgets, the ``explore`` extra: ``pip install -e ".[explore]"``), for a notebook
 (``notebooks/05_explorer.ipynb``).
 
-A move of a slider costs no compilation: the protocol's step counts do not depend on the
-settings (a fixed transient in seconds; the record varies in length, which only changes how many
-compiled chunks run), and every setting but the layout is a traced parameter. The first use of
-each damper layout compiles it once (the layout changes the model's structure).
+A move of a slider costs no compilation: the protocol is fixed (a transient and a record in
+seconds, whatever the speed) and every setting but the layout is a traced parameter. The first
+use of each layout compiles it once (the layout changes the model's structure).
 """
 
 from __future__ import annotations
@@ -20,18 +20,15 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import analysis, plots
+from . import analysis, machines, plots
 from .errors import MissingExtra, ParameterError
-from .params import paper_parameters, replace
+from .params import get, leaf_paths, replace
 from .simulate import Protocol, simulate
-
-LAYOUTS = ("none", "A", "B")
 
 
 class View(NamedTuple):
-    """What one setting gives: the result (a :class:`jaxrotor.SimulationResult`, or a
-    :class:`jaxrotor.SimulationResult` of :class:`MachineExplorer`), its spectrum [Hz, m],
-    labelled peaks and the time the move took [s] (simulation and drawing)."""
+    """What one setting gives: the result (a :class:`jaxrotor.SimulationResult`), its spectrum
+    [Hz, m], labelled peaks and the time the move took [s] (simulation and drawing)."""
 
     result: Any
     freqs: np.ndarray
@@ -83,114 +80,28 @@ def _ipywidgets():
     return ipywidgets
 
 
+PAPER_LAYOUTS = ("none", "A", "B")
+
+
 class Explorer(_Figure):
-    """Re-simulates the paper's system for a setting and draws the spectrum of ``channel``
-    (with the lines n f_i ± m f labelled) and the disk's orbit on one figure.
+    """Re-simulates a machine at a speed with some of its leaves set, and draws the spectrum of
+    ``channel`` (default the y of the node of its defective bearing, else of its first
+    unbalanced disk) with the reference bearing's lines labelled at their exact frequencies
+    (:func:`jaxrotor.analysis.line_peaks`), and that node's orbit.
 
-    ``transient_seconds`` [s] from the static equilibrium, records of whole shaft periods of at
-    least ``min_record`` [s] on which f_i falls near a bin.
-    """
-
-    def __init__(
-        self, *, transient_seconds: float = 0.1, min_record: float = 0.3, channel: str = "disk_y"
-    ):
-        self.transient_seconds, self.min_record, self.channel = (
-            transient_seconds,
-            min_record,
-            channel,
-        )
-        self._new_figure()
-
-    def params(self, width: float, layout: str, clearance: float):
-        """The paper's parameters with this defect width [m], damper layout and clearance [m]."""
-        if layout not in LAYOUTS:
-            raise ParameterError(f"layout = {layout!r}; allowed: {LAYOUTS}")
-        p = paper_parameters(sfd_location=layout)
-        p = replace(p, "defect.width", float(width))
-        return replace(p, "damper.radial_clearance", float(clearance))
-
-    def update(
-        self,
-        speed: float = 100.0,
-        width: float = 1e-3,
-        layout: str = "none",
-        clearance: float = 80e-6,
-    ) -> View:
-        """Simulate speed [rad/s], defect width [m], layout and damper clearance [m]; redraw."""
-        start = time.perf_counter()
-        p = self.params(width, layout, clearance)
-        record, _ = analysis.bin_aligned_record(speed, p.bearing, self.min_record)
-        res = simulate(p, speed, transient_seconds=self.transient_seconds, record_seconds=record)
-        freqs, amps = analysis.amplitude_spectrum(res.channels[self.channel], res.sample_rate)
-        freqs, amps = np.asarray(freqs), np.asarray(amps)
-        peaks = analysis.label_peaks(freqs, amps, p.bearing, speed, count=8)
-        self._draw(res, freqs, amps, peaks, speed, width, layout, clearance)
-        return View(res, freqs, amps, peaks, time.perf_counter() - start)
-
-    def _draw(self, res, freqs, amps, peaks, speed, width, layout, clearance) -> None:
-        fr = analysis.fault_frequencies(res.params.bearing, speed)
-        self.spectrum_ax.clear()
-        self.orbit_ax.clear()
-        damper = f", c_s = {clearance * 1e6:.0f} µm" if layout != "none" else ""
-        plots.plot_spectrum(
-            freqs,
-            amps,
-            peaks,
-            ax=self.spectrum_ax,
-            f_max=14 * fr["f_i"],
-            log=True,
-            title=f"{self.channel}: {speed:g} rad/s, L = {width * 1e3:.2f} mm, "
-            f"SFD {layout}{damper}",
-        )
-        self.spectrum_ax.set_ylim(max(float(amps.max()) * 1e-4, 1e-15), None)  # four decades
-        plots.plot_orbit(
-            res.channels["disk_x"], res.channels["disk_y"], ax=self.orbit_ax, title="disk orbit"
-        )
-        self.figure.tight_layout()
-
-    def widget(self) -> Any:
-        """Sliders and the figure, for a notebook (needs ipywidgets: the ``explore`` extra)."""
-        w = _ipywidgets()
-        controls = {
-            "speed": w.FloatSlider(
-                100.0, min=30.0, max=300.0, step=5.0, description="speed [rad/s]"
-            ),
-            "width": w.FloatSlider(
-                1e-3,
-                min=0.0,
-                max=2.5e-3,
-                step=0.1e-3,
-                readout_format=".1e",
-                description="defect width [m]",
-            ),
-            "layout": w.ToggleButtons(options=list(LAYOUTS), value="none", description="SFD"),
-            "clearance": w.FloatSlider(
-                80e-6,
-                min=40e-6,
-                max=250e-6,
-                step=5e-6,
-                readout_format=".0e",
-                description="SFD clearance [m]",
-            ),
-        }
-        return self._widget(self.update, controls, [["speed", "width"], ["layout", "clearance"]])
-
-
-class MachineExplorer(_Figure):
-    """Re-simulates a :class:`jaxrotor.Machine` at a speed with some of its leaves set, and
-    draws the spectrum of ``channel`` (default the y of the node of its defective bearing, else
-    of its first unbalanced disk) with the reference bearing's lines labelled at their exact
-    frequencies (:func:`jaxrotor.analysis.line_peaks`), and that node's orbit.
-
-    ``leaves`` {path: (low, high)} are the sliders' leaves (default: the first damper's
-    clearance and the first defect's width, where the machine has them). Every run has
+    ``system``: a :class:`jaxrotor.Machine` (or the paper's parameters), or several as
+    ``{layout: system}`` to switch between (default: the paper's rig with its damper under
+    none, A or B, :func:`jaxrotor.machines.paper`). ``leaves`` {path: (low, high)} are the
+    sliders' leaves (default: the first damper's clearance and the first defect's width, where
+    a layout has them); a leaf a layout lacks is left out there. Every run has
     ``transient_seconds`` [s] from the static equilibrium and ``record_seconds`` [s] of record
     at ``sample_rate`` [Hz], whatever the speed: a move compiles nothing (the lines are fitted
-    at their exact frequencies, so the record needs no bin alignment)."""
+    at their exact frequencies, so the record needs no bin alignment); each layout compiles
+    once, on its first use."""
 
     def __init__(
         self,
-        machine,
+        system=None,
         leaves: dict | None = None,
         *,
         transient_seconds: float = 0.1,
@@ -201,16 +112,28 @@ class MachineExplorer(_Figure):
         speeds: tuple[float, float] = (30.0, 600.0),
     ):
         from . import machine as mc
-        from .params import get
 
-        self.machine, self.speeds = machine, speeds
-        self.leaves = _default_leaves(machine) if leaves is None else dict(leaves)
+        if system is None:
+            system = {loc: machines.paper(sfd_location=loc) for loc in PAPER_LAYOUTS}
+        systems = dict(system) if isinstance(system, dict) else {"machine": system}
+        self.layouts = {name: machines.as_machine(s) for name, s in systems.items()}
+        self.speeds = speeds
+        self._paths = {name: set(leaf_paths(m)) for name, m in self.layouts.items()}
+        if leaves is None:
+            leaves = {}
+            for m in self.layouts.values():
+                for path, box in _default_leaves(m).items():
+                    leaves.setdefault(path, box)
+        self.leaves = dict(leaves)
         for path, box in self.leaves.items():
-            get(machine, path)  # a path the machine does not have is a ParameterError
+            if not any(path in paths for paths in self._paths.values()):
+                get(next(iter(self.layouts.values())), path)  # names the nearest paths
             if len(box) != 2 or not 0 < box[0] < box[1]:
                 raise ParameterError(
                     f"leaves[{path!r}] = {box!r}; allowed: (low, high), 0 < low < high"
                 )
+        short = [p.split(".")[-1] for p in self.leaves]
+        self.names = {n: p for n, p in zip(short, self.leaves, strict=True) if short.count(n) == 1}
         self.every = round(1.0 / (sample_rate * dt))
         if abs(self.every * dt * sample_rate - 1.0) > 1e-9:
             raise ParameterError(
@@ -219,58 +142,80 @@ class MachineExplorer(_Figure):
         self.dt, self.sample_rate = dt, sample_rate
         self.transient_steps = round(transient_seconds * sample_rate) * self.every
         self.n_samples = round(record_seconds * sample_rate)
-        names = mc.coordinate_names(machine)
-        self.channel = channel or _default_channel(machine)
-        if self.channel not in names:
-            raise ParameterError(f"channel = {self.channel!r}; allowed: {', '.join(names)}")
-        self.reference, self.kinds = mc.reference_bearing(machine)
+        first = next(iter(self.layouts.values()))
+        self.channel = channel or _default_channel(first)
+        for name, m in self.layouts.items():
+            names = mc.coordinate_names(m)
+            if self.channel not in names:
+                raise ParameterError(
+                    f"channel = {self.channel!r} (layout {name}); allowed: {', '.join(names)}"
+                )
         self._new_figure()
 
-    def machine_at(self, **values):
-        """The machine with the leaves ``values`` ({path: value}, SI units) set."""
-        from .params import replace as set_leaf
+    @property
+    def machine(self):
+        """The first layout's machine."""
+        return next(iter(self.layouts.values()))
 
-        m = self.machine
-        for path, value in values.items():
+    def _layout(self, layout: str | None) -> str:
+        if layout is None:
+            return next(iter(self.layouts))
+        if layout not in self.layouts:
+            raise ParameterError(f"layout = {layout!r}; allowed: {', '.join(self.layouts)}")
+        return layout
+
+    def machine_at(self, layout: str | None = None, **values):
+        """The ``layout``'s machine (default the first) with the leaves ``values`` set ({path or
+        its last part: value}, SI units); a leaf the layout lacks is left out."""
+        layout = self._layout(layout)
+        m = self.layouts[layout]
+        for key, value in values.items():
+            path = self.names.get(key, key)
             if path not in self.leaves:
                 raise ParameterError(
-                    f"{path!r}: not one of the explorer's leaves {list(self.leaves)}"
+                    f"{key!r}: not one of the explorer's leaves {list(self.leaves)} (or their "
+                    f"last parts {list(self.names)})"
                 )
-            m = set_leaf(m, path, float(value))
+            if path in self._paths[layout]:
+                m = replace(m, path, float(value))
         return m
 
-    def update(self, speed: float = 100.0, **values) -> View:
-        """Simulate ``speed`` [rad/s] with the leaves ``values`` ({path: value}); redraw."""
+    def update(self, speed: float = 100.0, layout: str | None = None, **values) -> View:
+        """Simulate ``speed`` [rad/s] of ``layout`` with the leaves ``values`` ({path or its
+        last part: value}); redraw."""
         from . import machine as mc
 
         start = time.perf_counter()
-        m = self.machine_at(**values)
+        layout = self._layout(layout)
+        m = self.machine_at(layout, **values)
         protocol = Protocol(
             self.dt, self.transient_steps, self.every, self.n_samples, "equilibrium"
         )
         run = simulate(m, float(speed), protocol=protocol)
-        names = mc.coordinate_names(m)
         x = np.asarray(run.channels[self.channel])
         freqs, amps = analysis.amplitude_spectrum(x, self.sample_rate)
         freqs, amps = np.asarray(freqs), np.asarray(amps)
+        reference, kinds = mc.reference_bearing(m)
         peaks = []
-        if self.reference is not None:
+        if reference is not None:
             peaks = analysis.line_peaks(
-                x, np.asarray(run.absolute_time), self.sample_rate, self.reference.bearing, speed,
-                count=8,
-                kinds=self.kinds,
+                x, np.asarray(run.absolute_time), self.sample_rate, reference.bearing, speed,
+                count=8, kinds=kinds,
             )  # fmt: skip
-        self._draw(run, names, freqs, amps, peaks, float(speed), values)
+        shown = {p: get(m, p) for p in self.leaves if p in self._paths[layout]}
+        self._draw(run, reference, kinds, freqs, amps, peaks, float(speed), layout, shown)
         return View(run, freqs, amps, peaks, time.perf_counter() - start)
 
-    def _draw(self, run, names, freqs, amps, peaks, speed, values) -> None:
+    def _draw(self, run, reference, kinds, freqs, amps, peaks, speed, layout, shown) -> None:
         self.spectrum_ax.clear()
         self.orbit_ax.clear()
         f_max = None
-        if self.reference is not None:
-            base = plots.fault_base_frequency(self.reference.bearing, speed, self.kinds)
+        if reference is not None:
+            base = plots.fault_base_frequency(reference.bearing, speed, kinds)
             f_max = min(14 * base, 0.45 * self.sample_rate)
-        settings = ", ".join(f"{p.split('.')[-1]} = {v:.3g}" for p, v in values.items())
+        settings = [f"{p.split('.')[-1]} = {float(v):.3g}" for p, v in shown.items()]
+        if len(self.layouts) > 1:
+            settings.insert(0, f"layout {layout}")
         plots.plot_spectrum(
             freqs,
             amps,
@@ -278,7 +223,7 @@ class MachineExplorer(_Figure):
             ax=self.spectrum_ax,
             f_max=f_max,
             log=True,
-            title=f"{self.channel}: {speed:g} rad/s" + (f", {settings}" if settings else ""),
+            title=f"{self.channel}: {speed:g} rad/s" + "".join(f", {x}" for x in settings),
         )
         self.spectrum_ax.set_ylim(max(float(amps.max()) * 1e-4, 1e-15), None)  # four decades
         node = self.channel.rsplit("_", 1)[0]
@@ -291,10 +236,8 @@ class MachineExplorer(_Figure):
         self.figure.tight_layout()
 
     def widget(self) -> Any:
-        """A speed slider and one log slider per leaf, and the figure, for a notebook (needs
-        ipywidgets: the ``explore`` extra)."""
-        from .params import get
-
+        """A speed slider, the layouts' buttons (several layouts), one log slider per leaf and
+        the figure, for a notebook (needs ipywidgets: the ``explore`` extra)."""
         w = _ipywidgets()
         lo, hi = self.speeds
         controls: dict[str, Any] = {
@@ -303,8 +246,11 @@ class MachineExplorer(_Figure):
                 description="speed [rad/s]",
             )
         }  # fmt: skip
+        if len(self.layouts) > 1:
+            controls["layout"] = w.ToggleButtons(options=list(self.layouts), description="layout")
         for path, (low, high) in self.leaves.items():
-            value = min(max(float(get(self.machine, path)), low), high)
+            owner = next(m for n, m in self.layouts.items() if path in self._paths[n])
+            value = min(max(float(get(owner, path)), low), high)
             controls[path] = w.FloatLogSlider(
                 value, base=10, min=np.log10(low), max=np.log10(high), step=0.02,
                 readout_format=".3g", description=path.split(".")[-1],
@@ -339,8 +285,8 @@ def _default_channel(machine) -> str:
     names = mc.coordinate_names(machine)
     lay = mc.layout(machine)
     reference, _ = mc.reference_bearing(machine)
-    if reference is not None and reference.defects:
-        return names[int(lay.translation(reference.node)[1])]
+    if reference is not None and reference.defect_kinds():
+        return names[int(lay.translation(reference.inner_node())[1])]
     for d in (*machine.disks, *machine.masses):
         if float(d.unbalance) > 0:
             return names[int(lay.translation(d.node)[1])]
