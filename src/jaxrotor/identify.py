@@ -38,8 +38,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from .analysis import line_amplitude, line_frequency, parse_line
-from .params import ParameterError, SystemParams, describe, get, leaf_paths, replace, validate
-from .simulate import CHANNEL_UNITS, simulate
+from .params import ParameterError, SystemParams, describe, get, leaf_paths, replace
+from .simulate import CHANNEL_UNITS, check_system, simulate
 
 if TYPE_CHECKING:
     from .machine import Machine
@@ -167,27 +167,27 @@ def _plan(targets, bearing, transient_seconds: float, min_record: float):
     return keys, protocols
 
 
-def bearing_of(system):
-    """The bearing whose geometry names the lines: the paper's machine's, or a machine's
-    reference bearing (:func:`jaxrotor.machine.reference_bearing`)."""
-    if isinstance(system, SystemParams):
-        return system.bearing
+def _reference(system):
+    """(the bearing whose geometry names the lines, its defect kinds): the system's machine's
+    reference bearing (:func:`jaxrotor.machine.reference_bearing`; the paper's bearing B)."""
     from . import machine as mc
+    from .machines import as_machine
 
-    reference, _ = mc.reference_bearing(system)
+    reference, kinds = mc.reference_bearing(as_machine(system))
     if reference is None:
         raise ParameterError("the machine has no ball bearing to name the target lines by")
-    return reference.bearing
+    return reference.bearing, kinds
+
+
+def bearing_of(system):
+    """The bearing whose geometry names the lines (:func:`_reference`)."""
+    return _reference(system)[0]
 
 
 def _runs(system, speed, proto):
     """({channel: record}, time since the start [s]) of one traced run of ``system``."""
-    if isinstance(system, SystemParams):
-        res = simulate(system, speed, protocol=proto)
-        return res.channels, res.time + proto.transient_seconds
-    from . import machine as mc
-
-    return mc.traced_channels(system, speed, proto)
+    res = simulate(system, speed, protocol=proto)
+    return res.channels, res.time + proto.transient_seconds
 
 
 def _amplitudes(params, ln_p, free, keys, protocols):
@@ -329,17 +329,10 @@ def model_estimates(
     where the fit did not reach the line). The fit's residuals use the projection; this says how
     far the model's short runs can place a line, to set beside the target's sigma."""
     from . import lattice
-    from .params import defect_kinds
 
-    bearing = bearing_of(system)
+    bearing, kinds = _reference(system)
     keys, protocols = _plan(targets, bearing, transient_seconds, min_record)
     speeds = sorted({k[2] for k in keys})
-    if isinstance(system, SystemParams):
-        kinds = defect_kinds(system)
-    else:
-        from . import machine as mc
-
-        kinds = mc.reference_bearing(system)[1]
     fits: dict = {}
     out = []
     for t in targets:
@@ -426,8 +419,7 @@ def identify(
     a factor 10 about the start).
     ``progress``: called with a line of text after each iteration.
     """
-    if isinstance(params, SystemParams):
-        validate(params)
+    check_system(params)
     targets = list(targets)
     free = tuple(free)
     if not free:
@@ -514,18 +506,23 @@ def identify(
 
 
 def identify_discrete(
-    params: SystemParams,
+    system,
     targets: Sequence[Target],
     free: Sequence[str],
-    n_balls: Sequence[int],
+    n_balls: Sequence[int] | None = None,
     **kwargs,
 ) -> tuple[Fit, dict[int, Fit]]:
-    """:func:`identify` for each number of balls in ``n_balls`` (a discrete unknown, enumerated):
-    ``(the fit of least chi^2, {N: fit})``."""
+    """:func:`identify` for each number of balls in ``n_balls`` (a discrete unknown, enumerated,
+    set on every ball bearing of the system, :func:`jaxrotor.machines.with_n_balls`); None:
+    the system's own. ``(the fit of least chi^2, {N: fit})``."""
+    from .machines import with_n_balls
+
+    if n_balls is None:
+        fit = identify(system, targets, free, **kwargs)
+        return fit, {fit.n_balls: fit}
     fits = {}
     for n in n_balls:
-        q = replace(params, "bearing.n_balls", int(n))
-        fits[int(n)] = identify(q, targets, free, **kwargs)
+        fits[int(n)] = identify(with_n_balls(system, int(n)), targets, free, **kwargs)
     best = min(fits.values(), key=lambda f: f.cost)
     return best, fits
 

@@ -1065,43 +1065,6 @@ def reference_channel(machine: Machine) -> str:
     return coordinate_names(machine)[y]
 
 
-def traced_positions(machine: Machine, speed, *, dt, skip, n_samples, every):
-    """(positions (n_samples, n), time since the start [s] (n_samples,), static positions q0
-    (n,)), physical, of a run of ``machine`` from its static equilibrium at ``speed`` [rad/s]:
-    ``skip`` samples of ``every`` steps of ``dt`` [s] discarded, then ``n_samples`` (traceable:
-    the machine may hold tracers, for jacfwd)."""
-    model = build_model(machine, speed)
-    q0, _ = static_equilibrium(model)
-    y0 = jnp.concatenate([q0, jnp.zeros_like(q0)])
-    _, states = integrate.integrate(
-        vector_field,
-        y0,
-        0,
-        dt,
-        n_samples,
-        every,
-        model,
-        inputs=stage_inputs(model),
-        skip_samples=skip,
-    )
-    r = q0.shape[0]
-    t = (skip + 1 + jnp.arange(n_samples)) * every * dt
-    if model.basis is None:
-        return states[:, :r], t, q0
-    return states[:, :r] @ model.basis.T, t, model.basis @ q0
-
-
-def traced_channels(machine: Machine, speed, protocol) -> tuple[dict, jax.Array]:
-    """({coordinate name: (n_samples,) positions [m or rad]}, time since the start [s]) of
-    :func:`traced_positions` with ``protocol``'s step, transient and record."""
-    every = protocol.steps_per_sample
-    q, t, _ = traced_positions(
-        machine, speed, dt=protocol.dt, skip=protocol.transient_steps // every,
-        n_samples=protocol.n_samples, every=every,
-    )  # fmt: skip
-    return {name: q[:, i] for i, name in enumerate(coordinate_names(machine))}, t
-
-
 __all__ = [
     "BALL_POSITIONS",
     "LinearMatrices",

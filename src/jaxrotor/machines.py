@@ -53,6 +53,17 @@ def damper_paths(system, names=DAMPER_VARIABLES) -> tuple[str, ...]:
     return tuple(f"{prefix}.{n}" for n in names)
 
 
+def with_n_balls(system, n: int):
+    """The system with ``n`` balls in every ball bearing (the paper's parameters: its one
+    bearing geometry, ``bearing.n_balls``; a machine: :func:`jaxrotor.machine.with_model`)."""
+    if isinstance(system, SystemParams):
+        return dataclasses.replace(system, bearing=dataclasses.replace(system.bearing, n_balls=n))
+    machine, missing = mc.with_model(as_machine(system), {"bearing.n_balls": int(n)})
+    if missing:
+        raise ParameterError(f"{machine.name}: no ball bearing whose balls could be counted")
+    return machine
+
+
 def paper(params: SystemParams | None = None, **choices) -> Machine:
     """The paper's rig (Eq. 18 as an assembly): point nodes disk, station A, station B (and the
     damper journal), shaft springs k between the disk and each station, the dampers c (disk)
@@ -156,4 +167,5 @@ __all__ = [
     "damper_paths",
     "jump_rig",
     "paper",
+    "with_n_balls",
 ]

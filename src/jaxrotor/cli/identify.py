@@ -128,27 +128,37 @@ def apply_start(params, text: str, free):
     return params
 
 
-def _machine(args):
-    """The machine of ``identify --machine``: the paper's layout flags are refused beside it, and
-    --free must name its own leaves."""
-    from ..params import leaf_paths
-    from ._common import load_machine, refuse_beside_machine
+def _paper(args):
+    """The paper's parameters the flags ask for (without --machine; the first of --n-balls)."""
+    import jaxrotor
 
-    refuse_beside_machine(
-        args,
-        ("--sfd", "--n-balls", "--defect-width", "--defect-profile", "--defect", "--film",
-         "--fluid-inertia", "--end-seal"),
-        "the machine file gives the bearings, defects and dampers",
-    )  # fmt: skip
-    machine = load_machine(args)
-    paths = leaf_paths(machine)
+    params = jaxrotor.paper_parameters(
+        sfd_location=args.sfd,
+        defect_width=args.defect_width,
+        defect_profile=args.defect_profile,
+        **damper_model_kwargs(args),
+        n_balls=parse_balls(args.n_balls)[0],
+    )
+    return apply_defects(params, args.defect, args.defect_width, args.defect_profile)
+
+
+def system_from_args(args):
+    """(the system whose leaves --free names, its machine): the paper's parameters (paths such
+    as ``rotor.unbalance_eccentricity``) or the --machine file (its own paths; the paper's
+    layout flags refused beside it, the model flags editing it)."""
+    from ..params import leaf_paths
+    from ._common import machine_from_args
+
+    machine, params = machine_from_args(args, _paper)
+    system = machine if params is None else params
+    paths = leaf_paths(system)
     bad = [p for p in args.free.split(",") if p and p not in paths]
-    if bad:
+    if bad and params is None:
         raise UsageError(
             f"--free = {args.free!r} with --machine: {bad} are not the machine's leaves; "
             f"allowed: {', '.join(paths)}"
         )
-    return machine
+    return system, machine
 
 
 def parse_balls(text: str) -> list[int]:
@@ -165,37 +175,21 @@ def run(args: argparse.Namespace) -> int:
     import jaxrotor
 
     from .. import identify as ident
+    from .. import machine as mc
     from ..files import write_json
 
-    machine = _machine(args) if args.machine is not None else None
+    system, machine = system_from_args(args)
     name = str(args.targets)
-    channels = None
-    if machine is not None:
-        from .. import machine as mc
-
-        channels = mc.coordinate_names(machine)
-    if name.startswith("paper:") and machine is None:
+    if name.startswith("paper:") and args.machine is None:
         targets = ident.paper_targets(name.removeprefix("paper:"))
     elif not args.targets.is_file():
         raise UsageError(f"--targets = {name!r}: no such file")
     else:
-        targets = ident.load_targets(args.targets, channels)
+        targets = ident.load_targets(args.targets, mc.coordinate_names(machine))
     free = [p for p in args.free.split(",") if p]
     bounds = parse_bounds(args.bounds)
-    balls = parse_balls(args.n_balls)
-    if machine is not None:
-        machine = apply_start(machine, args.start, free)
-    params = None
-    if machine is None:
-        params = jaxrotor.paper_parameters(
-            sfd_location=args.sfd,
-            defect_width=args.defect_width,
-            defect_profile=args.defect_profile,
-            **damper_model_kwargs(args),
-            n_balls=balls[0],
-        )
-        params = apply_defects(params, args.defect, args.defect_width, args.defect_profile)
-        params = apply_start(params, args.start, free)
+    balls = parse_balls(args.n_balls) if args.machine is None else None
+    system = apply_start(system, args.start, free)
     out = args.out or Path("results") / _dt.datetime.now().strftime("identify-%Y%m%d-%H%M%S")
     args.out_folder = OutputFolder(out)
     kwargs = {
@@ -206,21 +200,12 @@ def run(args: argparse.Namespace) -> int:
         "progress": None if args.quiet else eprint,
     }
     if not args.quiet:
-        system = (
-            f"{machine.name} ({args.machine})"
-            if machine is not None
-            else f"SFD {args.sfd}, N = {', '.join(map(str, balls))}"
-        )
+        counts = f", N = {', '.join(map(str, balls))}" if balls else ""
         eprint(
             f"jaxrotor identify: {len(targets)} target{'s' if len(targets) != 1 else ''}, free "
-            f"{', '.join(free)}, {system}"
+            f"{', '.join(free)}, {machine.name}{counts}"
         )
-    if machine is not None:
-        best = ident.identify(machine, targets, free, **kwargs)
-        fits = {best.n_balls: best}
-    else:
-        assert params is not None
-        best, fits = ident.identify_discrete(params, targets, free, balls, **kwargs)
+    best, fits = ident.identify_discrete(system, targets, free, balls, **kwargs)
     estimates = ident.model_estimates(best.params, targets, args.transient_seconds, args.record)
     for row, estimate in zip(best.residuals, estimates, strict=True):
         row["model_lattice"] = estimate  # the fitted model's line with its uncertainty
@@ -233,9 +218,8 @@ def run(args: argparse.Namespace) -> int:
             str(n): {"chi2": f.cost, "fitted": f.as_dict()["fitted"]} for n, f in fits.items()
         },
         "parameters": jaxrotor.describe(best.params),
+        "machine": {"name": machine.name, "file": args.machine and str(args.machine)},
     }
-    if machine is not None:
-        report["machine"] = {"name": machine.name, "file": str(args.machine)}
     report["model_line_warnings"] = [
         f"target {t.line} at {t.speed:g} rad/s ({t.channel}): the fitted model's own line is "
         f"uncertain by {e['uncertainty_m']:.3g} m in its short runs, more than the target's "
