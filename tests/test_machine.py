@@ -255,9 +255,10 @@ def test_simulate_command_on_the_paper_file_gives_the_same_peaks(tmp_path):
 
 def test_sweep_of_the_paper_file_is_the_sweep_of_the_paper_rig_and_resumes(tmp_path):
     """``sweep --machine paper.toml`` and ``sweep`` (the paper's rig, no damper) are one path:
-    the same records (exactly) and peaks; a case holds the peaks ``simulate`` writes at that
-    speed (relative 1e-9: the batched traced run against the chunked one); a rerun skips the
-    finished cases, and ``--sfd`` is refused beside a machine file."""
+    the same records and peaks (relative 1e-9: the file's values are the parameters' to the
+    last digit or two, as the unbalance m e); a case holds the peaks ``simulate`` writes at
+    that speed (relative 1e-9: the batched traced run against the chunked one); a rerun skips
+    the finished cases, and ``--sfd`` is refused beside a machine file."""
     import json
 
     from jaxrotor.cli import main
@@ -274,14 +275,22 @@ def test_sweep_of_the_paper_file_is_the_sweep_of_the_paper_rig_and_resumes(tmp_p
         case = json.loads((out / "cases" / f"machine_{stem}.json").read_text())
         paper = json.loads((rig / "cases" / f"none_{stem}.json").read_text())
         assert case["status"] == paper["status"] == "ok"
-        assert case["peaks"] == paper["peaks"]
+        assert set(case["peaks"]) == set(paper["peaks"])
+        for channel, rows in paper["peaks"].items():
+            if not isinstance(rows, list):
+                assert case["peaks"][channel] == rows  # the notes, the bearing map
+                continue
+            assert [x["label"] for x in case["peaks"][channel]] == [x["label"] for x in rows]
+            for x, y in zip(case["peaks"][channel], rows, strict=True):
+                assert x["amplitude_m"] == pytest.approx(y["amplitude_m"], rel=1e-9)
         with (
             np.load(out / "cases" / f"machine_{stem}.npz") as a,
             np.load(rig / "cases" / f"none_{stem}.npz") as b,
         ):
             assert sorted(a.files) == sorted(b.files)
             for k in a.files:
-                np.testing.assert_array_equal(a[k], b[k])
+                scale = float(np.max(np.abs(b[k]))) or 1.0
+                np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-9 * scale)
     one = tmp_path / "simulate-130"
     args = ["simulate", *flags[:4], "--speed", "130", "--quiet", "--no-plot"]
     assert main([*args, "--out", str(one)]) == 0
