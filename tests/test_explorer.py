@@ -1,6 +1,8 @@
 """The explorer (jaxrotor.explorer): a move of a slider re-simulates without compiling the model
 again, and the spectrum it draws is the simulation's."""
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -77,10 +79,10 @@ def test_a_machine_explorer_moves_without_compiling_and_draws_its_own_lines(coun
     assert first.count > 0
     moves = [(300.0, 1e-4, 0.3e-3), (300.0, 1e-4, 2.0e-3), (240.0, 2e-4, 1.0e-3)]
     with count_compilations(*MODEL_PROGRAMS) as compiled:
-        views = [ex.update(w, **{clearance: c, width: L}) for w, c, L in moves]
+        views = [ex.update(w, **leaf_values(clearance, c, width, L)) for w, c, L in moves]
     assert compiled.count == 0, compiled.seen
     for (_, c, L), view in zip(moves, views, strict=True):
-        m_set = ex.machine_at(**{clearance: c, width: L})
+        m_set = ex.machine_at(**leaf_values(clearance, c, width, L))
         assert float(get(m_set, width)) == L == float(get(view.result.machine, width))
         y = np.asarray(view.result.channels[ex.channel])
         _, a = analysis.amplitude_spectrum(y, ex.sample_rate)
@@ -104,6 +106,11 @@ def test_a_machine_explorer_moves_without_compiling_and_draws_its_own_lines(coun
     assert ex.spectrum_ax.get_title().startswith("node4_y: 240 rad/s")
     assert ex.png().startswith(b"\x89PNG")
     with pytest.raises(ValueError, match="leaves"):
-        ex.machine_at(**{"supports.0.bearing.n_balls": 9})
+        ex.machine_at(**leaf_values("supports.0.bearing.n_balls", 9))
     pytest.importorskip("ipywidgets")
     assert ex.widget() is not None
+
+
+def leaf_values(*pairs) -> dict[str, Any]:
+    """{path: value} of alternating paths and values (keyword arguments of the explorer)."""
+    return dict(zip(pairs[::2], pairs[1::2], strict=True))
