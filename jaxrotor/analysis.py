@@ -113,8 +113,8 @@ class Peak(NamedTuple):
     frequency: float  # Hz
     amplitude: float  # unit of the signal
     label: str | None  # e.g. "2f_i+f"; None if no line of the grid is within tolerance
-    exact: bool = False  # True: measured at the line's exact frequency (:func:`line_peaks`)
-    uncertainty: float | None = None  # one-sigma error of the amplitude (:func:`line_peaks`)
+    exact: bool = False  # True: measured at the line's exact frequency (lattice.line_peaks)
+    uncertainty: float | None = None  # one-sigma error of the amplitude (lattice.line_peaks)
 
 
 # ----------------------------------------------------------------------------- the line grammar
@@ -348,71 +348,6 @@ def line_amplitude(x, time, frequency):
     phase = 2.0 * np.pi * frequency * xp.asarray(time)
     re, im = xp.sum(w * x * xp.cos(phase)), xp.sum(w * x * xp.sin(phase))
     return 2.0 * xp.sqrt(re**2 + im**2 + 1e-60) / xp.sum(w)
-
-
-def line_peaks(
-    x,
-    time,
-    sample_rate: float,
-    bearing: BearingParams,
-    speed,
-    *,
-    count: int = 12,
-    f_max=None,
-    kinds: Sequence[str] = ("inner",),
-) -> list[Peak]:
-    """:func:`label_peaks` of ``x``'s spectrum, with every labelled peak measured at its line's
-    exact frequency: amplitude and one-sigma uncertainty from the least-squares fit of the
-    defect's whole lattice of lines (:func:`jaxrotor.lattice.fit_lattice`, the labelled lines
-    included), so that lines closer than the record resolves do not read each other. The fit's
-    band ends 12 bins past the highest labelled line (0.45 x the sample rate at most); a line
-    beyond it and unlabelled peaks keep the bin values (``exact=False``, no uncertainty). One
-    entry per label."""
-    return fitted_peaks(
-        x, time, sample_rate, bearing, speed, count=count, f_max=f_max, kinds=kinds
-    )[0]
-
-
-def fitted_peaks(
-    x,
-    time,
-    sample_rate: float,
-    bearing: BearingParams,
-    speed,
-    *,
-    count: int = 12,
-    f_max=None,
-    kinds: Sequence[str] = ("inner",),
-    extra: Sequence[str] = (),
-):
-    """:func:`line_peaks` and the lattice fit it read (:class:`jaxrotor.lattice.LineFit`), with
-    the lines ``extra`` (labels) fitted too: ``(peaks, fit)``."""
-    from . import lattice
-
-    freqs, amps = amplitude_spectrum(x, sample_rate)
-    x, time = np.asarray(x), np.asarray(time)
-    found = label_peaks(freqs, amps, bearing, speed, count=count, f_max=f_max, kinds=kinds)
-    named = {pk.label: parse_line(pk.label) for pk in found if pk.label is not None}
-    wanted = {**named, **{label: parse_line(label) for label in extra}}
-    at = {label: float(line.frequency(bearing, speed)) for label, line in wanted.items()}
-    band = lattice.band_for(at.values(), time.size / sample_rate, sample_rate)
-    inside = [wanted[label] for label, f in at.items() if 0 < f <= band]
-    fit = lattice.fit_lattice(x, time, bearing, speed, kinds, f_max=band, extra=inside)
-    by_key = {lattice.line_key(e.line, bearing.n_balls): e for e in fit.lines if e.line is not None}
-    out, seen = [], set()
-    for peak in found:
-        if peak.label is None:
-            out.append(peak)
-            continue
-        if peak.label in seen:
-            continue
-        seen.add(peak.label)
-        e = by_key.get(lattice.line_key(named[peak.label], bearing.n_balls))
-        if e is None:
-            out.append(peak)
-            continue
-        out.append(Peak(e.frequency, e.amplitude, peak.label, True, e.uncertainty))
-    return sorted(out, key=lambda pk: -pk.amplitude), fit
 
 
 def amplitude_at(freqs, amps, frequency: float, search_bins: int = 2) -> float:

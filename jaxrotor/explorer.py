@@ -20,7 +20,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import analysis, machines, plots
+from . import analysis, lattice, machines, plots
 from .errors import MissingExtra, ParameterError
 from .params import get, leaf_paths, replace
 from .simulate import Protocol, simulate
@@ -87,7 +87,7 @@ class Explorer(_Figure):
     """Re-simulates a machine at a speed with some of its leaves set, and draws the spectrum of
     ``channel`` (default the y of the node of its defective bearing, else of its first
     unbalanced disk) with the reference bearing's lines labelled at their exact frequencies
-    (:func:`jaxrotor.analysis.line_peaks`), and that node's orbit.
+    (:func:`jaxrotor.lattice.line_peaks`), and that node's orbit.
 
     ``system``: a :class:`jaxrotor.Machine` (or the paper's parameters), or several as
     ``{layout: system}`` to switch between (default: the paper's rig with its damper under
@@ -198,7 +198,7 @@ class Explorer(_Figure):
         reference, kinds = mc.reference_bearing(m)
         peaks = []
         if reference is not None:
-            peaks = analysis.line_peaks(
+            peaks = lattice.line_peaks(
                 x, np.asarray(run.absolute_time), self.sample_rate, reference.bearing, speed,
                 count=8, kinds=kinds,
             )  # fmt: skip

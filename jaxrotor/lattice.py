@@ -36,6 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import analysis
 from . import defects as defect_kinds
 from .analysis import Line, characteristic_frequencies
 from .defects import line_grid
@@ -647,3 +648,66 @@ def resolving_record(
     period = 2 * math.pi / float(speed)
     seconds = RESOLVING_BINS / closest_pair_hz(bearing, speed, kinds)
     return float(max(min(seconds, most_periods * period), least))
+
+
+def line_peaks(
+    x,
+    time,
+    sample_rate: float,
+    bearing,
+    speed,
+    *,
+    count: int = 12,
+    f_max=None,
+    kinds: Sequence[str] = ("inner",),
+) -> list[analysis.Peak]:
+    """:func:`jaxrotor.analysis.label_peaks` of ``x``'s spectrum, with every labelled peak
+    measured at its line's exact frequency: amplitude and one-sigma uncertainty from the
+    least-squares fit of the defect's whole lattice of lines (:func:`fit_lattice`, the labelled
+    lines included), so that lines closer than the record resolves do not read each other. The fit's
+    band ends 12 bins past the highest labelled line (0.45 x the sample rate at most); a line
+    beyond it and unlabelled peaks keep the bin values (``exact=False``, no uncertainty). One
+    entry per label."""
+    return fitted_peaks(
+        x, time, sample_rate, bearing, speed, count=count, f_max=f_max, kinds=kinds
+    )[0]
+
+
+def fitted_peaks(
+    x,
+    time,
+    sample_rate: float,
+    bearing,
+    speed,
+    *,
+    count: int = 12,
+    f_max=None,
+    kinds: Sequence[str] = ("inner",),
+    extra: Sequence[str] = (),
+):
+    """:func:`line_peaks` and the lattice fit it read (:class:`LineFit`), with
+    the lines ``extra`` (labels) fitted too: ``(peaks, fit)``."""
+    freqs, amps = analysis.amplitude_spectrum(x, sample_rate)
+    x, time = np.asarray(x), np.asarray(time)
+    found = analysis.label_peaks(freqs, amps, bearing, speed, count=count, f_max=f_max, kinds=kinds)
+    named = {pk.label: analysis.parse_line(pk.label) for pk in found if pk.label is not None}
+    wanted = {**named, **{label: analysis.parse_line(label) for label in extra}}
+    at = {label: float(line.frequency(bearing, speed)) for label, line in wanted.items()}
+    band = band_for(at.values(), time.size / sample_rate, sample_rate)
+    inside = [wanted[label] for label, f in at.items() if 0 < f <= band]
+    fit = fit_lattice(x, time, bearing, speed, kinds, f_max=band, extra=inside)
+    by_key = {line_key(e.line, bearing.n_balls): e for e in fit.lines if e.line is not None}
+    out, seen = [], set()
+    for peak in found:
+        if peak.label is None:
+            out.append(peak)
+            continue
+        if peak.label in seen:
+            continue
+        seen.add(peak.label)
+        e = by_key.get(line_key(named[peak.label], bearing.n_balls))
+        if e is None:
+            out.append(peak)
+            continue
+        out.append(analysis.Peak(e.frequency, e.amplitude, peak.label, True, e.uncertainty))
+    return sorted(out, key=lambda pk: -pk.amplitude), fit

@@ -13,7 +13,7 @@ import pytest
 from _helpers import bearing_pair_forces, brentq
 
 import jaxrotor
-from jaxrotor import analysis, cli
+from jaxrotor import analysis, cli, lattice
 from jaxrotor import bearing as brg
 
 P = jaxrotor.paper_parameters()
@@ -224,7 +224,7 @@ def fault_lines(params, speed=100.0, channel="disk_y"):
     res = jaxrotor.simulate(params, speed, protocol=jaxrotor.make_protocol(speed, **SHORT))
     x, t = np.asarray(res.channels[channel]), np.asarray(res.absolute_time)
     kinds = jaxrotor.params.defect_kinds(params)
-    return res, analysis.line_peaks(x, t, res.sample_rate, params.bearing, speed, kinds=kinds)
+    return res, lattice.line_peaks(x, t, res.sample_rate, params.bearing, speed, kinds=kinds)
 
 
 def family_amplitude(x, t, params, labels, speed=100.0):

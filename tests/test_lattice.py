@@ -175,7 +175,7 @@ def test_summary_peaks_carry_their_uncertainty():
         for a, lab in zip(amps, lines, strict=True)
     )
     x = x + 1e-3 * np.random.default_rng(1).standard_normal(t.size)
-    peaks = analysis.line_peaks(x, t, fs, BEARING, speed, count=6)
+    peaks = lattice.line_peaks(x, t, fs, BEARING, speed, count=6)
     named = {p.label: p for p in peaks if p.label}
     # 2Nf_cage+f is 0.66 bin from 2f_i-2f: no peak of its own
     for lab, a in zip(lines[:3], amps[:3], strict=True):

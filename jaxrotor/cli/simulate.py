@@ -162,7 +162,7 @@ def speed_entry(speed: float) -> dict:
 
 
 def peak_rows(peaks) -> list[dict]:
-    """summary.json's rows of :func:`jaxrotor.analysis.line_peaks`' peaks: the paper's label
+    """summary.json's rows of :func:`jaxrotor.lattice.line_peaks`' peaks: the paper's label
     (2f_i+f) and the field's (2·BPFI+1×)."""
     from ..analysis import parse_line
 
@@ -233,9 +233,9 @@ def machine_channel(machine, requested: str) -> str:
 def peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
     """summary.json's ``peaks``: the labelled largest spectral lines of each channel of
     :func:`peak_channels`, each labelled line measured at its exact frequency
-    (:func:`jaxrotor.analysis.line_peaks`), named from that channel's bearing and defect kinds
+    (:func:`jaxrotor.lattice.line_peaks`), named from that channel's bearing and defect kinds
     (``bearing``: the support's name)."""
-    from .. import analysis
+    from .. import lattice
     from .. import machine as mc
 
     # by identity: a support's leaves may be arrays, which do not hash
@@ -245,7 +245,7 @@ def peak_table(machine, channels: dict, time, sample_rate: float, speed: float) 
     }
     out: dict = {}
     for channel, (support, kinds) in peak_channels(machine).items():
-        found = analysis.line_peaks(
+        found = lattice.line_peaks(
             channels[channel], time, sample_rate, support.bearing, speed, kinds=kinds
         )
         out[channel] = peak_rows(found)
@@ -468,7 +468,7 @@ def plot_run(result, machine, speed, out: Path, healthy=None) -> None:
     the first channel of :func:`peak_channels`, named from its bearing. Atomic writes."""
     import numpy as np
 
-    from .. import analysis, plots
+    from .. import analysis, lattice, plots
     from ..files import save_figure
 
     channel, (support, kinds) = next(iter(peak_channels(machine).items()))
@@ -478,7 +478,7 @@ def plot_run(result, machine, speed, out: Path, healthy=None) -> None:
     x = np.asarray(result.channels[channel])
     f, a = analysis.amplitude_spectrum(x, result.sample_rate)
     t = np.asarray(result.absolute_time)
-    peaks = analysis.line_peaks(x, t, result.sample_rate, bearing, speed, kinds=kinds)
+    peaks = lattice.line_peaks(x, t, result.sample_rate, bearing, speed, kinds=kinds)
     tag = run_tag(machine, speed)
     reference = None
     if healthy is not None:

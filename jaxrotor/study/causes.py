@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .. import analysis as A
-from .. import modal
+from .. import lattice, modal
 from ..params import paper_parameters, replace
 from ..simulate import simulate
 from .figures import BEARING, SIGMAS, Claim, Measured, apart, ratio
@@ -265,7 +265,7 @@ def _measure(job):
     p, speed, transient, record = sensitivity_run(job)
     res = simulate(p, speed, transient_seconds=transient, record_seconds=record)
     x, t = np.asarray(res.channels[CHANNEL]), np.asarray(res.absolute_time)
-    peaks, fit = A.fitted_peaks(
+    peaks, fit = lattice.fitted_peaks(
         x, t, res.sample_rate, p.bearing, speed, count=30, extra=QUOTED_LINES
     )
     fault = [Measured(pk.amplitude, pk.uncertainty or 0.0) for pk in peaks if _is_fault(pk)]

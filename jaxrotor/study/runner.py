@@ -11,7 +11,7 @@ from typing import Any, NamedTuple
 import jax
 import numpy as np
 
-from .. import analysis
+from .. import analysis, lattice
 from ..params import paper_parameters
 from ..simulate import SimulationResult, simulate
 from ..sweeps import DevicePool, parallel_map  # noqa: F401  (the study's, re-exported)
@@ -104,7 +104,7 @@ def simulate_case(case: Case, quick: bool, rule: str = "settled") -> Run:
     res = simulate(params, case.speed, **case_protocol(quick, case, rule))
     x = np.asarray(res.channels[CHANNEL])
     freqs, amps = analysis.amplitude_spectrum(x, res.sample_rate)
-    peaks, fit = analysis.fitted_peaks(
+    peaks, fit = lattice.fitted_peaks(
         x,
         np.asarray(res.absolute_time),
         res.sample_rate,
