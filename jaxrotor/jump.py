@@ -28,7 +28,6 @@ initial states at once (``jax.vmap``).
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from typing import NamedTuple
@@ -39,8 +38,7 @@ import numpy as np
 
 from . import damper as sfd_model
 from . import machine as mc
-from .components import PointMass, SqueezeFilmDamper
-from .machines import as_machine
+from .machines import as_machine, jump_rig
 from .params import DamperParams, ParameterError, paper_parameters
 
 
@@ -63,22 +61,15 @@ def issue_rig(unbalance_ratio: float = 0.4) -> JumpRig:
     return JumpRig(10.0, 2.0e6, unbalance_ratio * float(sfd.radial_clearance), 0.0, sfd)
 
 
-def rig_machine(rig: JumpRig, name: str | None = None) -> mc.Machine:
-    """The rig as a machine: a point node of mass M with the unbalance M u, which is the
-    journal of the damper, whose retainer spring is the centring spring k; gravity along -y
-    (examples/machines/jump_rig.toml is :func:`issue_rig`'s)."""
+def rig_machine(rig: JumpRig) -> mc.Machine:
+    """The rig as a machine (:func:`jaxrotor.machines.jump_rig`): a point node of mass M with
+    the unbalance M u, which is the journal of the damper, whose retainer spring is the
+    centring spring k; gravity along -y (examples/machines/jump_rig.toml is
+    :func:`issue_rig`'s)."""
     check_rig(rig)
-    damper = dataclasses.replace(rig.damper, retainer_stiffness=rig.stiffness, spring_preload=0.0)
     ratio = rig.unbalance / float(rig.damper.radial_clearance)
-    return mc.Machine(
-        masses=(PointMass(rig.mass, rig.mass * rig.unbalance, 0.0, 0),),
-        supports=(SqueezeFilmDamper(damper, 0, name="damper"),),
-        gravity_x=0.0,
-        gravity_y=-rig.gravity,
-        point_nodes=("rotor",),
-        name=name
-        or f"jump rig: {rig.mass:g} kg on the {damper.film}-film SFD, k = "
-        f"{rig.stiffness / 1e6:g} MN/m, u = {ratio:g} c_s",
+    return jump_rig(
+        ratio, mass=rig.mass, stiffness=rig.stiffness, gravity=rig.gravity, damper=rig.damper
     )
 
 

@@ -31,8 +31,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import integrate
-from . import modal as modal_module
+from . import eigen, integrate
 from .components import (
     GROUND,
     Layout,
@@ -741,7 +740,7 @@ def static_equilibrium(model: MachineModel, angle=0.0, iterations: int = 80):
 # ----------------------------------------------------------------------------- linearisation
 
 
-LinearSystem = modal_module.LinearSystem
+LinearSystem = eigen.LinearSystem
 
 
 def model_coordinate_names(machine: Machine) -> tuple[str, ...]:
@@ -755,7 +754,7 @@ def model_coordinate_names(machine: Machine) -> tuple[str, ...]:
     return tuple(names[i] for i in boundary_dofs(machine)) + tuple(planes)
 
 
-BALL_POSITIONS = modal_module.BALL_POSITIONS
+BALL_POSITIONS = 16  # cage positions over one ball pitch averaged in the bearing stiffness
 
 
 def _has_nonlinear(machine: Machine) -> bool:
@@ -801,8 +800,8 @@ def linearize(
 
     Linear parts as assembled; each ball bearing's tangent stiffness -df/dq at the static
     positions, averaged over ``ball_positions`` cage positions one ball pitch apart (the varying
-    compliance, as :func:`jaxrotor.modal.linearize`); each damper's film damping averaged over
-    velocity directions (:func:`jaxrotor.modal.film_damping`). A purely linear machine needs no
+    compliance); each damper's film damping averaged over velocity directions
+    (:func:`jaxrotor.damper.film_damping`). A purely linear machine needs no
     equilibrium (q0 = 0: its modes do not depend on it)."""
     speed = float(speed)
     if not (math.isfinite(speed) and speed >= 0):
@@ -866,12 +865,12 @@ def healthy(machine: Machine) -> Machine:
 
 
 class MachineModes(NamedTuple):
-    """The damped modes (:class:`jaxrotor.modal.Modes`) with, for each, the logarithmic
+    """The damped modes (:class:`jaxrotor.eigen.Modes`) with, for each, the logarithmic
     decrement delta = 2 pi zeta / sqrt(1 - zeta^2) [-], the whirl of the translations (summed
     over the nodes, "forward" with the shaft), and the undamped natural frequency [Hz] (the
     same machine with C = 0, the gyroscopic coupling kept; matched mode by mode)."""
 
-    modes: modal_module.Modes
+    modes: eigen.Modes
     log_decrement: np.ndarray
     whirl: tuple[str, ...]
     undamped_hz: np.ndarray
@@ -887,9 +886,9 @@ def _translation_whirl(machine: Machine, shapes) -> tuple[str, ...]:
             num += -2.0 * float((np.conj(ux) * uy).imag)
             den += float(abs(ux) ** 2 + abs(uy) ** 2)
         e = num / den if den > 0 else 0.0
-        if e > modal_module.PLANAR_ELLIPTICITY:
+        if e > eigen.PLANAR_ELLIPTICITY:
             out.append("forward")
-        elif e < -modal_module.PLANAR_ELLIPTICITY:
+        elif e < -eigen.PLANAR_ELLIPTICITY:
             out.append("backward")
         else:
             out.append("planar")
@@ -909,8 +908,8 @@ def _torsional_hz(machine: Machine) -> np.ndarray:
 def modes(lin: LinearSystem, machine: Machine) -> MachineModes:
     """Modes of :func:`linearize`'s system at its speed, with the torsional ones merged in by
     frequency when ``machine.torsion`` (whirl "torsional", dominant "torsion", no damping)."""
-    found = modal_module.modes(lin.mass, lin.total_damping, lin.stiffness, lin.coordinates)
-    undamped = modal_module.modes(lin.mass, lin.total_damping - lin.damping, lin.stiffness)
+    found = eigen.modes(lin.mass, lin.total_damping, lin.stiffness, lin.coordinates)
+    undamped = eigen.modes(lin.mass, lin.total_damping - lin.damping, lin.stiffness)
     und = undamped.frequency_hz
     matched = [und[np.argmin(np.abs(und - f))] if len(und) else np.nan for f in found.frequency_hz]
     physical = found.shapes if lin.basis is None else lin.basis @ found.shapes
@@ -921,7 +920,7 @@ def modes(lin: LinearSystem, machine: Machine) -> MachineModes:
         freq = np.concatenate([found.frequency_hz, tors])
         order = np.argsort(freq, kind="stable")
         pad = np.zeros((n, len(tors)), complex)
-        found = modal_module.Modes(
+        found = eigen.Modes(
             eigenvalues=np.concatenate([found.eigenvalues, 2j * np.pi * tors])[order],
             frequency_hz=freq[order],
             natural_frequency_hz=np.concatenate([found.natural_frequency_hz, tors])[order],

@@ -19,7 +19,7 @@ from . import machine as mc
 from .components import GROUND, BallBearing, PointMass, Spring, SqueezeFilmDamper
 from .errors import CallError, ParameterError
 from .machine import Machine
-from .params import SystemParams, all_defects, paper_parameters
+from .params import DamperParams, SystemParams, all_defects, paper_parameters
 
 PAPER_NODES = ("disk", "station_a", "station_b", "journal")
 
@@ -148,15 +148,32 @@ def _centring_preload(params: SystemParams, speed, t):
     return reaction + params.damper.journal_mass * params.rotor.gravity
 
 
-def jump_rig(unbalance_ratio: float = 0.4) -> Machine:
-    """The jump rig of docs/model.md §7: a rigid rotor of 10 kg whose centre is the journal of
-    the paper's pi-film damper (mu = 0.02 Pa s, c_s = 80 um, l = 11 mm, R = 30 mm), on a
-    centring spring of 2 MN/m, an unbalance of ``unbalance_ratio`` c_s, no gravity
-    (examples/machines/jump_rig.toml at the default; :func:`jaxrotor.jump.rig_machine` of
-    :func:`jaxrotor.jump.issue_rig`)."""
-    from . import jump
-
-    return jump.rig_machine(jump.issue_rig(unbalance_ratio))
+def jump_rig(
+    unbalance_ratio: float = 0.4,
+    *,
+    mass: float = 10.0,
+    stiffness: float = 2.0e6,
+    gravity: float = 0.0,
+    damper: DamperParams | None = None,
+) -> Machine:
+    """The jump rig of docs/model.md §7: a rigid rotor of ``mass`` [kg] whose centre is the
+    journal of a squeeze-film damper (default the paper's pi-film one: mu = 0.02 Pa s, c_s = 80
+    um, l = 11 mm, R = 30 mm), centred by its retainer spring of ``stiffness`` [N/m], an
+    unbalance of ``unbalance_ratio`` c_s, ``gravity`` [m/s^2] along -y
+    (examples/machines/jump_rig.toml at the defaults; :func:`jaxrotor.jump.rig_machine` of a
+    :class:`jaxrotor.jump.JumpRig`)."""
+    damper = damper or paper_parameters(sfd_location="B").damper
+    damper = dataclasses.replace(damper, retainer_stiffness=stiffness, spring_preload=0.0)
+    unbalance = mass * unbalance_ratio * float(damper.radial_clearance)  # kg m
+    return Machine(
+        masses=(PointMass(mass, unbalance, 0.0, 0),),
+        supports=(SqueezeFilmDamper(damper, 0, name="damper"),),
+        gravity_x=0.0,
+        gravity_y=-gravity,
+        point_nodes=("rotor",),
+        name=f"jump rig: {mass:g} kg on the {damper.film}-film SFD, k = {stiffness / 1e6:g} "
+        f"MN/m, u = {unbalance_ratio:g} c_s",
+    )
 
 
 __all__ = [

@@ -12,8 +12,8 @@ The linearisation (:func:`linearize`), docs/model.md §6:
   (EHL film and centrifugal ball load, Eqs. 5–10);
 - stiffness K = -df/dq by ``jax.jacfwd``: shaft springs, the bearings' tangent stiffness at their
   static ball loads, the retainer spring. The bearing stiffness varies as the balls pass (the
-  varying compliance); K is its mean over :data:`BALL_POSITIONS` cage positions one ball pitch
-  apart, and :attr:`LinearSystem.stiffness_range` gives the spread;
+  varying compliance); K is its mean over :data:`jaxrotor.machine.BALL_POSITIONS` cage
+  positions one ball pitch apart, and :attr:`LinearSystem.stiffness_range` gives the spread;
 - damping C = -df/dv: disk and station dampers, and the pi-film damper. At v = 0 the pi-film is
   not differentiable: the half of the film that carries pressure depends on the direction of the
   velocity, so the force is positively homogeneous in v but not linear. We use its mean over all
@@ -34,41 +34,18 @@ from typing import NamedTuple
 import numpy as np
 
 from . import analysis
+from . import machine as mc
 from . import params as params_module
-from .damper import film_damping
+from .eigen import (
+    LinearSystem,
+    Modes,
+    leading_coordinates,
+    log_decrement,
+    modes,
+    undamped_frequencies,
+)
+from .machines import as_machine
 from .params import ParameterError, SystemParams, validate
-
-BALL_POSITIONS = 16  # cage positions over one ball pitch averaged in the bearing stiffness
-# |ellipticity| below this: the mode is called "planar" (no whirl direction)
-PLANAR_ELLIPTICITY = 0.1
-
-
-class LinearSystem(NamedTuple):
-    """M q'' + (C + omega G) q' + K q = F about the static positions ``q0`` [m] at ``speed``
-    [rad/s] (:func:`jaxrotor.machine.linearize`, :func:`linearize`).
-
-    ``mass`` [kg], ``damping`` C [N s/m] alone, ``stiffness`` [N/m] (n, n), ``coordinates``
-    the names of q (:func:`jaxrotor.machine.coordinate_names`); ``gyroscopic`` G per rad/s of
-    spin (None: none), ``basis`` T with a reduction (q = T q_r, the matrices T^T A T), and
-    ``stiffness_range`` the element-wise (min, max) of K over the ball positions (the varying
-    compliance; None without a ball bearing)."""
-
-    mass: np.ndarray
-    damping: np.ndarray
-    stiffness: np.ndarray
-    q0: np.ndarray
-    speed: float
-    coordinates: tuple[str, ...]
-    gyroscopic: np.ndarray | None = None
-    basis: np.ndarray | None = None
-    stiffness_range: tuple[np.ndarray, np.ndarray] | None = None
-
-    @property
-    def total_damping(self) -> np.ndarray:
-        """C + omega G [N s/m]: the damping matrix of the motion at the linearisation speed."""
-        if self.gyroscopic is None:
-            return self.damping
-        return self.damping + self.speed * self.gyroscopic
 
 
 def healthy(params: SystemParams) -> SystemParams:
@@ -78,9 +55,6 @@ def healthy(params: SystemParams) -> SystemParams:
 
 def _machine(system):
     """The machine of a system (:func:`jaxrotor.machines.as_machine`), validated."""
-    from . import machine as mc
-    from .machines import as_machine
-
     if isinstance(system, SystemParams):
         validate(system)
     machine = as_machine(system)
@@ -88,7 +62,7 @@ def _machine(system):
     return machine
 
 
-def linearize(system, speed: float, *, ball_positions: int = BALL_POSITIONS) -> LinearSystem:
+def linearize(system, speed: float, *, ball_positions: int = mc.BALL_POSITIONS) -> LinearSystem:
     """The healthy system (a :class:`jaxrotor.Machine`, or the paper's parameters as its rig,
     :func:`jaxrotor.machines.paper`) linearised about its static equilibrium at ``speed``
     [rad/s] >= 0 (:func:`jaxrotor.machine.linearize`).
@@ -96,8 +70,6 @@ def linearize(system, speed: float, *, ball_positions: int = BALL_POSITIONS) -> 
     Speed 0 needs the dry contact law (``contact_law = "hertz"``): the EHL film has no
     entrainment at standstill. See the module docstring for what is linearised and how.
     """
-    from . import machine as mc
-
     machine = _machine(system)
     speed = float(speed)
     if not (isinstance(ball_positions, int) and ball_positions >= 1):
@@ -113,114 +85,11 @@ def linearize(system, speed: float, *, ball_positions: int = BALL_POSITIONS) -> 
 # ----------------------------------------------------------------------------- modes
 
 
-class Modes(NamedTuple):
-    """Oscillatory modes sorted by frequency, and the overdamped (real) eigenvalues.
-
-    ``eigenvalues`` lambda = -zeta omega_n + i omega_d [1/s] (the one with Im > 0 of each pair);
-    ``frequency_hz`` the damped natural frequency omega_d / 2 pi; ``natural_frequency_hz``
-    |lambda| / 2 pi; ``damping_ratio`` -Re(lambda)/|lambda|; ``whirl`` "forward" (with the
-    shaft, counter-clockwise in (x, y)), "backward" or "planar"; ``dominant`` the coordinate with
-    the largest share of kinetic energy; ``shapes`` the eigenvectors (n, m), each scaled so that
-    its largest entry is 1; ``overdamped`` the real eigenvalues [1/s]."""
-
-    eigenvalues: np.ndarray
-    frequency_hz: np.ndarray
-    natural_frequency_hz: np.ndarray
-    damping_ratio: np.ndarray
-    whirl: tuple[str, ...]
-    dominant: tuple[str, ...]
-    shapes: np.ndarray
-    overdamped: np.ndarray
-
-
-def whirl_direction(ux: complex, uy: complex) -> str:
-    """Whirl of the motion Re((ux, uy) e^{i w t}), w > 0: "forward" if counter-clockwise in (x, y)
-    (the shaft's sense), "backward" if clockwise, "planar" if nearly a straight line.
-
-    x = cos wt, y = sin wt (forward) is (ux, uy) = (1, -i): ellipticity
-    -2 Im(conj(ux) uy) / (|ux|^2 + |uy|^2) = +1."""
-    norm = abs(ux) ** 2 + abs(uy) ** 2
-    if norm == 0:
-        return "planar"
-    ellipticity = -2.0 * (np.conj(ux) * uy).imag / norm
-    if ellipticity > PLANAR_ELLIPTICITY:
-        return "forward"
-    if ellipticity < -PLANAR_ELLIPTICITY:
-        return "backward"
-    return "planar"
-
-
-def modes(mass, damping, stiffness, coordinates: Sequence[str] | None = None) -> Modes:
-    """Damped modes of M q'' + C q' + K q = 0 (any n; C may hold gyroscopic terms).
-
-    Coordinates come in (x, y) pairs of one mass each for the whirl directions; ``coordinates``
-    names them (default q0, q1, ...)."""
-    m, c, k = (np.asarray(a, dtype=float) for a in (mass, damping, stiffness))
-    n = m.shape[0]
-    names = tuple(coordinates) if coordinates is not None else tuple(f"q{i}" for i in range(n))
-    inv_m = np.linalg.inv(m)
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-inv_m @ k, -inv_m @ c]])
-    lam, vec = np.linalg.eig(a)
-    lam, vec = np.asarray(lam, complex), np.asarray(vec, complex)
-    scale = max(float(np.max(np.abs(lam))), 1.0)
-    oscillatory = np.imag(lam) > 1e-9 * scale
-    real = np.abs(np.imag(lam)) <= 1e-9 * scale
-    order = np.argsort(np.imag(lam)[oscillatory])
-    lam_o, vec_o = lam[oscillatory][order], vec[:n, oscillatory][:, order]
-    shapes = vec_o / vec_o[np.argmax(np.abs(vec_o), axis=0), np.arange(vec_o.shape[1])]
-    energy = np.diag(m)[:, None] * np.abs(shapes) ** 2
-    dominant = tuple(names[i] for i in np.argmax(energy, axis=0))
-    whirl = []
-    for j in range(shapes.shape[1]):
-        i = int(np.argmax(energy[:, j])) // 2 * 2  # the (x, y) pair of the dominant mass
-        whirl.append(whirl_direction(shapes[i, j], shapes[i + 1, j]) if i + 1 < n else "planar")
-    absl = np.abs(lam_o)
-    return Modes(
-        eigenvalues=lam_o,
-        frequency_hz=np.imag(lam_o) / (2 * np.pi),
-        natural_frequency_hz=absl / (2 * np.pi),
-        damping_ratio=-np.real(lam_o) / absl,
-        whirl=tuple(whirl),
-        dominant=dominant,
-        shapes=shapes,
-        overdamped=np.sort(np.real(lam[real])),
-    )
-
-
-def undamped_frequencies(mass, stiffness) -> np.ndarray:
-    """Undamped natural frequencies [Hz] of M q'' + K q = 0 (K symmetrised), ascending."""
-    m, k = np.asarray(mass, dtype=float), np.asarray(stiffness, dtype=float)
-    w2 = np.linalg.eigvals(np.linalg.solve(m, 0.5 * (k + k.T)))
-    return np.sort(np.sqrt(np.maximum(w2.real, 0.0))) / (2 * np.pi)
-
-
 def system_modes(system, speed: float, **kw) -> tuple[LinearSystem, Modes]:
     """:func:`linearize` of a system (a machine or the paper's parameters) then :func:`modes`
     at ``speed`` [rad/s]."""
     lin = linearize(system, speed, **kw)
     return lin, modes(lin.mass, lin.total_damping, lin.stiffness, lin.coordinates)
-
-
-def leading_coordinates(mass, shape, names, share: float = 0.9) -> str:
-    """The coordinates that lead a mode: the dominant one, or, where others carry at least
-    ``share`` of its kinetic energy, all of them with their relative phase ('station_a_x =
-    station_b_x, anti-phase'), so that a tie is not read as one coordinate."""
-    energy = np.diag(np.asarray(mass, dtype=float)) * np.abs(shape) ** 2
-    top = int(np.argmax(energy))
-    near = [i for i in np.argsort(-energy) if energy[i] >= share * energy[top]]
-    if len(near) == 1:
-        return names[top]
-    words = " = ".join(names[i] for i in near)
-    if len(near) == 2:
-        phase = abs(np.degrees(np.angle(shape[near[1]] / shape[near[0]])))
-        words += ", anti-phase" if phase > 135 else ", in phase" if phase < 45 else ""
-    return words
-
-
-def log_decrement(damping_ratio):
-    """Logarithmic decrement delta = 2 pi zeta / sqrt(1 - zeta^2) of an underdamped mode."""
-    z = np.asarray(damping_ratio, dtype=float)
-    return 2 * np.pi * z / np.sqrt(np.maximum(1 - z * z, 1e-300))
 
 
 MODE_DEFINITIONS = {
@@ -347,8 +216,6 @@ def campbell(
     :func:`excitation_lines` at the machine's reference bearing; 1x alone without a ball
     bearing) and where they cross (linear interpolation on the grid). A 1x crossing is a
     critical speed unless that mode whirls backward or is torsional (1x drives neither)."""
-    from . import machine as mc
-
     machine = _machine(system)
     grid = np.asarray(speeds, dtype=float)
     if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0):
@@ -402,8 +269,6 @@ def unbalance_response(lin: LinearSystem, system, speed: float | None = None) ->
     linearisation speed; the matrices are those of ``lin``): q(t) = Re(u e^{i w t}) for the
     force u_d w^2 e^{i a} (1, -i) on each unbalanced node, i.e. m e w^2 (cos wt, sin wt). |u|
     is the amplitude, angle(u) the phase against the force's x component."""
-    from . import machine as mc
-
     machine = _machine(system)
     w = lin.speed if speed is None else float(speed)
     lay = mc.layout(machine)
@@ -422,8 +287,6 @@ def bode(system, speeds: Sequence[float], channel: str = "disk_y") -> dict:
     """Linear unbalance response of ``channel`` (a coordinate of the system's machine) over
     ``speeds`` [rad/s]: ``{"speeds_rad_s", "amplitude_m", "phase_deg"}`` (phase against the
     unbalance force's x component, cos wt)."""
-    from . import machine as mc
-
     machine = _machine(system)
     names = mc.coordinate_names(machine)
     if channel not in names:
@@ -452,27 +315,18 @@ def closest_mode(found: Modes, frequency_hz: float) -> int:
 
 
 __all__ = [
-    "BALL_POSITIONS",
     "Campbell",
     "Crossing",
-    "LinearSystem",
-    "Modes",
     "bode",
     "campbell",
     "closest_mode",
     "crossings",
     "excitation_lines",
-    "film_damping",
     "healthy",
-    "leading_coordinates",
     "linearize",
-    "log_decrement",
-    "modes",
     "modes_table",
     "receptance",
     "synchronous_component",
     "system_modes",
     "unbalance_response",
-    "undamped_frequencies",
-    "whirl_direction",
 ]

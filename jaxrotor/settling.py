@@ -62,7 +62,7 @@ def slowest_decay_rate(system, speed: float) -> float:
 
 
 def decay_rate_of(found, speed: float) -> float:
-    """sigma_min [1/s] of computed modes (``modal.Modes``; ``speed`` [rad/s] for the message):
+    """sigma_min [1/s] of computed modes (``eigen.Modes``; ``speed`` [rad/s] for the message):
     the least of -Re(lambda) and of the overdamped rates."""
     rates = np.concatenate(
         [-np.real(np.asarray(found.eigenvalues)), -np.asarray(found.overdamped, float).ravel()]

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import cli, machines, modal
+from jaxrotor import cli, eigen, machines, modal
 from jaxrotor import damper as sfd_model
 from jaxrotor import machine as mc
 from jaxrotor.params import ParameterError
@@ -21,12 +21,12 @@ from jaxrotor.params import ParameterError
 def test_two_mass_chain_frequencies_are_analytic():
     # ground -k- m -k- m: w^2 = (3 -+ sqrt 5)/2 k/m
     m, k = 2.0, 8.0e4
-    found = modal.modes(np.eye(2) * m, np.zeros((2, 2)), [[2 * k, -k], [-k, k]])
+    found = eigen.modes(np.eye(2) * m, np.zeros((2, 2)), [[2 * k, -k], [-k, k]])
     expected = np.sqrt(np.array([(3 - math.sqrt(5)) / 2, (3 + math.sqrt(5)) / 2]) * k / m)
     assert np.allclose(found.frequency_hz * 2 * np.pi, expected, rtol=1e-10)
     assert np.allclose(found.damping_ratio, 0.0, atol=1e-12)
     assert np.allclose(
-        modal.undamped_frequencies(np.eye(2) * m, [[2 * k, -k], [-k, k]]) * 2 * np.pi, expected
+        eigen.undamped_frequencies(np.eye(2) * m, [[2 * k, -k], [-k, k]]) * 2 * np.pi, expected
     )
     # the lower mode moves both masses in phase, the outer one more (golden ratio)
     shape = found.shapes[:, 0]
@@ -35,14 +35,14 @@ def test_two_mass_chain_frequencies_are_analytic():
 
 def test_damped_oscillator_damping_ratio_and_frequency():
     m, k, c = 3.0, 1.2e5, 90.0
-    found = modal.modes(np.eye(2) * m, np.eye(2) * c, np.diag([k, 4 * k]), ("x", "y"))
+    found = eigen.modes(np.eye(2) * m, np.eye(2) * c, np.diag([k, 4 * k]), ("x", "y"))
     wn = np.sqrt(np.array([k, 4 * k]) / m)
     zeta = c / (2 * np.sqrt(np.array([k, 4 * k]) * m))
     assert np.allclose(found.damping_ratio, zeta, rtol=1e-10)
     assert np.allclose(found.frequency_hz * 2 * np.pi, wn * np.sqrt(1 - zeta**2), rtol=1e-10)
     assert found.dominant == ("x", "y") and found.whirl == ("planar", "planar")
     # overdamped: real eigenvalues -w_n (zeta -+ sqrt(zeta^2 - 1))
-    over = modal.modes([[1.0]], [[10.0]], [[1.0]])
+    over = eigen.modes([[1.0]], [[10.0]], [[1.0]])
     assert len(over.frequency_hz) == 0
     assert np.allclose(over.overdamped, sorted(-5 + np.array([1, -1]) * math.sqrt(24)))
 
@@ -51,12 +51,12 @@ def test_whirl_directions_of_a_gyroscopic_point_mass():
     # m x'' + g y' + k x = 0, m y'' - g x' + k y = 0: z = x + i y obeys m z'' - i g z' + k z = 0,
     # w = (g +- sqrt(g^2 + 4 m k)) / 2m; the positive root whirls forward (counter-clockwise)
     m, k, g = 1.5, 2.0e4, 120.0
-    found = modal.modes(np.eye(2) * m, [[0, g], [-g, 0]], np.eye(2) * k)
+    found = eigen.modes(np.eye(2) * m, [[0, g], [-g, 0]], np.eye(2) * k)
     root = math.sqrt(g**2 + 4 * m * k)
     backward, forward = (root - g) / (2 * m), (root + g) / (2 * m)
     assert np.allclose(found.frequency_hz * 2 * np.pi, [backward, forward], rtol=1e-10)
     assert found.whirl == ("backward", "forward")
-    assert modal.whirl_direction(1.0, -1j) == "forward"  # x = cos wt, y = sin wt
+    assert eigen.whirl_direction(1.0, -1j) == "forward"  # x = cos wt, y = sin wt
 
 
 def test_tangent_stiffness_is_the_finite_difference_jacobian():
@@ -106,25 +106,25 @@ def test_pi_film_damping_is_the_direction_mean_of_the_half_film():
             [[np.mean(ints.i1), np.mean(ints.i2)], [np.mean(ints.i2), np.mean(ints.i3)]]
         )
         # the journal below the centre: radial = -y, tangential = +x
-        film = np.asarray(modal.film_damping(sfd, 0.0, -eps * c))
+        film = np.asarray(sfd_model.film_damping(sfd, 0.0, -eps * c))
         assert np.allclose(film[1, 1], mean[0, 0], rtol=1e-9)
         assert np.allclose(film[0, 0], mean[1, 1], rtol=1e-9)
         assert abs(film[0, 1]) < 1e-9 * film[0, 0] and abs(mean[0, 1]) < 1e-9 * mean[0, 0]
     # the full film is linear in v: twice the pi-film's direction mean
     full = jaxrotor.replace(sfd, "film", "full")
     np.testing.assert_allclose(
-        modal.film_damping(full, 0.0, -0.5 * c),
-        2 * np.asarray(modal.film_damping(sfd, 0.0, -0.5 * c)),
+        sfd_model.film_damping(full, 0.0, -0.5 * c),
+        2 * np.asarray(sfd_model.film_damping(sfd, 0.0, -0.5 * c)),
     )
     # at the centre, C_0 in every direction
     assert np.allclose(
-        modal.film_damping(sfd, 0.0, 0.0), np.eye(2) * float(sfd_model.linear_damping(sfd))
+        sfd_model.film_damping(sfd, 0.0, 0.0), np.eye(2) * float(sfd_model.linear_damping(sfd))
     )
 
 
 def test_receptance_of_an_oscillator_is_the_closed_form():
     m, c, k = 2.0, 40.0, 5.0e4
-    lin = modal.LinearSystem(np.eye(1) * m, np.eye(1) * c, np.eye(1) * k, np.zeros(1), 0.0, ("x",))
+    lin = eigen.LinearSystem(np.eye(1) * m, np.eye(1) * c, np.eye(1) * k, np.zeros(1), 0.0, ("x",))
     for f in (5.0, 25.2, 80.0):
         w = 2 * np.pi * f
         h = modal.receptance(lin, f)[0, 0]
@@ -222,17 +222,17 @@ def test_campbell_command_writes_its_files(tmp_path, capsys):
 def test_leading_coordinates_name_a_tie_and_its_phase():
     names = ("a_x", "b_x", "c_x")
     m = np.eye(3)
-    assert modal.leading_coordinates(m, np.array([1.0, 0.1, 0.0]), names) == "a_x"
+    assert eigen.leading_coordinates(m, np.array([1.0, 0.1, 0.0]), names) == "a_x"
     assert (
-        modal.leading_coordinates(m, np.array([1.0, -1.0, 0.0]), names) == "a_x = b_x, anti-phase"
+        eigen.leading_coordinates(m, np.array([1.0, -1.0, 0.0]), names) == "a_x = b_x, anti-phase"
     )
-    assert modal.leading_coordinates(m, np.array([1.0, 0.99, 0.0]), names) == "a_x = b_x, in phase"
+    assert eigen.leading_coordinates(m, np.array([1.0, 0.99, 0.0]), names) == "a_x = b_x, in phase"
     # kinetic energy, not displacement: a heavier mass leads at a smaller amplitude
     assert (
-        modal.leading_coordinates(np.diag([1.0, 4.0, 1.0]), np.array([1.0, 0.7, 0]), names) == "b_x"
+        eigen.leading_coordinates(np.diag([1.0, 4.0, 1.0]), np.array([1.0, 0.7, 0]), names) == "b_x"
     )
     z = 0.1
-    assert modal.log_decrement(z) == pytest.approx(2 * np.pi * z / np.sqrt(1 - z * z), rel=1e-15)
+    assert eigen.log_decrement(z) == pytest.approx(2 * np.pi * z / np.sqrt(1 - z * z), rel=1e-15)
 
 
 def test_bode_phase_is_ross_lag_of_a_damped_oscillator():

@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .. import analysis as A
-from .. import lattice, modal
+from .. import eigen, lattice, modal
 from ..params import paper_parameters, replace
 from ..simulate import simulate
 from .figures import BEARING, SIGMAS, Claim, Measured, apart, ratio
@@ -28,7 +28,7 @@ STUDY_SPEEDS = (50.0, 100.0, 150.0, 200.0, 250.0)  # [rad/s] the speeds the pape
 SOURCE = "station_b_y"  # the defect's force enters at bearing B's station, mostly vertically
 
 
-def system(location: str, speed: float) -> tuple[modal.LinearSystem, modal.Modes]:
+def system(location: str, speed: float) -> tuple[eigen.LinearSystem, eigen.Modes]:
     """The study's machine (default parameters, ``location`` damper) linearised at ``speed``."""
     return layout_system(location, speed)
 
