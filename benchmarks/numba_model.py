@@ -15,8 +15,7 @@ import math
 import numba as nb  # pyright: ignore[reportMissingImports]  (the bench extra)
 import numpy as np
 
-from jaxrotor.contact import GUESS_XI
-from jaxrotor.params import EHL_TABLES
+from jaxrotor.contact import EHL_TABLES, GUESS_XI
 
 P = 0.067
 
@@ -24,13 +23,15 @@ P = 0.067
 def constants(p, speed: float) -> np.ndarray:
     """Flatten the paper's parameters ``p`` at ``speed`` [rad/s] into the float vector this
     module reads: the contact law and the defect's constants as jaxrotor builds them
-    (jaxrotor.bearing.contact_law, defect_geometry), the masses and gravity of Eq. 18."""
+    (jaxrotor.bearing.contact_law, jaxrotor.defects.defect_geometry), the masses and gravity
+    of Eq. 18."""
     from jaxrotor import bearing as brg
+    from jaxrotor import defects
 
     b, d, r, s = p.bearing, p.defect, p.rotor, p.damper
     if p.extra_defects or d.kind != "inner" or d.bearing != "B":
         raise ValueError("the numba loop models one inner-race defect on bearing B")
-    law, geom = brg.contact_law(b, speed), brg.defect_geometry(b, d)
+    law, geom = brg.contact_law(b, speed), defects.defect_geometry(b, d)
     loc = {"none": 0, "A": 1, "B": 2}[s.location]
     n = b.n_balls
     phase = 2 * np.pi * np.arange(n) / n
@@ -41,8 +42,8 @@ def constants(p, speed: float) -> np.ndarray:
     inv_m[: 2 * len(masses)] = np.repeat(1.0 / np.asarray(masses, float), 2)
     load[1 : 2 * len(masses) : 2] = -np.asarray(masses, float) * float(r.gravity)
     mass_eccentricity = float(r.disk_mass * r.unbalance_eccentricity)
-    from jaxrotor.bearing import cage_speed_ratio
     from jaxrotor.damper import force_coefficient
+    from jaxrotor.raceways import cage_speed_ratio
 
     head = [
         float(speed),

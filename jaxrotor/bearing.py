@@ -10,7 +10,8 @@ Pieces, in the order the force is built:
    delta, dry Hertz or Hertz with both EHL films in series, its tangent stiffness exactly Eq. 9
    (built here; solved and differentiated in :mod:`jaxrotor.contact`);
 5. the defects: on the inner race, turning with the shaft (the paper's; rectangular, Eq. 17, or
-   a smooth geometric profile), on the outer race, or on a ball;
+   a smooth geometric profile), on the outer race, or on a ball (:mod:`jaxrotor.defects`, each
+   kind's window and drop; the raceways' radii in :mod:`jaxrotor.raceways`);
 6. the bearing force as a sum over balls (Eq. 11 as corrected), and per-ball loads.
 
 All lengths in m, forces in N, angles in rad, speeds in rad/s.
@@ -18,35 +19,17 @@ All lengths in m, forces in N, angles in rad, speeds in rad/s.
 
 from __future__ import annotations
 
-import dataclasses
-import functools
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax.typing import ArrayLike
 
-from . import defects as defect_kinds
 from .contact import FILM_LOAD_EXPONENT, ContactLaw, ball_load, make_contact_law
-from .params import BearingParams, DefectParams
+from .params import BearingParams
+from .raceways import cage_speed_ratio, inner_raceway_radius, outer_raceway_radius
 
 # ----------------------------------------------------------------------------- 1. kinematics
-
-
-def inner_raceway_radius(b: BearingParams):
-    """Inner raceway (groove bottom) radius r = (d_m - D_b)/2 [m] (docs/model.md on Eq. 16)."""
-    return 0.5 * (b.pitch_diameter - b.ball_diameter)
-
-
-def outer_raceway_radius(b: BearingParams):
-    """Outer raceway (groove bottom) radius R = (d_m + D_b)/2 [m] (docs/model.md on Eq. 16)."""
-    return 0.5 * (b.pitch_diameter + b.ball_diameter)
-
-
-def cage_speed_ratio(b: BearingParams):
-    """omega_cage / omega_shaft = r/(R + r) = (1 - D_b/d_m)/2, outer race not rotating (Eq. 16)."""
-    return 0.5 * (1.0 - b.ball_diameter / b.pitch_diameter)
 
 
 class CharacteristicFrequencies(NamedTuple):
@@ -264,131 +247,6 @@ def contact_law(b: BearingParams, shaft_speed) -> ContactLaw:
     )
 
 
-# ----------------------------------------------------------------------------- 5. defects
-
-
-def spin_ratio(b: BearingParams):
-    """Ball spin relative to the cage over the shaft speed, BSF/f = d_m/(2 D_b) (1 - gamma^2)
-    [-]: the angle a spot on a ball turns per radian of the shaft."""
-    gamma = b.ball_diameter / b.pitch_diameter
-    return 0.5 * b.pitch_diameter / b.ball_diameter * (1.0 - gamma**2)
-
-
-def defect_drop(b: BearingParams, kind: str, half_chord, contact: str = "inner"):
-    """Extra radial freedom [m] of a ball over a defect whose edges are ``half_chord`` [m] from
-    its centre line (L/2 for the paper's rectangular window), uncapped (docs/model.md §9): the
-    kind's (:mod:`jaxrotor.defects`).
-
-    - inner race (the paper's Eq. 13 as corrected): the ball sinks between the edges,
-      r_b - sqrt(r_b^2 - e^2); the raceway's own curvature is left out, as in the paper;
-    - outer race: ball and concave raceway, both circles exactly: the ball sinks
-      r_b - sqrt(r_b^2 - e^2) - (R - sqrt(R^2 - e^2)) (the concave race gives some of it back);
-    - ball (a pit on the ball, at the ``contact`` 'inner' or 'outer' race): the race enters the
-      pit, r_b - sqrt(r_b^2 - e^2) + (r - sqrt(r^2 - e^2)) on the convex inner race, the outer
-      race's expression on the concave one.
-    All are L^2/(8 R_x) to first order, R_x the contact's rolling radius, except the paper's.
-    """
-    return defect_kinds.kind(kind).drop(b, half_chord, contact)
-
-
-def defect_max_depth(b: BearingParams, d: DefectParams):
-    """The largest extra radial freedom c_d [m] a defect of width L gives (rectangular window),
-    capped by the spall depth: Eq. 13 as corrected for the inner race, r_b - sqrt(r_b^2 - L^2/4);
-    see :func:`defect_drop` (a ball's pit: at its deeper, inner-race contact)."""
-    return jnp.minimum(defect_drop(b, d.kind, 0.5 * d.width), d.depth)
-
-
-def defect_half_angle(b: BearingParams, d: DefectParams):
-    """Half the defect's angular width, arcsin(L/(2 rho)) [rad], rho the radius it lies on (the
-    inner raceway: Eq. 15 is this half-width, docs/model.md; the outer raceway; the ball)."""
-    return jnp.arcsin(0.5 * d.width / defect_kinds.kind(d.kind).window_radius(b))
-
-
-@functools.partial(
-    jax.tree_util.register_dataclass,
-    data_fields=[
-        "half_width",
-        "window_radius",
-        "depth_cap",
-        "initial_cos",
-        "initial_sin",
-        "turn_ratio",
-        "drop_inner",
-        "drop_outer",
-    ],
-    meta_fields=["profile", "kind", "bearing", "ball"],
-)
-@dataclasses.dataclass(frozen=True)
-class DefectGeometry:
-    """Derived constants of one defect (computed once per run from Bearing/DefectParams)."""
-
-    half_width: ArrayLike  # L/2 [m]
-    window_radius: ArrayLike  # radius the chord is measured on [m] (the kind's window_radius)
-    depth_cap: ArrayLike  # spall depth [m]
-    initial_cos: ArrayLike  # cos, sin of the defect's angle at phi = 0
-    initial_sin: ArrayLike
-    turn_ratio: ArrayLike  # its angle per radian of shaft: 1 inner, 0 outer, BSF/f ball
-    drop_inner: ArrayLike  # rectangular drop [m] at full width: a race defect's, or a ball's pit
-    drop_outer: ArrayLike  # meeting the inner race; a ball's pit meeting the outer race [m]
-    profile: str
-    kind: str
-    bearing: str
-    ball: int
-
-
-def defect_geometry(b: BearingParams, d: DefectParams) -> DefectGeometry:
-    """The per-run constants of defect ``d`` on bearing ``b``."""
-    kind = defect_kinds.kind(d.kind)
-    hw = 0.5 * d.width
-    return DefectGeometry(
-        half_width=hw,
-        window_radius=kind.window_radius(b),
-        depth_cap=d.depth,
-        initial_cos=jnp.cos(d.initial_angle),
-        initial_sin=jnp.sin(d.initial_angle),
-        turn_ratio=kind.turn_ratio(b),
-        drop_inner=jnp.minimum(defect_drop(b, d.kind, hw, "inner"), d.depth),
-        drop_outer=jnp.minimum(defect_drop(b, d.kind, hw, "outer"), d.depth),
-        profile=d.profile,
-        kind=d.kind,
-        bearing=d.bearing,
-        ball=d.ball,
-    )
-
-
-def _smooth_drop(b: BearingParams, geom: DefectGeometry, edge, contact: str):
-    return jnp.minimum(defect_drop(b, geom.kind, edge, contact), geom.depth_cap)
-
-
-def defect_depth_under_balls(b: BearingParams, geom: DefectGeometry, cos_rel, sin_rel):
-    """Extra clearance [m] given cos/sin of the angle from the defect's centre to each ball
-    (race defects), or of the spot's spin angle from the outward radial direction (a ball's).
-
-    A race defect is under a ball when the ball is on its side (cos > 0) and the chord distance
-    s = rho |sin(rel)| from the defect centre is below L/2 — the window of Eq. 15 without
-    ``mod``. A ball's pit meets the outer race when it faces out (cos > 0) and the inner race when
-    it faces in, each within |s| < L/2, s = r_b sin(psi): twice per spin revolution.
-
-    ``rectangular`` (paper, Eq. 17): the full drop inside the window, 0 outside.
-    ``smooth``: the contact follows the defect's edges: the drop of :func:`defect_drop` for the
-    nearer edge at L/2 - |s|, continuous, the full drop at the centre.
-    """
-    both = defect_kinds.kind(geom.kind).meets_both_races  # a ball's pit; else a race defect
-    chord = geom.window_radius * jnp.abs(sin_rel)
-    inside = chord < geom.half_width
-    facing_out = cos_rel > 0.0
-    if not both:
-        inside = inside & facing_out
-    if geom.profile == "rectangular":
-        drop_in, drop_out = geom.drop_inner, geom.drop_outer
-    else:
-        edge = jnp.where(inside, geom.half_width - chord, 0.0)
-        drop_in = _smooth_drop(b, geom, edge, "inner")
-        drop_out = _smooth_drop(b, geom, edge, "outer") if both else drop_in
-    drop = jnp.where(facing_out, drop_out, drop_in) if both else drop_in
-    return jnp.where(inside, drop, 0.0)
-
-
 # ----------------------------------------------------------------------------- 6. bearing force
 
 
@@ -420,7 +278,7 @@ def turning_angles(b: BearingParams, defects, shaft_angle):
     angle phi, the cage angle theta_0 + (omega_c/omega) phi (Eq. 16), and the turned angle
     (BSF/f) phi of each of the k ball defects (in the order of ``defects``)."""
     cage = b.initial_cage_angle + cage_speed_ratio(b) * shaft_angle
-    turned = [g.turn_ratio * shaft_angle for g in defects if defect_kinds.kind(g.kind).own_angle]
+    turned = [g.turn_ratio * shaft_angle for g in defects if g.model.own_angle]
     return jnp.stack([jnp.asarray(a, dtype=float) for a in (shaft_angle, cage, *turned)])
 
 
@@ -428,7 +286,7 @@ def kinematics_from_trig(b: BearingParams, defects, cos, sin) -> BearingKinemati
     """:func:`kinematics` from the cos and sin of :func:`turning_angles` (no trig here)."""
     angles, own = [], 2  # the kinds with an angle of their own follow the shaft and the cage
     for g in defects:
-        kind = defect_kinds.kind(g.kind)
+        kind = g.model
         turned = (cos[own], sin[own]) if kind.own_angle else (None, None)
         angles.append(kind.angle(g.initial_cos, g.initial_sin, cos[0], sin[0], *turned))
         own += kind.own_angle
@@ -442,7 +300,7 @@ def kinematics(b: BearingParams, defects, shaft_angle) -> BearingKinematics:
     sits at theta_0 + (omega_c/omega) phi + 2 pi (j-1)/N (Eq. 14 as corrected), an inner-race
     defect's centre at theta_d0 + phi (Eq. 17 as corrected; by angle addition, no trig), an
     outer-race defect stays where it is, a ball's pit spins at BSF relative to the cage.
-    ``defects``: a tuple of :class:`DefectGeometry`. One vector cos and sin of
+    ``defects``: a tuple of :class:`jaxrotor.defects.DefectGeometry`. One vector cos and sin of
     :func:`turning_angles`, then :func:`kinematics_from_trig`.
     """
     angles = turning_angles(b, defects, shaft_angle)
@@ -456,8 +314,7 @@ def defect_depths(b: BearingParams, defects, kin: BearingKinematics, station: st
     for g, (cd, sd) in zip(defects, kin.defects, strict=True):
         if g.bearing != station:
             continue
-        kind = defect_kinds.kind(g.kind)
-        total = total + kind.depths(b, g, cd, sd, cos_j, sin_j)
+        total = total + g.model.depths(b, g, cd, sd, cos_j, sin_j)
     return total
 
 

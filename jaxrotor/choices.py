@@ -5,9 +5,12 @@ The library validates against these tables and the command line offers them, so 
 added here once."""
 
 CONTACT_LAWS = ("hertz", "ehl")  # bearing.contact_law: dry Hertz, or Hertz with the EHL film
-EHL_TABLE_NAMES = ("coarse", "fine")  # bearing.ehl_table (jaxrotor.params.EHL_TABLES)
+EHL_TABLE_NAMES = ("coarse", "fine")  # bearing.ehl_table (jaxrotor.contact.EHL_TABLES)
 DEFECT_PROFILES = ("rectangular", "smooth")  # defect.profile
 DEFECT_KINDS = ("inner", "outer", "ball")  # defect.kind
+# a defect's angle at phi = 0 [rad] when none is given (each kind's, jaxrotor.defects): the outer
+# race's straight down, under gravity's load
+DEFECT_INITIAL_ANGLES = {"inner": 0.0, "outer": -0.5 * 3.141592653589793, "ball": 0.0}
 BEARINGS = ("A", "B")  # defect.bearing
 FILM_MODELS = ("pi", "full")  # damper.film
 SFD_LOCATIONS = ("none", "A", "B")  # damper.location

@@ -31,6 +31,7 @@ import numpy as np
 
 from . import bearing as brg
 from . import damper as sfd_model
+from . import defects, raceways
 from .contact import ball_load, stack_laws
 from .params import BearingParams, DamperParams, ParameterError, _leaf, _pytree, _static
 from .shaft import disk_matrices
@@ -397,7 +398,7 @@ class BallBearing(Support):
         """The shaft angle [rad] over which the cage moves one ball pitch: 2 pi / (N
         omega_cage / omega)."""
         b = self.bearing
-        return 2 * np.pi / b.n_balls / float(brg.cage_speed_ratio(b))
+        return 2 * np.pi / b.n_balls / float(raceways.cage_speed_ratio(b))
 
     def healthy(self):
         """This bearing with every defect's width 0."""
@@ -484,10 +485,10 @@ class BallBearing(Support):
         return []
 
     def geometry(self):
-        """The per-run defect constants (:func:`jaxrotor.bearing.defect_geometry`), each marked
+        """The per-run defect constants (:func:`jaxrotor.defects.defect_geometry`), each marked
         as this bearing's."""
         own = tuple(dataclasses.replace(d, bearing="B") for d in self.defects)
-        return tuple(brg.defect_geometry(self.bearing, d) for d in own)
+        return tuple(defects.defect_geometry(self.bearing, d) for d in own)
 
     def relative(self, layout: Layout, q):
         """Inner race minus outer race [m], (2,) (Eq. 12)."""

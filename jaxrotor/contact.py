@@ -15,7 +15,7 @@ This module inverts that law, at every ball and RK4 stage:
 - dry law (C_i = C_o = 0): 4 Newton steps with square roots only;
 - EHL law: ln Q read from a per-run table against xi = asinh(delta / (C_i + C_o)) by quintic
   Hermite interpolation, then 0 or 1 Halley steps (the table choice ``bearing.ehl_table``,
-  :data:`jaxrotor.params.EHL_TABLES`);
+  :data:`EHL_TABLES`);
 - derivatives by the implicit function theorem (``jax.custom_jvp``): the solver's iterations are
   never differentiated, and dQ/d delta is exactly Eq. 9.
 
@@ -31,7 +31,27 @@ import jax
 import jax.numpy as jnp
 from jax.custom_derivatives import SymbolicZero
 
-from .params import EHL_TABLES
+from .choices import EHL_TABLE_NAMES
+
+
+class EhlTable(NamedTuple):
+    """How the EHL load-approach law is inverted (:mod:`jaxrotor.contact`): ``nodes`` of the
+    per-run table of ln Q, then ``halley_steps`` Halley steps."""
+
+    nodes: int
+    halley_steps: int
+
+
+# bearing.ehl_table -> its inversion. 'fine' (the default; 393 KB, built in ~25 ms per run): the
+# quintic Hermite read alone is within ~3e-14, no iteration, the fastest when trajectories run one
+# per kernel (a CPU). 'coarse' (16 KB): within ~1e-7, then one Halley step (cubic convergence)
+# reaches rounding; it stays in cache when vmap interleaves many trajectories, each with its own
+# table (wide batches on a GPU). Both within 1e-12 of the exact law (tests/test_contact.py).
+EHL_TABLES: dict[str, EhlTable] = {
+    "coarse": EhlTable(nodes=1024, halley_steps=1),
+    "fine": EhlTable(nodes=16384, halley_steps=0),
+}
+assert tuple(EHL_TABLES) == EHL_TABLE_NAMES  # the command's choices (jaxrotor.choices)
 
 FILM_LOAD_EXPONENT = 0.067  # h ∝ Q^-0.067 (Hamrock–Dowson, paper Eq. 6)
 
@@ -65,7 +85,7 @@ def make_contact_law(
 ) -> ContactLaw:
     """The law from its constants: Hertz constants K_i, K_o [N/m^1.5], centrifugal load F_c [N],
     film coefficients C_i, C_o [m N^p] (zero for the dry law). ``table`` names the EHL inverse
-    table of :data:`jaxrotor.params.EHL_TABLES` ('fine' or 'coarse'; None for the dry law)."""
+    table of :data:`EHL_TABLES` ('fine' or 'coarse'; None for the dry law)."""
     a_i = inner_stiffness ** (-2.0 / 3.0)
     a_o = outer_stiffness ** (-2.0 / 3.0)
     law = ContactLaw(
@@ -225,7 +245,7 @@ def _film_residual(w, approach, law: ContactLaw):
 # theorem), and a quintic Hermite interpolant between nodes reads ln Q (tested against an
 # independent solve). Beyond the table (loads below ~1e-40 N or above ~1e5 N) the value is
 # extrapolated linearly; ``iterations`` Halley steps polish it to float64 precision anywhere.
-# The table sizes and their Halley steps: jaxrotor.params.EHL_TABLES.
+# The table sizes and their Halley steps: EHL_TABLES.
 GUESS_XI = (-10.0, 11.0)
 _HALLEY_STEPS = {t.nodes: t.halley_steps for t in EHL_TABLES.values()}  # by table size
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, TypeVar
 
 import jax
 import numpy as np
@@ -37,6 +37,7 @@ from jax.core import Tracer
 from .choices import (
     BEARINGS,
     CONTACT_LAWS,
+    DEFECT_INITIAL_ANGLES,
     DEFECT_KINDS,
     DEFECT_PROFILES,
     EHL_TABLE_NAMES,
@@ -46,26 +47,6 @@ from .choices import (
 from .errors import ParameterError
 
 T = TypeVar("T")
-
-
-class EhlTable(NamedTuple):
-    """How the EHL load-approach law is inverted (:mod:`jaxrotor.contact`): ``nodes`` of the
-    per-run table of ln Q, then ``halley_steps`` Halley steps."""
-
-    nodes: int
-    halley_steps: int
-
-
-# bearing.ehl_table -> its inversion. 'fine' (the default; 393 KB, built in ~25 ms per run): the
-# quintic Hermite read alone is within ~3e-14, no iteration, the fastest when trajectories run one
-# per kernel (a CPU). 'coarse' (16 KB): within ~1e-7, then one Halley step (cubic convergence)
-# reaches rounding; it stays in cache when vmap interleaves many trajectories, each with its own
-# table (wide batches on a GPU). Both within 1e-12 of the exact law (tests/test_contact.py).
-EHL_TABLES: dict[str, EhlTable] = {
-    "coarse": EhlTable(nodes=1024, halley_steps=1),
-    "fine": EhlTable(nodes=16384, halley_steps=0),
-}
-assert tuple(EHL_TABLES) == EHL_TABLE_NAMES  # the command's choices (jaxrotor.choices)
 
 
 def _leaf(unit: str, doc: str, source: str = "paper", **kw):
@@ -237,12 +218,10 @@ def defect_kinds(params: SystemParams) -> tuple[str, ...]:
 
 
 def _default_initial_angle(kind: str) -> float:
-    """A defect's angle at phi = 0 [rad] when none is given: its kind's (the outer race's at
-    the bottom of the load zone; 0 for an unknown kind, which validation names)."""
-    from . import defects
-
-    known = defects.KINDS.get(kind)
-    return known.default_initial_angle if known is not None else 0.0
+    """A defect's angle at phi = 0 [rad] when none is given: its kind's
+    (:data:`jaxrotor.choices.DEFECT_INITIAL_ANGLES`: the outer race's at the bottom of the load
+    zone; 0 for an unknown kind, which validation names)."""
+    return DEFECT_INITIAL_ANGLES.get(kind, 0.0)
 
 
 def paper_parameters(
@@ -570,8 +549,8 @@ def validate(params: SystemParams) -> SystemParams:
             )
     if b.contact_law not in CONTACT_LAWS:
         raise ParameterError(f"bearing.contact_law = {b.contact_law!r}; allowed: {CONTACT_LAWS}")
-    if b.ehl_table not in EHL_TABLES:
-        raise ParameterError(f"bearing.ehl_table = {b.ehl_table!r}; allowed: {tuple(EHL_TABLES)}")
+    if b.ehl_table not in EHL_TABLE_NAMES:
+        raise ParameterError(f"bearing.ehl_table = {b.ehl_table!r}; allowed: {EHL_TABLE_NAMES}")
     for i, d in enumerate(all_defects(params)):
         _validate_defect("defect" if i == 0 else f"extra_defects.{i - 1}", d, b)
     if params.damper.film not in FILM_MODELS:

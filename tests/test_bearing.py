@@ -10,6 +10,7 @@ from scipy import special
 
 import jaxrotor
 from jaxrotor import bearing as brg
+from jaxrotor import defects, raceways
 
 P = jaxrotor.paper_parameters()
 B = P.bearing
@@ -38,8 +39,8 @@ def test_characteristic_frequencies_closed_forms():
 
 def test_entrainment_speed_is_pure_rolling():
     omega = 123.0
-    wc = brg.cage_speed_ratio(B) * omega
-    r, R = brg.inner_raceway_radius(B), brg.outer_raceway_radius(B)
+    wc = raceways.cage_speed_ratio(B) * omega
+    r, R = raceways.inner_raceway_radius(B), raceways.outer_raceway_radius(B)
     u = brg.entrainment_speed(B, omega)
     assert np.isclose(u, (omega - wc) * r, rtol=1e-13, atol=0) and np.isclose(
         u, wc * R, rtol=1e-13, atol=0
@@ -175,7 +176,7 @@ def test_centrifugal_load():
 
 def test_pair_forces_equal_two_single_bearing_forces():
     law = brg.contact_law(B, 150.0)
-    geom = (brg.defect_geometry(B, P.defect),)
+    geom = (defects.defect_geometry(B, P.defect),)
 
     @jax.jit  # one program per shaft angle's forces, not one per operation
     def forces(angle, ra, rb):
@@ -233,10 +234,12 @@ def test_stribeck_load_distribution():
 def test_defect_depth_and_width():
     d = with_(P.defect, width=1e-3)
     rb = B.ball_diameter / 2
-    assert np.isclose(brg.defect_max_depth(B, d), rb - np.sqrt(rb**2 - 0.25e-6), rtol=1e-12, atol=0)
-    assert np.isclose(brg.defect_max_depth(B, with_(d, depth=1e-6)), 1e-6, rtol=1e-12, atol=0)
+    assert np.isclose(
+        defects.defect_max_depth(B, d), rb - np.sqrt(rb**2 - 0.25e-6), rtol=1e-12, atol=0
+    )
+    assert np.isclose(defects.defect_max_depth(B, with_(d, depth=1e-6)), 1e-6, rtol=1e-12, atol=0)
     r = (B.pitch_diameter - B.ball_diameter) / 2
-    assert np.isclose(brg.defect_half_angle(B, d), np.arcsin(0.5e-3 / r), rtol=1e-12, atol=0)
+    assert np.isclose(defects.defect_half_angle(B, d), np.arcsin(0.5e-3 / r), rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("profile", ["rectangular", "smooth"])
@@ -245,9 +248,9 @@ def test_defect_turns_with_the_shaft(profile):
     half-width of Eq. 15 of 0 (numpy mod here; the library uses a dot product)."""
     omega = 100.0
     d = with_(P.defect, width=2e-3, initial_angle=0.3, profile=profile)
-    geom = brg.defect_geometry(B, d)
-    half = float(brg.defect_half_angle(B, d))
-    wc = float(brg.cage_speed_ratio(B)) * omega
+    geom = defects.defect_geometry(B, d)
+    half = float(defects.defect_half_angle(B, d))
+    wc = float(raceways.cage_speed_ratio(B)) * omega
     ts = np.linspace(0, 0.2, 601)
     hits = 0
     for t in ts:
@@ -255,7 +258,7 @@ def test_defect_turns_with_the_shaft(profile):
         cj, sj = brg.ball_directions(B, kin.cage_cos, kin.cage_sin)
         ((dc, ds),) = kin.defects
         depth = np.asarray(
-            brg.defect_depth_under_balls(B, geom, cj * dc + sj * ds, sj * dc - cj * ds)
+            defects.defect_depth_under_balls(B, geom, cj * dc + sj * ds, sj * dc - cj * ds)
         )
         theta = B.initial_cage_angle + wc * t + 2 * np.pi * np.arange(B.n_balls) / B.n_balls
         rel = np.mod(theta - (0.3 + omega * t) + np.pi, 2 * np.pi) - np.pi
@@ -267,11 +270,11 @@ def test_defect_turns_with_the_shaft(profile):
 
 def test_smooth_profile_is_continuous_and_matches_at_the_centre():
     d = with_(P.defect, width=1.5e-3, profile="smooth")
-    geom = brg.defect_geometry(B, d)
-    r = float(brg.inner_raceway_radius(B))
+    geom = defects.defect_geometry(B, d)
+    r = float(raceways.inner_raceway_radius(B))
     ang = np.linspace(-0.05, 0.05, 20001)
-    depth = np.asarray(brg.defect_depth_under_balls(B, geom, np.cos(ang), np.sin(ang)))
-    assert np.isclose(depth.max(), brg.defect_max_depth(B, d), rtol=1e-6, atol=0)
+    depth = np.asarray(defects.defect_depth_under_balls(B, geom, np.cos(ang), np.sin(ang)))
+    assert np.isclose(depth.max(), defects.defect_max_depth(B, d), rtol=1e-6, atol=0)
     assert np.max(np.abs(np.diff(depth))) < 1e-3 * depth.max()  # no jump
     s = r * np.abs(np.sin(ang))
     rb = B.ball_diameter / 2
@@ -284,7 +287,7 @@ def test_smooth_profile_is_continuous_and_matches_at_the_centre():
 
 def force_history(b, defect, omega, dx, dy, ts):
     law = brg.contact_law(b, omega)
-    geom = () if defect is None else (brg.defect_geometry(b, defect),)
+    geom = () if defect is None else (defects.defect_geometry(b, defect),)
 
     def f(t):
         kin = brg.kinematics(b, geom, omega * t)

@@ -13,13 +13,13 @@ import pytest
 from _helpers import bearing_pair_forces, brentq
 
 import jaxrotor
-from jaxrotor import analysis, cli, lattice
+from jaxrotor import analysis, cli, defects, lattice, raceways
 from jaxrotor import bearing as brg
 
 P = jaxrotor.paper_parameters()
 B = P.bearing
 RB = B.ball_diameter / 2
-R_IN, R_OUT = float(brg.inner_raceway_radius(B)), float(brg.outer_raceway_radius(B))
+R_IN, R_OUT = float(raceways.inner_raceway_radius(B)), float(raceways.outer_raceway_radius(B))
 
 
 def defect(kind, width=1e-3, **kw):
@@ -62,10 +62,10 @@ def circle_on_edges(radius, gap_half, concave_radius=None, convex_radius=None):
 def test_outer_race_drop_is_a_ball_in_a_slotted_concave_race():
     for width in (0.3e-3, 1e-3, 2e-3):
         want = circle_on_edges(RB, width / 2, concave_radius=R_OUT)
-        got = float(brg.defect_max_depth(B, defect("outer", width)))
+        got = float(defects.defect_max_depth(B, defect("outer", width)))
         assert abs(got / want - 1) < 1e-6, (width, got, want)
         # smaller than the same slot on the inner race (the concave race gives some back)
-        assert got < float(brg.defect_max_depth(B, defect("inner", width)))
+        assert got < float(defects.defect_max_depth(B, defect("inner", width)))
 
 
 def test_ball_pit_drops_are_the_races_entering_the_pit():
@@ -73,7 +73,7 @@ def test_ball_pit_drops_are_the_races_entering_the_pit():
     both circles, the concave outer raceway by the ball's minus the race's; checked by the same
     brute force with the ball as the slotted body (its surface convex, radius r_b)."""
     width = 1.2e-3
-    geom = brg.defect_geometry(B, defect("ball", width))
+    geom = defects.defect_geometry(B, defect("ball", width))
     # the race circle moving onto a slotted convex ball: the inner race is a convex circle
     inner = circle_on_edges(R_IN, width / 2, convex_radius=RB)
     np.testing.assert_allclose(float(np.asarray(geom.drop_inner)), inner, rtol=1e-6)
@@ -100,7 +100,7 @@ def test_ball_pit_drops_are_the_races_entering_the_pit():
 
 
 def depth_history(d, omega, ts):
-    geom = brg.defect_geometry(B, d)
+    geom = defects.defect_geometry(B, d)
 
     def depth(t):
         kin = brg.kinematics(B, (geom,), omega * t)
@@ -126,10 +126,10 @@ def test_outer_race_defect_is_passed_at_bpfo_and_stays_in_the_housing():
     # each ball passes at the cage frequency, always at the same place (-pi/2 in the housing)
     for j in range(B.n_balls):
         assert abs(entries(depth[:, j] > 0) - fr.cage * seconds) <= 1
-    cage = B.initial_cage_angle + float(brg.cage_speed_ratio(B)) * omega * ts
+    cage = B.initial_cage_angle + float(raceways.cage_speed_ratio(B)) * omega * ts
     theta = cage[:, None] + 2 * np.pi * np.arange(B.n_balls) / B.n_balls
     where = np.angle(np.exp(1j * theta[depth > 0]))
-    half = float(brg.defect_half_angle(B, defect("outer", 2e-3)))
+    half = float(defects.defect_half_angle(B, defect("outer", 2e-3)))
     assert np.all(np.abs(where + np.pi / 2) < half + 1e-9)
 
 
@@ -140,7 +140,7 @@ def test_ball_defect_strikes_both_races_twice_per_spin_and_turns_with_the_cage()
     depth = depth_history(d, omega, ts)
     assert np.all(depth[:, [j for j in range(B.n_balls) if j != 3]] == 0)  # only ball 3
     hit = depth[:, 3]
-    geom = brg.defect_geometry(B, d)
+    geom = defects.defect_geometry(B, d)
     fr = brg.characteristic_frequencies(B, omega)
     strikes_out = entries(np.isclose(hit, float(np.asarray(geom.drop_outer))))
     strikes_in = entries(np.isclose(hit, float(np.asarray(geom.drop_inner))))
@@ -149,14 +149,14 @@ def test_ball_defect_strikes_both_races_twice_per_spin_and_turns_with_the_cage()
     # the pit's spin angle advances at BSF/f per shaft radian: the closed form d_m/(2D)(1-g^2)
     g = B.ball_diameter / B.pitch_diameter
     assert np.isclose(
-        brg.spin_ratio(B), B.pitch_diameter / (2 * B.ball_diameter) * (1 - g**2), rtol=1e-14
+        raceways.spin_ratio(B), B.pitch_diameter / (2 * B.ball_diameter) * (1 - g**2), rtol=1e-14
     )
 
 
 def test_several_defects_add_and_stay_on_their_own_bearing():
     omega = 120.0
-    defects = (defect("inner"), defect("outer", bearing="A"), defect("ball", 8e-4, ball=2))
-    geoms = tuple(brg.defect_geometry(B, d) for d in defects)
+    several = (defect("inner"), defect("outer", bearing="A"), defect("ball", 8e-4, ball=2))
+    geoms = tuple(defects.defect_geometry(B, d) for d in several)
     law = brg.contact_law(B, omega)
     rel_a, rel_b = jnp.array([2e-6, -1.5e-5]), jnp.array([-1e-6, -1.7e-5])
     for t in np.linspace(0, 0.05, 41):

@@ -6,7 +6,9 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
+from ..raceways import inner_raceway_radius, outer_raceway_radius, spin_ratio
 from .base import DefectKind, cap_drop, line_grid, rotate
+from .window import defect_depth_under_balls
 
 
 class BallPit(DefectKind):
@@ -24,24 +26,18 @@ class BallPit(DefectKind):
     def drop(self, b, half_chord, contact):
         """The race enters the pit: r_b - sqrt(r_b^2 - e^2) + (r - sqrt(r^2 - e^2)) on the convex
         inner race, the outer race's expression (minus the concave race's sagitta) on it."""
-        from ..bearing import inner_raceway_radius, outer_raceway_radius
-
         drop = cap_drop(0.5 * b.ball_diameter, half_chord)
         if contact == "outer":
             return drop - cap_drop(outer_raceway_radius(b), half_chord)
         return drop + cap_drop(inner_raceway_radius(b), half_chord)
 
     def turn_ratio(self, b):
-        from ..bearing import spin_ratio
-
         return spin_ratio(b)
 
     def angle(self, c0, s0, shaft_cos, shaft_sin, own_cos=None, own_sin=None):
         return rotate(own_cos, own_sin, c0, s0)  # psi_0 + (BSF/f) phi
 
     def depths(self, b, geom, cd, sd, cos_j, sin_j):
-        from ..bearing import defect_depth_under_balls
-
         depth = defect_depth_under_balls(b, geom, cd, sd)  # (cd, sd): the spot's spin angle
         return jnp.where(jnp.arange(b.n_balls) == geom.ball, depth, 0.0)
 

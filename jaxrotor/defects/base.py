@@ -78,7 +78,7 @@ class DefectKind:
     def depths(self, b, geom, cd, sd, cos_j, sin_j):
         """Its depth [m] under each of the N balls, shape (N,), at defect angle (cd, sd) and ball
         directions (cos_j, sin_j), through the window of
-        :func:`jaxrotor.bearing.defect_depth_under_balls`."""
+        :func:`jaxrotor.defects.defect_depth_under_balls`."""
         raise NotImplementedError
 
     # --- lines (numpy)

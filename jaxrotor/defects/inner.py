@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
+from ..raceways import inner_raceway_radius
 from .base import DefectKind, cap_drop, line_grid, rotate
+from .window import defect_depth_under_balls
 
 
 class InnerRace(DefectKind):
@@ -16,8 +18,6 @@ class InnerRace(DefectKind):
     strike_line = (1, 0, 0, 0, 0)
 
     def window_radius(self, b):
-        from ..bearing import inner_raceway_radius
-
         return inner_raceway_radius(b)
 
     def drop(self, b, half_chord, contact):
@@ -49,8 +49,6 @@ class InnerRace(DefectKind):
 def race_depths(b, geom, cd, sd, cos_j, sin_j):
     """A race defect's depth under each ball: the window at the angle from the defect's centre
     to the ball, (cos, sin) of theta_j - theta_d by angle subtraction."""
-    from ..bearing import defect_depth_under_balls
-
     cos_rel = cos_j * cd + sin_j * sd
     sin_rel = sin_j * cd - cos_j * sd
     return defect_depth_under_balls(b, geom, cos_rel, sin_rel)

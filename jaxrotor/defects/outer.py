@@ -7,6 +7,7 @@ import math
 
 import jax.numpy as jnp
 
+from ..raceways import outer_raceway_radius
 from .base import DefectKind, cap_drop, line_grid
 from .inner import race_depths
 
@@ -19,15 +20,11 @@ class OuterRace(DefectKind):
     default_initial_angle = -0.5 * math.pi  # straight down: under gravity's load
 
     def window_radius(self, b):
-        from ..bearing import outer_raceway_radius
-
         return outer_raceway_radius(b)
 
     def drop(self, b, half_chord, contact):
         """Ball and concave raceway, both circles exactly: r_b - sqrt(r_b^2 - e^2) - (R -
         sqrt(R^2 - e^2)) (the concave race gives some of it back)."""
-        from ..bearing import outer_raceway_radius
-
         rb = 0.5 * b.ball_diameter
         return cap_drop(rb, half_chord) - cap_drop(outer_raceway_radius(b), half_chord)
 
