@@ -516,7 +516,9 @@ def test_a_diverging_machine_run_is_an_error_naming_its_time_not_nans(tmp_path, 
 def test_campbell_command_on_the_overhung_machine_splits_forward_and_backward(tmp_path, capsys):
     """`campbell --machine` on item 8's machine: the lowest pair of bending modes whirls one
     backward and one forward, and the gyroscopic coupling of the overhung disk spreads them
-    apart as the speed rises (the forward one stiffened); the files are written."""
+    apart as the speed rises (the forward one stiffened); off the critical speed (585 rad/s)
+    the nonlinear runs' 1x is the linear unbalance response (within 2 %: the ball bearing's
+    tangent stiffness holds for this small orbit); the files are written."""
     from jaxrotor import cli
 
     out = tmp_path / "campbell"
@@ -524,6 +526,10 @@ def test_campbell_command_on_the_overhung_machine_splits_forward_and_backward(tm
     assert cli.main([*args, "--units", "rpm", "--out", str(out)]) == 0
     found = json.loads((out / "campbell.json").read_text())
     freqs, whirl = np.array(found["modes_hz"]), found["whirl"]
+    bode = found["bode"]
+    for i in (0, 2):  # 50 and 1200 rad/s
+        linear, nonlinear = bode["linear"]["amplitude_m"][i], bode["nonlinear"]["amplitude_m"][i]
+        assert nonlinear == pytest.approx(linear, rel=0.02), (i, linear, nonlinear)
     gaps = []
     for row, kinds in zip(freqs, whirl, strict=True):
         back, fwd = kinds.index("backward"), kinds.index("forward")  # the lowest of each

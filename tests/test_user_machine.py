@@ -77,10 +77,10 @@ def test_sweep_on_the_user_machine_edits_its_defect_width_and_writes_each_waterf
     defect refuses the flag, naming it."""
     out = tmp_path / "sweep"
     flags = ["--transient-seconds", "0.01", "--record", "0.05", "--speeds", "300,400"]
-    widths = ["--defect-widths", "1e-3,2e-3"]
+    widths = ["--defect-widths", "2e-3"]  # the file's is 1 mm
     assert main(["sweep", "--machine", str(USER), *flags, *widths, "--out", str(out)]) == 0
     drive_end = machine_file.load(USER).supports[1].bearing
-    for width in (1e-3, 2e-3):
+    for width in (2e-3,):
         assert (out / f"waterfall_machine_L{width * 1e3:g}mm_map.png").stat().st_size > 10_000
         for speed in (300, 400):
             stem = f"machine_speed-{speed}_defect.width-{width:g}"
