@@ -116,6 +116,21 @@ def entry(designation: str, where: str = "catalogue") -> dict[str, Any]:
     }
 
 
+def estimated_warning(designation: str) -> str | None:
+    """A line saying that a designation's internal geometry is estimated (its fault frequencies
+    may be off by more than a line's search window), or None where it is sourced."""
+    e = entry(designation)
+    if e["sources"]["internal geometry"] != ESTIMATED:
+        return None
+    return (
+        f"bearing {e['designation']}: its internal geometry (N = {e['n_balls']}, D_b = "
+        f"{e['ball_diameter'] * 1e3:.3g} mm, d_m = {e['pitch_diameter'] * 1e3:.3g} mm) is "
+        "estimated, not a maker's: its fault frequencies may be off by more than the lines' "
+        "search window; give the maker's values (--geometry, or n_balls, ball_diameter, "
+        "pitch_diameter in a machine file)"
+    )
+
+
 def geometry(designation: str, where: str = "catalogue") -> dict[str, Any]:
     """The keys of :class:`jaxrotor.BearingParams` a catalogue bearing sets, and its ``bore``
     [m] (for :func:`radial_gap`)."""
@@ -149,6 +164,7 @@ __all__ = [
     "designations",
     "diametral_clearance",
     "entry",
+    "estimated_warning",
     "geometry",
     "radial_gap",
 ]

@@ -78,10 +78,12 @@ def fault_frequencies(
             raise ParameterError(f"{name} = {value!r}; allowed: a finite value > 0")
     if not (int(n_balls) == n_balls and n_balls >= 3):
         raise ParameterError(f"n_balls = {n_balls!r}; allowed: an integer >= 3")
-    if not ball_diameter < pitch_diameter:
+    widest = pitch_diameter * math.sin(math.pi / n_balls)  # N balls touching on the circle
+    if not ball_diameter <= widest:
         raise ParameterError(
-            f"ball_diameter = {ball_diameter!r} >= pitch_diameter = {pitch_diameter!r}; allowed: "
-            "a ball smaller than the pitch diameter"
+            f"ball_diameter = {ball_diameter!r}: {n_balls} balls that large do not fit on a pitch "
+            f"diameter of {pitch_diameter!r} (at most d_m sin(pi/N) = {widest:.4g}); allowed: "
+            "the two in one unit (a ball in mm beside a pitch diameter in m is the likely slip)"
         )
     if not (math.isfinite(contact_angle) and 0 <= contact_angle < math.pi / 2):
         raise ParameterError(f"contact_angle = {contact_angle!r} rad; allowed: 0 <= alpha < pi/2")
@@ -506,6 +508,22 @@ class Diagnosis(NamedTuple):
         return next(m for m in self.families if m.spec.name == name)
 
 
+MAX_SHAFT_FRACTION = 0.1  # a shaft above this fraction of the sample rate is a unit slip
+
+
+def check_shaft_speed(shaft_hz: float, sample_rate: float) -> None:
+    """Refuse a shaft frequency above a tenth of the sample rate: its fault lines (up to 5-7
+    times the shaft's, with harmonics) could not be read, and such a value is almost always rpm
+    given as Hz, which the message names."""
+    if shaft_hz > MAX_SHAFT_FRACTION * sample_rate:
+        raise ParameterError(
+            f"shaft frequency = {shaft_hz:g} Hz is above a tenth of the sample rate "
+            f"({sample_rate:g} Hz): its fault lines cannot be read; the likely slip is rpm "
+            f"given as Hz ({shaft_hz:g} rpm is {shaft_hz / 60:.4g} Hz); allowed: <= "
+            f"{MAX_SHAFT_FRACTION * sample_rate:g} Hz"
+        )
+
+
 def diagnose(
     x,
     sample_rate: float,
@@ -529,6 +547,7 @@ def diagnose(
         raise ParameterError(f"sample_rate = {sample_rate!r} Hz; allowed: a finite rate > 0")
     if not 0 < slip < 0.2:
         raise ParameterError(f"slip = {slip!r}; allowed: 0 < slip < 0.2 (relative)")
+    check_shaft_speed(fault.shaft, sample_rate)
     specs = families(fault, harmonics)
     top = max(s.fundamental_hz for s in specs)
     if top * 2 >= 0.5 * sample_rate:

@@ -68,6 +68,7 @@ import dataclasses
 import itertools
 import math
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -519,6 +520,10 @@ def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
     designation = table.get("catalogue", table.get("bearing"))
     if designation is not None:
         values.update(catalogue.geometry(designation, where=f"{rd.path}: {where}"))
+        own = {"n_balls", "ball_diameter", "pitch_diameter"} <= set(table)
+        warning = None if own else catalogue.estimated_warning(designation)
+        if warning:
+            warnings.warn(f"{rd.path}: {where}: {warning}", stacklevel=2)
     for key in _NUM["ball"]:
         if key in table:
             values[key] = rd.number(where, table, "ball", key)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import math
 import wave
 from pathlib import Path
 from typing import Any
@@ -104,7 +105,19 @@ def read_record(
 
 
 def _sample_rate(path: Path, found, given) -> float:
-    value = given if isinstance(given, (int, float)) and not isinstance(given, bool) else found
+    """The record's rate [Hz]: the one given, else the file's (header, time column, field). A
+    rate given beside a file that carries a different one is an error naming both: one of the
+    two is wrong, and the spectra of the wrong one are off by their ratio."""
+    numeric = isinstance(given, (int, float)) and not isinstance(given, bool)
+    if numeric and found is not None:
+        own = float(np.asarray(found, dtype=float).squeeze())
+        if not math.isclose(float(given), own, rel_tol=1e-9):
+            raise RecordError(
+                f"{path}: sample_rate = {float(given):g} Hz (--sample-rate) contradicts the "
+                f"file's own {own:g} Hz; allowed: leave it out (the file's is used) or give "
+                "the same rate"
+            )
+    value = given if numeric else found
     if value is None:
         raise RecordError(
             f"{path}: no sample rate in this file; give it (sample_rate=/--sample-rate, in Hz, "

@@ -50,6 +50,30 @@ def test_fault_frequencies_agree_with_the_bearing_model():
     assert float(model.ball_pass_outer) == pytest.approx(ff.bpfo, rel=1e-12)
 
 
+def test_inputs_that_contradict_each_other_are_refused_naming_the_slip(tmp_path, capsys):
+    """A ball too large for its pitch circle (N D_b-sized balls do not fit: D_b <= d_m
+    sin(pi/N)) names the unit slip; a shaft above a tenth of the sample rate names rpm typed
+    as Hz (1500 rpm is 25 Hz); a --geometry in mm names the metres it meant."""
+    from jaxrotor import cli
+
+    n, db, dm = NICE
+    with pytest.raises(dg.ParameterError, match=r"do not fit .* in mm"):
+        dg.fault_frequencies(25.0, n, db * 1e3, dm)  # the ball in mm, the pitch in m
+    assert dg.fault_frequencies(25.0, n, dm * math.sin(math.pi / n), dm).bpfo > 0  # touching
+    x = dg.synthetic_record("inner", FAULT, sample_rate=12_000.0, seconds=0.2)
+    with pytest.raises(dg.ParameterError, match=r"1500 rpm is 25 Hz"):
+        dg.diagnose(x, 12_000.0, dg.fault_frequencies(1500.0, *NICE))
+    record = tmp_path / "x.npy"
+    np.save(record, x)
+    base = ["diagnose", str(record), "--sample-rate", "12000", "--out", str(tmp_path / "d")]
+    geometry = ["--geometry", f"8,{db * 1e3:g},{dm * 1e3:g},0"]  # millimetres
+    assert cli.main([*base, "--shaft-hz", "25", *geometry]) == 2
+    err = capsys.readouterr().err
+    assert "likely slip is millimetres" in err and f"8,{db:g},{dm:g},0" in err
+    assert cli.main([*base, "--shaft-hz", "1500", "--geometry", f"8,{db},{dm},0"]) == 2
+    assert "rpm given as Hz" in capsys.readouterr().err
+
+
 def test_contact_angle_lowers_the_geometric_ratio():
     a = dg.fault_frequencies(25.0, *NICE, contact_angle=math.radians(40))
     r = NICE[1] * math.cos(math.radians(40)) / NICE[2]

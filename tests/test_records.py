@@ -105,3 +105,16 @@ def test_bad_files(tmp_path):
         read_record(tmp_path / "short.npy", sample_rate=FS)
     with pytest.raises(RecordError, match="sample rate -3"):
         read_record(_ones(tmp_path), sample_rate=-3.0)
+
+
+def test_a_rate_given_beside_a_file_that_carries_another_is_refused(tmp_path):
+    """A WAV of 48 828 Hz read with sample_rate=20000: an error naming both rates (it used to
+    override the header in silence); the same rate given is accepted, and so is none."""
+    path = tmp_path / "r.wav"
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1), w.setsampwidth(2), w.setframerate(48_828)
+        w.writeframes((np.sin(np.arange(4096) / 5) * 2**14).astype("<i2").tobytes())
+    with pytest.raises(RecordError, match=r"sample_rate = 20000 Hz .* the file's own 48828 Hz"):
+        read_record(path, sample_rate=20_000.0)
+    assert read_record(path, sample_rate=48_828).sample_rate == 48_828
+    assert read_record(path).sample_rate == 48_828

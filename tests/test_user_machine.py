@@ -32,6 +32,25 @@ def test_the_user_machine_file_is_a_reduced_24_element_rotor_on_two_6208():
     assert [s.defect_kinds() for s in bearings] == [(), ("inner",)]
 
 
+def test_an_estimated_catalogue_geometry_warns_where_it_is_used():
+    """The 6208's internal geometry is estimated (makers' values are not held here): loading a
+    machine that takes it from the catalogue warns, naming the bearing and what to give; the
+    6205's, sourced (the CWRU data's), does not; a file that gives its own geometry does not."""
+    import tomllib
+    import warnings
+
+    assert catalogue.estimated_warning("6205") is None
+    assert "estimated" in (catalogue.estimated_warning("6208") or "")
+    with pytest.warns(UserWarning, match=r"bearing 6208: its internal geometry .* estimated"):
+        machine_file.load(USER)
+    doc = tomllib.loads(USER.read_text())
+    for table in doc["bearing"]:  # the geometry given (here the estimate's own values)
+        table.update(n_balls=10, ball_diameter=0.0118, pitch_diameter=0.06)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        machine_file.from_dict(doc, str(USER))
+
+
 def test_simulate_on_the_user_machine_writes_the_plots_and_labels_its_bearings_lines(tmp_path):
     """The run's peaks in the faulty bearing's node are named from that bearing's geometry: each
     labelled line lies at its frequency for the 6208 (not the paper's bearing), and the summary

@@ -140,6 +140,9 @@ def _orders(text: str) -> dict[str, float]:
     return out
 
 
+MAX_BALL_M, MAX_PITCH_M = 0.2, 2.0  # [m] larger is not a rolling bearing: a unit slip
+
+
 def _geometry(text: str):
     from ..diagnosis_model import BearingGeometry
 
@@ -151,6 +154,13 @@ def _geometry(text: str):
             f"--geometry = {text!r}; allowed: N,D_b,d_m,alpha (balls, ball and pitch diameters "
             "in m, contact angle in deg), e.g. 8,5.97e-3,31.62e-3,0"
         ) from None
+    if db > MAX_BALL_M or dm > MAX_PITCH_M:
+        raise UsageError(
+            f"--geometry = {text!r}: D_b = {db:g} m and d_m = {dm:g} m are not a rolling "
+            f"bearing's; the likely slip is millimetres, which would be "
+            f"{n},{db * 1e-3:g},{dm * 1e-3:g},{parts[3]}; allowed: D_b <= {MAX_BALL_M:g} m, "
+            f"d_m <= {MAX_PITCH_M:g} m"
+        )
     return BearingGeometry(n, db, dm, math.radians(alpha))
 
 
@@ -176,6 +186,10 @@ def bearing_and_frequencies(args, shaft_hz: float):
             return geometry, ff
         if args.bearing is not None:
             g = catalogue.geometry(args.bearing, where="--bearing")
+            warning = catalogue.estimated_warning(args.bearing)
+            if warning:
+                eprint(f"jaxrotor diagnose: warning: {warning}")
+                args.geometry_warning = warning
             geometry = BearingGeometry(g["n_balls"], g["ball_diameter"], g["pitch_diameter"])
         else:
             geometry = _geometry(args.geometry)
@@ -269,6 +283,7 @@ def run(args: argparse.Namespace) -> int:
         "samples": len(record.signal),
     }
     report["shaft_source"] = shaft_source
+    report["warnings"] = [w for w in (getattr(args, "geometry_warning", None),) if w]
     report["settings"] = {
         "slip": args.slip,
         "harmonics": args.harmonics,
