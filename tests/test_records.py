@@ -112,7 +112,9 @@ def test_a_rate_given_beside_a_file_that_carries_another_is_refused(tmp_path):
     override the header in silence); the same rate given is accepted, and so is none."""
     path = tmp_path / "r.wav"
     with wave.open(str(path), "wb") as w:
-        w.setnchannels(1), w.setsampwidth(2), w.setframerate(48_828)
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(48_828)
         w.writeframes((np.sin(np.arange(4096) / 5) * 2**14).astype("<i2").tobytes())
     with pytest.raises(RecordError, match=r"sample_rate = 20000 Hz .* the file's own 48828 Hz"):
         read_record(path, sample_rate=20_000.0)
