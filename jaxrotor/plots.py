@@ -470,15 +470,18 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz"
     for c in campbell.crossings:
         if c.frequency_hz <= top_hz and c.line != "f" and c.speed >= low:
             ax.plot([c.speed * xs], [c.frequency_hz * ys], "x", ms=3.5, color="C3", alpha=0.7)
-    for speed in campbell.critical_speeds:  # on the 1x line: the frequency is the speed's
+    span, last = x[-1] - x[0], None
+    for k, speed in enumerate(campbell.critical_speeds):  # on 1x: the frequency is the speed's
         cx, cy = speed * xs, speed / (2 * np.pi) * ys
         if cy > top_hz * ys:
             continue
         ax.plot([cx], [cy], "o", ms=8, mfc="none", mec="C3", mew=1.5)
+        crowded = last is not None and cx - last < 0.06 * span  # labels apart, one above
         ax.annotate(
-            f"{cx:.4g}", (cx, cy), fontsize=7, color="C3", xytext=(5, -10),
-            textcoords="offset points",
+            f"{cx:.4g}", (cx, cy), fontsize=7, color="C3",
+            xytext=(-30, 6) if crowded and k % 2 else (5, -10), textcoords="offset points",
         )  # fmt: skip
+        last = cx
     ax.set_ylim(0, top_hz * ys)
     ax.set_xlim(x[0], x[-1])
     ax.set_xlabel(xlabel)

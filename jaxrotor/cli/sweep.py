@@ -197,8 +197,7 @@ def _parse(args):
         check_resolution(machine, max(speeds), proto.dt)
         check_spectra(machine, min(speeds), proto, args.record_used)  # the record, slowest
         check_spectra(machine, max(speeds), proto)  # the sample rate, at the fastest
-        for w in (min(speeds), max(speeds)):
-            mc.check_step(machine, w, proto.dt)
+        mc.check_step(machine, min(speeds), proto.dt)  # the fastest: jaxrotor.sweeps.plan
     return speeds, layouts, proto, channel
 
 
