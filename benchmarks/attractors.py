@@ -1,5 +1,5 @@
-"""Wall time of ``jaxrotor.jump.count_attractors`` call after call: the first compiles, the rest
-should not (the attractor search of Fig. 6 and of ``jaxrotor jump`` calls it once per speed).
+"""Wall time of ``jaxrotor.runs.jump.count_attractors`` call after call: the first compiles, the
+rest should not (the attractor search of Fig. 6 and of ``jaxrotor jump`` calls it once per speed).
 
     python benchmarks/attractors.py [--starts 8]
 
@@ -22,8 +22,8 @@ def main() -> None:
     import jax.numpy as jnp
     import numpy as np
 
-    from jaxrotor import jump
-    from jaxrotor.simulate import _initial_jit, make_protocol
+    from jaxrotor.runs import jump
+    from jaxrotor.runs.simulate import _initial_jit, make_protocol
 
     parser = argparse.ArgumentParser(description="count_attractors call after call")
     parser.add_argument("--starts", type=int, default=8)

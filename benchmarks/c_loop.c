@@ -1,6 +1,6 @@
 /* The jaxrotor model as a hand-written C loop: the floor jaxrotor is measured against.
  *
- * The same right-hand side as benchmarks/numba_model.py (and jaxrotor.machine.vector_field on machines.paper): Eq. 18
+ * The same right-hand side as benchmarks/numba_model.py (and jaxrotor.model.machine.vector_field on machines.paper): Eq. 18
  * with both bearings, the EHL load read from the per-run quintic Hermite table (or the dry Newton
  * iteration), the inner-race defect window as a dot product, the pi-film closed forms, classic
  * RK4 with time from the step index. It reads the same flat constants vector as numba_model.py

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from jaxrotor.contact import GUESS_XI
+from jaxrotor.model.contact import GUESS_XI
 
 SOURCE = Path(__file__).with_name("c_loop.c")
 # -ffinite-math-only -fno-signed-zeros -fno-trapping-math let fmin/fmax become vector min/max

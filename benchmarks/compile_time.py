@@ -1,8 +1,9 @@
 """Seconds to trace, lower and compile the programs of one run of the paper's machine (damper on
-B, 100 rad/s) on the one model (jaxrotor.machine on ``machines.paper``, as ``jaxrotor.simulate``
-runs it), with no compilation cache; and, first, the same table from the baseline commit
-(``--baseline``, default d410375, where the paper path jaxrotor.rotor still ran ``simulate``
-beside the one model), its code unpacked from git into a temporary folder and run in a child.
+B, 100 rad/s) on the one model (jaxrotor.model.machine on ``machines.paper``, as
+``jaxrotor.simulate`` runs it), with no compilation cache; and, first, the same table from the
+baseline commit (``--baseline``, default d410375, where the paper path jaxrotor.rotor still ran
+``simulate`` beside the one model), its code unpacked from git into a temporary folder and run in a
+child.
 
     python benchmarks/compile_time.py [--rounds 3] [--baseline d410375 | --baseline none]
 
@@ -26,10 +27,10 @@ def rows():
     import jax.numpy as jnp
 
     import jaxrotor
-    from jaxrotor import integrate, machines
-    from jaxrotor import machine as mc
+    from jaxrotor.model import integrate, machines
+    from jaxrotor.model import machine as mc
 
-    paper_sim = importlib.import_module("jaxrotor.simulate")
+    paper_sim = importlib.import_module("jaxrotor.runs.simulate")
     p = jaxrotor.paper_parameters(sfd_location="B")
     states = paper_sim._run_chunk(
         jaxrotor.build_model(p, 100.0), mc.equilibrium_state(machines.paper(p), 100.0), 0, 1e-5,

@@ -32,7 +32,7 @@ def main():
     import numpy as np
     from run import child
 
-    from jaxrotor.simulate import _initial, _run_chunk
+    from jaxrotor.runs.simulate import _initial, _run_chunk
 
     t0 = time.perf_counter()
     c_loop.build()

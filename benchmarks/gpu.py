@@ -26,9 +26,9 @@ import jaxrotor
 x64 = sys.argv[1] == "float64"
 jaxrotor.runtime.setup(x64=x64)
 import jax, jax.numpy as jnp, numpy as np
-from jaxrotor import machine as mc
-from jaxrotor.integrate import integrate
-from jaxrotor.simulate import _initial, build_model
+from jaxrotor.model import machine as mc
+from jaxrotor.model.integrate import integrate
+from jaxrotor.runs.simulate import _initial, build_model
 table, steps = sys.argv[2], int(sys.argv[3])
 batches = [int(b) for b in sys.argv[4].split(",")]
 p = jaxrotor.paper_parameters(sfd_location="B", ehl_table=table)

@@ -19,7 +19,7 @@ import jaxrotor
 jaxrotor.runtime.setup()
 import jax
 import jax.numpy as jnp
-from jaxrotor import sensitivity as S
+from jaxrotor.gradients import sensitivity as S
 sys.path.insert(0, os.environ["BENCH_DIR"])
 from memory import peak_rss_mb
 steps, mode = int(sys.argv[1]), sys.argv[2]

@@ -4,12 +4,12 @@
 
 The paper's rotor (1 mm inner-race defect on B, no damper) at 150 rad/s runs from the static
 equilibrium with transients of 500, 503, 510, 550 and 700 shaft periods, each followed by the
-record that resolves the defect's lattice (``jaxrotor.lattice.resolving_record``, 3.8 s here;
+record that resolves the defect's lattice (``jaxrotor.lines.lattice.resolving_record``, 3.8 s here;
 ``--record`` sets another). For the lines f, f_i, 2f_i, 3f_i, f_i+f, 2f_i+-f, 2f_i+-2f of the
 defective station's and of the disk's vertical displacement it prints the lattice estimate and
 its one-sigma uncertainty after each transient, the spread across the five (max/min - 1), the
 largest |difference| / combined uncertainty over the pairs, and, for comparison, the spread of
-the Hann-windowed projection at each line's frequency (``jaxrotor.analysis.line_amplitude``).
+the Hann-windowed projection at each line's frequency (``jaxrotor.lines.analysis.line_amplitude``).
 Writes ``benchmarks/lattice_transients.json``.
 """
 
@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import jaxrotor
-from jaxrotor import analysis, lattice
+from jaxrotor.lines import analysis, lattice
 
 SPEED = 150.0
 PERIODS = (500, 503, 510, 550, 700)

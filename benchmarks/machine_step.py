@@ -1,6 +1,6 @@
-"""Microseconds per RK4 step of the one model (jaxrotor.machine) on the paper's machine, against
-the paper path and the machine path of commit ed03c1c (the code before the one-model redesign),
-in one run, on the same machine; and the one model on the example machines of
+"""Microseconds per RK4 step of the one model (jaxrotor.model.machine) on the paper's machine,
+against the paper path and the machine path of commit ed03c1c (the code before the one-model
+redesign), in one run, on the same machine; and the one model on the example machines of
 examples/machines/.
 
     python benchmarks/machine_step.py [--baseline ed03c1c] [--ablation]
@@ -49,12 +49,18 @@ def timed(run):
 def baseline_rows() -> dict:
     """The baseline's rows (run in the child, with the baseline's jaxrotor imported): its paper
     path (rotor) and its machine path on the paper's machine, no damper and the damper on B."""
+    import importlib
+
     import jax
 
     import jaxrotor
-    from jaxrotor import integrate, rotor
-    from jaxrotor import machine as mc
-    from jaxrotor.simulate import _run_chunk
+
+    # the baseline's own layout (flat modules), not this tree's
+    integrate, rotor, mc, paper_sim = (
+        importlib.import_module(f"jaxrotor.{name}")
+        for name in ("integrate", "rotor", "machine", "simulate")
+    )
+    _run_chunk = paper_sim._run_chunk
 
     @jax.jit
     def machine_chunk(model, y0):
@@ -85,8 +91,8 @@ def own_rows(ablation: bool = False) -> dict:
     import jax
 
     import jaxrotor
-    from jaxrotor import components, integrate, machine_file, machines
-    from jaxrotor import machine as mc
+    from jaxrotor.model import components, integrate, machine_file, machines
+    from jaxrotor.model import machine as mc
 
     def row(machine, speed, stage_inputs=mc.stage_inputs):
         @jax.jit  # a function of its own per row: traced with the row's settings

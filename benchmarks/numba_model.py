@@ -1,7 +1,7 @@
 """The jaxrotor model as a numba-compiled scalar loop: the "compiled C" baseline on this CPU.
 
-The same right-hand side as ``jaxrotor.machine.vector_field`` on ``machines.paper`` (Eq. 18, both
-bearings with the same contact law solver — the dry Newton iteration, or the EHL law's per-run
+The same right-hand side as ``jaxrotor.model.machine.vector_field`` on ``machines.paper`` (Eq. 18,
+both bearings with the same contact law solver — the dry Newton iteration, or the EHL law's per-run
 table read by the same quintic Hermite interpolant —, the defect window as a dot product, the
 pi-film closed forms), the same classic RK4 and time from the step index. The per-run constants
 (Hertz constants, films, masses, defect geometry) come from ``jaxrotor.build_model``, so both
@@ -15,7 +15,7 @@ import math
 import numba as nb  # pyright: ignore[reportMissingImports]  (the bench extra)
 import numpy as np
 
-from jaxrotor.contact import EHL_TABLES, GUESS_XI
+from jaxrotor.model.contact import EHL_TABLES, GUESS_XI
 
 P = 0.067
 
@@ -23,10 +23,10 @@ P = 0.067
 def constants(p, speed: float) -> np.ndarray:
     """Flatten the paper's parameters ``p`` at ``speed`` [rad/s] into the float vector this
     module reads: the contact law and the defect's constants as jaxrotor builds them
-    (jaxrotor.bearing.contact_law, jaxrotor.defects.defect_geometry), the masses and gravity
-    of Eq. 18."""
-    from jaxrotor import bearing as brg
-    from jaxrotor import defects
+    (jaxrotor.model.bearing.contact_law, jaxrotor.model.defects.defect_geometry), the masses and
+    gravity of Eq. 18."""
+    from jaxrotor.model import bearing as brg
+    from jaxrotor.model import defects
 
     b, d, r, s = p.bearing, p.defect, p.rotor, p.damper
     if p.extra_defects or d.kind != "inner" or d.bearing != "B":
@@ -42,8 +42,8 @@ def constants(p, speed: float) -> np.ndarray:
     inv_m[: 2 * len(masses)] = np.repeat(1.0 / np.asarray(masses, float), 2)
     load[1 : 2 * len(masses) : 2] = -np.asarray(masses, float) * float(r.gravity)
     mass_eccentricity = float(r.disk_mass * r.unbalance_eccentricity)
-    from jaxrotor.damper import force_coefficient
-    from jaxrotor.raceways import cage_speed_ratio
+    from jaxrotor.model.damper import force_coefficient
+    from jaxrotor.model.raceways import cage_speed_ratio
 
     head = [
         float(speed),
@@ -119,7 +119,8 @@ def _ball_load(approach, c):
             dg = max(1.5 * (ry + rz * a_i / a_o), 1e-300)
             y = min(max(y - g / dg, 0.0), y_max)
         return y * math.sqrt(y)
-    # the tabulated inverse law (jaxrotor.bearing._film_guess): quintic Hermite in asinh(delta/s)
+    # the tabulated inverse law (jaxrotor.model.bearing._film_guess): quintic Hermite in
+    # asinh(delta/s)
     x = approach / max(c_i + c_o, 1e-300)
     xi = math.copysign(math.log(abs(x) + math.sqrt(x * x + 1.0)), x) if x != 0.0 else 0.0
     top = 45 + 2 * int(c[28])  # the table: node count, node step, then (ln Q, slope, curvature)

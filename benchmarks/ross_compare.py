@@ -37,8 +37,8 @@ COUNT = 6  # the lowest modes compared (lateral and the torsional one)
 
 
 def jaxrotor_modes(bearing: dict, speed: float) -> dict:
-    from jaxrotor import machine as mc
-    from jaxrotor import machine_file
+    from jaxrotor.model import machine as mc
+    from jaxrotor.model import machine_file
 
     text = (ROOT / "examples" / "machines" / "friswell_5_9_1.toml").read_text()
     # torsion = true, as the file says: ROSS's 6-DOF nodes carry the torsional mode too

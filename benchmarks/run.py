@@ -28,9 +28,9 @@ import jaxrotor
 jaxrotor.runtime.setup()
 import jax
 import jax.numpy as jnp, numpy as np
-from jaxrotor import machine as mc
-from jaxrotor.integrate import integrate
-from jaxrotor.simulate import _initial, build_model
+from jaxrotor.model import machine as mc
+from jaxrotor.model.integrate import integrate
+from jaxrotor.runs.simulate import _initial, build_model
 from memory import peak_rss_mb
 batch, n_steps, mode = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
 record = sys.argv[4] == "record"
@@ -97,7 +97,7 @@ def main():
     import numpy as np
 
     import jaxrotor
-    from jaxrotor.simulate import _run_chunk
+    from jaxrotor.runs.simulate import _run_chunk
 
     p = jaxrotor.paper_parameters(sfd_location="B")
     _, model, y0 = _model(sfd_location="B")
@@ -147,7 +147,7 @@ def main():
 def _model(**kw):
     """(the paper's parameters of ``kw``, their one model at 100 rad/s, its equilibrium state)."""
     import jaxrotor
-    from jaxrotor.simulate import _initial
+    from jaxrotor.runs.simulate import _initial
 
     p = jaxrotor.paper_parameters(**kw)
     m = jaxrotor.build_model(p, 100.0)
@@ -160,7 +160,7 @@ def time_one_trajectory(model, y0, c, n, repeats=3):
     import numba_model as NM
     import numpy as np
 
-    from jaxrotor.simulate import _run_chunk
+    from jaxrotor.runs.simulate import _run_chunk
 
     y0n = np.asarray(y0)
     jax.block_until_ready(_run_chunk(model, y0, 0, 1e-5, 2000, 10))  # compile

@@ -1,6 +1,6 @@
-"""Wall time of ``jaxrotor.sensitivity.sensitivities`` call after call at three design points of
-one objective (the paper's case, damper on B, notebook 04's objective): the first call compiles,
-the others should not.
+"""Wall time of ``jaxrotor.gradients.sensitivity.sensitivities`` call after call at three design
+points of one objective (the paper's case, damper on B, notebook 04's objective): the first call
+compiles, the others should not.
 
     python benchmarks/sensitivity_calls.py
 """
@@ -14,7 +14,7 @@ def main() -> None:
     import jaxrotor
 
     jaxrotor.runtime.setup()
-    from jaxrotor import sensitivity as S
+    from jaxrotor.gradients import sensitivity as S
 
     p = jaxrotor.paper_parameters(sfd_location="B")
     obj = S.make_objective(p, k_largest=3, transient_seconds=0.05, min_record=0.2)

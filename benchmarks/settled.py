@@ -3,11 +3,11 @@
     python benchmarks/settled.py [--record SECONDS] [--cases N]
 
 Each of the study's 24 cases (``jaxrotor.study.study_cases``) runs twice from the static
-equilibrium, once after the settled transient (``jaxrotor.settling``) and once after 500 shaft
-periods, each with the record that resolves the defect's lattice
-(``jaxrotor.lattice.resolving_record``, 90 shaft periods here), or with the study's 1 s record
+equilibrium, once after the settled transient (``jaxrotor.linear.settling``) and once after 500
+shaft periods, each with the record that resolves the defect's lattice
+(``jaxrotor.lines.lattice.resolving_record``, 90 shaft periods here), or with the study's 1 s record
 and ``--record 1``. The lines below 1.5 kHz of the disk's and the defective station's vertical
-displacement are fitted on the defect's lattice (``jaxrotor.lattice.fit_lattice``, the orders
+displacement are fitted on the defect's lattice (``jaxrotor.lines.lattice.fit_lattice``, the orders
 chosen on the paper run and used for both). For every line above a tenth of the largest, the
 difference of the two amplitudes is divided by the two uncertainties combined (z); a case
 agrees when every |z| <= 2.
@@ -23,7 +23,8 @@ import time
 from pathlib import Path
 
 import jaxrotor
-from jaxrotor import analysis, lattice, settling
+from jaxrotor.linear import settling
+from jaxrotor.lines import analysis, lattice
 from jaxrotor.study import study_cases
 from jaxrotor.study.runner import parallel_map
 

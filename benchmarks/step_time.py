@@ -18,7 +18,7 @@ import time
 import jax
 
 import jaxrotor
-from jaxrotor.simulate import _initial, _run_chunk
+from jaxrotor.runs.simulate import _initial, _run_chunk
 
 
 def measure(law, location, table="coarse", n_samples=2000, steps_per_sample=10, repeats=3):

@@ -26,8 +26,8 @@ import jaxrotor
 
 jaxrotor.runtime.setup(spread_cores=True, compilation_cache=True)
 
-from jaxrotor.params import paper_parameters  # noqa: E402
-from jaxrotor.simulate import simulate  # noqa: E402
+from jaxrotor.model.params import paper_parameters  # noqa: E402
+from jaxrotor.runs.simulate import simulate  # noqa: E402
 from jaxrotor.study import causes, runner, study_cases, study_tasks  # noqa: E402
 
 DT = 1e-5  # [s] the study's step

@@ -3,15 +3,16 @@
     JaxrotorError
     ├── ParameterError      a value out of range or not allowed (a physical parameter, a protocol,
     │   │                   an option, a target): the message names it and what is allowed
-    │   └── MachineFileError    a machine file's key (jaxrotor.machine_file)
-    ├── RecordError         a recorded signal that cannot be read as asked (jaxrotor.records)
-    ├── CallError           a call the function cannot take: a traced value where a concrete one
-    │                       is needed, a callback that is not callable, arguments that conflict
-    ├── MissingExtra        an optional dependency is not installed: the message names the extra
-    ├── InvalidStart        the run cannot start: no static equilibrium inside the damper, or a
-    │                       given initial state outside the model's domain (before any step)
-    ├── SimulationDiverged  the integration left the model's domain during the run
-    └── JournalAtClearance  a damper force asked for at or beyond the clearance
+    │   └── MachineFileError    a machine file's key (jaxrotor.model.machine_file)
+    ├── RecordError         a recorded signal that cannot be read as asked
+    (jaxrotor.measurement.records) ├── CallError           a call the function cannot take: a
+    traced value where a concrete one │                       is needed, a callback that is not
+    callable, arguments that conflict ├── MissingExtra        an optional dependency is not
+    installed: the message names the extra ├── InvalidStart        the run cannot start: no static
+    equilibrium inside the damper, or a │                       given initial state outside the
+    model's domain (before any step) ├── SimulationDiverged  the integration left the model's
+    domain during the run └── JournalAtClearance  a damper force asked for at or beyond the
+    clearance
 
 Each also derives from the built-in it refines (ValueError, TypeError, ImportError,
 RuntimeError), so that ``except ValueError`` still catches a bad value.

@@ -20,10 +20,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import analysis, lattice, machines, plots
-from .errors import MissingExtra, ParameterError
-from .params import get, leaf_paths, replace
-from .simulate import Protocol, simulate
+from jaxrotor import plots
+from jaxrotor.errors import MissingExtra, ParameterError
+from jaxrotor.lines import analysis, lattice
+from jaxrotor.model import machines
+from jaxrotor.model.params import get, leaf_paths, replace
+from jaxrotor.runs.simulate import Protocol, simulate
 
 
 class View(NamedTuple):
@@ -87,11 +89,11 @@ class Explorer(_Figure):
     """Re-simulates a machine at a speed with some of its leaves set, and draws the spectrum of
     ``channel`` (default the y of the node of its defective bearing, else of its first
     unbalanced disk) with the reference bearing's lines labelled at their exact frequencies
-    (:func:`jaxrotor.lattice.line_peaks`), and that node's orbit.
+    (:func:`jaxrotor.lines.lattice.line_peaks`), and that node's orbit.
 
     ``system``: a :class:`jaxrotor.Machine` (or the paper's parameters), or several as
     ``{layout: system}`` to switch between (default: the paper's rig with its damper under
-    none, A or B, :func:`jaxrotor.machines.paper`). ``leaves`` {path: (low, high)} are the
+    none, A or B, :func:`jaxrotor.model.machines.paper`). ``leaves`` {path: (low, high)} are the
     sliders' leaves (default: the first damper's clearance and the first defect's width, where
     a layout has them); a leaf a layout lacks is left out there. Every run has
     ``transient_seconds`` [s] from the static equilibrium and ``record_seconds`` [s] of record
@@ -111,7 +113,7 @@ class Explorer(_Figure):
         channel: str | None = None,
         speeds: tuple[float, float] = (30.0, 600.0),
     ):
-        from . import machine as mc
+        from jaxrotor.model import machine as mc
 
         if system is None:
             system = {loc: machines.paper(sfd_location=loc) for loc in PAPER_LAYOUTS}
@@ -183,7 +185,7 @@ class Explorer(_Figure):
     def update(self, speed: float = 100.0, layout: str | None = None, **values) -> View:
         """Simulate ``speed`` [rad/s] of ``layout`` with the leaves ``values`` ({path or its
         last part: value}); redraw."""
-        from . import machine as mc
+        from jaxrotor.model import machine as mc
 
         start = time.perf_counter()
         layout = self._layout(layout)
@@ -280,7 +282,7 @@ def _default_leaves(machine) -> dict:
 def _default_channel(machine) -> str:
     """The y of the defective bearing's node, else of the first unbalanced disk or mass, else
     the first y."""
-    from . import machine as mc
+    from jaxrotor.model import machine as mc
 
     names = mc.coordinate_names(machine)
     lay = mc.layout(machine)

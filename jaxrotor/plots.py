@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import analysis
-from .errors import ParameterError
+from jaxrotor.errors import ParameterError
+from jaxrotor.lines import analysis
 
 
 def new_figure(
@@ -41,7 +41,7 @@ def fault_cursors(bearing, speed, orders: int = 4, sidebands: int = 2, kinds=("i
     :func:`plot_spectrum`'s ``cursors``: n f_i +- m f (inner race), k Nf_cage +- m f (outer
     race), 2b f_b +- c f_cage (a ball's pit, twice per spin), n, k, b = 1..``orders``,
     m, c = 0..``sidebands``."""
-    from . import defects
+    from jaxrotor.model import defects
 
     out = {}
     for n in range(1, orders + 1):
@@ -55,7 +55,7 @@ def fault_cursors(bearing, speed, orders: int = 4, sidebands: int = 2, kinds=("i
 def fault_base_frequency(bearing, speed, kinds=("inner",)) -> float:
     """[Hz] of the lowest fault line of the defect ``kinds`` (f_i, Nf_cage, 2 f_b): the scale of
     a spectrum's axis and band."""
-    from . import defects
+    from jaxrotor.model import defects
 
     return max(
         float(analysis.Line(*defects.kind(k).strike_line).frequency(bearing, speed)) for k in kinds
@@ -412,7 +412,7 @@ def _spaced(points, min_gap):
 
 
 def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz", f_max=None):
-    """Campbell diagram of any machine (:func:`jaxrotor.modal.campbell`): damped mode
+    """Campbell diagram of any machine (:func:`jaxrotor.linear.modal.campbell`): damped mode
     frequencies against speed in one unit family (``units``: 'hz', both axes in Hz; 'rad/s';
     or 'rpm' against cpm), each mode a colour, its whirl the line style (forward solid,
     backward dashed, planar solid and thinner, torsional dotted); the excitation lines (1x
@@ -498,7 +498,7 @@ def plot_campbell(campbell, *, ax=None, title=None, label_lines=True, units="hz"
 
 
 def plot_critical_speed_map(stiffnesses, critical, operating=None, *, ax=None, title=None):
-    """The undamped critical speed map (:func:`jaxrotor.api684.critical_speed_map`): each
+    """The undamped critical speed map (:func:`jaxrotor.linear.api684.critical_speed_map`): each
     critical speed [rad/s] against the support stiffness [N/m], log-log, with the operating
     range (MIN, MAX) [rad/s] shaded."""
     ax = _axes(ax)
@@ -519,11 +519,11 @@ def plot_critical_speed_map(stiffnesses, critical, operating=None, *, ax=None, t
 
 
 def plot_design_verification(verification: dict, signals: dict, objective, machine):
-    """A figure of :func:`jaxrotor.design_loop.verify`: for each speed, the verification runs'
+    """A figure of :func:`jaxrotor.gradients.design.verify`: for each speed, the verification runs'
     amplitude spectra of the objective's channel before (shaded) and after the design, the
     objective's lines marked at their frequencies and circled at their amplitudes, and a table
     of each line's amplitude before and after."""
-    from . import machine as mc
+    from jaxrotor.model import machine as mc
 
     reference, _ = mc.reference_bearing(machine)
     if reference is None:
@@ -684,8 +684,8 @@ def plot_machine(machine, *, ax=None, title=None):
     the node numbers; point nodes (lumped masses) in a row beneath, named."""
     from matplotlib.patches import Polygon, Rectangle
 
-    from . import components as comp
-    from . import machine as mc
+    from jaxrotor.model import components as comp
+    from jaxrotor.model import machine as mc
 
     ax = _axes(ax)
     z = [float(x) for x in mc.node_positions(machine) * 1e3]  # [mm]

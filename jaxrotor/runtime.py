@@ -44,7 +44,7 @@ from pathlib import Path
 
 import jax
 
-from .errors import ParameterError
+from jaxrotor.errors import ParameterError
 
 LOOP_OPTION = "xla_cpu_small_while_loop_byte_threshold"
 LOOP_THRESHOLD_BYTES = 1_000_000_000

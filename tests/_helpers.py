@@ -6,8 +6,8 @@ import dataclasses
 import jax.numpy as jnp
 from scipy import optimize
 
-from jaxrotor import bearing as brg
-from jaxrotor import damper as sfd_model
+from jaxrotor.model import bearing as brg
+from jaxrotor.model import damper as sfd_model
 
 
 def brentq(f, a, b, **kw) -> float:
@@ -29,7 +29,7 @@ def bearing_pair_forces(b, defects, law, kin, rel_a, rel_b):
 def film_force_by_quadrature(sfd, x, y, vx, vy):
     """The viscous film force (F_x, F_y) [N] by quadrature of -mu R l^3 ∫ (v.n) n / h^3 dtheta
     over the pressurised arc of the damper's quadrature: an independent evaluation of
-    :func:`jaxrotor.damper.squeeze_film_force` (open ends) through the fixed-frame film."""
+    :func:`jaxrotor.model.damper.squeeze_film_force` (open ends) through the fixed-frame film."""
     cos_t, sin_t, w = sfd_model._arc(sfd, vx, vy)
     h = sfd.radial_clearance - x * cos_t - y * sin_t
     vn = vx * cos_t + vy * sin_t

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import analysis as A
+from jaxrotor.lines import analysis as A
 
 B = jaxrotor.paper_parameters().bearing
 

@@ -9,8 +9,8 @@ from _helpers import bearing_pair_forces, brentq, with_
 from scipy import special
 
 import jaxrotor
-from jaxrotor import bearing as brg
-from jaxrotor import defects, raceways
+from jaxrotor.model import bearing as brg
+from jaxrotor.model import defects, raceways
 
 P = jaxrotor.paper_parameters()
 B = P.bearing

@@ -7,7 +7,8 @@ import sys
 
 import numpy as np
 
-from jaxrotor import analysis, cli
+from jaxrotor import cli
+from jaxrotor.lines import analysis
 
 
 def run_cli(*args):

@@ -1,5 +1,5 @@
-"""The ball contact law (jaxrotor.contact): its inverse against an independent brentq solve, its
-tangent stiffness against Eqs. 5-9 written out, and its gradients against finite differences."""
+"""The ball contact law (jaxrotor.model.contact): its inverse against an independent brentq solve,
+its tangent stiffness against Eqs. 5-9 written out, and its gradients against finite differences."""
 
 import dataclasses
 
@@ -10,8 +10,8 @@ import pytest
 from _helpers import brentq, with_
 
 import jaxrotor
-from jaxrotor import bearing as brg
-from jaxrotor import contact
+from jaxrotor.model import bearing as brg
+from jaxrotor.model import contact
 
 P = jaxrotor.paper_parameters()
 B = P.bearing

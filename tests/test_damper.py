@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import quad
 
 import jaxrotor
-from jaxrotor import damper
+from jaxrotor.model import damper
 
 SFD = jaxrotor.paper_parameters(sfd_location="B").damper
 
@@ -217,7 +217,7 @@ def test_each_film_models_orbit_forces_are_its_own_force_on_the_orbit(film, eps)
 
 
 def test_the_film_models_are_components_and_an_unknown_one_is_an_error():
-    from jaxrotor import choices
+    from jaxrotor.model import choices
 
     assert tuple(damper.FILMS) == choices.FILM_MODELS
     assert {name: f.share for name, f in damper.FILMS.items()} == {"pi": 0.5, "full": 1.0}

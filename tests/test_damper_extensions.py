@@ -11,7 +11,7 @@ import pytest
 from _helpers import film_force_by_quadrature
 
 import jaxrotor
-from jaxrotor import damper as sfd_model
+from jaxrotor.model import damper as sfd_model
 
 SFD = jaxrotor.paper_parameters(sfd_location="B").damper
 C = SFD.radial_clearance
@@ -126,8 +126,8 @@ def test_a_run_with_fluid_inertia_and_seals():
     model = jaxrotor.build_model(inertial, 100.0)
     q = jnp.asarray(wet.final_state[:8])
     v = jnp.asarray(wet.final_state[8:])
-    acc = np.asarray(jaxrotor.machine.accelerations(model, 0.0, q, v))
-    f = np.asarray(jaxrotor.machine.generalized_forces(model, 0.0, q, v))
+    acc = np.asarray(jaxrotor.model.machine.accelerations(model, 0.0, q, v))
+    f = np.asarray(jaxrotor.model.machine.generalized_forces(model, 0.0, q, v))
     m = np.asarray(sfd_model.added_mass(inertial.damper, q[6], q[7], v[6], v[7]))
     np.testing.assert_allclose(
         (p.damper.journal_mass * np.eye(2) + m) @ acc[6:8], f[6:8], rtol=1e-10

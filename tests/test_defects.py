@@ -13,8 +13,10 @@ import pytest
 from _helpers import bearing_pair_forces, brentq
 
 import jaxrotor
-from jaxrotor import analysis, cli, defects, lattice, raceways
-from jaxrotor import bearing as brg
+from jaxrotor import cli
+from jaxrotor.lines import analysis, lattice
+from jaxrotor.model import bearing as brg
+from jaxrotor.model import defects, raceways
 
 P = jaxrotor.paper_parameters()
 B = P.bearing
@@ -223,7 +225,7 @@ SHORT: dict = {"transient_seconds": 0.3, "record_seconds": 0.5}
 def fault_lines(params, speed=100.0, channel="disk_y"):
     res = jaxrotor.simulate(params, speed, protocol=jaxrotor.make_protocol(speed, **SHORT))
     x, t = np.asarray(res.channels[channel]), np.asarray(res.absolute_time)
-    kinds = jaxrotor.params.defect_kinds(params)
+    kinds = jaxrotor.model.params.defect_kinds(params)
     return res, lattice.line_peaks(x, t, res.sample_rate, params.bearing, speed, kinds=kinds)
 
 
@@ -300,7 +302,8 @@ def test_cli_defect_flags(tmp_path, capsys):
 
 
 def test_each_kind_is_a_registered_component_and_an_unknown_one_is_an_error():
-    from jaxrotor import choices, defects, lattice, params
+    from jaxrotor.lines import lattice
+    from jaxrotor.model import choices, defects, params
 
     assert tuple(defects.KINDS) == choices.DEFECT_KINDS
     for name in ("cage", "Inner", None):
@@ -318,7 +321,7 @@ def test_each_kind_is_a_registered_component_and_an_unknown_one_is_an_error():
 def test_each_kinds_strike_line_and_turn_rate_are_the_textbook_ones():
     """BPFI = N f/2 (1 + g), BPFO = N f/2 (1 - g), BSF = d_m/(2 D) (1 - g^2) f, g = D/d_m
     (radial contact), written out here; a ball's pit strikes twice per spin."""
-    from jaxrotor import defects
+    from jaxrotor.model import defects
 
     speed = 137.0
     f = speed / (2 * math.pi)
@@ -335,7 +338,7 @@ def test_each_kinds_strike_line_and_turn_rate_are_the_textbook_ones():
 
 
 def test_a_kinds_window_radius_is_the_surface_it_lies_on():
-    from jaxrotor import defects
+    from jaxrotor.model import defects
 
     radius = {name: float(k.window_radius(B)) for name, k in defects.KINDS.items()}
     assert radius == pytest.approx({"inner": R_IN, "outer": R_OUT, "ball": RB}, rel=1e-12)

@@ -6,8 +6,8 @@ import optax
 import pytest
 
 import jaxrotor
-from jaxrotor import design_loop as D
-from jaxrotor import sensitivity as S
+from jaxrotor.gradients import design as D
+from jaxrotor.gradients import sensitivity as S
 
 
 def test_design_loop_finds_the_grid_optimum_within_bounds(count_compilations):

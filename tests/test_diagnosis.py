@@ -1,7 +1,8 @@
-"""jaxrotor.diagnosis against signals whose answer is known, closed forms, and the MFPT records.
+"""jaxrotor.measurement.diagnosis against signals whose answer is known, closed forms, and the MFPT
+records.
 
 The synthetic records are built here from their definition (impacts at a fault rate ringing a
-resonance in noise, :func:`jaxrotor.diagnosis.synthetic_record`); the MFPT tests read
+resonance in noise, :func:`jaxrotor.measurement.diagnosis.synthetic_record`); the MFPT tests read
 ``../shared/data/mfpt`` and skip when it is absent (CC BY-NC-SA data, never copied here).
 """
 
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jaxrotor import diagnosis as dg
+from jaxrotor.measurement import diagnosis as dg
 
 MFPT = Path(__file__).resolve().parents[2] / "shared" / "data" / "mfpt"
 MFPT_ORDERS = "BPFO=3.245,BPFI=4.755,BSF=2.5564,FTF=0.5935"
@@ -38,7 +39,7 @@ def test_fault_frequencies_match_the_published_values_of_the_mfpt_bearing():
 
 def test_fault_frequencies_agree_with_the_bearing_model():
     from jaxrotor import paper_parameters
-    from jaxrotor.bearing import characteristic_frequencies
+    from jaxrotor.model.bearing import characteristic_frequencies
 
     b = paper_parameters().bearing
     speed = 2 * math.pi * 30.0
@@ -90,7 +91,7 @@ def test_orders_roundtrip_and_errors():
 
 
 def test_geometry_from_orders_inverts_the_kinematics():
-    from jaxrotor.diagnosis_model import geometry_from_orders
+    from jaxrotor.measurement.diagnosis_model import geometry_from_orders
 
     g = geometry_from_orders(FAULT.orders(), NICE[2])
     assert g.n_balls == 8
@@ -286,7 +287,7 @@ def _mfpt(name: str, tmp_path: Path) -> dict:
 
 @needs_mfpt
 def test_mfpt_inner_race_fault(tmp_path):
-    from jaxrotor.records import read_record
+    from jaxrotor.measurement.records import read_record
 
     report = _mfpt("InnerRaceFault_vload_1.mat", tmp_path)
     assert report["verdict"] == "inner"
@@ -316,7 +317,7 @@ def test_simulated_acceleration_is_newtons_law_at_station_b():
     """m_B a_y = F_bearing,y + k (y_disk - y_B) - c_o v_B - m_B g (Eq. 18's station B row),
     written out here from the recorded channels."""
     import jaxrotor
-    from jaxrotor import diagnosis_model as dm
+    from jaxrotor.measurement import diagnosis_model as dm
 
     p = dm.model_parameters(dm.BearingGeometry(*NICE), "outer")
     assert p.bearing.n_balls == 8 and p.bearing.ball_diameter == NICE[1]
@@ -351,8 +352,8 @@ def test_model_beside_a_synthetic_outer_race_record(tmp_path):
 
 
 def test_diagnose_command_with_a_tacho_and_a_catalogue_bearing(tmp_path):
-    from jaxrotor import catalogue
     from jaxrotor.cli import main
+    from jaxrotor.model import catalogue
 
     g = catalogue.geometry("6205")
     shaft = 29.3

@@ -1,6 +1,7 @@
-"""Dask distributed as the sweep engine (jaxrotor.distributed): a LocalCluster of two one-thread
-worker processes gives the in-process sweep's results; a worker killed mid-task loses nothing and
-writes nothing twice; the command's case files match the run without a cluster, and resume."""
+"""Dask distributed as the sweep engine (jaxrotor.runs.distributed): a LocalCluster of two
+one-thread worker processes gives the in-process sweep's results; a worker killed mid-task loses
+nothing and writes nothing twice; the command's case files match the run without a cluster, and
+resume."""
 
 import json
 import os
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import distributed as D
+from jaxrotor.runs import distributed as D
 
 SPEEDS = [90.0, 100.0, 110.0, 120.0, 130.0, 140.0, 150.0, 160.0]
 SWEEP = {

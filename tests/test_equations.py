@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import machine as mc
-from jaxrotor import machines, modal
+from jaxrotor.linear import modal
+from jaxrotor.model import machine as mc
+from jaxrotor.model import machines
 
 
 def equilibrium(p, speed=100.0):
@@ -67,9 +68,9 @@ def first_harmonic(x, t, omega):
 @pytest.mark.parametrize("location", ["none", "B"])
 def test_small_unbalance_matches_linear_frequency_response(location):
     """Small unbalance about the static equilibrium: the 1x response equals the linear FRF
-    (K - w^2 M + i w C)^-1 F of the linearised matrices (:func:`jaxrotor.modal.linearize`; with
-    a centred damper, C includes C_0). 24 balls (on a 0.1 m pitch circle, where they fit) and no
-    clearance keep the varying compliance (a parametric effect that does not vanish at small
+    (K - w^2 M + i w C)^-1 F of the linearised matrices (:func:`jaxrotor.linear.modal.linearize`;
+    with a centred damper, C includes C_0). 24 balls (on a 0.1 m pitch circle, where they fit) and
+    no clearance keep the varying compliance (a parametric effect that does not vanish at small
     amplitude) below 1 %, so that the linear limit is exact; with the paper's 8 balls and 5 um
     gap the x stiffness jumps by 25 % per ball pass."""
     omega = 150.0

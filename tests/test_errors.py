@@ -21,7 +21,7 @@ def test_every_error_derives_from_the_base_and_its_builtin():
         assert issubclass(cls, errors.JaxrotorError) and issubclass(cls, builtin), cls
     assert jaxrotor.ParameterError is errors.ParameterError
     assert jaxrotor.SimulationDiverged is errors.SimulationDiverged
-    from jaxrotor.machine_file import MachineFileError
+    from jaxrotor.model.machine_file import MachineFileError
 
     assert issubclass(MachineFileError, errors.ParameterError)
 
@@ -33,10 +33,10 @@ def test_each_kind_of_failure_raises_its_type():
     with pytest.raises(errors.CallError, match="progress"):
         jaxrotor.simulate(p, 100.0, transient_seconds=0.0, record_seconds=0.01, progress=3)
     with pytest.raises(errors.RecordError, match="no such file"):
-        from jaxrotor.records import read_record
+        from jaxrotor.measurement.records import read_record
 
         read_record("/nonexistent/record.wav")
-    from jaxrotor import diagnosis as dg
+    from jaxrotor.measurement import diagnosis as dg
 
     with pytest.raises(errors.ParameterError, match="n_balls"):
         dg.fault_frequencies(25.0, 2, 0.006, 0.03)

@@ -6,10 +6,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from jaxrotor import analysis
-from jaxrotor import machine as mc
 from jaxrotor.explorer import Explorer
-from jaxrotor.params import get
+from jaxrotor.lines import analysis
+from jaxrotor.model import machine as mc
+from jaxrotor.model.params import get
 
 MODEL_PROGRAMS = ("build_model", "_initial", "_run_chunk", "_observe")
 
@@ -67,7 +67,7 @@ def test_bad_layout_is_refused():
 def test_a_machine_explorer_moves_without_compiling_and_draws_its_own_lines(count_compilations):
     from pathlib import Path
 
-    from jaxrotor.machine_file import load
+    from jaxrotor.model.machine_file import load
 
     m = load(Path(__file__).resolve().parent.parent / "examples" / "machines" / "overhung.toml")
     ex = Explorer(m, transient_seconds=0.02, record_seconds=0.12)

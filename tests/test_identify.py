@@ -1,5 +1,6 @@
-"""Identification from line amplitudes (jaxrotor.identify): a synthetic truth recovered within its
-standard errors, the standard error against finite differences, the targets format, the CLI."""
+"""Identification from line amplitudes (jaxrotor.gradients.identify): a synthetic truth recovered
+within its standard errors, the standard error against finite differences, the targets format, the
+CLI."""
 
 import json
 import math
@@ -10,7 +11,7 @@ import pytest
 
 import jaxrotor
 from jaxrotor import cli
-from jaxrotor import identify as ident
+from jaxrotor.gradients import identify as ident
 
 FREE = ("rotor.unbalance_eccentricity", "damper.radial_clearance")
 LINES = ("f", "2f_i", "2f_i+f", "f_i")
@@ -73,8 +74,8 @@ def test_synthetic_unbalance_and_damper_clearance_recovered_within_standard_erro
 def test_the_predictor_runs_each_speed_once_and_reads_each_line_of_its_run(truth):
     """Targets at two speeds, in mixed order: each amplitude is the line read from the run at its
     own speed (a simulation per speed with the short protocol, independent of the predictor)."""
-    from jaxrotor.analysis import line_frequency
-    from jaxrotor.sensitivity import line_amplitude, short_protocols
+    from jaxrotor.gradients.sensitivity import line_amplitude, short_protocols
+    from jaxrotor.lines.analysis import line_frequency
 
     wanted = [("2f_i", 150.0), ("f", 100.0), ("f", 150.0), ("f_i", 100.0)]
     probe = [ident.Target(line, "disk_y", w, 1.0, 1.0) for line, w in wanted]
@@ -160,7 +161,7 @@ def test_targets_format_errors_name_the_entry():
 
 
 def test_paper_targets_quote_the_paper():
-    from jaxrotor.study.paper import PAPER
+    from jaxrotor.paper import PAPER
 
     t = ident.paper_targets("figs7-9")
     assert t[0][:4] == ("f", "disk_y", 100.0, PAPER["fig8.fundamental"].value)

@@ -10,9 +10,9 @@ import pytest
 from scipy.linalg import expm
 
 import jaxrotor
-from jaxrotor import machine as mc
-from jaxrotor import modal
-from jaxrotor.integrate import RK4, ButcherTableau, integrate, rk_step
+from jaxrotor.linear import modal
+from jaxrotor.model import machine as mc
+from jaxrotor.model.integrate import RK4, ButcherTableau, integrate, rk_step
 
 
 def test_tableau_checks_itself():
@@ -142,7 +142,7 @@ def test_rotating_inputs_equal_the_trig_at_every_stage_time():
     """RotatingInputs (the trig once per step, turned to the stage times by angle addition)
     give each stage the cos and sin of its own time to rounding, and the same trajectory as the
     inputs evaluated at every stage time."""
-    from jaxrotor.integrate import RotatingInputs, Trig, step_inputs
+    from jaxrotor.model.integrate import RotatingInputs, Trig, step_inputs
 
     rates = jnp.array([3.0, -7.5, 0.0])
     angles = lambda t, args: jnp.array([0.2, 1.0, -0.4]) + rates * t

@@ -1,4 +1,4 @@
-"""The jump rig (jaxrotor.jump): the CCO balance against the damper model's own forces and the
+"""The jump rig (jaxrotor.runs.jump): the CCO balance against the damper model's own forces and the
 linear limit, the speed profile against quadrature and differentiation, and the multiple-orbit
 band from two independent methods (CCO algebra, run-up/run-down time integration)."""
 
@@ -10,8 +10,9 @@ import jax.numpy as jnp
 import numpy as np
 
 import jaxrotor
-from jaxrotor import cli, jump
-from jaxrotor import damper as sfd_model
+from jaxrotor import cli
+from jaxrotor.model import damper as sfd_model
+from jaxrotor.runs import jump
 
 
 def test_cco_forces_are_the_damper_models_on_a_circular_orbit():
@@ -50,8 +51,8 @@ def test_cco_small_unbalance_is_the_linear_response():
 def test_speed_profile_angle_and_unbalance_force():
     """The stepped profile's shaft angle is the integral of its speed, and the machine's
     unbalance force is -m e times the acceleration of the unbalance's position."""
-    from jaxrotor import machine as mc
-    from jaxrotor import runup
+    from jaxrotor.model import machine as mc
+    from jaxrotor.runs import runup
 
     prof = jump.SteppedProfile(np.array([100.0, 180.0, 140.0]), 0.05, 0.1)
     profile = runup.SpeedProfile(*prof.knots())
@@ -84,7 +85,7 @@ def _own_rig_sweep(rig: jump.JumpRig, levels, dwell_s, ramp_s=0.01, dt=1e-5, eve
     """The rig's own two equations, written out here as the independent reference:
     M x'' = -k x + F_film(x, x') + M u (w^2 cos phi + w' sin phi, w^2 sin phi - w' cos phi),
     RK4 through the stepped profile from rest at the centre."""
-    from jaxrotor.integrate import RK4, rk_step
+    from jaxrotor.model.integrate import RK4, rk_step
 
     prof = jump.SteppedProfile(np.asarray(levels, float), ramp_s, dwell_s)
     kt, kw = prof.knots()
@@ -164,7 +165,7 @@ def test_jump_command_writes_the_bands(tmp_path, capsys):
 
 def test_jump_on_the_rig_as_a_machine_file_is_the_rigs_own_integration(tmp_path, capsys):
     """examples/machines/jump_rig.toml is docs/model.md §7's rig; `jump --machine` integrates it
-    through the machine's equations (jaxrotor.machine, run-up chunks), the reference here
+    through the machine's equations (jaxrotor.model.machine, run-up chunks), the reference here
     through the rig's own two equations: the orbits at the end of every dwell agree, and the
     file, a rigid rotor on its damper, gets the CCO band too."""
     from pathlib import Path

@@ -1,4 +1,4 @@
-"""jaxrotor.lattice: the window's exact transform, joint fits of lines closer than a record
+"""jaxrotor.lines.lattice: the window's exact transform, joint fits of lines closer than a record
 resolves, calibrated uncertainties, the defect's lattice, and the record that resolves it."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import analysis, lattice
 from jaxrotor.errors import ParameterError
+from jaxrotor.lines import analysis, lattice
 
 BEARING = jaxrotor.paper_parameters().bearing
 
@@ -94,7 +94,7 @@ def _family_lines_by_loops(bearing, speed, kinds, f_max, sidebands, compliance, 
     """family_lines written as the plain loops over every combination (an independent
     reference for the vectorised listing): each lattice point once, named by its lowest order,
     the first listed of equal orders, sorted by frequency."""
-    from jaxrotor.analysis import Line
+    from jaxrotor.lines.analysis import Line
 
     c = analysis.characteristic_frequencies(bearing, speed)
     base = [float(v) for v in (c.ball_pass_inner, c.shaft, c.ball_pass_outer, c.ball_spin, c.cage)]

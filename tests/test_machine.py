@@ -1,6 +1,6 @@
-"""The machine assembly (jaxrotor.shaft, components, machine, machine_file) against independent
-references: beam closed forms, a gyroscopic disk's whirl, a published example, and the paper's
-Eq. 18 model it must reproduce."""
+"""The machine assembly (jaxrotor.model.shaft, components, machine, machine_file) against
+independent references: beam closed forms, a gyroscopic disk's whirl, a published example, and the
+paper's Eq. 18 model it must reproduce."""
 
 from __future__ import annotations
 
@@ -15,11 +15,12 @@ import pytest
 from scipy.optimize import brentq
 
 import jaxrotor
-from jaxrotor import catalogue, machines, modal
-from jaxrotor import machine as mc
-from jaxrotor.components import Disk, LinearBearing
-from jaxrotor.machine_file import MachineFileError, from_dict, load
-from jaxrotor.shaft import ShaftElement
+from jaxrotor.linear import modal
+from jaxrotor.model import catalogue, machines
+from jaxrotor.model import machine as mc
+from jaxrotor.model.components import Disk, LinearBearing
+from jaxrotor.model.machine_file import MachineFileError, from_dict, load
+from jaxrotor.model.shaft import ShaftElement
 
 ROOT = Path(__file__).parent.parent
 EXAMPLES = ROOT / "examples" / "machines"
@@ -312,9 +313,9 @@ def test_uncertainty_on_a_machine_gives_each_samples_paper_path_amplitudes():
     bearing's frequencies by default) has the 1x and f_i amplitudes of ``simulate`` of the
     paper's parameters at that unbalance (relative 1e-9); the command refuses the paper's
     --vary paths beside a machine file, naming the machine's."""
-    from jaxrotor import analysis
-    from jaxrotor import uncertainty as unc
     from jaxrotor.cli import main
+    from jaxrotor.gradients import uncertainty as unc
+    from jaxrotor.lines import analysis
 
     machine = load(EXAMPLES / "paper.toml")
     proto = jaxrotor.make_protocol(100.0, transient_seconds=0.01, record_seconds=0.13)
@@ -344,8 +345,8 @@ def test_identify_command_on_a_machine_recovers_a_synthetic_unbalance(tmp_path):
     machine's runs from their equilibria; --free must name the machine's leaves."""
     import json
 
-    from jaxrotor import identify as ide
     from jaxrotor.cli import main
+    from jaxrotor.gradients import identify as ide
 
     machine = load(EXAMPLES / "paper.toml")
     truth = 2.0e-4
@@ -473,10 +474,10 @@ def test_overhung_example_runs_and_its_defect_lines_are_its_own_bearings():
     ]
     assert all(r.diagnostics["finite"] for r in runs)
     bearing = next(s.bearing for s in m.supports if getattr(s, "defects", ()))
-    f_i = jaxrotor.analysis.fault_frequencies(bearing, 300.0)["f_i"]
-    paper_f_i = jaxrotor.analysis.fault_frequencies(jaxrotor.paper_parameters().bearing, 300.0)[
-        "f_i"
-    ]
+    f_i = jaxrotor.lines.analysis.fault_frequencies(bearing, 300.0)["f_i"]
+    paper_f_i = jaxrotor.lines.analysis.fault_frequencies(
+        jaxrotor.paper_parameters().bearing, 300.0
+    )["f_i"]
     assert abs(f_i - paper_f_i) > 5.0  # the 6206's BPFI is not the paper bearing's
     t = np.asarray(runs[0].absolute_time)
     w = np.hanning(len(t))
@@ -551,7 +552,7 @@ def test_machine_sensitivities_match_central_differences():
     spring), against central differences of concrete runs, on the paper's machine with the
     damper on B: the differences converge as h^2 onto the forward-mode value (Richardson's
     extrapolation of h and h/4 agrees closer than either)."""
-    from jaxrotor import sensitivity
+    from jaxrotor.gradients import sensitivity
 
     m = machines.paper(jaxrotor.paper_parameters(sfd_location="B"))
     wrt = (*machines.damper_paths(m, ("radial_clearance",)), "springs.1.stiffness")
@@ -576,7 +577,7 @@ def test_the_objectives_uncertainty_is_the_spread_of_its_sampled_lines():
     """sigma_J of J = sqrt(sum a_i^2) (and of their RMS) to first order against the standard
     deviation of J over lines drawn about their estimates with their sigmas (independent
     normal errors)."""
-    from jaxrotor import design_loop as dl
+    from jaxrotor.gradients import design as dl
 
     estimates = {"a": (3e-7, 6e-9), "b": (1e-7, 4e-9), "c": (5e-8, 5e-9)}
     j, sigma = dl.objective_with_uncertainty(estimates, mean=True)
@@ -597,7 +598,7 @@ def test_design_command_on_a_machine_verifies_with_uncertainty(tmp_path, capsys)
     machines re-run longer and their lines fitted with their uncertainty; J's sigma is that of
     its lines; the variables are the machine's paths."""
     from jaxrotor import cli
-    from jaxrotor import design_loop as dl
+    from jaxrotor.gradients import design as dl
 
     text = (EXAMPLES / "paper.toml").read_text()
     head, tail = text.rsplit('housing = "ground"', 1)  # bearing B's outer race on a journal
@@ -708,7 +709,7 @@ def test_amplification_factor_and_margins_of_a_damped_oscillator():
     half-power AF from the exact half-power speeds (brentq on the closed form) is ~1/(2 zeta);
     criticals() on a 400-point grid finds it within 0.5 %. API 617's margin for AF = 10: 15.0 %
     below the operating range, 25.0 % above."""
-    from jaxrotor import api684
+    from jaxrotor.linear import api684
 
     zeta, wn = 0.05, 300.0
     amp = lambda w: (w / wn) ** 2 / math.sqrt((1 - (w / wn) ** 2) ** 2 + (2 * zeta * w / wn) ** 2)
@@ -732,7 +733,7 @@ def test_critical_speed_map_of_a_jeffcott_rotor():
     """A disk at mid-span of a (nearly) massless shaft on two supports of stiffness k: the
     critical speed sqrt(k_e / m) with 1/k_e = L^3/(48 E I) + 1/(2k) (the disk does not tilt
     at mid-span, so no gyroscopic effect on this mode)."""
-    from jaxrotor import api684
+    from jaxrotor.linear import api684
 
     L, d, mass = 0.8, 0.04, 20.0
     els = uniform_shaft(2, length=L, d=d, rho=RHO * 1e-9)
@@ -817,7 +818,7 @@ def test_the_time_loops_form_equals_the_equations_of_motion(case):
     machine (a 6205 and a 6206: two different contact laws in one stack, a defect, a damper),
     reduced and not and on a run-up piece, and on the paper's machine with the film's
     inertia."""
-    from jaxrotor.integrate import RK4, step_inputs
+    from jaxrotor.model.integrate import RK4, step_inputs
 
     if case == "paper B inertia":
         m = machines.paper(jaxrotor.paper_parameters(sfd_location="B", sfd_inertia=True))
@@ -850,8 +851,8 @@ def test_a_new_support_kind_needs_no_change_to_the_assembly():
     its name."""
     import dataclasses
 
-    from jaxrotor.components import PointMass, Support, place, translation_of
-    from jaxrotor.params import _leaf, _pytree, _static
+    from jaxrotor.model.components import PointMass, Support, place, translation_of
+    from jaxrotor.model.params import _leaf, _pytree, _static
 
     @_pytree
     @dataclasses.dataclass(frozen=True)

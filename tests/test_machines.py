@@ -1,4 +1,4 @@
-"""The named machines (jaxrotor.machines): each equals its file in examples/machines/, leaf by
+"""The named machines (jaxrotor.model.machines): each equals its file in examples/machines/, leaf by
 leaf, and the paper's rig carries the paper's parameters."""
 
 from pathlib import Path
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import machine_file, machines
+from jaxrotor.model import machine_file, machines
 
 EXAMPLES = Path(__file__).parent.parent / "examples" / "machines"
 

@@ -1,7 +1,7 @@
-"""Linear rotordynamics (jaxrotor.modal) against independent references: hand-built spring-mass
-systems with analytic frequencies, a central finite-difference Jacobian of the nonlinear forces,
-quadrature of the pi-film integrals, and linear frequency responses (closed form and a time
-integration of the linear equations)."""
+"""Linear rotordynamics (jaxrotor.linear.modal) against independent references: hand-built
+spring-mass systems with analytic frequencies, a central finite-difference Jacobian of the
+nonlinear forces, quadrature of the pi-film integrals, and linear frequency responses (closed form
+and a time integration of the linear equations)."""
 
 import json
 import math
@@ -12,10 +12,12 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import cli, eigen, machines, modal
-from jaxrotor import damper as sfd_model
-from jaxrotor import machine as mc
-from jaxrotor.params import ParameterError
+from jaxrotor import cli
+from jaxrotor.linear import modal
+from jaxrotor.model import damper as sfd_model
+from jaxrotor.model import eigen, machines
+from jaxrotor.model import machine as mc
+from jaxrotor.model.params import ParameterError
 
 
 def test_two_mass_chain_frequencies_are_analytic():

@@ -1,5 +1,6 @@
-"""jaxrotor.records: each format written here by an independent writer (the standard library's
-wave, numpy, scipy.io.savemat, plain text) and read back; errors name the file and the field."""
+"""jaxrotor.measurement.records: each format written here by an independent writer (the standard
+library's wave, numpy, scipy.io.savemat, plain text) and read back; errors name the file and the
+field."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import wave
 import numpy as np
 import pytest
 
-from jaxrotor.records import RecordError, read_record
+from jaxrotor.measurement.records import RecordError, read_record
 
 FS = 8_000.0
 X = np.sin(2 * np.pi * 50.0 * np.arange(800) / FS)

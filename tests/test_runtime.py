@@ -52,7 +52,7 @@ import json, os, sys, jax, jaxrotor
 if sys.argv[1] == "on":
     jaxrotor.runtime.enable_loop_kernels()
 jaxrotor.runtime.enable_x64()
-from jaxrotor.simulate import _build_model_jit, _initial_jit, _run_chunk
+from jaxrotor.runs.simulate import _build_model_jit, _initial_jit, _run_chunk
 p = jaxrotor.paper_parameters(sfd_location="B", defect_width=1e-3, ehl_table="fine")
 model = _build_model_jit(p, 100.0)  # the one model of the paper's rig
 y = _initial_jit(model, "equilibrium")

@@ -11,10 +11,10 @@ import numpy as np
 
 import jaxrotor
 from jaxrotor import cli
-from jaxrotor import machine as mc
-from jaxrotor import runup as R
-from jaxrotor.machine_file import load
-from jaxrotor.params import replace
+from jaxrotor.model import machine as mc
+from jaxrotor.model.machine_file import load
+from jaxrotor.model.params import replace
+from jaxrotor.runs import runup as R
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "machines"
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import analysis
-from jaxrotor import sensitivity as S
+from jaxrotor.gradients import sensitivity as S
+from jaxrotor.lines import analysis
 
 
 def test_line_grammar_round_trips_and_rejects_bad_labels():

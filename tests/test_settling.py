@@ -1,6 +1,6 @@
-"""jaxrotor.settling: the slowest decay rate against the state matrix's eigenvalues, the settled
-transient and its cap, the line amplitudes after it against those after the paper's 500 periods,
-and the commands' default protocol."""
+"""jaxrotor.linear.settling: the slowest decay rate against the state matrix's eigenvalues, the
+settled transient and its cap, the line amplitudes after it against those after the paper's 500
+periods, and the commands' default protocol."""
 
 from __future__ import annotations
 
@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import cli, lattice, modal, settling
+from jaxrotor import cli
+from jaxrotor.linear import modal, settling
+from jaxrotor.lines import lattice
 
 
 @pytest.mark.parametrize("location", ["none", "B"])

@@ -207,7 +207,7 @@ def test_initial_state_with_a_protocol_is_honoured_or_refused():
     rest = jaxrotor.make_protocol(
         100.0, transient_seconds=0.002, record_seconds=0.004, initial_state="rest"
     )
-    n = 2 * len(jaxrotor.machine.coordinate_names(jaxrotor.machines.paper(p)))
+    n = 2 * len(jaxrotor.model.machine.coordinate_names(jaxrotor.model.machines.paper(p)))
     given = jaxrotor.simulate(p, 100.0, protocol=proto, initial_state=np.zeros(n))
     by_name = jaxrotor.simulate(p, 100.0, protocol=rest)
     assert given.protocol.initial_state == "given"

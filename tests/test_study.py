@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import analysis, study
-from jaxrotor.sensitivity import line_amplitude
+from jaxrotor import study
+from jaxrotor.gradients.sensitivity import line_amplitude
+from jaxrotor.lines import analysis
 
 FIGURES = [
     "fig05_healthy_spectrum.png",
@@ -127,7 +128,7 @@ def _long_run(location, speed):
     """The study's case simulated here on its own, with the settled transient and a 4 s record
     (25 bins of 1/T between the 1x line and its nearest lattice neighbour at 100 rad/s)."""
     p = jaxrotor.paper_parameters(sfd_location=location)
-    transient = jaxrotor.settling.settled_transient(p, speed).seconds
+    transient = jaxrotor.linear.settling.settled_transient(p, speed).seconds
     return jaxrotor.simulate(p, speed, transient_seconds=transient, record_seconds=4.0)
 
 

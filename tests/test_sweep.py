@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import sweeps as S
+from jaxrotor.runs import sweeps as S
 
 KW: dict[str, Any] = {"transient_seconds": 0.01, "record_seconds": 0.01}
 CLEARANCE = {"damper.radial_clearance": [8e-5]}  # the paper's value, as a swept leaf
@@ -219,7 +219,7 @@ SHARD = r"""
 import jax, numpy as np
 import jaxrotor
 jaxrotor.runtime.setup()
-from jaxrotor import sweeps as S
+from jaxrotor.runs import sweeps as S
 assert len(jax.devices()) == 4, jax.devices()
 p = jaxrotor.paper_parameters(sfd_location="B")
 kw = dict(transient_seconds=0.005, record_seconds=0.005, batch_size=4)

@@ -1,5 +1,5 @@
-"""Uncertainty propagation (jaxrotor.uncertainty): the sampling, each batched sample against its
-own run alone, the quantiles, the command's files."""
+"""Uncertainty propagation (jaxrotor.gradients.uncertainty): the sampling, each batched sample
+against its own run alone, the quantiles, the command's files."""
 
 import json
 import math
@@ -7,8 +7,9 @@ import math
 import numpy as np
 
 import jaxrotor
-from jaxrotor import analysis, cli
-from jaxrotor import uncertainty as unc
+from jaxrotor import cli
+from jaxrotor.gradients import uncertainty as unc
+from jaxrotor.lines import analysis
 
 VARY = {"rotor.unbalance_eccentricity": (1e-5, 4e-5), "bearing.radial_clearance": (2.5e-6, 1e-5)}
 

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 import jaxrotor
-from jaxrotor import analysis, catalogue, machine_file, machines
-from jaxrotor import machine as mc
 from jaxrotor.cli import main
+from jaxrotor.lines import analysis
+from jaxrotor.model import catalogue, machine_file, machines
+from jaxrotor.model import machine as mc
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "machines"
 USER = EXAMPLES / "two_6208_damped.toml"

@@ -24,7 +24,7 @@ import signal
 import sys
 import warnings
 
-from . import (
+from jaxrotor.cli import (
     _common,
     campbell,
     design,
@@ -39,7 +39,14 @@ from . import (
     sweep,
     uncertainty,
 )
-from ._common import ArgumentParser, Status, Terminated, UsageError, eprint, join_negative_values
+from jaxrotor.cli._common import (
+    ArgumentParser,
+    Status,
+    Terminated,
+    UsageError,
+    eprint,
+    join_negative_values,
+)
 
 SUBCOMMANDS = (
     simulate,
@@ -58,7 +65,7 @@ SUBCOMMANDS = (
 
 
 def _version() -> str:
-    from .. import __version__
+    from jaxrotor import __version__
 
     return __version__
 
@@ -134,15 +141,15 @@ def _run(args, name: str) -> int:
     for var, value in BLAS_THREADS.items():
         os.environ.setdefault(var, value)
     try:  # JAX is imported here, after the arguments are checked (3 s): Ctrl-C here is one line
-        from .. import runtime
-        from ..errors import (
+        from jaxrotor import runtime
+        from jaxrotor.errors import (
             InvalidStart,
             MissingExtra,
             ParameterError,
             RecordError,
             SimulationDiverged,
         )
-        from ..simulate import PlausibilityWarning
+        from jaxrotor.runs.simulate import PlausibilityWarning
     except KeyboardInterrupt:
         eprint(f"{name}: interrupted (Ctrl-C) while starting up; nothing written")
         return 130

@@ -1,6 +1,6 @@
 """``python -m jaxrotor.cli``: the ``jaxrotor`` command."""
 
-from . import console
+from jaxrotor.cli import console
 
 if __name__ == "__main__":
     console()

@@ -11,7 +11,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..choices import FILM_MODELS
+from jaxrotor.model.choices import FILM_MODELS
 
 # "jaxrotor COMMAND", set by jaxrotor.cli.main once the command is known: every line a command
 # prints starts with it
@@ -170,13 +170,13 @@ MODEL_FLAGS = (
 
 def machine_from_args(args, paper_from_args):
     """(the machine the command runs, the paper's parameters it was built from or None):
-    without --machine the paper's rig (:func:`jaxrotor.machines.paper`, which is
+    without --machine the paper's rig (:func:`jaxrotor.model.machines.paper`, which is
     examples/machines/paper.toml) with the parameters ``paper_from_args(args)`` (the command's
     flags); with it the file, the model flags given on the command line applied to every
     support that has the part (UsageError where none has) and the paper's layout flags
     refused."""
-    from .. import machine as mc
-    from .. import machines
+    from jaxrotor.model import machine as mc
+    from jaxrotor.model import machines
 
     if args.machine is None:
         params = paper_from_args(args)
@@ -202,15 +202,15 @@ def machine_from_args(args, paper_from_args):
 
 
 def load_machine(args):
-    """The machine of ``--machine`` (:func:`jaxrotor.machine_file.load`)."""
-    from .. import machine_file
+    """The machine of ``--machine`` (:func:`jaxrotor.model.machine_file.load`)."""
+    from jaxrotor.model import machine_file
 
     return machine_file.load(args.machine)
 
 
 def add_transient_flags(parser, slowest: bool = False) -> None:
     """--transient settled|paper, or a transient in periods or seconds (one of the three)."""
-    from ..choices import PROTOCOL, TRANSIENT_RULES
+    from jaxrotor.model.choices import PROTOCOL, TRANSIENT_RULES
 
     group = parser.add_mutually_exclusive_group()
     group.add_argument(
@@ -246,8 +246,8 @@ def add_record_flag(parser) -> None:
 
 def record_from_args(args, bearing, speeds, kinds=("inner",)) -> float:
     """The record [s] the flags ask for at ``speeds`` [rad/s] (the slowest's, for a sweep)."""
-    from ..choices import PROTOCOL
-    from ..lattice import resolving_record
+    from jaxrotor.lines.lattice import resolving_record
+    from jaxrotor.model.choices import PROTOCOL
 
     if args.record is not None:
         return float(args.record)
@@ -257,10 +257,10 @@ def record_from_args(args, bearing, speeds, kinds=("inner",)) -> float:
 
 
 def transient_from_args(args, system, speeds):
-    """The :class:`jaxrotor.settling.Transient` the flags ask for, for ``system`` (parameters
+    """The :class:`jaxrotor.linear.settling.Transient` the flags ask for, for ``system`` (parameters
     or a machine) at ``speeds`` [rad/s]: a settled one is the longest of the speeds', a paper
     one the slowest speed's 500 periods."""
-    from .. import settling
+    from jaxrotor.linear import settling
 
     speeds = [float(s) for s in speeds]
     slowest = min(speeds)
@@ -272,7 +272,7 @@ def transient_from_args(args, system, speeds):
 
 
 def add_film_flag(parser) -> None:
-    """``--film pi|full`` (:data:`jaxrotor.params.FILM_MODELS`), ``--fluid-inertia`` and
+    """``--film pi|full`` (:data:`jaxrotor.model.params.FILM_MODELS`), ``--fluid-inertia`` and
     ``--end-seal``: the damper's model, shared by every subcommand that builds a damper."""
     parser.add_argument(
         "--film",
@@ -326,7 +326,7 @@ def add_defect_flag(parser) -> None:
 def parse_defect(spec: str, width: float, profile: str):
     """One ``--defect`` value as a :class:`jaxrotor.DefectParams` (``width`` [m] and ``profile``
     the defaults); :class:`UsageError` naming the flag, the value and what is allowed."""
-    from ..params import BEARINGS, DEFECT_KINDS, DefectParams
+    from jaxrotor.model.params import BEARINGS, DEFECT_KINDS, DefectParams
 
     head, *pairs = spec.split(",")
     kind, _, bearing = head.partition("@")
@@ -336,7 +336,7 @@ def parse_defect(spec: str, width: float, profile: str):
             f"--defect = {spec!r}: allowed KIND[@BEARING] with KIND one of {DEFECT_KINDS} and "
             f"BEARING one of {BEARINGS}, e.g. 'outer' or 'ball@A,width=5e-4'"
         )
-    from .. import defects
+    from jaxrotor.model import defects
 
     values = {"width": width, "depth": math.inf}
     values["angle"] = defects.kind(kind).default_initial_angle
@@ -380,7 +380,7 @@ def apply_defects(params, specs, width: float, profile: str):
 
 def describe_defects(params) -> str:
     """'inner@B 1 mm' or 'outer@B 1 mm + ball@A 0.5 mm': the defects, in words, for titles."""
-    from ..params import all_defects
+    from jaxrotor.model.params import all_defects
 
     return " + ".join(
         f"{d.kind}@{d.bearing} {float(d.width) * 1e3:g} mm" for d in all_defects(params)
@@ -505,7 +505,7 @@ class Status:
 
 
 class ProgressPrinter:
-    """Prints :class:`jaxrotor.simulate.SimulationProgress` events to stderr: a line before
+    """Prints :class:`jaxrotor.runs.simulate.SimulationProgress` events to stderr: a line before
     compiling, then the share done at most every ``every`` seconds and, once the rate is steady,
     the time left. The first chunk's rate includes compilation, so the estimate starts after it
     (and after at least 2 s of steady running). Always keeps ``status`` up to date, even when
@@ -553,7 +553,7 @@ class ProgressPrinter:
 
 
 def print_sweep_progress(event) -> None:
-    """Prints a :class:`jaxrotor.sweeps.SweepProgress` event (the time left once a batch after
+    """Prints a :class:`jaxrotor.runs.sweeps.SweepProgress` event (the time left once a batch after
     the first, which includes compilation, is done)."""
     line = (
         f"jaxrotor sweep: batch {event.batch}/{event.n_batches} ({event.cases_done}/"

@@ -7,15 +7,9 @@ import itertools
 import math
 from pathlib import Path
 
-from ..choices import SPEED_UNITS
-from ._common import (
-    OutputFolder,
-    UsageError,
-    add_machine_flag,
-    eprint,
-    number_list,
-)
-from .modes import add_layout_flags, layout_parameters
+from jaxrotor.cli._common import OutputFolder, UsageError, add_machine_flag, eprint, number_list
+from jaxrotor.cli.modes import add_layout_flags, layout_parameters
+from jaxrotor.model.choices import SPEED_UNITS
 
 HELP = "Campbell diagram with the fault lines, critical speeds and the Bode plot"
 
@@ -88,14 +82,14 @@ def _speeds(args) -> list[float]:
 
 def nonlinear_synchronous(machine, speeds, channel: str, progress=None) -> dict:
     """The 1x amplitude [m] and phase [deg] of ``channel`` from nonlinear runs of the healthy
-    machine (the one the linear model describes, :func:`jaxrotor.machine.healthy`) at ``speeds``
-    (> 0 only): a 0.3 s transient from the static equilibrium, then the last whole shaft periods
-    of the record."""
+    machine (the one the linear model describes, :func:`jaxrotor.model.machine.healthy`) at
+    ``speeds`` (> 0 only): a 0.3 s transient from the static equilibrium, then the last whole shaft
+    periods of the record."""
     import numpy as np
 
     import jaxrotor
-    from jaxrotor import machine as mc
-    from jaxrotor import modal
+    from jaxrotor.linear import modal
+    from jaxrotor.model import machine as mc
 
     speeds = [w for w in speeds if w > 0]
     record = max(0.2, 3 * 2 * math.pi / min(speeds))
@@ -107,8 +101,10 @@ def nonlinear_synchronous(machine, speeds, channel: str, progress=None) -> dict:
         batch_size=2,
         progress=progress,
     )
-    proto = jaxrotor.sweeps.sweep_protocol(speeds, transient_seconds=0.3, record_seconds=record)
-    t = proto.transient_seconds + jaxrotor.sweeps.sample_times(proto)
+    proto = jaxrotor.runs.sweeps.sweep_protocol(
+        speeds, transient_seconds=0.3, record_seconds=record
+    )
+    t = proto.transient_seconds + jaxrotor.runs.sweeps.sample_times(proto)
     amp, phase = [], []
     for case, channels, _, error in results.values():
         if error is not None:
@@ -156,7 +152,7 @@ def _map_stiffnesses(args):
 def bode_channel(machine, requested: str | None) -> str:
     """The coordinate of the Bode plot: ``--channel``, else the paper's ``disk_y`` where the
     machine has it, else the y of the first unbalanced node (UsageError for an unknown name)."""
-    from .. import machine as mc
+    from jaxrotor.model import machine as mc
 
     names = mc.coordinate_names(machine)
     if requested is None:
@@ -178,10 +174,10 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     import jaxrotor
-
-    from .. import api684, modal, plots
-    from ..files import save_figure, write_json
-    from ._common import machine_from_args, print_sweep_progress
+    from jaxrotor import plots
+    from jaxrotor.cli._common import machine_from_args, print_sweep_progress
+    from jaxrotor.files import save_figure, write_json
+    from jaxrotor.linear import api684, modal
 
     speeds = _speeds(args)
     machine, params = machine_from_args(args, lambda a: layout_parameters(a, speeds[0]))

@@ -5,13 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..choices import (
-    DAMPER_LOCATIONS,
-    DEFECT_PROFILES,
-    OBJECTIVE_QUANTITIES,
-    SPEED_COMBINATIONS,
-)
-from ._common import (
+from jaxrotor.cli._common import (
     OutputFolder,
     UsageError,
     add_film_flag,
@@ -22,6 +16,12 @@ from ._common import (
     non_negative,
     number_list,
     positive,
+)
+from jaxrotor.model.choices import (
+    DAMPER_LOCATIONS,
+    DEFECT_PROFILES,
+    OBJECTIVE_QUANTITIES,
+    SPEED_COMBINATIONS,
 )
 
 HELP = "tune the damper by gradients to lower fault-line amplitudes"
@@ -137,10 +137,10 @@ def _parse(args):
     """(machine, design paths, bounds by path, speeds, objective lines or None, channel) of
     the flags, each checked."""
     import jaxrotor
-
-    from .. import analysis, machines
-    from .. import machine as mc
-    from ._common import machine_from_args
+    from jaxrotor.cli._common import machine_from_args
+    from jaxrotor.lines import analysis
+    from jaxrotor.model import machine as mc
+    from jaxrotor.model import machines
 
     names = [n.strip() for n in args.params.split(",") if n.strip()]
     unknown = [n for n in names if n not in DESIGN_NAMES]
@@ -198,13 +198,13 @@ def _parse(args):
 
 def _path_of(machine, name: str) -> str:
     """The damper path of a --bounds name that --params did not list."""
-    from .. import machines
+    from jaxrotor.model import machines
 
     return machines.damper_paths(machine, [DESIGN_NAMES[name]])[0]
 
 
 def _print_iteration(rec) -> None:
-    from ..design_loop import unit_of
+    from jaxrotor.gradients.design import unit_of
 
     ps = ", ".join(f"{p.split('.')[-1]} = {x:.4g} {unit_of(p)}" for p, x in rec["params"].items())
     eprint(
@@ -218,7 +218,7 @@ def recording(args, path: Path, report, header: dict):
     """A progress callback that calls ``report(rec)``, then writes the iterations so far to
     ``path`` (``"finished": false``), so that an interrupted design keeps them, and keeps the
     interruption line up to date."""
-    from ..files import write_json
+    from jaxrotor.files import write_json
 
     history: list[dict] = []
 
@@ -239,11 +239,10 @@ def run(args: argparse.Namespace) -> int:
     import optax
 
     import jaxrotor
-
-    from .. import design_loop as dsg
-    from .. import plots
-    from .. import sensitivity as sens
-    from ..files import save_figure, write_json
+    from jaxrotor import plots
+    from jaxrotor.files import save_figure, write_json
+    from jaxrotor.gradients import design as dsg
+    from jaxrotor.gradients import sensitivity as sens
 
     machine, wrt, bounds, speeds, lines, channel = _parse(args)
     args.out_folder = OutputFolder(args.out)

@@ -7,7 +7,7 @@ import argparse
 import math
 from pathlib import Path
 
-from ._common import OutputFolder, UsageError, counting, eprint, positive
+from jaxrotor.cli._common import OutputFolder, UsageError, counting, eprint, positive
 
 HELP = "diagnose a recorded vibration signal: kurtogram, envelope spectrum, fault families"
 
@@ -144,7 +144,7 @@ MAX_BALL_M, MAX_PITCH_M = 0.2, 2.0  # [m] larger is not a rolling bearing: a uni
 
 
 def _geometry(text: str):
-    from ..diagnosis_model import BearingGeometry
+    from jaxrotor.measurement.diagnosis_model import BearingGeometry
 
     parts = text.split(",")
     try:
@@ -166,9 +166,9 @@ def _geometry(text: str):
 
 def bearing_and_frequencies(args, shaft_hz: float):
     """``(geometry or None, FaultFrequencies)`` from --geometry, --bearing or --orders."""
-    from .. import catalogue
-    from .. import diagnosis as dg
-    from ..diagnosis_model import BearingGeometry, geometry_from_orders
+    from jaxrotor.measurement import diagnosis as dg
+    from jaxrotor.measurement.diagnosis_model import BearingGeometry, geometry_from_orders
+    from jaxrotor.model import catalogue
 
     given = [f for f in ("geometry", "orders", "bearing") if getattr(args, f) is not None]
     if len(given) != 1:
@@ -199,8 +199,8 @@ def bearing_and_frequencies(args, shaft_hz: float):
 
 
 def _shaft_hz(args, record) -> tuple[float, str]:
-    from .. import diagnosis as dg
-    from ..records import RecordError, read_record
+    from jaxrotor.measurement import diagnosis as dg
+    from jaxrotor.measurement.records import RecordError, read_record
 
     if (args.shaft_hz is None) == (args.tacho is None):
         raise UsageError("give the shaft speed once: --shaft-hz HZ or --tacho CHANNEL")
@@ -231,7 +231,7 @@ def _band(text):
 
 
 def _kinds(text):
-    from ..diagnosis_model import KINDS
+    from jaxrotor.measurement.diagnosis_model import KINDS
 
     kinds = tuple(k.strip() for k in text.split(",") if k.strip())
     bad = [k for k in kinds if k not in KINDS]
@@ -241,10 +241,10 @@ def _kinds(text):
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import diagnosis as dg
-    from .. import plots
-    from ..files import save_figure, write_json
-    from ..records import RecordError, read_record
+    from jaxrotor import plots
+    from jaxrotor.files import save_figure, write_json
+    from jaxrotor.measurement import diagnosis as dg
+    from jaxrotor.measurement.records import RecordError, read_record
 
     band = _band(args.band)
     kinds = _kinds(args.simulate) if args.simulate is not None else ()
@@ -310,7 +310,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _simulate(args, d, geometry, kinds):
-    from .. import diagnosis_model as dm
+    from jaxrotor.measurement import diagnosis_model as dm
 
     if geometry.contact_angle:
         eprint(
@@ -341,7 +341,7 @@ def _simulate(args, d, geometry, kinds):
 
 def comparison_json(comparison, geometry, args) -> dict:
     """The ``"model"`` section of diagnosis.json."""
-    from .. import diagnosis as dg
+    from jaxrotor.measurement import diagnosis as dg
 
     return {
         "machine": "the paper's (Eq. 18, no damper) with this bearing",

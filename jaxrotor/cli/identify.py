@@ -1,4 +1,5 @@
-"""``jaxrotor identify``: fit parameters to measured line amplitudes (jaxrotor.identify)."""
+"""``jaxrotor identify``: fit parameters to measured line amplitudes
+(jaxrotor.gradients.identify)."""
 
 from __future__ import annotations
 
@@ -7,8 +8,7 @@ import datetime as _dt
 import math
 from pathlib import Path
 
-from ..choices import DEFECT_PROFILES, SFD_LOCATIONS
-from ._common import (
+from jaxrotor.cli._common import (
     OutputFolder,
     UsageError,
     add_defect_flag,
@@ -22,6 +22,7 @@ from ._common import (
     parse_ranges,
     positive,
 )
+from jaxrotor.model.choices import DEFECT_PROFILES, SFD_LOCATIONS
 
 HELP = "fit parameters to target line amplitudes (Levenberg-Marquardt, standard errors)"
 
@@ -54,7 +55,7 @@ def add_parser(sub, common) -> None:
         "--bounds",
         default="",
         help="PATH=LOW:HIGH,... in the leaves' SI units (default: the plausible range of "
-        "jaxrotor.identify.PLAUSIBLE_BOUNDS, else a factor 10 about the start)",
+        "jaxrotor.gradients.identify.PLAUSIBLE_BOUNDS, else a factor 10 about the start)",
     )
     p.add_argument(
         "--start",
@@ -146,8 +147,8 @@ def system_from_args(args):
     """(the system whose leaves --free names, its machine): the paper's parameters (paths such
     as ``rotor.unbalance_eccentricity``) or the --machine file (its own paths; the paper's
     layout flags refused beside it, the model flags editing it)."""
-    from ..params import leaf_paths
-    from ._common import machine_from_args
+    from jaxrotor.cli._common import machine_from_args
+    from jaxrotor.model.params import leaf_paths
 
     machine, params = machine_from_args(args, _paper)
     system = machine if params is None else params
@@ -173,10 +174,9 @@ def parse_balls(text: str) -> list[int]:
 
 def run(args: argparse.Namespace) -> int:
     import jaxrotor
-
-    from .. import identify as ident
-    from .. import machine as mc
-    from ..files import write_json
+    from jaxrotor.files import write_json
+    from jaxrotor.gradients import identify as ident
+    from jaxrotor.model import machine as mc
 
     system, machine = system_from_args(args)
     name = str(args.targets)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import (
+from jaxrotor.cli._common import (
     OutputFolder,
     UsageError,
     add_film_flag,
@@ -60,12 +60,11 @@ def add_parser(sub, common) -> None:
 
 
 def _machine(args):
-    """The machine of the run: the rig the flags describe (:func:`jaxrotor.jump.rig_machine`),
+    """The machine of the run: the rig the flags describe (:func:`jaxrotor.runs.jump.rig_machine`),
     or the --machine file (the rig's flags refused beside it)."""
     import jaxrotor
-    from jaxrotor import jump
-
-    from ._common import load_machine, refuse_beside_machine
+    from jaxrotor.cli._common import load_machine, refuse_beside_machine
+    from jaxrotor.runs import jump
 
     if args.machine is None:
         sfd = jaxrotor.paper_parameters(sfd_location="B", **damper_model_kwargs(args)).damper
@@ -83,17 +82,17 @@ def _machine(args):
 
 def run(args: argparse.Namespace) -> int:
     """The jump of the rig (the flags) or of ``--machine FILE``: one path. The stepped run-up
-    and run-down of the machine (:func:`jaxrotor.jump.stepped_sweep`), the band where they
+    and run-down of the machine (:func:`jaxrotor.runs.jump.stepped_sweep`), the band where they
     differ, the CCO band where the machine is a rigid rotor on its damper
-    (:func:`jaxrotor.jump.cco_rig`), and the attractors at --attractor-speeds (of the paper's
+    (:func:`jaxrotor.runs.jump.cco_rig`), and the attractors at --attractor-speeds (of the paper's
     rotor, damper on B and on A; of the file's machine with --machine)."""
     import numpy as np
 
     import jaxrotor
-    from jaxrotor import jump, plots
-
-    from ..files import save_figure, write_json
-    from ._common import ProgressPrinter
+    from jaxrotor import plots
+    from jaxrotor.cli._common import ProgressPrinter
+    from jaxrotor.files import save_figure, write_json
+    from jaxrotor.runs import jump
 
     levels = number_list(args.speeds, "--speeds")
     if len(levels) < 3 or any(w <= 0 for w in levels) or np.any(np.diff(levels) <= 0):
@@ -214,7 +213,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def draw_sweeps(ax, up, down, ylabel: str, title: str) -> None:
-    """The run-up and run-down orbits (:class:`jaxrotor.jump.SweepResult`) against speed
+    """The run-up and run-down orbits (:class:`jaxrotor.runs.jump.SweepResult`) against speed
     [rad/s], the eccentricity ratio on 0..1."""
     ax.plot(up.speeds, up.eccentricity, "-", color="C3", label="run-up (time integration)")
     ax.plot(down.speeds, down.eccentricity, "--", color="C0", label="run-down (time integration)")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import OutputFolder, non_negative
+from jaxrotor.cli._common import OutputFolder, non_negative
 
 HELP = "print a machine file's machine (nodes, elements, mass, supports, first modes) and draw it"
 
@@ -36,8 +36,8 @@ def describe(machine) -> list[str]:
     """The lines that say what a machine is made of."""
     import numpy as np
 
-    from .. import components as comp
-    from .. import machine as mc
+    from jaxrotor.model import components as comp
+    from jaxrotor.model import machine as mc
 
     lay = mc.layout(machine)
     names = mc.node_names(machine)
@@ -83,9 +83,10 @@ def describe(machine) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import machine as mc
-    from .. import machine_file, plots
-    from ..files import save_figure
+    from jaxrotor import plots
+    from jaxrotor.files import save_figure
+    from jaxrotor.model import machine as mc
+    from jaxrotor.model import machine_file
 
     machine = machine_file.load(args.file)
     for line in describe(machine):

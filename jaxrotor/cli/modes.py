@@ -5,14 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..choices import CONTACT_LAWS, SFD_LOCATIONS
-from ._common import (
+from jaxrotor.cli._common import (
     add_film_flag,
     add_machine_flag,
     damper_model_kwargs,
     eprint,
     non_negative,
 )
+from jaxrotor.model.choices import CONTACT_LAWS, SFD_LOCATIONS
 
 HELP = "natural frequencies, damping ratios, whirl and mode shapes at one speed"
 
@@ -69,11 +69,11 @@ def layout_parameters(args, speed: float):
 
 def run(args: argparse.Namespace) -> int:
     """The modes at --speed of the paper's rig (the layout flags) or of ``--machine FILE``
-    (:func:`jaxrotor.machine.machine_modes`), with log decrement, whirl and the undamped
+    (:func:`jaxrotor.model.machine.machine_modes`), with log decrement, whirl and the undamped
     natural frequency beside the damped one."""
-    from .. import machine as mc
-    from ..files import json_ready
-    from ._common import machine_from_args
+    from jaxrotor.cli._common import machine_from_args
+    from jaxrotor.files import json_ready
+    from jaxrotor.model import machine as mc
 
     machine, _ = machine_from_args(args, lambda a: layout_parameters(a, a.speed))
     lin, found = mc.machine_modes(machine, args.speed)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..choices import PROTOCOL, TRANSIENT_RULES
-from ._common import OutputFolder, UsageError, counting, eprint
+from jaxrotor.cli._common import OutputFolder, UsageError, counting, eprint
+from jaxrotor.model.choices import PROTOCOL, TRANSIENT_RULES
 
 HELP = "reproduce the paper's study (Figs. 5-19) and write report.md"
 
@@ -62,7 +62,7 @@ def add_parser(sub, common) -> None:
 def run(args: argparse.Namespace) -> int:
     import contextlib
 
-    from ..study import reproduce
+    from jaxrotor.study import reproduce
 
     if args.workers is not None and args.scheduler != "local":
         raise UsageError(f"--workers = {args.workers}: allowed only with --scheduler local")
@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     with contextlib.ExitStack() as stack:
         client = None
         if args.scheduler is not None:
-            from .. import distributed
+            from jaxrotor.runs import distributed
 
             client = stack.enter_context(distributed.connect(args.scheduler, workers=args.workers))
         report = reproduce(args.out, progress=eprint, client=client, transient=args.transient)

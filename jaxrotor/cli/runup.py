@@ -7,7 +7,7 @@ import json
 import math
 from pathlib import Path
 
-from ._common import (
+from jaxrotor.cli._common import (
     RPM,
     OutputFolder,
     ProgressPrinter,
@@ -17,7 +17,7 @@ from ._common import (
     non_negative,
     positive,
 )
-from .modes import add_layout_flags, layout_parameters
+from jaxrotor.cli.modes import add_layout_flags, layout_parameters
 
 HELP = "run-up or coast-down at a linear speed ramp: order map and 1x amplitude/phase"
 
@@ -77,19 +77,18 @@ def _speeds(text: str) -> tuple[float, float]:
 
 def run(args: argparse.Namespace) -> int:
     """The run-up of the paper's rig (the layout flags) or of ``--machine FILE``
-    (:func:`jaxrotor.runup.runup`), its order map with the reference bearing's orders, and its
+    (:func:`jaxrotor.runs.runup.runup`), its order map with the reference bearing's orders, and its
     1x beside the linear unbalance response of the machine linearised along the ramp."""
     import dataclasses
 
     import numpy as np
 
     import jaxrotor
-    from jaxrotor import machine as mc
-    from jaxrotor import modal
-    from jaxrotor import runup as R
-
-    from ._common import machine_from_args
-    from .simulate import machine_channel
+    from jaxrotor.cli._common import machine_from_args
+    from jaxrotor.cli.simulate import machine_channel
+    from jaxrotor.linear import modal
+    from jaxrotor.model import machine as mc
+    from jaxrotor.runs import runup as R
 
     start, stop = _speeds(args.speeds)
     if args.revolutions < 2:
@@ -147,7 +146,8 @@ def _check_turns(args, start: float, stop: float) -> None:
 def fault_orders(bearing, kinds) -> dict:
     """{label: shaft order}: 1x, N f_cage and the first three fault lines n x (the strike line)
     of each defect kind of ``bearing``, the order map's marks."""
-    from jaxrotor import analysis, defects
+    from jaxrotor.lines import analysis
+    from jaxrotor.model import defects
 
     f = float(analysis.Line(0, 1).frequency(bearing, 1.0))
     out = {"1x": 1.0, "Nf_cage": float(analysis.fault_frequencies(bearing, 1.0)["Nf_cage"]) / f}
@@ -166,9 +166,8 @@ def write_outputs(args, result, order_lines: dict, tag: str, linear_response, de
     import numpy as np
 
     from jaxrotor import plots
-    from jaxrotor import runup as R
-
-    from ..files import save_figure, save_npz, write_json
+    from jaxrotor.files import save_figure, save_npz, write_json
+    from jaxrotor.runs import runup as R
 
     profile = result.profile
     omap = R.order_map(result, args.channel, revolutions=args.revolutions, hop=0.125)

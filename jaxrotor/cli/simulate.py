@@ -10,15 +10,7 @@ import platform
 import time
 from pathlib import Path
 
-from ..choices import (
-    CONTACT_LAWS,
-    DEFECT_PROFILES,
-    EHL_TABLE_NAMES,
-    INITIAL_STATES,
-    PROTOCOL,
-    SFD_LOCATIONS,
-)
-from ._common import (
+from jaxrotor.cli._common import (
     RPM,
     OutputFolder,
     ProgressPrinter,
@@ -37,6 +29,14 @@ from ._common import (
     positive,
     record_from_args,
     transient_from_args,
+)
+from jaxrotor.model.choices import (
+    CONTACT_LAWS,
+    DEFECT_PROFILES,
+    EHL_TABLE_NAMES,
+    INITIAL_STATES,
+    PROTOCOL,
+    SFD_LOCATIONS,
 )
 
 HELP = "simulate one operating point and save the response"
@@ -136,7 +136,7 @@ def check_spectra(machine, speed: float, protocol, record_seconds: float | None 
     2 shaft periods (lines f apart land 2 bins apart, which the Hann window resolves) and a
     sample rate above twice 3 f_i (the first three defect harmonics below the Nyquist frequency).
     ``record_seconds``: the record as asked for (default: the protocol's)."""
-    from ..simulate import resolved_line
+    from jaxrotor.runs.simulate import resolved_line
 
     shaft_hz = speed / (2 * math.pi)
     least = 2.0 / shaft_hz
@@ -162,9 +162,9 @@ def speed_entry(speed: float) -> dict:
 
 
 def peak_rows(peaks) -> list[dict]:
-    """summary.json's rows of :func:`jaxrotor.lattice.line_peaks`' peaks: the paper's label
+    """summary.json's rows of :func:`jaxrotor.lines.lattice.line_peaks`' peaks: the paper's label
     (2f_i+f) and the field's (2·BPFI+1×)."""
-    from ..analysis import parse_line
+    from jaxrotor.lines.analysis import parse_line
 
     return [
         {
@@ -184,7 +184,7 @@ PEAKS_NOTE = (
     "b f_b +- c f_cage (the families of the run's defect kinds) when a line "
     "lies within 1.5 bins (bin = 1/record); a named line's frequency and amplitude are then "
     "those of the line itself, from the least-squares fit of the defect's whole lattice of "
-    "lines at their exact frequencies (jaxrotor.lattice), with its one-sigma uncertainty "
+    "lines at their exact frequencies (jaxrotor.lines.lattice), with its one-sigma uncertainty "
     "[m] (residual, conditioning and the lattice orders); label null = off the grid (bin "
     "maximum, no uncertainty)"
 )
@@ -193,9 +193,9 @@ PEAKS_NOTE = (
 def peak_channels(machine) -> dict:
     """{channel: (the ball bearing whose lines name its peaks, their defect kinds)}: the y of
     each unbalanced disk or mass (named from the reference bearing,
-    :func:`jaxrotor.machine.reference_bearing`, with every defective bearing's kinds), then the
-    y of the node of each defective ball bearing (named from that bearing and its kinds)."""
-    from .. import machine as mc
+    :func:`jaxrotor.model.machine.reference_bearing`, with every defective bearing's kinds), then
+    the y of the node of each defective ball bearing (named from that bearing and its kinds)."""
+    from jaxrotor.model import machine as mc
 
     reference, kinds = mc.reference_bearing(machine)
     if reference is None:
@@ -214,13 +214,13 @@ def peak_channels(machine) -> dict:
 
 
 def machine_channel(machine, requested: str) -> str:
-    """The channel a ``--channel`` names on a machine (:func:`jaxrotor.simulate.channel_units`:
+    """The channel a ``--channel`` names on a machine (:func:`jaxrotor.runs.simulate.channel_units`:
     a coordinate, its velocity, a support's force, the journals' eccentricity ratio): the
     flag's default (the paper's ``disk_y``) becomes the first channel of :func:`peak_channels`
     where the machine has no such coordinate; another name must be one of the machine's
     (UsageError otherwise)."""
-    from .. import machine as mc
-    from ..simulate import channel_units
+    from jaxrotor.model import machine as mc
+    from jaxrotor.runs.simulate import channel_units
 
     names = list(channel_units(machine))
     if requested == "disk_y" and requested not in names:
@@ -233,10 +233,10 @@ def machine_channel(machine, requested: str) -> str:
 def peak_table(machine, channels: dict, time, sample_rate: float, speed: float) -> dict:
     """summary.json's ``peaks``: the labelled largest spectral lines of each channel of
     :func:`peak_channels`, each labelled line measured at its exact frequency
-    (:func:`jaxrotor.lattice.line_peaks`), named from that channel's bearing and defect kinds
+    (:func:`jaxrotor.lines.lattice.line_peaks`), named from that channel's bearing and defect kinds
     (``bearing``: the support's name)."""
-    from .. import lattice
-    from .. import machine as mc
+    from jaxrotor.lines import lattice
+    from jaxrotor.model import machine as mc
 
     # by identity: a support's leaves may be arrays, which do not hash
     named = {
@@ -258,10 +258,10 @@ def peak_table(machine, channels: dict, time, sample_rate: float, speed: float) 
 
 def frequencies_table(machine, speed: float) -> dict:
     """summary.json's ``characteristic_frequencies_hz``: the reference bearing's
-    (:func:`jaxrotor.machine.reference_bearing`) values and what each name means, with every
+    (:func:`jaxrotor.model.machine.reference_bearing`) values and what each name means, with every
     ball bearing's under ``by_bearing`` (the field's BPFO, BPFI, BSF and FTF of each)."""
-    from .. import analysis
-    from .. import machine as mc
+    from jaxrotor.lines import analysis
+    from jaxrotor.model import machine as mc
 
     reference, _ = mc.reference_bearing(machine)
     if reference is None:
@@ -326,14 +326,14 @@ def paper_from_args(args):
 def machine_from_args(args):
     """(the machine ``simulate`` runs, the paper's parameters it was built from or None)
     (:func:`jaxrotor.cli._common.machine_from_args` with :func:`paper_from_args`)."""
-    from ._common import machine_from_args as from_args
+    from jaxrotor.cli._common import machine_from_args as from_args
 
     return from_args(args, paper_from_args)
 
 
 def describe_machine_defects(machine) -> str:
     """'inner@bearing_b 1 mm' or 'healthy': the defects of a machine, in words, for titles."""
-    from .. import machine as mc
+    from jaxrotor.model import machine as mc
 
     named = zip(mc.support_names(machine), mc.nonlinear_supports(machine), strict=True)
     words = [
@@ -349,10 +349,9 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     import jaxrotor
-    from jaxrotor import machine as mc
-
-    from ..files import save_npz, write_json
-    from ..simulate import channel_units
+    from jaxrotor.files import save_npz, write_json
+    from jaxrotor.model import machine as mc
+    from jaxrotor.runs.simulate import channel_units
 
     machine, params = machine_from_args(args)
     reference, kinds = mc.reference_bearing(machine)
@@ -442,7 +441,7 @@ def orbit_bodies(machine) -> list[tuple[str, str]]:
     """(coordinate prefix, words) of the orbits a run draws: each unbalanced disk or mass, then
     the node each nonlinear support carries (a bearing's shaft node, a damper's journal), each
     once, at most four."""
-    from .. import machine as mc
+    from jaxrotor.model import machine as mc
 
     nodes = mc.node_names(machine)
     carried = dict(
@@ -468,8 +467,9 @@ def plot_run(result, machine, speed, out: Path, healthy=None) -> None:
     the first channel of :func:`peak_channels`, named from its bearing. Atomic writes."""
     import numpy as np
 
-    from .. import analysis, lattice, plots
-    from ..files import save_figure
+    from jaxrotor import plots
+    from jaxrotor.files import save_figure
+    from jaxrotor.lines import analysis, lattice
 
     channel, (support, kinds) = next(iter(peak_channels(machine).items()))
     bearing = support.bearing

@@ -10,8 +10,7 @@ import contextlib
 import json
 from pathlib import Path
 
-from ..choices import PROTOCOL
-from ._common import (
+from jaxrotor.cli._common import (
     OutputFolder,
     UsageError,
     add_machine_flag,
@@ -25,6 +24,7 @@ from ._common import (
     record_from_args,
     transient_from_args,
 )
+from jaxrotor.model.choices import PROTOCOL
 
 HELP = "sweep speeds, defect widths and damper layouts over the CPU cores (resumable)"
 LAYOUTS = ("none", "A", "B")
@@ -101,9 +101,8 @@ def _layouts(args) -> list[tuple[str, object]]:
     """[(tag, machine)] of the sweep: the paper's rig in each ``--sfd`` layout (tags none, A,
     B), or the ``--machine`` file (tag ``machine``; ``--sfd`` refused beside it)."""
     import jaxrotor
-
-    from .. import machines
-    from ._common import PAPER_LAYOUT_FLAGS, load_machine, refuse_beside_machine
+    from jaxrotor.cli._common import PAPER_LAYOUT_FLAGS, load_machine, refuse_beside_machine
+    from jaxrotor.model import machines
 
     if args.machine is not None:
         refuse_beside_machine(
@@ -127,7 +126,7 @@ def defect_width_path(machine) -> str | None:
     None where it has no defect or several."""
     import re
 
-    from ..params import leaf_paths
+    from jaxrotor.model.params import leaf_paths
 
     paths = [
         p for p in leaf_paths(machine) if re.fullmatch(r"supports\.\d+\.defects\.\d+\.width", p)
@@ -156,11 +155,11 @@ def _widths(args, tag, machine) -> tuple[str | None, list]:
 def _parse(args):
     """(speeds [rad/s], [(tag, machine, width path, widths)], protocol, channel) of the flags,
     every input checked before a case runs."""
-    from .. import machine as mc
-    from ..params import ParameterError, replace
-    from ..simulate import check_resolution, check_system
-    from ..sweeps import sweep_protocol
-    from .simulate import check_spectra, machine_channel
+    from jaxrotor.cli.simulate import check_spectra, machine_channel
+    from jaxrotor.model import machine as mc
+    from jaxrotor.model.params import ParameterError, replace
+    from jaxrotor.runs.simulate import check_resolution, check_system
+    from jaxrotor.runs.sweeps import sweep_protocol
 
     speeds = number_list(args.speeds, "--speeds")
     if any(not w > 0 for w in speeds):
@@ -197,12 +196,12 @@ def _parse(args):
         check_resolution(machine, max(speeds), proto.dt)
         check_spectra(machine, min(speeds), proto, args.record_used)  # the record, slowest
         check_spectra(machine, max(speeds), proto)  # the sample rate, at the fastest
-        mc.check_step(machine, min(speeds), proto.dt)  # the fastest: jaxrotor.sweeps.plan
+        mc.check_step(machine, min(speeds), proto.dt)  # the fastest: jaxrotor.runs.sweeps.plan
     return speeds, layouts, proto, channel
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweeps import sweep
+    from jaxrotor.runs.sweeps import sweep
 
     speeds, layouts, proto, channel = _parse(args)
     if args.workers is not None and args.scheduler != "local":
@@ -211,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     with contextlib.ExitStack() as stack:
         run_sweep = sweep
         if args.scheduler is not None:
-            from .. import distributed
+            from jaxrotor.runs import distributed
 
             clients = []
 
@@ -232,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
 def case_stem(tag: str, speed: float, width: float | None) -> str:
     """A case's file stem: ``B_speed-100_defect.width-0.001`` (``machine_speed-100`` without
     a defect width); not Path.with_suffix, since the stems hold dots."""
-    from ..sweeps import Case
+    from jaxrotor.runs.sweeps import Case
 
     return f"{tag}_{Case(speed, {} if width is None else {'defect.width': width}).key}"
 
@@ -241,11 +240,10 @@ def _run_cases(args, speeds, layouts, proto, channel, run_sweep) -> int:
     """Run the cases not yet on disk with ``run_sweep`` (:func:`jaxrotor.sweep` or its cluster
     form), writing each as its batch finishes, then the waterfalls."""
     import jaxrotor
-
-    from ..files import remove_stray_temporaries, save_npz, write_json
-    from ..simulate import channel_summary, channel_units
-    from ..sweeps import make_cases, sample_times
-    from .simulate import frequencies_table, peak_table
+    from jaxrotor.cli.simulate import frequencies_table, peak_table
+    from jaxrotor.files import remove_stray_temporaries, save_npz, write_json
+    from jaxrotor.runs.simulate import channel_summary, channel_units
+    from jaxrotor.runs.sweeps import make_cases, sample_times
 
     cases_dir = args.out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
@@ -351,7 +349,7 @@ def _run_cases(args, speeds, layouts, proto, channel, run_sweep) -> int:
 def _claim_folder(out: Path, spec: dict) -> None:
     """Write ``out/sweep.json`` (the sweep's definition), refusing a folder that holds another
     sweep's: a rerun of the same command resumes, a changed one starts elsewhere."""
-    from ..files import write_json
+    from jaxrotor.files import write_json
 
     path = out / "sweep.json"
     if path.exists() and json.loads(path.read_text()) != json.loads(json.dumps(spec)):
@@ -385,9 +383,10 @@ def write_waterfalls(args, speeds, layouts, proto, channel, cases_dir: Path) -> 
     the machine's lines; returns the number of failed cases."""
     import numpy as np
 
-    from .. import analysis, plots
-    from .. import machine as mc
-    from ..files import save_figure, save_npz
+    from jaxrotor import plots
+    from jaxrotor.files import save_figure, save_npz
+    from jaxrotor.lines import analysis
+    from jaxrotor.model import machine as mc
 
     failed = 0
     for tag, machine, _, widths in layouts:

@@ -6,8 +6,7 @@ import argparse
 import datetime as _dt
 from pathlib import Path
 
-from ..choices import SFD_LOCATIONS
-from ._common import (
+from jaxrotor.cli._common import (
     OutputFolder,
     UsageError,
     add_defect_flag,
@@ -21,6 +20,7 @@ from ._common import (
     parse_ranges,
     positive,
 )
+from jaxrotor.model.choices import SFD_LOCATIONS
 
 HELP = "sample uncertain parameters, simulate them in batches, report line amplitude quantiles"
 DEFAULT_VARY = (
@@ -87,8 +87,8 @@ def system_from_args(args):
     """(the system whose leaves --vary names, its machine): the paper's parameters (paths such
     as ``bearing.radial_clearance``, which set both of its bearings) or the --machine file
     (its own paths; the default --vary, which names the paper's, is then refused)."""
-    from ..params import leaf_paths
-    from ._common import machine_from_args
+    from jaxrotor.cli._common import machine_from_args
+    from jaxrotor.model.params import leaf_paths
 
     machine, params = machine_from_args(args, _paper)
     if params is None and args.vary == DEFAULT_VARY:
@@ -101,11 +101,10 @@ def system_from_args(args):
 
 def run(args: argparse.Namespace) -> int:
     import jaxrotor
-
-    from .. import machine as mc
-    from .. import uncertainty as unc
-    from ..files import save_figure, write_json
-    from .simulate import machine_channel
+    from jaxrotor.cli.simulate import machine_channel
+    from jaxrotor.files import save_figure, write_json
+    from jaxrotor.gradients import uncertainty as unc
+    from jaxrotor.model import machine as mc
 
     system, machine = system_from_args(args)
     args.channel = machine_channel(machine, args.channel)
@@ -162,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
         },
     }
     write_json(out / "uncertainty.json", report, indent=2)
-    from .. import plots
+    from jaxrotor import plots
 
     fig, ax = plots.new_figure(figsize=(9, 1.0 + 1.1 * len(lines)))
     unc.plot(result, ax=ax)

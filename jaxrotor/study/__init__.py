@@ -8,7 +8,7 @@ response"; records of whole shaft periods with f_i within 0.05 bin of a bin.
 
 The study is data: :data:`FIGURES` registers one function per figure with the cases it reads
 (:mod:`jaxrotor.study.figures`), the plan of cases is derived from it (:func:`study_cases`), and the
-paper's statements are a table (:data:`jaxrotor.study.paper.PAPER`). ``reproduce`` runs the plan,
+paper's statements are a table (:data:`jaxrotor.paper.PAPER`). ``reproduce`` runs the plan,
 then loops over the registry.
 """
 
@@ -18,12 +18,12 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from ..files import save_figure
-from . import causes as causes_module
-from .figures import FIGURES, Claim, StudyFigure, waterfall_speeds
-from .paper import PAPER, PaperValue
-from .report import Sections, write_report
-from .runner import CHANNEL, Case, Run, Runner, Task, parallel_map
+from jaxrotor.files import save_figure
+from jaxrotor.paper import PAPER, PaperValue
+from jaxrotor.study import causes as causes_module
+from jaxrotor.study.figures import FIGURES, Claim, StudyFigure, waterfall_speeds
+from jaxrotor.study.report import Sections, write_report
+from jaxrotor.study.runner import CHANNEL, Case, Run, Runner, Task, parallel_map
 
 __all__ = [
     "CHANNEL",
@@ -45,7 +45,7 @@ __all__ = [
 
 
 def _fundamental(runner: Runner, location: str) -> float:
-    from .figures import amplitude
+    from jaxrotor.study.figures import amplitude
 
     return amplitude(runner.run(location, 100.0), "f", 100.0)
 
@@ -79,7 +79,7 @@ def reproduce(
     on a CPU the threads share its first device, :func:`jaxrotor.study.runner.run_lanes`),
     longest first; then the figures are drawn.
     ``progress`` (None: silent) receives one line of text per finished run and stage. With a
-    Dask ``client`` (:func:`jaxrotor.distributed.connect`) the cases run as tasks on its
+    Dask ``client`` (:func:`jaxrotor.runs.distributed.connect`) the cases run as tasks on its
     workers instead.
     """
     log = progress or (lambda s: None)

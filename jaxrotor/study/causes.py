@@ -4,9 +4,9 @@ values the paper does not give.
 
 A fault line's amplitude in the measured channel is, to first order, the defect's force at
 bearing B times the receptance from B to the channel at the line's frequency. So the row's cause
-is computed from :mod:`jaxrotor.modal`: the modes of the layout at that speed, the mode nearest
-each line, and |H(disk_y <- F_y at station B)|. Nothing here changes a parameter to make a row
-hold; the sensitivity section only shows what each unknown would do.
+is computed from :mod:`jaxrotor.linear.modal`: the modes of the layout at that speed, the mode
+nearest each line, and |H(disk_y <- F_y at station B)|. Nothing here changes a parameter to make a
+row hold; the sensitivity section only shows what each unknown would do.
 """
 
 from __future__ import annotations
@@ -17,12 +17,14 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .. import analysis as A
-from .. import eigen, lattice, modal
-from ..params import paper_parameters, replace
-from ..simulate import simulate
-from .figures import BEARING, SIGMAS, Claim, Measured, apart, ratio
-from .runner import CHANNEL, SENSITIVITY_PROTOCOL, Task, layout_system, parallel_map
+from jaxrotor.linear import modal
+from jaxrotor.lines import analysis as A
+from jaxrotor.lines import lattice
+from jaxrotor.model import eigen
+from jaxrotor.model.params import paper_parameters, replace
+from jaxrotor.runs.simulate import simulate
+from jaxrotor.study.figures import BEARING, SIGMAS, Claim, Measured, apart, ratio
+from jaxrotor.study.runner import CHANNEL, SENSITIVITY_PROTOCOL, Task, layout_system, parallel_map
 
 STUDY_SPEEDS = (50.0, 100.0, 150.0, 200.0, 250.0)  # [rad/s] the speeds the paper's figures use
 SOURCE = "station_b_y"  # the defect's force enters at bearing B's station, mostly vertically
@@ -169,7 +171,7 @@ CAMPBELL_TASK = Task("campbell", 1e6, campbell_diagrams)
 def campbell_figure(diagrams: dict | None = None):
     """Campbell diagrams of the three layouts (one panel each) with the fault lines, from
     ``diagrams`` (:func:`campbell_diagrams`, computed here if not given)."""
-    from .. import plots
+    from jaxrotor import plots
 
     diagrams = campbell_diagrams() if diagrams is None else diagrams
     fig, axes = plots.new_figure(1, 3, figsize=(18, 5.5))

@@ -4,7 +4,7 @@ Each entry of :data:`FIGURES` names its file, lists the cases it reads (from whi
 plan is derived) and draws: ``draw(runner) -> (figure or None, claims)``, a
 :class:`matplotlib.figure.Figure` (no pyplot) and one :class:`Claim` per quantitative statement of
 the paper that the figure tests, each with the test it applies. The paper's words and values come
-from :data:`jaxrotor.study.paper.PAPER`; nothing is tuned to them.
+from :data:`jaxrotor.paper.PAPER`; nothing is tuned to them.
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .. import analysis as A
-from .. import plots
-from ..params import paper_parameters
-from .paper import PAPER
-from .runner import CHANNEL, Case, Run, Runner, Task
+from jaxrotor import plots
+from jaxrotor.lines import analysis as A
+from jaxrotor.model.params import paper_parameters
+from jaxrotor.paper import PAPER
+from jaxrotor.study.runner import CHANNEL, Case, Run, Runner, Task
 
 BEARING = paper_parameters().bearing  # the study's bearing (all cases share its geometry)
 WIDTHS = (0.5e-3, 1.0e-3, 1.5e-3, 2.0e-3, 2.5e-3)  # Figs. 10, 11, 17 [m]
@@ -83,7 +83,7 @@ SIGMAS = 2.0  # a verdict that flips within this many standard errors is undecid
 
 
 class Measured(NamedTuple):
-    """A line amplitude [m] and its one-sigma uncertainty [m] (jaxrotor.lattice)."""
+    """A line amplitude [m] and its one-sigma uncertainty [m] (jaxrotor.lines.lattice)."""
 
     value: float
     error: float
@@ -286,7 +286,7 @@ def fig6_levels(quick: bool) -> np.ndarray:
 
 
 def _fig6_rig(quick: bool, log):
-    from .. import jump
+    from jaxrotor.runs import jump
 
     rig = jump.issue_rig()
     levels = fig6_levels(quick)
@@ -299,7 +299,7 @@ def _fig6_rig(quick: bool, log):
 
 
 def _fig6_attractors(quick: bool, log):
-    from .. import jump
+    from jaxrotor.runs import jump
 
     p = paper_parameters(sfd_location="B")
     counts = []

@@ -5,9 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import NamedTuple
 
-from ..files import write_json, write_text
-from .figures import SIGMAS, Claim
-from .runner import CHANNEL, SENSITIVITY_PROTOCOL, Runner
+from jaxrotor.files import write_json, write_text
+from jaxrotor.study.figures import SIGMAS, Claim
+from jaxrotor.study.runner import CHANNEL, SENSITIVITY_PROTOCOL, Runner
 
 PROTOCOLS = {
     "quick": "QUICK, structure only (the settled transient, records >= 0.25 s)",
@@ -62,7 +62,7 @@ def report_markdown(
         "",
         f"Protocol: {_protocol(quick, runner)}; signal `{CHANNEL}` (disk, vertical); each line's "
         "amplitude and one-sigma uncertainty from the least-squares fit of the defect's lattice "
-        "of lines (`jaxrotor.lattice`); default parameters of `jaxrotor.paper_parameters()` "
+        "of lines (`jaxrotor.lines.lattice`); default parameters of `jaxrotor.paper_parameters()` "
         "(values the paper does not give are assumed, see README). The paper's words are quoted "
         "as printed. A verdict that flips within "
         f"{SIGMAS:g} standard errors of the amplitudes it reads is **undecided**.",

@@ -11,10 +11,10 @@ from typing import Any, NamedTuple
 import jax
 import numpy as np
 
-from .. import analysis, lattice
-from ..params import paper_parameters
-from ..simulate import SimulationResult, simulate
-from ..sweeps import DevicePool, parallel_map  # noqa: F401  (the study's, re-exported)
+from jaxrotor.lines import analysis, lattice
+from jaxrotor.model.params import paper_parameters
+from jaxrotor.runs.simulate import SimulationResult, simulate
+from jaxrotor.runs.sweeps import DevicePool, parallel_map  # noqa: F401  (the study's, re-exported)
 
 CHANNEL = "disk_y"  # the paper's "rotor response": the disk's vertical displacement [m]
 
@@ -35,7 +35,7 @@ class Run(NamedTuple):
     freqs: np.ndarray
     amps: np.ndarray
     peaks: list = []  # noqa: RUF012  (analysis.Peak, largest first; a NamedTuple default)
-    fit: Any = None  # jaxrotor.lattice.LineFit
+    fit: Any = None  # jaxrotor.lines.lattice.LineFit
 
 
 class Task(NamedTuple):
@@ -59,16 +59,16 @@ STUDY_LINES = (
 def layout_system(location: str, speed: float):
     """(LinearSystem, Modes) of the study's machine (default parameters, ``location`` damper)
     linearised at ``speed`` [rad/s]: the healthy system, so one per layout and speed."""
-    from .. import modal
+    from jaxrotor.linear import modal
 
     return modal.system_modes(paper_parameters(sfd_location=location), float(speed))
 
 
 @functools.cache
 def case_transient(case: Case, rule: str = "settled") -> float:
-    """The transient [s] of a case: settled (jaxrotor.settling, from the healthy layout's modes,
-    which the defect width does not change) or the paper's 500 periods."""
-    from .. import settling
+    """The transient [s] of a case: settled (jaxrotor.linear.settling, from the healthy layout's
+    modes, which the defect width does not change) or the paper's 500 periods."""
+    from jaxrotor.linear import settling
 
     speed = float(case.speed)
     if rule != "settled":
@@ -89,7 +89,7 @@ def case_record(quick: bool, case: Case, rule: str = "settled") -> float:
     """The record [s] of a case: at least the lattice-resolving record with the settled
     transient (1 s with the paper's, 0.25 s in the quick study), in whole shaft periods with f_i
     within 0.05 bin of a bin."""
-    from ..lattice import resolving_record
+    from jaxrotor.lines.lattice import resolving_record
 
     bearing = paper_parameters().bearing
     least = 0.25 if quick else 1.0
@@ -117,7 +117,7 @@ def simulate_case(case: Case, quick: bool, rule: str = "settled") -> Run:
 
 
 def _cluster_case(case: Case, quick: bool, rule: str = "settled") -> Run:
-    from ..distributed import worker_setup
+    from jaxrotor.runs.distributed import worker_setup
 
     worker_setup()
     return simulate_case(case, quick, rule)
@@ -143,10 +143,10 @@ class Runner:
     plan, longest first, and waits for all of it.
 
     Each case starts from the static equilibrium; its transient is ``transient`` ('settled',
-    :mod:`jaxrotor.settling`, or 'paper': 500 shaft periods); its record resolves the defect's
-    lattice with the settled transient (:func:`jaxrotor.lattice.resolving_record`, 90 shaft
-    periods) and is 1 s with the paper's (``quick``: 0.25 s, structure, not physics), in whole
-    shaft periods with f_i within 0.05 bin of a bin. Each case runs alone on its thread:
+    :mod:`jaxrotor.linear.settling`, or 'paper': 500 shaft periods); its record resolves the
+    defect's lattice with the settled transient (:func:`jaxrotor.lines.lattice.resolving_record`,
+    90 shaft periods) and is 1 s with the paper's (``quick``: 0.25 s, structure, not physics), in
+    whole shaft periods with f_i within 0.05 bin of a bin. Each case runs alone on its thread:
     batching same-speed cases with ``vmap`` lowered the cost per trajectory on an idle core (3.5
     against 4.4 us per step for 3) but made the whole study slower with both cores busy (4 min
     49 s against 4 min 18 s, measured).

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import jaxrotor
-from jaxrotor import analysis
+from jaxrotor.lines import analysis
 from jaxrotor.files import save_npz
 
 HERE = Path(__file__).parent
@@ -39,7 +39,7 @@ def trajectories() -> dict[str, np.ndarray]:
         res = jaxrotor.simulate(
             p, SPEED, transient_seconds=0.005, record_seconds=0.02, sample_rate=10_000.0
         )
-        names = jaxrotor.machine.coordinate_names(jaxrotor.machines.paper(p))
+        names = jaxrotor.model.machine.coordinate_names(jaxrotor.model.machines.paper(p))
         out[f"{name}/positions"] = np.stack([np.asarray(res.channels[n]) for n in names], axis=-1)
         out[f"{name}/bearing_b_force"] = np.stack(
             [np.asarray(res.channels["bearing_b_fx"]), np.asarray(res.channels["bearing_b_fy"])],
