@@ -2,7 +2,7 @@
 jump rig, each also shipped as a file in ``examples/machines/`` that loads to the same machine
 (tests/test_machines.py).
 
-    >>> from jaxrotor import machines
+    >>> from jaxrotor.model import machines
     >>> m = machines.paper(sfd_location="B")  # Eq. 18 with the damper under bearing B
     >>> m.point_nodes
     ('disk', 'station_a', 'station_b', 'journal')
