@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 import jaxrotor
-from jaxrotor.lines import analysis
 from jaxrotor.files import save_npz
+from jaxrotor.lines import analysis
 
 HERE = Path(__file__).parent
 SPEED = 100.0  # rad/s
