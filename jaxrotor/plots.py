@@ -935,8 +935,10 @@ def plot_diagnosed_envelope(diagnosis, *, ax=None, unit=None, f_max=None, title=
             ax,
             m,
             m.harmonics,
-            f"{m.spec.name} ({FAULT_WORDS[m.spec.name]}): {len(m.harmonics)} of "
-            f"{m.spec.harmonics}, score {m.score:.0f} dB",
+            f"{m.spec.name} ({FAULT_WORDS[m.spec.name]}): {len(m.own)} of "
+            f"{m.spec.harmonics} its own, strength {m.strength:.2g}"
+            + (f", {len(m.shared)} shared" if m.shared else "")
+            + (", on shaft harmonics" if m.on_shaft_harmonics else ""),
         )
         _mark_lines(
             ax,

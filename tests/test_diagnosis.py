@@ -209,6 +209,87 @@ def test_healthy_signal_gets_none():
         assert d.verdict == "none", d.evidence
 
 
+def _line(order, f, amp, floor=0.01):
+    return dg.SpectralLine(order, 0, f, amp, 20 * math.log10(amp / floor))
+
+
+def _match(name, f0, amps, floor=0.01):
+    spec = dg.FamilySpec(name, f0, 5)
+    lines = tuple(_line(k, k * f0, a, floor) for k, a in enumerate(amps, start=1) if a)
+    return dg.FamilyMatch(spec, f0, 0.0, lines, ())
+
+
+def test_a_line_two_families_claim_counts_for_neither():
+    """3 x 80 Hz and 2 x 120 Hz are one line: both families name it shared and it counts for
+    neither; a family without its fundamental claims no line (its 2x is the other's)."""
+    outer = _match("BPFO", 80.0, [1.0, 0.5, 0.9, 0.2, 0.0])
+    inner = _match("BPFI", 120.0, [0.3, 0.9, 0.0, 0.0, 0.0])
+    a, b = dg.assign_lines((outer, inner), 0.5, 25.0)
+    assert a.shared == ((3, "BPFI"),) and b.shared == ((2, "BPFO"),)
+    assert [h.order for h in a.own] == [1, 2, 4] and a.strength == pytest.approx(1.7)
+    assert [h.order for h in b.own] == [1] and not b.detected  # its 2x was the shared line
+    assert dg.verdict((a, b))[0] == "outer"
+    orphan = _match("BPFI", 120.0, [0.0, 0.9, 0.0, 0.0, 0.0])  # no fundamental: claims nothing
+    a, b = dg.assign_lines((outer, orphan), 0.5, 25.0)
+    assert a.shared == () and a.strength == pytest.approx(2.6)
+    assert b.shared == ((2, "BPFO"),)
+    assert "BPFI's 2x is BPFO's" in dg.verdict((a, b))[1]
+
+
+def test_families_within_their_uncertainty_are_ambiguous():
+    """Strengths 2.0 and 1.9, sigma = floor / sqrt(2 ln 2) per line, two lines a family: 0.1
+    apart is past 2 x 0.0170 combined at a floor of 0.01 (the stronger family's fault) and within
+    2 x 0.085 at 0.05 (ambiguous, naming both)."""
+    sigma = math.hypot(*(math.sqrt(2) * 0.01 / math.sqrt(2 * math.log(2)),) * 2)
+    assert sigma == pytest.approx(0.0170, abs=1e-4)
+    close = (_match("BPFO", 80.0, [1.0, 1.0]), _match("BPFI", 130.0, [1.0, 0.9]))
+    found, evidence = dg.verdict(dg.assign_lines(close, 0.5, 25.0))
+    assert found == "outer"  # 0.1 > 2 sigma = 0.034
+    near = (_match("BPFO", 80.0, [1.0, 1.0], 0.05), _match("BPFI", 130.0, [1.0, 0.9], 0.05))
+    found, evidence = dg.verdict(dg.assign_lines(near, 0.5, 25.0))
+    assert found == "ambiguous" and "BPFO (outer) or BPFI (inner)" in evidence  # 2 sigma = 0.17
+    apart = (_match("BPFO", 80.0, [1.0, 1.0]), _match("BPFI", 130.0, [0.5, 0.5]))
+    assert dg.verdict(dg.assign_lines(apart, 0.5, 25.0))[0] == "outer"
+
+
+def test_a_family_on_shaft_harmonics_is_flagged_not_detected():
+    """A family whose every line sits on n f_r (6 x 25 Hz and its multiples) cannot be told
+    from the shaft's own lines; 6.2 x 25 Hz can."""
+    on = dg.assign_lines((_match("BPFI", 150.0, [1.0, 0.8, 0.5]),), 0.5, 25.0)[0]
+    assert on.on_shaft_harmonics and not on.detected
+    assert "flagged: its lines lie on shaft harmonics" in dg.verdict((on,))[1]
+    off = dg.assign_lines((_match("BPFI", 155.0, [1.0, 0.8, 0.5]),), 0.5, 25.0)[0]
+    assert not off.on_shaft_harmonics and off.detected
+
+
+def test_noise_bins_pass_the_threshold_at_the_documented_rate():
+    """The squared-envelope spectrum of band-limited Gaussian noise: the fraction of bins
+    standing 10 dB over their local median floor is 2^-10 (Rayleigh magnitudes), within the
+    counting error of some 4000 expected."""
+    rng = np.random.default_rng(4)
+    over = total = 0
+    for _ in range(10):
+        f, ses = dg.squared_envelope_spectrum(rng.standard_normal(80_000), 20_000.0, (2e3, 6e3))
+        inside = np.flatnonzero((f > 50.0) & (f < 1_500.0))[::3]  # every third: less correlated
+        floors = np.array([dg.noise_floor(f, ses, float(f[i]), 25.0) for i in inside])
+        over += int(np.sum(ses[inside] >= 10**0.5 * floors))
+        total += len(inside)
+    expected = dg.false_alarm_per_bin(10.0) * total
+    assert abs(over - expected) < 4 * math.sqrt(expected) + 0.1 * expected, (over, expected)
+
+
+def test_healthy_records_with_gear_tones_raise_no_alarm():
+    """Shaft harmonics, a gear-like tone modulated at the shaft rate and noise: no family
+    detected on 60 records (benchmarks/diagnosis_false_alarms.py runs 1000)."""
+    rng = np.random.default_rng(11)
+    for i in range(60):
+        x = dg.synthetic_record(
+            "none", FAULT, gear_teeth=(19, 27, 41)[i % 3], seed=int(rng.integers(2**31))
+        )
+        d = dg.diagnose(x, 20_000.0, FAULT)
+        assert d.verdict == "none", d.evidence
+
+
 def test_a_given_band_and_the_json_report():
     x = dg.synthetic_record("outer", FAULT, seed=3)
     d = dg.diagnose(x, 20_000.0, FAULT, band=(2_000.0, 4_000.0))

@@ -369,7 +369,7 @@ def comparison_json(comparison, geometry, args) -> dict:
 def _families(report: dict) -> dict:
     return {
         "families": {
-            name: {k: f[k] for k in ("measured_hz", "slip", "score", "detected")}
+            name: {k: f[k] for k in ("measured_hz", "slip", "strength", "detected")}
             for name, f in report["families"].items()
         }
     }
@@ -388,7 +388,7 @@ def _print(d, shaft_hz, shaft_source, comparison) -> None:
     )
     print(
         f"  {'family':8s} {'nominal [Hz]':>12} {'measured [Hz]':>13} {'slip':>8} "
-        f"{'harmonics':>9} {'sidebands':>9} {'score [dB]':>10}"
+        f"{'own/found/of':>12} {'sidebands':>9} {'strength':>10} {'shared':>8}"
     )
     for m in d.families:
         nominal = d.fault.of(m.spec.name)
@@ -400,7 +400,9 @@ def _print(d, shaft_hz, shaft_source, comparison) -> None:
         slip = "-" if m.slip is None else f"{100 * m.slip:+.2f}%"
         print(
             f"  {m.spec.name:8s} {nominal:12.3f} {measured:>13} {slip:>8} "
-            f"{len(m.harmonics):>4}/{m.spec.harmonics:<4} {len(m.sidebands):>9} {m.score:10.1f}"
+            f"{len(m.own):>4}/{len(m.harmonics)}/{m.spec.harmonics:<5} {len(m.sidebands):>9} "
+            f"{m.strength:10.3g} {len(m.shared):>8}"
+            + ("  on shaft harmonics" if m.on_shaft_harmonics else "")
         )
     if comparison is not None:
         dist = ", ".join(f"{k} {v:.1f} dB" for k, v in comparison.distance.items())

@@ -30,7 +30,7 @@ from jaxrotor.errors import ParameterError
 from jaxrotor.lines import analysis
 
 FAULT_OF_FAMILY = {"BPFO": "outer", "BPFI": "inner", "BSF": "ball", "FTF": "cage"}
-VERDICTS = ("inner", "outer", "ball", "cage", "none")
+VERDICTS = ("inner", "outer", "ball", "cage", "none", "ambiguous")
 
 
 # ----------------------------------------------------------------------------- fault frequencies
@@ -342,21 +342,72 @@ class SpectralLine(NamedTuple):
 class FamilyMatch(NamedTuple):
     """A family searched in a spectrum: ``measured_hz`` (the fundamental fitted to the harmonics
     found, None if none) and its ``slip`` (measured / nominal - 1), the ``harmonics`` and
-    ``sidebands`` found, how many harmonics were ``searched``, and the ``score`` [dB]: the sum of
-    the harmonics' prominences plus half the sidebands'."""
+    ``sidebands`` found (each past the significance threshold over its local floor).
+
+    After :func:`assign_lines`: ``shared`` names, per harmonic order, the other families whose
+    line is the same spectral line (within the resolution); such a line counts for none of them.
+    ``on_shaft_harmonics``: every harmonic found lies on a shaft harmonic n f_r within the
+    resolution, so that the family cannot be told from the shaft's own lines."""
 
     spec: FamilySpec
     measured_hz: float | None
     slip: float | None
     harmonics: tuple[SpectralLine, ...]
     sidebands: tuple[SpectralLine, ...]
-    score: float
+    shared: tuple[tuple[int, str], ...] = ()
+    on_shaft_harmonics: bool = False
+
+    @property
+    def own(self) -> tuple[SpectralLine, ...]:
+        """The harmonics that are this family's alone (not :attr:`shared`)."""
+        taken = {order for order, _ in self.shared}
+        return tuple(h for h in self.harmonics if h.order not in taken)
 
     @property
     def detected(self) -> bool:
-        """The fundamental and at least one more harmonic stand above the floor."""
-        orders = {h.order for h in self.harmonics}
-        return 1 in orders and len(orders) >= 2
+        """The fundamental and at least one more harmonic stand above the floor as this family's
+        own lines, and not all of its lines sit on shaft harmonics."""
+        orders = {h.order for h in self.own}
+        return 1 in orders and len(orders) >= 2 and not self.on_shaft_harmonics
+
+    @property
+    def strength(self) -> float:
+        """The sum of the amplitudes of the family's own harmonics (the spectrum's unit): what the
+        families are compared on."""
+        return float(sum(h.amplitude for h in self.own))
+
+    @property
+    def strength_uncertainty(self) -> float:
+        """One standard uncertainty of :attr:`strength`: each line's amplitude carries the noise
+        of its bin, whose scale is sigma = floor / sqrt(2 ln 2) (the median of a Rayleigh
+        magnitude is sigma sqrt(2 ln 2)), added in quadrature over the lines."""
+        return float(math.sqrt(sum(line_floor(h) ** 2 for h in self.own)) / RAYLEIGH_MEDIAN)
+
+    @property
+    def score(self) -> float:
+        """The sum of the own harmonics' prominences [dB] (a summary for tables; the decision
+        compares :attr:`strength`)."""
+        return float(sum(h.prominence_db for h in self.own))
+
+
+# a line is found when it stands this far over its local median floor: noise alone does so with a
+# chance of 1.6e-4 a bin (false_alarm_per_bin), and on synthetic healthy records the families
+# raise 0 alarms in 1000 (benchmarks/diagnosis_false_alarms.py, docs/diagnosis.md)
+DETECTION_THRESHOLD_DB = 11.0
+RAYLEIGH_MEDIAN = math.sqrt(2 * math.log(2))  # the median of a Rayleigh magnitude over its scale
+
+
+def line_floor(line: SpectralLine) -> float:
+    """The local floor a line's prominence was measured over (the spectrum's unit)."""
+    return line.amplitude / 10 ** (line.prominence_db / 20)
+
+
+def false_alarm_per_bin(threshold_db: float) -> float:
+    """The chance that a bin of noise alone stands ``threshold_db`` over the local median floor:
+    a squared-envelope spectrum of Gaussian noise has Rayleigh magnitudes (exponential powers) at
+    each bin, so P(|X| > r median) = 2^(-r^2), with r = 10^(threshold_db / 20): 1e-3 at 10 dB,
+    1.7e-5 at 12 dB, 1e-6 at 13 dB."""
+    return float(2.0 ** (-(10 ** (threshold_db / 10))))
 
 
 def _parabola(y0, y1, y2) -> float:
@@ -401,7 +452,7 @@ def match_family(
     spec: FamilySpec,
     *,
     slip: float = 0.02,
-    threshold_db: float = 10.0,
+    threshold_db: float = DETECTION_THRESHOLD_DB,
     sideband_hz: float | None = None,
 ) -> FamilyMatch:
     """Search ``spec``'s family in an envelope spectrum ``(freqs, spectrum)``.
@@ -410,7 +461,7 @@ def match_family(
     harmonics collect the most prominence (dB over the local floor, clipped at 0) wins, so that
     the harmonics share one slip. Each harmonic is then refined to its peak within one bin (and
     0.2 % of its frequency, for speed jitter), and found when it stands ``threshold_db`` over the
-    local median floor (a magnitude 10 dB over the median of Rayleigh noise: chance 1e-3 a bin).
+    local median floor (noise alone does so with the chance :func:`false_alarm_per_bin` a bin).
     Its sidebands at ±``sideband_hz`` (default the spec's) are read likewise."""
     freqs = np.asarray(freqs, dtype=float)
     amps = np.asarray(spectrum, dtype=float)
@@ -420,7 +471,7 @@ def match_family(
     top = freqs[-2]
     k = k[k * f0 * (1 + slip) < top]
     if len(k) == 0:
-        return FamilyMatch(spec, None, None, (), (), 0.0)
+        return FamilyMatch(spec, None, None, (), ())
     floor_width = max(0.25 * f0, 10 * df)
     floors = np.array([noise_floor(freqs, amps, kk * f0, floor_width) for kk in k])
     trial = f0 * (1 + np.arange(-slip, slip + 1e-12, df / (2 * k[-1] * f0)))
@@ -448,43 +499,107 @@ def match_family(
         orders = np.array([h.order for h in harmonics], dtype=float)
         found = np.array([h.frequency_hz for h in harmonics])
         measured = float(orders @ found / (orders @ orders))
-    score = sum(h.prominence_db for h in harmonics) + 0.5 * sum(s.prominence_db for s in sidebands)
     return FamilyMatch(
         spec,
         measured,
         None if measured is None else measured / f0 - 1.0,
         tuple(harmonics),
         tuple(sidebands),
-        float(score),
     )
+
+
+RESOLUTION_BINS = 2.0  # two lines closer than this [bins] are one line (Hann's main lobe)
+AMBIGUITY_SIGMAS = 2.0  # two families this close in strength [combined sigma] are not told apart
+
+
+def assign_lines(matches, df: float, shaft_hz: float) -> tuple[FamilyMatch, ...]:
+    """Give each spectral line to one family: a harmonic of one family within
+    :data:`RESOLUTION_BINS` bins (``df`` [Hz] each) of a harmonic of another family that claims
+    lines (its fundamental is found: a family without one has no lines to claim) is one line that
+    both claim, named in each one's ``shared``; and mark the families whose every harmonic lies
+    on a shaft harmonic n ``shaft_hz`` within the same resolution (``on_shaft_harmonics``)."""
+    tol = RESOLUTION_BINS * df
+    claimants = [m for m in matches if any(h.order == 1 for h in m.harmonics)]
+    out = []
+    for m in matches:
+        shared = tuple(
+            (h.order, other.spec.name)
+            for h in m.harmonics
+            for other in claimants
+            if other is not m
+            and any(abs(h.frequency_hz - g.frequency_hz) <= tol for g in other.harmonics)
+        )
+        on_shaft = bool(m.harmonics) and all(
+            round(h.frequency_hz / shaft_hz) >= 1
+            and abs(h.frequency_hz - round(h.frequency_hz / shaft_hz) * shaft_hz) <= tol
+            for h in m.harmonics
+        )
+        out.append(m._replace(shared=shared, on_shaft_harmonics=on_shaft))
+    return tuple(out)
+
+
+def _describe(m: FamilyMatch) -> str:
+    orders = ", ".join(f"{h.order}x" for h in m.own)
+    text = (
+        f"{m.spec.name} family at {m.measured_hz:.2f} Hz (slip {100 * (m.slip or 0):+.2f} %): "
+        f"harmonics {orders} of {m.spec.harmonics} its own, strength {m.strength:.3g} "
+        f"+- {m.strength_uncertainty:.2g}"
+    )
+    if m.spec.sideband:
+        text += f", {len(m.sidebands)} {m.spec.sideband} sideband(s)"
+    return text
 
 
 def verdict(matches) -> tuple[str, str]:
-    """``(verdict, evidence)``: the fault of the detected family (:attr:`FamilyMatch.detected`)
-    with the largest score, or "none" when no family is detected."""
-    detected = [m for m in matches if m.detected]
+    """``(verdict, evidence)`` from families after :func:`assign_lines`: the fault of the
+    detected family (:attr:`FamilyMatch.detected`) with the largest :attr:`~FamilyMatch.strength`;
+    "ambiguous" when the second detected family lies within :data:`AMBIGUITY_SIGMAS` combined
+    standard uncertainties of it (the evidence names both); "none" when no family is detected."""
+    detected = sorted((m for m in matches if m.detected), key=lambda m: -m.strength)
+    notes = []
+    for m in matches:
+        if m.on_shaft_harmonics and m.harmonics:
+            notes.append(f"{m.spec.name} flagged: its lines lie on shaft harmonics")
+        if m.shared:
+            claims = any(h.order == 1 for h in m.harmonics)
+            names = ", ".join(f"{order}x with {other}" for order, other in m.shared)
+            notes.append(
+                f"{m.spec.name} shares {names}"
+                if claims
+                else f"{m.spec.name}'s " + ", ".join(f"{o}x is {other}'s" for o, other in m.shared)
+            )
+    tail = ("; " + "; ".join(notes)) if notes else ""
     if not detected:
-        best = max(matches, key=lambda m: m.score, default=None)
+        best = max(matches, key=lambda m: len(m.own), default=None)
         why = (
-            f"; the strongest, {best.spec.name}, has {len(best.harmonics)} harmonic(s)"
-            if best is not None and best.harmonics
+            f"; the strongest, {best.spec.name}, has {len(best.own)} harmonic(s) of its own"
+            if best is not None and best.own
             else ""
         )
-        return "none", "no family has its fundamental and a second harmonic above the floor" + why
-    best = max(detected, key=lambda m: m.score)
-    orders = ", ".join(f"{h.order}x" for h in best.harmonics)
-    text = (
-        f"{best.spec.name} family at {best.measured_hz:.2f} Hz (slip {100 * (best.slip or 0):+.2f} "
-        f"%): harmonics {orders} of {best.spec.harmonics} found"
-    )
-    if best.spec.sideband:
-        text += f", {len(best.sidebands)} {best.spec.sideband} sideband(s)"
-    others = [m for m in detected if m is not best]
-    if others:
-        text += "; also detected: " + ", ".join(
-            f"{m.spec.name} (score {m.score:.0f} dB against {best.score:.0f})" for m in others
+        return "none", (
+            "no family has its fundamental and a second harmonic of its own above the floor"
+            + why
+            + tail
         )
-    return best.spec.fault, text
+    best = detected[0]
+    text = _describe(best)
+    if len(detected) > 1:
+        second = detected[1]
+        sigma = math.hypot(best.strength_uncertainty, second.strength_uncertainty)
+        if best.strength - second.strength <= AMBIGUITY_SIGMAS * sigma:
+            return "ambiguous", (
+                f"{best.spec.name} ({best.spec.fault}) or {second.spec.name} "
+                f"({second.spec.fault}): strengths {best.strength:.3g} and {second.strength:.3g} "
+                f"differ by less than {AMBIGUITY_SIGMAS:g} sigma ({sigma:.2g}); "
+                + text
+                + "; "
+                + _describe(second)
+                + tail
+            )
+        text += "; also detected: " + ", ".join(
+            f"{m.spec.name} (strength {m.strength:.3g})" for m in detected[1:]
+        )
+    return best.spec.fault, text + tail
 
 
 class Diagnosis(NamedTuple):
@@ -533,7 +648,7 @@ def diagnose(
     prewhiten: bool = False,
     harmonics: int = 5,
     slip: float = 0.02,
-    threshold_db: float = 10.0,
+    threshold_db: float = DETECTION_THRESHOLD_DB,
     max_level: int | None = None,
 ) -> Diagnosis:
     """Diagnose one record: the band from the fast kurtogram (or ``band``), the squared-envelope
@@ -564,8 +679,10 @@ def diagnose(
         band = kurtogram.band_hz
     env_f, env = squared_envelope_spectrum(worked, sample_rate, band)
     freqs, spectrum = (np.asarray(a) for a in analysis.amplitude_spectrum(x, sample_rate))
-    matches = tuple(
-        match_family(env_f, env, s, slip=slip, threshold_db=threshold_db) for s in specs
+    matches = assign_lines(
+        tuple(match_family(env_f, env, s, slip=slip, threshold_db=threshold_db) for s in specs),
+        env_f[1] - env_f[0],
+        fault.shaft,
     )
     found, evidence = verdict(matches)
     return Diagnosis(found, evidence, band, kurtogram, env_f, env, freqs, spectrum, fault, matches)
@@ -611,6 +728,10 @@ def as_json(d: Diagnosis) -> dict:
                 "sidebands": lines(m.sidebands),
                 "sideband": m.spec.sideband or None,
                 "sideband_hz": m.spec.sideband_hz or None,
+                "shared": [{"order": order, "with": other} for order, other in m.shared],
+                "on_shaft_harmonics": m.on_shaft_harmonics,
+                "strength": m.strength,
+                "strength_uncertainty": m.strength_uncertainty,
                 "score": m.score,
                 "detected": m.detected,
             }
@@ -633,6 +754,7 @@ def synthetic_record(
     damping_ratio: float = 0.03,
     slip: float = -0.01,
     jitter: float = 0.002,
+    gear_teeth: int = 0,
     seed: int = 0,
 ) -> np.ndarray:
     """A record whose answer is known: impacts of a ``kind`` fault ('inner', 'outer', 'ball' or
@@ -646,8 +768,11 @@ def synthetic_record(
 
     Each impact rings a single-mode resonance (``resonance_hz``, ``damping_ratio``); impact times
     jitter by ``jitter`` of a period (random, normal). The shaft harmonics (1x unit amplitude, 2x
-    half) are in every record. The noise is white, at ``snr_db`` below the impacts' power (the
-    shaft harmonics' power for 'none')."""
+    half) are in every record. ``gear_teeth`` > 0 adds a gear-like tone at that many times the
+    shaft frequency (unit amplitude), amplitude-modulated at f_r and 2 f_r (depths 0.3 and 0.1,
+    a meshing gear's eccentricity and its harmonic), whose envelope holds shaft harmonics. The
+    noise is white, at ``snr_db`` below the impacts' power (the shaft harmonics' power for
+    'none')."""
     kinds = ("inner", "outer", "ball", "none")
     if kind not in kinds:
         raise ParameterError(f"kind = {kind!r}; allowed: {', '.join(kinds)}")
@@ -656,6 +781,9 @@ def synthetic_record(
     t = np.arange(n) / sample_rate
     fr = fault.shaft
     shaft = np.cos(2 * np.pi * fr * t + 0.3) + 0.5 * np.cos(4 * np.pi * fr * t + 1.1)
+    if gear_teeth:
+        mod = 1 + 0.3 * np.cos(2 * np.pi * fr * t + 0.7) + 0.1 * np.cos(4 * np.pi * fr * t + 2.0)
+        shaft = shaft + mod * np.cos(2 * np.pi * gear_teeth * fr * t + 0.2)
     impacts = np.zeros(n)
     if kind != "none":
         rate = {"inner": fault.bpfi, "outer": fault.bpfo, "ball": 2 * fault.bsf}[kind]
