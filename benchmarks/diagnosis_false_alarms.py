@@ -3,9 +3,10 @@
 Synthetic healthy records (shaft harmonics, a gear-like tone amplitude-modulated at the shaft
 rate, white noise at -10 dB; shaft speed, gear and seed drawn per record) and synthetic faults
 (inner, outer, ball at -10 dB SNR), diagnosed by ``jaxrotor.measurement.diagnosis.diagnose``.
-Each record is diagnosed once at a low threshold; the verdict at a higher threshold is that of the
-same lines filtered to it (the search does not depend on the threshold), so every threshold is
-read from one pass. Prints, per threshold: the false alarms among the healthy records (with the
+Each record is diagnosed as by default (``prewhiten="auto"``: with and without pre-whitening, the
+clearer reported), each analysis once at a low threshold; the verdict at a higher threshold is that
+of the same lines filtered to it (the search does not depend on the threshold), so every threshold
+is read from one pass. Prints, per threshold: the false alarms among the healthy records (with the
 95 % upper bound of the rate, Clopper-Pearson) and the fault records diagnosed right.
 
     python benchmarks/diagnosis_false_alarms.py [--healthy 1000] [--faults 100]
@@ -26,8 +27,9 @@ THRESHOLDS_DB = (10.0, 11.0, 12.0, 13.0, 14.0)
 RATE = 20_000.0
 
 
-def at_threshold(d: dg.Diagnosis, threshold_db: float) -> str:
-    """The verdict of ``d``'s lines kept at ``threshold_db`` (their prominences past it)."""
+def at_threshold(d: dg.Diagnosis, threshold_db: float) -> dg.Diagnosis:
+    """``d`` with only its lines past ``threshold_db`` kept, lines reassigned and the verdict
+    taken again."""
     kept = tuple(
         m._replace(
             harmonics=tuple(h for h in m.harmonics if h.prominence_db >= threshold_db),
@@ -38,7 +40,17 @@ def at_threshold(d: dg.Diagnosis, threshold_db: float) -> str:
         for m in d.families
     )
     df = d.envelope_freqs[1] - d.envelope_freqs[0]
-    return dg.verdict(dg.assign_lines(kept, df, d.fault.shaft))[0]
+    families = dg.assign_lines(kept, df, d.fault.shaft)
+    found, evidence = dg.verdict(families)
+    return d._replace(families=families, verdict=found, evidence=evidence)
+
+
+def auto_verdicts(x, fault) -> list[str]:
+    """The default analysis's verdict (``prewhiten="auto"``: both analyses, the clearer) at each
+    of :data:`THRESHOLDS_DB`, from one pass of each analysis at the lowest."""
+    low = min(THRESHOLDS_DB)
+    raw, white = (dg.diagnose(x, RATE, fault, prewhiten=w, threshold_db=low) for w in (False, True))
+    return [dg.clearer(at_threshold(raw, t), at_threshold(white, t)).verdict for t in THRESHOLDS_DB]
 
 
 def record(kind: str, rng: np.random.Generator) -> tuple[np.ndarray, dg.FaultFrequencies]:
@@ -71,7 +83,6 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2026)
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
-    low = min(THRESHOLDS_DB)
     t0 = time.perf_counter()
     verdicts: dict[str, list[list[str]]] = {}
     for kind, count in (
@@ -81,8 +92,7 @@ def main() -> None:
         rows = []
         for _ in range(count):
             x, fault = record(kind, rng)
-            d = dg.diagnose(x, RATE, fault, threshold_db=low)
-            rows.append([at_threshold(d, t) for t in THRESHOLDS_DB])
+            rows.append(auto_verdicts(x, fault))
         verdicts[kind] = rows
     seconds = time.perf_counter() - t0
     n_h = args.healthy

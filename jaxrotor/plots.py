@@ -868,16 +868,16 @@ FAULT_WORDS = {"BPFO": "outer race", "BPFI": "inner race", "BSF": "ball (2 BSF)"
 
 def plot_kurtogram(kurtogram, *, ax=None, title=None):
     """The fast kurtogram: each band's kurtosis over frequency [Hz] (x) and the tree's level (y),
-    the chosen band outlined."""
+    the chosen band outlined; bands left out (no signal in them) blank, and the range above the
+    usable top (the anti-alias region) not drawn."""
     ax = _axes(ax)
     image = kurtogram.image()
-    nyquist = 0.5 * kurtogram.sample_rate
     n = len(kurtogram.levels)
     mesh = ax.imshow(
-        image,
+        np.ma.masked_invalid(image),  # a band left out (no signal, or the anti-alias region): blank
         aspect="auto",
         origin="upper",
-        extent=(0.0, nyquist, n - 0.5, -0.5),
+        extent=(0.0, kurtogram.top_hz, n - 0.5, -0.5),
         cmap="viridis",
         interpolation="nearest",
     )

@@ -290,6 +290,68 @@ def test_healthy_records_with_gear_tones_raise_no_alarm():
         assert d.verdict == "none", d.evidence
 
 
+def _low_passed(x, rate, cutoff):
+    f = np.fft.rfftfreq(len(x), 1 / rate)
+    return np.fft.irfft(np.where(f <= cutoff, np.fft.rfft(x), 0.0), n=len(x))
+
+
+def _spikes(n, rate, band, rng, level=1e-4):
+    """A few impulses band-passed to ``band`` [Hz]: almost no energy, kurtosis in the hundreds."""
+    x = np.zeros(n)
+    x[rng.integers(0, n, 6)] = level
+    f = np.fft.rfftfreq(n, 1 / rate)
+    return np.fft.irfft(np.where((f > band[0]) & (f < band[1]), np.fft.rfft(x), 0.0), n=n)
+
+
+def test_the_kurtogram_leaves_out_empty_bands_and_the_anti_alias_region():
+    """A 48 kHz outer-race record recorded up to 12 kHz, with rare spikes of almost no energy
+    at 14-18 kHz (inside the usable range) and at 22-23.5 kHz (the anti-alias region above 0.9
+    Nyquist): without the two rules the kurtogram picks a spike band; with them, the
+    resonance's band (3 kHz), and the verdict is outer."""
+    rate, rng = 48_000.0, np.random.default_rng(3)
+    x = _low_passed(dg.synthetic_record("outer", FAULT, sample_rate=rate, seed=2), rate, 12e3)
+    empty = x + _spikes(len(x), rate, (14e3, 18e3), rng)
+    alias = x + _spikes(len(x), rate, (22e3, 23.5e3), rng)
+    off = {"usable_fraction": 1.0, "empty_band_db": 1e9}  # neither rule
+    for y in (empty, alias):
+        old = dg.fast_kurtogram(y, rate, min_bandwidth_hz=500.0, **off)
+        assert old.band_hz[0] >= 14e3 and old.max_kurtosis > 20  # a spike band wins
+    # each rule alone leaves its band out: the energy rule the empty one, the region the alias
+    energy = dg.fast_kurtogram(empty, rate, min_bandwidth_hz=500.0, usable_fraction=1.0)
+    region = dg.fast_kurtogram(alias, rate, min_bandwidth_hz=500.0, empty_band_db=1e9)
+    for k in (energy, region):
+        assert k.band_hz[0] <= 3e3 <= k.band_hz[1], k.band_hz
+    assert region.top_hz == pytest.approx(21.6e3) and energy.top_hz == pytest.approx(24e3)
+    assert np.isnan(np.concatenate(energy.kurtosis)).any()  # the bands left out, NaN
+    for y in (empty, alias):
+        assert dg.diagnose(y, rate, FAULT).verdict == "outer"
+
+
+def test_auto_prewhitening_reports_the_clearer_analysis_and_why():
+    """Of two analyses, the one that detects a family where the other does not, whichever it
+    is; where both detect one, the one standing more sigma over its noise."""
+    found = dg.diagnose(
+        dg.synthetic_record("outer", FAULT, seed=5), 20_000.0, FAULT, prewhiten=False
+    )
+    empty = dg.diagnose(
+        dg.synthetic_record("none", FAULT, seed=5), 20_000.0, FAULT, prewhiten=False
+    )
+    assert dg.clarity(empty) == 0.0 and dg.clarity(found) > 5
+    chosen = dg.clearer(empty, found._replace(prewhitened=True))
+    assert chosen.verdict == "outer" and chosen.prewhitened
+    assert chosen.analysis.startswith("pre-whitened: its verdict 'outer'")
+    chosen = dg.clearer(found, empty._replace(prewhitened=True))
+    assert chosen.verdict == "outer" and not chosen.prewhitened and "raw" in chosen.analysis
+    weaker = dg.diagnose(
+        dg.synthetic_record("outer", FAULT, seed=5, snr_db=-14.0), 20_000.0, FAULT, prewhiten=False
+    )
+    assert 0 < dg.clarity(weaker) < dg.clarity(found)
+    assert dg.clearer(weaker, found._replace(prewhitened=True)).prewhitened
+    auto = dg.diagnose(dg.synthetic_record("inner", FAULT, seed=1), 20_000.0, FAULT)
+    assert auto.verdict == "inner" and "(auto: the clearer)" in auto.analysis
+    assert dg.as_json(auto)["analysis"] == auto.analysis
+
+
 def test_a_given_band_and_the_json_report():
     x = dg.synthetic_record("outer", FAULT, seed=3)
     d = dg.diagnose(x, 20_000.0, FAULT, band=(2_000.0, 4_000.0))
@@ -422,7 +484,8 @@ def test_model_beside_a_synthetic_outer_race_record(tmp_path):
     np.save(tmp_path / "x.npy", dg.synthetic_record("outer", FAULT, seed=7))
     argv = ["diagnose", str(tmp_path / "x.npy"), "--sample-rate", "20000", "--shaft-hz", "25"]
     argv += ["--geometry", f"8,{NICE[1]},{NICE[2]},0", "--simulate", "inner,outer"]
-    argv += ["--sim-transient", "20", "--sim-record", "0.5", "--out", str(tmp_path / "o")]
+    # a 1 s record: on 0.5 s the model's inner-race fundamental stands 11.8 dB, under the threshold
+    argv += ["--sim-transient", "20", "--sim-record", "1.0", "--out", str(tmp_path / "o")]
     assert main(argv) == 0
     report = json.loads((tmp_path / "o" / "diagnosis.json").read_text())
     model = report["model"]

@@ -75,7 +75,15 @@ def add_parser(sub, common) -> None:
         metavar="LO:HI",
         help="demodulation band [Hz] instead of the kurtogram's",
     )
-    p.add_argument("--prewhiten", action="store_true", help="cepstral pre-whitening first")
+    p.add_argument(
+        "--prewhiten",
+        nargs="?",
+        const="on",
+        default="auto",
+        choices=("auto", "on", "off"),
+        help="cepstral pre-whitening first: on (the flag alone), off, or auto (the default): "
+        "both analyses, the clearer reported and why",
+    )
     p.add_argument(
         "--slip", type=positive("(relative)"), default=0.02, help="slip window, ± relative"
     )
@@ -267,7 +275,7 @@ def run(args: argparse.Namespace) -> int:
             record.sample_rate,
             fault,
             band=band,
-            prewhiten=args.prewhiten,
+            prewhiten={"on": True, "off": False}.get(args.prewhiten, "auto"),
             harmonics=args.harmonics,
             slip=args.slip,
         )
@@ -333,7 +341,7 @@ def _simulate(args, d, geometry, kinds):
         defect_width=args.defect_width,
         transient_periods=args.sim_transient,
         record_seconds=args.sim_record,
-        prewhiten=args.prewhiten,
+        prewhiten=d.prewhitened,  # the simulated records go through the measurement's analysis
         slip=args.slip,
         progress=say,
     )
@@ -377,6 +385,7 @@ def _families(report: dict) -> dict:
 
 def _print(d, shaft_hz, shaft_source, comparison) -> None:
     print(f"jaxrotor diagnose: verdict {d.verdict!r}: {d.evidence}")
+    print(f"  analysis: {d.analysis}")
     print(
         f"  shaft {shaft_hz:.4f} Hz ({shaft_source}); band {d.band_hz[0]:.0f}-{d.band_hz[1]:.0f} "
         "Hz"

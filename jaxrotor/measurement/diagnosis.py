@@ -7,7 +7,8 @@ The chain, in order:
    the spectrum near an estimate (:func:`refine_shaft_speed`);
 2. the fault frequencies BPFO, BPFI, BSF and FTF from the geometry (:func:`fault_frequencies`)
    or as orders of the shaft speed (:func:`fault_frequencies_from_orders`);
-3. optionally, cepstral pre-whitening (:func:`cepstral_prewhitening`);
+3. cepstral pre-whitening (:func:`cepstral_prewhitening`), or not, or both analyses and the
+   clearer reported (:func:`clearer`, the default);
 4. the demodulation band with the largest spectral kurtosis (:func:`fast_kurtogram`;
    :func:`spectral_kurtosis` is the STFT estimate over frequency);
 5. the squared-envelope spectrum in that band (:func:`squared_envelope_spectrum`);
@@ -205,8 +206,9 @@ class Kurtogram(NamedTuple):
     """The fast kurtogram: the kurtosis of each band of a 1/3-binary tree (Antoni 2007).
 
     ``levels`` (the tree's levels, 0, 1, 1.6, 2, 2.6, ...: log2 of the number of bands),
-    ``kurtosis`` (one array per level, one value per band, from 0 Hz up), ``sample_rate`` [Hz],
-    and the best band: ``band_hz`` (lo, hi) [Hz], its ``level`` and ``max_kurtosis``."""
+    ``kurtosis`` (one array per level, one value per band, from 0 Hz up; NaN for a band left
+    out), ``sample_rate`` [Hz], the best band: ``band_hz`` (lo, hi) [Hz], its ``level`` and
+    ``max_kurtosis``, and ``top_hz``, the top of the tree (the usable range's)."""
 
     levels: tuple[float, ...]
     kurtosis: tuple[np.ndarray, ...]
@@ -214,10 +216,11 @@ class Kurtogram(NamedTuple):
     band_hz: tuple[float, float]
     level: float
     max_kurtosis: float
+    top_hz: float
 
     def image(self, columns: int | None = None) -> np.ndarray:
         """(levels, columns) array: each band's kurtosis over the columns it covers, for a
-        picture from 0 to the Nyquist frequency."""
+        picture from 0 to :attr:`top_hz`."""
         columns = columns or 3 * max(len(k) for k in self.kurtosis)
         cols = (np.arange(columns) + 0.5) / columns
         return np.stack([k[(cols * len(k)).astype(int)] for k in self.kurtosis])
@@ -233,6 +236,10 @@ def band_counts(max_level: int) -> list[int]:
     return counts
 
 
+ANTI_ALIAS_FRACTION = 0.9  # the top of the band a record's anti-alias filter passes, of Nyquist
+EMPTY_BAND_DB = 20.0  # a band this far below the record's median power per bin holds no signal
+
+
 def fast_kurtogram(
     x,
     sample_rate: float,
@@ -240,43 +247,59 @@ def fast_kurtogram(
     max_level: int | None = None,
     min_bandwidth_hz: float = 0.0,
     min_samples: int = 128,
+    usable_fraction: float = ANTI_ALIAS_FRACTION,
+    empty_band_db: float = EMPTY_BAND_DB,
 ) -> Kurtogram:
     """The fast kurtogram of ``x`` (Antoni 2007): the kurtosis of the complex envelope of each band
-    of the 1/3-binary tree over [0, Nyquist], and the band where it is largest.
+    of the 1/3-binary tree over [0, ``usable_fraction`` x Nyquist], and the band where it is
+    largest among those with a signal in them.
 
     Simplified from Antoni's quasi-analytic FIR filter bank: each band is an ideal band-pass of the
     record's FFT (its bins, inverse-transformed), which has the same tree, the same kurtosis of
     Gaussian noise (0) and no filter-edge leakage. A level is kept while its bands are at least
     ``min_bandwidth_hz`` wide (an envelope band must hold the fault's harmonics) and hold at least
-    ``min_samples`` envelope samples. ``max_level`` defaults to the deepest such level."""
+    ``min_samples`` envelope samples. ``max_level`` defaults to the deepest such level.
+
+    Two kinds of band are left out (their kurtosis is NaN): above ``usable_fraction`` of Nyquist
+    (the anti-alias filter's roll-off, where a recorder keeps almost nothing), and a band whose
+    mean power per bin lies ``empty_band_db`` or more below the median over the usable range: an
+    almost empty band's envelope is a few rare spikes, whose kurtosis runs into the thousands
+    without a fault."""
+    if not 0 < usable_fraction <= 1:
+        raise ParameterError(f"usable_fraction = {usable_fraction!r}; allowed: 0 < f <= 1")
     x = np.asarray(x, dtype=float)
     n = len(x)
-    nyquist = 0.5 * sample_rate
+    nyquist = 0.5 * sample_rate * usable_fraction
     deepest = max(int(math.log2(max(n // (2 * min_samples), 1))), 0)
     if min_bandwidth_hz > 0:
         deepest = min(deepest, max(int(math.log2(nyquist / min_bandwidth_hz)), 0))
     max_level = deepest if max_level is None else min(max_level, deepest)
     spectrum = np.fft.fft(x - x.mean())[: n // 2 + 1]
     freqs = np.arange(n // 2 + 1) * sample_rate / n
+    keep = freqs <= nyquist
+    spectrum, freqs = spectrum[keep], freqs[keep]
+    power = np.abs(spectrum) ** 2
+    least = float(np.median(power[1:])) * 10 ** (-empty_band_db / 10)
     levels, values = [], []
     best = (-np.inf, 0.0, (0.0, nyquist))
     for count in band_counts(max_level):
         width = nyquist / count
         if count > 1 and width < min_bandwidth_hz:
             continue
-        ks = np.array(
-            [
-                _kurtosis(_band_envelope(spectrum, freqs, i * width, (i + 1) * width))
-                for i in range(count)
-            ]
-        )
+        ks = np.full(count, np.nan)
+        for i in range(count):
+            inside = (freqs >= i * width) & ((freqs < (i + 1) * width) | (i == count - 1))
+            if np.any(inside) and power[inside].mean() > least:
+                ks[i] = _kurtosis(_band_envelope(spectrum, freqs, i * width, (i + 1) * width))
         level = round(math.log2(count), 1)
         levels.append(level)
         values.append(ks)
-        i = int(np.argmax(ks))
+        if np.all(np.isnan(ks)):
+            continue
+        i = int(np.nanargmax(ks))
         if ks[i] > best[0]:
             best = (float(ks[i]), level, (i * width, (i + 1) * width))
-    return Kurtogram(tuple(levels), tuple(values), sample_rate, best[2], best[1], best[0])
+    return Kurtogram(tuple(levels), tuple(values), sample_rate, best[2], best[1], best[0], nyquist)
 
 
 def squared_envelope_spectrum(x, sample_rate: float, band: tuple[float, float]):
@@ -391,9 +414,10 @@ class FamilyMatch(NamedTuple):
 
 
 # a line is found when it stands this far over its local median floor: noise alone does so with a
-# chance of 1.6e-4 a bin (false_alarm_per_bin), and on synthetic healthy records the families
-# raise 0 alarms in 1000 (benchmarks/diagnosis_false_alarms.py, docs/diagnosis.md)
-DETECTION_THRESHOLD_DB = 11.0
+# chance of 1.7e-5 a bin (false_alarm_per_bin), and on 1000 synthetic healthy records with
+# gear-like tones the default analysis raises no alarm (1 at 11 dB, 7 at 10 dB), with the same
+# faults found (benchmarks/diagnosis_false_alarms.py, docs/diagnosis.md)
+DETECTION_THRESHOLD_DB = 12.0
 RAYLEIGH_MEDIAN = math.sqrt(2 * math.log(2))  # the median of a Rayleigh magnitude over its scale
 
 
@@ -606,7 +630,8 @@ class Diagnosis(NamedTuple):
     """The result of :func:`diagnose`: the ``verdict`` and its ``evidence``, the demodulation
     ``band_hz``, the ``kurtogram`` (None when the band was given), the envelope spectrum
     (``envelope_freqs``, ``envelope``) and the raw one (``freqs``, ``spectrum``), the fault
-    frequencies ``fault`` and one :class:`FamilyMatch` per family."""
+    frequencies ``fault``, one :class:`FamilyMatch` per family, whether the analysis was
+    ``prewhitened`` and, in ``analysis``, which analysis this is and why (:func:`clearer`)."""
 
     verdict: str
     evidence: str
@@ -618,6 +643,8 @@ class Diagnosis(NamedTuple):
     spectrum: np.ndarray
     fault: FaultFrequencies
     families: tuple[FamilyMatch, ...]
+    prewhitened: bool = False
+    analysis: str = ""
 
     def family(self, name: str) -> FamilyMatch:
         return next(m for m in self.families if m.spec.name == name)
@@ -645,7 +672,7 @@ def diagnose(
     fault: FaultFrequencies,
     *,
     band: tuple[float, float] | None = None,
-    prewhiten: bool = False,
+    prewhiten: bool | str = "auto",
     harmonics: int = 5,
     slip: float = 0.02,
     threshold_db: float = DETECTION_THRESHOLD_DB,
@@ -655,13 +682,17 @@ def diagnose(
     spectrum, the four families matched within ±``slip``, and the verdict.
 
     The kurtogram keeps bands at least 3 times the largest family fundamental wide, so that the
-    envelope holds the harmonics it is read for. ``prewhiten`` applies cepstral pre-whitening
-    first (to the kurtogram and the envelope; the raw spectrum stays the signal's)."""
+    envelope holds the harmonics it is read for. ``prewhiten``: True applies cepstral
+    pre-whitening first (to the kurtogram and the envelope; the raw spectrum stays the
+    signal's), False does not, and "auto" (the default) runs both analyses and reports the clearer
+    (:func:`clearer`), saying why in ``analysis``."""
     x = np.asarray(x, dtype=float)
     if not (math.isfinite(sample_rate) and sample_rate > 0):
         raise ParameterError(f"sample_rate = {sample_rate!r} Hz; allowed: a finite rate > 0")
     if not 0 < slip < 0.2:
         raise ParameterError(f"slip = {slip!r}; allowed: 0 < slip < 0.2 (relative)")
+    if prewhiten not in (True, False, "auto"):
+        raise ParameterError(f"prewhiten = {prewhiten!r}; allowed: True, False or 'auto'")
     check_shaft_speed(fault.shaft, sample_rate)
     specs = families(fault, harmonics)
     top = max(s.fundamental_hz for s in specs)
@@ -670,22 +701,60 @@ def diagnose(
             f"sample rate {sample_rate:g} Hz cannot hold the fault families (up to "
             f"{top:.4g} Hz and its harmonics); allowed: a rate > {4 * top:.4g} Hz"
         )
-    worked = cepstral_prewhitening(x) if prewhiten else x
-    kurtogram = None
-    if band is None:
-        kurtogram = fast_kurtogram(
-            worked, sample_rate, max_level=max_level, min_bandwidth_hz=3 * top
+
+    def once(whiten: bool) -> Diagnosis:
+        worked = cepstral_prewhitening(x) if whiten else x
+        kurtogram, chosen = None, band
+        if chosen is None:
+            kurtogram = fast_kurtogram(
+                worked, sample_rate, max_level=max_level, min_bandwidth_hz=3 * top
+            )
+            chosen = kurtogram.band_hz
+        env_f, env = squared_envelope_spectrum(worked, sample_rate, chosen)
+        freqs, spectrum = (np.asarray(a) for a in analysis.amplitude_spectrum(x, sample_rate))
+        matches = assign_lines(
+            tuple(match_family(env_f, env, s, slip=slip, threshold_db=threshold_db) for s in specs),
+            env_f[1] - env_f[0],
+            fault.shaft,
         )
-        band = kurtogram.band_hz
-    env_f, env = squared_envelope_spectrum(worked, sample_rate, band)
-    freqs, spectrum = (np.asarray(a) for a in analysis.amplitude_spectrum(x, sample_rate))
-    matches = assign_lines(
-        tuple(match_family(env_f, env, s, slip=slip, threshold_db=threshold_db) for s in specs),
-        env_f[1] - env_f[0],
-        fault.shaft,
+        found, evidence = verdict(matches)
+        how = "pre-whitened (asked)" if whiten else "raw (asked)"
+        return Diagnosis(
+            found, evidence, chosen, kurtogram, env_f, env, freqs, spectrum, fault, matches,
+            whiten, how,
+        )  # fmt: skip
+
+    if prewhiten != "auto":
+        return once(bool(prewhiten))
+    return clearer(once(False), once(True))
+
+
+def clarity(d: Diagnosis) -> float:
+    """How clearly a diagnosis stands: its strongest detected family's strength over its standard
+    uncertainty (0 when none is detected)."""
+    detected = [m for m in d.families if m.detected]
+    if not detected:
+        return 0.0
+    best = max(detected, key=lambda m: m.strength)
+    return best.strength / max(best.strength_uncertainty, 1e-300)
+
+
+def clearer(raw: Diagnosis, whitened: Diagnosis) -> Diagnosis:
+    """The rule of ``prewhiten="auto"``: of the analyses without and with cepstral
+    pre-whitening, the one that detects a family where the other detects none; where both or
+    neither do, the one whose strongest family stands more standard uncertainties over its
+    noise (:func:`clarity`; the raw one on a tie). Pre-whitening removes the deterministic lines
+    (shafts, gears) that can hide the impacts, and takes some of a fault's own lines with them,
+    so neither analysis is always the clearer. The choice and its reason go in ``analysis``."""
+    c_raw, c_white = clarity(raw), clarity(whitened)
+    use_white = c_white > c_raw
+    chosen, other = (whitened, raw) if use_white else (raw, whitened)
+    names = ("pre-whitened", "raw") if use_white else ("raw", "pre-whitened")
+    why = (
+        f"{names[0]}: its verdict {chosen.verdict!r} stands {max(c_raw, c_white):.1f} sigma, the "
+        f"{names[1]} analysis's {other.verdict!r} {min(c_raw, c_white):.1f} (auto: the clearer)"
     )
-    found, evidence = verdict(matches)
-    return Diagnosis(found, evidence, band, kurtogram, env_f, env, freqs, spectrum, fault, matches)
+    return chosen._replace(analysis=why)
 
 
 def as_json(d: Diagnosis) -> dict:
@@ -714,6 +783,8 @@ def as_json(d: Diagnosis) -> dict:
         if d.kurtogram is None
         else {"level": d.kurtogram.level, "max_kurtosis": d.kurtogram.max_kurtosis},
         "shaft_hz": d.fault.shaft,
+        "prewhitened": d.prewhitened,
+        "analysis": d.analysis,
         "families": {
             m.spec.name: {
                 "fault": m.spec.fault,
