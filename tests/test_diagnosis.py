@@ -514,3 +514,57 @@ def test_diagnose_command_with_a_tacho_and_a_catalogue_bearing(tmp_path):
     assert report["shaft_source"] == "tacho channel tacho"
     assert report["verdict"] == "outer"
     assert report["families"]["BPFO"]["nominal_hz"] == pytest.approx(ff.bpfo, rel=1e-4)
+
+
+# ----------------------------------------------------------------------------- many records
+
+
+def test_diagnose_over_a_folder_writes_one_table_with_each_records_category(tmp_path, capsys):
+    """A folder of four records (inner, outer, healthy, one unreadable): a folder per record,
+    and table.csv / table.json with each verdict, its category and each family's line; the
+    unreadable record is a row with its error, and the others still run. A glob picks two."""
+    import csv
+
+    from jaxrotor.cli import main
+
+    data = tmp_path / "records"
+    data.mkdir()
+    for kind in ("inner", "outer", "none"):
+        np.save(data / f"{kind}.npy", dg.synthetic_record(kind, FAULT, seed=4))
+    (data / "broken.csv").write_text("not a number\n")
+    argv = ["--sample-rate", "20000", "--shaft-hz", "25", "--geometry", f"8,{NICE[1]},{NICE[2]},0"]
+    assert main(["diagnose", str(data), *argv, "--out", str(tmp_path / "o")]) == 0
+    rows = {Path(r["file"]).stem: r for r in csv.DictReader(open(tmp_path / "o" / "table.csv"))}
+    assert set(rows) == {"inner", "outer", "none", "broken"}
+    assert (rows["inner"]["verdict"], rows["inner"]["category"]) == ("inner", "clear")
+    assert (rows["outer"]["verdict"], rows["outer"]["category"]) == ("outer", "clear")
+    assert (rows["none"]["verdict"], rows["none"]["category"]) == ("none", "not")
+    assert rows["broken"]["verdict"] == "error" and rows["broken"]["evidence"]
+    assert float(rows["inner"]["BPFI_measured_hz"]) == pytest.approx(FAULT.bpfi * 0.99, rel=2e-3)
+    table = json.loads((tmp_path / "o" / "table.json").read_text())
+    assert [r["file"] for r in table["records"]] == sorted(r["file"] for r in table["records"])
+    for kind in ("inner", "outer", "none"):
+        assert (tmp_path / "o" / kind / "diagnosis.json").is_file()
+        assert (tmp_path / "o" / kind / "diagnosis.png").is_file()
+    assert "4 records: 2 clear, 0 partial, 2 not" in capsys.readouterr().out
+    assert main(["diagnose", str(data / "[io]*.npy"), *argv, "--out", str(tmp_path / "g")]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "g" / "table.csv")))
+    assert sorted(Path(r["file"]).stem for r in rows) == ["inner", "outer"]
+
+
+def test_a_records_category_follows_its_evidence():
+    """clear: a fault family with three or more harmonics of its own, standing 10 sigma;
+    partial: less, or ambiguous; not: none."""
+    from jaxrotor.measurement import survey
+
+    clear = dg.diagnose(dg.synthetic_record("outer", FAULT, seed=5), 20_000.0, FAULT)
+    assert clear.verdict == "outer" and survey.category(clear) == "clear"
+    fewer = clear._replace(
+        families=tuple(
+            m._replace(harmonics=m.harmonics[:2]) if m.spec.name == "BPFO" else m
+            for m in clear.families
+        )
+    )
+    assert survey.category(fewer) == "partial"
+    assert survey.category(clear._replace(verdict="ambiguous")) == "partial"
+    assert survey.category(clear._replace(verdict="none")) == "not"

@@ -121,3 +121,17 @@ def test_a_rate_given_beside_a_file_that_carries_another_is_refused(tmp_path):
         read_record(path, sample_rate=20_000.0)
     assert read_record(path, sample_rate=48_828).sample_rate == 48_828
     assert read_record(path).sample_rate == 48_828
+
+
+def test_a_channel_pattern_names_the_one_array_it_matches(tmp_path):
+    """``*_DE_time`` picks X097_DE_time beside X097_FE_time; a pattern matching two or none is an
+    error naming the arrays."""
+    rng = np.random.default_rng(0)
+    de, fe = rng.standard_normal(256), rng.standard_normal(256)
+    np.savez(tmp_path / "r.npz", X097_DE_time=de, X097_FE_time=fe)
+    rec = read_record(tmp_path / "r.npz", channel="*_DE_time", sample_rate=12_000.0)
+    assert rec.channel == "X097_DE_time" and np.array_equal(rec.signal, de)
+    with pytest.raises(RecordError, match="matches 2 arrays"):
+        read_record(tmp_path / "r.npz", channel="X097_*", sample_rate=12_000.0)
+    with pytest.raises(RecordError, match=r"matches 0 arrays.*X097_DE_time"):
+        read_record(tmp_path / "r.npz", channel="*_BA_time", sample_rate=12_000.0)

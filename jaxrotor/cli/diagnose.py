@@ -22,9 +22,15 @@ def add_parser(sub, common) -> None:
         "the BPFO, BPFI (with f_r sidebands), 2 BSF (with FTF sidebands) and FTF families "
         "within a slip window, and give a verdict (inner, outer, ball, cage or none) with its "
         "evidence. Writes diagnosis.json and diagnosis.png (docs/diagnosis.md). Frequencies in "
-        "Hz.",
+        "Hz. Given several records (a folder, a glob), it diagnoses each and writes one table "
+        "(table.csv, table.json) with each record's verdict and category (clear, partial, not).",
     )
-    p.add_argument("file", type=Path, help="the record: .wav, .csv/.txt, .npy, .npz or .mat")
+    p.add_argument(
+        "file",
+        nargs="+",
+        help="the record (.wav, .csv/.txt, .npy, .npz or .mat), or several, a folder or a glob "
+        "('data/*.mat'): then one folder per record in --out and table.csv, table.json",
+    )
     p.add_argument(
         "--channel",
         default=None,
@@ -206,7 +212,7 @@ def bearing_and_frequencies(args, shaft_hz: float):
         raise UsageError(str(err)) from None
 
 
-def _shaft_hz(args, record) -> tuple[float, str]:
+def _shaft_hz(args, record, path: Path) -> tuple[float, str]:
     from jaxrotor.measurement import diagnosis as dg
     from jaxrotor.measurement.records import RecordError, read_record
 
@@ -214,7 +220,7 @@ def _shaft_hz(args, record) -> tuple[float, str]:
         raise UsageError("give the shaft speed once: --shaft-hz HZ or --tacho CHANNEL")
     if args.tacho is not None:
         try:
-            tacho = read_record(args.file, channel=args.tacho, sample_rate=record.sample_rate)
+            tacho = read_record(path, channel=args.tacho, sample_rate=record.sample_rate)
             return dg.shaft_speed_from_tacho(
                 tacho.signal, record.sample_rate, args.pulses_per_rev
             ), f"tacho channel {args.tacho}"
@@ -249,26 +255,64 @@ def _kinds(text):
 
 
 def run(args: argparse.Namespace) -> int:
+    from jaxrotor.errors import ParameterError
+    from jaxrotor.measurement import survey
+
+    band = _band(args.band)
+    kinds = _kinds(args.simulate) if args.simulate is not None else ()
+    try:
+        paths = survey.record_paths(args.file)
+    except ParameterError as err:
+        raise UsageError(str(err)) from None
+    single = len(paths) == 1 and len(args.file) == 1 and Path(args.file[0]) == paths[0]
+    out = OutputFolder(args.out)
+    args.out_folder = out
+    if single:
+        d = _one(args, paths[0], out.path, band, kinds)
+        print(f"wrote {out.path / 'diagnosis.json'} and diagnosis.png")
+        return 0
+    rows, stems = [], set()
+    for i, path in enumerate(paths, start=1):
+        stem = path.stem if path.stem not in stems else f"{path.stem}-{i}"
+        stems.add(stem)
+        eprint(f"jaxrotor diagnose: record {i}/{len(paths)}: {path}")
+        try:
+            d = _one(args, path, out.path / stem, band, kinds)
+        except UsageError as err:  # one record that cannot be read does not stop the others
+            eprint(f"jaxrotor diagnose: {path}: {err}")
+            rows.append(survey.error_row(path, str(err)))
+            continue
+        rows.append(survey.table_row(path, d))
+    csv_path, _ = survey.write_table(rows, out.path)
+    counts = {c: sum(r["category"] == c for r in rows) for c in survey.CATEGORIES}
+    print(
+        f"jaxrotor diagnose: {len(rows)} records: "
+        + ", ".join(f"{n} {c}" for c, n in counts.items())
+        + f"; wrote {csv_path} and table.json, and a folder per record"
+    )
+    return 0
+
+
+def _one(args, path: Path, folder: Path, band, kinds):
+    """Diagnose the record at ``path`` into ``folder`` (diagnosis.json, diagnosis.png and, with
+    --simulate, model_beside.png) and print its summary; the diagnosis."""
     from jaxrotor import plots
     from jaxrotor.files import save_figure, write_json
     from jaxrotor.measurement import diagnosis as dg
     from jaxrotor.measurement.records import RecordError, read_record
 
-    band = _band(args.band)
-    kinds = _kinds(args.simulate) if args.simulate is not None else ()
     try:
         record = read_record(
-            args.file,
+            path,
             channel=args.channel,
             sample_rate=_sample_rate(args.sample_rate),
             unit=args.unit,
         )
     except RecordError as err:
         raise UsageError(str(err)) from None
-    shaft_hz, shaft_source = _shaft_hz(args, record)
+    shaft_hz, shaft_source = _shaft_hz(args, record, path)
     geometry, fault = bearing_and_frequencies(args, shaft_hz)
-    out = OutputFolder(args.out)
-    args.out_folder = out
+    folder.mkdir(parents=True, exist_ok=True)
     try:
         d = dg.diagnose(
             record.signal,
@@ -283,7 +327,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(err)) from None
     report = dg.as_json(d)
     report["record"] = {
-        "file": str(args.file),
+        "file": str(path),
         "channel": record.channel,
         "sample_rate_hz": record.sample_rate,
         "unit": record.unit,
@@ -303,18 +347,17 @@ def run(args: argparse.Namespace) -> int:
     if kinds:
         comparison = _simulate(args, d, geometry, kinds)
         report["model"] = comparison_json(comparison, geometry, args)
-    write_json(out.path / "diagnosis.json", report)
+    write_json(folder / "diagnosis.json", report)
     save_figure(
-        plots.plot_diagnosis(d, unit=record.unit, title=args.file.name), out.path / "diagnosis.png"
+        plots.plot_diagnosis(d, unit=record.unit, title=path.name), folder / "diagnosis.png"
     )
     if comparison is not None:
         save_figure(
             plots.plot_model_beside(d, comparison.simulated, comparison.distance),
-            out.path / "model_beside.png",
+            folder / "model_beside.png",
         )
     _print(d, shaft_hz, shaft_source, comparison)
-    print(f"wrote {out.path / 'diagnosis.json'} and diagnosis.png")
-    return 0
+    return d
 
 
 def _simulate(args, d, geometry, kinds):

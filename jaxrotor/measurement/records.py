@@ -11,7 +11,8 @@ A record is one channel of samples at a uniform sample rate. :func:`read_record`
   name an array holding it;
 - MATLAB (``.mat``, version 5 to 7.2, read with SciPy: the ``data`` extra): ``channel`` names a
   variable or a field inside a struct, ``"bearing.gs"``; ``sample_rate`` may name one likewise,
-  ``"bearing.sr"``.
+  ``"bearing.sr"``. In NPZ and MATLAB files ``channel`` may be a pattern (``"*_DE_time"``) that
+  matches exactly one array, for a folder of records whose variables are named per file.
 
 The unit is the one given, else a text field named ``unit`` or ``units`` beside the channel (NPZ,
 MAT), else unknown (None). Every error is a :class:`RecordError` that names the file, the field
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import fnmatch
 import math
 import wave
 from pathlib import Path
@@ -101,7 +103,9 @@ def read_record(
         bad = int(np.sum(~np.isfinite(signal)))
         raise RecordError(f"{path}: channel {name!r} has {bad} non-finite samples (NaN or inf)")
     rate = _sample_rate(path, rate, sample_rate)
-    return Record(signal, rate, unit or found_unit, str(path), channel if channel else name)
+    # the channel as given, or the array a pattern matched
+    given = channel if channel and not any(c in str(channel) for c in "*?[") else None
+    return Record(signal, rate, unit or found_unit, str(path), given or name)
 
 
 def _sample_rate(path: Path, found, given) -> float:
@@ -271,6 +275,15 @@ def _read_fields(path: Path, channel, sample_rate):
                 + "; name one with channel=/--channel"
             )
         channel = numeric[0]
+    elif any(c in channel for c in "*?["):  # a pattern: the one array it matches
+        matched = fnmatch.filter(numeric, channel)
+        if len(matched) != 1:
+            raise RecordError(
+                f"{path}: channel pattern {channel!r} matches {len(matched)} arrays"
+                + (f" ({', '.join(matched)})" if matched else "")
+                + f"; allowed: a pattern that matches one of {', '.join(numeric) or 'nothing'}"
+            )
+        channel = matched[0]
     signal = _field(path, fields, channel, "channel", numeric)
     rate = None
     if isinstance(sample_rate, str):
