@@ -312,9 +312,10 @@ def test_the_kurtogram_leaves_out_empty_bands_and_the_anti_alias_region():
     x = _low_passed(dg.synthetic_record("outer", FAULT, sample_rate=rate, seed=2), rate, 12e3)
     empty = x + _spikes(len(x), rate, (14e3, 18e3), rng)
     alias = x + _spikes(len(x), rate, (22e3, 23.5e3), rng)
-    off = {"usable_fraction": 1.0, "empty_band_db": 1e9}  # neither rule
-    for y in (empty, alias):
-        old = dg.fast_kurtogram(y, rate, min_bandwidth_hz=500.0, **off)
+    for y in (empty, alias):  # neither rule
+        old = dg.fast_kurtogram(
+            y, rate, min_bandwidth_hz=500.0, usable_fraction=1.0, empty_band_db=1e9
+        )
         assert old.band_hz[0] >= 14e3 and old.max_kurtosis > 20  # a spike band wins
     # each rule alone leaves its band out: the energy rule the empty one, the region the alias
     energy = dg.fast_kurtogram(empty, rate, min_bandwidth_hz=500.0, usable_fraction=1.0)
