@@ -42,8 +42,9 @@ def test_an_estimated_catalogue_geometry_warns_where_it_is_used():
 
     assert catalogue.estimated_warning("6205") is None
     assert "estimated" in (catalogue.estimated_warning("6208") or "")
-    with pytest.warns(UserWarning, match=r"bearing 6208: its internal geometry .* estimated"):
+    with pytest.warns(UserWarning, match=r"bearing 6208: its internal geometry .* estimated") as w:
         machine_file.load(USER)
+    assert {r.filename for r in w} == {__file__}  # the warning names the caller's line
     doc = tomllib.loads(USER.read_text())
     for table in doc["bearing"]:  # the geometry given (here the estimate's own values)
         table.update(n_balls=10, ball_diameter=0.0118, pitch_diameter=0.06)

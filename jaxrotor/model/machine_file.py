@@ -67,6 +67,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import sys
 import tomllib
 import warnings
 from pathlib import Path
@@ -513,6 +514,15 @@ def _linear_bearing(rd: _Reader, where, table, at, housing) -> LinearBearing:
     return LinearBearing(**arr, node=at, housing=housing)
 
 
+def _outside_this_module() -> int:
+    """The ``stacklevel`` of a warning raised here that names the first caller outside this
+    module (the user's ``load``), not the line of the loader that raised it."""
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_code.co_filename == __file__:
+        frame, level = frame.f_back, level + 1
+    return level
+
+
 def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
     base = paper_parameters().bearing
     values: dict[str, Any] = {}
@@ -524,7 +534,7 @@ def _ball_bearing(rd: _Reader, where, table, at, housing) -> BallBearing:
         own = {"n_balls", "ball_diameter", "pitch_diameter"} <= set(table)
         warning = None if own else catalogue.estimated_warning(designation)
         if warning:
-            warnings.warn(f"{rd.path}: {where}: {warning}", stacklevel=2)
+            warnings.warn(f"{rd.path}: {where}: {warning}", stacklevel=_outside_this_module())
     for key in _NUM["ball"]:
         if key in table:
             values[key] = rd.number(where, table, "ball", key)
