@@ -893,7 +893,8 @@ def plot_kurtogram(kurtogram, *, ax=None, title=None):
     ax.set_title(
         title
         or f"fast kurtogram: band {lo:.0f}-{hi:.0f} Hz (level {kurtogram.level:g}, kurtosis "
-        f"{kurtogram.max_kurtosis:.3g})",
+        f"{kurtogram.max_kurtosis:.3g}); above {kurtogram.top_hz:.0f} Hz (anti-alias) and "
+        "empty bands (blank) left out",
         fontsize=9,
     )
     return ax
@@ -956,7 +957,8 @@ def plot_diagnosed_envelope(diagnosis, *, ax=None, unit=None, f_max=None, title=
     lo, hi = diagnosis.band_hz
     ax.set_title(
         title
-        or f"squared-envelope spectrum, band {lo:.0f}-{hi:.0f} Hz: verdict {diagnosis.verdict!r}",
+        or f"squared-envelope spectrum{', pre-whitened' if diagnosis.prewhitened else ''}, band "
+        f"{lo:.0f}-{hi:.0f} Hz: verdict {diagnosis.verdict!r}",
         fontsize=9,
     )
     if ax.get_legend_handles_labels()[0]:
