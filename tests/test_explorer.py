@@ -3,6 +3,7 @@ again, and the spectrum it draws is the simulation's."""
 
 from typing import Any
 
+import jax
 import numpy as np
 import pytest
 
@@ -20,6 +21,7 @@ def test_moves_reuse_the_compiled_model_and_redraw(count_compilations):
     ex = Explorer(transient_seconds=0.02, record_seconds=0.2)
     assert list(ex.layouts) == ["none", "A", "B"] and ex.channel == "station_b_y"
     assert set(ex.names) == {"width", "radial_clearance"}
+    jax.clear_caches()  # a test before this one on the same worker may have compiled them
     with count_compilations(*MODEL_PROGRAMS) as first:  # the first use of a layout compiles it
         ex.update(100.0, "none", width=1e-3)
         ex.update(100.0, "B", width=1e-3, radial_clearance=80e-6)
