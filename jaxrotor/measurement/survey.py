@@ -7,10 +7,11 @@ from __future__ import annotations
 
 import csv
 import glob
+import io
 from pathlib import Path
 
 from jaxrotor.errors import ParameterError
-from jaxrotor.files import write_json
+from jaxrotor.files import write_json, write_text
 from jaxrotor.measurement import diagnosis as dg
 from jaxrotor.measurement.records import SUFFIXES
 
@@ -102,9 +103,10 @@ def write_table(rows: list[dict], folder: Path) -> tuple[Path, Path]:
     for row in rows:
         columns += [k for k in row if k not in columns]
     csv_path, json_path = folder / "table.csv", folder / "table.json"
-    with csv_path.open("w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=columns, restval="")
-        writer.writeheader()
-        writer.writerows(rows)
+    text = io.StringIO(newline="")
+    writer = csv.DictWriter(text, fieldnames=columns, restval="")
+    writer.writeheader()
+    writer.writerows(rows)
+    write_text(csv_path, text.getvalue())  # atomically, as every file jaxrotor writes
     write_json(json_path, {"records": rows, "categories": list(CATEGORIES)})
     return csv_path, json_path
